@@ -1,0 +1,1 @@
+"""Headless commands: replay, exports, figures, imports and batch runs (no window)."""

@@ -1,0 +1,193 @@
+"""Drawing a scene state onto any pygame surface through a :class:`View`.
+
+The sandbox and the headless replay both draw with :func:`draw_frame`, so a
+sandbox screenshot and a replay PNG of the same state look alike. Roles are
+coloured as in the paper's Fig. 2A: stress point, active points, threshold
+point and passive points, each in its own colour, with a legend.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pygame
+
+from sim_core.chain import RobotSlice
+from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
+
+from .view import View, nice_step
+
+BACKGROUND = (250, 250, 247)
+GRID_MINOR = (232, 232, 228)
+GRID_MAJOR = (205, 205, 200)
+AXIS_TEXT = (90, 90, 90)
+ROBOT_LINE = (60, 60, 70)
+GHOST = (170, 170, 180)
+PATH = (200, 60, 160)
+TARGET = (80, 170, 90)
+PIN = (20, 20, 20)
+HOVER = (255, 190, 0)
+ROLE_COLOURS = {
+    STRESS: (215, 40, 40),
+    ACTIVE: (240, 140, 30),
+    THRESHOLD: (130, 60, 200),
+    PASSIVE: (40, 110, 200),
+}
+ROLE_LABELS = {STRESS: "stress point", ACTIVE: "active", THRESHOLD: "threshold point", PASSIVE: "passive"}
+
+_FONTS: dict[int, pygame.font.Font] = {}
+
+
+def font(size: int) -> pygame.font.Font:
+    """pygame's bundled default font at ``size`` px (needs no fontconfig)."""
+    if size not in _FONTS:
+        if not pygame.font.get_init():
+            pygame.font.init()
+        _FONTS[size] = pygame.font.Font(None, size)
+    return _FONTS[size]
+
+
+@dataclass
+class RenderFrame:
+    """Everything drawn for one state of a scene (positions in um).
+
+    Attributes:
+        positions: (P, 2) current positions of every robot's points.
+        robots: robot slices into ``positions``.
+        roles: (P,) role codes, or None to draw every point alike.
+        pinned: (P,) bool, or None.
+        paths: stress-point paths to draw, each an (n, 2) polyline.
+        ghosts: earlier shapes to outline, each (P, 2).
+        target: a target polyline (n, 2), or None.
+        hover: flat index of the point under the cursor, or None.
+        title: text drawn at the top left.
+    """
+
+    positions: np.ndarray
+    robots: Sequence[RobotSlice]
+    roles: np.ndarray | None = None
+    pinned: np.ndarray | None = None
+    paths: Sequence[np.ndarray] = field(default_factory=list)
+    ghosts: Sequence[np.ndarray] = field(default_factory=list)
+    target: np.ndarray | None = None
+    hover: int | None = None
+    title: str = ""
+
+
+def draw_frame(surface: pygame.Surface, view: View, frame: RenderFrame, *, legend: bool = True) -> None:
+    """Draw grid, axes, scale bar, robots, roles, paths and legend on ``surface``."""
+    surface.fill(BACKGROUND)
+    draw_grid(surface, view)
+    if frame.target is not None and len(frame.target) >= 2:
+        _polyline(surface, view, frame.target, TARGET, 3)
+    for ghost in frame.ghosts:
+        for r in frame.robots:
+            _polyline(surface, view, ghost[r.start : r.stop], GHOST, 1)
+    for path in frame.paths:
+        if len(path) >= 2:
+            _polyline(surface, view, path, PATH, 1)
+        for p in view.to_px(path):
+            pygame.draw.circle(surface, PATH, p, 3, 1)
+    radius = int(max(2, min(6, view.px_per_um * 0.8)))
+    for r in frame.robots:
+        pts = frame.positions[r.start : r.stop]
+        _polyline(surface, view, pts, ROBOT_LINE, 2)
+        px = view.to_px(pts)
+        roles = frame.roles[r.start : r.stop] if frame.roles is not None else None
+        for k, p in enumerate(px):
+            role = int(roles[k]) if roles is not None else PASSIVE
+            big = role in (STRESS, THRESHOLD)
+            pygame.draw.circle(surface, ROLE_COLOURS[role], p, radius + (2 if big else 0))
+        if frame.pinned is not None:
+            for k in np.flatnonzero(frame.pinned[r.start : r.stop]):
+                x, y = px[k]
+                pygame.draw.rect(
+                    surface,
+                    PIN,
+                    pygame.Rect(int(x) - radius - 2, int(y) - radius - 2, 2 * radius + 5, 2 * radius + 5),
+                    2,
+                )
+    if frame.hover is not None:
+        pygame.draw.circle(surface, HOVER, view.to_px(frame.positions[frame.hover]), radius + 5, 2)
+    draw_scale_bar(surface, view)
+    if frame.title:
+        surface.blit(font(22).render(frame.title, True, (30, 30, 30)), (10, 8))
+    if legend:
+        draw_legend(surface, frame)
+
+
+def _polyline(
+    surface: pygame.Surface, view: View, pts_um: np.ndarray, colour: tuple[int, int, int], width: int
+) -> None:
+    if len(pts_um) >= 2:
+        pygame.draw.lines(surface, colour, False, view.to_px(pts_um).tolist(), width)
+
+
+def draw_grid(surface: pygame.Surface, view: View) -> None:
+    """Grid lines every 1-2-5 um step (about 80 px apart) with labels in um."""
+    w, h = view.size_px
+    x0, y0, x1, y1 = view.visible_um()
+    major = nice_step(80.0 / view.px_per_um)
+    minor = major / 5
+    label_font = font(16)
+    for step, colour in ((minor, GRID_MINOR), (major, GRID_MAJOR)):
+        if step * view.px_per_um < 6:
+            continue
+        for k in range(int(np.floor(x0 / step)), int(np.ceil(x1 / step)) + 1):
+            x = view.to_px((k * step, 0.0))[0]
+            pygame.draw.line(surface, colour, (x, 0), (x, h))
+        for k in range(int(np.floor(y0 / step)), int(np.ceil(y1 / step)) + 1):
+            y = view.to_px((0.0, k * step))[1]
+            pygame.draw.line(surface, colour, (0, y), (w, y))
+    for k in range(int(np.floor(x0 / major)), int(np.ceil(x1 / major)) + 1):
+        x = view.to_px((k * major, 0.0))[0]
+        img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
+        surface.blit(img, (x + 3, h - 18))
+    for k in range(int(np.floor(y0 / major)), int(np.ceil(y1 / major)) + 1):
+        y = view.to_px((0.0, k * major))[1]
+        img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
+        surface.blit(img, (4, y - 14))
+    surface.blit(label_font.render("x, y in um", True, AXIS_TEXT), (w - 80, h - 34))
+
+
+def draw_scale_bar(surface: pygame.Surface, view: View) -> None:
+    """A scale bar of a round length (um) at the bottom right."""
+    w, h = view.size_px
+    length = nice_step(120.0 / view.px_per_um)
+    px = length * view.px_per_um
+    x1, y = w - 20, h - 44
+    x0 = x1 - px
+    pygame.draw.line(surface, (20, 20, 20), (x0, y), (x1, y), 3)
+    pygame.draw.line(surface, (20, 20, 20), (x0, y - 5), (x0, y + 5), 2)
+    pygame.draw.line(surface, (20, 20, 20), (x1, y - 5), (x1, y + 5), 2)
+    img = font(18).render(f"{_fmt(length)} um", True, (20, 20, 20))
+    surface.blit(img, ((x0 + x1) / 2 - img.get_width() / 2, y - 22))
+
+
+def draw_legend(surface: pygame.Surface, frame: RenderFrame) -> None:
+    """The role colours (and pins, paths, ghosts, target when shown), top right."""
+    entries = [(ROLE_COLOURS[c], ROLE_LABELS[c]) for c in (STRESS, ACTIVE, THRESHOLD, PASSIVE)]
+    if frame.pinned is not None and frame.pinned.any():
+        entries.append((PIN, "pinned"))
+    if frame.paths:
+        entries.append((PATH, "stress path"))
+    if frame.ghosts:
+        entries.append((GHOST, "before push"))
+    if frame.target is not None:
+        entries.append((TARGET, "target"))
+    f = font(18)
+    width = max(f.size(label)[0] for _, label in entries) + 34
+    x = surface.get_width() - width - 10
+    box = pygame.Rect(x, 8, width, 20 * len(entries) + 8)
+    pygame.draw.rect(surface, (255, 255, 255), box)
+    pygame.draw.rect(surface, (180, 180, 180), box, 1)
+    for k, (colour, label) in enumerate(entries):
+        cy = 22 + 20 * k
+        pygame.draw.circle(surface, colour, (x + 14, cy), 6)
+        surface.blit(f.render(label, True, (30, 30, 30)), (x + 26, cy - 7))
+
+
+def _fmt(value: float) -> str:
+    return f"{value:g}"

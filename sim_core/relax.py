@@ -1,0 +1,186 @@
+"""The relaxation sweep: the plain-Python reference implementation.
+
+A sweep plan lists, in update order, every free point with the neighbour it
+is pulled toward (its *inner* neighbour, on the side of its stress point) and,
+for the two-sided reading, its *outer* neighbour. Points are ordered outward
+from their stress point, so each point sees its inner neighbour already
+updated in the same sub-step (Gauss-Seidel), as in the paper's pseudocode.
+
+One pull moves point ``p`` toward neighbour ``q`` by ``alpha * (d - l)``
+along ``q - p``, where ``d`` is their distance and ``l`` the spring's rest
+length, and only when ``d - l > threshold * l`` (the deadband; a slack or
+compressed spring never pushes).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .chain import ChainState, RobotSlice
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """Update order for one push (arrays of equal length, one row per free point).
+
+    Attributes:
+        point: flat index of the point updated.
+        inner: flat index of the neighbour toward the stress point.
+        outer: flat index of the neighbour away from it, -1 at a robot's end.
+        rest_inner: rest length of spring (point, inner), um.
+        rest_outer: rest length of spring (point, outer), um (0 where none).
+        limit_inner: ``threshold * rest_inner``, um: the deadband.
+        limit_outer: ``threshold * rest_outer``, um.
+    """
+
+    point: np.ndarray
+    inner: np.ndarray
+    outer: np.ndarray
+    rest_inner: np.ndarray
+    rest_outer: np.ndarray
+    limit_inner: np.ndarray
+    limit_outer: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.point)
+
+
+RelaxFn = Callable[[np.ndarray, SweepPlan, float, int, bool], None]
+"""Signature of a relaxation kernel: ``(positions, plan, alpha, substeps,
+two_sided)``; it updates ``positions`` (P, 2) in place."""
+
+
+def nearest_stress(index: int, stress: Sequence[int]) -> int:
+    """The stress point (flat index) nearest to ``index`` along the chain.
+
+    ``stress`` must be sorted; a point midway between two stress points
+    belongs to the lower-index one, so the choice is deterministic.
+    """
+    best = stress[0]
+    for s in stress[1:]:
+        if abs(s - index) < abs(best - index):
+            best = s
+    return best
+
+
+def build_plan(
+    state: ChainState, stress: Sequence[int], threshold: float
+) -> tuple[SweepPlan, tuple[RobotSlice, ...]]:
+    """Plan the sweep for stress points ``stress`` (flat indices).
+
+    Each free point of a robot that holds at least one stress point is
+    assigned to its nearest stress point (:func:`nearest_stress`) and swept
+    outward from it. Pinned points and stress points are never updated, but
+    they are neighbours of the points beside them. Robots with no stress
+    point are left out (nothing drives them). Returns the plan and the
+    robots it covers.
+    """
+    rows: list[tuple[int, int, int]] = []
+    involved: list[RobotSlice] = []
+    for robot in state.robots:
+        own = sorted(s for s in stress if robot.start <= s < robot.stop)
+        if not own:
+            continue
+        involved.append(robot)
+        owner = {p: nearest_stress(p, own) for p in range(robot.start, robot.stop)}
+        for s in own:
+            for direction in (1, -1):
+                p = s + direction
+                while robot.start <= p < robot.stop and owner[p] == s and p not in own:
+                    outer = p + direction
+                    if not robot.start <= outer < robot.stop:
+                        outer = -1
+                    if not state.pinned[p]:
+                        rows.append((p, p - direction, outer))
+                    p += direction
+    point = np.array([r[0] for r in rows], dtype=np.int64)
+    inner = np.array([r[1] for r in rows], dtype=np.int64)
+    outer = np.array([r[2] for r in rows], dtype=np.int64)
+    rest_inner = np.array([state.rest_um[min(p, q)] for p, q, _ in rows], dtype=np.float64)
+    rest_outer = np.array([state.rest_um[min(p, o)] if o >= 0 else 0.0 for p, _, o in rows], dtype=np.float64)
+    plan = SweepPlan(
+        point=point,
+        inner=inner,
+        outer=outer,
+        rest_inner=rest_inner,
+        rest_outer=rest_outer,
+        limit_inner=threshold * rest_inner,
+        limit_outer=threshold * rest_outer,
+    )
+    return plan, tuple(involved)
+
+
+def relax_plain(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, two_sided: bool) -> None:
+    """Run ``substeps`` outward sweeps over ``plan``, updating ``positions`` in place.
+
+    This is the reference implementation every faster kernel is tested
+    against. It works on Python floats (faster than indexing NumPy scalars)
+    and writes the result back once at the end.
+    """
+    if len(plan) == 0:
+        return
+    x = positions[:, 0].tolist()
+    y = positions[:, 1].tolist()
+    rows = list(
+        zip(
+            plan.point.tolist(),
+            plan.inner.tolist(),
+            plan.outer.tolist(),
+            plan.rest_inner.tolist(),
+            plan.limit_inner.tolist(),
+            plan.rest_outer.tolist(),
+            plan.limit_outer.tolist(),
+        )
+    )
+    sqrt = math.sqrt
+    for _ in range(substeps):
+        for p, q, o, lq, limq, lo, limo in rows:
+            px = x[p]
+            py = y[p]
+            dx = x[q] - px
+            dy = y[q] - py
+            d = sqrt(dx * dx + dy * dy)
+            s = d - lq
+            if s > limq:
+                f = alpha * s / d
+                px = px + f * dx
+                py = py + f * dy
+            if two_sided and o >= 0:
+                dx = x[o] - px
+                dy = y[o] - py
+                d = sqrt(dx * dx + dy * dy)
+                s = d - lo
+                if s > limo:
+                    f = alpha * s / d
+                    px = px + f * dx
+                    py = py + f * dy
+            x[p] = px
+            y[p] = py
+    positions[:, 0] = x
+    positions[:, 1] = y
+
+
+_ENGINES: dict[str, RelaxFn] = {"plain": relax_plain}
+
+
+def register_engine(name: str, fn: RelaxFn) -> None:
+    """Make a relaxation kernel available by name (used by compiled kernels)."""
+    _ENGINES[name] = fn
+
+
+def get_engine(name: str = "auto") -> RelaxFn:
+    """The kernel called ``name``; ``"auto"`` is the fastest one available.
+
+    Every engine gives the same results as ``"plain"`` to 1e-9 um (tested),
+    so ``"auto"`` never changes a prediction beyond that.
+    """
+    if name == "auto":
+        return _ENGINES.get("compiled", relax_plain)
+    try:
+        return _ENGINES[name]
+    except KeyError:
+        raise ValueError(f"unknown engine {name!r}; known: {', '.join(sorted(_ENGINES))}") from None

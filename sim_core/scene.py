@@ -1,0 +1,487 @@
+"""Scene files: load, validate and save (format ``mfcr-scene``, version 1).
+
+The format is documented in ``docs/scene-format.md``. Loading checks the
+whole file before anything runs: every problem is reported as an
+:class:`~sim_core.errors.InputError` naming the file and the field. Only
+JSON is read (never pickle or eval), so a scene file cannot run code.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .atomic import atomic_write_text
+from .chain import ChainState, resample_polyline
+from .errors import InputError
+from .params import PARAM_NAMES, ModelParams, material_alpha
+from .push import PushSpec, StressSpec
+
+FORMAT = "mfcr-scene"
+VERSION = 1
+
+MATERIAL_FIELDS = ("youngs_modulus_pa", "poisson_ratio", "density_kg_per_m3", "area_um2")
+VIEW_FIELDS = ("center_um", "span_um")
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A robot as the scene states it: a polyline (um) and pinned point indices."""
+
+    name: str
+    polyline_um: tuple[tuple[float, float], ...]
+    pinned: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene: model parameters, robots and pushes.
+
+    ``material`` is kept (when the file gave one) so that saving writes it
+    back; ``params.alpha`` already holds its converted value.
+    """
+
+    params: ModelParams
+    robots: tuple[RobotSpec, ...]
+    pushes: tuple[PushSpec, ...] = ()
+    name: str = "scene"
+    description: str = ""
+    material: dict[str, float] | None = None
+    view: dict[str, Any] | None = None
+    source: str | None = field(default=None, compare=False)
+
+    def initial_state(self) -> ChainState:
+        """The robots resampled at the rest length, pins applied."""
+        return ChainState.from_polylines(
+            [(r.name, r.polyline_um, r.pinned) for r in self.robots], self.params.rest_length_um
+        )
+
+    def with_pushes(self, pushes: Sequence[PushSpec]) -> Scene:
+        """The same scene with other pushes."""
+        return _replace(self, pushes=tuple(pushes))
+
+    def with_params(self, params: ModelParams) -> Scene:
+        """The same scene with other model parameters (material route dropped)."""
+        return _replace(self, params=params, material=None)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scene as a JSON-ready dict in the file format."""
+        model = self.params.to_dict()
+        if self.material is not None:
+            del model["alpha"]
+            model["material"] = dict(self.material)
+        out: dict[str, Any] = {"format": FORMAT, "version": VERSION, "name": self.name}
+        if self.description:
+            out["description"] = self.description
+        out["model"] = model
+        out["robots"] = [
+            {
+                "name": r.name,
+                "polyline_um": [list(p) for p in r.polyline_um],
+                "pinned": list(r.pinned),
+            }
+            for r in self.robots
+        ]
+        out["pushes"] = [_push_to_dict(p) for p in self.pushes]
+        if self.view is not None:
+            out["view"] = self.view
+        return out
+
+
+def _replace(scene: Scene, **changes: Any) -> Scene:
+    from dataclasses import replace
+
+    return replace(scene, **changes)
+
+
+def _push_to_dict(push: PushSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if push.label:
+        out["label"] = push.label
+    if push.pins:
+        out["pins"] = [{"robot": n, "pinned": list(p)} for n, p in push.pins]
+    stress = []
+    for s in push.stress:
+        entry: dict[str, Any] = {"robot": s.robot}
+        if s.index is not None:
+            entry["index"] = s.index
+        else:
+            entry["near_um"] = list(s.near_um or ())
+        entry["path_um"] = [list(p) for p in s.path_um]
+        if s.path_steps is not None:
+            entry["path_steps"] = list(s.path_steps)
+        stress.append(entry)
+    out["stress"] = stress
+    if push.release_step:
+        out["release_step"] = push.release_step
+    return out
+
+
+def scene_to_json(scene: Scene) -> str:
+    """The scene as file text (JSON, two-space indent, trailing newline)."""
+    return json.dumps(scene.to_dict(), indent=2) + "\n"
+
+
+def save_scene(scene: Scene, path: str | os.PathLike[str]) -> None:
+    """Write ``scene`` to ``path`` atomically."""
+    atomic_write_text(path, scene_to_json(scene))
+
+
+def load_scene(path: str | os.PathLike[str]) -> Scene:
+    """Read and validate a scene file; raise :class:`InputError` on any problem."""
+    where = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise InputError(where, "", "file not found") from None
+    except IsADirectoryError:
+        raise InputError(where, "", "expected a scene file, found a folder") from None
+    except OSError as err:
+        raise InputError(where, "", f"cannot read: {err.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(where, "", "expected UTF-8 JSON text, found binary data") from None
+    return scene_from_text(text, where)
+
+
+def scene_from_text(text: str, where: str = "<scene>") -> Scene:
+    """Parse and validate scene JSON text; ``where`` names it in errors."""
+    data = parse_json(text, where)
+    scene = scene_from_dict(data, where)
+    return scene
+
+
+def parse_json(text: str, where: str) -> Any:
+    """Strict JSON: no NaN/Infinity, no duplicate keys; errors name the line."""
+
+    def no_constants(name: str) -> Any:
+        raise _JsonValueError(f"{name} is not a number JSON allows")
+
+    def no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for k, v in pairs:
+            if k in out:
+                raise _JsonValueError(f"duplicate key {k!r}")
+            out[k] = v
+        return out
+
+    try:
+        return json.loads(text, parse_constant=no_constants, object_pairs_hook=no_duplicates)
+    except _JsonValueError as err:
+        raise InputError(where, "", f"invalid JSON: {err}") from None
+    except json.JSONDecodeError as err:
+        what = "truncated JSON" if err.pos >= len(text.rstrip()) else "invalid JSON"
+        raise InputError(where, f"line {err.lineno}", f"{what}: {err.msg}") from None
+    except RecursionError:
+        raise InputError(where, "", "invalid JSON: nested too deeply") from None
+
+
+class _JsonValueError(ValueError):
+    pass
+
+
+class _Checker:
+    """Field-by-field validation with messages that name the field."""
+
+    def __init__(self, where: str) -> None:
+        self.where = where
+
+    def fail(self, field_name: str, expected: str) -> InputError:
+        return InputError(self.where, field_name, expected)
+
+    def obj(
+        self, value: Any, name: str, allowed: Sequence[str], required: Sequence[str] = ()
+    ) -> dict[str, Any]:
+        if not isinstance(value, dict):
+            raise self.fail(name, f"expected an object, got {_kind(value)}")
+        for key in value:
+            if key not in allowed:
+                raise self.fail(
+                    f"{name}.{key}" if name else key,
+                    f"unknown field; expected one of {', '.join(allowed)}",
+                )
+        for key in required:
+            if key not in value:
+                raise self.fail(f"{name}.{key}" if name else key, "required field is missing")
+        return value
+
+    def number(self, value: Any, name: str, *, positive: bool = False, minimum: float | None = None) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(name, f"expected a number, got {_kind(value)}")
+        if not math.isfinite(value):
+            raise self.fail(name, f"expected a finite number, got {value!r}")
+        if positive and not value > 0:
+            raise self.fail(name, f"expected a number > 0, got {value!r}")
+        if minimum is not None and value < minimum:
+            raise self.fail(name, f"expected a number >= {minimum:g}, got {value!r}")
+        return float(value)
+
+    def integer(self, value: Any, name: str, *, minimum: int = 0) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            else:
+                raise self.fail(name, f"expected an integer, got {_kind(value)}")
+        if value < minimum:
+            raise self.fail(name, f"expected an integer >= {minimum}, got {value}")
+        return int(value)
+
+    def string(self, value: Any, name: str) -> str:
+        if not isinstance(value, str):
+            raise self.fail(name, f"expected a string, got {_kind(value)}")
+        return value
+
+    def xy(self, value: Any, name: str) -> tuple[float, float]:
+        if not isinstance(value, list) or len(value) != 2:
+            raise self.fail(name, f"expected a point [x_um, y_um], got {_kind(value)}")
+        return (self.number(value[0], f"{name}[0]"), self.number(value[1], f"{name}[1]"))
+
+    def xy_list(self, value: Any, name: str, minimum: int) -> tuple[tuple[float, float], ...]:
+        if not isinstance(value, list):
+            raise self.fail(name, f"expected a list of points [[x_um, y_um], ...], got {_kind(value)}")
+        if len(value) < minimum:
+            raise self.fail(name, f"expected at least {minimum} point(s), got {len(value)}")
+        return tuple(self.xy(p, f"{name}[{i}]") for i, p in enumerate(value))
+
+
+def _kind(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return f"a boolean ({str(value).lower()})"
+    if isinstance(value, str):
+        return f"a string ({value[:30]!r})"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    if isinstance(value, dict):
+        return "an object"
+    return f"{type(value).__name__} {value!r}"
+
+
+TOP_FIELDS = ("format", "version", "name", "description", "model", "robots", "pushes", "view")
+MODEL_FIELDS = (*PARAM_NAMES, "material")
+ROBOT_FIELDS = ("name", "polyline_um", "pinned")
+PUSH_FIELDS = ("label", "pins", "stress", "release_step")
+STRESS_FIELDS = ("robot", "index", "near_um", "path_um", "path_steps")
+
+
+def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
+    """Validate a parsed scene (a dict as JSON gives it) and build the :class:`Scene`."""
+    c = _Checker(where)
+    top = c.obj(data, "", TOP_FIELDS, required=("format", "version", "robots"))
+    if top["format"] != FORMAT:
+        raise c.fail("format", f"expected {FORMAT!r}, got {top['format']!r}")
+    if isinstance(top["version"], bool) or top["version"] != VERSION:
+        raise c.fail("version", f"expected {VERSION}, got {top['version']!r}")
+    name = c.string(top.get("name", Path(where).stem or "scene"), "name")
+    description = c.string(top.get("description", ""), "description")
+
+    params, material = _model(c, top.get("model", {}))
+    robots = _robots(c, top["robots"], params)
+    counts = {r.name: len(resample_polyline(r.polyline_um, params.rest_length_um)[0]) for r in robots}
+    pinned_now = {r.name: set(r.pinned) for r in robots}
+    raw_pushes = top.get("pushes", [])
+    if not isinstance(raw_pushes, list):
+        raise c.fail("pushes", f"expected a list of pushes, got {_kind(raw_pushes)}")
+    pushes = tuple(
+        _push(c, p, f"pushes[{i}]", counts, pinned_now, len(robots)) for i, p in enumerate(raw_pushes)
+    )
+    view = None
+    if "view" in top:
+        v = c.obj(top["view"], "view", VIEW_FIELDS)
+        view = {}
+        if "center_um" in v:
+            view["center_um"] = list(c.xy(v["center_um"], "view.center_um"))
+        if "span_um" in v:
+            view["span_um"] = c.number(v["span_um"], "view.span_um", positive=True)
+    return Scene(
+        params=params,
+        robots=robots,
+        pushes=pushes,
+        name=name,
+        description=description,
+        material=material,
+        view=view,
+        source=where,
+    )
+
+
+def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]:
+    m = c.obj(raw, "model", MODEL_FIELDS)
+    values: dict[str, Any] = {}
+    defaults = ModelParams()
+    for key in PARAM_NAMES:
+        if key not in m:
+            continue
+        f = f"model.{key}"
+        if key == "reading":
+            values[key] = c.string(m[key], f)
+        elif key in ("substeps", "max_steps"):
+            values[key] = c.integer(m[key], f, minimum=1)
+        elif key in ("threshold", "tolerance_um"):
+            values[key] = c.number(m[key], f, minimum=0)
+        else:
+            values[key] = c.number(m[key], f, positive=True)
+    material = None
+    if "material" in m:
+        if "alpha" in m:
+            raise c.fail("model.material", "give either model.alpha or model.material, not both")
+        mat = c.obj(m["material"], "model.material", MATERIAL_FIELDS, required=MATERIAL_FIELDS)
+        material = {}
+        for key in MATERIAL_FIELDS:
+            f = f"model.material.{key}"
+            material[key] = (
+                c.number(mat[key], f, minimum=-0.999)
+                if key == "poisson_ratio"
+                else c.number(mat[key], f, positive=True)
+            )
+        alpha = material_alpha(
+            material["youngs_modulus_pa"],
+            material["poisson_ratio"],
+            material["density_kg_per_m3"],
+            material["area_um2"],
+            values.get("rest_length_um", defaults.rest_length_um),
+            values.get("dt_s", defaults.dt_s),
+        )
+        if not (math.isfinite(alpha) and 0 < alpha <= 1):
+            raise c.fail(
+                "model.material",
+                f"the paper's formula alpha = E/(2(1+nu)) * dt^2 / (2 A l rho) gives alpha = {alpha:.6g}; "
+                "expected 0 < alpha <= 1 (change dt_s, area or density, or give model.alpha)",
+            )
+        values["alpha"] = alpha
+    try:
+        params = ModelParams(**values)
+    except ValueError as err:
+        field_name, _, expected = str(err).partition(": ")
+        raise c.fail(f"model.{field_name}", expected) from None
+    return params, material
+
+
+def _robots(c: _Checker, raw: Any, params: ModelParams) -> tuple[RobotSpec, ...]:
+    if not isinstance(raw, list) or not raw:
+        raise c.fail("robots", f"expected a non-empty list of robots, got {_kind(raw)}")
+    robots = []
+    names: set[str] = set()
+    for i, r in enumerate(raw):
+        f = f"robots[{i}]"
+        r = c.obj(r, f, ROBOT_FIELDS, required=("polyline_um",))
+        name = c.string(r.get("name", "robot" if len(raw) == 1 else f"robot{i + 1}"), f"{f}.name")
+        if not name:
+            raise c.fail(f"{f}.name", "expected a non-empty name")
+        if name in names:
+            raise c.fail(f"{f}.name", f"expected a unique name, {name!r} is used twice")
+        names.add(name)
+        poly = c.xy_list(r["polyline_um"], f"{f}.polyline_um", minimum=2)
+        try:
+            pts, _ = resample_polyline(poly, params.rest_length_um)
+        except ValueError:
+            raise c.fail(f"{f}.polyline_um", "expected a polyline of positive length") from None
+        pinned = _indices(c, r.get("pinned", []), f"{f}.pinned", len(pts))
+        robots.append(RobotSpec(name, poly, pinned))
+    return tuple(robots)
+
+
+def _indices(c: _Checker, raw: Any, name: str, count: int) -> tuple[int, ...]:
+    if not isinstance(raw, list):
+        raise c.fail(name, f"expected a list of point indices, got {_kind(raw)}")
+    out = []
+    for k, v in enumerate(raw):
+        i = c.integer(v, f"{name}[{k}]")
+        if i >= count:
+            raise c.fail(
+                f"{name}[{k}]", f"expected an index 0..{count - 1} (the robot has {count} points), got {i}"
+            )
+        out.append(i)
+    return tuple(sorted(set(out)))
+
+
+def _push(
+    c: _Checker,
+    raw: Any,
+    f: str,
+    counts: dict[str, int],
+    pinned_now: dict[str, set[int]],
+    n_robots: int,
+) -> PushSpec:
+    p = c.obj(raw, f, PUSH_FIELDS, required=("stress",))
+    label = c.string(p.get("label", ""), f"{f}.label")
+    pins: list[tuple[str, tuple[int, ...]]] = []
+    raw_pins = p.get("pins", [])
+    if not isinstance(raw_pins, list):
+        raise c.fail(f"{f}.pins", f"expected a list of {{robot, pinned}} objects, got {_kind(raw_pins)}")
+    for k, entry in enumerate(raw_pins):
+        fe = f"{f}.pins[{k}]"
+        e = c.obj(entry, fe, ("robot", "pinned"), required=("robot", "pinned"))
+        robot = _robot_name(c, e["robot"], f"{fe}.robot", counts)
+        idx = _indices(c, e["pinned"], f"{fe}.pinned", counts[robot])
+        pins.append((robot, idx))
+        pinned_now[robot] = set(idx)
+    stress_raw = p["stress"]
+    if not isinstance(stress_raw, list) or not stress_raw:
+        raise c.fail(f"{f}.stress", f"expected a non-empty list of stress points, got {_kind(stress_raw)}")
+    stress = []
+    chosen: set[tuple[str, int]] = set()
+    for k, entry in enumerate(stress_raw):
+        fs = f"{f}.stress[{k}]"
+        s = c.obj(entry, fs, STRESS_FIELDS, required=("path_um",))
+        if "robot" in s:
+            robot = _robot_name(c, s["robot"], f"{fs}.robot", counts)
+        elif n_robots == 1:
+            robot = next(iter(counts))
+        else:
+            raise c.fail(f"{fs}.robot", "required field is missing (the scene has several robots)")
+        if ("index" in s) == ("near_um" in s):
+            raise c.fail(fs, "expected exactly one of index or near_um")
+        index = near = None
+        if "index" in s:
+            index = c.integer(s["index"], f"{fs}.index")
+            if index >= counts[robot]:
+                raise c.fail(
+                    f"{fs}.index",
+                    f"expected an index 0..{counts[robot] - 1} "
+                    f"(robot {robot!r} has {counts[robot]} points), got {index}",
+                )
+            if index in pinned_now[robot]:
+                raise c.fail(
+                    f"{fs}.index", f"point {index} of robot {robot!r} is pinned; a stress point must be free"
+                )
+            if (robot, index) in chosen:
+                raise c.fail(
+                    f"{fs}.index", f"point {index} of robot {robot!r} is already a stress point of this push"
+                )
+            chosen.add((robot, index))
+        else:
+            near = c.xy(s["near_um"], f"{fs}.near_um")
+            if len(pinned_now[robot]) >= counts[robot]:
+                raise c.fail(
+                    f"{fs}.near_um", f"every point of robot {robot!r} is pinned; no free point to push"
+                )
+        path = c.xy_list(s["path_um"], f"{fs}.path_um", minimum=1)
+        steps = None
+        if "path_steps" in s:
+            ps = s["path_steps"]
+            if not isinstance(ps, list) or len(ps) != len(path):
+                raise c.fail(
+                    f"{fs}.path_steps", f"expected a list of {len(path)} step numbers, one per waypoint"
+                )
+            steps = tuple(c.integer(v, f"{fs}.path_steps[{j}]") for j, v in enumerate(ps))
+            if any(b < a for a, b in itertools.pairwise(steps)):
+                raise c.fail(f"{fs}.path_steps", "expected non-decreasing step numbers")
+        stress.append(StressSpec(robot=robot, path_um=path, index=index, near_um=near, path_steps=steps))
+    release = c.integer(p.get("release_step", 0), f"{f}.release_step")
+    return PushSpec(stress=tuple(stress), release_step=release, pins=tuple(pins), label=label)
+
+
+def _robot_name(c: _Checker, value: Any, f: str, counts: dict[str, int]) -> str:
+    name = c.string(value, f)
+    if name not in counts:
+        raise c.fail(f, f"expected the name of a robot of this scene ({', '.join(counts)}), got {name!r}")
+    return name
