@@ -14,6 +14,7 @@ compressed spring never pushes).
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -172,12 +173,29 @@ def register_engine(name: str, fn: RelaxFn) -> None:
     _ENGINES[name] = fn
 
 
+_COMPILED_TRIED: list[bool] = []
+
+
+def _load_compiled() -> None:
+    """Import the compiled kernel once (it registers itself when numba is there).
+
+    Imported lazily so that importing sim_core stays fast and never needs numba.
+    """
+    if _COMPILED_TRIED:
+        return
+    _COMPILED_TRIED.append(True)
+    with contextlib.suppress(ImportError):
+        from . import kernel  # noqa: F401
+
+
 def get_engine(name: str = "auto") -> RelaxFn:
     """The kernel called ``name``; ``"auto"`` is the fastest one available.
 
     Every engine gives the same results as ``"plain"`` to 1e-9 um (tested),
     so ``"auto"`` never changes a prediction beyond that.
     """
+    if name in ("auto", "compiled") and "compiled" not in _ENGINES:
+        _load_compiled()
     if name == "auto":
         return _ENGINES.get("compiled", relax_plain)
     try:

@@ -1,0 +1,187 @@
+"""The compiled relaxation kernel (numba): the same sweep as ``relax_plain``, fast.
+
+:func:`relax_compiled` has the signature of :func:`sim_core.relax.relax_plain`
+and does the same floating-point operations in the same order (``sqrt``,
+not ``hypot``; no fastmath, so no reassociation or fused multiply-add), so
+its results equal the plain path's to the last bit in practice, and to
+1e-9 um as the tests require. Importing this module registers it as the
+``"compiled"`` engine, which ``get_engine("auto")`` then picks.
+
+Compiled code is cached on disk (``cache=True``): numba writes it to
+``__pycache__`` beside this file, or, when that folder is not writable (an
+installed read-only copy), to a per-user cache folder (``NUMBA_CACHE_DIR``
+when set, else numba's own user cache directory). A cache entry is only used
+by the same numba version on the same CPU model; otherwise the first call
+compiles again (a few seconds). :func:`compile_status` tells which case
+applies so a front end can say "compiling" instead of looking frozen, and
+:func:`warm_up` does the compile (or the load) up front.
+
+Without numba this module still imports: :func:`compile_status` says
+``"unavailable"``, :func:`warm_up` does nothing, no engine is registered and
+``get_engine("auto")`` gives the plain path.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .relax import SweepPlan, register_engine
+
+try:
+    import numba
+except ImportError:  # the plain path still works; see compile_status()
+    numba = None
+
+
+def _sweep_py(
+    positions: np.ndarray,
+    point: np.ndarray,
+    inner: np.ndarray,
+    outer: np.ndarray,
+    rest_inner: np.ndarray,
+    limit_inner: np.ndarray,
+    rest_outer: np.ndarray,
+    limit_outer: np.ndarray,
+    alpha: float,
+    substeps: int,
+    two_sided: bool,
+) -> None:
+    # Statement for statement the loop body of relax_plain; keep them in step.
+    n = point.shape[0]
+    for _ in range(substeps):
+        for k in range(n):
+            p = point[k]
+            q = inner[k]
+            px = positions[p, 0]
+            py = positions[p, 1]
+            dx = positions[q, 0] - px
+            dy = positions[q, 1] - py
+            d = math.sqrt(dx * dx + dy * dy)
+            s = d - rest_inner[k]
+            if s > limit_inner[k]:
+                f = alpha * s / d
+                px = px + f * dx
+                py = py + f * dy
+            o = outer[k]
+            if two_sided and o >= 0:
+                dx = positions[o, 0] - px
+                dy = positions[o, 1] - py
+                d = math.sqrt(dx * dx + dy * dy)
+                s = d - rest_outer[k]
+                if s > limit_outer[k]:
+                    f = alpha * s / d
+                    px = px + f * dx
+                    py = py + f * dy
+            positions[p, 0] = px
+            positions[p, 1] = py
+
+
+_sweep = numba.njit(cache=True, fastmath=False, nogil=True)(_sweep_py) if numba is not None else None
+
+
+def relax_compiled(
+    positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, two_sided: bool
+) -> None:
+    """Run ``substeps`` outward sweeps over ``plan``, updating ``positions`` (P, 2, um) in place.
+
+    Same contract and results as :func:`sim_core.relax.relax_plain`. Arguments
+    are normalised to one type signature (C-contiguous float64 positions,
+    int64 / float64 plan arrays, Python scalars) so a single compiled
+    specialisation serves every call and the on-disk cache always matches.
+    """
+    if len(plan) == 0:
+        return
+    work = positions
+    if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
+        work = np.ascontiguousarray(positions, dtype=np.float64).copy()
+    _sweep(
+        work,
+        plan.point,
+        plan.inner,
+        plan.outer,
+        plan.rest_inner,
+        plan.limit_inner,
+        plan.rest_outer,
+        plan.limit_outer,
+        float(alpha),
+        int(substeps),
+        bool(two_sided),
+    )
+    if work is not positions:
+        positions[...] = work
+
+
+def _tiny_plan() -> tuple[np.ndarray, SweepPlan]:
+    """A three-point chain, stress point 0, in the canonical argument types."""
+    positions = np.array([[0.0, 1.0], [5.0, 0.0], [10.0, 0.0]])
+    i64 = np.int64
+    f64 = np.float64
+    plan = SweepPlan(
+        point=np.array([1, 2], dtype=i64),
+        inner=np.array([0, 1], dtype=i64),
+        outer=np.array([2, -1], dtype=i64),
+        rest_inner=np.array([5.0, 5.0], dtype=f64),
+        rest_outer=np.array([5.0, 0.0], dtype=f64),
+        limit_inner=np.array([0.25, 0.25], dtype=f64),
+        limit_outer=np.array([0.25, 0.0], dtype=f64),
+    )
+    return positions, plan
+
+
+def _signature() -> tuple[object, ...]:
+    positions, plan = _tiny_plan()
+    args = (
+        positions,
+        plan.point,
+        plan.inner,
+        plan.outer,
+        plan.rest_inner,
+        plan.limit_inner,
+        plan.rest_outer,
+        plan.limit_outer,
+        0.5,
+        1,
+        True,
+    )
+    return tuple(numba.typeof(a) for a in args)
+
+
+def compile_status() -> str:
+    """Whether the kernel can run now without a compile pause.
+
+    ``"cached"``: already compiled in this process, or the on-disk cache holds
+    an entry for this source, this numba version and this CPU (loading it
+    takes well under a second). ``"needs-compile"``: the first call compiles
+    (a few seconds). ``"unavailable"``: numba is not installed; the plain
+    path is used.
+    """
+    if _sweep is None:
+        return "unavailable"
+    if _sweep.signatures:
+        return "cached"
+    try:
+        # numba's own FunctionCache: the index is {} when missing or stale (source changed),
+        # and the key holds the argument types and the CPU (name and features).
+        cache = _sweep._cache
+        index = cache._cache_file._load_index()
+        key = cache._index_key(_signature(), _sweep.targetctx.codegen())
+    except Exception:  # numba's private cache API changed: assume a compile
+        return "needs-compile"
+    return "cached" if key in index else "needs-compile"
+
+
+def warm_up() -> None:
+    """Compile the kernel, or load it from the disk cache, by running it on a tiny chain.
+
+    Does nothing when numba is unavailable.
+    """
+    if _sweep is None:
+        return
+    positions, plan = _tiny_plan()
+    relax_compiled(positions, plan, 0.5, 1, True)
+
+
+if _sweep is not None:
+    register_engine("compiled", relax_compiled)
