@@ -80,29 +80,35 @@ def build_plan(
     point are left out (nothing drives them). Returns the plan and the
     robots it covers.
     """
-    rows: list[tuple[int, int, int]] = []
+    # Each stress point s owns the points up to the midpoint to its neighbouring stress
+    # points (ties to the lower index, as nearest_stress), so its two sides are ranges;
+    # built with NumPy because a live drag on 10,000 points plans every mouse press.
+    point_parts: list[np.ndarray] = []
+    inner_parts: list[np.ndarray] = []
+    outer_parts: list[np.ndarray] = []
     involved: list[RobotSlice] = []
     for robot in state.robots:
         own = sorted(s for s in stress if robot.start <= s < robot.stop)
         if not own:
             continue
         involved.append(robot)
-        owner = {p: nearest_stress(p, own) for p in range(robot.start, robot.stop)}
-        for s in own:
-            for direction in (1, -1):
-                p = s + direction
-                while robot.start <= p < robot.stop and owner[p] == s and p not in own:
-                    outer = p + direction
-                    if not robot.start <= outer < robot.stop:
-                        outer = -1
-                    if not state.pinned[p]:
-                        rows.append((p, p - direction, outer))
-                    p += direction
-    point = np.array([r[0] for r in rows], dtype=np.int64)
-    inner = np.array([r[1] for r in rows], dtype=np.int64)
-    outer = np.array([r[2] for r in rows], dtype=np.int64)
-    rest_inner = np.array([state.rest_um[min(p, q)] for p, q, _ in rows], dtype=np.float64)
-    rest_outer = np.array([state.rest_um[min(p, o)] if o >= 0 else 0.0 for p, _, o in rows], dtype=np.float64)
+        for k, s in enumerate(own):
+            hi = robot.stop - 1 if k + 1 == len(own) else (s + own[k + 1]) // 2
+            lo = robot.start if k == 0 else (own[k - 1] + s) // 2 + 1
+            for direction, side in ((1, np.arange(s + 1, hi + 1)), (-1, np.arange(s - 1, lo - 1, -1))):
+                side = side[~state.pinned[side]]
+                outer = side + direction
+                outer[(outer < robot.start) | (outer >= robot.stop)] = -1
+                point_parts.append(side)
+                inner_parts.append(side - direction)
+                outer_parts.append(outer)
+    point = np.concatenate([np.zeros(0, dtype=np.int64), *point_parts]).astype(np.int64)
+    inner = np.concatenate([np.zeros(0, dtype=np.int64), *inner_parts]).astype(np.int64)
+    outer = np.concatenate([np.zeros(0, dtype=np.int64), *outer_parts]).astype(np.int64)
+    # Spring (i, i + 1) has rest length rest_um[i]; no outer neighbour: rest 0.
+    rest_inner = state.rest_um[np.minimum(point, inner)].astype(np.float64)
+    has_outer = outer >= 0
+    rest_outer = np.where(has_outer, state.rest_um[np.minimum(point, np.where(has_outer, outer, point))], 0.0)
     plan = SweepPlan(
         point=point,
         inner=inner,

@@ -22,7 +22,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from .chain import ChainState
-from .relax import nearest_stress
 
 ROLE_NAMES = ("passive", "active", "threshold", "stress")
 PASSIVE, ACTIVE, THRESHOLD, STRESS = range(4)
@@ -39,35 +38,41 @@ def classify(
 
     ``start`` and ``current`` are (P, 2) positions in um at the push's start
     and now; ``stress`` the push's stress points (flat indices).
+
+    Each stress point owns the points nearer to it than to the robot's other
+    stress points (a tie goes to the lower index, as
+    :func:`sim_core.relax.nearest_stress`), so its side toward a neighbouring
+    stress point ends at their midpoint. Vectorised per side (called every
+    frame of a live drag on chains of 10,000 points); the tests check it
+    against the point-by-point definition.
     """
     roles = np.full(len(start), PASSIVE, dtype=np.int8)
     u = current - start
     du = np.diff(u, axis=0)
     rel = np.sqrt(du[:, 0] * du[:, 0] + du[:, 1] * du[:, 1])
-    limit = threshold * state.rest_um[:-1]
+    # exceeds[i]: spring (i, i + 1) moved by more than its deadband (False across robots: NaN rest).
+    exceeds = rel > threshold * state.rest_um[:-1]
     threshold_points: list[int] = []
     for robot in state.robots:
         own = sorted(s for s in stress if robot.start <= s < robot.stop)
-        for s in own:
+        for k, s in enumerate(own):
             roles[s] = STRESS
-        for s in own:
-            for direction in (1, -1):
-                side: list[int] = []
-                p = s + direction
-                while robot.start <= p < robot.stop and p not in own and nearest_stress(p, own) == s:
-                    side.append(p)
-                    p += direction
-                last = -1
-                prev = s
-                for k, q in enumerate(side):
-                    spring = min(prev, q)
-                    if rel[spring] > limit[spring]:
-                        last = k
-                    prev = q
-                if last >= 0:
-                    roles[side[:last]] = ACTIVE
-                    roles[side[last]] = THRESHOLD
-                    threshold_points.append(side[last])
+            # Outward (+1): points s+1 .. hi, their springs toward s are s .. hi-1.
+            hi = robot.stop - 1 if k + 1 == len(own) else (s + own[k + 1]) // 2
+            hit = np.flatnonzero(exceeds[s:hi])
+            if hit.size:
+                t = s + 1 + int(hit[-1])
+                roles[s + 1 : t] = ACTIVE
+                roles[t] = THRESHOLD
+                threshold_points.append(t)
+            # Outward (-1): points s-1 .. lo, their springs toward s are s-1 .. lo.
+            lo = robot.start if k == 0 else (own[k - 1] + s) // 2 + 1
+            hit = np.flatnonzero(exceeds[lo:s])
+            if hit.size:
+                t = lo + int(hit[0])
+                roles[t + 1 : s] = ACTIVE
+                roles[t] = THRESHOLD
+                threshold_points.append(t)
     return roles, sorted(threshold_points)
 
 
