@@ -1,0 +1,191 @@
+"""``python main.py replay SCENE.json [SCENE2.json ...] --out DIR``: headless replay.
+
+Runs every push of each scene with SDL's dummy driver (no window, nothing
+asked) and writes, per scene, into DIR (or DIR/<scene name>/ for several
+scenes): result.json, final.csv, push-NN.csv, push-NN.png, final.png, and
+with --figure figure.png/.svg/.pdf, with --frames frames/*.png and
+animation.gif. Everything is built in a temporary folder beside DIR and
+moved in at the end, so bad input leaves DIR as it was.
+
+Exit status: 0 all pushes stationary, 1 some push hit the step limit (all
+files still written), 2 bad input (nothing written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from sim_core.errors import InputError
+from sim_core.relax import get_engine
+from sim_core.scene import Scene
+
+from .headless_env import use_headless_sdl
+from .progress import Progress
+
+# Names of files a replay writes that depend on the run's length: an older
+# replay's extra ones are removed from DIR when a new replay is moved in.
+STALE_OUTPUTS = r"push-\d+\.(csv|png)|frame-\d+\.png"
+
+EPILOG = """\
+files written (per scene):
+  result.json        final points per robot; per push: steps, stationary, reason,
+                     stress and threshold points, roles; model parameters
+  final.csv          robot,index,x_um,y_um after the last push
+  push-NN.csv        robot,index,x_um,y_um,displacement_um,role at the end of push NN
+  push-NN.png        the state after push NN (sandbox renderer), with its path and
+                     a ghost of the shape before it
+  final.png          the final state
+  figure.png/.svg/.pdf  (--figure) matplotlib report figure, axes in um
+  frames/frame-NNNNN.png, animation.gif  (--frames) every time step
+
+exit status: 0 converged, 1 a push stopped at the step limit (files still
+written), 2 bad input (one-line error; the output folder is left as it was)
+"""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The replay command's options."""
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.epilog = EPILOG
+    parser.add_argument("scenes", nargs="+", metavar="SCENE.json", help="scene file(s) to replay")
+    parser.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="output folder (created if missing); with several scenes one subfolder per scene name",
+    )
+    parser.add_argument("--figure", action="store_true", help="also write a matplotlib report figure")
+    parser.add_argument(
+        "--frames", action="store_true", help="also write every time step as PNG frames and an animated GIF"
+    )
+    parser.add_argument(
+        "--engine",
+        default="auto",
+        metavar="auto|plain",
+        help="relaxation kernel (default auto: the fastest available; all give the same results)",
+    )
+
+
+@dataclass
+class SceneOutput:
+    """What was written for one scene (for the summary)."""
+
+    name: str
+    folder: Path
+    files: list[str] = field(default_factory=list)
+    not_converged: list[str] = field(default_factory=list)
+
+
+def folder_names(scenes: list[Scene], paths: list[str]) -> list[str]:
+    """One distinct, file-system-safe subfolder name per scene (its scene name)."""
+    names: list[str] = []
+    for scene, path in zip(scenes, paths):
+        base = re.sub(r"[^A-Za-z0-9._-]+", "_", scene.name).strip("._") or Path(path).stem or "scene"
+        name, n = base, 2
+        while name in names:
+            name, n = f"{base}-{n}", n + 1
+        names.append(name)
+    return names
+
+
+def check_engine(name: str) -> None:
+    """Raise :class:`InputError` unless ``name`` is a known relaxation engine."""
+    try:
+        get_engine(name)
+    except ValueError as err:
+        raise InputError("command line", "--engine", f"expected auto or a known engine: {err}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Replay the scenes; return the exit status."""
+    use_headless_sdl()
+    from sim_core.scene import load_scene
+
+    from .staging import staged_dir
+
+    check_engine(args.engine)
+    scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
+    names = folder_names(scenes, args.scenes)
+    single = len(scenes) == 1
+    out = Path(args.out)
+    outputs: list[SceneOutput] = []
+    with staged_dir(out, stale=STALE_OUTPUTS) as tmp:
+        progress = Progress()
+        try:
+            for n, (scene, name) in enumerate(zip(scenes, names)):
+                folder = tmp if single else tmp / name
+                folder.mkdir(exist_ok=True)
+                label = scene.name if single else f"scene {n + 1}/{len(scenes)} {scene.name}"
+                output = SceneOutput(scene.name, out if single else out / name)
+                replay_scene(scene, folder, args, progress, label, output)
+                outputs.append(output)
+        finally:
+            progress.close()
+    return report(outputs)
+
+
+def replay_scene(
+    scene: Scene, folder: Path, args: argparse.Namespace, progress: Progress, label: str, output: SceneOutput
+) -> None:
+    """Run one scene and write its files into ``folder``; note them in ``output``."""
+    from sim_core.runner import run_scene
+
+    from .export import push_file_stem, write_final_csv, write_push_csv, write_result_json
+    from .snapshots import framed_view, write_snapshots
+
+    n_push = len(scene.pushes)
+    done = [0]
+    on_frame = None
+    if progress.enabled:
+
+        def on_frame(k: int, step: int, _pos: object) -> None:
+            progress.update(f"{label}: push {k + 1}/{n_push}, step {step}, {done[0]} push(es) done")
+
+    def on_push(k: int, _result: object) -> None:
+        done[0] = k + 1
+        progress.update(f"{label}: {done[0]}/{n_push} push(es) done", force=True)
+
+    result = run_scene(scene, keep_frames=args.frames, on_frame=on_frame, on_push=on_push, engine=args.engine)
+    progress.update(f"{label}: writing files", force=True)
+    files = output.files
+    files += ["result.json", "final.csv"]
+    write_result_json(folder / "result.json", result)
+    write_final_csv(folder / "final.csv", result)
+    for k in range(n_push):
+        name = f"{push_file_stem(k)}.csv"
+        write_push_csv(folder / name, result, k)
+        files.append(name)
+    view = framed_view(result)
+    files += write_snapshots(folder, result, view)
+    if args.figure:
+        from .figure import save_figure, shape_figure
+
+        files += save_figure(shape_figure(result), folder / "figure")
+    if args.frames:
+        from .frames import write_frames
+
+        written = write_frames(folder, result, view)
+        files += [f"frames/ ({len(written) - 1} PNG frames)", written[-1]]
+    for k, (spec, push) in enumerate(zip(scene.pushes, result.pushes)):
+        if not push.stationary:
+            what = f" ({spec.label})" if spec.label else ""
+            output.not_converged.append(
+                f"push {k + 1}{what} stopped at the step limit after {push.steps} steps "
+                f"(model.max_steps = {scene.params.max_steps}) without becoming stationary"
+            )
+
+
+def report(outputs: list[SceneOutput]) -> int:
+    """Print where the files are and whether every push converged; return the exit status."""
+    status = 0
+    for output in outputs:
+        print(f"{output.name}: wrote {', '.join(output.files)}")
+        print(f"  into {output.folder} ({output.folder.absolute()})")
+        for problem in output.not_converged:
+            print(f"warning: {output.name}: {problem}; results written, not converged", file=sys.stderr)
+            status = 1
+    return status
