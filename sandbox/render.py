@@ -8,6 +8,7 @@ point and passive points, each in its own colour, with a legend.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -76,8 +77,20 @@ class RenderFrame:
     title: str = ""
 
 
+DENSE_SPACING_PX = 5.0
+"""Below this mean spacing between neighbouring points (px) a robot is drawn as
+coloured line runs instead of one circle per point: the circles would overlap
+anyway, and 10,000 circle calls per frame are too slow for a live view."""
+
+LEGEND_MARGIN_PX = 10
+
+
 def draw_frame(surface: pygame.Surface, view: View, frame: RenderFrame, *, legend: bool = True) -> None:
-    """Draw grid, axes, scale bar, robots, roles, paths and legend on ``surface``."""
+    """Draw grid, axes, scale bar, robots, roles, paths and legend on ``surface``.
+
+    The legend goes to the corner of the view that covers the fewest robot
+    points, so it never hides the part of the robot being looked at.
+    """
     surface.fill(BACKGROUND)
     draw_grid(surface, view)
     if frame.target is not None and len(frame.target) >= 2:
@@ -88,41 +101,82 @@ def draw_frame(surface: pygame.Surface, view: View, frame: RenderFrame, *, legen
     for path in frame.paths:
         if len(path) >= 2:
             _polyline(surface, view, path, PATH, 1)
-        for p in view.to_px(path):
-            pygame.draw.circle(surface, PATH, p, 3, 1)
+        px_path = view.to_px(path)
+        if len(px_path) <= 200:
+            for p in px_path:
+                pygame.draw.circle(surface, PATH, p, 3, 1)
     radius = int(max(2, min(6, view.px_per_um * 0.8)))
     for r in frame.robots:
-        pts = frame.positions[r.start : r.stop]
-        _polyline(surface, view, pts, ROBOT_LINE, 2)
-        px = view.to_px(pts)
-        roles = frame.roles[r.start : r.stop] if frame.roles is not None else None
-        for k, p in enumerate(px):
-            role = int(roles[k]) if roles is not None else PASSIVE
-            big = role in (STRESS, THRESHOLD)
-            pygame.draw.circle(surface, ROLE_COLOURS[role], p, radius + (2 if big else 0))
-        if frame.pinned is not None:
-            for k in np.flatnonzero(frame.pinned[r.start : r.stop]):
-                x, y = px[k]
-                pygame.draw.rect(
-                    surface,
-                    PIN,
-                    pygame.Rect(int(x) - radius - 2, int(y) - radius - 2, 2 * radius + 5, 2 * radius + 5),
-                    2,
-                )
+        _draw_robot(surface, view, frame, r, radius)
     if frame.hover is not None:
         pygame.draw.circle(surface, HOVER, view.to_px(frame.positions[frame.hover]), radius + 5, 2)
     draw_scale_bar(surface, view)
     if frame.title:
         surface.blit(font(22).render(frame.title, True, (30, 30, 30)), (10, 8))
     if legend:
-        draw_legend(surface, frame)
+        draw_legend(surface, frame, view)
+
+
+def _draw_robot(surface: pygame.Surface, view: View, frame: RenderFrame, r: RobotSlice, radius: int) -> None:
+    pts = frame.positions[r.start : r.stop]
+    px = view.to_px(pts)
+    roles = frame.roles[r.start : r.stop] if frame.roles is not None else None
+    if len(px) >= 2:
+        step = np.diff(px, axis=0)
+        spacing = float(np.sqrt((step * step).sum(axis=1)).mean())
+    else:
+        spacing = np.inf
+    if spacing >= DENSE_SPACING_PX:
+        _polyline_px(surface, px, ROBOT_LINE, 2)
+        if roles is None:
+            for p in px:
+                pygame.draw.circle(surface, ROLE_COLOURS[PASSIVE], p, radius)
+        else:
+            for p, role in zip(px, roles.tolist()):
+                big = role in (STRESS, THRESHOLD)
+                pygame.draw.circle(surface, ROLE_COLOURS[role], p, radius + (2 if big else 0))
+    else:
+        # Dense: one polyline per run of equal roles; stress and threshold points still get a dot.
+        width = 4
+        if roles is None:
+            _polyline_px(surface, px, ROLE_COLOURS[PASSIVE], width)
+        else:
+            cuts = np.flatnonzero(np.diff(roles)) + 1
+            bounds = [0, *cuts.tolist(), len(px)]
+            for a, b in itertools.pairwise(bounds):
+                role = int(roles[a])
+                # Each run includes the next run's first point so the line has no gaps.
+                seg = px[a : min(b + 1, len(px))]
+                colour = ROLE_COLOURS[ACTIVE if role == THRESHOLD else role]
+                _polyline_px(surface, seg, colour, width)
+            for k in np.flatnonzero((roles == STRESS) | (roles == THRESHOLD)).tolist():
+                pygame.draw.circle(surface, ROLE_COLOURS[int(roles[k])], px[k], radius + 2)
+    if frame.pinned is not None:
+        for k in np.flatnonzero(frame.pinned[r.start : r.stop]).tolist():
+            x, y = px[k]
+            pygame.draw.rect(
+                surface,
+                PIN,
+                pygame.Rect(int(x) - radius - 2, int(y) - radius - 2, 2 * radius + 5, 2 * radius + 5),
+                2,
+            )
 
 
 def _polyline(
     surface: pygame.Surface, view: View, pts_um: np.ndarray, colour: tuple[int, int, int], width: int
 ) -> None:
     if len(pts_um) >= 2:
-        pygame.draw.lines(surface, colour, False, view.to_px(pts_um).tolist(), width)
+        _polyline_px(surface, view.to_px(pts_um), colour, width)
+
+
+def _polyline_px(surface: pygame.Surface, px: np.ndarray, colour: tuple[int, int, int], width: int) -> None:
+    if len(px) >= 2:
+        # Clamp far-off points: SDL's line drawing misbehaves with huge coordinates.
+        pygame.draw.lines(surface, colour, False, np.clip(px, -1e5, 1e5).tolist(), width)
+
+
+AXIS_BAND_PX = 20
+"""Height of the band at the bottom that holds the x labels; nothing else goes there."""
 
 
 def draw_grid(surface: pygame.Surface, view: View) -> None:
@@ -144,30 +198,36 @@ def draw_grid(surface: pygame.Surface, view: View) -> None:
     for k in range(int(np.floor(x0 / major)), int(np.ceil(x1 / major)) + 1):
         x = view.to_px((k * major, 0.0))[0]
         img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
-        surface.blit(img, (x + 3, h - 18))
+        surface.blit(img, (x + 3, h - 16))
     for k in range(int(np.floor(y0 / major)), int(np.ceil(y1 / major)) + 1):
         y = view.to_px((0.0, k * major))[1]
+        if y > h - AXIS_BAND_PX - 4:
+            continue  # keep the bottom band for the x labels
         img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
         surface.blit(img, (4, y - 14))
-    surface.blit(label_font.render("x, y in um", True, AXIS_TEXT), (w - 80, h - 34))
 
 
 def draw_scale_bar(surface: pygame.Surface, view: View) -> None:
-    """A scale bar of a round length (um) at the bottom right."""
+    """A scale bar of a round length (um) at the bottom right, on its own white box
+    above the x-label band, so it never overlaps the axis labels."""
     w, h = view.size_px
     length = nice_step(120.0 / view.px_per_um)
     px = length * view.px_per_um
-    x1, y = w - 20, h - 44
+    text = font(18).render(f"{_fmt(length)} um   (axes in um)", True, (20, 20, 20))
+    box_w = max(px, text.get_width()) + 20
+    box = pygame.Rect(int(w - box_w - 10), int(h - AXIS_BAND_PX - 46), int(box_w), 42)
+    pygame.draw.rect(surface, (255, 255, 255), box)
+    pygame.draw.rect(surface, (180, 180, 180), box, 1)
+    x1, y = box.right - 10, box.bottom - 10
     x0 = x1 - px
     pygame.draw.line(surface, (20, 20, 20), (x0, y), (x1, y), 3)
     pygame.draw.line(surface, (20, 20, 20), (x0, y - 5), (x0, y + 5), 2)
     pygame.draw.line(surface, (20, 20, 20), (x1, y - 5), (x1, y + 5), 2)
-    img = font(18).render(f"{_fmt(length)} um", True, (20, 20, 20))
-    surface.blit(img, ((x0 + x1) / 2 - img.get_width() / 2, y - 22))
+    surface.blit(text, (box.right - 10 - text.get_width(), box.top + 5))
 
 
-def draw_legend(surface: pygame.Surface, frame: RenderFrame) -> None:
-    """The role colours (and pins, paths, ghosts, target when shown), top right."""
+def legend_entries(frame: RenderFrame) -> list[tuple[tuple[int, int, int], str]]:
+    """(colour, label) of every legend line for ``frame``."""
     entries = [(ROLE_COLOURS[c], ROLE_LABELS[c]) for c in (STRESS, ACTIVE, THRESHOLD, PASSIVE)]
     if frame.pinned is not None and frame.pinned.any():
         entries.append((PIN, "pinned"))
@@ -177,16 +237,54 @@ def draw_legend(surface: pygame.Surface, frame: RenderFrame) -> None:
         entries.append((GHOST, "before push"))
     if frame.target is not None:
         entries.append((TARGET, "target"))
+    return entries
+
+
+def legend_rect(surface: pygame.Surface, frame: RenderFrame, view: View | None = None) -> pygame.Rect:
+    """Where the legend goes: the candidate corner covering the fewest robot points.
+
+    Candidates are top right, top left (below the title) and bottom left
+    (above the x labels); ties keep that order. Without a view, top right.
+    """
     f = font(18)
+    entries = legend_entries(frame)
     width = max(f.size(label)[0] for _, label in entries) + 34
-    x = surface.get_width() - width - 10
-    box = pygame.Rect(x, 8, width, 20 * len(entries) + 8)
+    height = 20 * len(entries) + 8
+    w, h = surface.get_size()
+    m = LEGEND_MARGIN_PX
+    candidates = [
+        pygame.Rect(w - width - m, 8, width, height),
+        pygame.Rect(m, 34, width, height),
+        pygame.Rect(m + 30, h - AXIS_BAND_PX - height - 4, width, height),
+    ]
+    if view is None or len(frame.positions) == 0:
+        return candidates[0]
+    px = view.to_px(frame.positions)
+
+    def covered(rect: pygame.Rect) -> int:
+        pad = 8  # points just outside the box are hidden by their own radius
+        inside = (
+            (px[:, 0] >= rect.left - pad)
+            & (px[:, 0] <= rect.right + pad)
+            & (px[:, 1] >= rect.top - pad)
+            & (px[:, 1] <= rect.bottom + pad)
+        )
+        return int(inside.sum())
+
+    counts = [covered(c) for c in candidates]
+    return candidates[counts.index(min(counts))]
+
+
+def draw_legend(surface: pygame.Surface, frame: RenderFrame, view: View | None = None) -> None:
+    """The role colours (and pins, paths, ghosts, target when shown) in a box."""
+    f = font(18)
+    box = legend_rect(surface, frame, view)
     pygame.draw.rect(surface, (255, 255, 255), box)
     pygame.draw.rect(surface, (180, 180, 180), box, 1)
-    for k, (colour, label) in enumerate(entries):
-        cy = 22 + 20 * k
-        pygame.draw.circle(surface, colour, (x + 14, cy), 6)
-        surface.blit(f.render(label, True, (30, 30, 30)), (x + 26, cy - 7))
+    for k, (colour, label) in enumerate(legend_entries(frame)):
+        cy = box.top + 14 + 20 * k
+        pygame.draw.circle(surface, colour, (box.left + 14, cy), 6)
+        surface.blit(f.render(label, True, (30, 30, 30)), (box.left + 26, cy - 7))
 
 
 def _fmt(value: float) -> str:

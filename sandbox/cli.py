@@ -1,0 +1,106 @@
+"""``python main.py sandbox [SCENE.json]``: the interactive sandbox's command line."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from sim_core.errors import InputError
+
+DEFAULT_SCENE = Path(__file__).resolve().parents[1] / "assets" / "scenes" / "fig2a.json"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="scene file (default: the Fig. 2A scene)"
+    )
+    parser.add_argument(
+        "--screenshots",
+        type=Path,
+        default=Path("screenshots"),
+        metavar="DIR",
+        help="folder for screenshots (P key); default screenshots/",
+    )
+    parser.add_argument(
+        "--scale", type=float, default=1.0, metavar="S", help="screenshot scale, 0.25 to 8 (default 1)"
+    )
+    parser.add_argument(
+        "--save",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="where Ctrl+S saves (default: SCENE.session.json in the current folder)",
+    )
+    recover = parser.add_mutually_exclusive_group()
+    recover.add_argument(
+        "--recover",
+        dest="recover",
+        action="store_const",
+        const=True,
+        default=None,
+        help="restore the recovery file of unsaved pushes without asking",
+    )
+    recover.add_argument(
+        "--no-recover",
+        dest="recover",
+        action="store_const",
+        const=False,
+        help="ignore any recovery file (it stays until the next finished push)",
+    )
+    parser.add_argument(
+        "--size", default="1280x780", metavar="WxH", help="window size in px (default 1280x780)"
+    )
+    parser.add_argument(
+        "--state-file",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="the small state file (help shown once); default under the user's config folder",
+    )
+    parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise InputError("--size", "", f"expected WIDTHxHEIGHT in px, e.g. 1280x780, got {text!r}") from None
+    if w < 640 or h < 480:
+        raise InputError("--size", "", f"expected at least 640x480, got {text!r}")
+    return (w, h)
+
+
+def options_from_args(args: argparse.Namespace) -> object:
+    """The :class:`sandbox.app.AppOptions` for parsed arguments (InputError if bad)."""
+    from .app import AppOptions
+
+    if not 0.25 <= args.scale <= 8:
+        raise InputError("--scale", "", f"expected a number from 0.25 to 8, got {args.scale:g}")
+    from sim_core.relax import get_engine
+
+    try:
+        get_engine(args.engine)
+    except ValueError as err:
+        raise InputError("--engine", "", str(err)) from None
+    return AppOptions(
+        size=_size(args.size),
+        screenshots=args.screenshots,
+        screenshot_scale=args.scale,
+        save_path=args.save,
+        state_file=args.state_file,
+        recover=args.recover,
+        engine=args.engine,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    from sim_core.scene import load_scene
+
+    load_scene(args.scene)  # a bad scene is a one-line error before any window opens
+    options = options_from_args(args)
+    from .app import SandboxApp
+
+    app = SandboxApp(args.scene, options)  # type: ignore[arg-type]
+    return app.run()

@@ -1,0 +1,150 @@
+"""The one table of the sandbox's keys and mouse actions.
+
+The app dispatches key presses through :func:`action_for_key`, the help
+overlay lists :data:`CONTROLS`, and the README's key table is generated from
+it (:func:`markdown_table`; a test keeps the README in step), so the keys a
+user reads about are always the keys that work.
+
+Run ``python -m sandbox.controls`` to print the README table.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pygame
+
+CTRL = pygame.KMOD_CTRL
+SHIFT = pygame.KMOD_SHIFT
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key chord: a pygame key code and the modifiers it needs (CTRL, SHIFT)."""
+
+    code: int
+    mods: int = 0
+
+    @property
+    def label(self) -> str:
+        """How the help overlay and README spell the chord, e.g. ``Ctrl+S``."""
+        name = pygame.key.name(self.code)
+        name = _KEY_NAMES.get(name, name.upper() if len(name) == 1 else name.title())
+        parts = []
+        if self.mods & CTRL:
+            parts.append("Ctrl")
+        if self.mods & SHIFT:
+            parts.append("Shift")
+        return "+".join([*parts, name])
+
+
+_KEY_NAMES = {
+    "space": "Space",
+    "return": "Enter",
+    "escape": "Esc",
+    "left": "Left",
+    "right": "Right",
+    "up": "Up",
+    "down": "Down",
+    "[": "[",
+    "]": "]",
+    "=": "=",
+    "-": "-",
+    "f1": "F1",
+    "home": "Home",
+    "tab": "Tab",
+}
+
+
+@dataclass(frozen=True)
+class Control:
+    """A row of the table: an action, what triggers it, and what it does.
+
+    ``keys`` are dispatched by :func:`action_for_key`; ``mouse`` describes a
+    mouse gesture, which the app handles itself (listed here so that the help
+    and the README name it).
+    """
+
+    action: str
+    description: str
+    keys: tuple[Key, ...] = ()
+    mouse: str = ""
+
+    @property
+    def trigger(self) -> str:
+        """The keys and/or mouse gesture as one label, e.g. ``H / F1``."""
+        labels = [k.label for k in self.keys]
+        if self.mouse:
+            labels.append(self.mouse)
+        return " / ".join(labels)
+
+
+K = pygame
+CONTROLS: tuple[Control, ...] = (
+    Control("push", "push a point: it follows the cursor at the model's speed", mouse="left-drag"),
+    Control("pin", "pin or unpin the point under the cursor", mouse="Shift+left-click"),
+    Control("pan_drag", "pan the view", mouse="right-drag"),
+    Control("zoom_wheel", "zoom at the cursor", mouse="wheel"),
+    Control("help", "show or hide this help", (Key(K.K_h), Key(K.K_F1))),
+    Control("pause", "pause or resume stepping", (Key(K.K_SPACE),)),
+    Control("step", "one time step (while paused)", (Key(K.K_o),)),
+    Control("run", "run the current push to stationary", (Key(K.K_RETURN),)),
+    Control("faster", "more time steps per frame", (Key(K.K_EQUALS), Key(K.K_PLUS))),
+    Control("slower", "fewer time steps per frame", (Key(K.K_MINUS),)),
+    Control("undo", "undo the last push (positions and pins)", (Key(K.K_z, CTRL),)),
+    Control("redo", "redo a push", (Key(K.K_y, CTRL), Key(K.K_z, CTRL | SHIFT))),
+    Control("reset", "reset to the scene's initial state (clears the pushes)", (Key(K.K_r),)),
+    Control("prev_scene", "previous scene of assets/scenes/", (Key(K.K_LEFTBRACKET),)),
+    Control("next_scene", "next scene of assets/scenes/", (Key(K.K_RIGHTBRACKET),)),
+    Control("save", "save the scene with its pushes", (Key(K.K_s, CTRL),)),
+    Control("screenshot", "save a PNG of the view (no panel)", (Key(K.K_p),)),
+    Control("frame", "frame the whole scene", (Key(K.K_HOME), Key(K.K_f))),
+    Control("zoom_in", "zoom in at the view's centre", (Key(K.K_z),)),
+    Control("zoom_out", "zoom out at the view's centre", (Key(K.K_x),)),
+    Control("pan_left", "pan left", (Key(K.K_LEFT),)),
+    Control("pan_right", "pan right", (Key(K.K_RIGHT),)),
+    Control("pan_up", "pan up", (Key(K.K_UP),)),
+    Control("pan_down", "pan down", (Key(K.K_DOWN),)),
+    Control("toggle_path", "show or hide the stress point's path", (Key(K.K_t),)),
+    Control("toggle_ghosts", "show or hide outlines of the shape before each push", (Key(K.K_g),)),
+    Control("toggle_target", "show or hide the target shape (with --target)", (Key(K.K_k),)),
+    Control("toggle_ui", "show or hide the panel", (Key(K.K_TAB),)),
+    Control("quit", "quit (the recovery file keeps unsaved pushes)", (Key(K.K_ESCAPE),)),
+)
+
+ACTIONS = tuple(c.action for c in CONTROLS)
+
+
+def action_for_key(key: int, mods: int) -> str | None:
+    """The action bound to a key press with modifiers ``mods``, or None.
+
+    Ctrl and Shift must match the chord exactly (Ctrl+Z is undo, Z zooms in,
+    Ctrl+Shift+Z redoes); other modifiers (Alt, Num Lock...) are ignored.
+    """
+    want = (CTRL if mods & CTRL else 0) | (SHIFT if mods & SHIFT else 0)
+    for control in CONTROLS:
+        for k in control.keys:
+            if k.code == key and k.mods == want:
+                return control.action
+    # '+' is typed with Shift on most layouts; accept the chord without the Shift too.
+    if want == SHIFT:
+        return action_for_key(key, 0) if key in (pygame.K_EQUALS, pygame.K_PLUS) else None
+    return None
+
+
+def help_lines() -> list[tuple[str, str]]:
+    """(trigger, description) per control, in table order, for the help overlay."""
+    return [(c.trigger, c.description) for c in CONTROLS]
+
+
+def markdown_table() -> str:
+    """The controls as a Markdown table (the README's copy is checked against it)."""
+    rows = ["| keys / mouse | action |", "|---|---|"]
+    for trigger, description in help_lines():
+        cells = " / ".join(f"`{part}`" for part in trigger.split(" / "))
+        rows.append(f"| {cells} | {description} |")
+    return "\n".join(rows) + "\n"
+
+
+if __name__ == "__main__":
+    print(markdown_table(), end="")

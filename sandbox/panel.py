@@ -1,0 +1,149 @@
+"""The side panel (pygame_gui): scene picker, buttons, steps per frame, parameters.
+
+The panel only reads and writes values; the app decides what a button does,
+through the same action names as the keys of :mod:`sandbox.controls`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import pygame
+import pygame_gui
+from pygame_gui.elements import UIButton, UIDropDownMenu, UILabel, UIPanel, UITextEntryLine
+
+from sim_core.params import READINGS, ModelParams
+
+PANEL_WIDTH = 300
+
+# (button label, action) rows; the actions are those of sandbox.controls.
+BUTTON_ROWS: tuple[tuple[tuple[str, str], ...], ...] = (
+    (("Pause", "pause"), ("Step", "step"), ("Run", "run")),
+    (("Undo", "undo"), ("Redo", "redo"), ("Reset", "reset")),
+    (("Save", "save"), ("Shot", "screenshot"), ("Help", "help")),
+    (("Path", "toggle_path"), ("Ghosts", "toggle_ghosts"), ("Frame", "frame")),
+)
+
+
+@dataclass(frozen=True)
+class ParamField:
+    """A numeric parameter entry: ModelParams field, label with units, parser."""
+
+    name: str
+    label: str
+    integer: bool = False
+
+
+PARAM_FIELDS = (
+    ParamField("alpha", "stiffness alpha (0-1]"),
+    ParamField("threshold", "threshold (x rest length)"),
+    ParamField("rest_length_um", "rest length (um)"),
+    ParamField("substeps", "sub-steps N per step", integer=True),
+    ParamField("speed_um_per_s", "speed (um/s)"),
+)
+
+
+class Panel:
+    """The widgets, laid out in a column at the right of the window."""
+
+    def __init__(self, manager: pygame_gui.UIManager, rect: pygame.Rect, scene_names: list[str]) -> None:
+        self.manager = manager
+        self.panel = UIPanel(rect, manager=manager)
+        w = rect.width - 20
+        y = 8
+        UILabel(pygame.Rect(10, y, w, 22), "Scene (assets/scenes)", manager, container=self.panel)
+        y += 24
+        self.scene_names = scene_names
+        self.scene_menu = UIDropDownMenu(
+            scene_names or ["(none)"],
+            scene_names[0] if scene_names else "(none)",
+            pygame.Rect(10, y, w, 30),
+            manager,
+            container=self.panel,
+        )
+        y += 40
+        self.buttons: dict[pygame_gui.core.UIElement, str] = {}
+        bw = (w - 10) // 3
+        for row in BUTTON_ROWS:
+            for k, (label, action) in enumerate(row):
+                b = UIButton(pygame.Rect(10 + k * (bw + 5), y, bw, 30), label, manager, container=self.panel)
+                self.buttons[b] = action
+            y += 34
+        y += 4
+        self.steps_label = UILabel(pygame.Rect(10, y, w - 80, 30), "", manager, container=self.panel)
+        for k, (label, action) in enumerate((("-", "slower"), ("+", "faster"))):
+            b = UIButton(pygame.Rect(w - 65 + k * 37, y, 34, 30), label, manager, container=self.panel)
+            self.buttons[b] = action
+        y += 40
+        UILabel(pygame.Rect(10, y, w, 22), "Model parameters", manager, container=self.panel)
+        y += 26
+        UILabel(pygame.Rect(10, y, 110, 30), "reading", manager, container=self.panel)
+        self.reading_menu = UIDropDownMenu(
+            list(READINGS), READINGS[0], pygame.Rect(125, y, w - 115, 30), manager, container=self.panel
+        )
+        y += 34
+        self.entries: dict[str, UITextEntryLine] = {}
+        for f in PARAM_FIELDS:
+            UILabel(pygame.Rect(10, y, 180, 30), f.label, manager, container=self.panel)
+            self.entries[f.name] = UITextEntryLine(
+                pygame.Rect(195, y, w - 185, 30), manager, container=self.panel
+            )
+            y += 34
+        self.apply_button = UIButton(
+            pygame.Rect(10, y + 4, w, 30), "Apply parameters", manager, container=self.panel
+        )
+        self.buttons[self.apply_button] = "apply_params"
+
+    def show_params(self, params: ModelParams) -> None:
+        """Fill the entries with ``params``."""
+        for f in PARAM_FIELDS:
+            value = getattr(params, f.name)
+            self.entries[f.name].set_text(str(value) if f.integer else f"{value:.6g}")
+        if self.reading_menu.selected_option[0] != params.reading:
+            rect = self.reading_menu.relative_rect
+            container = self.reading_menu.ui_container
+            self.reading_menu.kill()
+            self.reading_menu = UIDropDownMenu(
+                list(READINGS), params.reading, rect, self.manager, container=container
+            )
+
+    def read_params(self, current: ModelParams) -> ModelParams:
+        """The parameters the entries hold; ValueError naming the field if one is bad."""
+        values: dict[str, object] = {"reading": self.reading_menu.selected_option[0]}
+        for f in PARAM_FIELDS:
+            text = self.entries[f.name].get_text().strip()
+            try:
+                value: float | int = int(text) if f.integer else float(text)
+            except ValueError:
+                kind = "an integer" if f.integer else "a number"
+                raise ValueError(f"{f.label}: expected {kind}, got {text!r}") from None
+            if not f.integer and not math.isfinite(value):
+                raise ValueError(f"{f.label}: expected a finite number, got {text!r}")
+            values[f.name] = value
+        try:
+            return current.with_changes(**values)
+        except ValueError as err:
+            raise ValueError(str(err)) from None
+
+    def set_steps_per_frame(self, n: int) -> None:
+        self.steps_label.set_text(f"steps per frame: {n}")
+
+    def select_scene(self, name: str) -> None:
+        """Show ``name`` as the picked scene without sending an event."""
+        if name not in self.scene_names or self.scene_menu.selected_option[0] == name:
+            return
+        rect = self.scene_menu.relative_rect
+        container = self.scene_menu.ui_container
+        self.scene_menu.kill()
+        self.scene_menu = UIDropDownMenu(self.scene_names, name, rect, self.manager, container=container)
+
+    def focused_entry(self) -> bool:
+        """True while a text entry has the keyboard (keys then go to it, not to the app)."""
+        return any(e.is_focused for e in self.entries.values())
+
+    def set_visible(self, visible: bool) -> None:
+        if visible:
+            self.panel.show()
+        else:
+            self.panel.hide()
