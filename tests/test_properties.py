@@ -1,0 +1,177 @@
+"""Property tests of the engine over random robots, pushes and parameters (both readings).
+
+Each example builds one or two robots from random polylines (coincident
+points allowed), pins some points, pushes one or several stress points along
+random paths (zero-length paths allowed) and runs the push to its end with a
+small step limit, so every example ends quickly whatever it does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from sim_core import READINGS, ChainState, ModelParams, PushRun, resample_polyline
+from sim_core.push import STOP_REASONS
+
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+coord = st.floats(min_value=-60.0, max_value=60.0, allow_nan=False, allow_infinity=False)
+xy = st.tuples(coord, coord)
+
+
+@st.composite
+def polylines(draw, max_vertices: int = 5) -> list[tuple[float, float]]:
+    """2..max_vertices vertices; some repeat the previous one (coincident points)."""
+    first = draw(xy)
+    out = [first]
+    for _ in range(draw(st.integers(1, max_vertices - 1))):
+        out.append(out[-1] if draw(st.booleans()) and len(out) > 1 else draw(xy))
+    return out
+
+
+@st.composite
+def model_params(draw, reading=None, threshold=None) -> ModelParams:
+    return ModelParams(
+        reading=draw(st.sampled_from(READINGS)) if reading is None else reading,
+        rest_length_um=draw(st.floats(2.0, 15.0)),
+        alpha=draw(st.floats(0.05, 1.0)),
+        threshold=draw(st.sampled_from([0.0, 0.01, 0.05, 0.3])) if threshold is None else threshold,
+        substeps=draw(st.integers(1, 12)),
+        speed_um_per_s=draw(st.floats(1.0, 100.0)),
+        max_steps=draw(st.integers(1, 60)),
+    )
+
+
+@dataclass
+class Case:
+    params: ModelParams
+    robots: list[tuple[str, list[tuple[float, float]], list[int]]]
+    stress: list[int]
+    paths: list[list[tuple[float, float]]]
+
+    def state(self) -> ChainState:
+        return ChainState.from_polylines(self.robots, self.params.rest_length_um)
+
+    def run(self, keep_frames: bool = True):
+        state = self.state()
+        push = PushRun(state, self.params, self.stress, keep_frames=keep_frames)
+        for k, path in enumerate(self.paths):
+            for point in path:
+                push.add_waypoint(k, point)
+        return state, push.run()
+
+
+@st.composite
+def cases(draw, *, reading=None, threshold=None, n_robots=(1, 2), n_stress=(1, 3), pins=True) -> Case:
+    params = draw(model_params(reading=reading, threshold=threshold))
+    robots = []
+    counts = []
+    for r in range(draw(st.integers(*n_robots))):
+        poly = draw(polylines())
+        try:
+            count = len(resample_polyline(poly, params.rest_length_um)[0])
+        except ValueError:  # no positive length: the scene loader rejects such a robot
+            assume(False)
+        robots.append([f"r{r}", poly, []])
+        counts.append(count)
+    total = sum(counts)
+    stress = draw(
+        st.lists(st.integers(0, total - 1), min_size=n_stress[0], max_size=n_stress[1], unique=True)
+    )
+    if pins:
+        free = [i for i in range(total) if i not in stress]
+        pinned = draw(st.lists(st.sampled_from(free), max_size=4, unique=True)) if free else []
+        start = 0
+        for robot, count in zip(robots, counts):
+            robot[2] = [p - start for p in pinned if start <= p < start + count]
+            start += count
+    state = ChainState.from_polylines([tuple(r) for r in robots], params.rest_length_um)
+    paths = []
+    for s in stress:
+        here = tuple(state.positions[s])
+        # An empty list of waypoints, the point's own position, or random waypoints.
+        kind = draw(st.sampled_from(["none", "here", "random"]))
+        if kind == "none":
+            paths.append([])
+        elif kind == "here":
+            paths.append([here, here])
+        else:
+            paths.append(draw(st.lists(xy, min_size=1, max_size=3)))
+    return Case(params, [tuple(r) for r in robots], stress, paths)
+
+
+@SETTINGS
+@given(cases())
+def test_results_are_finite_pins_hold_and_runs_end(case):
+    state, result = case.run()
+    assert result.reason in STOP_REASONS
+    assert 1 <= result.steps <= case.params.max_steps
+    pinned = state.pinned
+    for frame in [*result.frames, result.final]:
+        assert np.isfinite(frame).all()
+        assert np.array_equal(frame[pinned], result.start[pinned])
+    assert np.isfinite(result.displacement_um).all()
+    assert set(result.roles.tolist()) <= {0, 1, 2, 3}
+
+
+@SETTINGS
+@given(cases())
+def test_same_input_gives_bit_identical_results(case):
+    _, first = case.run()
+    _, second = case.run()
+    assert (first.steps, first.reason) == (second.steps, second.reason)
+    assert len(first.frames) == len(second.frames)
+    for a, b in zip(first.frames, second.frames):
+        assert a.tobytes() == b.tobytes()
+    assert first.roles.tobytes() == second.roles.tobytes()
+    assert first.threshold_points == second.threshold_points
+
+
+@SETTINGS
+@given(
+    cases(reading="follow", n_robots=(1, 2), n_stress=(1, 1), pins=False),
+    st.sampled_from([0.01, 0.05, 0.3]),
+)
+def test_follow_single_stress_point_ends_within_threshold(case, threshold):
+    """Under follow, one stress point and no pins, a push ends with every spring within the deadband."""
+    params = case.params.with_changes(threshold=threshold, max_steps=100_000)
+    case = Case(params, case.robots, case.stress, case.paths)
+    state, result = case.run(keep_frames=False)
+    assert result.reason == "within_threshold", (result.steps, result.reason)
+    lengths = state.spring_lengths()
+    for robot in state.robots:
+        if robot.start <= case.stress[0] < robot.stop:
+            sl = slice(robot.start, robot.stop - 1)
+            rest = state.rest_um[sl]
+            assert (lengths[sl] - rest <= threshold * rest).all()
+
+
+@SETTINGS
+@given(cases(threshold=0.0), st.integers(1, 5))
+def test_threshold_zero_coincident_points_and_zero_paths_end(case, max_steps):
+    """Threshold 0, coincident polyline points and zero-length paths: no crash, no hang."""
+    params = case.params.with_changes(max_steps=max_steps)
+    _, result = Case(params, case.robots, case.stress, [[] for _ in case.stress]).run()
+    assert result.reason in STOP_REASONS and result.steps <= max_steps
+    assert np.isfinite(result.final).all()
+
+
+def test_coincident_robot_points_do_not_divide_by_zero():
+    """Two mass points on top of each other (a folded robot) relax without NaN under both readings."""
+    for reading in READINGS:
+        params = ModelParams(reading=reading, threshold=0.0, max_steps=50)
+        state = ChainState.from_polylines([("r", [(0.0, 0.0), (10.0, 0.0), (0.0, 0.0)], [])], 5.0)
+        # The fold puts points 1 and 3 on each other; also put point 2 on point 1,
+        # so that a spring has zero length (the distance the pull divides by).
+        assert np.array_equal(state.positions[1], state.positions[3])
+        state.positions[2] = state.positions[1]
+        push = PushRun(state, params, [3])
+        push.add_waypoint(0, (5.0, 5.0))
+        result = push.run()
+        assert np.isfinite(result.final).all() and result.reason in STOP_REASONS
+        assert not math.isnan(float(result.displacement_um.max()))
