@@ -65,8 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--engine",
         default="auto",
-        metavar="auto|plain",
-        help="relaxation kernel (default auto: the fastest available; all give the same results)",
+        metavar="auto|plain|compiled",
+        help="relaxation kernel (default auto: the compiled one where numba is installed, else plain)",
     )
 
 
@@ -183,8 +183,9 @@ def report(outputs: list[SceneOutput]) -> int:
     """Print where the files are and whether every push converged; return the exit status."""
     status = 0
     for output in outputs:
-        print(f"{output.name}: wrote {', '.join(output.files)}")
-        print(f"  into {output.folder} ({output.folder.absolute()})")
+        state = "not converged" if output.not_converged else "converged"
+        print(f"{output.name}: {state}; files in {output.folder} ({output.folder.absolute()}):")
+        print(f"  {', '.join(output.files)}")
         for problem in output.not_converged:
             print(f"warning: {output.name}: {problem}; results written, not converged", file=sys.stderr)
             status = 1

@@ -92,7 +92,7 @@ def final_frame(result: SceneResult) -> RenderFrame:
         pinned=result.state.pinned,
         paths=paths,
         ghosts=[result.initial],
-        title=f"{result.scene.name}: final state ({len(result.pushes)} push(es), {state})",
+        title=f"{result.scene.name}: final state ({_count(len(result.pushes), 'push')}, {state})",
     )
 
 
@@ -140,3 +140,7 @@ def write_snapshots(
     save_png(os.path.join(folder, "final.png"), render(view, final_frame(result)))
     names.append("final.png")
     return names
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}es" if noun.endswith("sh") else f"{n} {noun}s"
