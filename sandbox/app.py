@@ -8,6 +8,7 @@ measured for the HUD (FPS, engine milliseconds); it never drives the model.
 
 from __future__ import annotations
 
+import gc
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -101,6 +102,10 @@ class SandboxApp:
         if not prefs.get("help_seen"):
             files.write_state(state_file, {**prefs, "help_seen": True})
         self.open_scene(Path(scene_path), save_path=self.options.save_path, startup=True)
+        # Move everything loaded so far (numba, pygame_gui, the scene) out of the garbage
+        # collector's sight: full collections then stay short and do not stall frames.
+        gc.collect()
+        gc.freeze()
 
     # ------------------------------------------------------------ start-up
     def _warm_kernel(self) -> None:

@@ -84,6 +84,11 @@ anyway, and 10,000 circle calls per frame are too slow for a live view."""
 
 LEGEND_MARGIN_PX = 10
 
+MAX_LINE_POINTS = 1500
+"""A polyline with more vertices than twice this is thinned before drawing (see
+:func:`_decimate`): handing SDL 10,000 vertices costs more in Python lists than the
+sub-pixel detail is worth."""
+
 
 def draw_frame(surface: pygame.Surface, view: View, frame: RenderFrame, *, legend: bool = True) -> None:
     """Draw grid, axes, scale bar, robots, roles, paths and legend on ``surface``.
@@ -170,9 +175,26 @@ def _polyline(
 
 
 def _polyline_px(surface: pygame.Surface, px: np.ndarray, colour: tuple[int, int, int], width: int) -> None:
+    if len(px) > 2 * MAX_LINE_POINTS:
+        px = _decimate(px)
     if len(px) >= 2:
         # Clamp far-off points: SDL's line drawing misbehaves with huge coordinates.
         pygame.draw.lines(surface, colour, False, np.clip(px, -1e5, 1e5).tolist(), width)
+
+
+def _decimate(px: np.ndarray) -> np.ndarray:
+    """Thin a dense screen polyline (n, 2) px: keep every k-th vertex and both ends.
+
+    k is chosen so that at most about :data:`MAX_LINE_POINTS` vertices remain;
+    a vertex dropped lies between kept ones along the chain, so on a chain
+    whose points are a pixel or less apart the picture changes by at most a
+    few pixels.
+    """
+    k = int(np.ceil(len(px) / MAX_LINE_POINTS))
+    keep = px[::k]
+    if (len(px) - 1) % k:
+        keep = np.concatenate([keep, px[-1:]])
+    return keep
 
 
 AXIS_BAND_PX = 20
