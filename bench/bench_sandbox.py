@@ -112,7 +112,8 @@ def main() -> int:
     parser.add_argument("--frames", type=int, default=120)
     parser.add_argument("--steps-per-frame", type=int, default=1)
     parser.add_argument("--engine", default="auto")
-    parser.add_argument("--lengths", default=",".join(str(int(v)) for v in LENGTHS_UM), help="robot lengths, um")
+    lengths = ",".join(str(int(v)) for v in LENGTHS_UM)
+    parser.add_argument("--lengths", default=lengths, help="robot lengths, um, comma-separated")
     args = parser.parse_args()
     print("command:", " ".join([Path(sys.executable).name, *sys.argv]))
     print(machine())
@@ -122,14 +123,15 @@ def main() -> int:
         print("compiled kernel:", kernel.compile_status())
     except ImportError:
         print("compiled kernel: not present (plain engine)")
-    print(f"engine {args.engine}, {args.steps_per_frame} time step(s) per frame, {args.frames} frames of drag")
+    print(f"engine {args.engine}, {args.steps_per_frame} time step(s)/frame, {args.frames} frames of drag")
     print(f"{'points':>7} {'median ms':>10} {'p95 ms':>8} {'engine median ms':>17}  target")
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         for length in (float(v) for v in args.lengths.split(",")):
             r = bench_one(scene_file(tmp, length), args.frames, args.steps_per_frame, args.engine, tmp)
             verdict = "median < 16 ms: " + ("yes" if r["median"] < 16 else "NO")
-            print(f"{r['points']:>7} {r['median']:>10.2f} {r['p95']:>8.2f} {r['engine_median']:>17.2f}  {verdict}")
+            row = f"{r['points']:>7} {r['median']:>10.2f} {r['p95']:>8.2f} {r['engine_median']:>17.2f}"
+            print(f"{row}  {verdict}")
     return 0
 
 
