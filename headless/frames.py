@@ -20,7 +20,7 @@ from sandbox.view import View
 from sim_core.atomic import atomic_write_with
 from sim_core.runner import SceneResult
 
-from .snapshots import final_frame, pinned_per_push, render, save_png, step_frame
+from .snapshots import final_frame, pinned_per_push, render, step_frame
 
 GIF_MAX_FRAMES = 400
 GIF_WIDTH_PX = 640
@@ -30,7 +30,9 @@ GIF_NAME = "animation.gif"
 
 def write_frames(folder: str | os.PathLike[str], result: SceneResult, view: View) -> list[str]:
     """Write ``frames/frame-NNNNN.png`` (the initial state, then every time step
-    of every push) and ``animation.gif`` into ``folder``; return the names written."""
+    of every push, then the final state) and ``animation.gif`` into ``folder``,
+    which must be a staging folder (see :mod:`headless.staging`); return the
+    names written."""
     if any(p.frames is None for p in result.pushes):
         raise ValueError("write_frames needs a run with keep_frames=True")
     out_dir = os.path.join(folder, FRAMES_DIR)
@@ -41,7 +43,10 @@ def write_frames(folder: str | os.PathLike[str], result: SceneResult, view: View
 
     def emit(surface: pygame.Surface) -> None:
         name = f"frame-{len(names):05d}.png"
-        save_png(os.path.join(out_dir, name), surface)
+        # Plain save, not atomic_write: frames go into the replay's staging folder,
+        # which is moved into place only when complete, and a per-file fsync for
+        # thousands of frames would cost seconds.
+        pygame.image.save(surface, os.path.join(out_dir, name))
         names.append(f"{FRAMES_DIR}/{name}")
         surfaces.append(_small(surface))
 

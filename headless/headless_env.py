@@ -20,12 +20,3 @@ def use_headless_sdl() -> None:
     os.environ["SDL_VIDEODRIVER"] = "dummy"
     os.environ["SDL_AUDIODRIVER"] = "dummy"
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-
-
-def init_pygame_headless() -> None:
-    """Set the dummy drivers and initialise the pygame parts drawing needs (fonts)."""
-    use_headless_sdl()
-    import pygame
-
-    if not pygame.font.get_init():
-        pygame.font.init()

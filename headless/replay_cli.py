@@ -95,6 +95,7 @@ def folder_names(scenes: list[Scene], paths: list[str]) -> list[str]:
 def check_engine(name: str) -> None:
     """Raise :class:`InputError` unless ``name`` is a known relaxation engine."""
     try:
+        get_engine("auto")  # loads the compiled kernel if it can, so it is among the known ones
         get_engine(name)
     except ValueError as err:
         raise InputError("command line", "--engine", f"expected auto or a known engine: {err}") from None
@@ -169,7 +170,7 @@ def replay_scene(
         from .frames import write_frames
 
         written = write_frames(folder, result, view)
-        files += [f"frames/ ({len(written) - 1} PNG frames)", written[-1]]
+        files += [f"frames/ ({len(written) - 1} PNG)", written[-1]]
     for k, (spec, push) in enumerate(zip(scene.pushes, result.pushes)):
         if not push.stationary:
             what = f" ({spec.label})" if spec.label else ""

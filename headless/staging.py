@@ -57,6 +57,8 @@ def staged_dir(target: str | os.PathLike[str], *, stale: str = "", option: str =
     dest = Path(target)
     base = check_writable_dir(dest, option)
     anchor = base if not dest.exists() else dest.absolute().parent
+    if not os.access(anchor, os.W_OK | os.X_OK):
+        anchor = dest.absolute()  # e.g. --out . in a folder whose parent is not ours: stage inside
     try:
         tmp = Path(tempfile.mkdtemp(prefix=f".{dest.absolute().name}.", suffix=".tmp", dir=anchor))
     except OSError as err:
