@@ -159,10 +159,17 @@ def scene_from_text(text: str, where: str = "<scene>") -> Scene:
 
 
 def parse_json(text: str, where: str) -> Any:
-    """Strict JSON: no NaN/Infinity, no duplicate keys; errors name the line."""
+    """JSON without duplicate keys; syntax errors name the line.
+
+    ``NaN``, ``Infinity`` and ``-Infinity`` (which JSON does not allow) are
+    read as floats on purpose: every value of a scene then goes through its
+    field's check, which rejects a non-finite number *naming the field*
+    (``model.alpha: expected a finite number, got nan``) instead of only
+    saying that the file contains a NaN somewhere.
+    """
 
     def no_constants(name: str) -> Any:
-        raise _JsonValueError(f"{name} is not a number JSON allows")
+        return float(name)
 
     def no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
         out: dict[str, Any] = {}
