@@ -27,8 +27,9 @@ from sim_core.scene import Scene, load_scene, save_scene
 
 from . import controls, files
 from .panel import PANEL_WIDTH, Panel
-from .render import RenderFrame, draw_frame, font
+from .render import TARGET, RenderFrame, draw_frame, draw_polyline, font
 from .session import Session
+from .target import TargetDistance, load_target
 from .view import View
 
 STATUS_HEIGHT = 44
@@ -53,6 +54,7 @@ class AppOptions:
     recover: bool | None = None
     engine: str | RelaxFn = "auto"
     steps_per_frame: int = 1
+    target: str | None = None
 
 
 class SandboxApp:
@@ -79,7 +81,7 @@ class SandboxApp:
         self.show_path = True
         self.show_ghosts = True
         self.show_target = True
-        self.target: np.ndarray | None = None  # a target polyline (um) once shape metrics exist
+        self.targets: TargetDistance | None = None
         self.hover: int | None = None
         self.dragging = False
         self.panning_from: tuple[int, int] | None = None
@@ -146,6 +148,14 @@ class SandboxApp:
         self.scene_path = path
         self.save_path = save_path or files.default_save_path(path)
         self.recovery = files.recovery_path(self.save_path)
+        if self.options.target is not None:
+            try:
+                self.targets = TargetDistance(load_target(self.options.target, scene))
+            except InputError as err:
+                if startup:
+                    raise
+                self.targets = None
+                self.message = f"target not shown for {path.name}: {err}"
         self.session = Session(scene, engine=self.options.engine, on_push=self._write_recovery)
         self.dragging = False
         self.hover = None
@@ -188,6 +198,8 @@ class SandboxApp:
         """Fit the whole scene in the view (the scene's own view box if it has one)."""
         self.view.size_px = self._view_size()
         pts = self.session.state.positions
+        if self.targets is not None:
+            pts = np.concatenate([pts, *self.targets.targets.values()])
         self.view.frame(pts)
         v = (scene.view if scene is not None else None) or {}
         if "center_um" in v:
@@ -280,13 +292,13 @@ class SandboxApp:
                 k = self.pick(pos, free_only=False)
                 if k is not None:
                     pinned = self.session.toggle_pin(k)
-                    self.message = (
-                        f"point {k} {'pinned' if pinned else 'unpinned'} (applies from the next push)"
-                    )
+                    what = "pinned" if pinned else "unpinned"
+                    self.message = f"point {k} {what} (recorded with the next push)"
                 return
             k = self.pick(pos, free_only=True)
             if k is not None:
                 self.running_to_end = False
+                self.message = ""
                 self.session.begin_push(k)
                 self.dragging = True
         elif event.button == 3:
@@ -388,7 +400,7 @@ class SandboxApp:
         elif action == "reset":
             self.dragging = False
             s.reset()
-            self.message = "reset to the initial state"
+            self.message = f"reset to the initial state ({len(s.redo_stack)} push(es) to redo with Ctrl+Y)"
             self._write_recovery(s)
         elif action in ("prev_scene", "next_scene"):
             self._next_scene(-1 if action == "prev_scene" else 1)
@@ -409,6 +421,10 @@ class SandboxApp:
             self.show_path = not self.show_path
         elif action == "toggle_ghosts":
             self.show_ghosts = not self.show_ghosts
+        elif action == "toggle_target":
+            self.show_target = not self.show_target
+            if self.targets is None:
+                self.message = "no target: start with --target CSV (or a name from assets/targets/)"
         elif action == "toggle_ui":
             self.show_ui = not self.show_ui
             self.panel.set_visible(self.show_ui)
@@ -477,12 +493,14 @@ class SandboxApp:
         return self.save_path
 
     def _write_recovery(self, session: Session) -> None:
-        """Keep the recovery file equal to the recorded pushes (none: no file)."""
+        """Keep the recovery file equal to the recorded pushes.
+
+        With no push recorded (all undone, or reset) the file is left as it was:
+        it then holds more than the screen, never less.
+        """
         try:
             if session.history:
                 save_scene(session.recorded_scene(), self.recovery)
-            else:
-                self.recovery.unlink(missing_ok=True)
         except OSError as err:
             self.message = f"could not write the recovery file {self.recovery}: {err.strerror}"
 
@@ -516,15 +534,24 @@ class SandboxApp:
             pinned=s.state.pinned,
             paths=[path] if path is not None and len(path) >= 2 else [],
             ghosts=s.ghosts() if self.show_ghosts else [],
-            target=self.target if self.show_target else None,
+            target=self._first_target() if self.show_target else None,
             hover=self.hover,
             title=f"{s.scene.name}  ({s.params.reading}, alpha {s.params.alpha:g})",
         )
+
+    def _first_target(self) -> np.ndarray | None:
+        if self.targets is None:
+            return None
+        return next(iter(self.targets.targets.values()))
 
     def draw(self) -> None:
         self.screen.fill((255, 255, 255))
         area = self.screen.subsurface(pygame.Rect((0, 0), self.view.size_px))
         draw_frame(area, self.view, self.render_frame())
+        if self.targets is not None and self.show_target:
+            # RenderFrame holds one target; the other robots' targets are drawn the same way here.
+            for extra in list(self.targets.targets.values())[1:]:
+                draw_polyline(area, self.view, extra, TARGET, 3)
         self._draw_status()
         if self.help_visible:
             self._draw_help(area)
@@ -542,10 +569,13 @@ class SandboxApp:
         if self.paused:
             state = f"PAUSED - {state}"
         hud = (
-            f"FPS {self.fps:4.0f} | points {len(s.state.positions)} | active {active} | "
-            f"push steps {s.push_steps()} | engine {self.engine_ms:5.1f} ms/frame | "
-            f"{self.steps_per_frame} step(s)/frame | pushes {len(s.history)}"
+            f"FPS {self.fps:.0f} | points {len(s.state.positions)} | active {active} | "
+            f"push steps {s.push_steps()} | engine {self.engine_ms:.1f} ms/frame | "
+            f"{self.steps_per_frame} step/frame | pushes {len(s.history)}"
         )
+        if self.targets is not None:
+            d = self.targets.distance(s.state)
+            hud += f" | target: mean {d.mean_um:.2f} um ({d.mean_pct:.1f} %), max {d.max_um:.1f} um"
         return state + (f"  -  {self.message}" if self.message else ""), hud
 
     def _draw_status(self) -> None:
@@ -553,7 +583,7 @@ class SandboxApp:
         bar = pygame.Rect(0, h - STATUS_HEIGHT, self.view.size_px[0], STATUS_HEIGHT)
         self.screen.fill((235, 235, 232), bar)
         line, hud = self.status_lines()
-        f = font(20)
+        f = font(19)
         self.screen.blit(f.render(line[:200], True, (20, 20, 20)), (8, bar.top + 4))
         self.screen.blit(f.render(hud, True, (70, 70, 70)), (8, bar.top + 24))
 

@@ -58,6 +58,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="PATH",
         help="the small state file (help shown once); default under the user's config folder",
     )
+    parser.add_argument(
+        "--target",
+        metavar="CSV",
+        default=None,
+        help="a target shape (x_um,y_um CSV, or a name of assets/targets/) drawn under the robot, "
+        "with the live shape distance; K toggles it",
+    )
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
 
 
@@ -91,6 +98,7 @@ def options_from_args(args: argparse.Namespace) -> object:
         state_file=args.state_file,
         recover=args.recover,
         engine=args.engine,
+        target=args.target,
     )
 
 
@@ -98,7 +106,11 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     from sim_core.scene import load_scene
 
-    load_scene(args.scene)  # a bad scene is a one-line error before any window opens
+    scene = load_scene(args.scene)  # bad input is a one-line error before any window opens
+    if args.target is not None:
+        from .target import load_target
+
+        load_target(args.target, scene)
     options = options_from_args(args)
     from .app import SandboxApp
 

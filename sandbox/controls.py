@@ -93,7 +93,7 @@ CONTROLS: tuple[Control, ...] = (
     Control("slower", "fewer time steps per frame", (Key(K.K_MINUS),)),
     Control("undo", "undo the last push (positions and pins)", (Key(K.K_z, CTRL),)),
     Control("redo", "redo a push", (Key(K.K_y, CTRL), Key(K.K_z, CTRL | SHIFT))),
-    Control("reset", "reset to the scene's initial state (clears the pushes)", (Key(K.K_r),)),
+    Control("reset", "reset to the scene's initial state (redo replays the pushes)", (Key(K.K_r),)),
     Control("prev_scene", "previous scene of assets/scenes/", (Key(K.K_LEFTBRACKET),)),
     Control("next_scene", "next scene of assets/scenes/", (Key(K.K_RIGHTBRACKET),)),
     Control("save", "save the scene with its pushes", (Key(K.K_s, CTRL),)),

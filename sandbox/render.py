@@ -99,13 +99,13 @@ def draw_frame(surface: pygame.Surface, view: View, frame: RenderFrame, *, legen
     surface.fill(BACKGROUND)
     draw_grid(surface, view)
     if frame.target is not None and len(frame.target) >= 2:
-        _polyline(surface, view, frame.target, TARGET, 3)
+        draw_polyline(surface, view, frame.target, TARGET, 3)
     for ghost in frame.ghosts:
         for r in frame.robots:
-            _polyline(surface, view, ghost[r.start : r.stop], GHOST, 1)
+            draw_polyline(surface, view, ghost[r.start : r.stop], GHOST, 1)
     for path in frame.paths:
         if len(path) >= 2:
-            _polyline(surface, view, path, PATH, 1)
+            draw_polyline(surface, view, path, PATH, 1)
         px_path = view.to_px(path)
         if len(px_path) <= 200:
             for p in px_path:
@@ -167,9 +167,10 @@ def _draw_robot(surface: pygame.Surface, view: View, frame: RenderFrame, r: Robo
             )
 
 
-def _polyline(
+def draw_polyline(
     surface: pygame.Surface, view: View, pts_um: np.ndarray, colour: tuple[int, int, int], width: int
 ) -> None:
+    """A polyline given in um, drawn through ``view`` (thinned if very dense)."""
     if len(pts_um) >= 2:
         _polyline_px(surface, view.to_px(pts_um), colour, width)
 
@@ -223,8 +224,8 @@ def draw_grid(surface: pygame.Surface, view: View) -> None:
         surface.blit(img, (x + 3, h - 16))
     for k in range(int(np.floor(y0 / major)), int(np.ceil(y1 / major)) + 1):
         y = view.to_px((0.0, k * major))[1]
-        if y > h - AXIS_BAND_PX - 4:
-            continue  # keep the bottom band for the x labels
+        if y > h - AXIS_BAND_PX - 4 or y < 32:
+            continue  # keep the bottom band for the x labels and the top one for the title
         img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
         surface.blit(img, (4, y - 14))
 

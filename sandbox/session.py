@@ -272,11 +272,16 @@ class Session:
         return True
 
     def reset(self) -> None:
-        """Back to the scene's initial state; recorded pushes are dropped (not redoable)."""
+        """Back to the scene's initial state (positions and pins).
+
+        Nothing is lost: every push, done or undone, goes on the redo stack in
+        order, so redo replays them one by one. A push in progress is dropped.
+        """
         self.drag = None
         self.initial.restore(self.state)
+        sequence = [e.spec for e in self.history] + list(reversed(self.redo_stack))
         self.history.clear()
-        self.redo_stack.clear()
+        self.redo_stack = list(reversed(sequence))
 
     # ------------------------------------------------------------- parameters
     def set_params(self, params: ModelParams) -> None:

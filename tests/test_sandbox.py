@@ -159,6 +159,14 @@ def test_undo_then_redo_restores_positions_and_pins_exactly(tmp_path: Path) -> N
     replay = run_scene(app.session.recorded_scene(), engine="plain")
     assert np.array_equal(replay.state.positions, after_second)
 
+    # Reset goes back to the initial state and loses nothing: redo replays both pushes.
+    key(app, pygame.K_r)
+    assert np.array_equal(app.session.state.positions, app.session.initial.positions)
+    assert np.array_equal(app.session.state.pinned, app.session.initial.pinned)
+    key(app, pygame.K_y, pygame.KMOD_CTRL)
+    key(app, pygame.K_y, pygame.KMOD_CTRL)
+    assert np.array_equal(app.session.state.positions, after_second)
+
 
 def test_save_load_replay_round_trip_and_recovery(tmp_path: Path) -> None:
     asset_before = FIG2A.read_bytes()
@@ -336,3 +344,27 @@ def test_bad_scene_content_is_one_line_naming_the_field(
     assert main.main(["sandbox", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "model.alpha" in err and str(bad) in err
+
+
+def test_target_is_drawn_with_a_live_shape_distance(tmp_path: Path) -> None:
+    app = make_app(tmp_path, scene=SCENES / "fig4b-U.json", target="U")
+    assert app.targets is not None and app.render_frame().target is not None
+    before = app.targets.distance(app.session.state)
+    assert f"{before.mean_um:.2f} um" in app.status_lines()[1]
+    n = len(app.session.state.positions)
+    x, y = point_px(app, n // 2)
+    drag(app, (x, y), [(x, y + 60)])
+    settle(app)
+    after = app.targets.distance(app.session.state)
+    assert after.mean_um != before.mean_um
+    assert f"{after.mean_um:.2f} um" in app.status_lines()[1]
+    key(app, pygame.K_k)
+    assert app.render_frame().target is None
+
+
+def test_bad_target_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import main
+
+    assert main.main(["sandbox", str(SCENES / "fig4b-U.json"), "--target", str(tmp_path / "none.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1

@@ -1,0 +1,45 @@
+"""A target shape under the robot and its live shape distance (``--target CSV``).
+
+The target file is read as the planner reads it (``headless.plan_cli``: a
+CSV of ``x_um,y_um`` rows, with a ``robot`` column for several robots, or
+the name of a file of ``assets/targets/``). The distance is
+:func:`sim_core.metrics.shape_distance`, the one measure the planner and the
+fitter use, so the number on screen is the number they optimise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim_core.chain import ChainState
+from sim_core.metrics import ShapeDistance, combine, shape_distance
+from sim_core.scene import Scene
+
+
+def load_target(value: str, scene: Scene) -> dict[str, np.ndarray]:
+    """Robot name -> target polyline (n, 2) um; InputError naming the file if bad."""
+    from headless.plan_cli import load_targets
+
+    return load_targets(value, scene)
+
+
+class TargetDistance:
+    """The live distance of the robots to their targets, recomputed only when they move."""
+
+    def __init__(self, targets: dict[str, np.ndarray]) -> None:
+        self.targets = targets
+        self._key: bytes | None = None
+        self._value: ShapeDistance | None = None
+
+    def distance(self, state: ChainState) -> ShapeDistance:
+        """Length-weighted over the robots that have a target (see :func:`sim_core.metrics.combine`)."""
+        key = state.positions.tobytes()
+        if key != self._key or self._value is None:
+            parts = {}
+            for name, target in self.targets.items():
+                r = state.robot(name)
+                length = float(np.nansum(state.rest_um[r.start : r.stop]))
+                parts[name] = shape_distance(state.points(name), target, length)
+            self._value = combine(parts)
+            self._key = key
+        return self._value
