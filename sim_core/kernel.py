@@ -24,6 +24,8 @@ Without numba this module still imports: :func:`compile_status` says
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +37,37 @@ except ImportError:  # the plain path still works; see compile_status()
     numba = None
 
 
-def _sweep_py(
+def _jit(fn: Callable[..., Any]) -> Callable[..., Any]:
+    # No fastmath: no reassociation and no fused multiply-add, so the arithmetic is
+    # exactly that of relax_plain. Without numba the functions stay plain Python (unused).
+    if numba is None:
+        return fn
+    return numba.njit(cache=True, fastmath=False, nogil=True)(fn)
+
+
+@_jit
+def _wavefront_ok(
+    n_points: int, point: np.ndarray, inner: np.ndarray, outer: np.ndarray, two_sided: bool
+) -> bool:
+    # True if every point a row reads is written by no row or by a row next to it in
+    # the plan (row r - 1 or r + 1). Holds for every follow plan; a two-sided plan with
+    # two stress points on one robot reads across their boundary and fails it.
+    row_of = np.full(n_points, -1, dtype=np.int64)
+    for k in range(point.shape[0]):
+        row_of[point[k]] = k
+    for k in range(point.shape[0]):
+        w = row_of[inner[k]]
+        if w >= 0 and abs(w - k) != 1:
+            return False
+        if two_sided and outer[k] >= 0:
+            w = row_of[outer[k]]
+            if w >= 0 and abs(w - k) != 1:
+                return False
+    return True
+
+
+@_jit
+def _sweep(
     positions: np.ndarray,
     point: np.ndarray,
     inner: np.ndarray,
@@ -48,10 +80,28 @@ def _sweep_py(
     substeps: int,
     two_sided: bool,
 ) -> None:
-    # Statement for statement the loop body of relax_plain; keep them in step.
     n = point.shape[0]
-    for _ in range(substeps):
-        for k in range(n):
+    if n == 0:
+        return
+    # Visit order. Sub-step j visits row k at "wave" t = k + lag * j; within a wave,
+    # sub-steps in ascending order. With lag = n that is the plain order (sub-step by
+    # sub-step, row by row). When every row reads only its neighbouring rows
+    # (_wavefront_ok), a lag of 1 (follow) or 2 (two-sided, which also reads row k + 1)
+    # gives every visit exactly the values it reads in the plain order (row k - 1
+    # already in sub-step j, row k + 1 still in sub-step j - 1), so results are
+    # bit-identical; but the visits of one wave do not wait for each other, and the CPU
+    # overlaps them instead of waiting out each visit's sqrt and division in turn.
+    lag = n
+    if substeps > 1 and _wavefront_ok(positions.shape[0], point, inner, outer, two_sided):
+        lag = 2 if two_sided else 1
+    oldest = 0  # the lowest sub-step that still has rows to visit
+    for t in range(n + lag * (substeps - 1)):
+        if t - lag * oldest >= n:
+            oldest += 1
+        j = oldest
+        k = t - lag * j
+        while j < substeps and k >= 0:
+            # One visit: statement for statement the loop body of relax_plain.
             p = point[k]
             q = inner[k]
             px = positions[p, 0]
@@ -76,9 +126,8 @@ def _sweep_py(
                     py = py + f * dy
             positions[p, 0] = px
             positions[p, 1] = py
-
-
-_sweep = numba.njit(cache=True, fastmath=False, nogil=True)(_sweep_py) if numba is not None else None
+            j += 1
+            k -= lag
 
 
 def relax_compiled(
@@ -157,7 +206,7 @@ def compile_status() -> str:
     (a few seconds). ``"unavailable"``: numba is not installed; the plain
     path is used.
     """
-    if _sweep is None:
+    if numba is None:
         return "unavailable"
     if _sweep.signatures:
         return "cached"
@@ -177,11 +226,11 @@ def warm_up() -> None:
 
     Does nothing when numba is unavailable.
     """
-    if _sweep is None:
+    if numba is None:
         return
     positions, plan = _tiny_plan()
     relax_compiled(positions, plan, 0.5, 1, True)
 
 
-if _sweep is not None:
+if numba is not None:
     register_engine("compiled", relax_compiled)

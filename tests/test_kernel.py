@@ -217,6 +217,36 @@ def test_whole_push_matches_plain(
     assert_close(a.final, b.final)
 
 
+@pytest.mark.parametrize(
+    ("reading", "stress", "wavefront"),
+    [
+        ("follow", [700], True),
+        ("follow", [300, 1200], True),
+        ("two-sided", [700], True),
+        ("two-sided", [300, 1200], False),
+    ],
+)
+def test_wavefront_order_is_used_only_where_it_reads_the_same_values(
+    reading: str, stress: list[int], wavefront: bool
+) -> None:
+    # Two-sided rows at the boundary between two stress points read each other across
+    # the plan: the kernel must fall back to the plain order there.
+    state = ChainState.from_polylines([("r", [(0.0, 0.0), (7495.0, 0.0)], [5, 1000])], 5.0)
+    plan, _ = build_plan(state, stress, 0.05)
+    two_sided = reading == "two-sided"
+    assert (
+        kernel._wavefront_ok(len(state.positions), plan.point, plan.inner, plan.outer, two_sided) is wavefront
+    )
+    pos = state.positions.copy()
+    for k, s in enumerate(stress):
+        pos[s] += (3.0, 40.0 * (-1) ** k)
+    a, b = pos.copy(), pos.copy()
+    relax_plain(a, plan, 0.5, 10, two_sided)
+    kernel.relax_compiled(b, plan, 0.5, 10, two_sided)
+    assert np.array_equal(a, b)  # bit-identical, not just within 1e-9 um
+    assert np.abs(a - pos).max() > 1.0  # the sweep moved the chain
+
+
 def test_non_contiguous_positions_are_updated_in_place() -> None:
     scene = load_scene(SCENES / "fig2a.json")
     state = scene.initial_state()
