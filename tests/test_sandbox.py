@@ -368,3 +368,51 @@ def test_bad_target_exits_2_with_one_line(tmp_path: Path, capsys: pytest.Capture
     assert main.main(["sandbox", str(SCENES / "fig4b-U.json"), "--target", str(tmp_path / "none.csv")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and err.count("\n") == 1
+
+
+def test_steps_per_frame_control_and_right_drag_pan(tmp_path: Path) -> None:
+    app = make_app(tmp_path)
+    key(app, pygame.K_EQUALS)
+    key(app, pygame.K_EQUALS)
+    assert app.steps_per_frame == 4
+    n = len(app.session.state.positions)
+    x, y = point_px(app, n - 1)
+    post(pygame.MOUSEBUTTONDOWN, pos=(x, y), button=1)
+    app.frame()
+    post(pygame.MOUSEMOTION, pos=(x, y - 200), rel=(0, -200), buttons=(1, 0, 0))
+    app.frame()
+    app.frame()
+    assert app.session.push_steps() == 12  # 4 time steps in each frame from the press on (3 frames)
+    key(app, pygame.K_MINUS)
+    assert app.steps_per_frame == 2
+    post(pygame.MOUSEBUTTONUP, pos=(x, y - 200), button=1)
+    settle(app)
+    centre = app.view.center_um
+    post(pygame.MOUSEBUTTONDOWN, pos=(300, 300), button=3)
+    post(pygame.MOUSEMOTION, pos=(340, 280), rel=(40, -20), buttons=(0, 0, 1))
+    post(pygame.MOUSEBUTTONUP, pos=(340, 280), button=3)
+    app.frame()
+    ppu = app.view.px_per_um
+    assert np.allclose(app.view.center_um, (centre[0] - 40 / ppu, centre[1] - 20 / ppu))
+    assert len(app.session.history) == 1  # panning pushed nothing
+
+
+def test_compile_message_is_on_screen_before_the_kernel_compiles(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import types
+
+    import sim_core
+
+    seen: list[int] = []
+
+    def warm_up() -> None:
+        shot = pygame.display.get_surface()
+        ink = pygame.surfarray.array3d(shot).reshape(-1, 3).astype(int)
+        seen.append(int((ink.sum(axis=1) < 200).sum()))  # dark text pixels
+
+    fake = types.SimpleNamespace(compile_status=lambda: "needs-compile", warm_up=warm_up)
+    monkeypatch.setattr(sim_core, "kernel", fake, raising=False)
+    monkeypatch.setitem(__import__("sys").modules, "sim_core.kernel", fake)
+    make_app(tmp_path)
+    assert len(seen) == 1 and seen[0] > 100
