@@ -23,7 +23,7 @@ from sim_core.errors import InputError
 from sim_core.relax import get_engine
 from sim_core.scene import Scene
 
-from .headless_env import use_headless_sdl
+from .headless_env import init_headless_display, use_headless_sdl
 from .progress import Progress
 
 # Names of files a replay writes that depend on the run's length: an older
@@ -110,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_engine(args.engine)
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
+    init_headless_display()
     names = folder_names(scenes, args.scenes)
     single = len(scenes) == 1
     out = Path(args.out)
