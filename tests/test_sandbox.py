@@ -416,3 +416,35 @@ def test_compile_message_is_on_screen_before_the_kernel_compiles(
     monkeypatch.setitem(__import__("sys").modules, "sim_core.kernel", fake)
     make_app(tmp_path)
     assert len(seen) == 1 and seen[0] > 100
+
+
+def click(app: SandboxApp, pos: tuple[int, int], frames: int = 3) -> None:
+    post(pygame.MOUSEMOTION, pos=pos, rel=(0, 0), buttons=(0, 0, 0))
+    app.frame()
+    post(pygame.MOUSEBUTTONDOWN, pos=pos, button=1)
+    app.frame()
+    post(pygame.MOUSEBUTTONUP, pos=pos, button=1)
+    for _ in range(frames):
+        app.frame()
+
+
+def test_panel_apply_and_dialog_buttons_work_through_mouse_clicks(tmp_path: Path) -> None:
+    app = make_app(tmp_path)
+    n = len(app.session.state.positions)
+    x, y = point_px(app, n - 1)
+    drag(app, (x, y), [(x, y - 80)])
+    settle(app)
+    app.panel.entries["alpha"].set_text("0.8")
+    click(app, app.panel.apply_button.rect.center)
+    assert app.dialog is not None and app.session.params.alpha == 0.5
+    cancel = app.dialog.cancel_button.rect.center
+    click(app, cancel)
+    assert app.dialog is None and app.session.params.alpha == 0.5
+    assert app.panel.entries["alpha"].get_text() == "0.5"  # the panel shows what is in force again
+    app.panel.entries["alpha"].set_text("0.8")
+    click(app, app.panel.apply_button.rect.center)
+    click(app, app.dialog.confirm_button.rect.center)  # type: ignore[union-attr]
+    assert app.dialog is None and app.session.params.alpha == 0.8
+    assert len(app.session.history) == 1
+    replay = run_scene(app.session.recorded_scene(), engine="plain")
+    assert np.array_equal(replay.state.positions, app.session.state.positions)
