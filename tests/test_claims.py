@@ -40,7 +40,7 @@ import numpy as np
 import pytest
 
 from sim_core import PushRun, PushSpec, Scene, SceneResult, StressSpec, load_scene, run_scene
-from sim_core.roles import ACTIVE, PASSIVE
+from sim_core.roles import ACTIVE, PASSIVE, classify
 from tests.conftest import SCENES
 
 READINGS = ("follow", "two-sided")
@@ -276,6 +276,29 @@ def test_fig2a_growth_with_travel_two_sided_does_not_hold():
     counts, _, passive_max = _travel_series("two-sided")
     assert counts == [3, 4, 5, 6, 6]
     assert max(passive_max) == 0.0
+
+
+@pytest.mark.parametrize(
+    ("reading", "documented"), [("follow", [3, 6, 9, 11, 14]), ("two-sided", [3, 4, 5, 6, 6])]
+)
+def test_fig2a_growth_within_one_push(reading, documented):
+    """The paper's t1, t2, t3 are states of one push: the frames at 10, 20, ... 50 um of travel agree."""
+    result = run("fig2a", reading)
+    push = result.pushes[0]
+    counts, passive_mean = [], []
+    for travel in TRAVELS_UM:
+        step = int(travel / scene("fig2a", reading).params.step_length_um)
+        frame = push.frames[step - 1]
+        assert np.hypot(*(frame[push.stress[0]] - push.start[push.stress[0]])) == pytest.approx(travel)
+        roles, _ = classify(result.state, push.start, frame, push.stress, 0.05)
+        d = frame - push.start
+        counts.append(int((roles == ACTIVE).sum()))
+        passive_mean.append(float(np.hypot(d[:, 0], d[:, 1])[roles == PASSIVE].mean()))
+    assert counts == documented
+    if reading == "follow":
+        assert all(b > a for a, b in itertools.pairwise(passive_mean)), passive_mean
+    else:
+        assert max(passive_mean) == 0.0
 
 
 # ---- Fig. 2B: softer spring, more curvature

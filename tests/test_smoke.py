@@ -1,15 +1,17 @@
-"""The paper's scenes load and run to a stationary end under the default reading."""
+"""The paper's scenes load and run to a stationary end under both readings."""
 
 from __future__ import annotations
 
 import pytest
 
-from sim_core import load_scene, run_scene
+from sim_core import READINGS, load_scene, run_scene
 from tests.conftest import SCENES
 
 
+@pytest.mark.parametrize("reading", READINGS)
 @pytest.mark.parametrize("path", sorted(SCENES.glob("*.json")), ids=lambda p: p.stem)
-def test_paper_scene_runs_stationary(path):
-    result = run_scene(load_scene(path))
+def test_paper_scene_runs_stationary(path, reading):
+    scene = load_scene(path)
+    result = run_scene(scene.with_params(scene.params.with_changes(reading=reading)))
     assert result.pushes, "every paper scene has at least one push"
     assert result.converged, [(p.steps, p.reason) for p in result.pushes]
