@@ -449,3 +449,30 @@ def test_fig4b_u_follow_leaves_the_spring_between_the_two_regions_unpulled():
     assert float(np.nanmax(lengths)) == pytest.approx(87.04, abs=0.01)
     two = run("fig4b-U", "two-sided").state.spring_lengths()
     assert float(np.nanmax(two)) == pytest.approx(12.98, abs=0.01)
+
+
+# ---- Fig. 4B letters P and K (documented shapes, see docs/model.md)
+
+
+def test_fig4b_letter_p_documented():
+    """follow: a loop whose stem is dragged up (its foot from (0, 0) to (0.07, 106.9));
+    two-sided: the foot stays, the chain is a stretched straight line (longest spring 25.1 um)."""
+    follow = run("fig4b-P", "follow")
+    assert follow.pushes[0].reason == "within_threshold"
+    assert follow.state.positions[0] == pytest.approx([0.07, 106.93], abs=0.01)
+    two = run("fig4b-P", "two-sided")
+    assert tuple(two.state.positions[0]) == (0.0, 0.0)
+    assert float(np.nanmax(two.state.spring_lengths())) == pytest.approx(25.09, abs=0.01)
+
+
+def test_fig4b_letter_k_documented():
+    """follow: the whole right robot is drawn toward the left one (its ends at x = 75.7);
+    two-sided: its ends stay at (90, 5) and (90, 154), giving a K (longest spring 37.0 um)."""
+    for reading, ends in (("follow", [[75.72, 86.07], [75.72, 100.97]]), ("two-sided", [[90, 5], [90, 154]])):
+        result = run("fig4b-K", reading)
+        right = result.state.points("right")
+        assert np.abs(np.array([right[0], right[-1]]) - ends).max() < 0.01, reading
+        left = result.state.robot("left")
+        assert np.array_equal(result.state.points("left"), result.initial[left.start : left.stop])
+    two = run("fig4b-K", "two-sided")
+    assert float(np.nanmax(two.state.spring_lengths())) == pytest.approx(36.98, abs=0.01)
