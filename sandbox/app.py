@@ -212,13 +212,14 @@ class SandboxApp:
         return (w - (PANEL_WIDTH if self.show_ui else 0), h - STATUS_HEIGHT)
 
     # ------------------------------------------------------------ the loop
-    def run(self) -> int:
-        """The real window loop until quit; returns the exit status."""
+    def run(self, frames: int | None = None) -> int:
+        """The real window loop until quit (or ``frames`` frames); returns the exit status."""
         clock = pygame.time.Clock()
         dt = 1 / 60
-        while self.alive:
+        while self.alive and (frames is None or frames > 0):
             self.frame(dt)
             dt = clock.tick(60) / 1000.0
+            frames = None if frames is None else frames - 1
         pygame.quit()
         return 0
 
@@ -482,11 +483,18 @@ class SandboxApp:
         return "applied"
 
     # ------------------------------------------------------------ files
-    def save(self) -> Path:
-        """Ctrl+S: write the scene with its finished pushes (atomically); drop the recovery file."""
+    def save(self) -> Path | None:
+        """Ctrl+S: write the scene with its finished pushes (atomically); drop the recovery file.
+
+        Returns the path, or None if the file could not be written (said on the status line).
+        """
         self.session.finish()
         self.dragging = False
-        save_scene(self.session.recorded_scene(), self.save_path)
+        try:
+            save_scene(self.session.recorded_scene(), self.save_path)
+        except OSError as err:
+            self.message = f"not saved: cannot write {self.save_path}: {err.strerror}"
+            return None
         self.recovery.unlink(missing_ok=True)
         self.last_save = self.save_path
         self.message = f"saved {len(self.session.history)} push(es) to {self.save_path}"
@@ -504,7 +512,7 @@ class SandboxApp:
         except OSError as err:
             self.message = f"could not write the recovery file {self.recovery}: {err.strerror}"
 
-    def screenshot(self) -> Path:
+    def screenshot(self) -> Path | None:
         """A PNG of the view (no panel, no status bar) at the chosen scale; returns its path."""
         scale = self.options.screenshot_scale
         w, h = self.view.size_px
@@ -516,9 +524,13 @@ class SandboxApp:
         surface = pygame.Surface(view.size_px)
         draw_frame(surface, view, self.render_frame())
         folder = self.options.screenshots
-        folder.mkdir(parents=True, exist_ok=True)
         path = files.screenshot_path(folder, self.scene_path.stem.removesuffix(".session"))
-        atomic_write_with(path, lambda tmp: pygame.image.save(surface, tmp))
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            atomic_write_with(path, lambda tmp: pygame.image.save(surface, tmp))
+        except (OSError, pygame.error) as err:
+            self.message = f"no screenshot: cannot write {path}: {getattr(err, 'strerror', None) or err}"
+            return None
         self.last_screenshot = path
         self.message = f"screenshot: {path}"
         return path

@@ -66,6 +66,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "with the live shape distance; K toggles it",
     )
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
+    parser.add_argument(
+        "--frames",
+        type=int,
+        default=None,
+        metavar="N",
+        help="run N frames and exit (a smoke test; needed where there is no screen)",
+    )
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -112,7 +119,16 @@ def run(args: argparse.Namespace) -> int:
 
         load_target(args.target, scene)
     options = options_from_args(args)
+    if args.frames is not None and args.frames < 1:
+        raise InputError("--frames", "", f"expected an integer >= 1, got {args.frames}")
+    if args.frames is None and os.environ.get("SDL_VIDEODRIVER", "") in ("dummy", "offscreen"):
+        # Nobody could close an invisible window: refuse instead of hanging.
+        raise InputError(
+            "sandbox", "", "no screen (SDL_VIDEODRIVER=dummy); give --frames N, or use main.py replay"
+        )
+    if args.save is not None and not args.save.parent.is_dir():
+        raise InputError("--save", "", f"expected a file in an existing folder, got {str(args.save)!r}")
     from .app import SandboxApp
 
     app = SandboxApp(args.scene, options)  # type: ignore[arg-type]
-    return app.run()
+    return app.run(args.frames)

@@ -43,10 +43,16 @@ _FONTS: dict[int, pygame.font.Font] = {}
 
 def font(size: int) -> pygame.font.Font:
     """pygame's bundled default font at ``size`` px (needs no fontconfig)."""
-    if size not in _FONTS:
-        if not pygame.font.get_init():
-            pygame.font.init()
-        _FONTS[size] = pygame.font.Font(None, size)
+    if not pygame.font.get_init():
+        pygame.font.init()
+    cached = _FONTS.get(size)
+    if cached is not None:
+        try:
+            cached.get_height()  # fails if pygame was quit (and re-initialised) since it was made
+            return cached
+        except pygame.error:
+            _FONTS.clear()
+    _FONTS[size] = pygame.font.Font(None, size)
     return _FONTS[size]
 
 

@@ -448,3 +448,22 @@ def test_panel_apply_and_dialog_buttons_work_through_mouse_clicks(tmp_path: Path
     assert len(app.session.history) == 1
     replay = run_scene(app.session.recorded_scene(), engine="plain")
     assert np.array_equal(replay.state.positions, app.session.state.positions)
+
+
+def test_command_line_runs_frames_and_refuses_to_hang_without_a_screen(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import main
+
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    state = ["--state-file", str(tmp_path / "state.json"), "--save", str(tmp_path / "x.session.json")]
+    assert main.main(["sandbox", str(FIG2A), "--frames", "3", *state]) == 0
+    assert main.main(["sandbox", str(FIG2A), *state]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and "--frames" in err
+    assert main.main(["sandbox", str(FIG2A), "--frames", "3", "--save", str(tmp_path / "no" / "x.json")]) == 2
+
+
+def test_unwritable_save_is_a_message_not_a_crash(tmp_path: Path) -> None:
+    app = make_app(tmp_path, save_path=tmp_path / "gone" / "x.session.json")
+    assert app.save() is None and "not saved" in app.message
