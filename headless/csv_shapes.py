@@ -68,7 +68,8 @@ def shapes_from_text(text: str, where: str = "<csv>") -> dict[str, np.ndarray]:
             raise InputError(
                 where,
                 f"line {header_line}",
-                f"expected a header row with columns x_um,y_um (and optionally robot), got {','.join(header)!r}",
+                "expected a header row with columns x_um,y_um (and optionally robot), "
+                f"got {','.join(header)!r}",
             )
     ix, iy = names.index("x_um"), names.index("y_um")
     ir = names.index("robot") if "robot" in names else None

@@ -1,0 +1,290 @@
+"""``python main.py plan --scene SCENE.json --target TARGET.csv|P|K|U --out DIR``.
+
+Finds pushes (which points, along which paths) whose predicted final shape
+is close to the target, under the given constraints, and writes into DIR:
+plan.json (a scene file with the planned pushes: replay it with
+``main.py replay`` or open it in the sandbox), plan-report.json (the
+distance reached, the first guess, evaluations, time) and plan.png/.svg (the
+figure). Files are built in a temporary folder and moved in at the end, so
+bad input leaves DIR as it was.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim_core.errors import InputError
+from sim_core.scene import Scene
+
+ROOT = Path(__file__).resolve().parent.parent
+TARGETS_DIR = ROOT / "assets" / "targets"
+WHERE = "command line"
+
+EPILOG = """\
+target: a CSV file with header x_um,y_um (rows in order along the shape), or
+  the name of a file in assets/targets/ (P, K, U: the letters of the paper's
+  Fig. 4B, for the scenes assets/scenes/fig4b-*.json). For several robots add
+  a robot column naming the robot of each row (see assets/targets/K.csv);
+  robots without rows have no target and are not measured.
+
+distance: mean and maximum closest-point distance between the predicted and
+  the target shape, both ways (see README, "Planning and calibration").
+
+files written:
+  plan.json          the scene with the planned pushes (replayable)
+  plan-report.json   distance reached (um and % of the robot's length), per
+                     robot, first guess, evaluations, time, the options used
+  plan.png/.svg      target, planned paths and predicted shape
+
+exit status: 0 planned, 2 bad input (one-line error; DIR left as it was)
+"""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The plan command's options."""
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.epilog = EPILOG
+    parser.add_argument(
+        "--scene", required=True, metavar="SCENE.json", help="the robots to shape (its pushes are replaced)"
+    )
+    parser.add_argument("--target", required=True, metavar="TARGET", help="target CSV, or P, K or U")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    parser.add_argument(
+        "--driven",
+        action="append",
+        metavar="ROBOT:INDEX",
+        help="a point that may be driven (repeat for several; INDEX from 0, negative from the end; "
+        "default: both ends of every robot whose target differs from its shape); "
+        "every push drives all of them",
+    )
+    parser.add_argument("--pushes", type=int, default=1, metavar="N", help="number of pushes (default 1)")
+    parser.add_argument(
+        "--waypoints", type=int, default=6, metavar="W", help="waypoints per path (default 6)"
+    )
+    parser.add_argument(
+        "--region",
+        metavar="XMIN,YMIN,XMAX,YMAX",
+        help="box (um) the waypoints stay in (default: around robots and target, widened by half a robot)",
+    )
+    parser.add_argument(
+        "--reading", choices=("follow", "two-sided"), help="model reading to plan with (default: the scene's)"
+    )
+    parser.add_argument(
+        "--evaluations", type=int, default=400, metavar="N", help="model runs for the optimiser (default 400)"
+    )
+    parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
+
+
+def resolve_target_path(value: str) -> Path:
+    """The target file: ``value`` itself, or ``assets/targets/<value>.csv``."""
+    path = Path(value)
+    if path.exists():
+        return path
+    named = TARGETS_DIR / f"{value}.csv"
+    if "/" not in value and "\\" not in value and named.is_file():
+        return named
+    known = ", ".join(sorted(p.stem for p in TARGETS_DIR.glob("*.csv")))
+    raise InputError(value, "--target", f"file not found; expected a CSV file or one of {known}")
+
+
+def load_targets(value: str, scene: Scene) -> dict[str, np.ndarray]:
+    """Read the target and match its shapes to the scene's robots (robot name -> (n, 2) um)."""
+    from .csv_shapes import NO_ROBOT, read_shapes
+
+    path = resolve_target_path(value)
+    shapes = read_shapes(path)
+    names = [r.name for r in scene.robots]
+    if list(shapes) == [NO_ROBOT]:
+        if len(names) != 1:
+            raise InputError(
+                str(path),
+                "robot",
+                f"the scene has {len(names)} robots ({', '.join(names)}); expected a robot column naming "
+                "the robot of each row",
+            )
+        return {names[0]: shapes[NO_ROBOT]}
+    for name in shapes:
+        if name not in names:
+            raise InputError(
+                str(path),
+                "robot",
+                f"expected the name of a robot of the scene ({', '.join(names)}), got {name!r}",
+            )
+    return dict(shapes)
+
+
+def parse_driven(values: list[str], scene: Scene) -> tuple[Any, ...]:
+    """``ROBOT:INDEX`` (or ``INDEX`` for a one-robot scene) -> :class:`~sim_core.plan.Driven` points."""
+    from sim_core.plan import Driven
+
+    state = scene.initial_state()
+    out = []
+    for value in values:
+        robot, sep, index_text = value.rpartition(":")
+        if not sep:
+            if len(scene.robots) != 1:
+                raise InputError(
+                    WHERE, "--driven", f"expected ROBOT:INDEX (the scene has several robots), got {value!r}"
+                )
+            robot = scene.robots[0].name
+        try:
+            r = state.robot(robot)
+        except KeyError:
+            names = ", ".join(x.name for x in scene.robots)
+            raise InputError(
+                WHERE, "--driven", f"expected ROBOT:INDEX with a robot of the scene ({names}), got {value!r}"
+            ) from None
+        try:
+            index = int(index_text)
+        except ValueError:
+            raise InputError(
+                WHERE, "--driven", f"expected ROBOT:INDEX with an integer index, got {value!r}"
+            ) from None
+        if not -r.count <= index < r.count:
+            raise InputError(WHERE, "--driven", f"robot {robot!r} has points 0..{r.count - 1}, got {value!r}")
+        index %= r.count
+        if state.pinned[r.start + index]:
+            raise InputError(
+                WHERE, "--driven", f"point {index} of robot {robot!r} is pinned; a driven point must be free"
+            )
+        d = Driven(robot, index)
+        if d in out:
+            raise InputError(WHERE, "--driven", f"point {value!r} is given twice")
+        out.append(d)
+    return tuple(out)
+
+
+def parse_region(value: str | None) -> tuple[float, float, float, float] | None:
+    """``XMIN,YMIN,XMAX,YMAX`` in um, or None."""
+    if value is None:
+        return None
+    parts = value.split(",")
+    try:
+        nums = [float(p) for p in parts]
+    except ValueError:
+        nums = []
+    if len(nums) != 4 or not all(np.isfinite(nums)):
+        raise InputError(WHERE, "--region", f"expected four numbers XMIN,YMIN,XMAX,YMAX (um), got {value!r}")
+    x0, y0, x1, y1 = nums
+    if not (x0 < x1 and y0 < y1):
+        raise InputError(WHERE, "--region", f"expected XMIN < XMAX and YMIN < YMAX, got {value!r}")
+    return (x0, y0, x1, y1)
+
+
+def plan_starts(scene: Scene) -> list[np.ndarray]:
+    """The state (P, 2) at the start of each push of ``scene`` (for drawing paths)."""
+    from sim_core.runner import run_scene
+
+    result = run_scene(scene, engine="auto")
+    return [p.start for p in result.pushes]
+
+
+def _positive(value: int, option: str, minimum: int = 1) -> int:
+    if value < minimum:
+        raise InputError(WHERE, option, f"expected an integer >= {minimum}, got {value}")
+    return value
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan, write the files, print a summary; return the exit status."""
+    from sim_core.atomic import atomic_write_text
+    from sim_core.plan import PlanOptions, default_driven, plan
+    from sim_core.scene import load_scene, save_scene
+
+    from .progress import Progress
+    from .replay_cli import check_engine
+    from .shape_figures import plan_figure
+    from .staging import check_writable_dir, staged_dir
+
+    pushes = _positive(args.pushes, "--pushes")
+    waypoints = _positive(args.waypoints, "--waypoints")
+    evaluations = _positive(args.evaluations, "--evaluations", minimum=0)
+    region = parse_region(args.region)
+    check_engine(args.engine)
+    check_writable_dir(Path(args.out))
+    scene = load_scene(args.scene)
+    if args.reading:
+        scene = scene.with_params(scene.params.with_changes(reading=args.reading))
+    targets = load_targets(args.target, scene)
+    driven = parse_driven(args.driven, scene) if args.driven else default_driven(scene, targets)
+    if not driven:
+        raise InputError(args.target, "", "the target is the robots' present shape already; nothing to plan")
+    options = PlanOptions(
+        driven=driven,
+        pushes=pushes,
+        waypoints=waypoints,
+        region=region,
+        evaluations=evaluations,
+        engine=args.engine,
+    )
+    progress = Progress()
+    try:
+        result = plan(
+            scene,
+            targets,
+            options,
+            progress=lambda n, budget, best: progress.update(
+                f"plan: model run {n}/{budget}, best {best:.2f} um"
+            ),
+        )
+    finally:
+        progress.close()
+    planned = result.scene
+    planned = Scene(
+        params=planned.params,
+        robots=planned.robots,
+        pushes=planned.pushes,
+        name=f"{scene.name}-plan",
+        description=f"Pushes planned by main.py plan toward the target {args.target} (mean distance "
+        f"{result.distance.mean_um:.2f} um, {result.distance.mean_pct:.2f} % of the robot's length).",
+        material=planned.material,
+        view=planned.view,
+    )
+    report = {
+        "scene": str(args.scene),
+        "target": str(resolve_target_path(args.target)),
+        "reading": scene.params.reading,
+        "distance": result.distance.to_dict(),
+        "per_robot": {k: v.to_dict() for k, v in result.per_robot.items()},
+        "first_guess": {"kind": result.first_guess[0], "distance": result.first_guess[1].to_dict()},
+        "evaluations": result.evaluations,
+        "seconds": round(result.seconds, 3),
+        "options": {
+            "driven": [f"{d.robot}:{d.index}" for d in driven],
+            "pushes": pushes,
+            "waypoints": waypoints,
+            "region_um": list(result.region),
+            "evaluation_budget": evaluations,
+        },
+    }
+    d = result.distance
+    title = (
+        f"{scene.name} -> {Path(args.target).stem}: mean {d.mean_um:.2f} um ({d.mean_pct:.2f} %), "
+        f"max {d.max_um:.2f} um ({d.max_pct:.1f} %)"
+    )
+    with staged_dir(Path(args.out)) as tmp:
+        save_scene(planned, tmp / "plan.json")
+        atomic_write_text(tmp / "plan-report.json", json.dumps(report, indent=2) + "\n")
+        fig = plan_figure(planned, targets, plan_starts(planned), result.final_points, title)
+        figures = save_figure_files(fig, tmp / "plan")
+    print(
+        f"plan: mean distance {d.mean_um:.2f} um ({d.mean_pct:.2f} % of the robot's length), "
+        f"max {d.max_um:.2f} um ({d.max_pct:.2f} %); first guess ({result.first_guess[0]}) "
+        f"{result.first_guess[1].mean_pct:.2f} %; {result.evaluations} model runs, {result.seconds:.1f} s"
+    )
+    print(f"files in {args.out}: plan.json, plan-report.json, {', '.join(figures)}")
+    sys.stdout.flush()
+    return 0
+
+
+def save_figure_files(fig: Any, base: Path) -> list[str]:
+    """Save the figure as PNG and SVG."""
+    from .figure import save_figure
+
+    return save_figure(fig, base, formats=("png", "svg"))

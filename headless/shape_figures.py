@@ -1,0 +1,167 @@
+"""Figures for planning and calibration: target, planned paths, predicted shape.
+
+Built as :class:`matplotlib.figure.Figure` objects (no pyplot, no GUI
+backend), in the look of :mod:`headless.figure`, whose helpers they reuse.
+``python -m headless.shape_figures DIR`` plans the letters P, K and U
+(``assets/targets``) for the paper's Fig. 4B scenes and writes DIR/pku.png
+and DIR/pku.svg (the README's image).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from sim_core.scene import Scene
+
+from .figure import INITIAL_STYLE, PATH_COLOUR, STRESS_COLOUR, UM_LABEL, plot_points, save_figure, style_axes
+
+TARGET_STYLE = {"color": "#f2a33a", "linewidth": 7.0, "alpha": 0.55, "solid_capstyle": "round"}
+PREDICTED_STYLE = {"color": "#1f4e9c", "linewidth": 1.6, "marker": "o", "markersize": 2.2}
+OBSERVED_STYLE = {"color": "#2c8c3c", "linewidth": 1.4, "linestyle": "-", "marker": "s", "markersize": 2.2}
+
+
+def draw_shapes(ax: Axes, shapes: Mapping[str, np.ndarray], label: str, **style: object) -> None:
+    """Draw robot-name -> (n, 2) um polylines, one legend entry for all."""
+    for n, pts in enumerate(shapes.values()):
+        p = np.asarray(pts, dtype=np.float64)
+        ax.plot(p[:, 0], p[:, 1], label=label if n == 0 else None, **style)
+
+
+def draw_paths(ax: Axes, scene: Scene, starts: Sequence[np.ndarray]) -> None:
+    """Draw every push's stress-point paths from where each push found its point.
+
+    ``starts[k]`` is the state (P, 2) at the start of push ``k``.
+    """
+    state = scene.initial_state()
+    first = True
+    for k, push in enumerate(scene.pushes):
+        for s in push.stress:
+            r = state.robot(s.robot)
+            assert s.index is not None
+            start = starts[k][r.start + s.index]
+            path = np.vstack([start, np.asarray(s.path_um)])
+            ax.plot(
+                path[:, 0],
+                path[:, 1],
+                color=PATH_COLOUR,
+                linestyle=":",
+                linewidth=1.3,
+                marker="x",
+                markersize=4,
+                label="planned path (waypoints x)" if first else None,
+            )
+            first = False
+            plot_points(
+                ax,
+                start[None, :],
+                "driven point (start)" if k == 0 and s is push.stress[0] else None,
+                marker="o",
+                facecolors="none",
+                edgecolors=STRESS_COLOUR,
+                s=36,
+            )
+
+
+def plan_axes(
+    ax: Axes,
+    scene: Scene,
+    targets: Mapping[str, np.ndarray],
+    starts: Sequence[np.ndarray],
+    final: Mapping[str, np.ndarray],
+    title: str,
+    *,
+    legend: bool = True,
+) -> None:
+    """One panel: initial shape, target, planned paths and predicted final shape."""
+    initial = scene.initial_state()
+    draw_shapes(
+        ax, {r.name: initial.points(r.name) for r in initial.robots}, "initial shape", **INITIAL_STYLE
+    )
+    draw_shapes(ax, targets, "target", **TARGET_STYLE)
+    draw_paths(ax, scene, starts)
+    draw_shapes(ax, final, "predicted final shape", **PREDICTED_STYLE)
+    style_axes(ax, title)
+    if legend:
+        ax.legend(loc="best", fontsize=7, framealpha=0.9)
+
+
+def plan_figure(
+    scene: Scene,
+    targets: Mapping[str, np.ndarray],
+    starts: Sequence[np.ndarray],
+    final: Mapping[str, np.ndarray],
+    title: str,
+) -> Figure:
+    """The plan command's figure (one panel)."""
+    fig = Figure(figsize=(6.5, 5.5), dpi=150, layout="constrained")
+    plan_axes(fig.add_subplot(), scene, targets, starts, final, title)
+    return fig
+
+
+def fit_figure(
+    observed: Sequence[Mapping[str, np.ndarray]],
+    before: Sequence[Mapping[str, np.ndarray]],
+    after: Sequence[Mapping[str, np.ndarray]],
+    initial: Mapping[str, np.ndarray],
+    titles: Sequence[str],
+    suptitle: str,
+) -> Figure:
+    """The fit command's figure: per observed shape, the observation and the
+    predictions before and after fitting."""
+    n = len(observed)
+    fig = Figure(figsize=(5.0 * n, 4.8), dpi=150, layout="constrained")
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    for k, ax in enumerate(axes):
+        draw_shapes(ax, initial, "initial shape", **INITIAL_STYLE)
+        draw_shapes(ax, observed[k], "observed", **TARGET_STYLE)
+        draw_shapes(
+            ax, before[k], "predicted, scene's parameters", color="0.35", linewidth=1.2, linestyle="--"
+        )
+        draw_shapes(ax, after[k], "predicted, fitted parameters", **PREDICTED_STYLE)
+        style_axes(ax, titles[k])
+        ax.legend(loc="best", fontsize=7, framealpha=0.9)
+    fig.suptitle(suptitle, fontsize=10)
+    return fig
+
+
+LETTERS = (("P", "fig4b-P", ("robot:-1",)), ("K", "fig4b-K", ("right:0", "right:14", "right:16", "right:30")))
+LETTERS += (("U", "fig4b-U", ("robot:0", "robot:-1")),)
+"""The README's letters: target name, scene, driven points."""
+
+
+def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
+    """Plan P, K and U for the Fig. 4B scenes and write ``out_dir``/pku.png/.svg."""
+    from sim_core.plan import PlanOptions
+    from sim_core.plan import plan as run_plan
+    from sim_core.scene import load_scene
+
+    from .plan_cli import ROOT, load_targets, parse_driven, plan_starts
+
+    fig = Figure(figsize=(12.0, 4.6), dpi=150, layout="constrained")
+    axes = fig.subplots(1, 3)
+    for ax, (letter, scene_name, driven) in zip(axes, LETTERS):
+        scene = load_scene(ROOT / "assets" / "scenes" / f"{scene_name}.json")
+        targets = load_targets(letter, scene)
+        options = PlanOptions(driven=parse_driven(list(driven), scene), evaluations=evaluations)
+        result = run_plan(scene, targets, options)
+        d = result.distance
+        title = (
+            f"{letter}: mean {d.mean_um:.1f} {UM_LABEL} ({d.mean_pct:.1f} %), max {d.max_um:.1f} {UM_LABEL}"
+        )
+        plan_axes(
+            ax, result.scene, targets, plan_starts(result.scene), result.final_points, title, legend=False
+        )
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8)
+    fig.suptitle("Letters PKU: planned pushes and predicted shapes (follow reading)", fontsize=11)
+    return save_figure(fig, Path(out_dir) / "pku", formats=("png", "svg"))
+
+
+if __name__ == "__main__":
+    print(", ".join(pku_figure(sys.argv[1] if len(sys.argv) > 1 else "docs/img")))

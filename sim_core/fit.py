@@ -1,0 +1,304 @@
+"""Calibrate the model: fit reading, alpha, threshold (and rest length) to observed shapes.
+
+The scene's pushes are run with candidate parameters and the predicted shape
+after each push is compared with the observed one by the shape distance
+(:mod:`sim_core.metrics`). One observed shape is compared with the shape
+after the last push; several are one per push, in order, and are fitted
+together (the objective is the mean over the pushes of the robots' combined
+mean distance, in um).
+
+Search, for each reading: a coarse grid over alpha and the threshold (and
+the rest length when asked), a finer grid around its best point, then
+Nelder-Mead from there with a fixed initial simplex and a fixed budget,
+values kept in their bounds. It is deterministic.
+
+Identifiability. A shape does not always pin a parameter down: under the
+follow reading, for example, a chain dragged until its springs are within the
+deadband ends in nearly the same place whatever alpha is. So for every fitted
+parameter the distance is profiled over its whole range with the others at
+their fitted values, and the range of values that fit within a tolerance of
+the best is reported. A parameter whose consistent range covers most of its
+bounds is reported as not identifiable from these shapes, and its value
+should not be quoted.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .errors import InputError
+from .metrics import ShapeDistance, scene_distance
+from .params import READINGS, ModelParams
+from .plan import robot_lengths
+from .runner import run_scene
+from .scene import Scene
+
+BOUNDS = {"alpha": (0.05, 1.0), "threshold": (0.0, 0.4)}
+"""Search bounds of the fitted parameters (rest length: half to twice the scene's)."""
+
+ALPHA_GRID = (0.15, 0.3, 0.45, 0.6, 0.8, 1.0)
+THRESHOLD_GRID = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3)
+REST_GRID_FACTORS = (0.6, 0.8, 1.0, 1.25, 1.6)
+PROFILE_POINTS = 11
+FINE_POINTS = 5
+PROFILE_NEAR = (0.005, 0.015, 0.04, 0.1)
+"""Profile offsets beside the fitted value, as shares of the range, so the
+consistent range is resolved finely where it is narrow."""
+
+SEARCH_MAX_STEPS = 1500
+"""Time-step limit per push while searching. Under the two-sided reading a
+small alpha with a small threshold creeps toward its fixed point for tens of
+thousands of steps; the shape after this many is already within a small
+fraction of a um of it, and the reported fits are run again with the scene's
+own limit."""
+
+IDENTIFIABLE_SHARE = 0.2
+"""A parameter is called identifiable when the values that fit within the
+tolerance span less than this share of its search range."""
+
+Shapes = Mapping[str, np.ndarray]
+ProgressFn = Callable[[int, float], None]
+
+
+def tolerance_um(best_um: float) -> float:
+    """How much worse than the best a fit may be and still count as consistent, um.
+
+    A small absolute floor (0.05 um, far below any microscope's resolution)
+    plus 10 % of the best distance, so a noisy observation widens the range.
+    """
+    return 0.05 + 0.1 * best_um
+
+
+@dataclass
+class ParamProfile:
+    """How well each value of one parameter fits, the others held at their fitted values."""
+
+    name: str
+    values: list[float]
+    distances_um: list[float]
+    consistent: tuple[float, float]
+    identifiable: bool
+
+
+@dataclass
+class ReadingFit:
+    """The best parameters found under one reading."""
+
+    reading: str
+    params: dict[str, float]
+    distance_um: float
+    per_push: list[ShapeDistance]
+    profiles: list[ParamProfile]
+    evaluations: int
+
+
+@dataclass
+class FitResult:
+    """Fits under every reading tried, the best one, and the scene's own parameters' distance."""
+
+    fits: list[ReadingFit]
+    best: ReadingFit
+    before_um: float
+    before_per_push: list[ShapeDistance]
+    seconds: float
+    predicted_before: list[dict[str, np.ndarray]] = field(repr=False)
+    predicted_after: list[dict[str, np.ndarray]] = field(repr=False)
+
+
+def shapes_after_pushes(scene: Scene, engine: str = "auto") -> list[dict[str, np.ndarray]]:
+    """Predicted shape (robot name -> (n, 2) um) after each push of the scene."""
+    result = run_scene(scene, engine=engine)
+    robots = result.state.robots
+    return [{r.name: p.final[r.start : r.stop].copy() for r in robots} for p in result.pushes]
+
+
+class _Model:
+    """Distance of the scene's predictions to the observations, per parameter set."""
+
+    def __init__(self, scene: Scene, observed: Sequence[Shapes], engine: str) -> None:
+        self.scene = scene
+        self.observed = observed
+        self.engine = engine
+        self.count = 0
+        self.lengths = robot_lengths(scene)
+
+    def pushes_compared(self, predicted: list[dict[str, np.ndarray]]) -> list[dict[str, np.ndarray]]:
+        return predicted[-1:] if len(self.observed) == 1 else predicted
+
+    def run(
+        self, params: ModelParams, search: bool = True
+    ) -> tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]:
+        self.count += 1
+        if search:
+            params = params.with_changes(max_steps=min(params.max_steps, SEARCH_MAX_STEPS))
+        scene = self.scene.with_params(params)
+        try:
+            predicted = shapes_after_pushes(scene, self.engine)
+        except (InputError, ValueError, IndexError):
+            # A rest length that moves a stress index off the robot: not a candidate.
+            return math.inf, [], []
+        lengths = robot_lengths(scene)
+        per = [
+            scene_distance(pred, obs, lengths)[0]
+            for pred, obs in zip(self.pushes_compared(predicted), self.observed)
+        ]
+        return float(np.mean([d.mean_um for d in per])), per, predicted
+
+
+def fit(
+    scene: Scene,
+    observed: Sequence[Shapes],
+    *,
+    fit_rest_length: bool = False,
+    readings: Sequence[str] = READINGS,
+    evaluations: int = 120,
+    engine: str = "auto",
+    progress: ProgressFn | None = None,
+) -> FitResult:
+    """Fit the model to ``observed`` shapes (see the module docstring).
+
+    ``observed`` holds one shape (after the last push) or one per push; each
+    maps robot names of the scene to (n, 2) polylines in um. ``evaluations``
+    is the Nelder-Mead budget per reading (the grid and profiles come on top).
+    """
+    if len(observed) != 1 and len(observed) != len(scene.pushes):
+        raise ValueError(
+            f"expected 1 observed shape or one per push ({len(scene.pushes)}), got {len(observed)}"
+        )
+    t0 = time.perf_counter()
+    model = _Model(scene, observed, engine)
+    before_um, before_per, predicted_before = model.run(scene.params, search=False)
+    names = ["alpha", "threshold"] + (["rest_length_um"] if fit_rest_length else [])
+    rest0 = scene.params.rest_length_um
+    bounds = dict(BOUNDS)
+    bounds["rest_length_um"] = (0.5 * rest0, 2.0 * rest0)
+    lo = np.array([bounds[n][0] for n in names])
+    hi = np.array([bounds[n][1] for n in names])
+
+    def params_of(x: np.ndarray, reading: str) -> ModelParams:
+        x = np.clip(x, lo, hi)
+        values = dict(zip(names, (float(v) for v in x)))
+        return scene.params.with_changes(reading=reading, **values)
+
+    fits = []
+    for reading in readings:
+        start_count = model.count
+
+        def objective(x: np.ndarray, reading: str = reading) -> float:
+            value = model.run(params_of(np.asarray(x), reading))[0]
+            if progress is not None:
+                progress(model.count, value)
+            return value
+
+        grids = [ALPHA_GRID, THRESHOLD_GRID] + (
+            [tuple(f * rest0 for f in REST_GRID_FACTORS)] if fit_rest_length else []
+        )
+        best_x, best_v = None, math.inf
+        for point in _product(grids):
+            v = objective(np.array(point))
+            if v < best_v:
+                best_x, best_v = np.array(point, dtype=np.float64), v
+        assert best_x is not None
+        # The shape often changes in steps (how many points a push moved), so a
+        # finer grid around the best coarse point goes before the simplex.
+        spacing = [max(np.diff(g)) for g in grids]
+        fine = [
+            tuple(np.clip(np.linspace(c - h, c + h, FINE_POINTS), lo[i], hi[i]))
+            for i, (c, h) in enumerate(zip(best_x, spacing))
+        ]
+        for point in _product(fine):
+            v = objective(np.array(point))
+            if v < best_v:
+                best_x, best_v = np.array(point, dtype=np.float64), v
+        step = 0.08 * (hi - lo)
+        simplex = np.vstack(
+            [best_x] + [best_x + np.where(np.arange(len(names)) == i, step, 0.0) for i in range(len(names))]
+        )
+        # Keep the simplex inside the bounds (move a vertex the other way if needed).
+        for i in range(1, len(simplex)):
+            over = simplex[i] > hi
+            simplex[i][over] = best_x[over] - step[over]
+        res = minimize(
+            objective,
+            best_x,
+            method="Nelder-Mead",
+            bounds=list(zip(lo, hi)),
+            options={"initial_simplex": simplex, "maxfev": evaluations, "xatol": 1e-4, "fatol": 1e-5},
+        )
+        x = np.clip(res.x, lo, hi) if res.fun <= best_v else best_x
+        value, per, _ = model.run(params_of(x, reading), search=False)
+        profiles = [
+            _profile(model, params_of, x, i, names[i], (lo[i], hi[i]), value, reading)
+            for i in range(len(names))
+        ]
+        fits.append(
+            ReadingFit(
+                reading=reading,
+                params=dict(zip(names, (float(v) for v in x))),
+                distance_um=value,
+                per_push=per,
+                profiles=profiles,
+                evaluations=model.count - start_count,
+            )
+        )
+    best = min(fits, key=lambda f: f.distance_um)
+    after_params = scene.params.with_changes(reading=best.reading, **best.params)
+    _, _, predicted_after = model.run(after_params, search=False)
+    return FitResult(
+        fits=fits,
+        best=best,
+        before_um=before_um,
+        before_per_push=before_per,
+        seconds=time.perf_counter() - t0,
+        predicted_before=model.pushes_compared(predicted_before),
+        predicted_after=model.pushes_compared(predicted_after),
+    )
+
+
+def _product(grids: Sequence[Sequence[float]]) -> list[tuple[float, ...]]:
+    out: list[tuple[float, ...]] = [()]
+    for grid in grids:
+        out = [(*p, v) for p in out for v in grid]
+    return out
+
+
+def _profile(
+    model: _Model,
+    params_of: Callable[[np.ndarray, str], ModelParams],
+    x: np.ndarray,
+    i: int,
+    name: str,
+    bounds: tuple[float, float],
+    best_um: float,
+    reading: str,
+) -> ParamProfile:
+    """Distance over the whole range of parameter ``i``, the others fixed at ``x``."""
+    width = bounds[1] - bounds[0]
+    near = [float(x[i]) + sign * f * width for f in PROFILE_NEAR for sign in (-1, 1)]
+    values = sorted(
+        {*np.linspace(bounds[0], bounds[1], PROFILE_POINTS).tolist(), float(x[i])}
+        | {v for v in near if bounds[0] <= v <= bounds[1]}
+    )
+    distances = []
+    for v in values:
+        trial = x.copy()
+        trial[i] = v
+        distances.append(model.run(params_of(trial, reading))[0])
+    tol = tolerance_um(best_um)
+    ok = [v for v, d in zip(values, distances) if d <= best_um + tol]
+    # The fitted value is consistent by definition; grid neighbours decide the extent.
+    lo_ok, hi_ok = min([*ok, float(x[i])]), max([*ok, float(x[i])])
+    span = (hi_ok - lo_ok) / (bounds[1] - bounds[0])
+    return ParamProfile(
+        name=name,
+        values=[float(v) for v in values],
+        distances_um=[float(d) for d in distances],
+        consistent=(float(lo_ok), float(hi_ok)),
+        identifiable=span < IDENTIFIABLE_SHARE,
+    )
