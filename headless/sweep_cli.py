@@ -219,7 +219,7 @@ def sweep_json(
             for g, res in zip(grid, results)
         ],
     }
-    return json.dumps(doc, indent=1) + "\n"
+    return json.dumps(doc, separators=(",", ":")) + "\n"
 
 
 def run(args: argparse.Namespace) -> int:
