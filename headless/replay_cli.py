@@ -21,10 +21,12 @@ from pathlib import Path
 
 from sim_core.errors import InputError
 from sim_core.relax import get_engine
-from sim_core.scene import Scene
+from sim_core.runner import run_scene
+from sim_core.scene import Scene, load_scene
 
 from .headless_env import init_headless_display, use_headless_sdl
 from .progress import Progress
+from .staging import staged_dir
 
 # Names of files a replay writes that depend on the run's length: an older
 # replay's extra ones are removed from DIR when a new replay is moved in.
@@ -104,10 +106,6 @@ def check_engine(name: str) -> None:
 def run(args: argparse.Namespace) -> int:
     """Replay the scenes; return the exit status."""
     use_headless_sdl()
-    from sim_core.scene import load_scene
-
-    from .staging import staged_dir
-
     check_engine(args.engine)
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
     init_headless_display()
@@ -134,10 +132,7 @@ def replay_scene(
     scene: Scene, folder: Path, args: argparse.Namespace, progress: Progress, label: str, output: SceneOutput
 ) -> None:
     """Run one scene and write its files into ``folder``; note them in ``output``."""
-    from sim_core.runner import run_scene
-
-    from .export import push_file_stem, write_final_csv, write_push_csv, write_result_json
-    from .snapshots import framed_view, write_snapshots
+    from .outputs import not_converged_messages, write_scene_outputs
 
     n_push = len(scene.pushes)
     done = [0]
@@ -153,32 +148,8 @@ def replay_scene(
 
     result = run_scene(scene, keep_frames=args.frames, on_frame=on_frame, on_push=on_push, engine=args.engine)
     progress.update(f"{label}: writing files", force=True)
-    files = output.files
-    files += ["result.json", "final.csv"]
-    write_result_json(folder / "result.json", result)
-    write_final_csv(folder / "final.csv", result)
-    for k in range(n_push):
-        name = f"{push_file_stem(k)}.csv"
-        write_push_csv(folder / name, result, k)
-        files.append(name)
-    view = framed_view(result)
-    files += write_snapshots(folder, result, view)
-    if args.figure:
-        from .figure import save_figure, shape_figure
-
-        files += save_figure(shape_figure(result), folder / "figure")
-    if args.frames:
-        from .frames import write_frames
-
-        written = write_frames(folder, result, view)
-        files += [f"frames/ ({len(written) - 1} PNG)", written[-1]]
-    for k, (spec, push) in enumerate(zip(scene.pushes, result.pushes)):
-        if not push.stationary:
-            what = f" ({spec.label})" if spec.label else ""
-            output.not_converged.append(
-                f"push {k + 1}{what} stopped at the step limit after {push.steps} steps "
-                f"(model.max_steps = {scene.params.max_steps}) without becoming stationary"
-            )
+    output.files = write_scene_outputs(folder, result, figure=args.figure, frames=args.frames)
+    output.not_converged = not_converged_messages(result)
 
 
 def report(outputs: list[SceneOutput]) -> int:
