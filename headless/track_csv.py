@@ -67,7 +67,7 @@ def parse_track(text: str, where: str = "<track>") -> Track:
             where,
             f"line {header_line} (header)",
             f"expected columns {', '.join(TRACK_COLUMNS)} (any order, others allowed); "
-            f"missing {', '.join(missing)}",
+            f"missing {', '.join(missing)}" + _separator_hint(names),
         )
     col = {c: names.index(c) for c in TRACK_COLUMNS}
     times: list[float] = []
@@ -104,3 +104,9 @@ def _number(where: str, line: int, name: str, row: list[str], k: int) -> float:
     if not math.isfinite(value):
         raise InputError(where, field, f"expected a finite number, got {raw[:30]!r}")
     return value
+
+
+def _separator_hint(names: list[str]) -> str:
+    if len(names) == 1 and any(sep in names[0] for sep in ";\t"):
+        return " (columns must be separated by commas)"
+    return ""
