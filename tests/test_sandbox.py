@@ -80,8 +80,9 @@ def settle(app: SandboxApp, max_frames: int = 2000) -> None:
     raise AssertionError("push did not end")
 
 
-def test_drag_through_events_equals_headless_run_to_the_last_bit(tmp_path: Path) -> None:
-    app = make_app(tmp_path, steps_per_frame=2)
+@pytest.mark.parametrize("engine", ["plain", "auto"])
+def test_drag_through_events_equals_headless_run_to_the_last_bit(tmp_path: Path, engine: str) -> None:
+    app = make_app(tmp_path, steps_per_frame=2, engine=engine)
     n = len(app.session.state.positions)
     start_pos = app.session.state.positions.copy()
     # Shift-click pins the robot's base point first.
@@ -105,7 +106,7 @@ def test_drag_through_events_equals_headless_run_to_the_last_bit(tmp_path: Path)
     spec = scene.pushes[0]
     assert spec.pins == (("robot", (0,)),)
     assert spec.stress[0].index == n - 1 and spec.release_step > 0
-    replay = run_scene(scene, engine="plain")
+    replay = run_scene(scene, engine=engine)
     assert np.array_equal(replay.state.positions, live)
     assert replay.pushes[0].steps == app.session.history[0].steps
 

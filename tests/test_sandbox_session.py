@@ -1,0 +1,66 @@
+"""The sandbox's recording (no window): every shipped scene, both readings, replays exactly."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sandbox.session import Session
+from sim_core.runner import run_scene
+from sim_core.scene import load_scene, scene_from_text, scene_to_json
+from tests.conftest import SCENES
+
+SCENE_FILES = sorted(SCENES.glob("*.json"))
+
+
+@pytest.mark.parametrize("reading", ["follow", "two-sided"])
+@pytest.mark.parametrize("path", SCENE_FILES, ids=lambda p: p.stem)
+def test_live_push_on_every_scene_replays_bit_identically(path: Path, reading: str) -> None:
+    scene = load_scene(path)
+    scene = scene.with_params(scene.params.with_changes(reading=reading))
+    s = Session(scene, engine="plain")
+    free = np.flatnonzero(~s.state.pinned)
+    k = int(free[len(free) // 2])
+    x, y = s.state.positions[k]
+    s.begin_push(k)
+    for j in range(1, 9):
+        s.add_waypoint((x + 3 * j, y + 5 * j))
+        s.step(j % 3)  # waypoints arrive while 0, 1 or 2 steps pass: uneven, as a real drag
+    s.release()
+    s.finish()
+    assert not s.running and s.history[-1].reason != "step_limit"
+    assert np.abs(s.state.positions - s.initial.positions).max() > 10.0
+    # Through the file text, as a saved session would be read back.
+    saved = scene_from_text(scene_to_json(s.recorded_scene()), "saved")
+    assert np.array_equal(run_scene(saved, engine="plain").state.positions, s.state.positions)
+
+
+def test_a_click_without_motion_records_nothing_and_changes_nothing() -> None:
+    s = Session(load_scene(SCENES / "fig2a.json"), engine="plain")
+    before = s.state.positions.copy()
+    s.begin_push(10)
+    s.step(3)
+    s.release()
+    assert not s.running and s.history == []
+    assert np.array_equal(s.state.positions, before)
+
+
+def test_pin_changes_are_recorded_with_the_next_push_only_when_they_differ() -> None:
+    s = Session(load_scene(SCENES / "fig2a.json"), engine="plain")
+    n = len(s.state.positions)
+    s.toggle_pin(3)
+    s.toggle_pin(3)  # pinned and unpinned again: no change to record
+    s.begin_push(n - 1)
+    s.add_waypoint((150.0, 30.0))
+    s.finish()
+    s.toggle_pin(0)
+    s.begin_push(n - 1)
+    s.add_waypoint((140.0, 40.0))
+    s.finish()
+    first, second = s.recorded_scene().pushes
+    assert first.pins == () and second.pins == (("robot", (0,)),)
+    with pytest.raises(ValueError):
+        s.begin_push(0)  # a pinned point cannot be pushed
+    assert np.array_equal(run_scene(s.recorded_scene(), engine="plain").state.positions, s.state.positions)
