@@ -15,7 +15,7 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from sim_core import READINGS, ChainState, ModelParams, PushRun, resample_polyline
+from sim_core import READINGS, ChainState, ModelParams, PushRun, PushSpec, StressSpec, resample_polyline
 from sim_core.push import STOP_REASONS
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -175,3 +175,39 @@ def test_coincident_robot_points_do_not_divide_by_zero():
         result = push.run()
         assert np.isfinite(result.final).all() and result.reason in STOP_REASONS
         assert not math.isnan(float(result.displacement_um.max()))
+
+
+@SETTINGS
+@given(
+    model_params(),
+    st.lists(st.one_of(st.none(), xy), min_size=1, max_size=12),
+    st.integers(0, 12),
+)
+def test_recorded_live_drag_replays_bit_identically(params, schedule, release_at):
+    """A live drag (waypoints arriving between time steps, then a release) saved as
+    ``path_steps``/``release_step`` replays to the same frames, bit for bit."""
+    assume(any(w is not None for w in schedule))
+    polyline = [(0.0, 0.0), (40.0, 0.0), (40.0, 25.0)]
+    live_state = ChainState.from_polylines([("r", polyline, [0])], params.rest_length_um)
+    stress = len(live_state.positions) - 1
+    live = PushRun(live_state, params, [stress], released=False, keep_frames=True)
+    waypoints, steps = [], []
+    for k, waypoint in enumerate(schedule):
+        if waypoint is not None and not live.done:
+            waypoints.append(waypoint)
+            steps.append(live.steps)
+            live.add_waypoint(0, waypoint)
+        if k == release_at:
+            live.release()
+        live.step()
+    live.release()
+    live_result = live.run()
+
+    spec = PushSpec(
+        stress=(StressSpec(robot="r", index=stress, path_um=tuple(waypoints), path_steps=tuple(steps)),),
+        release_step=live.release_step,
+    )
+    replay_state = ChainState.from_polylines([("r", polyline, [0])], params.rest_length_um)
+    replay = PushRun.from_spec(replay_state, params, spec, keep_frames=True).run()
+    assert (replay.steps, replay.reason) == (live_result.steps, live_result.reason)
+    assert all(a.tobytes() == b.tobytes() for a, b in zip(live_result.frames, replay.frames))
