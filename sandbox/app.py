@@ -328,7 +328,7 @@ class SandboxApp:
             self.do(self.panel.buttons[event.ui_element])
         elif event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is self.panel.scene_menu:
             path = SCENES_DIR / f"{event.text}.json"
-            if path != self.scene_path:
+            if event.text in self.panel.scene_names and path != self.scene_path:
                 self.open_scene(path)
         elif event.type == pygame_gui.UI_CONFIRMATION_DIALOG_CONFIRMED and event.ui_element is self.dialog:
             self.dialog = None

@@ -130,13 +130,21 @@ class Panel:
         self.steps_label.set_text(f"steps per frame: {n}")
 
     def select_scene(self, name: str) -> None:
-        """Show ``name`` as the picked scene without sending an event."""
-        if name not in self.scene_names or self.scene_menu.selected_option[0] == name:
+        """Show ``name`` as the picked scene without sending an event.
+
+        A file from outside ``assets/scenes/`` is shown as an extra first entry
+        (picking it again does nothing; the app ignores unknown names).
+        """
+        options = list(self.scene_names)
+        if name not in options:
+            name = f"(file) {name}"
+            options.insert(0, name)
+        if self.scene_menu.selected_option[0] == name:
             return
         rect = self.scene_menu.relative_rect
         container = self.scene_menu.ui_container
         self.scene_menu.kill()
-        self.scene_menu = UIDropDownMenu(self.scene_names, name, rect, self.manager, container=container)
+        self.scene_menu = UIDropDownMenu(options, name, rect, self.manager, container=container)
 
     def focused_entry(self) -> bool:
         """True while a text entry has the keyboard (keys then go to it, not to the app)."""

@@ -468,3 +468,14 @@ def test_command_line_runs_frames_and_refuses_to_hang_without_a_screen(
 def test_unwritable_save_is_a_message_not_a_crash(tmp_path: Path) -> None:
     app = make_app(tmp_path, save_path=tmp_path / "gone" / "x.session.json")
     assert app.save() is None and "not saved" in app.message
+
+
+def test_scene_picker_opens_the_clicked_scene(tmp_path: Path) -> None:
+    app = make_app(tmp_path)
+    menu = app.panel.scene_menu
+    click(app, menu.rect.center)
+    items = menu.current_state.options_selection_list.item_list  # type: ignore[union-attr]
+    pick = next(i for i in items if i["text"] == "fig3b")
+    click(app, pick["button_element"].rect.center, frames=6)
+    assert app.scene_path == SCENES / "fig3b.json"
+    assert app.session.scene.name == load_scene(SCENES / "fig3b.json").name
