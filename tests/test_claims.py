@@ -32,6 +32,7 @@ defined here and, in the same words, in ``docs/model.md``:
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 import math
@@ -476,3 +477,17 @@ def test_fig4b_letter_k_documented():
         assert np.array_equal(result.state.points("left"), result.initial[left.start : left.stop])
     two = run("fig4b-K", "two-sided")
     assert float(np.nanmax(two.state.spring_lengths())) == pytest.approx(36.98, abs=0.01)
+
+
+def test_follow_pin_does_not_hold_the_chain_back():
+    """Documented: under follow nothing pulls a point back toward a pin on its outer side, so
+    pinning the P's foot tears the spring at the pin (112.1 um long); two-sided holds it (< 26 um)."""
+    base = load_scene(SCENES / "fig4b-P.json")
+    pinned = dataclasses.replace(base, robots=(dataclasses.replace(base.robots[0], pinned=(0,)),))
+    longest = {}
+    for reading in READINGS:
+        result = run_scene(pinned.with_params(pinned.params.with_changes(reading=reading)))
+        assert tuple(result.state.positions[0]) == (0.0, 0.0)
+        longest[reading] = float(np.nanmax(result.state.spring_lengths()))
+    assert longest["follow"] == pytest.approx(112.10, abs=0.01)
+    assert longest["two-sided"] < 26.0
