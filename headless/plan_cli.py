@@ -70,7 +70,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--region",
         metavar="XMIN,YMIN,XMAX,YMAX",
-        help="box (um) the waypoints stay in (default: around robots and target, widened by half a robot)",
+        help="box (um) the waypoints stay in (default: around robots and target, widened by half a robot); "
+        "write --region=-10,0,50,200 when XMIN is negative",
     )
     parser.add_argument(
         "--reading", choices=("follow", "two-sided"), help="model reading to plan with (default: the scene's)"

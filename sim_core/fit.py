@@ -46,6 +46,10 @@ ALPHA_GRID = (0.15, 0.3, 0.45, 0.6, 0.8, 1.0)
 THRESHOLD_GRID = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3)
 REST_GRID_FACTORS = (0.6, 0.8, 1.0, 1.25, 1.6)
 PROFILE_POINTS = 11
+PROFILE_LOCAL_POINTS = 9
+PROFILE_LOCAL_SHARE = 0.15
+"""Profiles re-fit each other parameter over this many values within +- this
+share of its range around its fitted value."""
 FINE_POINTS = 5
 PROFILE_NEAR = (0.005, 0.015, 0.04, 0.1)
 """Profile offsets beside the fitted value, as shares of the range, so the
@@ -127,6 +131,8 @@ class _Model:
         self.engine = engine
         self.count = 0
         self.lengths = robot_lengths(scene)
+        # Every run: (reading, parameter values, mean distance um), for the consistent ranges.
+        self.log: list[tuple[str, dict[str, float], float]] = []
 
     def pushes_compared(self, predicted: list[dict[str, np.ndarray]]) -> list[dict[str, np.ndarray]]:
         return predicted[-1:] if len(self.observed) == 1 else predicted
@@ -148,7 +154,14 @@ class _Model:
             scene_distance(pred, obs, lengths)[0]
             for pred, obs in zip(self.pushes_compared(predicted), self.observed)
         ]
-        return float(np.mean([d.mean_um for d in per])), per, predicted
+        value = float(np.mean([d.mean_um for d in per]))
+        values = {
+            "alpha": params.alpha,
+            "threshold": params.threshold,
+            "rest_length_um": params.rest_length_um,
+        }
+        self.log.append((params.reading, values, value))
+        return value, per, predicted
 
 
 def fit(
@@ -233,10 +246,8 @@ def fit(
         )
         x = np.clip(res.x, lo, hi) if res.fun <= best_v else best_x
         value, per, _ = model.run(params_of(x, reading), search=False)
-        profiles = [
-            _profile(model, params_of, x, i, names[i], (lo[i], hi[i]), value, reading)
-            for i in range(len(names))
-        ]
+        profiles = [_profile(model, params_of, x, i, names[i], lo, hi, reading) for i in range(len(names))]
+        _consistent_ranges(model, profiles, x, value, reading, lo, hi)
         fits.append(
             ReadingFit(
                 reading=reading,
@@ -274,31 +285,67 @@ def _profile(
     x: np.ndarray,
     i: int,
     name: str,
-    bounds: tuple[float, float],
-    best_um: float,
+    lo: np.ndarray,
+    hi: np.ndarray,
     reading: str,
 ) -> ParamProfile:
-    """Distance over the whole range of parameter ``i``, the others fixed at ``x``."""
-    width = bounds[1] - bounds[0]
+    """Best distance over the whole range of parameter ``i``.
+
+    At each value the other parameters are re-fitted, one at a time, over a
+    local grid around their fitted values (parameters that trade off, such as
+    alpha and the threshold under the two-sided reading, show up as a long
+    flat profile instead of a false sharp one).
+    """
+    width = hi[i] - lo[i]
     near = [float(x[i]) + sign * f * width for f in PROFILE_NEAR for sign in (-1, 1)]
     values = sorted(
-        {*np.linspace(bounds[0], bounds[1], PROFILE_POINTS).tolist(), float(x[i])}
-        | {v for v in near if bounds[0] <= v <= bounds[1]}
+        {*np.linspace(lo[i], hi[i], PROFILE_POINTS).tolist(), float(x[i])}
+        | {v for v in near if lo[i] <= v <= hi[i]}
     )
     distances = []
     for v in values:
         trial = x.copy()
         trial[i] = v
-        distances.append(model.run(params_of(trial, reading))[0])
-    tol = tolerance_um(best_um)
-    ok = [v for v, d in zip(values, distances) if d <= best_um + tol]
-    # The fitted value is consistent by definition; grid neighbours decide the extent.
-    lo_ok, hi_ok = min([*ok, float(x[i])]), max([*ok, float(x[i])])
-    span = (hi_ok - lo_ok) / (bounds[1] - bounds[0])
+        best = model.run(params_of(trial, reading))[0]
+        for j in range(len(x)):
+            if j == i:
+                continue
+            half = PROFILE_LOCAL_SHARE * (hi[j] - lo[j])
+            for w in np.linspace(x[j] - half, x[j] + half, PROFILE_LOCAL_POINTS):
+                if lo[j] <= w <= hi[j] and w != x[j]:
+                    other = trial.copy()
+                    other[j] = w
+                    best = min(best, model.run(params_of(other, reading))[0])
+        distances.append(best)
     return ParamProfile(
         name=name,
         values=[float(v) for v in values],
         distances_um=[float(d) for d in distances],
-        consistent=(float(lo_ok), float(hi_ok)),
-        identifiable=span < IDENTIFIABLE_SHARE,
+        consistent=(float(x[i]), float(x[i])),
+        identifiable=True,
     )
+
+
+def _consistent_ranges(
+    model: _Model,
+    profiles: Sequence[ParamProfile],
+    x: np.ndarray,
+    best_um: float,
+    reading: str,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> None:
+    """Set each profile's consistent range and identifiability from every run of ``reading``.
+
+    The range spans the values of all runs made (grids, simplex, profiles)
+    that fit within :func:`tolerance_um` of the best, so parameters that
+    trade off against each other widen each other's ranges. It is a sampled
+    range: the true one is at least this wide.
+    """
+    tol = tolerance_um(best_um)
+    good = [values for r, values, d in model.log if r == reading and d <= best_um + tol]
+    for i, profile in enumerate(profiles):
+        seen = [v[profile.name] for v in good] + [float(x[i])]
+        profile.consistent = (float(min(seen)), float(max(seen)))
+        span = (profile.consistent[1] - profile.consistent[0]) / (hi[i] - lo[i])
+        profile.identifiable = bool(span < IDENTIFIABLE_SHARE)

@@ -1,0 +1,192 @@
+"""``python main.py fit --scene SCENE.json --observed OBSERVED.csv --out DIR``.
+
+Fits the model reading, alpha and the threshold (and with
+--fit-rest-length the rest length) so that the scene's pushes predict the
+observed shape(s). Writes into DIR: fit.json (fitted values per reading,
+distances before and after, which parameters the shapes pin down),
+fitted-scene.json (the scene with the best parameters) and fit.png/.svg.
+Files are built in a temporary folder and moved in at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from sim_core.errors import InputError
+from sim_core.metrics import ShapeDistance
+
+WHERE = "command line"
+
+EPILOG = """\
+observed: a CSV with header x_um,y_um (rows in order along the robot), plus a
+  robot column when the scene has several robots (see assets/targets/K.csv).
+  One --observed file is compared with the shape after the last push; several
+  are one per push, in order, and are fitted together.
+
+A parameter is reported as not identifiable when shapes predicted over a wide
+range of its values fit the observations equally well (within 0.05 um + 10 %
+of the best distance); its fitted value is then not meaningful.
+
+files written:
+  fit.json            fitted values per reading, best reading, distances before
+                      and after (um and % of the robot's length), profiles
+  fitted-scene.json   the scene with the best fitted parameters
+  fit.png/.svg        observed shapes and predictions before and after
+
+exit status: 0 fitted, 2 bad input (one-line error; DIR left as it was)
+"""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The fit command's options."""
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.epilog = EPILOG
+    parser.add_argument(
+        "--scene", required=True, metavar="SCENE.json", help="robots and pushes that were observed"
+    )
+    parser.add_argument(
+        "--observed",
+        required=True,
+        action="append",
+        metavar="OBSERVED.csv",
+        help="observed shape (repeat: one per push)",
+    )
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    parser.add_argument("--fit-rest-length", action="store_true", help="fit the rest length too")
+    parser.add_argument(
+        "--reading", choices=("follow", "two-sided"), help="fit under this reading only (default: try both)"
+    )
+    parser.add_argument(
+        "--evaluations", type=int, default=120, metavar="N", help="simplex budget per reading (default 120)"
+    )
+    parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
+
+
+def _distance(d: ShapeDistance) -> dict[str, float]:
+    return d.to_dict()
+
+
+def _mean_pct(distances: list[ShapeDistance]) -> float:
+    return sum(d.mean_pct for d in distances) / len(distances)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Fit, write the files, print a summary; return the exit status."""
+    from sim_core.atomic import atomic_write_text
+    from sim_core.fit import fit
+    from sim_core.params import READINGS
+    from sim_core.scene import load_scene, save_scene
+
+    from .figure import save_figure
+    from .plan_cli import load_targets
+    from .progress import Progress
+    from .replay_cli import check_engine
+    from .shape_figures import fit_figure
+    from .staging import check_writable_dir, staged_dir
+
+    if args.evaluations < 0:
+        raise InputError(WHERE, "--evaluations", f"expected an integer >= 0, got {args.evaluations}")
+    check_engine(args.engine)
+    check_writable_dir(Path(args.out))
+    scene = load_scene(args.scene)
+    if not scene.pushes:
+        raise InputError(str(args.scene), "pushes", "expected at least one push to fit to")
+    if len(args.observed) not in (1, len(scene.pushes)):
+        raise InputError(
+            WHERE,
+            "--observed",
+            f"expected 1 observed shape or one per push ({len(scene.pushes)}), got {len(args.observed)}",
+        )
+    for path in args.observed:
+        if not Path(path).is_file():
+            raise InputError(str(path), "", "file not found")
+    observed = [load_targets(path, scene) for path in args.observed]
+    readings = (args.reading,) if args.reading else READINGS
+    progress = Progress()
+    try:
+        result = fit(
+            scene,
+            observed,
+            fit_rest_length=args.fit_rest_length,
+            readings=readings,
+            evaluations=args.evaluations,
+            engine=args.engine,
+            progress=lambda n, v: progress.update(f"fit: model run {n}, last {v:.3f} um"),
+        )
+    finally:
+        progress.close()
+    best = result.best
+    fitted = scene.with_params(scene.params.with_changes(reading=best.reading, **best.params))
+    report: dict[str, Any] = {
+        "scene": str(args.scene),
+        "observed": [str(p) for p in args.observed],
+        "compared": "after the last push" if len(observed) == 1 else "after each push",
+        "scene_parameters": {
+            "reading": scene.params.reading,
+            "alpha": scene.params.alpha,
+            "threshold": scene.params.threshold,
+            "rest_length_um": scene.params.rest_length_um,
+        },
+        "before": {"mean_um": result.before_um, "per_push": [_distance(d) for d in result.before_per_push]},
+        "best": {"reading": best.reading, **best.params},
+        "after": {"mean_um": best.distance_um, "per_push": [_distance(d) for d in best.per_push]},
+        "fits": [
+            {
+                "reading": f.reading,
+                "params": f.params,
+                "mean_um": f.distance_um,
+                "per_push": [_distance(d) for d in f.per_push],
+                "evaluations": f.evaluations,
+                "parameters": {
+                    p.name: {
+                        "value": f.params[p.name],
+                        "consistent_range": list(p.consistent),
+                        "identifiable": bool(p.identifiable),
+                        "profile": {"values": p.values, "mean_um": p.distances_um},
+                    }
+                    for p in f.profiles
+                },
+            }
+            for f in result.fits
+        ],
+        "seconds": round(result.seconds, 3),
+    }
+    titles = [
+        f"{'after push ' + str(k + 1) if len(observed) > 1 else 'final shape'}: "
+        f"{result.before_per_push[k].mean_um:.2f} -> {best.per_push[k].mean_um:.2f} um"
+        for k in range(len(observed))
+    ]
+    initial = scene.initial_state()
+    names = list(observed[0])
+    params_text = ", ".join(f"{k} = {v:.3g}" for k, v in best.params.items())
+    fig = fit_figure(
+        observed,
+        [{n: s[n] for n in names} for s in result.predicted_before],
+        [{n: s[n] for n in names} for s in result.predicted_after],
+        {n: initial.points(n) for n in names},
+        titles,
+        f"{scene.name}: fitted {best.reading}, {params_text}",
+    )
+    with staged_dir(Path(args.out)) as tmp:
+        atomic_write_text(tmp / "fit.json", json.dumps(report, indent=2) + "\n")
+        save_scene(fitted, tmp / "fitted-scene.json")
+        figures = save_figure(fig, tmp / "fit", formats=("png", "svg"))
+    print(
+        f"fit: best reading {best.reading}; mean distance {result.before_um:.3f} um "
+        f"({_mean_pct(result.before_per_push):.2f} %) with the scene's parameters -> "
+        f"{best.distance_um:.3f} um ({_mean_pct(best.per_push):.2f} %) fitted"
+    )
+    for f in result.fits:
+        print(f"  {f.reading}: mean {f.distance_um:.3f} um")
+        for p in f.profiles:
+            lo, hi = p.consistent
+            state = "identifiable" if p.identifiable else "NOT identifiable from these shapes"
+            print(
+                f"    {p.name} = {f.params[p.name]:.4g} "
+                f"(fits within tolerance for {lo:.4g}..{hi:.4g}; {state})"
+            )
+    print(f"files in {args.out}: fit.json, fitted-scene.json, {', '.join(figures)}")
+    return 0
