@@ -37,6 +37,8 @@ INT_PARAMS = ("substeps", "max_steps")
 SWEEPABLE = tuple(n for n in PARAM_NAMES if n != "reading")
 MAX_VARIANTS = 100_000
 """More variants than this is almost surely a typo in COUNT (and would fill memory)."""
+MAX_POINTS = 2_000_000
+"""At most this many points in all final shapes together (about 100 MB of CSV)."""
 
 
 @dataclass(frozen=True)
@@ -147,6 +149,20 @@ def build_grid(ranges: list[ParamRange]) -> list[dict[str, float | int]]:
     ]
 
 
+def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
+    """Refuse a sweep whose shapes would not fit in memory and files comfortably."""
+    rests = next((r.values for r in ranges if r.name == "rest_length_um"), (scene.params.rest_length_um,))
+    finest = scene.with_params(scene.params.with_changes(rest_length_um=min(rests)))
+    total = variants * len(finest.initial_state().positions)
+    if total > MAX_POINTS:
+        raise InputError(
+            "--param",
+            "",
+            f"{variants} variants of this scene hold {total:,} points in all; expected at most "
+            f"{MAX_POINTS:,} (fewer values, or split the sweep)",
+        )
+
+
 class ProgressBar:
     """``sweep [#####-----] 512/1000 variants`` on one line, only on a terminal."""
 
@@ -227,6 +243,7 @@ def run(args: argparse.Namespace) -> int:
     ranges = [parse_param(t) for t in args.param]
     check_values(scene, ranges)
     grid = build_grid(ranges)
+    check_size(scene, ranges, len(grid))
     if args.workers is not None and args.workers < 1:
         raise InputError("--workers", "", f"expected a whole number >= 1, got {args.workers}")
     out = Path(args.out)

@@ -91,6 +91,7 @@ def test_sweep_command_writes_shapes_json_and_figure(tmp_path: Path) -> None:
         ("alpha=0.5:1.5:3", "alpha"),
         ("threshold=-0.1:0.1:3", "threshold"),
         ("substeps=1:2:3", "whole numbers"),
+        ("threshold=0.01:0.3:90000", "points in all"),
     ],
 )
 def test_bad_param_is_one_line_and_exit_2(
@@ -101,7 +102,7 @@ def test_bad_param_is_one_line_and_exit_2(
     err = capsys.readouterr().err
     assert code == 2
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: --param ")
+    assert len(lines) == 1 and lines[0].startswith("error: --param")
     assert says in lines[0]
     assert not out.exists()
 
