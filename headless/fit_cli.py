@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.params import READINGS
     from sim_core.scene import load_scene, save_scene
 
-    from .figure import save_figure
+    from .figure import UM_LABEL, save_figure
     from .plan_cli import load_targets
     from .progress import Progress
     from .replay_cli import check_engine
@@ -156,12 +156,15 @@ def run(args: argparse.Namespace) -> int:
     }
     titles = [
         f"{'after push ' + str(k + 1) if len(observed) > 1 else 'final shape'}: "
-        f"{result.before_per_push[k].mean_um:.2f} -> {best.per_push[k].mean_um:.2f} um"
+        f"{result.before_per_push[k].mean_um:.2f} -> {best.per_push[k].mean_um:.2f} {UM_LABEL}"
         for k in range(len(observed))
     ]
     initial = scene.initial_state()
     names = list(observed[0])
-    params_text = ", ".join(f"{k} = {v:.3g}" for k, v in best.params.items())
+    shaky = {p.name for p in best.profiles if not p.identifiable}
+    params_text = ", ".join(
+        f"{k} = {v:.3g}" + (" (not identifiable)" if k in shaky else "") for k, v in best.params.items()
+    )
     fig = fit_figure(
         observed,
         [{n: s[n] for n in names} for s in result.predicted_before],

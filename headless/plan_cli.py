@@ -198,6 +198,7 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.plan import PlanOptions, default_driven, plan
     from sim_core.scene import load_scene, save_scene
 
+    from .figure import UM_LABEL
     from .progress import Progress
     from .replay_cli import check_engine
     from .shape_figures import plan_figure
@@ -265,10 +266,13 @@ def run(args: argparse.Namespace) -> int:
         },
     }
     d = result.distance
+    um = UM_LABEL
     title = (
-        f"{scene.name} -> {Path(args.target).stem}: mean {d.mean_um:.2f} um ({d.mean_pct:.2f} %), "
-        f"max {d.max_um:.2f} um ({d.max_pct:.1f} %)"
+        f"{scene.name} -> {Path(args.target).stem}: mean {d.mean_um:.2f} {um} ({d.mean_pct:.2f} %), "
+        f"max {d.max_um:.2f} {um} ({d.max_pct:.1f} %)"
     )
+    if len(result.per_robot) > 1:
+        title += "\n" + ", ".join(f"{n}: mean {r.mean_pct:.2f} %" for n, r in result.per_robot.items())
     with staged_dir(Path(args.out)) as tmp:
         save_scene(planned, tmp / "plan.json")
         atomic_write_text(tmp / "plan-report.json", json.dumps(report, indent=2) + "\n")

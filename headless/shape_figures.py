@@ -154,6 +154,8 @@ def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
         title = (
             f"{letter}: mean {d.mean_um:.1f} {UM_LABEL} ({d.mean_pct:.1f} %), max {d.max_um:.1f} {UM_LABEL}"
         )
+        if len(result.per_robot) > 1:
+            title += "\n" + ", ".join(f"{n} robot: {r.mean_pct:.1f} %" for n, r in result.per_robot.items())
         plan_axes(
             ax, result.scene, targets, plan_starts(result.scene), result.final_points, title, legend=False
         )
