@@ -1,11 +1,18 @@
 """The compiled relaxation kernel (numba): the same sweep as ``relax_plain``, fast.
 
 :func:`relax_compiled` has the signature of :func:`sim_core.relax.relax_plain`
-and does the same floating-point operations in the same order (``sqrt``,
-not ``hypot``; no fastmath, so no reassociation or fused multiply-add), so
-its results equal the plain path's to the last bit in practice, and to
-1e-9 um as the tests require. Importing this module registers it as the
-``"compiled"`` engine, which ``get_engine("auto")`` then picks.
+and does, per visit of a point, the same floating-point operations in the
+same order (``sqrt``, not ``hypot``; no fastmath, so no reassociation or fused
+multiply-add). It may interleave the visits of different sub-steps, but only
+in an order where every visit reads exactly the values it reads in the plain
+order (see :func:`_sweep`), so results equal the plain path's to the last bit
+(the tests require 1e-9 um and check bit equality on long chains). Importing
+this module registers it as the ``"compiled"`` engine, which
+``get_engine("auto")`` then picks.
+
+Plans from :func:`sim_core.relax.build_plan` (int64 / float64, contiguous)
+all share one compiled specialisation; other array types work but compile
+their own.
 
 Compiled code is cached on disk (``cache=True``): numba writes it to
 ``__pycache__`` beside this file, or, when that folder is not writable (an
@@ -52,18 +59,23 @@ def _wavefront_ok(
     # True if every point a row reads is written by no row or by a row next to it in
     # the plan (row r - 1 or r + 1). Holds for every follow plan; a two-sided plan with
     # two stress points on one robot reads across their boundary and fails it.
+    # Also checks every index (the sweep then indexes without sign checks).
+    n = point.shape[0]
     row_of = np.full(n_points, -1, dtype=np.int64)
-    for k in range(point.shape[0]):
+    for k in range(n):
+        if not (0 <= point[k] < n_points and 0 <= inner[k] < n_points and -1 <= outer[k] < n_points):
+            raise IndexError("sweep plan refers to a point outside the positions array")
         row_of[point[k]] = k
-    for k in range(point.shape[0]):
+    ok = True
+    for k in range(n):
         w = row_of[inner[k]]
         if w >= 0 and abs(w - k) != 1:
-            return False
+            ok = False
         if two_sided and outer[k] >= 0:
             w = row_of[outer[k]]
             if w >= 0 and abs(w - k) != 1:
-                return False
-    return True
+                ok = False
+    return ok
 
 
 @_jit
@@ -92,7 +104,7 @@ def _sweep(
     # bit-identical; but the visits of one wave do not wait for each other, and the CPU
     # overlaps them instead of waiting out each visit's sqrt and division in turn.
     lag = n
-    if substeps > 1 and _wavefront_ok(positions.shape[0], point, inner, outer, two_sided):
+    if _wavefront_ok(positions.shape[0], point, inner, outer, two_sided) and substeps > 1:
         lag = 2 if two_sided else 1
     oldest = 0  # the lowest sub-step that still has rows to visit
     for t in range(n + lag * (substeps - 1)):
@@ -102,8 +114,9 @@ def _sweep(
         k = t - lag * j
         while j < substeps and k >= 0:
             # One visit: statement for statement the loop body of relax_plain.
-            p = point[k]
-            q = inner[k]
+            # Unsigned: indices were checked, so no negative-index wrap-around per access.
+            p = np.uint64(point[k])
+            q = np.uint64(inner[k])
             px = positions[p, 0]
             py = positions[p, 1]
             dx = positions[q, 0] - px
@@ -116,8 +129,8 @@ def _sweep(
                 py = py + f * dy
             o = outer[k]
             if two_sided and o >= 0:
-                dx = positions[o, 0] - px
-                dy = positions[o, 1] - py
+                dx = positions[np.uint64(o), 0] - px
+                dy = positions[np.uint64(o), 1] - py
                 d = math.sqrt(dx * dx + dy * dy)
                 s = d - rest_outer[k]
                 if s > limit_outer[k]:

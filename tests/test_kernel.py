@@ -247,6 +247,13 @@ def test_wavefront_order_is_used_only_where_it_reads_the_same_values(
     assert np.abs(a - pos).max() > 1.0  # the sweep moved the chain
 
 
+def test_a_plan_pointing_outside_the_positions_is_refused() -> None:
+    positions, plan = kernel._tiny_plan()
+    bad = SweepPlan(**{**plan.__dict__, "inner": np.array([0, 7], dtype=np.int64)})
+    with pytest.raises(IndexError):
+        kernel.relax_compiled(positions, bad, 0.5, 3, False)
+
+
 def test_non_contiguous_positions_are_updated_in_place() -> None:
     scene = load_scene(SCENES / "fig2a.json")
     state = scene.initial_state()
