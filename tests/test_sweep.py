@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -16,6 +18,7 @@ from matplotlib import image
 import main
 from headless.sweep_cli import ProgressBar
 from sim_core.batch import SERIAL_BELOW, param_variants, push_variants, run_variants
+from sim_core.errors import InputError
 from sim_core.push import PushSpec, StressSpec
 from sim_core.runner import run_scene
 from sim_core.scene import load_scene
@@ -180,6 +183,46 @@ def test_batch_results_are_in_input_order_and_equal_direct_runs() -> None:
     # Each variant's stress end reached its own target.
     ends = [r.final["robot"][-1] for r in pooled]
     assert np.allclose([e[1] for e in ends], ys)
+
+
+def test_a_variant_that_cannot_start_is_reported_from_a_worker() -> None:
+    scene = load_scene(FIG2A)
+    pushes = _pushes_to([float(y) for y in np.linspace(15.0, 60.0, SERIAL_BELOW + 2)])
+    same = StressSpec(robot="robot", index=3, path_um=((20.0, 30.0),))
+    pushes[SERIAL_BELOW] = [PushSpec(stress=(same, same))]  # two stress points on one point
+    with pytest.raises(InputError, match=r"pushes\[0\]\.stress"):
+        run_variants(push_variants(scene, pushes), workers=2)
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs a pseudo-terminal")
+def test_the_real_command_shows_a_progress_bar_on_a_terminal(tmp_path: Path) -> None:
+    master, slave = os.openpty()
+    try:
+        proc = subprocess.run(
+            [
+                sys.executable,
+                "main.py",
+                "sweep",
+                str(FIG2A),
+                "--param",
+                "alpha=0.2:0.9:60",
+                "--out",
+                str(tmp_path),
+            ],
+            cwd=ROOT,
+            stderr=slave,
+            stdout=subprocess.PIPE,
+            timeout=120,
+        )
+        os.close(slave)
+        seen = b""
+        with contextlib.suppress(OSError):  # EIO once the terminal has no writer left
+            while chunk := os.read(master, 4096):
+                seen += chunk
+    finally:
+        os.close(master)
+    assert proc.returncode == 0
+    assert b"60/60 variants" in seen and b"sweep [" in seen
 
 
 def test_param_variants_reject_unknown_names_and_bad_values() -> None:
