@@ -96,28 +96,12 @@ def resolve_target_path(value: str) -> Path:
 
 def load_targets(value: str, scene: Scene) -> dict[str, np.ndarray]:
     """Read the target and match its shapes to the scene's robots (robot name -> (n, 2) um)."""
-    from .csv_shapes import NO_ROBOT, read_shapes
+    from sim_core.plan import match_targets
+
+    from .csv_shapes import read_shapes
 
     path = resolve_target_path(value)
-    shapes = read_shapes(path)
-    names = [r.name for r in scene.robots]
-    if list(shapes) == [NO_ROBOT]:
-        if len(names) != 1:
-            raise InputError(
-                str(path),
-                "robot",
-                f"the scene has {len(names)} robots ({', '.join(names)}); expected a robot column naming "
-                "the robot of each row",
-            )
-        return {names[0]: shapes[NO_ROBOT]}
-    for name in shapes:
-        if name not in names:
-            raise InputError(
-                str(path),
-                "robot",
-                f"expected the name of a robot of the scene ({', '.join(names)}), got {name!r}",
-            )
-    return dict(shapes)
+    return match_targets(read_shapes(path), scene, str(path))
 
 
 def parse_driven(values: list[str], scene: Scene) -> tuple[Any, ...]:

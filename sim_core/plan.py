@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
+from .chain import ChainState
+from .errors import InputError
 from .metrics import ShapeDistance, sample_polyline, scene_distance, shape_distance
 from .push import PushSpec, StressSpec
 from .runner import run_scene
@@ -108,6 +110,48 @@ def robot_lengths(scene: Scene) -> dict[str, float]:
         r.name: float(np.nansum(state.rest_um[r.start : r.stop])) if r.count > 1 else 0.0
         for r in state.robots
     }
+
+
+def match_targets(shapes: Mapping[str, np.ndarray], scene: Scene, where: str) -> dict[str, np.ndarray]:
+    """Give shapes read from a file (robot name, or ``""`` for a file without a
+    robot column, -> (n, 2) um) to the scene's robots; raise :class:`InputError`.
+
+    A shape without a robot name belongs to the scene's only robot.
+    """
+    names = [r.name for r in scene.robots]
+    if list(shapes) == [""]:
+        if len(names) != 1:
+            raise InputError(
+                where,
+                "robot",
+                f"the scene has {len(names)} robots ({', '.join(names)}); expected a robot column naming "
+                "the robot of each row",
+            )
+        return {names[0]: np.asarray(shapes[""], dtype=np.float64)}
+    for name in shapes:
+        if name not in names:
+            raise InputError(
+                where,
+                "robot",
+                f"expected the name of a robot of the scene ({', '.join(names)}), got {name!r}",
+            )
+    return {name: np.asarray(pts, dtype=np.float64) for name, pts in shapes.items()}
+
+
+def live_distance(
+    state: ChainState, targets: Mapping[str, np.ndarray], lengths: Mapping[str, float] | None = None
+) -> tuple[ShapeDistance, dict[str, ShapeDistance]]:
+    """Distance of a state's present shape to the targets (combined, per robot), for a live readout.
+
+    ``lengths`` (robot name -> rest length, um) defaults to the state's own.
+    """
+    if lengths is None:
+        lengths = {
+            r.name: float(np.nansum(state.rest_um[r.start : r.stop])) if r.count > 1 else 0.0
+            for r in state.robots
+        }
+    final = {name: state.points(name) for name in targets}
+    return scene_distance(final, targets, lengths)
 
 
 def orient_targets(scene: Scene, targets: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -15,7 +15,7 @@ import main
 from headless.csv_shapes import read_shapes
 from sim_core import load_scene, run_scene
 from sim_core.metrics import scene_distance
-from sim_core.plan import Driven, PlanOptions, plan, robot_lengths
+from sim_core.plan import Driven, PlanOptions, live_distance, match_targets, plan, robot_lengths
 from tests.conftest import ROOT, SCENES
 
 TARGETS = ROOT / "assets" / "targets"
@@ -162,3 +162,30 @@ def test_unknown_target_name_and_bad_driven_point(tmp_path: Path, capsys) -> Non
     args = ["plan", "--scene", scene, "--target", "P", "--out", str(tmp_path), "--driven", "robot:99"]
     assert main.main(args) == 2
     assert "--driven" in capsys.readouterr().err
+
+
+def test_a_target_without_robot_column_needs_a_one_robot_scene(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "one.csv"
+    path.write_text("x_um,y_um\n0,0\n0,50\n")
+    args = [
+        "plan",
+        "--scene",
+        str(SCENES / "fig4b-K.json"),
+        "--target",
+        str(path),
+        "--out",
+        str(tmp_path / "o"),
+    ]
+    assert main.main(args) == 2
+    assert "expected a robot column" in capsys.readouterr().err
+
+
+def test_live_distance_of_the_initial_k_scene() -> None:
+    # What the sandbox shows before planning: the left bar is on its target,
+    # the straight right robot is far from the folded K arms.
+    scene = load_scene(SCENES / "fig4b-K.json")
+    targets = match_targets(read_shapes(TARGETS / "K.csv"), scene, "K.csv")
+    total, per = live_distance(scene.initial_state(), targets)
+    assert per["left"].mean_um < 1e-9
+    assert per["right"].mean_pct > 20
+    assert abs(total.mean_um - per["right"].mean_um / 2) < 1e-9
