@@ -58,9 +58,11 @@ consistent range is resolved finely where it is narrow."""
 SEARCH_MAX_STEPS = 1500
 """Time-step limit per push while searching. Under the two-sided reading a
 small alpha with a small threshold creeps toward its fixed point for tens of
-thousands of steps; the shape after this many is already within a small
-fraction of a um of it, and the reported fits are run again with the scene's
-own limit."""
+thousands of steps. Measured on the scene of ``tests/test_fit.py``: for
+alpha >= 0.15 the shape after 1500 steps is within 0.001 um of the fixed
+point; for alpha = 0.05..0.1 with threshold 0.02 it is still 0.1..1.4 um
+away, so there the search compares a not yet stationary shape (such runs fit
+badly anyway). The fits reported are run again with the scene's own limit."""
 
 IDENTIFIABLE_SHARE = 0.2
 """A parameter is called identifiable when the values that fit within the
