@@ -9,11 +9,14 @@ and the target, over the robots that have a target.
 1. First guesses. Under the follow reading a chain dragged by one point
    trails along the path that point took, so a good path for a driven point
    runs *along the target* to the place the target assigns that point (by
-   arc-length fraction). Four candidates are tried:
-   ``direct`` (a straight line to that place), ``along`` (along the target
-   from the target point nearest the driven point) and ``lay`` (straight to
-   the far end of the part of the target the driven point drags, then along
-   the target, which lays that part down behind it).
+   arc-length fraction). Four kinds are tried: ``direct`` (a straight line
+   to that place), ``along`` (along the target from the target point
+   nearest the driven point), ``lay`` (straight to the far end of the part
+   of the chain the point drags, then along the target, which lays that
+   part down behind it) and ``trail`` (the same, arriving along the
+   target's extension beyond the far end so the dragged part cannot fold
+   back). All points get the same kind first, then each point in turn keeps
+   the kind that predicts best.
 2. Refinement: scipy's Powell method over all waypoint coordinates, bounded
    to the region, with a fixed budget of model evaluations. Powell and the
    model are deterministic, so the same input gives the same plan.
