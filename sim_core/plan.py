@@ -374,8 +374,9 @@ def plan(
         return objective.paths(np.stack([g[c] for g, c in zip(guesses, choice)])).ravel()
 
     # The same kind of guess for every driven point first, then each point's own
-    # best kind in turn (under follow, the parts dragged by different points
-    # move independently, so this coordinate-wise choice is nearly exhaustive).
+    # best kind in turn (the parts of a chain dragged by different points meet
+    # only at their ends, so choosing point by point comes close to trying all
+    # combinations, at a fraction of the model runs).
     scored = [(objective(vector([name] * len(guesses))), name) for name in GUESS_NAMES]
     value0, name0 = min(scored)
     choice = [name0] * len(guesses)
