@@ -29,6 +29,10 @@ class RobotSlice:
         return self.start + self.count
 
 
+MIN_LENGTH_FRACTION = 1e-6
+"""A robot (and a last spring) must be at least this fraction of the rest length long."""
+
+
 def resample_polyline(
     polyline_um: Sequence[Sequence[float]], rest_length_um: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -43,7 +47,10 @@ def resample_polyline(
     end is then the last regular sample), so float noise never creates a
     near-zero spring.
 
-    Raises ``ValueError`` when the polyline has no positive length.
+    Raises ``ValueError`` when the polyline is shorter than a millionth of
+    the rest length (:data:`MIN_LENGTH_FRACTION`): below that a spring's
+    deadband is smaller than the rounding of its coordinates, so the chain
+    could never be seen to be within it.
     """
     pts = np.asarray(polyline_um, dtype=np.float64).reshape(-1, 2)
     seg = np.diff(pts, axis=0)
@@ -52,14 +59,14 @@ def resample_polyline(
     seg, seg_len = seg[keep], seg_len[keep]
     starts = pts[:-1][keep]
     total = float(seg_len.sum())
-    if not total > 0:
-        raise ValueError("polyline has zero length")
+    if not total >= MIN_LENGTH_FRACTION * rest_length_um:
+        raise ValueError(f"polyline shorter than {MIN_LENGTH_FRACTION * rest_length_um:g} um")
     cum = np.concatenate(([0.0], np.cumsum(seg_len)))
     n_full = math.floor(total / rest_length_um + 1e-9)
     arc = rest_length_um * np.arange(n_full + 1, dtype=np.float64)
     arc = arc[arc <= total]
     remainder = total - float(arc[-1])
-    if remainder > 1e-6 * rest_length_um or len(arc) == 1:
+    if remainder > MIN_LENGTH_FRACTION * rest_length_um or len(arc) == 1:
         arc = np.append(arc, total)
     k = np.clip(np.searchsorted(cum, arc, side="right") - 1, 0, len(seg_len) - 1)
     frac = (arc - cum[k]) / seg_len[k]

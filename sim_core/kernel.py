@@ -57,16 +57,23 @@ def _wavefront_ok(
     n_points: int, point: np.ndarray, inner: np.ndarray, outer: np.ndarray, two_sided: bool
 ) -> bool:
     # True if every point a row reads is written by no row or by a row next to it in
-    # the plan (row r - 1 or r + 1). Holds for every follow plan; a two-sided plan with
-    # two stress points on one robot reads across their boundary and fails it.
+    # the plan (row r - 1 or r + 1), and every point is written by one row only. Holds
+    # for a plan with one stress point per robot and no pins; a two-sided plan with two
+    # stress points on one robot reads across their boundary, and a follow plan with
+    # return sweeps (pins, several stress points) writes points twice: both fail it.
     # Also checks every index (the sweep then indexes without sign checks).
     n = point.shape[0]
+    ok_unique = True
     row_of = np.full(n_points, -1, dtype=np.int64)
     for k in range(n):
         if not (0 <= point[k] < n_points and 0 <= inner[k] < n_points and -1 <= outer[k] < n_points):
             raise IndexError("sweep plan refers to a point outside the positions array")
+        if row_of[point[k]] >= 0:
+            # Written by two rows (a follow plan's return sweep): only the plain
+            # order is known to read the right values.
+            ok_unique = False
         row_of[point[k]] = k
-    ok = True
+    ok = ok_unique
     for k in range(n):
         w = row_of[inner[k]]
         if w >= 0 and abs(w - k) != 1:

@@ -140,7 +140,7 @@ class PushRun:
         self.params = params
         self.stress = tuple(int(s) for s in stress)
         self.paths = [StressPath(state.positions[s], params.step_length_um) for s in self.stress]
-        self.plan, self.robots = build_plan(state, self.stress, params.threshold)
+        self.plan, self.robots = build_plan(state, self.stress, params.threshold, two_sided=params.two_sided)
         self.relax = get_engine(engine) if isinstance(engine, str) else engine
         self.start = state.positions.copy()
         self.steps = 0

@@ -6,6 +6,15 @@ for the two-sided reading, its *outer* neighbour. Points are ordered outward
 from their stress point, so each point sees its inner neighbour already
 updated in the same sub-step (Gauss-Seidel), as in the paper's pseudocode.
 
+Under ``follow`` a stretch of chain that ends, away from its stress point,
+at an *anchor* (a pinned point, or the boundary with another stress point's
+region) is also swept back inward from the anchor in each sub-step: every
+point of it is pulled toward its outer neighbour. Without that return sweep
+nothing would ever shorten the springs near the anchor, and a robot held by
+a pin or driven at both ends (the letter U) would tear. The return rows are
+ordinary plan rows (their "inner" field names the neighbour they pull
+toward), appended after the outward rows, so every kernel runs them as is.
+
 One pull moves point ``p`` toward neighbour ``q`` by ``alpha * (d - l)``
 along ``q - p``, where ``d`` is their distance and ``l`` the spring's rest
 length, and only when ``d - l > threshold * l`` (the deadband; a slack or
@@ -69,7 +78,7 @@ def nearest_stress(index: int, stress: Sequence[int]) -> int:
 
 
 def build_plan(
-    state: ChainState, stress: Sequence[int], threshold: float
+    state: ChainState, stress: Sequence[int], threshold: float, *, two_sided: bool = False
 ) -> tuple[SweepPlan, tuple[RobotSlice, ...]]:
     """Plan the sweep for stress points ``stress`` (flat indices).
 
@@ -77,7 +86,9 @@ def build_plan(
     assigned to its nearest stress point (:func:`nearest_stress`) and swept
     outward from it. Pinned points and stress points are never updated, but
     they are neighbours of the points beside them. Robots with no stress
-    point are left out (nothing drives them). Returns the plan and the
+    point are left out (nothing drives them). Under ``follow``
+    (``two_sided=False``) the return sweeps from anchors described in the
+    module docstring follow the outward rows. Returns the plan and the
     robots it covers.
     """
     # Each stress point s owns the points up to the midpoint to its neighbouring stress
@@ -86,6 +97,7 @@ def build_plan(
     point_parts: list[np.ndarray] = []
     inner_parts: list[np.ndarray] = []
     outer_parts: list[np.ndarray] = []
+    back_parts: list[tuple[np.ndarray, np.ndarray]] = []
     involved: list[RobotSlice] = []
     for robot in state.robots:
         own = sorted(s for s in stress if robot.start <= s < robot.stop)
@@ -96,12 +108,20 @@ def build_plan(
             hi = robot.stop - 1 if k + 1 == len(own) else (s + own[k + 1]) // 2
             lo = robot.start if k == 0 else (own[k - 1] + s) // 2 + 1
             for direction, side in ((1, np.arange(s + 1, hi + 1)), (-1, np.arange(s - 1, lo - 1, -1))):
+                if not two_sided:
+                    back_parts.extend(_return_sweeps(state, side, direction, robot))
                 side = side[~state.pinned[side]]
                 outer = side + direction
                 outer[(outer < robot.start) | (outer >= robot.stop)] = -1
                 point_parts.append(side)
                 inner_parts.append(side - direction)
                 outer_parts.append(outer)
+    for back, toward in back_parts:
+        # A return row pulls its point toward its outer neighbour, which it names as
+        # "inner" (the neighbour pulled toward); it has no second pull.
+        point_parts.append(back)
+        inner_parts.append(toward)
+        outer_parts.append(np.full(len(back), -1, dtype=np.int64))
     point = np.concatenate([np.zeros(0, dtype=np.int64), *point_parts]).astype(np.int64)
     inner = np.concatenate([np.zeros(0, dtype=np.int64), *inner_parts]).astype(np.int64)
     outer = np.concatenate([np.zeros(0, dtype=np.int64), *outer_parts]).astype(np.int64)
@@ -119,6 +139,33 @@ def build_plan(
         limit_outer=threshold * rest_outer,
     )
     return plan, tuple(involved)
+
+
+def _return_sweeps(
+    state: ChainState, side: np.ndarray, direction: int, robot: RobotSlice
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Return sweeps (points, the neighbour each pulls toward) for one side of a stress point.
+
+    ``side`` lists the side's points outward from the stress point, pins
+    included. Each run of free points that ends at an anchor (a pin on the
+    side, or the first point beyond the side when that is still on the robot:
+    another stress point or its region) is swept back from the anchor.
+    """
+    if len(side) == 0:
+        return []
+    sweeps: list[tuple[np.ndarray, np.ndarray]] = []
+    beyond = int(side[-1]) + direction
+    ends = [int(k) for k in np.flatnonzero(state.pinned[side])]
+    if robot.start <= beyond < robot.stop:
+        ends.append(len(side))
+    begin = 0
+    for end in ends:
+        run = side[begin:end]
+        if len(run):
+            back = run[::-1].astype(np.int64)
+            sweeps.append((back, back + direction))
+        begin = end + 1
+    return sweeps
 
 
 def relax_plain(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, two_sided: bool) -> None:

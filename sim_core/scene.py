@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from .atomic import atomic_write_text
-from .chain import ChainState, resample_polyline
+from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
 from .errors import InputError
 from .params import PARAM_NAMES, ModelParams, material_alpha
 from .push import PushSpec, StressSpec
@@ -390,7 +390,11 @@ def _robots(c: _Checker, raw: Any, params: ModelParams) -> tuple[RobotSpec, ...]
         try:
             pts, _ = resample_polyline(poly, params.rest_length_um)
         except ValueError:
-            raise c.fail(f"{f}.polyline_um", "expected a polyline of positive length") from None
+            raise c.fail(
+                f"{f}.polyline_um",
+                f"expected a polyline at least {MIN_LENGTH_FRACTION * params.rest_length_um:g} um long "
+                "(a millionth of the rest length)",
+            ) from None
         pinned = _indices(c, r.get("pinned", []), f"{f}.pinned", len(pts))
         robots.append(RobotSpec(name, poly, pinned))
     return tuple(robots)

@@ -440,14 +440,13 @@ def test_fig3c_c_ends_on_its_path_not_at_the_papers_point(reading):
 # ---- Fig. 4B letter U: two stress points
 
 
-def test_fig4b_u_follow_leaves_the_spring_between_the_two_regions_unpulled():
-    """Documented: under follow no point is pulled across the boundary of two stress points' regions,
-    so the U's middle spring (rest 5 um) ends 87.0 um long; two-sided keeps every spring under 13 um."""
+def test_fig4b_u_follow_return_sweep_keeps_the_robot_whole():
+    """Under follow the chain between the two stress points' regions is swept back from the
+    boundary (docs/model.md, section 3), so the U ends within the deadband: no spring longer than
+    5.25 um (rest 5 um). Two-sided settles at a fixed point with its longest spring at 12.98 um."""
     follow = run("fig4b-U", "follow")
-    lengths = follow.state.spring_lengths()
-    assert follow.pushes[0].reason == "fixed_point"
-    assert int(np.nanargmax(lengths)) == 19
-    assert float(np.nanmax(lengths)) == pytest.approx(87.04, abs=0.01)
+    assert follow.pushes[0].reason == "within_threshold"
+    assert float(np.nanmax(follow.state.spring_lengths())) <= 5.25
     two = run("fig4b-U", "two-sided").state.spring_lengths()
     assert float(np.nanmax(two)) == pytest.approx(12.98, abs=0.01)
 
@@ -479,15 +478,19 @@ def test_fig4b_letter_k_documented():
     assert float(np.nanmax(two.state.spring_lengths())) == pytest.approx(36.98, abs=0.01)
 
 
-def test_follow_pin_does_not_hold_the_chain_back():
-    """Documented: under follow nothing pulls a point back toward a pin on its outer side, so
-    pinning the P's foot tears the spring at the pin (112.1 um long); two-sided holds it (< 26 um)."""
+def test_follow_pin_holds_the_chain_back():
+    """Under follow a pin anchors a return sweep, so pinning the P's foot keeps the foot at (0, 0)
+    and every spring within the deadband (longest 5.24 um, rest 5 um); two-sided also holds the
+    foot but ends at a fixed point with springs stretched up to 25.1 um."""
     base = load_scene(SCENES / "fig4b-P.json")
     pinned = dataclasses.replace(base, robots=(dataclasses.replace(base.robots[0], pinned=(0,)),))
     longest = {}
+    reasons = {}
     for reading in READINGS:
         result = run_scene(pinned.with_params(pinned.params.with_changes(reading=reading)))
         assert tuple(result.state.positions[0]) == (0.0, 0.0)
         longest[reading] = float(np.nanmax(result.state.spring_lengths()))
-    assert longest["follow"] == pytest.approx(112.10, abs=0.01)
-    assert longest["two-sided"] < 26.0
+        reasons[reading] = result.pushes[0].reason
+    assert reasons == {"follow": "within_threshold", "two-sided": "fixed_point"}
+    assert longest["follow"] <= 5.25
+    assert longest["two-sided"] == pytest.approx(25.09, abs=0.01)

@@ -38,8 +38,11 @@ HYP = settings(max_examples=60, deadline=None, suppress_health_check=[HealthChec
 # --- reference copies of the point-by-point definitions -------------------------------
 
 
-def reference_build_plan(state: ChainState, stress: Sequence[int], threshold: float) -> SweepPlan:
+def reference_build_plan(
+    state: ChainState, stress: Sequence[int], threshold: float, two_sided: bool = False
+) -> SweepPlan:
     rows: list[tuple[int, int, int]] = []
+    back: list[tuple[int, int, int]] = []
     for robot in state.robots:
         own = sorted(s for s in stress if robot.start <= s < robot.stop)
         if not own:
@@ -48,13 +51,22 @@ def reference_build_plan(state: ChainState, stress: Sequence[int], threshold: fl
         for s in own:
             for direction in (1, -1):
                 p = s + direction
+                run: list[int] = []  # free points since the stress point or the last pin
                 while robot.start <= p < robot.stop and owner[p] == s and p not in own:
                     outer = p + direction
                     if not robot.start <= outer < robot.stop:
                         outer = -1
                     if not state.pinned[p]:
                         rows.append((p, p - direction, outer))
+                        run.append(p)
+                    else:  # a pin ends a run: follow sweeps it back from the pin
+                        back.extend((q, q + direction, -1) for q in reversed(run))
+                        run = []
                     p += direction
+                if robot.start <= p < robot.stop:  # the side ends at another region
+                    back.extend((q, q + direction, -1) for q in reversed(run))
+    if not two_sided:
+        rows += back
     rest_inner = np.array([state.rest_um[min(p, q)] for p, q, _ in rows], dtype=np.float64)
     rest_outer = np.array([state.rest_um[min(p, o)] if o >= 0 else 0.0 for p, _, o in rows], dtype=np.float64)
     return SweepPlan(
@@ -188,7 +200,7 @@ def test_kernel_matches_plain_on_generated_chains(
     kick: float,
 ) -> None:
     state, stress = chain
-    plan, _ = build_plan(state, stress, threshold)
+    plan, _ = build_plan(state, stress, threshold, two_sided=reading == "two-sided")
     pos = state.positions.copy()
     for k, s in enumerate(stress):  # move the stress points, as a time step does
         pos[s] += (kick, 0.5 * kick * (-1) ** k)
@@ -218,22 +230,24 @@ def test_whole_push_matches_plain(
 
 
 @pytest.mark.parametrize(
-    ("reading", "stress", "wavefront"),
+    ("reading", "stress", "pins", "wavefront"),
     [
-        ("follow", [700], True),
-        ("follow", [300, 1200], True),
-        ("two-sided", [700], True),
-        ("two-sided", [300, 1200], False),
+        ("follow", [700], [], True),
+        ("follow", [700], [5, 1000], False),
+        ("follow", [300, 1200], [], False),
+        ("two-sided", [700], [5, 1000], True),
+        ("two-sided", [300, 1200], [5, 1000], False),
     ],
 )
 def test_wavefront_order_is_used_only_where_it_reads_the_same_values(
-    reading: str, stress: list[int], wavefront: bool
+    reading: str, stress: list[int], pins: list[int], wavefront: bool
 ) -> None:
     # Two-sided rows at the boundary between two stress points read each other across
-    # the plan: the kernel must fall back to the plain order there.
-    state = ChainState.from_polylines([("r", [(0.0, 0.0), (7495.0, 0.0)], [5, 1000])], 5.0)
-    plan, _ = build_plan(state, stress, 0.05)
+    # the plan, and follow's return sweeps (from pins and region boundaries) write points
+    # a second time: the kernel must fall back to the plain order there.
+    state = ChainState.from_polylines([("r", [(0.0, 0.0), (7495.0, 0.0)], pins)], 5.0)
     two_sided = reading == "two-sided"
+    plan, _ = build_plan(state, stress, 0.05, two_sided=two_sided)
     assert (
         kernel._wavefront_ok(len(state.positions), plan.point, plan.inner, plan.outer, two_sided) is wavefront
     )
@@ -272,13 +286,13 @@ def test_non_contiguous_positions_are_updated_in_place() -> None:
 
 
 @HYP
-@given(chain=chains(), threshold=thresholds)
+@given(chain=chains(), threshold=thresholds, two_sided=st.booleans())
 def test_build_plan_equals_the_point_by_point_definition(
-    chain: tuple[ChainState, list[int]], threshold: float
+    chain: tuple[ChainState, list[int]], threshold: float, two_sided: bool
 ) -> None:
     state, stress = chain
-    plan, robots = build_plan(state, stress, threshold)
-    ref = reference_build_plan(state, stress, threshold)
+    plan, robots = build_plan(state, stress, threshold, two_sided=two_sided)
+    ref = reference_build_plan(state, stress, threshold, two_sided)
     for field in ("point", "inner", "outer", "rest_inner", "rest_outer", "limit_inner", "limit_outer"):
         got, want = getattr(plan, field), getattr(ref, field)
         assert got.dtype == want.dtype, field

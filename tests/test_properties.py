@@ -75,7 +75,7 @@ def cases(draw, *, reading=None, threshold=None, n_robots=(1, 2), n_stress=(1, 3
         poly = draw(polylines())
         try:
             count = len(resample_polyline(poly, params.rest_length_um)[0])
-        except ValueError:  # no positive length: the scene loader rejects such a robot
+        except ValueError:  # (almost) no length: the scene loader rejects such a robot
             assume(False)
         robots.append([f"r{r}", poly, []])
         counts.append(count)
