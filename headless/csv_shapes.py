@@ -15,15 +15,14 @@ the line.
 
 from __future__ import annotations
 
-import csv
-import io
-import math
 import os
-from pathlib import Path
 
 import numpy as np
 
 from sim_core.errors import InputError
+from sim_core.userfile import read_user_text
+
+from .csv_rows import column_index, data_rows, number
 
 NO_ROBOT = ""
 """Key of the one shape of a file without a ``robot`` column."""
@@ -34,45 +33,18 @@ def read_shapes(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
 
     A file without a ``robot`` column gives one shape under :data:`NO_ROBOT`.
     """
-    where = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError(where, "", "file not found") from None
-    except IsADirectoryError:
-        raise InputError(where, "", "expected a CSV file, found a folder") from None
-    except OSError as err:
-        raise InputError(where, "", f"cannot read: {err.strerror}") from None
-    if b"\x00" in raw:
-        raise InputError(where, "", "expected CSV text (header x_um,y_um), found binary data")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(where, "", "expected UTF-8 CSV text (header x_um,y_um), found binary data") from None
-    return shapes_from_text(text, where)
+    return shapes_from_text(read_user_text(path, "a CSV file (header x_um,y_um)"), str(path))
 
 
 def shapes_from_text(text: str, where: str = "<csv>") -> dict[str, np.ndarray]:
     """Parse CSV text (see the module docstring); ``where`` names it in errors."""
-    rows = [
-        (n, row)
-        for n, row in enumerate(csv.reader(io.StringIO(text)), start=1)
-        if row and any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
-    ]
+    rows = data_rows(text)
     if not rows:
         raise InputError(where, "", "empty file; expected a header x_um,y_um and at least 2 rows")
     header_line, header = rows[0]
-    names = [c.strip().lower() for c in header]
-    for required in ("x_um", "y_um"):
-        if required not in names:
-            raise InputError(
-                where,
-                f"line {header_line}",
-                "expected a header row with columns x_um,y_um (and optionally robot), "
-                f"got {','.join(header)!r}",
-            )
-    ix, iy = names.index("x_um"), names.index("y_um")
-    ir = names.index("robot") if "robot" in names else None
+    col = column_index(where, header_line, header, ("x_um", "y_um"), optional=("robot",))
+    ix, iy = col["x_um"], col["y_um"]
+    ir = col.get("robot")
     shapes: dict[str, list[tuple[float, float]]] = {}
     first_line: dict[str, int] = {}
     for line, row in rows[1:]:
@@ -80,8 +52,8 @@ def shapes_from_text(text: str, where: str = "<csv>") -> dict[str, np.ndarray]:
             raise InputError(
                 where, f"line {line}", f"expected {len(header)} columns ({','.join(header)}), got {len(row)}"
             )
-        x = _number(row[ix], where, line, "x_um")
-        y = _number(row[iy], where, line, "y_um")
+        x = number(where, line, "x_um", row, ix)
+        y = number(where, line, "y_um", row, iy)
         name = row[ir].strip() if ir is not None else NO_ROBOT
         if ir is not None and not name:
             raise InputError(
@@ -104,20 +76,6 @@ def shapes_from_text(text: str, where: str = "<csv>") -> dict[str, np.ndarray]:
                 where, f"line {first_line[name]}", f"{who} has zero length; expected distinct points"
             )
     return {name: np.asarray(pts, dtype=np.float64) for name, pts in shapes.items()}
-
-
-def _number(cell: str, where: str, line: int, column: str) -> float:
-    try:
-        value = float(cell)
-    except ValueError:
-        raise InputError(
-            where, f"line {line}", f"expected a number in column {column}, got {cell.strip()!r}"
-        ) from None
-    if not math.isfinite(value):
-        raise InputError(
-            where, f"line {line}", f"expected a finite number in column {column}, got {cell.strip()!r}"
-        )
-    return value
 
 
 def shapes_to_csv(shapes: dict[str, np.ndarray]) -> str:

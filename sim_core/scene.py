@@ -22,6 +22,7 @@ from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
 from .errors import InputError
 from .params import PARAM_NAMES, ModelParams, material_alpha
 from .push import PushSpec, StressSpec
+from .userfile import read_user_text
 
 FORMAT = "mfcr-scene"
 VERSION = 1
@@ -136,18 +137,7 @@ def save_scene(scene: Scene, path: str | os.PathLike[str]) -> None:
 def load_scene(path: str | os.PathLike[str]) -> Scene:
     """Read and validate a scene file; raise :class:`InputError` on any problem."""
     where = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError(where, "", "file not found") from None
-    except IsADirectoryError:
-        raise InputError(where, "", "expected a scene file, found a folder") from None
-    except OSError as err:
-        raise InputError(where, "", f"cannot read: {err.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise InputError(where, "", "expected UTF-8 JSON text, found binary data") from None
+    text = read_user_text(path, "a scene file (JSON)")
     return scene_from_text(text, where)
 
 

@@ -1,0 +1,62 @@
+"""The parts of reading a CSV file that every CSV input shares (tracks, targets, shapes).
+
+Rows keep their file line number so that every message can name it; blank
+lines and lines starting with ``#`` are skipped; numbers must be finite.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Sequence
+
+from sim_core.errors import InputError
+
+
+def data_rows(text: str) -> list[tuple[int, list[str]]]:
+    """``(line, cells)`` for every non-blank, non-comment line (line 1 is the first)."""
+    return [
+        (n, row)
+        for n, row in enumerate(csv.reader(io.StringIO(text)), start=1)
+        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
+    ]
+
+
+def column_index(
+    where: str, line: int, header: Sequence[str], required: Sequence[str], optional: Sequence[str] = ()
+) -> dict[str, int]:
+    """Positions of the required (and present optional) columns in a header row.
+
+    Names are matched without surrounding spaces and case. A missing column is
+    an :class:`InputError` naming the line, the columns expected and the ones found.
+    """
+    names = [h.strip().lower() for h in header]
+    missing = [c for c in required if c not in names]
+    if missing:
+        hint = ""
+        if len(names) == 1 and any(sep in names[0] for sep in ";\t"):
+            hint = " (columns must be separated by commas)"
+        wanted = ", ".join(required) + (f" (optional: {', '.join(optional)})" if optional else "")
+        raise InputError(
+            where,
+            f"line {line} (header)",
+            f"expected columns {wanted} in any order, others allowed; missing {', '.join(missing)}; "
+            f"found {','.join(h.strip() for h in header)!r}{hint}",
+        )
+    return {c: names.index(c) for c in (*required, *optional) if c in names}
+
+
+def number(where: str, line: int, column: str, row: Sequence[str], k: int) -> float:
+    """The finite number in cell ``k`` of ``row``, or an :class:`InputError` naming line and column."""
+    field = f"line {line}, column {column}"
+    if k >= len(row) or not row[k].strip():
+        raise InputError(where, field, "expected a number, found an empty field")
+    raw = row[k].strip()
+    try:
+        value = float(raw)
+    except ValueError:
+        raise InputError(where, field, f"expected a number, got {raw[:30]!r}") from None
+    if not math.isfinite(value):
+        raise InputError(where, field, f"expected a finite number, got {raw[:30]!r}")
+    return value

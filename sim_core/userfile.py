@@ -1,0 +1,33 @@
+"""Reading a file a user gave us, with the one-line errors every command shares."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .errors import InputError
+
+
+def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
+    """The UTF-8 text of ``path`` (a leading byte-order mark removed).
+
+    ``kind`` says what was expected, for the messages (e.g. ``"a scene file
+    (JSON)"``). A missing file, a folder, unreadable or binary data each raise
+    :class:`InputError` naming the file.
+    """
+    where = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise InputError(where, "", "file not found") from None
+    except IsADirectoryError:
+        raise InputError(where, "", f"expected {kind}, found a folder") from None
+    except OSError as err:
+        raise InputError(where, "", f"cannot read: {err.strerror}") from None
+    # A NUL byte never occurs in the text formats we read; it means an image or archive.
+    if b"\x00" in raw:
+        raise InputError(where, "", f"expected {kind} as UTF-8 text, found binary data")
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputError(where, "", f"expected {kind} as UTF-8 text, found binary data") from None
