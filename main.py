@@ -13,6 +13,9 @@ import os
 import sys
 from pathlib import Path
 
+# pygame's banner on stdout would mix into every command's output.
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+
 ROOT = Path(__file__).resolve().parent
 DEFAULT_SCENE = ROOT / "assets" / "scenes" / "fig2a.json"
 
