@@ -27,6 +27,7 @@ from sim_core.scene import Scene, load_scene, save_scene
 
 from . import controls, files
 from .panel import PANEL_WIDTH, Panel
+from .planning import PlanJob, Playback
 from .render import TARGET, RenderFrame, draw_frame, draw_polyline, font
 from .session import Session
 from .target import TargetDistance, load_target
@@ -55,6 +56,12 @@ class AppOptions:
     engine: str | RelaxFn = "auto"
     steps_per_frame: int = 1
     target: str | None = None
+    plan_evaluations: int = 400
+    """Model runs the planner's optimiser may make (the ``plan`` command's ``--evaluations``)."""
+
+
+PUSH_ACTIONS = frozenset({"undo", "redo", "reset", "apply_params", "step", "run"})
+"""Actions that change the pushes or take time steps: refused while a plan is being made."""
 
 
 class SandboxApp:
@@ -95,6 +102,8 @@ class SandboxApp:
         self.help_rows: list[tuple[str, str]] = []  # what the help overlay drew last frame
         self.last_screenshot: Path | None = None
         self.last_save: Path | None = None
+        self.planner: PlanJob | None = None
+        self.playback: Playback | None = None
         self._warm_kernel()
         state_file = self.options.state_file or files.default_state_file()
         prefs = files.read_state(state_file)
@@ -145,6 +154,7 @@ class SandboxApp:
                 raise
             self.message = f"error: {err}"
             return
+        self._drop_plan()
         self.scene_path = path
         self.save_path = save_path or files.default_save_path(path)
         self.recovery = files.recovery_path(self.save_path)
@@ -188,6 +198,7 @@ class SandboxApp:
         except InputError as err:
             self.message = f"cannot restore: {err}"
             return
+        self._drop_plan()
         self.session = Session(
             scene, engine=self.options.engine, apply_pushes=True, on_push=self._write_recovery
         )
@@ -220,6 +231,7 @@ class SandboxApp:
             self.frame(dt)
             dt = clock.tick(60) / 1000.0
             frames = None if frames is None else frames - 1
+        self._drop_plan()
         pygame.quit()
         return 0
 
@@ -229,8 +241,19 @@ class SandboxApp:
             self.fps = 1.0 / dt_s if self.fps == 0 else 0.9 * self.fps + 0.1 / dt_s
         for event in pygame.event.get():
             self.handle_event(event)
+        self._poll_plan()
         t0 = time.perf_counter()
-        if self.running_to_end:
+        playback = self.playback
+        if playback is not None and playback.active:
+            if self.running_to_end:  # Enter: the push playing runs to its end, faster
+                playback.finish_current(limit=RUN_STEPS_PER_FRAME)
+                self.running_to_end = playback.run is not None
+            elif not self.paused:
+                playback.step(self.steps_per_frame)
+            if not playback.active:
+                self.playback = None
+                self.message = f"plan played back: {len(self.session.history)} push(es); Ctrl+S saves it"
+        elif self.running_to_end:
             self.session.finish(limit=RUN_STEPS_PER_FRAME)
             self.running_to_end = self.session.running
         elif not self.paused:
@@ -288,16 +311,21 @@ class SandboxApp:
         if not self._in_view(pos):
             return
         if event.button == 1:
+            if self.planner is not None:
+                self.message = "planning: wait for the plan, or press Esc (or L) to cancel it"
+                return
             mods = pygame.key.get_mods() | getattr(event, "mod", 0)
             if mods & pygame.KMOD_SHIFT:
                 k = self.pick(pos, free_only=False)
                 if k is not None:
+                    self._stop_playback()
                     pinned = self.session.toggle_pin(k)
                     what = "pinned" if pinned else "unpinned"
                     self.message = f"point {k} {what} (recorded with the next push)"
                 return
             k = self.pick(pos, free_only=True)
             if k is not None:
+                self._stop_playback()
                 self.running_to_end = False
                 self.message = ""
                 self.session.begin_push(k)
@@ -368,11 +396,21 @@ class SandboxApp:
     # ------------------------------------------------------------ actions
     def do(self, action: str) -> None:
         """Carry out one action of :data:`sandbox.controls.CONTROLS` (or a panel button)."""
+        if self.planner is not None and action in PUSH_ACTIONS:
+            self.message = "planning: wait for the plan, or press Esc (or L) to cancel it"
+            return
+        if self.playback is not None and action in PUSH_ACTIONS - {"run"}:
+            self._stop_playback()
         s = self.session
         if action == "help":
             self.help_visible = not self.help_visible
+        elif action == "quit" and self.planner is not None:
+            self.planner.cancel()
+            self.message = "cancelling the plan..."
         elif action == "quit":
             self.alive = False
+        elif action == "plan":
+            self.request_plan()
         elif action == "pause":
             self.paused = not self.paused
             self.message = "paused" if self.paused else "stepping"
@@ -383,7 +421,7 @@ class SandboxApp:
             if s.running and self.dragging:
                 self.message = "release the mouse first: the drag is still feeding the path"
             else:
-                self.running_to_end = s.running
+                self.running_to_end = s.running or self.playback is not None
         elif action == "faster":
             self.steps_per_frame = min(MAX_STEPS_PER_FRAME, self.steps_per_frame * 2)
             self.panel.set_steps_per_frame(self.steps_per_frame)
@@ -438,6 +476,95 @@ class SandboxApp:
                 return
             self.request_params(params)
 
+    # ------------------------------------------------------------ planning
+    def request_plan(self) -> str:
+        """The plan action: cancel a plan being made, or start one (asking first if pushes exist).
+
+        Returns ``"cancelling"``, ``"started"``, ``"asked"`` or ``"refused"`` (said on the status line).
+        """
+        if self.planner is not None:
+            self.planner.cancel()
+            self.message = "cancelling the plan..."
+            return "cancelling"
+        if self.targets is None:
+            self.message = "no target to plan for: start with --target CSV (or P, K, U of assets/targets/)"
+            return "refused"
+        s = self.session
+        n = len(s.history) + (1 if s.running else 0) + (1 if self.playback is not None else 0)
+        if n or s.redo_stack:
+            self.ask(
+                f"A plan is a sequence of pushes from the initial state: it replaces the {n} push(es) "
+                f"made and the {len(s.redo_stack)} on the redo stack. Continue?",
+                self._start_plan,
+                title="Replace the pushes with a plan?",
+                ok="Plan",
+            )
+            return "asked"
+        return "started" if self._start_plan() else "refused"
+
+    def _start_plan(self) -> bool:
+        assert self.targets is not None
+        self._stop_playback()
+        self.session.cancel()
+        self.dragging = False
+        self.running_to_end = False
+        job = PlanJob(
+            self.session.scene,
+            self.targets.targets,
+            evaluations=self.options.plan_evaluations,
+            engine=self.options.engine,
+        )
+        if not job.has_driven:
+            self.message = "nothing to plan: the target is the robot's present shape already"
+            return False
+        # The plan starts from the initial shape: show it while the planner works.
+        self.session.reset()
+        self.planner = job
+        job.start()
+        self.message = ""
+        return True
+
+    def _poll_plan(self) -> None:
+        """Once the worker has finished: put the plan on the redo stack and start playing it."""
+        job = self.planner
+        if job is None or not job.finished:
+            return
+        self.planner = None
+        if job.cancelled:
+            self.message = "plan cancelled (the pushes are on the redo stack as before)"
+            return
+        if job.error is not None or job.result is None:
+            self.message = f"plan failed: {job.error}"
+            return
+        s = self.session
+        if s.scene is not job.scene and s.scene != job.scene:
+            self.message = "plan dropped: the scene changed while planning"
+            return
+        result = job.result
+        s.reset()
+        s.redo_stack = list(reversed(result.scene.pushes))
+        self.playback = Playback(s, len(result.scene.pushes))
+        self.paused = False
+        d = result.distance
+        self.message = (
+            f"plan: mean {d.mean_um:.2f} um ({d.mean_pct:.2f} %), max {d.max_um:.2f} um, "
+            f"{result.evaluations} model runs, {result.seconds:.1f} s; playing it back"
+        )
+
+    def _stop_playback(self) -> None:
+        """Stop a playback; a push playing goes back to before it (its pushes stay on redo)."""
+        if self.playback is not None:
+            self.playback.abandon()
+            self.playback = None
+
+    def _drop_plan(self) -> None:
+        """Before another scene or session: cancel a plan being made, stop a playback."""
+        if self.planner is not None:
+            self.planner.cancel()
+            self.planner.thread.join(timeout=5.0)
+            self.planner = None
+        self._stop_playback()
+
     def _next_scene(self, direction: int) -> None:
         if not self.scene_paths:
             return
@@ -458,6 +585,7 @@ class SandboxApp:
         n = len(s.history) + (1 if s.running else 0)
 
         def apply() -> None:
+            self._stop_playback()
             s.set_params(params)
             self._write_recovery(s)
             self.dragging = False
@@ -488,6 +616,9 @@ class SandboxApp:
 
         Returns the path, or None if the file could not be written (said on the status line).
         """
+        if self.playback is not None:  # a save holds the whole plan
+            self.playback.finish_all()
+            self.playback = None
         self.session.finish()
         self.dragging = False
         try:
@@ -538,14 +669,22 @@ class SandboxApp:
     # ------------------------------------------------------------ drawing
     def render_frame(self) -> RenderFrame:
         s = self.session
+        play = self.playback if self.playback is not None and self.playback.run is not None else None
         path = s.current_path() if self.show_path else None
+        paths = [path] if path is not None and len(path) >= 2 else []
+        roles = s.roles()
+        ghosts = s.ghosts()
+        if play is not None:  # the planned push playing: its paths, live roles, the shape before it
+            paths = play.paths() if self.show_path else []
+            roles = play.roles()  # type: ignore[assignment]
+            ghosts = [*ghosts, play.before.positions]  # type: ignore[union-attr]
         return RenderFrame(
             positions=s.state.positions,
             robots=s.state.robots,
-            roles=s.roles(),
+            roles=roles,
             pinned=s.state.pinned,
-            paths=[path] if path is not None and len(path) >= 2 else [],
-            ghosts=s.ghosts() if self.show_ghosts else [],
+            paths=paths,
+            ghosts=ghosts if self.show_ghosts else [],
             target=self._first_target() if self.show_target else None,
             hover=self.hover,
             title=f"{s.scene.name}  ({s.params.reading}, alpha {s.params.alpha:g})",
@@ -576,8 +715,13 @@ class SandboxApp:
         """The status line and the HUD line shown under the view."""
         s = self.session
         roles = s.roles()
-        active = int(np.count_nonzero(roles == 1))
         state = s.status()
+        if self.planner is not None:
+            state = f"{self.planner.progress_text()} (from the initial state; Esc cancels)"
+        elif self.playback is not None:
+            state = self.playback.status()
+            roles = self.playback.roles() if self.playback.run is not None else roles
+        active = int(np.count_nonzero(roles == 1))
         if self.paused:
             state = f"PAUSED - {state}"
         hud = (

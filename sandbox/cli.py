@@ -65,6 +65,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="a target shape (x_um,y_um CSV, or a name of assets/targets/) drawn under the robot, "
         "with the live shape distance; K toggles it",
     )
+    parser.add_argument(
+        "--plan-evaluations",
+        type=int,
+        default=400,
+        metavar="N",
+        help="model runs for the planner's optimiser when L plans to the target (default 400, "
+        "as main.py plan --evaluations)",
+    )
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
     parser.add_argument(
         "--frames",
@@ -97,6 +105,8 @@ def options_from_args(args: argparse.Namespace) -> object:
         get_engine(args.engine)
     except ValueError as err:
         raise InputError("--engine", "", str(err)) from None
+    if args.plan_evaluations < 0:
+        raise InputError("--plan-evaluations", "", f"expected an integer >= 0, got {args.plan_evaluations}")
     return AppOptions(
         size=_size(args.size),
         screenshots=args.screenshots,
@@ -106,6 +116,7 @@ def options_from_args(args: argparse.Namespace) -> object:
         recover=args.recover,
         engine=args.engine,
         target=args.target,
+        plan_evaluations=args.plan_evaluations,
     )
 
 

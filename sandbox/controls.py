@@ -108,8 +108,18 @@ CONTROLS: tuple[Control, ...] = (
     Control("toggle_path", "show or hide the stress point's path", (Key(K.K_t),)),
     Control("toggle_ghosts", "show or hide outlines of the shape before each push", (Key(K.K_g),)),
     Control("toggle_target", "show or hide the target shape (with --target)", (Key(K.K_k),)),
+    Control(
+        "plan",
+        "plan pushes from the initial state to the target (with --target), then play them back; "
+        "again: cancel",
+        (Key(K.K_l),),
+    ),
     Control("toggle_ui", "show or hide the panel", (Key(K.K_TAB),)),
-    Control("quit", "quit (the recovery file keeps unsaved pushes)", (Key(K.K_ESCAPE),)),
+    Control(
+        "quit",
+        "quit (the recovery file keeps unsaved pushes); while planning: cancel the plan",
+        (Key(K.K_ESCAPE),),
+    ),
 )
 
 ACTIONS = tuple(c.action for c in CONTROLS)

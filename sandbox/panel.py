@@ -23,6 +23,7 @@ BUTTON_ROWS: tuple[tuple[tuple[str, str], ...], ...] = (
     (("Undo", "undo"), ("Redo", "redo"), ("Reset", "reset")),
     (("Save", "save"), ("Shot", "screenshot"), ("Help", "help")),
     (("Path", "toggle_path"), ("Ghosts", "toggle_ghosts"), ("Frame", "frame")),
+    (("Plan to target", "plan"),),
 )
 
 
@@ -64,8 +65,8 @@ class Panel:
         )
         y += 40
         self.buttons: dict[pygame_gui.core.UIElement, str] = {}
-        bw = (w - 10) // 3
         for row in BUTTON_ROWS:
+            bw = (w - 5 * (len(row) - 1)) // len(row)
             for k, (label, action) in enumerate(row):
                 b = UIButton(pygame.Rect(10 + k * (bw + 5), y, bw, 30), label, manager, container=self.panel)
                 self.buttons[b] = action

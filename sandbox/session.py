@@ -210,6 +210,21 @@ class Session:
         path = np.array([start, *spec.stress[0].path_um], dtype=np.float64)
         self.history.append(Entry(spec, before, run.steps, run.reason or "running", roles, path))
 
+    def record_run(self, spec: PushSpec, before: Snapshot, run: PushRun) -> None:
+        """Record a push of the redo stack that the caller stepped to its end.
+
+        For a visible replay (the sandbox's plan playback): ``spec`` must be
+        the next push of the redo stack, ``before`` the state it started from
+        and ``run`` its finished :class:`PushRun` on :attr:`state`. It then
+        counts exactly as :meth:`redo` would have made it.
+        """
+        if not self.redo_stack or self.redo_stack[-1] is not spec or not run.done:
+            raise ValueError("record_run needs the next push of the redo stack, run to its end")
+        self.redo_stack.pop()
+        self._record(spec, before, run)
+        if self.on_push is not None:
+            self.on_push(self)
+
     def _run_spec(self, spec: PushSpec) -> None:
         """Run a recorded push to its end at once (redo, replays)."""
         before = Snapshot.of(self.state)

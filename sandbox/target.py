@@ -3,8 +3,9 @@
 The target file is read as the planner reads it (``headless.plan_cli``: a
 CSV of ``x_um,y_um`` rows, with a ``robot`` column for several robots, or
 the name of a file of ``assets/targets/``). The distance is
-:func:`sim_core.metrics.shape_distance`, the one measure the planner and the
-fitter use, so the number on screen is the number they optimise.
+:func:`sim_core.plan.live_distance` (:func:`sim_core.metrics.shape_distance`
+per robot), the one measure the planner and the fitter use, so the number
+on screen is the number they optimise.
 """
 
 from __future__ import annotations
@@ -12,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from sim_core.chain import ChainState
-from sim_core.metrics import ShapeDistance, combine, shape_distance
+from sim_core.metrics import ShapeDistance
+from sim_core.plan import live_distance
 from sim_core.scene import Scene
 
 
@@ -35,11 +37,7 @@ class TargetDistance:
         """Length-weighted over the robots that have a target (see :func:`sim_core.metrics.combine`)."""
         key = state.positions.tobytes()
         if key != self._key or self._value is None:
-            parts = {}
-            for name, target in self.targets.items():
-                r = state.robot(name)
-                length = float(np.nansum(state.rest_um[r.start : r.stop]))
-                parts[name] = shape_distance(state.points(name), target, length)
-            self._value = combine(parts)
+            # The planner's own readout, so the HUD shows the number a plan reports.
+            self._value = live_distance(state, self.targets)[0]
             self._key = key
         return self._value

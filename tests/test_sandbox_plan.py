@@ -1,0 +1,131 @@
+"""Planning to the target from inside the sandbox, driven by posted events (SDL dummy driver).
+
+The plan runs in a worker thread while frames keep being drawn; it must be
+the plan :func:`sim_core.plan.plan` makes for the same scene, target and
+budget, and its playback (time step by time step) must leave the positions a
+headless run of the saved scene gives, to the last bit.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pygame
+
+from sandbox.app import SandboxApp
+from sandbox.target import load_target
+from sim_core.plan import PlanOptions, default_driven, live_distance, plan
+from sim_core.runner import run_scene
+from sim_core.scene import load_scene
+from tests.conftest import SCENES
+from tests.test_sandbox import click, key, make_app
+
+U_SCENE = SCENES / "fig4b-U.json"
+EVALUATIONS = 12
+PROGRESS = re.compile(r"Planning\.\.\. (\d+)/(\d+) model runs, best (\d+\.\d+) um")
+HUD_DISTANCE = re.compile(r"target: mean (\d+\.\d+) um \((\d+\.\d+) %\), max (\d+\.\d+) um")
+
+
+def plan_frames(app: SandboxApp, timeout_s: float = 60.0) -> list[str]:
+    """Run frames until the worker's plan has arrived; return the status lines drawn meanwhile."""
+    lines = []
+    t0 = time.perf_counter()
+    while app.planner is not None:
+        assert time.perf_counter() - t0 < timeout_s, "the plan did not finish"
+        app.frame()
+        lines.append(app.status_lines()[0])
+    return lines
+
+
+def test_plan_key_plans_in_the_background_then_plays_the_cli_plan_back_visibly(tmp_path: Path) -> None:
+    app = make_app(tmp_path, scene=U_SCENE, target="U", plan_evaluations=EVALUATIONS)
+    initial = app.session.state.positions.copy()
+    assert len(app.session.redo_stack) == 1  # the scene file's own push
+    key(app, pygame.K_l)
+    assert app.dialog is not None and app.planner is None, "replacing pushes asks first"
+    app.confirm()
+    assert app.planner is not None
+    lines = plan_frames(app)
+    # The window kept drawing while the planner worked, and said how far it was.
+    progress = [m for m in map(PROGRESS.search, lines) if m]
+    assert len(lines) >= 3 and progress
+    assert int(progress[-1].group(1)) > 0 and "from the initial state" in lines[-2]
+
+    scene = load_scene(U_SCENE).with_pushes(())
+    targets = load_target("U", scene)
+    direct = plan(
+        scene,
+        targets,
+        PlanOptions(driven=default_driven(scene, targets), evaluations=EVALUATIONS, engine="plain"),
+    )
+    s = app.session
+    assert list(reversed(s.redo_stack)) == list(direct.scene.pushes)  # the same plan, to the last bit
+    # It starts from the initial state; the frame the plan arrived in took its first time step.
+    assert app.playback is not None and app.playback.run is not None and app.playback.run.steps == 1
+    assert np.array_equal(app.playback.before.positions, initial) and not s.history  # type: ignore[union-attr]
+
+    # Played back step by step, not jumped to the end.
+    frames = 0
+    midway = False
+    while app.playback is not None:
+        app.frame()
+        frames += 1
+        run = app.playback.run if app.playback is not None else None
+        if run is not None and run.steps > 1:
+            midway = True
+            assert app.status_lines()[0].startswith("playing the plan: push 1/1")
+            assert app.render_frame().target is not None
+        assert frames < 5000
+    steps = s.history[0].steps
+    assert midway and frames + 1 == steps  # one time step per frame (the first in the arrival frame)
+    final = s.state.positions.copy()
+    assert np.array_equal(final, direct.final_points["robot"])
+
+    # The HUD shows the planner's own distance.
+    shown = HUD_DISTANCE.search(app.status_lines()[1])
+    d = live_distance(s.state, targets)[0]
+    assert shown is not None
+    assert shown.groups() == (f"{d.mean_um:.2f}", f"{d.mean_pct:.1f}", f"{d.max_um:.1f}")
+    assert abs(d.mean_um - direct.distance.mean_um) < 1e-12
+
+    # Saved, the plan replays headless to the same positions; undo and redo step through it.
+    key(app, pygame.K_s, pygame.KMOD_CTRL)
+    saved = load_scene(app.save_path)
+    assert saved.pushes == direct.scene.pushes
+    assert np.array_equal(run_scene(saved, engine="plain").state.positions, final)
+    key(app, pygame.K_z, pygame.KMOD_CTRL)
+    assert np.array_equal(s.state.positions, initial)
+    key(app, pygame.K_y, pygame.KMOD_CTRL)
+    assert np.array_equal(s.state.positions, final)
+
+
+def test_esc_cancels_the_plan_and_keeps_the_pushes(tmp_path: Path) -> None:
+    app = make_app(tmp_path, scene=U_SCENE, target="U", plan_evaluations=400)
+    pushes = list(app.session.redo_stack)
+    click(app, next(b for b, a in app.panel.buttons.items() if a == "plan").rect.center, frames=2)
+    assert app.dialog is not None
+    click(app, app.dialog.confirm_button.rect.center)
+    assert app.planner is not None, "the panel's Plan to target button starts the plan"
+    job = app.planner
+    key(app, pygame.K_ESCAPE)
+    assert app.alive, "Esc while planning cancels the plan, not the sandbox"
+    plan_frames(app)
+    assert job.cancelled and job.count < 400
+    assert app.playback is None and app.session.redo_stack == pushes and "cancelled" in app.message
+
+
+def test_plan_is_refused_without_a_target_and_pushes_wait_while_planning(tmp_path: Path) -> None:
+    app = make_app(tmp_path)
+    key(app, pygame.K_l)
+    assert app.planner is None and "--target" in app.message
+
+    app = make_app(tmp_path, scene=U_SCENE, target="U", plan_evaluations=EVALUATIONS)
+    key(app, pygame.K_l)
+    app.confirm()
+    key(app, pygame.K_y, pygame.KMOD_CTRL)  # redo while planning: refused, said on screen
+    assert not app.session.history and "planning" in app.message
+    plan_frames(app)
+    assert app.playback is not None
