@@ -250,14 +250,15 @@ class SandboxApp:
                 self.running_to_end = playback.run is not None
             elif not self.paused:
                 playback.step(self.steps_per_frame)
-            if not playback.active:
-                self.playback = None
-                self.message = f"plan played back: {len(self.session.history)} push(es); Ctrl+S saves it"
         elif self.running_to_end:
             self.session.finish(limit=RUN_STEPS_PER_FRAME)
             self.running_to_end = self.session.running
         elif not self.paused:
             self.session.step(self.steps_per_frame)
+        if playback is not None and not playback.active:  # the last planned push has ended
+            self.playback = None
+            self.running_to_end = False
+            self.message = f"plan played back: {len(self.session.history)} push(es); Ctrl+S saves it"
         self.engine_ms = (time.perf_counter() - t0) * 1000.0
         self.manager.update(dt_s)
         self.draw()
@@ -399,7 +400,12 @@ class SandboxApp:
         if self.planner is not None and action in PUSH_ACTIONS:
             self.message = "planning: wait for the plan, or press Esc (or L) to cancel it"
             return
-        if self.playback is not None and action in PUSH_ACTIONS - {"run"}:
+        if self.playback is not None and action == "undo" and self.playback.run is not None:
+            # As for a drag, undo first takes back the push in progress (it stays on redo).
+            self._stop_playback()
+            self.message = "undone: playback stopped (Ctrl+Y makes the planned push)"
+            return
+        if self.playback is not None and action in PUSH_ACTIONS - {"run", "step"}:
             self._stop_playback()
         s = self.session
         if action == "help":
@@ -416,7 +422,10 @@ class SandboxApp:
             self.message = "paused" if self.paused else "stepping"
         elif action == "step":
             self.paused = True
-            s.step(1)
+            if self.playback is not None:
+                self.playback.step(1)
+            else:
+                s.step(1)
         elif action == "run":
             if s.running and self.dragging:
                 self.message = "release the mouse first: the drag is still feeding the path"
@@ -716,17 +725,20 @@ class SandboxApp:
         s = self.session
         roles = s.roles()
         state = s.status()
+        push_steps = s.push_steps()
         if self.planner is not None:
             state = f"{self.planner.progress_text()} (from the initial state; Esc cancels)"
         elif self.playback is not None:
             state = self.playback.status()
-            roles = self.playback.roles() if self.playback.run is not None else roles
+            if self.playback.run is not None:
+                roles = self.playback.roles()  # type: ignore[assignment]
+                push_steps = self.playback.run.steps
         active = int(np.count_nonzero(roles == 1))
         if self.paused:
             state = f"PAUSED - {state}"
         hud = (
             f"FPS {self.fps:.0f} | points {len(s.state.positions)} | active {active} | "
-            f"push steps {s.push_steps()} | engine {self.engine_ms:.1f} ms/frame | "
+            f"push steps {push_steps} | engine {self.engine_ms:.1f} ms/frame | "
             f"{self.steps_per_frame} step/frame | pushes {len(s.history)}"
         )
         if self.targets is not None:

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pygame
+import pytest
 
 from sandbox.app import SandboxApp
 from sandbox.target import load_target
@@ -77,6 +78,7 @@ def test_plan_key_plans_in_the_background_then_plays_the_cli_plan_back_visibly(t
         if run is not None and run.steps > 1:
             midway = True
             assert app.status_lines()[0].startswith("playing the plan: push 1/1")
+            assert f"push steps {run.steps} |" in app.status_lines()[1]
             assert app.render_frame().target is not None
         assert frames < 5000
     steps = s.history[0].steps
@@ -117,7 +119,7 @@ def test_esc_cancels_the_plan_and_keeps_the_pushes(tmp_path: Path) -> None:
     assert app.playback is None and app.session.redo_stack == pushes and "cancelled" in app.message
 
 
-def test_plan_is_refused_without_a_target_and_pushes_wait_while_planning(tmp_path: Path) -> None:
+def test_no_target_is_refused_pushes_wait_while_planning_playback_steps_and_undoes(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     key(app, pygame.K_l)
     assert app.planner is None and "--target" in app.message
@@ -128,4 +130,25 @@ def test_plan_is_refused_without_a_target_and_pushes_wait_while_planning(tmp_pat
     key(app, pygame.K_y, pygame.KMOD_CTRL)  # redo while planning: refused, said on screen
     assert not app.session.history and "planning" in app.message
     plan_frames(app)
-    assert app.playback is not None
+    playback = app.playback
+    assert playback is not None and playback.run is not None
+    initial = playback.before.positions.copy()  # type: ignore[union-attr]
+    key(app, pygame.K_SPACE)  # pause and single steps work on the playback as on a drag
+    steps = playback.run.steps
+    key(app, pygame.K_o)
+    assert playback.run.steps == steps + 1
+    key(app, pygame.K_z, pygame.KMOD_CTRL)  # undo takes back the planned push in progress
+    assert app.playback is None and not app.session.history
+    assert np.array_equal(app.session.state.positions, initial)
+    planned = app.session.recorded_scene().with_pushes(list(reversed(app.session.redo_stack)))
+    key(app, pygame.K_y, pygame.KMOD_CTRL)
+    assert np.array_equal(app.session.state.positions, run_scene(planned, engine="plain").state.positions)
+
+
+def test_bad_plan_budget_is_a_one_line_error(capsys: pytest.CaptureFixture[str]) -> None:
+    import main
+
+    args = ["sandbox", str(U_SCENE), "--target", "U", "--plan-evaluations", "-1", "--frames", "1"]
+    assert main.main(args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--plan-evaluations" in err and ">= 0" in err
