@@ -529,6 +529,7 @@ class SandboxApp:
         # The plan starts from the initial shape: show it while the planner works.
         self.session.reset()
         self.planner = job
+        self.panel.set_planning(True)
         job.start()
         self.message = ""
         return True
@@ -539,6 +540,7 @@ class SandboxApp:
         if job is None or not job.finished:
             return
         self.planner = None
+        self.panel.set_planning(False)
         if job.cancelled:
             self.message = "plan cancelled (the pushes are on the redo stack as before)"
             return
@@ -572,6 +574,7 @@ class SandboxApp:
             self.planner.cancel()
             self.planner.thread.join(timeout=5.0)
             self.planner = None
+            self.panel.set_planning(False)
         self._stop_playback()
 
     def _next_scene(self, direction: int) -> None:

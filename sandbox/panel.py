@@ -70,6 +70,8 @@ class Panel:
             for k, (label, action) in enumerate(row):
                 b = UIButton(pygame.Rect(10 + k * (bw + 5), y, bw, 30), label, manager, container=self.panel)
                 self.buttons[b] = action
+                if action == "plan":
+                    self.plan_button = b
             y += 34
         y += 4
         self.steps_label = UILabel(pygame.Rect(10, y, w - 80, 30), "", manager, container=self.panel)
@@ -126,6 +128,10 @@ class Panel:
             return current.with_changes(**values)
         except ValueError as err:
             raise ValueError(str(err)) from None
+
+    def set_planning(self, planning: bool) -> None:
+        """The plan button says what pressing it does: start a plan, or cancel the one running."""
+        self.plan_button.set_text("Cancel plan" if planning else "Plan to target")
 
     def set_steps_per_frame(self, n: int) -> None:
         self.steps_label.set_text(f"steps per frame: {n}")

@@ -112,11 +112,13 @@ def test_esc_cancels_the_plan_and_keeps_the_pushes(tmp_path: Path) -> None:
     click(app, app.dialog.confirm_button.rect.center)
     assert app.planner is not None, "the panel's Plan to target button starts the plan"
     job = app.planner
+    assert app.panel.plan_button.text == "Cancel plan"
     key(app, pygame.K_ESCAPE)
     assert app.alive, "Esc while planning cancels the plan, not the sandbox"
     plan_frames(app)
     assert job.cancelled and job.count < 400
     assert app.playback is None and app.session.redo_stack == pushes and "cancelled" in app.message
+    assert app.panel.plan_button.text == "Plan to target"
 
 
 def test_no_target_is_refused_pushes_wait_while_planning_playback_steps_and_undoes(tmp_path: Path) -> None:
