@@ -63,7 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="CSV",
         default=None,
         help="a target shape (x_um,y_um CSV, or a name of assets/targets/) drawn under the robot, "
-        "with the live shape distance; K toggles it",
+        "with the live shape distance; K toggles it, L plans pushes to it",
     )
     parser.add_argument(
         "--plan-evaluations",
