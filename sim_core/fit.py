@@ -7,10 +7,13 @@ after the last push; several are one per push, in order, and are fitted
 together (the objective is the mean over the pushes of the robots' combined
 mean distance, in um).
 
-Search, for each reading: a coarse grid over alpha and the threshold (and
-the rest length when asked), a finer grid around its best point, then
+Search, for each reading: the scene's own parameters (under its reading),
+a coarse grid over alpha and the threshold (and the rest length when asked),
+a finer grid around its best point, then
 Nelder-Mead from there with a fixed initial simplex and a fixed budget,
-values kept in their bounds. It is deterministic.
+values kept in their bounds. It is deterministic. Under the scene's reading
+the fit is never worse than the scene's own parameters (when they lie in the
+search bounds): if the search ends worse, they are returned.
 
 Identifiability. A shape does not always pin a parameter down: under the
 follow reading, for example, a chain dragged until its springs are within the
@@ -215,7 +218,13 @@ def fit(
             [tuple(f * rest0 for f in REST_GRID_FACTORS)] if fit_rest_length else []
         )
         best_x, best_v = None, math.inf
-        for point in _product(grids):
+        own_x = np.array([getattr(scene.params, n) for n in names], dtype=np.float64)
+        start_x = np.clip(own_x, lo, hi)
+        own = reading == scene.params.reading and np.array_equal(start_x, own_x)
+        # The scene's own parameters are a candidate (first), so the fit never
+        # starts from, or ends at, a point worse than them.
+        candidates = ([tuple(start_x)] if own else []) + _product(grids)
+        for point in candidates:
             v = objective(np.array(point))
             if v < best_v:
                 best_x, best_v = np.array(point, dtype=np.float64), v
@@ -248,6 +257,12 @@ def fit(
         )
         x = np.clip(res.x, lo, hi) if res.fun <= best_v else best_x
         value, per, _ = model.run(params_of(x, reading), search=False)
+        if own and before_um <= value and not np.array_equal(x, start_x):
+            # The search compares shortened runs (SEARCH_MAX_STEPS), so a point
+            # it preferred can be worse than the scene's own parameters in the
+            # full run: then the scene's parameters are the fit.
+            x = start_x
+            value, per, _ = model.run(params_of(x, reading), search=False)
         profiles = [_profile(model, params_of, x, i, names[i], lo, hi, reading) for i in range(len(names))]
         _consistent_ranges(model, profiles, x, value, reading, lo, hi)
         fits.append(

@@ -111,3 +111,14 @@ def test_fit_rejects_a_wrong_number_of_observed_shapes(tmp_path: Path, capsys) -
     err = capsys.readouterr().err
     assert "expected 1 observed shape or one per push (3), got 2" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_fit_is_never_worse_than_the_scenes_own_parameters() -> None:
+    # Observed shapes made by the scene itself: its parameters fit exactly, and a
+    # search over shortened runs once preferred alpha 0.556, 0.002 um worse.
+    scene = scene_from_dict(json.loads((SCENES / "fig3b.json").read_text()))
+    observed = shapes_after_pushes(scene)
+    result = fit(scene, observed, readings=("follow",), evaluations=120)
+    assert result.before_um < 1e-9
+    assert result.best.distance_um <= result.before_um
+    assert result.best.params == {"alpha": scene.params.alpha, "threshold": scene.params.threshold}
