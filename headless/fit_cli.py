@@ -85,8 +85,9 @@ def run(args: argparse.Namespace) -> int:
     from .progress import Progress
     from .replay_cli import check_engine
     from .shape_figures import fit_figure
-    from .staging import check_writable_dir, staged_dir
+    from .staging import check_out_given, check_writable_dir, staged_dir
 
+    check_out_given(args.out)
     if args.evaluations < 0:
         raise InputError(WHERE, "--evaluations", f"expected an integer >= 0, got {args.evaluations}")
     check_engine(args.engine)

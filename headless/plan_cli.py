@@ -186,8 +186,9 @@ def run(args: argparse.Namespace) -> int:
     from .progress import Progress
     from .replay_cli import check_engine
     from .shape_figures import plan_figure
-    from .staging import check_writable_dir, staged_dir
+    from .staging import check_out_given, check_writable_dir, staged_dir
 
+    check_out_given(args.out)
     pushes = _positive(args.pushes, "--pushes")
     waypoints = _positive(args.waypoints, "--waypoints")
     evaluations = _positive(args.evaluations, "--evaluations", minimum=0)

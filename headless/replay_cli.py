@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,7 +27,7 @@ from sim_core.scene import Scene, load_scene
 
 from .headless_env import init_headless_display, use_headless_sdl
 from .progress import Progress
-from .staging import staged_dir
+from .staging import check_out_given, staged_dir
 
 # Names of files a replay writes that depend on the run's length: an older
 # replay's extra ones are removed from DIR when a new replay is moved in.
@@ -82,11 +83,18 @@ class SceneOutput:
     not_converged: list[str] = field(default_factory=list)
 
 
+def safe_name(text: str) -> str:
+    """``text`` as one safe path component: unicode letters and digits, ``_``, ``.``
+    and ``-`` kept (NFC), every other run of characters (separators, spaces) -> ``_``,
+    no leading or trailing ``.``/``_`` (so never ``..`` or a hidden name); may be empty."""
+    return re.sub(r"[^\w.-]+", "_", unicodedata.normalize("NFC", text)).strip("._")
+
+
 def folder_names(scenes: list[Scene], paths: list[str]) -> list[str]:
     """One distinct, file-system-safe subfolder name per scene (its scene name)."""
     names: list[str] = []
     for scene, path in zip(scenes, paths):
-        base = re.sub(r"[^A-Za-z0-9._-]+", "_", scene.name).strip("._") or Path(path).stem or "scene"
+        base = safe_name(scene.name) or safe_name(Path(path).stem) or "scene"
         name, n = base, 2
         while name in names:
             name, n = f"{base}-{n}", n + 1
@@ -105,6 +113,7 @@ def check_engine(name: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Replay the scenes; return the exit status."""
+    check_out_given(args.out)
     use_headless_sdl()
     check_engine(args.engine)
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs

@@ -31,6 +31,13 @@ def nearest_existing(path: Path) -> Path:
     return p
 
 
+def check_out_given(value: str, option: str = "--out", what: str = "a folder path") -> None:
+    """Raise :class:`InputError` when ``value`` is empty: ``Path('')`` is the current
+    folder, so an empty option would silently write there."""
+    if not value.strip():
+        raise InputError("command line", option, f"expected {what}, got an empty string")
+
+
 def check_writable_dir(target: Path, option: str = "--out") -> Path:
     """Check that ``target`` can be (or already is) a writable folder; return the
     existing ancestor the staging folder goes in. Raises :class:`InputError`."""

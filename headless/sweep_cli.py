@@ -239,6 +239,10 @@ def sweep_json(
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the grid of variants, write the files, print a summary; return the exit status."""
+    from headless.staging import check_out_given
+
+    check_out_given(args.out)
     scene = load_scene(args.scene)
     ranges = [parse_param(t) for t in args.param]
     check_values(scene, ranges)
@@ -273,7 +277,8 @@ def run(args: argparse.Namespace) -> int:
     stuck = sum(not r.converged for r in results)
     note = f" ({stuck} not converged: step limit)" if stuck else ""
     files = ", ".join(str(out / f) for f in ("shapes.csv", "sweep.json", "overlay.png"))
-    print(f"{len(results)} variants{note}; wrote {files}")
+    count = f"{len(results)} variant" + ("" if len(results) == 1 else "s")
+    print(f"{count}{note}; wrote {files}")
     return 0
 
 

@@ -95,8 +95,11 @@ def nearest_point(
     return best
 
 
-def catch_up_step(start: np.ndarray, track: Track, steps: tuple[int, ...] | None, step_um: float) -> int:
-    """The time step at which the model's stress point reaches the last tracked position."""
+def catch_up_step(
+    start: np.ndarray, track: Track, steps: tuple[int, ...] | None, step_um: float, max_steps: int
+) -> int | None:
+    """The time step at which the model's stress point reaches the last tracked position,
+    or None if that is beyond ``max_steps`` (the push would stop at the step limit)."""
     from sim_core.path import StressPath
 
     path = StressPath(start, step_um)
@@ -104,8 +107,14 @@ def catch_up_step(start: np.ndarray, track: Track, steps: tuple[int, ...] | None
         path.add(xy, steps[k] if steps else 0)
     n = 0
     while not path.reached_end(n):
+        if n >= max_steps:
+            return None
         n += 1
         path.advance(n)
+        if path.arc_um >= path.available_um(n) and path.arc_um < path.length_um:
+            # Waiting for the next waypoint: nothing moves until it is known, so skip there.
+            pending = [a for a, c in zip(path.known_after, path.cum) if c > path.arc_um]
+            n = max(n, min(pending[0], max_steps))
     return n
 
 
@@ -115,8 +124,10 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.runner import run_scene
     from sim_core.scene import load_scene, save_scene, scene_from_dict
 
+    from .staging import check_out_given
     from .track_csv import read_track
 
+    check_out_given(args.out, what="a scene file path")
     scene = load_scene(args.scene)
     track = read_track(args.track)
     names = [r.name for r in scene.robots]
@@ -155,8 +166,14 @@ def run(args: argparse.Namespace) -> int:
         f"stress point: robot {robot!r} point {index} at ({start[0]:.4g}, {start[1]:.4g}) um, "
         f"{dist:.3g} um from the first tracked position"
     )
-    reach = catch_up_step(start, track, steps, params.step_length_um)
-    if steps:
+    reach = catch_up_step(start, track, steps, params.step_length_um, params.max_steps)
+    if reach is None:
+        print(
+            f"warning: the stress point would not reach the track's end within model.max_steps = "
+            f"{params.max_steps} steps; a replay stops there, not converged",
+            file=sys.stderr,
+        )
+    elif steps:
         lag = reach - (steps[-1] + 1)
         note = f"; it lags the track by {lag} step(s) ({lag * params.dt_s:g} s)" if lag > 0 else ""
         print(

@@ -93,6 +93,18 @@ def _size(text: str) -> tuple[int, int]:
     return (w, h)
 
 
+def _check_screenshots(folder: Path) -> None:
+    """Refuse at start-up a screenshot folder that could never be made: an existing file,
+    or a path under a file (the first P press would otherwise fail)."""
+    if folder.exists() and not folder.is_dir():
+        raise InputError("--screenshots", "", f"expected a folder, but {str(folder)!r} is a file")
+    parent = folder.absolute().parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise InputError("--screenshots", "", f"expected a folder path, but {str(parent)!r} is a file")
+
+
 def options_from_args(args: argparse.Namespace) -> object:
     """The :class:`sandbox.app.AppOptions` for parsed arguments (InputError if bad)."""
     from .app import AppOptions
@@ -107,6 +119,7 @@ def options_from_args(args: argparse.Namespace) -> object:
         raise InputError("--engine", "", str(err)) from None
     if args.plan_evaluations < 0:
         raise InputError("--plan-evaluations", "", f"expected an integer >= 0, got {args.plan_evaluations}")
+    _check_screenshots(args.screenshots)
     return AppOptions(
         size=_size(args.size),
         screenshots=args.screenshots,

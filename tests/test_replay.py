@@ -299,3 +299,38 @@ def test_no_arguments_without_a_screen_replays_fig2a_into_out(tmp_path):
     assert str(out) in proc.stdout  # says where the files are
     check_matches_sim_core(out, SCENES / "fig2a.json")
     assert (out / "figure.svg").exists() and (out / "final.png").exists()
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["replay", str(SCENES / "fig3b.json")],
+        ["import-track", str(ROOT / "no-track.csv"), "--scene", str(SCENES / "fig3b.json")],
+        ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.2:0.9:2"],
+        ["plan", "--scene", str(SCENES / "fig4b-P.json"), "--target", "P"],
+        ["fit", "--scene", str(SCENES / "fig3b.json"), "--observed", str(ROOT / "no-shape.csv")],
+    ],
+    ids=lambda c: c[0],
+)
+def test_empty_out_is_refused_by_every_command(command, tmp_path, monkeypatch, capsys):
+    # Path('') is the current folder: an empty --out must not write there.
+    import main
+
+    monkeypatch.chdir(tmp_path)
+    for out in ("", "  "):
+        assert main.main([*command, "--out", out]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: command line: --out: expected") and err.count("\n") == 1
+        assert "empty" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_scene_folder_names_keep_unicode_letters_and_stay_safe():
+    from dataclasses import replace
+
+    from headless.replay_cli import folder_names
+
+    scene = load_scene(SCENES / "fig3b.json")
+    names = ["my scène ü", "../../etc", "..", ".hidden", "a/b\\c", "名前 3", "my scène ü"]
+    got = folder_names([replace(scene, name=n) for n in names], ["s.json"] * len(names))
+    assert got == ["my_scène_ü", "etc", "s", "hidden", "a_b_c", "名前_3", "my_scène_ü-2"]

@@ -479,3 +479,18 @@ def test_scene_picker_opens_the_clicked_scene(tmp_path: Path) -> None:
     click(app, pick["button_element"].rect.center, frames=6)
     assert app.scene_path == SCENES / "fig3b.json"
     assert app.session.scene.name == load_scene(SCENES / "fig3b.json").name
+
+
+def test_screenshots_option_naming_a_file_is_refused_at_start_up(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import main
+
+    a_file = tmp_path / "shots.png"
+    a_file.write_bytes(b"not a folder")
+    for shots in (a_file, a_file / "sub"):
+        args = ["sandbox", str(FIG2A), "--frames", "1", "--screenshots", str(shots)]
+        assert main.main([*args, "--state-file", str(tmp_path / "state.json")]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: --screenshots") and err.count("\n") == 1 and "is a file" in err
+    assert a_file.read_bytes() == b"not a folder"

@@ -247,3 +247,8 @@ def test_progress_bar_only_on_a_terminal() -> None:
     assert pipe.getvalue() == ""
     text = tty.getvalue()
     assert "100/100 variants" in text and "#" * ProgressBar.WIDTH in text and text.endswith("\n")
+
+
+def test_one_variant_is_singular(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main.main(["sweep", str(FIG2A), "--param", "alpha=0.5:0.5:1", "--out", str(tmp_path / "o")]) == 0
+    assert capsys.readouterr().out.startswith("1 variant; wrote ")
