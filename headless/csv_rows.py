@@ -12,6 +12,7 @@ import math
 from collections.abc import Sequence
 
 from sim_core.errors import InputError
+from sim_core.params import MAX_COORDINATE_UM
 
 
 def data_rows(text: str) -> list[tuple[int, list[str]]]:
@@ -47,8 +48,17 @@ def column_index(
     return {c: names.index(c) for c in (*required, *optional) if c in names}
 
 
-def number(where: str, line: int, column: str, row: Sequence[str], k: int) -> float:
-    """The finite number in cell ``k`` of ``row``, or an :class:`InputError` naming line and column."""
+def number(
+    where: str,
+    line: int,
+    column: str,
+    row: Sequence[str],
+    k: int,
+    limit: float = MAX_COORDINATE_UM,
+    unit: str = "um",
+) -> float:
+    """The finite number in cell ``k`` of ``row``, at most ``limit`` in size, or an
+    :class:`InputError` naming line and column (coordinates by default, in um)."""
     field = f"line {line}, column {column}"
     if k >= len(row) or not row[k].strip():
         raise InputError(where, field, "expected a number, found an empty field")
@@ -59,4 +69,6 @@ def number(where: str, line: int, column: str, row: Sequence[str], k: int) -> fl
         raise InputError(where, field, f"expected a number, got {raw[:30]!r}") from None
     if not math.isfinite(value):
         raise InputError(where, field, f"expected a finite number, got {raw[:30]!r}")
+    if abs(value) > limit:
+        raise InputError(where, field, f"expected a value within +-{limit:g} {unit}, got {raw[:30]!r}")
     return value

@@ -15,6 +15,7 @@ import os
 from dataclasses import dataclass
 
 from sim_core.errors import InputError
+from sim_core.params import MAX_TIME_S
 from sim_core.userfile import read_user_text
 
 from .csv_rows import column_index, data_rows, number
@@ -50,7 +51,11 @@ def parse_track(text: str, where: str = "<track>") -> Track:
     points: list[tuple[float, float]] = []
     lines: list[int] = []
     for n, row in rows[1:]:
-        values = {c: number(where, n, c, row, col[c]) for c in TRACK_COLUMNS}
+        values = {
+            "time_s": number(where, n, "time_s", row, col["time_s"], limit=MAX_TIME_S, unit="s"),
+            "x_um": number(where, n, "x_um", row, col["x_um"]),
+            "y_um": number(where, n, "y_um", row, col["y_um"]),
+        }
         t = values["time_s"]
         if times and not t > times[-1]:
             raise InputError(

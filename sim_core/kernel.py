@@ -49,7 +49,12 @@ def _jit(fn: Callable[..., Any]) -> Callable[..., Any]:
     # exactly that of relax_plain. Without numba the functions stay plain Python (unused).
     if numba is None:
         return fn
-    return numba.njit(cache=True, fastmath=False, nogil=True)(fn)
+    try:
+        return numba.njit(cache=True, fastmath=False, nogil=True)(fn)
+    except RuntimeError:
+        # No writable cache folder at all (a read-only install run by a user without a
+        # home): compile in memory at every start rather than fail.
+        return numba.njit(cache=False, fastmath=False, nogil=True)(fn)
 
 
 @_jit

@@ -30,6 +30,26 @@ ten sub-steps of a time step can pull the chain after it; the Fig. 2A push of
 probe and magnetic drags of the paper's experiments."""
 
 
+MAX_COORDINATE_UM = 1e9
+"""Largest coordinate accepted anywhere (1 km): beyond it squared distances lose
+all precision, and no microscope sees that far."""
+
+MAX_TIME_S = 1e9
+"""Largest time accepted in a tracked path (about 30 years)."""
+
+UPPER_LIMITS: dict[str, float] = {
+    "rest_length_um": 1e6,
+    "dt_s": 1e6,
+    "speed_um_per_s": 1e9,
+    "threshold": 100.0,
+    "substeps": 100_000,
+    "max_steps": 100_000_000,
+    "tolerance_um": 1e6,
+}
+"""Upper bounds of the parameters: far beyond any useful value, they keep a
+mistyped number from turning a run into an endless or overflowing one."""
+
+
 @dataclass(frozen=True)
 class ModelParams:
     """Parameters of one prediction run.
@@ -84,6 +104,10 @@ class ModelParams:
                 return name, f"expected an integer >= 1, got {value!r}"
         if not _finite_number(self.tolerance_um) or self.tolerance_um < 0:
             return "tolerance_um", f"expected a finite number >= 0, got {self.tolerance_um!r}"
+        for name, upper in UPPER_LIMITS.items():
+            value = getattr(self, name)
+            if value > upper:
+                return name, f"expected at most {upper:g}, got {value!r}"
         return None
 
     @property

@@ -20,7 +20,7 @@ from typing import Any
 from .atomic import atomic_write_text
 from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
 from .errors import InputError
-from .params import PARAM_NAMES, ModelParams, material_alpha
+from .params import MAX_COORDINATE_UM, PARAM_NAMES, ModelParams, material_alpha
 from .push import PushSpec, StressSpec
 from .userfile import read_user_text
 
@@ -29,6 +29,8 @@ VERSION = 1
 
 MATERIAL_FIELDS = ("youngs_modulus_pa", "poisson_ratio", "density_kg_per_m3", "area_um2")
 VIEW_FIELDS = ("center_um", "span_um")
+MAX_POINTS_PER_ROBOT = 2_000_000
+"""A robot resampled into more points than this is refused (memory, and time per step)."""
 
 
 @dataclass(frozen=True)
@@ -178,6 +180,8 @@ def parse_json(text: str, where: str) -> Any:
         raise InputError(where, f"line {err.lineno}", f"{what}: {err.msg}") from None
     except RecursionError:
         raise InputError(where, "", "invalid JSON: nested too deeply") from None
+    except ValueError:  # Python refuses integer literals of thousands of digits
+        raise InputError(where, "", "invalid JSON: a number too long to read (thousands of digits)") from None
 
 
 class _JsonValueError(ValueError):
@@ -238,7 +242,13 @@ class _Checker:
     def xy(self, value: Any, name: str) -> tuple[float, float]:
         if not isinstance(value, list) or len(value) != 2:
             raise self.fail(name, f"expected a point [x_um, y_um], got {_kind(value)}")
-        return (self.number(value[0], f"{name}[0]"), self.number(value[1], f"{name}[1]"))
+        return (self.coordinate(value[0], f"{name}[0]"), self.coordinate(value[1], f"{name}[1]"))
+
+    def coordinate(self, value: Any, name: str) -> float:
+        v = self.number(value, name)
+        if abs(v) > MAX_COORDINATE_UM:
+            raise self.fail(name, f"expected a coordinate within +-{MAX_COORDINATE_UM:g} um, got {v!r}")
+        return v
 
     def xy_list(self, value: Any, name: str, minimum: int) -> tuple[tuple[float, float], ...]:
         if not isinstance(value, list):
@@ -377,6 +387,14 @@ def _robots(c: _Checker, raw: Any, params: ModelParams) -> tuple[RobotSpec, ...]
             raise c.fail(f"{f}.name", f"expected a unique name, {name!r} is used twice")
         names.add(name)
         poly = c.xy_list(r["polyline_um"], f"{f}.polyline_um", minimum=2)
+        length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in itertools.pairwise(poly))
+        if length / params.rest_length_um > MAX_POINTS_PER_ROBOT:
+            raise c.fail(
+                f"{f}.polyline_um",
+                f"a {length:.6g} um robot at rest length {params.rest_length_um:g} um would have "
+                f"{length / params.rest_length_um:.3g} points; expected at most {MAX_POINTS_PER_ROBOT:,} "
+                "(give a larger model.rest_length_um)",
+            )
         try:
             pts, _ = resample_polyline(poly, params.rest_length_um)
         except ValueError:

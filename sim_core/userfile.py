@@ -24,10 +24,18 @@ def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
         raise InputError(where, "", f"expected {kind}, found a folder") from None
     except OSError as err:
         raise InputError(where, "", f"cannot read: {err.strerror}") from None
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise InputError(where, "", f"expected {kind} as UTF-8 text, found UTF-16: save it as UTF-8")
     # A NUL byte never occurs in the text formats we read; it means an image or archive.
     if b"\x00" in raw:
         raise InputError(where, "", f"expected {kind} as UTF-8 text, found binary data")
     try:
         return raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(where, "", f"expected {kind} as UTF-8 text, found binary data") from None
+    except UnicodeDecodeError as err:
+        line = raw[: err.start].count(b"\n") + 1
+        raise InputError(
+            where,
+            f"line {line}",
+            f"expected {kind} as UTF-8 text, found a byte that is not UTF-8 "
+            "(another encoding, such as Latin-1?): save it as UTF-8",
+        ) from None

@@ -366,3 +366,15 @@ def test_without_numba_auto_falls_back_to_plain() -> None:
         "print(get_engine('auto') is relax_plain, k.compile_status())"
     )
     assert _python(code, dict(os.environ)) == "True unavailable"
+
+
+def test_kernel_compiles_in_memory_where_no_cache_folder_can_be_found() -> None:
+    # A function whose source file numba cannot locate stands in for a read-only
+    # install run by a user without a home folder: caching is impossible there, and
+    # the kernel must still compile (in memory) instead of failing at import.
+    if kernel.numba is None:
+        pytest.skip("numba is not installed")
+    namespace: dict[str, object] = {}
+    exec(compile("def add_one(x):\n    return x + 1\n", "<no file>", "exec"), namespace)
+    compiled = kernel._jit(namespace["add_one"])
+    assert compiled(41) == 42

@@ -151,6 +151,15 @@ REJECTIONS = [
         {"youngs_modulus_pa": 1.0, "poisson_ratio": 0.3, "density_kg_per_m3": 1.0, "area_um2": 0},
         "model.material.area_um2",
     ),
+    # Upper bounds: a mistyped huge number must not overflow, exhaust memory or never end.
+    ("huge-coordinate", ("robots", 0, "polyline_um", 1, 0), 1e300, "robots[0].polyline_um[1][0]"),
+    ("huge-near", ("pushes", 1, "stress", 0, "near_um", 0), 1e308, "pushes[1].stress[0].near_um[0]"),
+    ("huge-path", ("pushes", 0, "stress", 0, "path_um", 0, 1), -2e9, "pushes[0].stress[0].path_um[0][1]"),
+    ("too-many-points", ("model", "rest_length_um"), 1e-6, "robots[0].polyline_um"),
+    ("huge-substeps", ("model", "substeps"), 10**12, "model.substeps"),
+    ("huge-max-steps", ("model", "max_steps"), 10**20, "model.max_steps"),
+    ("huge-threshold", ("model", "threshold"), 1e300, "model.threshold"),
+    ("huge-speed", ("model", "speed_um_per_s"), 1e300, "model.speed_um_per_s"),
 ]
 
 
@@ -200,8 +209,9 @@ def test_non_finite_numbers_are_rejected_naming_the_field(tmp_path, old, new, fi
         (ISSUE_EXAMPLE.replace('"alpha": 0.5', '"alpha": 0.5, "alpha": 0.4'), "duplicate key 'alpha'"),
         ("", "line 1"),
         ("[1, 2]", "expected an object"),
+        (ISSUE_EXAMPLE.replace('"substeps": 10', '"substeps": 1' + "0" * 5000), "too long to read"),
     ],
-    ids=["truncated", "duplicate-key", "empty", "not-an-object"],
+    ids=["truncated", "duplicate-key", "empty", "not-an-object", "5000-digit-integer"],
 )
 def test_unreadable_json_is_rejected_on_one_line(tmp_path, text, expected):
     path = write(tmp_path, text)

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core import load_scene, run_scene
+from headless.track_csv import read_track
+from sim_core import InputError, load_scene, run_scene
 from tests.conftest import ROOT, SCENES
 
 # Times chosen by hand: with dt_s = 0.1 they were measured after 0, 0, 1, 2, 3, 4, 10
@@ -112,6 +113,8 @@ BAD_TRACKS = {
         "expected time to increase",
     ),
     "one-row": ("time_s,x_um,y_um\n0,1,2\n", "rows: ", "expected at least 2 tracked rows"),
+    "huge-x": ("time_s,x_um,y_um\n0,1,2\n0.1,1e300,3\n", "line 3, column x_um: ", "within +-1e+09 um"),
+    "huge-time": ("time_s,x_um,y_um\n0,1,2\n1e300,2,3\n", "line 3, column time_s: ", "within +-1e+09 s"),
     "empty": ("", "line 1: ", "expected a header row"),
 }
 
@@ -159,3 +162,20 @@ def test_bad_scene_and_unwritable_output(tmp_path):
     )
     assert proc.returncode == 2 and "--robot" in proc.stderr and "Traceback" not in proc.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "old.json", "track.csv"]
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        ("time_s,x_um,y_um\n0,1,2\n1,2,3\n".encode("utf-16"), "found UTF-16: save it as UTF-8"),
+        ("time_s,x_um,y_um,note\n0,1,2,caf\u00e9\n1,2,3,x\n".encode("latin-1"), "line 2: expected a CSV"),
+        (b"\x89PNG\r\n\x1a\n\x00\x00", "found binary data"),
+    ],
+    ids=["utf-16", "latin-1", "binary"],
+)
+def test_a_track_in_another_encoding_is_named_as_such(tmp_path, content, expected):
+    track = tmp_path / "track.csv"
+    track.write_bytes(content)
+    with pytest.raises(InputError) as err:
+        read_track(track)
+    assert str(err.value).startswith(f"{track}: ") and expected in str(err.value), str(err.value)
