@@ -3,14 +3,19 @@
 One line per variant (its final shape), coloured by the value of the first
 swept parameter: a legend for a few values, a colour bar for many. With more
 than one swept parameter, one panel per combination of the others (up to
-:data:`MAX_PANELS`; beyond that all variants share one panel). The initial
-shape is drawn dashed grey underneath. Axes in um, equal aspect. Drawn with
-matplotlib's Agg backend (no screen needed).
+:data:`MAX_PANELS`; beyond that all variants share one panel), laid out as a
+grid with shared axes: with exactly two other parameters their values are the
+rows and columns. The initial shape is drawn dashed grey underneath and has
+its own legend entry. Axes in µm (as :mod:`headless.figure`), equal aspect.
+Drawn with matplotlib's Agg backend (no screen needed).
+
+So that overlapping lines all stay visible, the colour map stops short of
+viridis's pale yellow, and with a legend the lines are drawn widest first:
+each later value sits as a thinner line on top of the earlier ones.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -23,19 +28,54 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
-from matplotlib.colors import Colormap, Normalize
+from matplotlib.colors import ListedColormap, Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from sim_core.atomic import atomic_write_with
 
+from .figure import UM_LABEL
+
 MAX_PANELS = 12
 MAX_LEGEND = 6
 """Up to this many values of the first parameter get a legend, more a colour bar."""
+MAX_COLUMNS = 4
+FIGURE_WIDTH_IN = 11.0
+"""Width of the whole figure (a grid's panels share it), inches."""
+INITIAL = {"color": "0.45", "ls": "--", "lw": 1.1}
+LINE_WIDTHS = (3.6, 1.2)
+"""Widest (first value) and thinnest (last value) line with a legend, points."""
+CMAP = ListedColormap(plt.get_cmap("viridis")(np.linspace(0.0, 0.82, 256)), name="viridis_dark")
+"""Viridis without its palest quarter of yellow, which vanishes on white."""
 
 
 def _fmt(value: float) -> str:
     return f"{value:.6g}"
+
+
+def _labels(values: Sequence[float]) -> dict[float, str]:
+    """Each value with the fewest significant digits (3 or more) that keep them all distinct."""
+    for digits in range(3, 13):
+        text = {v: f"{v:.{digits}g}" for v in values}
+        if len(set(text.values())) == len(values):
+            return text
+    return {v: repr(v) for v in values}
+
+
+def _layout(rest: Sequence[str], combos: list[tuple[float, ...]], aspect: float) -> tuple[int, int, list]:
+    """Rows, columns and the panel (combo or None) of each cell, row by row."""
+    if not rest or len(combos) > MAX_PANELS:
+        return 1, 1, [None]
+    if len(rest) == 2:
+        row_values = sorted({c[0] for c in combos})
+        col_values = sorted({c[1] for c in combos})
+        if len(col_values) <= MAX_COLUMNS:
+            cells = [(r, c) if (r, c) in combos else None for r in row_values for c in col_values]
+            return len(row_values), len(col_values), cells
+    # Long flat robots (Fig. 3C) read best as wide panels, so fewer columns.
+    most = 1 if aspect < 0.2 else 2 if aspect < 0.45 else 3
+    cols = min(len(combos), most)
+    return math.ceil(len(combos) / cols), cols, list(combos)
 
 
 def overlay_figure(
@@ -54,46 +94,81 @@ def overlay_figure(
     first, rest = names[0], list(names[1:])
     values = sorted({float(g[first]) for g in grid})
     combos = sorted({tuple(float(g[n]) for n in rest) for g in grid})
-    panels = combos if rest and len(combos) <= MAX_PANELS else [None]
     every = np.concatenate([*initial.values(), *(p for f in finals for p in f.values())])
-    extent = np.ptp(every, axis=0)
-    aspect = float(np.clip(extent[1] / extent[0], 0.15, 1.3)) if extent[0] > 0 else 1.0
-    # Long flat robots (Fig. 3C) read best as wide panels stacked in one column.
-    cols = 1 if aspect < 0.5 else min(len(panels), 3)
-    rows = math.ceil(len(panels) / cols)
-    panel_w = 10.0 if aspect < 0.5 else 6.4
-    fig, axes = plt.subplots(
-        rows,
-        cols,
-        figsize=(panel_w * cols + 1.8, (panel_w * aspect + 0.9) * rows + 0.5),
-        squeeze=False,
-        layout="constrained",
+    lo_xy, hi_xy = every.min(axis=0), every.max(axis=0)
+    pad = 0.05 * (float((hi_xy - lo_xy).max()) or 1.0)
+    lo_xy, hi_xy = lo_xy - pad, hi_xy + pad
+    extent = hi_xy - lo_xy
+    aspect = float(np.clip(extent[1] / extent[0], 0.12, 1.3)) if extent[0] > 0 else 1.0
+    rows, cols, cells = _layout(rest, combos, aspect)
+    panel_w = min(FIGURE_WIDTH_IN / cols, 9.0)
+    header = 0.4 if rows * cols > 1 else 0.0  # a panel's title and the x tick labels
+    fig = plt.figure(
+        figsize=(panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2), layout="constrained"
     )
+    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
     lo, hi = values[0], values[-1]
     norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
-    cmap = plt.get_cmap("viridis")
     legend = len(values) <= MAX_LEGEND
-    for ax, combo in zip(axes.flat, panels):
+    widths = _widths(values) if legend else dict.fromkeys(values, 1.3)
+    font = 10 if cols <= 2 else 9
+    for n, (ax, combo) in enumerate(zip(axes.flat, cells)):
+        if combo is None and len(cells) > 1:
+            ax.set_visible(False)  # a combination the grid does not have
+            continue
         members = [
-            i for i, g in enumerate(grid) if combo is None or tuple(float(g[n]) for n in rest) == combo
+            i for i, g in enumerate(grid) if combo is None or tuple(float(g[k]) for k in rest) == combo
         ]
-        colour = [float(grid[i][first]) for i in members]
-        _draw_panel(ax, initial, [finals[i] for i in members], colour, cmap, norm)
-        sub = "" if combo is None else ", ".join(f"{n} = {_fmt(v)}" for n, v in zip(rest, combo))
+        _draw_panel(
+            ax, initial, [finals[i] for i in members], [float(grid[i][first]) for i in members], widths, norm
+        )
+        ax.set_xlim(lo_xy[0], hi_xy[0])
+        ax.set_ylim(lo_xy[1], hi_xy[1])
+        sub = "" if combo is None else ", ".join(f"{k} = {_fmt(v)}" for k, v in zip(rest, combo))
         if combo is None and rest:
             sub = f"all values of {', '.join(rest)} overlaid"
-        ax.set_title(sub, fontsize=9)
-    for ax in list(axes.flat)[len(panels) :]:
+        ax.set_title(sub, fontsize=font)
+        ax.tick_params(labelsize=font - 1)
+        if n % cols == 0:
+            ax.set_ylabel(f"y ({UM_LABEL})", fontsize=font)
+    for ax in list(axes.flat)[len(cells) :]:
         ax.set_visible(False)
-    if legend:  # one legend for the figure, outside the axes so it never hides a shape
-        handles = [Line2D([], [], color=cmap(norm(v)), lw=1.6, label=f"{first} = {_fmt(v)}") for v in values]
-        handles.append(Line2D([], [], color="0.6", ls="--", lw=1.0, label="initial"))
-        fig.legend(handles=handles, loc="outside right upper", fontsize=8, frameon=False)
+    for n, ax in enumerate(axes.flat):
+        below = axes.flat[n + cols] if n + cols < rows * cols else None
+        if ax.get_visible() and (below is None or not below.get_visible()):
+            # The lowest panel of its column: x tick labels and the x label (shared axes hide them).
+            ax.xaxis.set_tick_params(labelbottom=True)
+            ax.set_xlabel(f"x ({UM_LABEL})", fontsize=font)
+    initial_handle = Line2D([], [], **INITIAL, label="initial shape")
+    if legend:
+        text = _labels(values)
+        handles = [
+            Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=f"{first} = {text[v]}") for v in values
+        ]
+        handles.append(initial_handle)
     else:
-        sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-        fig.colorbar(sm, ax=axes.ravel().tolist(), label=first, shrink=0.9)
-    fig.suptitle(title, fontsize=11)
+        sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
+        bar = fig.colorbar(sm, ax=axes.ravel().tolist(), location="bottom", shrink=0.6, aspect=40)
+        bar.set_label(first, fontsize=font + 1)
+        handles = [initial_handle]
+    # Below the panels, outside the axes: never hides a shape, never clipped.
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        ncols=len(handles) if len(handles) <= 5 else math.ceil(len(handles) / 2),
+        fontsize=font,
+        frameon=False,
+    )
+    fig.suptitle(title, fontsize=12)
     return fig
+
+
+def _widths(values: Sequence[float]) -> dict[float, float]:
+    """Line width per value: the first widest, so later (narrower) lines on top leave it visible."""
+    wide, thin = LINE_WIDTHS
+    if len(values) == 1:
+        return {values[0]: 1.6}
+    return {v: wide + (thin - wide) * k / (len(values) - 1) for k, v in enumerate(values)}
 
 
 def _draw_panel(
@@ -101,29 +176,26 @@ def _draw_panel(
     initial: Mapping[str, np.ndarray],
     finals: Sequence[Mapping[str, np.ndarray]],
     colour: list[float],
-    cmap: Colormap,
+    widths: Mapping[float, float],
     norm: Normalize,
 ) -> None:
     for pts in initial.values():
-        ax.plot(pts[:, 0], pts[:, 1], color="0.6", ls="--", lw=1.0, zorder=1)
+        ax.plot(pts[:, 0], pts[:, 1], zorder=1, **INITIAL)
+    order = sorted(range(len(finals)), key=lambda i: colour[i])  # first value drawn first (widest)
     segments, values = [], []
-    for shape, v in zip(finals, colour):
-        for pts in shape.values():
+    for i in order:
+        for pts in finals[i].values():
             segments.append(pts)
-            values.append(v)
+            values.append(colour[i])
     # One collection for all lines: a thousand variants draw in a fraction of a second.
-    lines = LineCollection(segments, linewidths=1.4, zorder=2, cmap=cmap, norm=norm)
+    lines = LineCollection(
+        segments, linewidths=[widths[v] for v in values], zorder=2, cmap=CMAP, norm=norm, capstyle="round"
+    )
     lines.set_array(np.asarray(values, dtype=np.float64))
     ax.add_collection(lines)
-    every = np.concatenate([*initial.values(), *itertools.chain.from_iterable(f.values() for f in finals)])
-    lo, hi = every.min(axis=0), every.max(axis=0)
-    pad = 0.05 * (float((hi - lo).max()) or 1.0)
-    ax.set_xlim(lo[0] - pad, hi[0] + pad)
-    ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("x (um)")
-    ax.set_ylabel("y (um)")
-    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.grid(True, color="0.9", lw=0.6)
+    ax.set_axisbelow(True)
 
 
 def save_overlay(path: str | os.PathLike[str], fig: Figure, dpi: int = 150) -> None:

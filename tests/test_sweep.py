@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
+import itertools
 import json
 import os
 import subprocess
@@ -252,3 +253,58 @@ def test_progress_bar_only_on_a_terminal() -> None:
 def test_one_variant_is_singular(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main.main(["sweep", str(FIG2A), "--param", "alpha=0.5:0.5:1", "--out", str(tmp_path / "o")]) == 0
     assert capsys.readouterr().out.startswith("1 variant; wrote ")
+
+
+def _overlay(scene_path: Path, ranges: dict[str, list[float]]):
+    from headless.sweep_figure import overlay_figure
+
+    scene = load_scene(scene_path)
+    names = list(ranges)
+    grid = [dict(zip(names, combo)) for combo in itertools.product(*ranges.values())]
+    finals = [
+        run_scene(scene.with_params(scene.params.with_changes(**g)), engine="plain").final_points()
+        for g in grid
+    ]
+    initial = {r.name: scene.initial_state().points(r.name) for r in scene.initial_state().robots}
+    fig = overlay_figure(initial, finals, grid, names, "test")
+    fig.canvas.draw()
+    return fig
+
+
+def test_multi_parameter_overlay_is_a_grid_of_panels_with_a_legend_inside_the_figure() -> None:
+    import matplotlib.pyplot as plt
+
+    from headless.figure import UM_LABEL
+
+    ranges = {"alpha": [0.2, 0.55, 0.9], "threshold": [0.05, 0.175, 0.3], "rest_length_um": [5.0, 15.0]}
+    fig = _overlay(FIG2A, ranges)
+    panels = [ax for ax in fig.axes if ax.get_visible()]
+    # Rows: threshold values, columns: rest lengths; one shared scale.
+    assert fig.axes[0].get_gridspec().get_geometry() == (3, 2)
+    assert len(panels) == 6 and len({ax.get_xlim() for ax in panels}) == 1
+    assert all(ax.get_xlabel() in ("", f"x ({UM_LABEL})") for ax in panels)
+    assert {ax.get_ylabel() for ax in panels} == {"", f"y ({UM_LABEL})"}
+    width, height = fig.get_size_inches()
+    assert height < 1.2 * width  # not one tall column
+    (legend,) = fig.legends
+    texts = [t.get_text() for t in legend.get_texts()]
+    assert texts == ["alpha = 0.2", "alpha = 0.55", "alpha = 0.9", "initial shape"]
+    box = legend.get_window_extent()
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.x1 and box.y0 >= 0 and box.y1 <= fig.bbox.y1
+    plt.close(fig)
+
+
+def test_one_parameter_overlay_keeps_every_line_visible() -> None:
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+
+    fig = _overlay(FIG2A, {"threshold": [0.1, 0.2, 0.3]})
+    (lines,) = [c for c in fig.axes[0].collections if isinstance(c, LineCollection)]
+    widths = list(lines.get_linewidths())
+    # Drawn first value first, widest first: each later line on top is thinner.
+    assert widths == sorted(widths, reverse=True) and widths[0] >= 2 * widths[-1]
+    for rgba in lines.get_colors():
+        luminance = 0.2126 * rgba[0] + 0.7152 * rgba[1] + 0.0722 * rgba[2]
+        assert luminance < 0.75  # no pale yellow on white
+    assert "initial shape" in [t.get_text() for t in fig.legends[0].get_texts()]
+    plt.close(fig)
