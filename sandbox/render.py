@@ -23,10 +23,10 @@ from .view import View, nice_step
 BACKGROUND = (250, 250, 247)
 GRID_MINOR = (232, 232, 228)
 GRID_MAJOR = (205, 205, 200)
-AXIS_TEXT = (90, 90, 90)
+AXIS_TEXT = (40, 40, 40)
 ROBOT_LINE = (60, 60, 70)
 GHOST = (170, 170, 180)
-PATH = (200, 60, 160)
+PATH = (165, 20, 125)
 TARGET = (80, 170, 90)
 PIN = (20, 20, 20)
 HOVER = (255, 190, 0)
@@ -90,6 +90,14 @@ anyway, and 10,000 circle calls per frame are too slow for a live view."""
 
 LEGEND_MARGIN_PX = 10
 
+PATH_WIDTH_PX = 3
+MAX_WAYPOINT_MARKS = 12
+"""A stress path with at most this many points (waypoints) gets a small dot on
+each; a dragged path has hundreds, whose marks would turn the line into a hatch."""
+WAYPOINT_MIN_SPACING_PX = 10.0
+"""...and only when its points are on average at least this far apart on screen."""
+Y_LABEL_MARGIN_PX = 8
+
 MAX_LINE_POINTS = 1500
 """A polyline with more vertices than twice this is thinned before drawing (see
 :func:`_decimate`): handing SDL 10,000 vertices costs more in Python lists than the
@@ -110,12 +118,7 @@ def draw_frame(surface: pygame.Surface, view: View, frame: RenderFrame, *, legen
         for r in frame.robots:
             draw_polyline(surface, view, ghost[r.start : r.stop], GHOST, 1)
     for path in frame.paths:
-        if len(path) >= 2:
-            draw_polyline(surface, view, path, PATH, 1)
-        px_path = view.to_px(path)
-        if len(px_path) <= 200:
-            for p in px_path:
-                pygame.draw.circle(surface, PATH, p, 3, 1)
+        draw_path(surface, view, path)
     radius = int(max(2, min(6, view.px_per_um * 0.8)))
     for r in frame.robots:
         _draw_robot(surface, view, frame, r, radius)
@@ -171,6 +174,17 @@ def _draw_robot(surface: pygame.Surface, view: View, frame: RenderFrame, r: Robo
                 pygame.Rect(int(x) - radius - 2, int(y) - radius - 2, 2 * radius + 5, 2 * radius + 5),
                 2,
             )
+
+
+def draw_path(surface: pygame.Surface, view: View, path_um: np.ndarray) -> None:
+    """A stress path (n, 2) um: a solid line, with small waypoint dots when there are few."""
+    px = view.to_px(path_um)
+    if len(px) >= 2:
+        _polyline_px(surface, px, PATH, PATH_WIDTH_PX)
+    spacing = float(np.hypot(*np.diff(px, axis=0).T).mean()) if len(px) >= 2 else np.inf
+    if len(px) <= MAX_WAYPOINT_MARKS and spacing >= WAYPOINT_MIN_SPACING_PX:
+        for p in px:
+            pygame.draw.circle(surface, PATH, p, PATH_WIDTH_PX)
 
 
 def draw_polyline(
@@ -233,7 +247,7 @@ def draw_grid(surface: pygame.Surface, view: View) -> None:
         if y > h - AXIS_BAND_PX - 4 or y < 32:
             continue  # keep the bottom band for the x labels and the top one for the title
         img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
-        surface.blit(img, (4, y - 14))
+        surface.blit(img, (Y_LABEL_MARGIN_PX, y - 14))
 
 
 def draw_scale_bar(surface: pygame.Surface, view: View) -> None:
@@ -312,7 +326,10 @@ def draw_legend(surface: pygame.Surface, frame: RenderFrame, view: View | None =
     pygame.draw.rect(surface, (180, 180, 180), box, 1)
     for k, (colour, label) in enumerate(legend_entries(frame)):
         cy = box.top + 14 + 20 * k
-        pygame.draw.circle(surface, colour, (box.left + 14, cy), 6)
+        if colour == PATH:  # drawn as a line, the way the path looks
+            pygame.draw.line(surface, colour, (box.left + 6, cy), (box.left + 22, cy), PATH_WIDTH_PX)
+        else:
+            pygame.draw.circle(surface, colour, (box.left + 14, cy), 6)
         surface.blit(f.render(label, True, (30, 30, 30)), (box.left + 26, cy - 7))
 
 

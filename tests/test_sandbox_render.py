@@ -7,6 +7,7 @@ import pygame
 
 from sandbox.render import (
     AXIS_BAND_PX,
+    PATH,
     ROLE_COLOURS,
     RenderFrame,
     draw_frame,
@@ -82,3 +83,34 @@ def test_scale_bar_box_stays_above_the_x_labels() -> None:
     band = white[:, 400 - AXIS_BAND_PX :]
     assert not (np.abs(band - (255, 255, 255)).sum(axis=2) == 0).any()
     assert (np.abs(white[:, : 400 - AXIS_BAND_PX] - (255, 255, 255)).sum(axis=2) == 0).sum() > 2000
+
+
+def _path_pixels(path: np.ndarray) -> int:
+    surface = _surface((600, 400))
+    view = View(center_um=(0.0, 0.0), px_per_um=2.0, size_px=(600, 400))
+    frame = RenderFrame(positions=np.zeros((0, 2)), robots=[], paths=[path])
+    draw_frame(surface, view, frame, legend=False)
+    return _count(surface, PATH)
+
+
+def test_stress_path_is_a_clear_line_with_waypoint_marks_only_when_few() -> None:
+    line = np.array([[-100.0, -60.0], [100.0, 60.0]])  # about 466 px long on screen
+    plain = _path_pixels(line)
+    assert plain > 2.5 * 466  # at least ~3 px wide, not a hairline
+    dragged = _path_pixels(np.column_stack([np.linspace(-100, 100, 300), np.linspace(-60, 60, 300)]))
+    assert dragged < plain + 100  # hundreds of waypoints: no marks hatching the line
+    few = _path_pixels(np.column_stack([np.linspace(-100, 100, 5), np.linspace(-60, 60, 5)]))
+    assert few > plain + 5 * 5  # a small dot on each of 5 waypoints
+
+
+def test_axis_numbers_are_dark_and_clear_of_the_left_edge() -> None:
+    surface = _surface((600, 400))
+    view = View(center_um=(0.0, 0.0), px_per_um=2.0, size_px=(600, 400))
+    draw_frame(surface, view, RenderFrame(positions=np.zeros((0, 2)), robots=[]), legend=False)
+    rgb = pygame.surfarray.array3d(surface).astype(int)  # (x, y, 3)
+    # The y labels sit in the left strip between the title band and the x-label band.
+    strip = rgb[:40, 40 : 400 - AXIS_BAND_PX - 4].sum(axis=2)
+    text = strip < 3 * 150
+    assert text.any()
+    assert strip.min() < 3 * 70  # dark text, not a faint grey
+    assert np.flatnonzero(text.any(axis=1)).min() >= 6  # a margin from the left edge
