@@ -60,6 +60,11 @@ class AppOptions:
     """Model runs the planner's optimiser may make (the ``plan`` command's ``--evaluations``)."""
 
 
+PLANNER_SHARE_S = 0.004
+"""Wall time (s) each frame waits for the planner's thread while it runs; the
+model's steps never depend on it, only how soon the plan arrives."""
+
+
 PUSH_ACTIONS = frozenset({"undo", "redo", "reset", "apply_params", "step", "run"})
 """Actions that change the pushes or take time steps: refused while a plan is being made."""
 
@@ -263,6 +268,11 @@ class SandboxApp:
         self.manager.update(dt_s)
         self.draw()
         pygame.display.flip()
+        if self.planner is not None:
+            # Hand the planner's thread the interpreter for a moment each frame: frames
+            # drawn back to back (no clock wait, as in tests or a busy loop) otherwise keep
+            # the GIL at every NumPy call the planner makes, and a 1 s plan takes a minute.
+            self.planner.thread.join(timeout=PLANNER_SHARE_S)
         return self.alive
 
     # ------------------------------------------------------------ input
