@@ -15,13 +15,21 @@ from sim_core.errors import InputError
 from sim_core.params import MAX_COORDINATE_UM
 
 
-def data_rows(text: str) -> list[tuple[int, list[str]]]:
-    """``(line, cells)`` for every non-blank, non-comment line (line 1 is the first)."""
-    return [
-        (n, row)
-        for n, row in enumerate(csv.reader(io.StringIO(text)), start=1)
-        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
-    ]
+def data_rows(text: str, where: str = "<csv>") -> list[tuple[int, list[str]]]:
+    """``(line, cells)`` for every non-blank, non-comment line (line 1 is the first).
+
+    A line the csv module cannot parse (an unclosed quote, a field of over
+    128 kB) is an :class:`InputError` naming it.
+    """
+    rows = []
+    reader = csv.reader(io.StringIO(text))
+    try:
+        for row in reader:
+            if any(c.strip() for c in row) and not row[0].lstrip().startswith("#"):
+                rows.append((reader.line_num, row))
+    except csv.Error as err:
+        raise InputError(where, f"line {reader.line_num}", f"expected CSV text: {err}") from None
+    return rows
 
 
 def column_index(

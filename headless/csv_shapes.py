@@ -38,7 +38,7 @@ def read_shapes(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
 
 def shapes_from_text(text: str, where: str = "<csv>") -> dict[str, np.ndarray]:
     """Parse CSV text (see the module docstring); ``where`` names it in errors."""
-    rows = data_rows(text)
+    rows = data_rows(text, where)
     if not rows:
         raise InputError(where, "", "empty file; expected a header x_um,y_um and at least 2 rows")
     header_line, header = rows[0]

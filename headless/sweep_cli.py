@@ -240,7 +240,7 @@ def sweep_json(
 
 def run(args: argparse.Namespace) -> int:
     """Run the grid of variants, write the files, print a summary; return the exit status."""
-    from headless.staging import check_out_given
+    from headless.staging import check_out_given, check_writable_dir, staged_dir
 
     check_out_given(args.out)
     scene = load_scene(args.scene)
@@ -251,8 +251,7 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise InputError("--workers", "", f"expected a whole number >= 1, got {args.workers}")
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError(str(out), "", "expected a folder for --out, found a file")
+    check_writable_dir(out)  # before the grid runs: a bad folder fails at once
     try:
         variants = param_variants(scene, grid)
     except ValueError as err:  # checked above; kept so a model rule added later still gives one line
@@ -262,18 +261,18 @@ def run(args: argparse.Namespace) -> int:
         results = run_variants(variants, workers=args.workers or default_workers(), on_progress=bar)
     finally:
         bar.close()
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "shapes.csv", shapes_csv(grid, results))
-    atomic_write_text(out / "sweep.json", sweep_json(scene, ranges, grid, results))
-
     from headless.sweep_figure import overlay_figure, save_overlay
 
     initial = {r.name: p for r, p in zip(scene.initial_state().robots, _initial_points(scene))}
     swept = ", ".join(f"{r.name} {_num(r.values[0])}..{_num(r.values[-1])}" for r in ranges)
-    fig = overlay_figure(
-        initial, [r.final for r in results], grid, [r.name for r in ranges], f"{scene.name}: {swept}"
-    )
-    save_overlay(out / "overlay.png", fig)
+    # Staged like the replay: DIR only ever holds a complete set of files.
+    with staged_dir(out) as tmp:
+        atomic_write_text(tmp / "shapes.csv", shapes_csv(grid, results))
+        atomic_write_text(tmp / "sweep.json", sweep_json(scene, ranges, grid, results))
+        fig = overlay_figure(
+            initial, [r.final for r in results], grid, [r.name for r in ranges], f"{scene.name}: {swept}"
+        )
+        save_overlay(tmp / "overlay.png", fig)
     stuck = sum(not r.converged for r in results)
     note = f" ({stuck} not converged: step limit)" if stuck else ""
     files = ", ".join(str(out / f) for f in ("shapes.csv", "sweep.json", "overlay.png"))

@@ -40,7 +40,7 @@ def read_track(path: str | os.PathLike[str]) -> Track:
 
 def parse_track(text: str, where: str = "<track>") -> Track:
     """Parse track CSV text; ``where`` names it in errors."""
-    rows = data_rows(text)
+    rows = data_rows(text, where)
     if not rows:
         raise InputError(
             where, "line 1", f"expected a header row {','.join(TRACK_COLUMNS)}, found an empty file"

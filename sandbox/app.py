@@ -144,6 +144,7 @@ class SandboxApp:
             if status != "unavailable":
                 kernel.warm_up()
         except Exception as err:  # a broken kernel must not stop the sandbox: plain engine
+            self.options.engine = "plain"
             self.message = f"compiled kernel unavailable ({err}); using the plain engine"
 
     def open_scene(self, path: Path, *, save_path: Path | None = None, startup: bool = False) -> None:

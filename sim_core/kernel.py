@@ -158,7 +158,7 @@ def _sweep(
 def relax_compiled(
     positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, two_sided: bool
 ) -> None:
-    """Run ``substeps`` outward sweeps over ``plan``, updating ``positions`` (P, 2, um) in place.
+    """Run ``substeps`` sub-steps of ``plan``, updating ``positions`` (P, 2, um) in place.
 
     Same contract and results as :func:`sim_core.relax.relax_plain`. Arguments
     are normalised to one type signature (C-contiguous float64 positions,

@@ -6,7 +6,8 @@ the end; both go through exactly this code, which is what makes a live drag
 and its replay bit-identical.
 
 Per time step: each stress point advances at most ``speed * dt`` along its
-path, then the chain is relaxed with ``N`` outward sweeps. Once every path
+path, then the chain is relaxed with ``N`` sub-steps of the sweep plan
+(:mod:`sim_core.relax`). Once every path
 is finished (and, for a live drag, the mouse released) the push ends at the
 first time step after which
 

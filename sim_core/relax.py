@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -35,12 +36,19 @@ from .chain import ChainState, RobotSlice
 
 @dataclass(frozen=True)
 class SweepPlan:
-    """Update order for one push (arrays of equal length, one row per free point).
+    """Update order for one push (arrays of equal length, one row per update).
+
+    The outward rows come first, one per free point. Under ``follow``, the
+    return rows from anchors (see the module docstring) follow them: there a
+    point appears a second time, ``inner`` names the neighbour it is pulled
+    toward (away from the stress point) and ``outer`` is -1.
 
     Attributes:
         point: flat index of the point updated.
-        inner: flat index of the neighbour toward the stress point.
-        outer: flat index of the neighbour away from it, -1 at a robot's end.
+        inner: flat index of the neighbour the point is pulled toward (toward
+            the stress point in an outward row).
+        outer: flat index of the neighbour away from it, -1 at a robot's end
+            and in return rows.
         rest_inner: rest length of spring (point, inner), um.
         rest_outer: rest length of spring (point, outer), um (0 where none).
         limit_inner: ``threshold * rest_inner``, um: the deadband.
@@ -169,7 +177,7 @@ def _return_sweeps(
 
 
 def relax_plain(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, two_sided: bool) -> None:
-    """Run ``substeps`` outward sweeps over ``plan``, updating ``positions`` in place.
+    """Run ``substeps`` sub-steps of ``plan`` (every row in order), updating ``positions`` in place.
 
     This is the reference implementation every faster kernel is tested
     against. It works on Python floats (faster than indexing NumPy scalars)
@@ -226,6 +234,7 @@ def register_engine(name: str, fn: RelaxFn) -> None:
     _ENGINES[name] = fn
 
 
+_COMPILED_LOCK = threading.Lock()
 _COMPILED_TRIED: list[bool] = []
 
 
@@ -233,12 +242,15 @@ def _load_compiled() -> None:
     """Import the compiled kernel once (it registers itself when numba is there).
 
     Imported lazily so that importing sim_core stays fast and never needs numba.
+    The lock makes a second thread wait for the import instead of getting the
+    plain path meanwhile: which engine "auto" gives must not depend on timing.
     """
-    if _COMPILED_TRIED:
-        return
-    _COMPILED_TRIED.append(True)
-    with contextlib.suppress(ImportError):
-        from . import kernel  # noqa: F401
+    with _COMPILED_LOCK:
+        if _COMPILED_TRIED:
+            return
+        with contextlib.suppress(ImportError):
+            from . import kernel  # noqa: F401
+        _COMPILED_TRIED.append(True)
 
 
 def get_engine(name: str = "auto") -> RelaxFn:

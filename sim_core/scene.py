@@ -307,7 +307,10 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
         if "center_um" in v:
             view["center_um"] = list(c.xy(v["center_um"], "view.center_um"))
         if "span_um" in v:
-            view["span_um"] = c.number(v["span_um"], "view.span_um", positive=True)
+            span = c.number(v["span_um"], "view.span_um", positive=True)
+            if not 1e-6 <= span <= 2 * MAX_COORDINATE_UM:
+                raise c.fail("view.span_um", f"expected 1e-06 .. {2 * MAX_COORDINATE_UM:g} um, got {span!r}")
+            view["span_um"] = span
     return Scene(
         params=params,
         robots=robots,

@@ -160,6 +160,7 @@ REJECTIONS = [
     ("huge-max-steps", ("model", "max_steps"), 10**20, "model.max_steps"),
     ("huge-threshold", ("model", "threshold"), 1e300, "model.threshold"),
     ("huge-speed", ("model", "speed_um_per_s"), 1e300, "model.speed_um_per_s"),
+    ("tiny-view-span", ("view",), {"span_um": 1e-300}, "view.span_um"),
 ]
 
 

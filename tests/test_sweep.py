@@ -308,3 +308,17 @@ def test_one_parameter_overlay_keeps_every_line_visible() -> None:
         assert luminance < 0.75  # no pale yellow on white
     assert "initial shape" in [t.get_text() for t in fig.legends[0].get_texts()]
     plt.close(fig)
+
+
+def test_an_output_folder_under_a_file_fails_before_the_grid_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    blocker = tmp_path / "notes.txt"
+    blocker.write_text("a file the user made")
+    status = main.main(
+        ["sweep", str(FIG2A), "--param", "threshold=0.05:0.3:3", "--out", str(blocker / "out")]
+    )
+    err = capsys.readouterr().err
+    assert status == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert blocker.read_text() == "a file the user made"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]  # no staging folder left

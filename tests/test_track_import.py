@@ -114,6 +114,7 @@ BAD_TRACKS = {
     ),
     "one-row": ("time_s,x_um,y_um\n0,1,2\n", "rows: ", "expected at least 2 tracked rows"),
     "huge-x": ("time_s,x_um,y_um\n0,1,2\n0.1,1e300,3\n", "line 3, column x_um: ", "within +-1e+09 um"),
+    "huge-field": ("time_s,x_um,y_um\n0,1,2\n1,2," + "9" * 200_000 + "\n", "line 3: ", "expected CSV text"),
     "huge-time": ("time_s,x_um,y_um\n0,1,2\n1e300,2,3\n", "line 3, column time_s: ", "within +-1e+09 s"),
     "empty": ("", "line 1: ", "expected a header row"),
 }
