@@ -77,7 +77,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--reading", choices=("follow", "two-sided"), help="model reading to plan with (default: the scene's)"
     )
     parser.add_argument(
-        "--evaluations", type=int, default=400, metavar="N", help="model runs for the optimiser (default 400)"
+        "--evaluations",
+        type=int,
+        default=400,
+        metavar="N",
+        help=(
+            "model runs for the optimiser after the first guesses "
+            "(default 400; 0: first guesses only; the report counts both)"
+        ),
     )
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
 

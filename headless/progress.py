@@ -30,10 +30,6 @@ class Progress:
         self._last = -1.0
         self._width = 0
 
-    def elapsed_s(self) -> float:
-        """Seconds since the display was created."""
-        return time.monotonic() - self.t0
-
     def update(self, text: str, *, force: bool = False) -> None:
         """Show ``text`` (elapsed time appended), throttled unless ``force``."""
         if not self.enabled:

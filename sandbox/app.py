@@ -23,6 +23,7 @@ from sim_core.atomic import atomic_write_with
 from sim_core.errors import InputError
 from sim_core.params import ModelParams
 from sim_core.relax import RelaxFn
+from sim_core.roles import ACTIVE
 from sim_core.scene import Scene, load_scene, save_scene
 
 from . import controls, files
@@ -747,7 +748,7 @@ class SandboxApp:
             if self.playback.run is not None:
                 roles = self.playback.roles()  # type: ignore[assignment]
                 push_steps = self.playback.run.steps
-        active = int(np.count_nonzero(roles == 1))
+        active = int(np.count_nonzero(roles == ACTIVE))
         if self.paused:
             state = f"PAUSED - {state}"
         hud = (

@@ -73,12 +73,6 @@ class ShapeDistance:
         }
 
 
-def polyline_length(points_um: np.ndarray) -> float:
-    """Arc length of a polyline (n, 2), um."""
-    d = np.diff(np.asarray(points_um, dtype=np.float64), axis=0)
-    return float(np.sqrt((d * d).sum(axis=1)).sum())
-
-
 def sample_polyline(points_um: np.ndarray, step_um: float = SAMPLE_STEP_UM) -> np.ndarray:
     """Samples (m, 2) at equal arc-length steps of at most ``step_um``, both ends included.
 

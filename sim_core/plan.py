@@ -255,7 +255,7 @@ def first_guesses(
         total = float(cum[-1])
         n = len(pts)
 
-        def place(i: int, target: np.ndarray = target, total: float = total, n: int = n) -> float:
+        def place(i: int, total: float = total, n: int = n) -> float:
             # A point's place on the target: the same arc-length fraction.
             return total * i / (n - 1) if n > 1 else 0.0
 

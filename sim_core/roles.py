@@ -74,8 +74,3 @@ def classify(
                 roles[t] = THRESHOLD
                 threshold_points.append(t)
     return roles, sorted(threshold_points)
-
-
-def role_names(codes: np.ndarray) -> list[str]:
-    """The role codes as names."""
-    return [ROLE_NAMES[c] for c in codes.tolist()]
