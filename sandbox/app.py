@@ -691,16 +691,22 @@ class SandboxApp:
         return path
 
     # ------------------------------------------------------------ drawing
-    def render_frame(self) -> RenderFrame:
+    def shown_roles(self) -> np.ndarray:
+        """Role codes shown now: the planned push playing, else the session's (live push or last)."""
+        if self.playback is not None and self.playback.run is not None:
+            return self.playback.roles()  # type: ignore[return-value]
+        return self.session.roles()
+
+    def render_frame(self, roles: np.ndarray | None = None) -> RenderFrame:
+        """What the view draws; ``roles`` if already classified this frame (it costs a pass)."""
         s = self.session
         play = self.playback if self.playback is not None and self.playback.run is not None else None
         path = s.current_path() if self.show_path else None
         paths = [path] if path is not None and len(path) >= 2 else []
-        roles = s.roles()
+        roles = self.shown_roles() if roles is None else roles
         ghosts = s.ghosts()
-        if play is not None:  # the planned push playing: its paths, live roles, the shape before it
+        if play is not None:  # the planned push playing: its paths, the shape before it
             paths = play.paths() if self.show_path else []
-            roles = play.roles()  # type: ignore[assignment]
             ghosts = [*ghosts, play.before.positions]  # type: ignore[union-attr]
         return RenderFrame(
             positions=s.state.positions,
@@ -722,12 +728,13 @@ class SandboxApp:
     def draw(self) -> None:
         self.screen.fill((255, 255, 255))
         area = self.screen.subsurface(pygame.Rect((0, 0), self.view.size_px))
-        draw_frame(area, self.view, self.render_frame())
+        roles = self.shown_roles()  # once per frame: the view and the HUD both show it
+        draw_frame(area, self.view, self.render_frame(roles))
         if self.targets is not None and self.show_target:
             # RenderFrame holds one target; the other robots' targets are drawn the same way here.
             for extra in list(self.targets.targets.values())[1:]:
                 draw_polyline(area, self.view, extra, TARGET, 3)
-        self._draw_status()
+        self._draw_status(roles)
         if self.help_visible:
             self._draw_help(area)
         else:
@@ -735,10 +742,10 @@ class SandboxApp:
         if self.show_ui:
             self.manager.draw_ui(self.screen)
 
-    def status_lines(self) -> tuple[str, str]:
-        """The status line and the HUD line shown under the view."""
+    def status_lines(self, roles: np.ndarray | None = None) -> tuple[str, str]:
+        """The status line and the HUD line shown under the view (``roles`` as in render_frame)."""
         s = self.session
-        roles = s.roles()
+        roles = self.shown_roles() if roles is None else roles
         state = s.status()
         push_steps = s.push_steps()
         if self.planner is not None:
@@ -746,7 +753,6 @@ class SandboxApp:
         elif self.playback is not None:
             state = self.playback.status()
             if self.playback.run is not None:
-                roles = self.playback.roles()  # type: ignore[assignment]
                 push_steps = self.playback.run.steps
         active = int(np.count_nonzero(roles == ACTIVE))
         if self.paused:
@@ -761,11 +767,11 @@ class SandboxApp:
             hud += f" | target: mean {d.mean_um:.2f} um ({d.mean_pct:.1f} %), max {d.max_um:.1f} um"
         return state + (f"  -  {self.message}" if self.message else ""), hud
 
-    def _draw_status(self) -> None:
+    def _draw_status(self, roles: np.ndarray) -> None:
         h = self.options.size[1]
         bar = pygame.Rect(0, h - STATUS_HEIGHT, self.view.size_px[0], STATUS_HEIGHT)
         self.screen.fill((235, 235, 232), bar)
-        line, hud = self.status_lines()
+        line, hud = self.status_lines(roles)
         f = font(19)
         self.screen.blit(f.render(line[:200], True, (20, 20, 20)), (8, bar.top + 4))
         self.screen.blit(f.render(hud, True, (70, 70, 70)), (8, bar.top + 24))

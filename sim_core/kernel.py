@@ -170,8 +170,17 @@ def relax_compiled(
     work = positions
     if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
         work = np.ascontiguousarray(positions, dtype=np.float64).copy()
-    _sweep(
-        work,
+    _sweep(*_sweep_args(work, plan, alpha, substeps, two_sided))
+    if work is not positions:
+        positions[...] = work
+
+
+def _sweep_args(
+    positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, two_sided: bool
+) -> tuple[Any, ...]:
+    """The arguments of ``_sweep``, in its one type signature (the on-disk cache key)."""
+    return (
+        positions,
         plan.point,
         plan.inner,
         plan.outer,
@@ -183,8 +192,6 @@ def relax_compiled(
         int(substeps),
         bool(two_sided),
     )
-    if work is not positions:
-        positions[...] = work
 
 
 def _tiny_plan() -> tuple[np.ndarray, SweepPlan]:
@@ -206,20 +213,7 @@ def _tiny_plan() -> tuple[np.ndarray, SweepPlan]:
 
 def _signature() -> tuple[object, ...]:
     positions, plan = _tiny_plan()
-    args = (
-        positions,
-        plan.point,
-        plan.inner,
-        plan.outer,
-        plan.rest_inner,
-        plan.limit_inner,
-        plan.rest_outer,
-        plan.limit_outer,
-        0.5,
-        1,
-        True,
-    )
-    return tuple(numba.typeof(a) for a in args)
+    return tuple(numba.typeof(a) for a in _sweep_args(positions, plan, 0.5, 1, True))
 
 
 def compile_status() -> str:

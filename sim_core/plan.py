@@ -36,6 +36,7 @@ from .chain import ChainState
 from .errors import InputError
 from .metrics import ShapeDistance, sample_polyline, scene_distance, shape_distance
 from .push import PushSpec, StressSpec
+from .relax import stress_regions
 from .runner import run_scene
 from .scene import Scene
 
@@ -222,16 +223,6 @@ def _target_arc(target: np.ndarray) -> np.ndarray:
     return np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
 
 
-def _part(index: int, driven_here: Sequence[int], n: int) -> tuple[int, int]:
-    """First and last point (indices) a driven point drags: those nearer to it than
-    to any other driven point of its robot, ties to the lower index, as the sweep does."""
-    lower = max((o for o in driven_here if o < index), default=None)
-    upper = min((o for o in driven_here if o > index), default=None)
-    lo = (lower + index) // 2 + 1 if lower is not None else 0
-    hi = (index + upper) // 2 if upper is not None else n - 1
-    return lo, hi
-
-
 def first_guesses(
     scene: Scene, targets: Mapping[str, np.ndarray], driven: Sequence[Driven], total_waypoints: int
 ) -> list[dict[str, np.ndarray]]:
@@ -266,7 +257,8 @@ def first_guesses(
         dense_s = np.linspace(0.0, total, len(dense))
         near_s = float(dense_s[int(np.argmin(np.hypot(*(dense - start).T)))])
         guesses["along"] = _resample_path(np.vstack([start, _along(target, near_s, goal_s, 200)]), w)
-        lo, hi = _part(d.index, [o.index for o in driven if o.robot == d.robot], n)
+        regions = stress_regions(0, n, [o.index for o in driven if o.robot == d.robot])
+        lo, hi = next((lo, hi) for s, lo, hi in regions if s == d.index)
         far = hi if d.index == lo and hi > d.index else lo if d.index == hi and lo < d.index else None
         if far is None or w < 3:
             # It drags points on both sides (or too few waypoints): no single far end.

@@ -72,17 +72,22 @@ RelaxFn = Callable[[np.ndarray, SweepPlan, float, int, bool], None]
 two_sided)``; it updates ``positions`` (P, 2) in place."""
 
 
-def nearest_stress(index: int, stress: Sequence[int]) -> int:
-    """The stress point (flat index) nearest to ``index`` along the chain.
+def stress_regions(start: int, stop: int, stress: Sequence[int]) -> list[tuple[int, int, int]]:
+    """``(s, lo, hi)`` for each stress point ``s`` of the chain ``start .. stop - 1``.
 
-    ``stress`` must be sorted; a point midway between two stress points
-    belongs to the lower-index one, so the choice is deterministic.
+    ``s`` owns the points ``lo .. hi`` (inclusive): those nearer to it, counted
+    in points along the chain, than to any other of ``stress``; a point midway
+    between two stress points belongs to the lower-index one, so the choice is
+    deterministic. The sweep, the roles and the planner all split a chain this
+    way. ``stress`` outside the chain is ignored.
     """
-    best = stress[0]
-    for s in stress[1:]:
-        if abs(s - index) < abs(best - index):
-            best = s
-    return best
+    own = sorted(s for s in stress if start <= s < stop)
+    regions = []
+    for k, s in enumerate(own):
+        lo = start if k == 0 else (own[k - 1] + s) // 2 + 1
+        hi = stop - 1 if k + 1 == len(own) else (s + own[k + 1]) // 2
+        regions.append((s, lo, hi))
+    return regions
 
 
 def build_plan(
@@ -91,7 +96,7 @@ def build_plan(
     """Plan the sweep for stress points ``stress`` (flat indices).
 
     Each free point of a robot that holds at least one stress point is
-    assigned to its nearest stress point (:func:`nearest_stress`) and swept
+    assigned to its nearest stress point (:func:`stress_regions`) and swept
     outward from it. Pinned points and stress points are never updated, but
     they are neighbours of the points beside them. Robots with no stress
     point are left out (nothing drives them). Under ``follow``
@@ -99,22 +104,19 @@ def build_plan(
     module docstring follow the outward rows. Returns the plan and the
     robots it covers.
     """
-    # Each stress point s owns the points up to the midpoint to its neighbouring stress
-    # points (ties to the lower index, as nearest_stress), so its two sides are ranges;
-    # built with NumPy because a live drag on 10,000 points plans every mouse press.
+    # Each stress point's two sides are ranges (stress_regions); built with NumPy
+    # because a live drag on 10,000 points plans every mouse press.
     point_parts: list[np.ndarray] = []
     inner_parts: list[np.ndarray] = []
     outer_parts: list[np.ndarray] = []
     back_parts: list[tuple[np.ndarray, np.ndarray]] = []
     involved: list[RobotSlice] = []
     for robot in state.robots:
-        own = sorted(s for s in stress if robot.start <= s < robot.stop)
-        if not own:
+        regions = stress_regions(robot.start, robot.stop, stress)
+        if not regions:
             continue
         involved.append(robot)
-        for k, s in enumerate(own):
-            hi = robot.stop - 1 if k + 1 == len(own) else (s + own[k + 1]) // 2
-            lo = robot.start if k == 0 else (own[k - 1] + s) // 2 + 1
+        for s, lo, hi in regions:
             for direction, side in ((1, np.arange(s + 1, hi + 1)), (-1, np.arange(s - 1, lo - 1, -1))):
                 if not two_sided:
                     back_parts.extend(_return_sweeps(state, side, direction, robot))

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .chain import ChainState
+from .relax import stress_regions
 
 ROLE_NAMES = ("passive", "active", "threshold", "stress")
 PASSIVE, ACTIVE, THRESHOLD, STRESS = range(4)
@@ -39,10 +40,8 @@ def classify(
     ``start`` and ``current`` are (P, 2) positions in um at the push's start
     and now; ``stress`` the push's stress points (flat indices).
 
-    Each stress point owns the points nearer to it than to the robot's other
-    stress points (a tie goes to the lower index, as
-    :func:`sim_core.relax.nearest_stress`), so its side toward a neighbouring
-    stress point ends at their midpoint. Vectorised per side (called every
+    Each stress point's sides end where its region does
+    (:func:`sim_core.relax.stress_regions`). Vectorised per side (called every
     frame of a live drag on chains of 10,000 points); the tests check it
     against the point-by-point definition.
     """
@@ -54,11 +53,9 @@ def classify(
     exceeds = rel > threshold * state.rest_um[:-1]
     threshold_points: list[int] = []
     for robot in state.robots:
-        own = sorted(s for s in stress if robot.start <= s < robot.stop)
-        for k, s in enumerate(own):
+        for s, lo, hi in stress_regions(robot.start, robot.stop, stress):
             roles[s] = STRESS
             # Outward (+1): points s+1 .. hi, their springs toward s are s .. hi-1.
-            hi = robot.stop - 1 if k + 1 == len(own) else (s + own[k + 1]) // 2
             hit = np.flatnonzero(exceeds[s:hi])
             if hit.size:
                 t = s + 1 + int(hit[-1])
@@ -66,7 +63,6 @@ def classify(
                 roles[t] = THRESHOLD
                 threshold_points.append(t)
             # Outward (-1): points s-1 .. lo, their springs toward s are s-1 .. lo.
-            lo = robot.start if k == 0 else (own[k - 1] + s) // 2 + 1
             hit = np.flatnonzero(exceeds[lo:s])
             if hit.size:
                 t = lo + int(hit[0])

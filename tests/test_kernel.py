@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 from sim_core.chain import ChainState, RobotSlice
 from sim_core.params import ModelParams
 from sim_core.push import PushRun
-from sim_core.relax import SweepPlan, build_plan, get_engine, nearest_stress, relax_plain
+from sim_core.relax import SweepPlan, build_plan, get_engine, relax_plain, stress_regions
 from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
 from sim_core.runner import run_scene
 from sim_core.scene import load_scene
@@ -36,6 +36,16 @@ HYP = settings(max_examples=60, deadline=None, suppress_health_check=[HealthChec
 
 
 # --- reference copies of the point-by-point definitions -------------------------------
+
+
+def nearest_stress(index: int, stress: Sequence[int]) -> int:
+    """The definition the vectorised regions must meet: the stress point nearest to
+    ``index`` along the chain (``stress`` sorted), a midway point to the lower one."""
+    best = stress[0]
+    for s in stress[1:]:
+        if abs(s - index) < abs(best - index):
+            best = s
+    return best
 
 
 def reference_build_plan(
@@ -378,3 +388,20 @@ def test_kernel_compiles_in_memory_where_no_cache_folder_can_be_found() -> None:
     exec(compile("def add_one(x):\n    return x + 1\n", "<no file>", "exec"), namespace)
     compiled = kernel._jit(namespace["add_one"])
     assert compiled(41) == 42
+
+
+@HYP
+@given(chain=chains())
+def test_stress_regions_give_every_point_to_its_nearest_stress_point(
+    chain: tuple[ChainState, list[int]],
+) -> None:
+    state, stress = chain
+    for robot in state.robots:
+        own = sorted(s for s in stress if robot.start <= s < robot.stop)
+        owner = {
+            p: s for s, lo, hi in stress_regions(robot.start, robot.stop, stress) for p in range(lo, hi + 1)
+        }
+        if own:
+            assert owner == {p: nearest_stress(p, own) for p in range(robot.start, robot.stop)}
+        else:
+            assert owner == {}
