@@ -1,10 +1,11 @@
-"""Build an output folder beside its target, then move the files in.
+"""Build an output folder beside its target, then swap it in whole.
 
 A batch command writes everything into a fresh temporary folder next to
-the requested output folder ``DIR``; only when all of it is written are the
-files moved into ``DIR``. If anything fails (bad input found late, a full
-disk, Ctrl-C), the temporary folder is removed and ``DIR`` is exactly as it
-was. Files in ``DIR`` that the command does not write are left alone,
+the requested output folder ``DIR``; only when all of it is written does it
+replace ``DIR``, in one atomic step (:mod:`headless.folder_swap`). If
+anything fails (bad input found late, a full disk, Ctrl-C, SIGTERM), the
+temporary folder is removed and ``DIR`` is exactly as it was; after a crash
+the next run on ``DIR`` cleans up. Files in ``DIR`` that the command does not write are left alone,
 except older outputs of the same kind named in ``stale`` (for example a
 ``push-03.csv`` of an earlier replay with more pushes), which would
 otherwise be mistaken for part of the new result.
@@ -14,13 +15,12 @@ from __future__ import annotations
 
 import contextlib
 import os
-import re
-import shutil
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
 from sim_core.errors import InputError
+
+from .folder_swap import FolderSwap
 
 
 def nearest_existing(path: Path) -> Path:
@@ -54,54 +54,30 @@ def check_writable_dir(target: Path, option: str = "--out") -> Path:
 
 
 @contextlib.contextmanager
-def staged_dir(target: str | os.PathLike[str], *, stale: str = "", option: str = "--out") -> Iterator[Path]:
-    """Yield a temporary folder to fill; on normal exit move its content into ``target``.
+def staged_dir(
+    target: str | os.PathLike[str], *, stale: str = "", option: str = "--out", in_place: bool | None = None
+) -> Iterator[Path]:
+    """Yield a temporary folder to fill; on normal exit it replaces ``target`` whole.
 
     ``stale`` is a regular expression of names (relative to a folder of the
     result, matched in every subfolder) that older runs may have left in
-    ``target`` and that are removed unless written anew.
+    ``target`` and that are removed unless written anew. The swap and its
+    recovery after a crash are :mod:`headless.folder_swap`'s; ``in_place``
+    forces (True) or forbids (False) its file-by-file mode (default: chosen).
     """
     dest = Path(target)
-    base = check_writable_dir(dest, option)
-    anchor = base if not dest.exists() else dest.absolute().parent
-    if not os.access(anchor, os.W_OK | os.X_OK):
-        anchor = dest.absolute()  # e.g. --out . in a folder whose parent is not ours: stage inside
+    check_writable_dir(dest, option)
+    swap = FolderSwap(dest, stale=stale, in_place=in_place)
     try:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{dest.absolute().name}.", suffix=".tmp", dir=anchor))
+        tmp = swap.begin()
     except OSError as err:
+        swap.abort()
         raise InputError(str(dest), option, f"expected a writable folder: {err.strerror}") from None
-    # mkdtemp makes a private folder (0700); the result folder gets a plain mkdir's mode.
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o777 & ~umask)
     try:
         yield tmp
         try:
-            dest.absolute().parent.mkdir(parents=True, exist_ok=True)
-            _merge(tmp, dest.absolute(), re.compile(stale) if stale else None)
+            swap.commit()
         except OSError as err:
             raise InputError(str(dest), option, f"cannot write the results: {err.strerror}") from None
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-
-
-def _merge(src: Path, dest: Path, stale: re.Pattern[str] | None) -> None:
-    """Move the tree ``src`` into ``dest`` (renamed whole when ``dest`` is new)."""
-    if not dest.exists():
-        os.replace(src, dest)
-        return
-    new = {p.name for p in src.iterdir()}
-    if stale is not None:
-        for old in dest.iterdir():
-            if old.name not in new and old.is_file() and stale.fullmatch(old.name):
-                old.unlink()
-    for item in src.iterdir():
-        target = dest / item.name
-        if item.is_dir():
-            if target.exists() and not target.is_dir():
-                target.unlink()
-            _merge(item, target, stale)
-        else:
-            if target.is_dir():
-                shutil.rmtree(target)
-            os.replace(item, target)
+        swap.abort()

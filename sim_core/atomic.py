@@ -15,6 +15,29 @@ from collections.abc import Callable
 from pathlib import Path
 
 
+def _read_umask() -> int:
+    """The process's umask, without changing it where the system can tell.
+
+    Linux (4.7+) reports it in ``/proc/self/status``. Elsewhere the classic
+    set-and-restore is done once, here, at import time (before any thread of
+    ours runs), never again while the sandbox's planner thread may be writing.
+    """
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+UMASK = _read_umask()
+"""The umask at import time: new files get ``0o666 & ~UMASK``, folders ``0o777 & ~UMASK``."""
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     atomic_write_with(path, lambda tmp: Path(tmp).write_bytes(data))
@@ -39,9 +62,7 @@ def atomic_write_with(path: str | os.PathLike[str], writer: Callable[[str], obje
     os.close(fd)
     try:
         # mkstemp makes the file private (0600); give it the mode a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        os.chmod(tmp, 0o666 & ~UMASK)
         writer(tmp)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
