@@ -11,6 +11,7 @@ import argparse
 import importlib
 import os
 import sys
+import threading
 from pathlib import Path
 
 # pygame's banner on stdout would mix into every command's output.
@@ -59,8 +60,28 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    from headless import guard
     from sim_core.errors import InputError
 
+    if threading.current_thread() is threading.main_thread():
+        guard.install_signal_handlers()
+    try:
+        return _dispatch(argv)
+    except InputError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as err:
+        print(f"interrupted ({err or 'SIGINT'}); the output was left as it was", file=sys.stderr)
+        return guard.exit_status_of(err)
+    except OSError as err:
+        print(guard.os_error_line(err), file=sys.stderr)
+        return guard.EXIT_BAD_INPUT
+    except Exception as err:  # a bug: never let it look like a model result (exit 1)
+        print(guard.report_bug(err, argv), file=sys.stderr)
+        return guard.EXIT_BUG
+
+
+def _dispatch(argv: list[str]) -> int:
     if not argv:
         if has_screen():
             argv = ["sandbox", str(DEFAULT_SCENE)]
@@ -75,15 +96,15 @@ def main(argv: list[str] | None = None) -> int:
     if getattr(args, "_missing", False):
         print(f"main.py: the {args.command!r} command is not available in this build", file=sys.stderr)
         return 2
-    try:
-        return int(importlib.import_module(args._module).run(args))
-    except InputError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    return int(importlib.import_module(args._module).run(args))
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    if status in (130, 143):
+        # Stopped by a signal: every cleanup has run; skip the interpreter's slow teardown
+        # (seconds with numba and pygame loaded) so the process ends within the second.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    sys.exit(status)

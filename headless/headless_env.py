@@ -21,6 +21,8 @@ def use_headless_sdl() -> None:
     os.environ["SDL_VIDEODRIVER"] = "dummy"
     os.environ["SDL_VIDEO_DRIVER"] = "dummy"
     os.environ["SDL_AUDIODRIVER"] = "dummy"
+    # SDL would take SIGINT/SIGTERM for its own quit event, which a replay never polls.
+    os.environ["SDL_NO_SIGNAL_HANDLERS"] = "1"
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 
@@ -36,7 +38,15 @@ def init_headless_display() -> None:
 
     if not pygame.display.get_init():
         pygame.display.init()
+        _restore_signal_handlers()
     if pygame.display.get_surface() is None:
         pygame.display.set_mode((1, 1))
     if not pygame.font.get_init():
         pygame.font.init()
+
+
+def _restore_signal_handlers() -> None:
+    """Put back the command's SIGINT/SIGTERM handlers in case SDL replaced them at C level."""
+    from .guard import reinstall_signal_handlers
+
+    reinstall_signal_handlers()

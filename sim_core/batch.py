@@ -146,12 +146,23 @@ def run_variants(
             kernel.warm_up()
         size = max(1, math.ceil(total / (workers * CHUNKS_PER_WORKER)))
         chunks = [indexed[i : i + size] for i in range(0, total, size)]
-        with ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=_pool_context()) as pool:
-            pending: set[Future[Any]] = {pool.submit(_run_chunk, c, engine) for c in chunks}
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in finished:
-                    collect(f.result())
+        from .workers import stop_pool, worker_init
+
+        with ProcessPoolExecutor(
+            max_workers=min(workers, len(chunks)),
+            mp_context=_pool_context(),
+            initializer=worker_init,
+            initargs=(os.getpid(),),
+        ) as pool:
+            try:
+                pending: set[Future[Any]] = {pool.submit(_run_chunk, c, engine) for c in chunks}
+                while pending:
+                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in finished:
+                        collect(f.result())
+            except BaseException:  # Ctrl-C, SIGTERM, a broken worker: no worker keeps running
+                stop_pool(pool)
+                raise
     if errors:
         first = min(errors)
         raise InputError(*errors[first])
