@@ -45,6 +45,15 @@ def build_parser() -> argparse.ArgumentParser:
         prog="main.py",
         description="Predict and explore the shape of micro-fabricated continuum robots (units: um).",
     )
+    parser.add_argument(
+        "--max-work",
+        type=float,
+        metavar="N",
+        help="refuse runs estimated above N visits (steps x points x substeps; default 2e10, about a minute)",
+    )
+    parser.add_argument(
+        "--max-input-mb", type=float, metavar="MB", help="largest input file read (default 100 MB)"
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -90,6 +99,17 @@ def _dispatch(argv: list[str]) -> int:
             argv = ["replay", str(DEFAULT_SCENE), "--out", "out", "--figure"]
     parser = build_parser()
     args = parser.parse_args(argv)
+    # Global limits reach the library code through the environment (workers inherit it too).
+    for value, name, option in (
+        (args.max_work, "MFCR_MAX_WORK", "--max-work"),
+        (args.max_input_mb, "MFCR_MAX_INPUT_MB", "--max-input-mb"),
+    ):
+        if value is not None:
+            if not (value > 0 and value < float("inf")):
+                from sim_core.errors import InputError
+
+                raise InputError("command line", option, f"expected a number > 0, got {value!r}")
+            os.environ[name] = repr(value)
     if args.command is None:
         parser.print_help()
         return 2

@@ -9,10 +9,16 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from collections.abc import Sequence
 
 from sim_core.errors import InputError
 from sim_core.params import MAX_COORDINATE_UM
+
+PLAIN_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?(?i:nan|inf|infinity)")
+"""What a CSV cell may hold as a number: ASCII decimal or exponent notation (Python's
+``float`` would also take ``1_000`` and full-width or Arabic-Indic digits). The words
+nan and inf pass here so that they are refused as *not finite*, naming the value."""
 
 
 def data_rows(text: str, where: str = "<csv>") -> list[tuple[int, list[str]]]:
@@ -72,9 +78,15 @@ def number(
         raise InputError(where, field, "expected a number, found an empty field")
     raw = row[k].strip()
     try:
+        if not PLAIN_NUMBER.fullmatch(raw):
+            raise ValueError(raw)
         value = float(raw)
     except ValueError:
-        raise InputError(where, field, f"expected a number, got {raw[:30]!r}") from None
+        raise InputError(
+            where,
+            field,
+            f"expected a number, got {raw[:30]!r} (ASCII decimal or exponent notation: 12.5, 1.25e1)",
+        ) from None
     if not math.isfinite(value):
         raise InputError(where, field, f"expected a finite number, got {raw[:30]!r}")
     if abs(value) > limit:

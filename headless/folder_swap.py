@@ -78,7 +78,7 @@ def fsync_dir(path: Path) -> None:
         os.close(fd)
 
 
-_libc: ctypes.CDLL | None | bool = False
+_libc: ctypes.CDLL | bool | None = False
 
 
 def _renameat2() -> ctypes.CDLL | None:
@@ -260,7 +260,8 @@ class FolderSwap:
             if self.dest.is_dir():
                 _carry_over(self.dest, self.build, self.stale)
             new_id = _identity(self.build)
-            atomic_write_text(self.work / JOURNAL, json.dumps({"version": 1, "new": list(new_id or ())}) + "\n")
+            journal_text = json.dumps({"version": 1, "new": list(new_id or ())}) + "\n"
+            atomic_write_text(self.work / JOURNAL, journal_text)
             fsync_dir(self.work)
             with _signals_held():
                 if not self.dest.exists():

@@ -87,7 +87,13 @@ def safe_name(text: str) -> str:
     """``text`` as one safe path component: unicode letters and digits, ``_``, ``.``
     and ``-`` kept (NFC), every other run of characters (separators, spaces) -> ``_``,
     no leading or trailing ``.``/``_`` (so never ``..`` or a hidden name); may be empty."""
-    return re.sub(r"[^\w.-]+", "_", unicodedata.normalize("NFC", text)).strip("._")
+    name = re.sub(r"[^\w.-]+", "_", unicodedata.normalize("NFC", text)).strip("._")
+    # File systems allow 255 bytes per name; keep room for a "-NN" suffix and staging names.
+    return name.encode("utf-8")[:MAX_NAME_BYTES].decode("utf-8", "ignore").strip("._")
+
+
+MAX_NAME_BYTES = 120
+"""Longest scene folder name, in UTF-8 bytes (cut at a character boundary)."""
 
 
 def folder_names(scenes: list[Scene], paths: list[str]) -> list[str]:
@@ -117,6 +123,9 @@ def run(args: argparse.Namespace) -> int:
     use_headless_sdl()
     check_engine(args.engine)
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
+    from sim_core.budget import check_budget
+
+    check_budget(scenes, ", ".join(args.scenes) if len(scenes) < 4 else f"{len(scenes)} scenes")
     init_headless_display()
     names = folder_names(scenes, args.scenes)
     single = len(scenes) == 1

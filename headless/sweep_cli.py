@@ -256,6 +256,9 @@ def run(args: argparse.Namespace) -> int:
         variants = param_variants(scene, grid)
     except ValueError as err:  # checked above; kept so a model rule added later still gives one line
         raise InputError("--param", "", str(err)) from None
+    from sim_core.budget import check_budget
+
+    check_budget(variants, f"{args.scene} x {len(variants)} variants")
     bar = ProgressBar()
     try:
         results = run_variants(variants, workers=args.workers or default_workers(), on_progress=bar)

@@ -68,8 +68,22 @@ def path_steps_for(time_s: tuple[float, ...], dt_s: float) -> tuple[int, ...]:
 
     A tiny tolerance keeps ``0.3 / 0.1 = 2.9999999999999996`` at step 3.
     """
-    t0 = time_s[0]
-    return tuple(math.floor((t - t0) / dt_s + 1e-9) for t in time_s)
+    t = np.asarray(time_s, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        steps = np.floor((t - t[0]) / dt_s + 1e-9)
+    if not (np.isfinite(steps[-1]) and steps[-1] <= MAX_TRACK_STEPS):
+        raise InputError(
+            "command line",
+            "--timing measured",
+            f"the track lasts {t[-1] - t[0]:g} s, {steps[-1]:.3g} time steps of the scene's "
+            f"model.dt_s = {dt_s:g} s; expected at most {MAX_TRACK_STEPS:.0e} steps "
+            "(a larger dt_s, or --timing geometry)",
+        )
+    return tuple(int(v) for v in steps.tolist())
+
+
+MAX_TRACK_STEPS = 100_000_000
+"""The most time steps a measured track may span (the largest model.max_steps)."""
 
 
 def nearest_point(
@@ -137,6 +151,9 @@ def run(args: argparse.Namespace) -> int:
             "--robot",
             f"expected a robot of {args.scene} ({', '.join(names)}), got {args.robot!r}",
         )
+    from sim_core.budget import check_budget
+
+    check_budget([scene], args.scene)  # the earlier pushes run first
     # The point is chosen where the robot is when this push starts: after the earlier pushes.
     before = run_scene(scene)
     state = before.state

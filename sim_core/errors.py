@@ -15,5 +15,29 @@ class InputError(Exception):
         self.where = where
         self.field = field
         self.expected = expected
-        text = f"{where}: {field}: {expected}" if field else f"{where}: {expected}"
+        text = f"{where}: {field}: {_cap(expected, MAX_EXPECTED_CHARS)}" if field else f"{where}: {expected}"
         super().__init__(" ".join(text.split()))
+
+
+MAX_SHOWN_CHARS = 80
+"""Longest bad value echoed in an error line (then "...")."""
+MAX_EXPECTED_CHARS = 600
+"""Longest ``expected`` part of an error line: a safety net for values echoed unshortened."""
+
+
+def _cap(text: str, limit: int) -> str:
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def shown(value: object, limit: int = MAX_SHOWN_CHARS) -> str:
+    """``repr(value)`` for an error line: at most ``limit`` characters (then "..."), and
+    printable whatever the value (huge integers, lone surrogates)."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 256:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+    if isinstance(value, str) and len(value) > limit:
+        value = value[:limit]
+        text = repr(value) + "..."
+    else:
+        text = repr(value)
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return _cap(text, limit + 5)

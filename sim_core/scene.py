@@ -19,7 +19,7 @@ from typing import Any
 
 from .atomic import atomic_write_text
 from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
-from .errors import InputError
+from .errors import InputError, shown
 from .params import MAX_COORDINATE_UM, PARAM_NAMES, ModelParams, material_alpha
 from .push import PushSpec, StressSpec
 from .userfile import read_user_text
@@ -29,6 +29,8 @@ VERSION = 1
 
 MATERIAL_FIELDS = ("youngs_modulus_pa", "poisson_ratio", "density_kg_per_m3", "area_um2")
 VIEW_FIELDS = ("center_um", "span_um")
+MAX_NAME_CHARS = 200
+"""Longest scene or robot name (it becomes a file or folder name, a CSV cell)."""
 MAX_POINTS_PER_ROBOT = 2_000_000
 """A robot resampled into more points than this is refused (memory, and time per step)."""
 
@@ -216,12 +218,14 @@ class _Checker:
     def number(self, value: Any, name: str, *, positive: bool = False, minimum: float | None = None) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(name, f"expected a number, got {_kind(value)}")
+        if isinstance(value, int) and value.bit_length() > 1000:  # float() would overflow
+            raise self.fail(name, f"expected a finite number, got {shown(value)}")
         if not math.isfinite(value):
             raise self.fail(name, f"expected a finite number, got {value!r}")
         if positive and not value > 0:
-            raise self.fail(name, f"expected a number > 0, got {value!r}")
+            raise self.fail(name, f"expected a number > 0, got {shown(value)}")
         if minimum is not None and value < minimum:
-            raise self.fail(name, f"expected a number >= {minimum:g}, got {value!r}")
+            raise self.fail(name, f"expected a number >= {minimum:g}, got {shown(value)}")
         return float(value)
 
     def integer(self, value: Any, name: str, *, minimum: int = 0) -> int:
@@ -230,14 +234,31 @@ class _Checker:
                 value = int(value)
             else:
                 raise self.fail(name, f"expected an integer, got {_kind(value)}")
+        if value.bit_length() > 62:  # beyond every bound of the format, and of a C long
+            raise self.fail(name, f"expected an integer below 2**62, got {shown(value)}")
         if value < minimum:
-            raise self.fail(name, f"expected an integer >= {minimum}, got {value}")
+            raise self.fail(name, f"expected an integer >= {minimum}, got {shown(value)}")
         return int(value)
 
     def string(self, value: Any, name: str) -> str:
         if not isinstance(value, str):
             raise self.fail(name, f"expected a string, got {_kind(value)}")
+        if "\x00" in value:
+            raise self.fail(name, "expected text without NUL characters")
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:
+            raise self.fail(name, "expected text (found a lone UTF-16 surrogate such as \\ud800)") from None
         return value
+
+    def name(self, value: Any, name: str) -> str:
+        """A name (scene, robot): a string without control characters, at most 200 characters."""
+        text = self.string(value, name)
+        if any(ord(ch) < 32 or 127 <= ord(ch) < 160 for ch in text):
+            raise self.fail(name, f"expected a name without control characters, got {shown(text)}")
+        if len(text) > MAX_NAME_CHARS:
+            raise self.fail(name, f"expected a name of at most {MAX_NAME_CHARS} characters, got {len(text)}")
+        return text
 
     def xy(self, value: Any, name: str) -> tuple[float, float]:
         if not isinstance(value, list) or len(value) != 2:
@@ -264,12 +285,12 @@ def _kind(value: Any) -> str:
     if isinstance(value, bool):
         return f"a boolean ({str(value).lower()})"
     if isinstance(value, str):
-        return f"a string ({value[:30]!r})"
+        return f"a string ({shown(value[:30])})"
     if isinstance(value, list):
         return f"a list of {len(value)}"
     if isinstance(value, dict):
         return "an object"
-    return f"{type(value).__name__} {value!r}"
+    return f"{type(value).__name__} {shown(value)}"
 
 
 TOP_FIELDS = ("format", "version", "name", "description", "model", "robots", "pushes", "view")
@@ -284,10 +305,10 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
     c = _Checker(where)
     top = c.obj(data, "", TOP_FIELDS, required=("format", "version", "robots"))
     if top["format"] != FORMAT:
-        raise c.fail("format", f"expected {FORMAT!r}, got {top['format']!r}")
+        raise c.fail("format", f"expected {FORMAT!r}, got {shown(top['format'])}")
     if isinstance(top["version"], bool) or top["version"] != VERSION:
-        raise c.fail("version", f"expected {VERSION}, got {top['version']!r}")
-    name = c.string(top.get("name", Path(where).stem or "scene"), "name")
+        raise c.fail("version", f"expected {VERSION}, got {shown(top['version'])}")
+    name = c.name(top.get("name", Path(where).stem or "scene"), "name")
     description = c.string(top.get("description", ""), "description")
 
     params, material = _model(c, top.get("model", {}))
@@ -383,7 +404,7 @@ def _robots(c: _Checker, raw: Any, params: ModelParams) -> tuple[RobotSpec, ...]
     for i, r in enumerate(raw):
         f = f"robots[{i}]"
         r = c.obj(r, f, ROBOT_FIELDS, required=("polyline_um",))
-        name = c.string(r.get("name", "robot" if len(raw) == 1 else f"robot{i + 1}"), f"{f}.name")
+        name = c.name(r.get("name", "robot" if len(raw) == 1 else f"robot{i + 1}"), f"{f}.name")
         if not name:
             raise c.fail(f"{f}.name", "expected a non-empty name")
         if name in names:
@@ -505,5 +526,6 @@ def _push(
 def _robot_name(c: _Checker, value: Any, f: str, counts: dict[str, int]) -> str:
     name = c.string(value, f)
     if name not in counts:
-        raise c.fail(f, f"expected the name of a robot of this scene ({', '.join(counts)}), got {name!r}")
+        robots = ", ".join(counts)
+        raise c.fail(f, f"expected the name of a robot of this scene ({robots}), got {shown(name)}")
     return name

@@ -7,6 +7,19 @@ from pathlib import Path
 
 from .errors import InputError
 
+MAX_INPUT_MB = 100.0
+"""Largest user file read by default, MB: a scene file is parsed at about 25 times its size."""
+MAX_INPUT_ENV = "MFCR_MAX_INPUT_MB"
+
+
+def max_input_bytes() -> float:
+    """The cap on a user file's size, bytes (``$MFCR_MAX_INPUT_MB`` or :data:`MAX_INPUT_MB`)."""
+    try:
+        mb = float(os.environ.get(MAX_INPUT_ENV, MAX_INPUT_MB))
+    except ValueError:
+        mb = MAX_INPUT_MB
+    return mb * 1e6 if mb > 0 else MAX_INPUT_MB * 1e6
+
 
 def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
     """The UTF-8 text of ``path`` (a leading byte-order mark removed).
@@ -16,6 +29,18 @@ def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
     :class:`InputError` naming the file.
     """
     where = str(path)
+    limit = max_input_bytes()
+    try:
+        size = os.stat(path).st_size
+    except OSError:
+        size = 0  # the read below reports the problem
+    if size > limit:
+        raise InputError(
+            where,
+            "",
+            f"a file of {size / 1e6:.1f} MB; expected {kind} of at most {limit / 1e6:g} MB "
+            f"(raise the cap with main.py --max-input-mb N or ${MAX_INPUT_ENV})",
+        )
     try:
         raw = Path(path).read_bytes()
     except FileNotFoundError:
