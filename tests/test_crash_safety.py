@@ -1,0 +1,224 @@
+"""Crash at every file-system step of a replay and of a sweep (the way SQLite tests commits).
+
+A warm-up run counts the file-system calls a command makes (os.open for
+writing, os.replace, os.rename, os.mkdir, os.link, os.unlink, os.rmdir,
+os.fsync, os.symlink, the atomic exchange); then, for every k, a forked copy
+of this process runs the command and dies with ``os._exit`` just before its
+k-th call, as a SIGKILL would. After each crash the output folder must hold
+wholly the old result or wholly the new one (a reader may look at any
+instant), and the next run must clean up every leftover and give the new
+result. The same is run with the two-rename fallback (no RENAME_EXCHANGE)
+and in the file-by-file mode (``--out`` is the current folder), whose weaker
+promise is checked as documented: whole once the next run has recovered.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from headless import folder_swap
+from tests.conftest import SCENES
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+
+CRASH_STATUS = 77
+WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_CREAT
+
+
+def tree(folder: Path) -> dict[str, str]:
+    """Every file under ``folder`` (hidden work folders of the file-by-file mode left out)."""
+    out: dict[str, str] = {}
+    if not folder.exists():
+        return out
+    for path in sorted(folder.rglob("*")):
+        rel = path.relative_to(folder)
+        if folder_swap.IN_PLACE_PATTERN.fullmatch(rel.parts[0]):
+            continue
+        if path.is_file():
+            out[str(rel)] = hashlib.sha256(path.read_bytes()).hexdigest()
+    return out
+
+
+def install_crash(at: int, counter: list[int]) -> None:
+    """Wrap the file-system calls: count them; die before call number ``at`` (0: never)."""
+
+    def wrap(owner: object, name: str, counts: Callable[..., bool] = lambda *a, **k: True) -> None:
+        real = getattr(owner, name)
+
+        def hooked(*args: object, **kwargs: object) -> object:
+            if counts(*args, **kwargs):
+                counter[0] += 1
+                if counter[0] == at:
+                    os._exit(CRASH_STATUS)
+            return real(*args, **kwargs)
+
+        setattr(owner, name, hooked)
+
+    for name in ("replace", "rename", "mkdir", "link", "unlink", "rmdir", "fsync", "symlink"):
+        wrap(os, name)
+    wrap(os, "open", lambda _path, flags, *a, **k: bool(flags & WRITE_FLAGS))
+    wrap(folder_swap, "exchange")
+
+
+def in_fork(argv: list[str], at: int, cwd: Path, no_exchange: bool = False) -> tuple[int, int]:
+    """Run ``main.main(argv)`` in a forked child crashing at step ``at``; (exit code, steps)."""
+    import main
+
+    fd, count_file = tempfile.mkstemp()
+    os.close(fd)
+    pid = os.fork()
+    if pid == 0:  # the child: never returns into pytest
+        status = 99
+        try:
+            os.chdir(cwd)
+            sys.stdout = sys.stderr = open(os.devnull, "w")  # noqa: SIM115 (the child ends by _exit)
+            if no_exchange:
+                folder_swap.exchange = lambda a, b: False
+            counter = [0]
+            install_crash(at, counter)
+            status = main.main(argv)
+            Path(count_file).write_text(str(counter[0]))
+        finally:
+            os._exit(status)
+    _, wait_status = os.waitpid(pid, 0)
+    text = Path(count_file).read_text()
+    os.unlink(count_file)
+    return os.waitstatus_to_exitcode(wait_status), int(text or 0)
+
+
+def leftovers(parent: Path, out: Path) -> list[str]:
+    found = [p.name for p in parent.iterdir() if folder_swap.work_pattern(out).fullmatch(p.name)]
+    if out.is_dir():
+        found += [p.name for p in out.iterdir() if folder_swap.IN_PLACE_PATTERN.fullmatch(p.name)]
+    return found
+
+
+def crash_everywhere(tmp_path: Path, old_argv: list[str], new_argv: list[str], mode: str) -> int:
+    """The harness; returns the number of steps crashed at."""
+    out = tmp_path / "out"
+    cwd = out if mode == "in-place" else tmp_path
+    out.mkdir()
+    status, _ = in_fork(old_argv, 0, cwd)
+    assert status == 0
+    (out / "notes.txt").write_text("the user's own file, kept by every run")
+    old = tree(out)
+    backup = tmp_path / "backup"
+    shutil.copytree(out, backup)
+
+    def restore_old() -> None:
+        shutil.rmtree(out)
+        shutil.copytree(backup, out)
+
+    status, steps = in_fork(new_argv, 0, cwd, no_exchange=mode == "two-renames")
+    assert status == 0 and steps > 10
+    new = tree(out)
+    assert new != old and new["notes.txt"] == old["notes.txt"]
+
+    for k in range(1, steps + 1):
+        restore_old()
+        status, _ = in_fork(new_argv, k, cwd, no_exchange=mode == "two-renames")
+        assert status == CRASH_STATUS, f"step {k}: the run did not reach its crash point"
+        seen = tree(out)
+        if mode == "two-renames" and not out.exists():
+            # The fallback's documented window: DIR moved away, new not yet in; the journal
+            # lets the next run finish it. Never a mix, and whole once recovered.
+            assert any((w / "journal").exists() for w in tmp_path.glob(".out.*.tmp"))
+            folder_swap.recover(out)
+            seen = tree(out)
+        if mode == "in-place":
+            folder_swap.recover(out)  # the documented promise: whole once the next run recovered
+            seen = tree(out)
+        assert seen in (old, new), f"crash at step {k} of {steps} left a mix"
+        # The next run cleans up and gives the new result.
+        status, _ = in_fork(new_argv, 0, cwd, no_exchange=mode == "two-renames")
+        assert status == 0
+        assert tree(out) == new, f"after the crash at step {k}"
+        assert leftovers(tmp_path, out) == [], f"after the crash at step {k}"
+    return steps
+
+
+MODES = ["exchange", "two-renames", "in-place"]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Run each command once in this process, so every forked child starts warm (imports
+    done, display up); keep pytest's own signal handlers."""
+    import signal
+
+    import main
+
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    scratch = tmp_path_factory.mktemp("warm")
+    try:
+        for argv in (
+            ["replay", str(SCENES / "fig3b.json"), "--engine", "plain"],
+            ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.6:2"],
+        ):
+            assert main.main([*argv, "--out", str(scratch / argv[0])]) == 0
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_replay_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str) -> None:
+    out = str(tmp_path / "out") if mode != "in-place" else "."
+    old = ["replay", str(SCENES / "fig3b.json"), "--out", out, "--engine", "plain"]
+    new = ["replay", str(SCENES / "fig2a.json"), "--out", out, "--engine", "plain"]
+    steps = crash_everywhere(tmp_path, old, new, mode)
+    assert steps > 20  # every file, its fsync and rename, the journal and the swap
+
+
+@pytest.mark.parametrize("mode", MODES[:2])
+def test_sweep_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str) -> None:
+    out = str(tmp_path / "out")
+    old = ["sweep", str(SCENES / "fig2a.json"), "--param", "threshold=0.05:0.2:2", "--out", out]
+    new = ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.6:2", "--out", out]
+    crash_everywhere(tmp_path, old, new, mode)
+
+
+def test_a_live_runs_work_folder_is_never_removed(tmp_path: Path) -> None:
+    # Another run still writing (its work folder locked) must not lose its folder.
+    out = tmp_path / "out"
+    swap = folder_swap.FolderSwap(out)
+    build = swap.begin()
+    (build / "a.txt").write_text("new")
+    assert folder_swap.recover(out) == []
+    assert (build / "a.txt").exists()
+    swap.commit()
+    assert (out / "a.txt").read_text() == "new" and leftovers(tmp_path, out) == []
+
+
+def test_a_dead_runs_leftover_beside_the_folder_is_removed(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "result.json").write_text("old")
+    dead = tmp_path / ".out.abcd1234.tmp"
+    (dead / "new").mkdir(parents=True)
+    (dead / "new" / "result.json").write_text("half")
+    also = tmp_path / ".outer.abcd1234.tmp"  # another folder's: not ours to touch
+    also.mkdir()
+    assert folder_swap.recover(out) == ["removed the leftover .out.abcd1234.tmp"]
+    assert not dead.exists() and also.exists()
+    assert (out / "result.json").read_text() == "old"
+
+
+if sys.platform.startswith("linux"):
+
+    def test_exchange_swaps_two_folders(tmp_path: Path) -> None:
+        a, b = tmp_path / "a", tmp_path / "b"
+        a.mkdir()
+        b.mkdir()
+        (a / "x").write_text("a")
+        (b / "x").write_text("b")
+        assert folder_swap.exchange(a, b)
+        assert (a / "x").read_text() == "b" and (b / "x").read_text() == "a"
