@@ -20,7 +20,7 @@ from sandbox.view import View
 from sim_core.atomic import atomic_write_with
 from sim_core.runner import SceneResult
 
-from .snapshots import final_frame, pinned_per_push, render, step_frame
+from .snapshots import final_frame, pinned_per_push, png_bytes, render, step_frame
 
 GIF_MAX_FRAMES = 400
 GIF_WIDTH_PX = 640
@@ -46,7 +46,13 @@ def write_frames(folder: str | os.PathLike[str], result: SceneResult, view: View
         # Plain save, not atomic_write: frames go into the replay's staging folder,
         # which is moved into place only when complete, and a per-file fsync for
         # thousands of frames would cost seconds.
-        pygame.image.save(surface, os.path.join(out_dir, name))
+        path = os.path.join(out_dir, name)
+        try:
+            with open(path, "wb") as fh:
+                fh.write(png_bytes(surface))
+        except OSError as err:
+            err.filename = err.filename or path  # a failed write() names no file
+            raise
         names.append(f"{FRAMES_DIR}/{name}")
         surfaces.append(_small(surface))
 

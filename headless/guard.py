@@ -72,14 +72,17 @@ def exit_status_of(err: KeyboardInterrupt) -> int:
     return EXIT_SIGTERM if getattr(err, "signum", signal.SIGINT) == signal.SIGTERM else EXIT_SIGINT
 
 
+def os_error_text(err: OSError) -> str:
+    """What went wrong, in words (a full disk or quota said so plainly)."""
+    if err.errno in _DISK_FULL:
+        return "no space left on the device (disk or quota full)"
+    return err.strerror or type(err).__name__
+
+
 def os_error_line(err: OSError) -> str:
     """One line for an ``OSError``: the file, and what went wrong."""
     name = err.filename if err.filename is not None else "output"
-    if err.errno in _DISK_FULL:
-        what = "no space left on the device (disk or quota full); nothing was changed, free some space"
-    else:
-        what = err.strerror or type(err).__name__
-    return f"error: {name}: {what}"
+    return f"error: {name}: {os_error_text(err)}"
 
 
 def report_bug(err: BaseException, argv: list[str]) -> str:

@@ -8,6 +8,7 @@ scene, so consecutive PNGs line up when flipped through.
 
 from __future__ import annotations
 
+import io
 import os
 
 import numpy as np
@@ -15,7 +16,7 @@ import pygame
 
 from sandbox.render import RenderFrame, draw_frame
 from sandbox.view import View
-from sim_core.atomic import atomic_write_with
+from sim_core.atomic import atomic_write_bytes
 from sim_core.push import apply_pins
 from sim_core.roles import classify
 from sim_core.runner import SceneResult
@@ -121,9 +122,17 @@ def render(view: View, frame: RenderFrame) -> pygame.Surface:
     return surface
 
 
+def png_bytes(surface: pygame.Surface) -> bytes:
+    """``surface`` encoded as PNG, in memory: the file is then written by Python, so a
+    full disk is an ``OSError`` naming the file (SDL's own writer gives a bare pygame.error)."""
+    buf = io.BytesIO()
+    pygame.image.save(surface, buf, "image.png")
+    return buf.getvalue()
+
+
 def save_png(path: str | os.PathLike[str], surface: pygame.Surface) -> None:
     """Write a pygame surface as PNG, atomically."""
-    atomic_write_with(path, lambda tmp: pygame.image.save(surface, tmp))
+    atomic_write_bytes(path, png_bytes(surface))
 
 
 def write_snapshots(

@@ -21,6 +21,7 @@ from pathlib import Path
 from sim_core.errors import InputError
 
 from .folder_swap import FolderSwap
+from .guard import os_error_text
 
 
 def nearest_existing(path: Path) -> Path:
@@ -74,10 +75,15 @@ def staged_dir(
         swap.abort()
         raise InputError(str(dest), option, f"expected a writable folder: {err.strerror}") from None
     try:
-        yield tmp
         try:
+            yield tmp
             swap.commit()
         except OSError as err:
-            raise InputError(str(dest), option, f"cannot write the results: {err.strerror}") from None
+            name = str(err.filename or "")
+            inside = os.path.relpath(name, tmp) if name.startswith(str(tmp)) else ""
+            what = f" {inside}" if inside and not inside.startswith("..") else ""
+            raise InputError(
+                str(dest), option, f"cannot write the results{what}: {os_error_text(err)}; left as it was"
+            ) from None
     finally:
         swap.abort()

@@ -67,7 +67,9 @@ def atomic_write_with(path: str | os.PathLike[str], writer: Callable[[str], obje
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as err:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(err, OSError) and err.filename in (None, tmp):
+            err.filename = str(target)  # name the file the user asked for, not our temp
         raise
