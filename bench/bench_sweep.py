@@ -33,9 +33,9 @@ def main() -> None:
     parser.add_argument("--variants", type=int, default=1000)
     args = parser.parse_args()
     print(describe())
-    from sim_core import kernel
+    from sim_core import engines
 
-    kernel.warm_up()
+    engines.warm_up()
     scene = load_scene(SCENE)
     values = np.linspace(LOW, HIGH, args.variants)
     variants = param_variants(scene, [{"threshold": float(v)} for v in values])

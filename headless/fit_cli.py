@@ -79,11 +79,11 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.fit import fit
     from sim_core.params import READINGS
     from sim_core.scene import load_scene, save_scene
+    from sim_core.targets import load_targets
 
     from .figure import UM_LABEL, save_figure
-    from .plan_cli import load_targets
+    from .options import check_engine
     from .progress import Progress
-    from .replay_cli import check_engine
     from .shape_figures import fit_figure
     from .staging import check_out_given, check_writable_dir, staged_dir
 

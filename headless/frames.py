@@ -16,7 +16,7 @@ import os
 import pygame
 from PIL import Image
 
-from sandbox.view import View
+from draw.view import View
 from sim_core.atomic import atomic_write_with
 from sim_core.runner import SceneResult
 

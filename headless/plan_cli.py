@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from sim_core.errors import InputError
+from sim_core.plan_setup import parse_driven, plan_starts
 from sim_core.scene import Scene
+from sim_core.targets import load_targets, resolve_target_path
 
-ROOT = Path(__file__).resolve().parent.parent
-TARGETS_DIR = ROOT / "assets" / "targets"
 WHERE = "command line"
 
 EPILOG = """\
@@ -89,69 +89,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
 
 
-def resolve_target_path(value: str) -> Path:
-    """The target file: ``value`` itself, or ``assets/targets/<value>.csv``."""
-    path = Path(value)
-    if path.exists():
-        return path
-    named = TARGETS_DIR / f"{value}.csv"
-    if "/" not in value and "\\" not in value and named.is_file():
-        return named
-    known = ", ".join(sorted(p.stem for p in TARGETS_DIR.glob("*.csv")))
-    raise InputError(value, "--target", f"file not found; expected a CSV file or one of {known}")
-
-
-def load_targets(value: str, scene: Scene) -> dict[str, np.ndarray]:
-    """Read the target and match its shapes to the scene's robots (robot name -> (n, 2) um)."""
-    from sim_core.plan import match_targets
-
-    from .csv_shapes import read_shapes
-
-    path = resolve_target_path(value)
-    return match_targets(read_shapes(path), scene, str(path))
-
-
-def parse_driven(values: list[str], scene: Scene) -> tuple[Any, ...]:
-    """``ROBOT:INDEX`` (or ``INDEX`` for a one-robot scene) -> :class:`~sim_core.plan.Driven` points."""
-    from sim_core.plan import Driven
-
-    state = scene.initial_state()
-    out = []
-    for value in values:
-        robot, sep, index_text = value.rpartition(":")
-        if not sep:
-            if len(scene.robots) != 1:
-                raise InputError(
-                    WHERE, "--driven", f"expected ROBOT:INDEX (the scene has several robots), got {value!r}"
-                )
-            robot = scene.robots[0].name
-        try:
-            r = state.robot(robot)
-        except KeyError:
-            names = ", ".join(x.name for x in scene.robots)
-            raise InputError(
-                WHERE, "--driven", f"expected ROBOT:INDEX with a robot of the scene ({names}), got {value!r}"
-            ) from None
-        try:
-            index = int(index_text)
-        except ValueError:
-            raise InputError(
-                WHERE, "--driven", f"expected ROBOT:INDEX with an integer index, got {value!r}"
-            ) from None
-        if not -r.count <= index < r.count:
-            raise InputError(WHERE, "--driven", f"robot {robot!r} has points 0..{r.count - 1}, got {value!r}")
-        index %= r.count
-        if state.pinned[r.start + index]:
-            raise InputError(
-                WHERE, "--driven", f"point {index} of robot {robot!r} is pinned; a driven point must be free"
-            )
-        d = Driven(robot, index)
-        if d in out:
-            raise InputError(WHERE, "--driven", f"point {value!r} is given twice")
-        out.append(d)
-    return tuple(out)
-
-
 def parse_region(value: str | None) -> tuple[float, float, float, float] | None:
     """``XMIN,YMIN,XMAX,YMAX`` in um, or None."""
     if value is None:
@@ -169,14 +106,6 @@ def parse_region(value: str | None) -> tuple[float, float, float, float] | None:
     return (x0, y0, x1, y1)
 
 
-def plan_starts(scene: Scene) -> list[np.ndarray]:
-    """The state (P, 2) at the start of each push of ``scene`` (for drawing paths)."""
-    from sim_core.runner import run_scene
-
-    result = run_scene(scene, engine="auto")
-    return [p.start for p in result.pushes]
-
-
 def _positive(value: int, option: str, minimum: int = 1) -> int:
     if value < minimum:
         raise InputError(WHERE, option, f"expected an integer >= {minimum}, got {value}")
@@ -190,8 +119,8 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.scene import load_scene, save_scene
 
     from .figure import UM_LABEL
+    from .options import check_engine
     from .progress import Progress
-    from .replay_cli import check_engine
     from .shape_figures import plan_figure
     from .staging import check_out_given, check_writable_dir, staged_dir
 

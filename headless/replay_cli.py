@@ -20,12 +20,11 @@ import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from sim_core.errors import InputError
-from sim_core.relax import get_engine
 from sim_core.runner import run_scene
 from sim_core.scene import Scene, load_scene
 
 from .headless_env import init_headless_display, use_headless_sdl
+from .options import check_engine
 from .progress import Progress
 from .staging import check_out_given, staged_dir
 
@@ -100,15 +99,6 @@ def folder_names(scenes: list[Scene], paths: list[str]) -> list[str]:
             name, n = f"{base}-{n}", n + 1
         names.append(name)
     return names
-
-
-def check_engine(name: str) -> None:
-    """Raise :class:`InputError` unless ``name`` is a known relaxation engine."""
-    try:
-        get_engine("auto")  # loads the compiled kernel if it can, so it is among the known ones
-        get_engine(name)
-    except ValueError as err:
-        raise InputError("command line", "--engine", f"expected auto or a known engine: {err}") from None
 
 
 def run(args: argparse.Namespace) -> int:

@@ -137,16 +137,17 @@ LETTERS += (("U", "fig4b-U", ("robot:0", "robot:-1")),)
 
 def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
     """Plan P, K and U for the Fig. 4B scenes and write ``out_dir``/pku.png/.svg."""
+    from sim_core.assets import SCENES_DIR
     from sim_core.plan import PlanOptions
     from sim_core.plan import plan as run_plan
+    from sim_core.plan_setup import parse_driven, plan_starts
     from sim_core.scene import load_scene
-
-    from .plan_cli import ROOT, load_targets, parse_driven, plan_starts
+    from sim_core.targets import load_targets
 
     fig = Figure(figsize=(12.0, 4.6), dpi=150, layout="constrained")
     axes = fig.subplots(1, 3)
     for ax, (letter, scene_name, driven) in zip(axes, LETTERS):
-        scene = load_scene(ROOT / "assets" / "scenes" / f"{scene_name}.json")
+        scene = load_scene(SCENES_DIR / f"{scene_name}.json")
         targets = load_targets(letter, scene)
         options = PlanOptions(driven=parse_driven(list(driven), scene), evaluations=evaluations)
         result = run_plan(scene, targets, options)

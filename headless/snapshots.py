@@ -1,6 +1,6 @@
 """PNG screenshots of a replay, drawn by the sandbox's own renderer.
 
-Every picture goes through :func:`sandbox.render.draw_frame`, so a replay
+Every picture goes through :func:`draw.render.draw_frame`, so a replay
 PNG looks like the sandbox showing the same state. One :class:`View` framed
 on the whole scene run (every shape and path) is used for all pictures of a
 scene, so consecutive PNGs line up when flipped through.
@@ -13,8 +13,8 @@ import os
 import numpy as np
 import pygame
 
-from sandbox.render import RenderFrame, draw_frame
-from sandbox.view import View
+from draw.render import RenderFrame, draw_frame
+from draw.view import View
 from sim_core.atomic import atomic_write_with
 from sim_core.push import apply_pins
 from sim_core.roles import classify

@@ -16,8 +16,7 @@ import numpy as np
 
 from sim_core.chain import ChainState
 from sim_core.errors import InputError
-
-from .track_csv import Track
+from sim_core.track_csv import Track
 
 TIMING_HELP = """\
 how time maps to the model:
@@ -123,9 +122,9 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.push import PushSpec, StressSpec
     from sim_core.runner import run_scene
     from sim_core.scene import load_scene, save_scene, scene_from_dict
+    from sim_core.track_csv import read_track
 
     from .staging import check_out_given
-    from .track_csv import read_track
 
     check_out_given(args.out, what="a scene file path")
     scene = load_scene(args.scene)

@@ -1,5 +1,5 @@
-"""The Pygame front end: view, renderer (shared with headless replay), sandbox app.
+"""The Pygame front end: the interactive sandbox app (drawing lives in ``draw``).
 
-Nothing here is imported by ``sim_core``; data flows from the engine to the
-front end only.
+Nothing here is imported by ``sim_core`` or ``headless``; data flows from the
+engine to the front end only.
 """

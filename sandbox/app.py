@@ -19,6 +19,9 @@ import pygame
 import pygame_gui
 from pygame_gui.windows import UIConfirmationDialog
 
+from draw.render import TARGET, RenderFrame, draw_frame, draw_polyline, font
+from draw.view import View
+from sim_core.assets import SCENES_DIR
 from sim_core.atomic import atomic_write_with
 from sim_core.errors import InputError
 from sim_core.params import ModelParams
@@ -29,10 +32,8 @@ from sim_core.scene import Scene, load_scene, save_scene
 from . import controls, files
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
-from .render import TARGET, RenderFrame, draw_frame, draw_polyline, font
 from .session import Session
 from .target import TargetDistance, load_target
-from .view import View
 
 STATUS_HEIGHT = 44
 PICK_PX = 8.0
@@ -40,7 +41,6 @@ PICK_PX = 8.0
 MAX_STEPS_PER_FRAME = 200
 RUN_STEPS_PER_FRAME = 2000
 """Time steps per frame while running to stationary (the result does not depend on it)."""
-SCENES_DIR = Path(__file__).resolve().parents[1] / "assets" / "scenes"
 
 
 @dataclass
@@ -128,7 +128,7 @@ class SandboxApp:
     def _warm_kernel(self) -> None:
         """Compile the relaxation kernel if it exists and needs it, saying so on screen."""
         try:
-            from sim_core import kernel  # type: ignore[attr-defined]
+            from sim_core import engines as kernel
         except ImportError:
             return
         try:

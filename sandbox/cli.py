@@ -6,9 +6,10 @@ import argparse
 import os
 from pathlib import Path
 
+from sim_core.assets import DEFAULT_SCENE as ASSETS_DEFAULT_SCENE
 from sim_core.errors import InputError
 
-DEFAULT_SCENE = Path(__file__).resolve().parents[1] / "assets" / "scenes" / "fig2a.json"
+DEFAULT_SCENE = ASSETS_DEFAULT_SCENE
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -111,7 +112,7 @@ def options_from_args(args: argparse.Namespace) -> object:
 
     if not 0.25 <= args.scale <= 8:
         raise InputError("--scale", "", f"expected a number from 0.25 to 8, got {args.scale:g}")
-    from sim_core.relax import get_engine
+    from sim_core.engines import get_engine
 
     try:
         get_engine(args.engine)

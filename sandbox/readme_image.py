@@ -19,18 +19,17 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import pygame
 
+from sim_core.assets import DEFAULT_SCENE, ROOT
 from sim_core.atomic import atomic_write_with
 
 from .app import AppOptions, SandboxApp
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def make(out: Path) -> Path:
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         app = SandboxApp(
-            ROOT / "assets" / "scenes" / "fig2a.json",
+            DEFAULT_SCENE,
             AppOptions(
                 size=(1280, 720),
                 screenshots=tmp,

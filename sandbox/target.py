@@ -1,6 +1,6 @@
 """A target shape under the robot and its live shape distance (``--target CSV``).
 
-The target file is read as the planner reads it (``headless.plan_cli``: a
+The target file is read as the planner reads it (:mod:`sim_core.targets`: a
 CSV of ``x_um,y_um`` rows, with a ``robot`` column for several robots, or
 the name of a file of ``assets/targets/``). The distance is
 :func:`sim_core.plan.live_distance` (:func:`sim_core.metrics.shape_distance`
@@ -16,12 +16,11 @@ from sim_core.chain import ChainState
 from sim_core.metrics import ShapeDistance
 from sim_core.plan import live_distance
 from sim_core.scene import Scene
+from sim_core.targets import load_targets
 
 
 def load_target(value: str, scene: Scene) -> dict[str, np.ndarray]:
     """Robot name -> target polyline (n, 2) um; InputError naming the file if bad."""
-    from headless.plan_cli import load_targets
-
     return load_targets(value, scene)
 
 

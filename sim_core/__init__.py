@@ -5,10 +5,11 @@ Units: micrometres and seconds throughout.
 """
 
 from .chain import ChainState, RobotSlice, resample_polyline
+from .engines import get_engine
 from .errors import InputError
 from .params import READINGS, ModelParams, material_alpha
 from .push import STOP_REASONS, PushResult, PushRun, PushSpec, StressSpec
-from .relax import build_plan, get_engine, relax_plain
+from .relax import build_plan, relax_plain
 from .roles import ROLE_NAMES, classify
 from .runner import SceneResult, run_scene
 from .scene import RobotSpec, Scene, load_scene, save_scene, scene_from_dict, scene_to_json

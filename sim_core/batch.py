@@ -141,9 +141,9 @@ def run_variants(
     else:
         if engine in ("auto", "compiled"):
             # Compile or load once here, before the workers fork, not once per worker.
-            from . import kernel
+            from . import engines
 
-            kernel.warm_up()
+            engines.warm_up()
         size = max(1, math.ceil(total / (workers * CHUNKS_PER_WORKER)))
         chunks = [indexed[i : i + size] for i in range(0, total, size)]
         with ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=_pool_context()) as pool:

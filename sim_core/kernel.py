@@ -6,9 +6,9 @@ same order (``sqrt``, not ``hypot``; no fastmath, so no reassociation or fused
 multiply-add). It may interleave the visits of different sub-steps, but only
 in an order where every visit reads exactly the values it reads in the plain
 order (see :func:`_sweep`), so results equal the plain path's to the last bit
-(the tests require 1e-9 um and check bit equality on long chains). Importing
-this module registers it as the ``"compiled"`` engine, which
-``get_engine("auto")`` then picks.
+(the tests require 1e-9 um and check bit equality on long chains). The engine
+registry (:mod:`sim_core.engines`) offers it as the ``"compiled"`` engine,
+which ``get_engine("auto")`` then picks.
 
 Plans from :func:`sim_core.relax.build_plan` (int64 / float64, contiguous)
 all share one compiled specialisation; other array types work but compile
@@ -24,8 +24,8 @@ applies so a front end can say "compiling" instead of looking frozen, and
 :func:`warm_up` does the compile (or the load) up front.
 
 Without numba this module still imports: :func:`compile_status` says
-``"unavailable"``, :func:`warm_up` does nothing, no engine is registered and
-``get_engine("auto")`` gives the plain path.
+``"unavailable"``, :func:`warm_up` does nothing, the registry offers no
+compiled engine and ``get_engine("auto")`` gives the plain path.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from .relax import SweepPlan, register_engine
+from .relax import SweepPlan
 
 try:
     import numba
@@ -250,6 +250,3 @@ def warm_up() -> None:
     positions, plan = _tiny_plan()
     relax_compiled(positions, plan, 0.5, 1, True)
 
-
-if numba is not None:
-    register_engine("compiled", relax_compiled)

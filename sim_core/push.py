@@ -28,9 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .chain import ChainState
+from .engines import get_engine
 from .params import ModelParams
 from .path import StressPath
-from .relax import RelaxFn, build_plan, get_engine
+from .relax import RelaxFn, build_plan
 from .roles import ROLE_NAMES, classify
 
 STOP_REASONS = ("within_threshold", "fixed_point", "step_limit")

@@ -23,9 +23,7 @@ compressed spring never pushes).
 
 from __future__ import annotations
 
-import contextlib
 import math
-import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -226,46 +224,3 @@ def relax_plain(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: 
             y[p] = py
     positions[:, 0] = x
     positions[:, 1] = y
-
-
-_ENGINES: dict[str, RelaxFn] = {"plain": relax_plain}
-
-
-def register_engine(name: str, fn: RelaxFn) -> None:
-    """Make a relaxation kernel available by name (used by compiled kernels)."""
-    _ENGINES[name] = fn
-
-
-_COMPILED_LOCK = threading.Lock()
-_COMPILED_TRIED: list[bool] = []
-
-
-def _load_compiled() -> None:
-    """Import the compiled kernel once (it registers itself when numba is there).
-
-    Imported lazily so that importing sim_core stays fast and never needs numba.
-    The lock makes a second thread wait for the import instead of getting the
-    plain path meanwhile: which engine "auto" gives must not depend on timing.
-    """
-    with _COMPILED_LOCK:
-        if _COMPILED_TRIED:
-            return
-        with contextlib.suppress(ImportError):
-            from . import kernel  # noqa: F401
-        _COMPILED_TRIED.append(True)
-
-
-def get_engine(name: str = "auto") -> RelaxFn:
-    """The kernel called ``name``; ``"auto"`` is the fastest one available.
-
-    Every engine gives the same results as ``"plain"`` to 1e-9 um (tested),
-    so ``"auto"`` never changes a prediction beyond that.
-    """
-    if name in ("auto", "compiled") and "compiled" not in _ENGINES:
-        _load_compiled()
-    if name == "auto":
-        return _ENGINES.get("compiled", relax_plain)
-    try:
-        return _ENGINES[name]
-    except KeyError:
-        raise ValueError(f"unknown engine {name!r}; known: {', '.join(sorted(_ENGINES))}") from None

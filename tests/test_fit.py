@@ -20,8 +20,8 @@ import json
 from pathlib import Path
 
 import main
-from headless.csv_shapes import NO_ROBOT, shapes_to_csv
 from sim_core import scene_from_dict
+from sim_core.csv_shapes import NO_ROBOT, shapes_to_csv
 from sim_core.fit import fit, shapes_after_pushes
 from tests.conftest import SCENES
 

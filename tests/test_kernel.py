@@ -19,9 +19,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sim_core.chain import ChainState, RobotSlice
+from sim_core.engines import get_engine
 from sim_core.params import ModelParams
 from sim_core.push import PushRun
-from sim_core.relax import SweepPlan, build_plan, get_engine, relax_plain, stress_regions
+from sim_core.relax import SweepPlan, build_plan, relax_plain, stress_regions
 from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
 from sim_core.runner import run_scene
 from sim_core.scene import load_scene
@@ -370,7 +371,7 @@ def test_cache_is_written_once_and_then_reported_as_cached(tmp_path: os.PathLike
 def test_without_numba_auto_falls_back_to_plain() -> None:
     code = (
         "import sys; sys.modules['numba'] = None\n"
-        "from sim_core.relax import get_engine, relax_plain\n"
+        "from sim_core.engines import get_engine\nfrom sim_core.relax import relax_plain\n"
         "import sim_core.kernel as k\n"
         "k.warm_up()\n"
         "print(get_engine('auto') is relax_plain, k.compile_status())"

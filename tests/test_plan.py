@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import main
-from headless.csv_shapes import read_shapes
 from sim_core import load_scene, run_scene
+from sim_core.csv_shapes import read_shapes
 from sim_core.metrics import scene_distance
 from sim_core.plan import Driven, PlanOptions, live_distance, match_targets, plan, robot_lengths
 from tests.conftest import ROOT, SCENES

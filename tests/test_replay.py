@@ -15,7 +15,7 @@ import numpy as np
 import pygame
 import pytest
 
-from sandbox.render import ROLE_COLOURS
+from draw.render import ROLE_COLOURS
 from sim_core import load_scene, run_scene
 from sim_core.roles import STRESS
 from tests.conftest import ROOT, SCENES

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pygame
 
-from sandbox.render import (
+from draw.render import (
     AXIS_BAND_PX,
     PATH,
     ROLE_COLOURS,
@@ -13,7 +13,7 @@ from sandbox.render import (
     draw_frame,
     legend_rect,
 )
-from sandbox.view import View
+from draw.view import View
 from sim_core.chain import RobotSlice
 from sim_core.roles import ACTIVE, PASSIVE, STRESS
 

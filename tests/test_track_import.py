@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from headless.track_csv import read_track
 from sim_core import InputError, load_scene, run_scene
+from sim_core.track_csv import read_track
 from tests.conftest import ROOT, SCENES
 
 # Times chosen by hand: with dt_s = 0.1 they were measured after 0, 0, 1, 2, 3, 4, 10

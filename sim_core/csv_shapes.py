@@ -19,10 +19,9 @@ import os
 
 import numpy as np
 
-from sim_core.errors import InputError
-from sim_core.userfile import read_user_text
-
 from .csv_rows import column_index, data_rows, number
+from .errors import InputError
+from .userfile import read_user_text
 
 NO_ROBOT = ""
 """Key of the one shape of a file without a ``robot`` column."""

@@ -14,11 +14,10 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from sim_core.errors import InputError
-from sim_core.params import MAX_TIME_S
-from sim_core.userfile import read_user_text
-
 from .csv_rows import column_index, data_rows, number
+from .errors import InputError
+from .params import MAX_TIME_S
+from .userfile import read_user_text
 
 TRACK_COLUMNS = ("time_s", "x_um", "y_um")
 

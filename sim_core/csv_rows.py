@@ -11,8 +11,8 @@ import io
 import math
 from collections.abc import Sequence
 
-from sim_core.errors import InputError
-from sim_core.params import MAX_COORDINATE_UM
+from .errors import InputError
+from .params import MAX_COORDINATE_UM
 
 
 def data_rows(text: str, where: str = "<csv>") -> list[tuple[int, list[str]]]:
