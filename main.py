@@ -1,89 +1,16 @@
-"""The one entry point: ``python main.py [COMMAND] ...``.
+"""The one entry point: ``python main.py [COMMAND] ...`` (``--help`` lists the commands).
 
-Without a command it opens the sandbox on the Fig. 2A scene, or, where no
-screen is found, replays that scene headless into ``out/``. Each command is a
-thin call into its package; see ``python main.py --help``.
+A shim over :mod:`mfcr_cli`, which holds the table of commands and which the
+installed ``mfcr`` command runs too, so both accept the same subcommands.
 """
 
 from __future__ import annotations
 
-import argparse
-import importlib
-import os
 import sys
-from pathlib import Path
 
-# pygame's banner on stdout would mix into every command's output.
-os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+from mfcr_cli import main
 
-ROOT = Path(__file__).resolve().parent
-DEFAULT_SCENE = ROOT / "assets" / "scenes" / "fig2a.json"
-
-# command -> (module with add_arguments(parser) and run(args) -> int, one-line help)
-COMMANDS: dict[str, tuple[str, str]] = {
-    "sandbox": ("sandbox.cli", "open the interactive sandbox on a scene"),
-    "replay": ("headless.replay_cli", "replay scenes without a screen; write results, PNGs, figures"),
-    "import-track": ("headless.track_cli", "turn a tracked stress point (CSV) into a push in a scene"),
-    "sweep": ("headless.sweep_cli", "run many variants of a scene over parameter ranges"),
-    "plan": ("headless.plan_cli", "plan pushes that shape a robot into a target"),
-    "fit": ("headless.fit_cli", "fit model parameters to an observed shape"),
-}
-
-
-def has_screen() -> bool:
-    """True if a window can be opened here (not under the SDL dummy driver)."""
-    if os.environ.get("SDL_VIDEODRIVER", "") in ("dummy", "offscreen"):
-        return False
-    if sys.platform in ("win32", "darwin"):
-        return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="main.py",
-        description="Predict and explore the shape of micro-fabricated continuum robots (units: um).",
-    )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name, (module, help_text) in COMMANDS.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
-        p.set_defaults(_module=module)
-        try:
-            importlib.import_module(module).add_arguments(p)
-        except ModuleNotFoundError as err:
-            if err.name is None or not module.startswith(err.name):
-                raise
-            p.set_defaults(_missing=True)
-    return parser
-
-
-def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    from sim_core.errors import InputError
-
-    if not argv:
-        if has_screen():
-            argv = ["sandbox", str(DEFAULT_SCENE)]
-        else:
-            print("No screen found: replaying the Fig. 2A scene headless into out/ instead.")
-            argv = ["replay", str(DEFAULT_SCENE), "--out", "out", "--figure"]
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return 2
-    if getattr(args, "_missing", False):
-        print(f"main.py: the {args.command!r} command is not available in this build", file=sys.stderr)
-        return 2
-    try:
-        return int(importlib.import_module(args._module).run(args))
-    except InputError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
-
+__all__ = ["main"]
 
 if __name__ == "__main__":
     sys.exit(main())

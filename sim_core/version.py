@@ -1,0 +1,3 @@
+"""The project's version: the one place it is written (pyproject.toml reads it from here)."""
+
+VERSION = "0.1.0"
