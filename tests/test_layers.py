@@ -135,7 +135,7 @@ def readme_layout(readme: Path) -> str:
 
 
 def missing_from_layout(root: Path, layout: str) -> list[str]:
-    """Modules the layout section does not name (by path: ``sim_core/assets.py``; packages as ``sim_core/``)."""
+    """Modules the layout section does not name (as ``sim_core/x.py``; a package as ``sim_core/``)."""
     missing = []
     for path in project_modules(root).values():
         rel = path.relative_to(root).as_posix()
@@ -223,7 +223,7 @@ def test_checker_catches_a_circle_through_a_lazy_import(tmp_path: Path) -> None:
 
 def test_checker_catches_a_module_missing_from_the_layout(tmp_path: Path) -> None:
     tree = plant(tmp_path, BASE)
-    listed = " ".join(f"`{p}`" for p in ("sim_core/", "sim_core/a.py", "draw/", "draw/render.py", "headless/"))
-    listed += " `headless/replay_cli.py` `sandbox/` `sandbox/app.py` `mfcr_cli.py` `main.py`"
+    listed = "`sim_core/` `sim_core/a.py` `draw/` `draw/render.py` `headless/` `headless/replay_cli.py`"
+    listed += " `sandbox/` `sandbox/app.py` `mfcr_cli.py` `main.py`"
     assert missing_from_layout(tree, listed) == ["sim_core/b.py"]
     assert stale_in_layout(tree, listed + " `sim_core/gone.py`") == ["sim_core/gone.py"]
