@@ -29,7 +29,7 @@ import numpy as np
 
 from sim_core.atomic import atomic_write_text
 from sim_core.batch import VariantResult, default_workers, param_variants, run_variants
-from sim_core.errors import InputError
+from sim_core.errors import InputError, ParamError
 from sim_core.params import PARAM_NAMES
 from sim_core.scene import Scene, load_scene, scene_from_dict
 
@@ -127,9 +127,8 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
         for v in r.values:
             try:
                 (variant,) = param_variants(scene, [{r.name: v}])
-            except ValueError as err:
-                field, _, expected = str(err).partition(": ")
-                raise InputError(where, field, expected) from None
+            except ParamError as err:
+                raise err.at(where) from None
             if r.name == "rest_length_um":
                 try:
                     scene_from_dict(variant.to_dict(), scene.source or scene.name)
@@ -254,8 +253,8 @@ def run(args: argparse.Namespace) -> int:
     check_writable_dir(out)  # before the grid runs: a bad folder fails at once
     try:
         variants = param_variants(scene, grid)
-    except ValueError as err:  # checked above; kept so a model rule added later still gives one line
-        raise InputError("--param", "", str(err)) from None
+    except ParamError as err:  # checked above; kept so a model rule added later still gives one line
+        raise err.at("--param") from None
     bar = ProgressBar()
     try:
         results = run_variants(variants, workers=args.workers or default_workers(), on_progress=bar)

@@ -6,8 +6,8 @@ Units: micrometres and seconds throughout.
 
 from .chain import ChainState, RobotSlice, resample_polyline
 from .engines import get_engine
-from .errors import InputError
-from .params import READINGS, ModelParams, material_alpha
+from .errors import InputError, ParamError
+from .params import READINGS, Material, ModelParams, material_alpha
 from .push import STOP_REASONS, PushResult, PushRun, PushSpec, StressSpec
 from .relax import build_plan, relax_plain
 from .roles import ROLE_NAMES, classify
@@ -20,7 +20,9 @@ __all__ = [
     "STOP_REASONS",
     "ChainState",
     "InputError",
+    "Material",
     "ModelParams",
+    "ParamError",
     "PushResult",
     "PushRun",
     "PushSpec",

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
-from .params import PARAM_NAMES, ModelParams, material_alpha
+from .params import PARAM_NAMES, ModelParams
 from .push import PushSpec
 from .runner import run_scene
 from .scene import Scene
@@ -83,17 +83,22 @@ def run_variant(scene: Scene, index: int = 0, engine: str = "auto") -> VariantRe
     )
 
 
-def _run_chunk(
-    items: list[tuple[int, Scene]], engine: str
-) -> list[VariantResult | tuple[int, tuple[str, ...]]]:
-    """Worker side: run a chunk; bad-input errors travel back as plain tuples
-    (InputError's constructor takes three arguments, so it does not unpickle)."""
-    out: list[VariantResult | tuple[int, tuple[str, ...]]] = []
+@dataclass(frozen=True)
+class VariantError:
+    """A variant whose push could not start: its index and the error (pickles intact)."""
+
+    index: int
+    error: InputError
+
+
+def _run_chunk(items: list[tuple[int, Scene]], engine: str) -> list[VariantResult | VariantError]:
+    """Worker side: run a chunk; a bad-input error travels back typed, as a :class:`VariantError`."""
+    out: list[VariantResult | VariantError] = []
     for index, scene in items:
         try:
             out.append(run_variant(scene, index, engine))
         except InputError as err:
-            out.append((index, (err.where, err.field, err.expected)))
+            out.append(VariantError(index, err))
     return out
 
 
@@ -122,18 +127,18 @@ def run_variants(
     results: list[VariantResult | None] = [None] * total
     done = 0
 
-    def collect(items: list[VariantResult | tuple[int, tuple[str, ...]]]) -> None:
+    def collect(items: list[VariantResult | VariantError]) -> None:
         nonlocal done
         for item in items:
             if isinstance(item, VariantResult):
                 results[item.index] = item
             else:
-                errors[item[0]] = item[1]
+                errors[item.index] = item.error
         done += len(items)
         if on_progress is not None:
             on_progress(done, total)
 
-    errors: dict[int, tuple[str, ...]] = {}
+    errors: dict[int, InputError] = {}
     indexed = list(enumerate(scenes))
     if workers == 1 or total < SERIAL_BELOW:
         for item in indexed:
@@ -154,7 +159,7 @@ def run_variants(
                     collect(f.result())
     if errors:
         first = min(errors)
-        raise InputError(*errors[first])
+        raise errors[first]
     return [r for r in results if r is not None]
 
 
@@ -167,7 +172,7 @@ def param_variants(scene: Scene, grid: Sequence[Mapping[str, Any]]) -> list[Scen
     For a scene that derives alpha from a material, changing ``rest_length_um``
     or ``dt_s`` (and not ``alpha``) derives alpha again by the paper's formula.
     Raises ``KeyError`` for an unknown parameter name and
-    ``ValueError("<field>: <expected>")`` for a value the model does not accept.
+    :class:`~sim_core.errors.ParamError` (field, expected) for a value the model does not accept.
     """
     out = []
     for changes in grid:
@@ -176,12 +181,7 @@ def param_variants(scene: Scene, grid: Sequence[Mapping[str, Any]]) -> list[Scen
             raise KeyError(unknown[0])
         values = dict(changes)
         if scene.material is not None and "alpha" not in values and {"rest_length_um", "dt_s"} & set(values):
-            m = scene.material
-            values["alpha"] = material_alpha(
-                m["youngs_modulus_pa"],
-                m["poisson_ratio"],
-                m["density_kg_per_m3"],
-                m["area_um2"],
+            values["alpha"] = scene.material.alpha(
                 values.get("rest_length_um", scene.params.rest_length_um),
                 values.get("dt_s", scene.params.dt_s),
             )

@@ -15,5 +15,23 @@ class InputError(Exception):
         self.where = where
         self.field = field
         self.expected = expected
-        text = f"{where}: {field}: {expected}" if field else f"{where}: {expected}"
+        text = ": ".join(part for part in (where, field, expected) if part)
         super().__init__(" ".join(text.split()))
+
+    def __reduce__(self) -> tuple[type[InputError], tuple[str, str, str]]:
+        # The three fields, so the error crosses a process boundary (batch workers) intact.
+        return (type(self), (self.where, self.field, self.expected))
+
+    def at(self, where: str, prefix: str = "") -> InputError:
+        """The same fault reported at ``where`` (a file, an option), its field under ``prefix``."""
+        return InputError(where, f"{prefix}{self.field}", self.expected)
+
+
+class ParamError(InputError, ValueError):
+    """A model parameter the model does not accept, raised where it is checked.
+
+    The checker does not know which file or option the value came from, so
+    ``where`` is empty (``str`` is ``"field: expected"``) and the caller that
+    knows re-raises it with :meth:`InputError.at`. Also a ``ValueError``, so
+    code that checks values before using them catches it as one.
+    """

@@ -8,8 +8,11 @@ sub-steps, dt = 0.1 s).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
+
+from .errors import ParamError
 
 READINGS = ("follow", "two-sided")
 """The two readings of the paper's update rule (see docs/model.md):
@@ -84,7 +87,7 @@ class ModelParams:
         problem = self.problem()
         if problem is not None:
             field, expected = problem
-            raise ValueError(f"{field}: {expected}")
+            raise ParamError("", field, expected)
 
     def problem(self) -> tuple[str, str] | None:
         """Return ``(field, expected)`` for the first invalid value, else None."""
@@ -155,6 +158,50 @@ def material_alpha(
     length_m = rest_length_um * 1e-6
     c = k / (area_m2 * length_m * density_kg_per_m3)
     return c * dt_s * dt_s / 2.0
+
+
+@dataclass(frozen=True, eq=False)
+class Material(Mapping[str, float]):
+    """A scene's material (``model.material``), from which the paper derives alpha.
+
+    Also a read-only mapping of the scene file's field names to the values,
+    which is what saving writes back (and what it compares equal to).
+    """
+
+    youngs_modulus_pa: float
+    """Young's modulus E, Pa."""
+    poisson_ratio: float
+    """Poisson's ratio nu, dimensionless."""
+    density_kg_per_m3: float
+    """Density rho, kg/m^3."""
+    area_um2: float
+    """Cross-section area A, um^2."""
+
+    def alpha(self, rest_length_um: float, dt_s: float) -> float:
+        """The relaxation factor of :func:`material_alpha` for this material."""
+        return material_alpha(
+            self.youngs_modulus_pa,
+            self.poisson_ratio,
+            self.density_kg_per_m3,
+            self.area_um2,
+            rest_length_um,
+            dt_s,
+        )
+
+    def __getitem__(self, key: str) -> float:
+        if key not in MATERIAL_FIELDS:
+            raise KeyError(key)
+        return getattr(self, key)  # type: ignore[no-any-return]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(MATERIAL_FIELDS)
+
+    def __len__(self) -> int:
+        return len(MATERIAL_FIELDS)
+
+
+MATERIAL_FIELDS = tuple(f.name for f in fields(Material))
+"""The fields of ``model.material`` in a scene file, in file order."""
 
 
 def _finite_number(value: object) -> bool:

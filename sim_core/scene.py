@@ -19,15 +19,14 @@ from typing import Any
 
 from .atomic import atomic_write_text
 from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
-from .errors import InputError
-from .params import MAX_COORDINATE_UM, PARAM_NAMES, ModelParams, material_alpha
+from .errors import InputError, ParamError
+from .params import MATERIAL_FIELDS, MAX_COORDINATE_UM, PARAM_NAMES, Material, ModelParams
 from .push import PushSpec, StressSpec
 from .userfile import read_user_text
 
 FORMAT = "mfcr-scene"
 VERSION = 1
 
-MATERIAL_FIELDS = ("youngs_modulus_pa", "poisson_ratio", "density_kg_per_m3", "area_um2")
 VIEW_FIELDS = ("center_um", "span_um")
 MAX_POINTS_PER_ROBOT = 2_000_000
 """A robot resampled into more points than this is refused (memory, and time per step)."""
@@ -55,7 +54,7 @@ class Scene:
     pushes: tuple[PushSpec, ...] = ()
     name: str = "scene"
     description: str = ""
-    material: dict[str, float] | None = None
+    material: Material | None = None
     view: dict[str, Any] | None = None
     source: str | None = field(default=None, compare=False)
 
@@ -344,19 +343,17 @@ def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]
         if "alpha" in m:
             raise c.fail("model.material", "give either model.alpha or model.material, not both")
         mat = c.obj(m["material"], "model.material", MATERIAL_FIELDS, required=MATERIAL_FIELDS)
-        material = {}
-        for key in MATERIAL_FIELDS:
-            f = f"model.material.{key}"
-            material[key] = (
-                c.number(mat[key], f, minimum=-0.999)
-                if key == "poisson_ratio"
-                else c.number(mat[key], f, positive=True)
-            )
-        alpha = material_alpha(
-            material["youngs_modulus_pa"],
-            material["poisson_ratio"],
-            material["density_kg_per_m3"],
-            material["area_um2"],
+        material = Material(
+            **{
+                key: (
+                    c.number(mat[key], f"model.material.{key}", minimum=-0.999)
+                    if key == "poisson_ratio"
+                    else c.number(mat[key], f"model.material.{key}", positive=True)
+                )
+                for key in MATERIAL_FIELDS
+            }
+        )
+        alpha = material.alpha(
             values.get("rest_length_um", defaults.rest_length_um),
             values.get("dt_s", defaults.dt_s),
         )
@@ -369,9 +366,8 @@ def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]
         values["alpha"] = alpha
     try:
         params = ModelParams(**values)
-    except ValueError as err:
-        field_name, _, expected = str(err).partition(": ")
-        raise c.fail(f"model.{field_name}", expected) from None
+    except ParamError as err:
+        raise err.at(c.where, "model.") from None
     return params, material
 
 
