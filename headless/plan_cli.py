@@ -15,7 +15,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +23,9 @@ from sim_core.errors import InputError
 from sim_core.plan_setup import parse_driven, plan_starts
 from sim_core.scene import Scene
 from sim_core.targets import load_targets, resolve_target_path
+
+if TYPE_CHECKING:  # matplotlib loads only when a figure is drawn
+    from matplotlib.figure import Figure
 
 WHERE = "command line"
 
@@ -209,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def save_figure_files(fig: Any, base: Path) -> list[str]:
+def save_figure_files(fig: Figure, base: Path) -> list[str]:
     """Save the figure as PNG and SVG."""
     from .figure import save_figure
 

@@ -38,7 +38,10 @@ class Progress:
         if not force and now - self._last < REDRAW_S:
             return
         self._last = now
-        line = f"{text}, {now - self.t0:.1f} s"
+        self._show(f"{text}, {now - self.t0:.1f} s")
+
+    def _show(self, line: str) -> None:
+        """Rewrite the status line with ``line``, blanking what a longer one left."""
         pad = max(0, self._width - len(line))
         self._width = len(line)
         self.stream.write("\r" + line + " " * pad)
@@ -50,3 +53,34 @@ class Progress:
             self.stream.write("\r" + " " * self._width + "\r")
             self.stream.flush()
             self._width = 0
+
+
+class ProgressBar(Progress):
+    """``sweep [#####-----] 512/1000 variants`` on one line, only on a terminal.
+
+    Called as ``bar(done, total)``; redraws only when the bar grows (or at the
+    end), and :meth:`close` leaves the finished bar on its own line.
+    """
+
+    WIDTH = 30
+
+    def __init__(self, stream: TextIO | None = None, label: str = "sweep", unit: str = "variants") -> None:
+        super().__init__(stream)
+        self.label = label
+        self.unit = unit
+        self._shown = -1
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled or total <= 0:
+            return
+        filled = self.WIDTH * done // total
+        if filled == self._shown and done != total:
+            return
+        self._shown = filled
+        bar = "#" * filled + "-" * (self.WIDTH - filled)
+        self._show(f"{self.label} [{bar}] {done}/{total} {self.unit}")
+
+    def close(self) -> None:
+        if self.enabled and self._shown >= 0:
+            self.stream.write("\n")
+            self.stream.flush()

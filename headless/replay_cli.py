@@ -20,6 +20,9 @@ import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
+from sim_core.push import PushResult
 from sim_core.runner import run_scene
 from sim_core.scene import Scene, load_scene
 
@@ -138,10 +141,10 @@ def replay_scene(
     on_frame = None
     if progress.enabled:
 
-        def on_frame(k: int, step: int, _pos: object) -> None:
+        def on_frame(k: int, step: int, _pos: np.ndarray) -> None:
             progress.update(f"{label}: push {k + 1}/{n_push}, step {step}, {done[0]} push(es) done")
 
-    def on_push(k: int, _result: object) -> None:
+    def on_push(k: int, _result: PushResult) -> None:
         done[0] = k + 1
         progress.update(f"{label}: {done[0]}/{n_push} push(es) done", force=True)
 

@@ -20,10 +20,9 @@ import argparse
 import itertools
 import json
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
 
@@ -32,6 +31,8 @@ from sim_core.batch import VariantResult, default_workers, param_variants, run_v
 from sim_core.errors import InputError, ParamError
 from sim_core.params import PARAM_NAMES
 from sim_core.scene import Scene, load_scene, scene_from_dict
+
+from .progress import ProgressBar
 
 INT_PARAMS = ("substeps", "max_steps")
 SWEEPABLE = tuple(n for n in PARAM_NAMES if n != "reading")
@@ -160,34 +161,6 @@ def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
             f"{variants} variants of this scene hold {total:,} points in all; expected at most "
             f"{MAX_POINTS:,} (fewer values, or split the sweep)",
         )
-
-
-class ProgressBar:
-    """``sweep [#####-----] 512/1000 variants`` on one line, only on a terminal."""
-
-    WIDTH = 30
-
-    def __init__(self, stream: TextIO | None = None) -> None:
-        self.stream = stream if stream is not None else sys.stderr
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = bool(isatty and isatty())
-        self._shown = -1
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled or total <= 0:
-            return
-        filled = self.WIDTH * done // total
-        if filled == self._shown and done != total:
-            return
-        self._shown = filled
-        bar = "#" * filled + "-" * (self.WIDTH - filled)
-        self.stream.write(f"\rsweep [{bar}] {done}/{total} variants")
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.enabled and self._shown >= 0:
-            self.stream.write("\n")
-            self.stream.flush()
 
 
 def _num(v: float | int) -> str:

@@ -5,9 +5,13 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sim_core.assets import DEFAULT_SCENE as ASSETS_DEFAULT_SCENE
 from sim_core.errors import InputError
+
+if TYPE_CHECKING:  # the app loads pygame_gui: only when the sandbox really starts
+    from .app import AppOptions
 
 DEFAULT_SCENE = ASSETS_DEFAULT_SCENE
 
@@ -106,7 +110,7 @@ def _check_screenshots(folder: Path) -> None:
         raise InputError("--screenshots", "", f"expected a folder path, but {str(parent)!r} is a file")
 
 
-def options_from_args(args: argparse.Namespace) -> object:
+def options_from_args(args: argparse.Namespace) -> AppOptions:
     """The :class:`sandbox.app.AppOptions` for parsed arguments (InputError if bad)."""
     from .app import AppOptions
 
@@ -155,5 +159,5 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--save", "", f"expected a file in an existing folder, got {str(args.save)!r}")
     from .app import SandboxApp
 
-    app = SandboxApp(args.scene, options)  # type: ignore[arg-type]
+    app = SandboxApp(args.scene, options)
     return app.run(args.frames)

@@ -25,7 +25,7 @@ import numpy as np
 
 from sim_core.chain import ChainState
 from sim_core.params import ModelParams
-from sim_core.push import PushRun, PushSpec, StressSpec
+from sim_core.push import PushRun, PushSpec, StressSpec, apply_pins
 from sim_core.relax import RelaxFn
 from sim_core.roles import PASSIVE
 from sim_core.scene import Scene
@@ -249,7 +249,7 @@ class Session:
             last = self.history[-1]
             # Pins never change during a push, so they are those set at its start.
             pins = last.before.pinned.copy()
-            _apply_pin_spec(self.state, pins, last.spec)
+            apply_pins(self.state, last.spec, pins)
             return pins
         return self.initial.pinned
 
@@ -370,11 +370,3 @@ class Session:
         if self.drag is not None:
             return self.drag.run.steps
         return self.history[-1].steps if self.history else 0
-
-
-def _apply_pin_spec(state: ChainState, pinned: np.ndarray, spec: PushSpec) -> None:
-    for name, idx in spec.pins:
-        r = state.robot(name)
-        pinned[r.start : r.stop] = False
-        for i in idx:
-            pinned[r.start + i] = True

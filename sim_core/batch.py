@@ -26,7 +26,7 @@ import numpy as np
 
 from .errors import InputError
 from .params import PARAM_NAMES, ModelParams
-from .push import PushSpec
+from .push import STATIONARY_REASONS
 from .runner import run_scene
 from .scene import Scene
 
@@ -57,7 +57,7 @@ class VariantResult:
     @property
     def converged(self) -> bool:
         """True if every push ended stationary."""
-        return all(r != "step_limit" for r in self.reasons)
+        return all(r in STATIONARY_REASONS for r in self.reasons)
 
 
 ProgressFn = Callable[[int, int], None]
@@ -188,8 +188,3 @@ def param_variants(scene: Scene, grid: Sequence[Mapping[str, Any]]) -> list[Scen
         params: ModelParams = scene.params.with_changes(**values)
         out.append(scene.with_params(params))
     return out
-
-
-def push_variants(scene: Scene, pushes: Sequence[Sequence[PushSpec]]) -> list[Scene]:
-    """``scene`` with each entry of ``pushes`` as its list of pushes."""
-    return [scene.with_pushes(p) for p in pushes]

@@ -33,6 +33,20 @@ MIN_LENGTH_FRACTION = 1e-6
 """A robot (and a last spring) must be at least this fraction of the rest length long."""
 
 
+def segment_lengths(points_um: np.ndarray) -> np.ndarray:
+    """Length (n - 1,) of each segment of a polyline (n, 2), um."""
+    seg = np.diff(points_um, axis=0)
+    return np.sqrt(seg[:, 0] * seg[:, 0] + seg[:, 1] * seg[:, 1])
+
+
+def arc_lengths(points_um: np.ndarray) -> np.ndarray:
+    """Arc length (n,) from the first point of a polyline (n, 2) to each of its points, um.
+
+    The one cumulative sum the resampling, the shape distance and the planner share.
+    """
+    return np.concatenate(([0.0], np.cumsum(segment_lengths(points_um))))
+
+
 def resample_polyline(
     polyline_um: Sequence[Sequence[float]], rest_length_um: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -54,14 +68,16 @@ def resample_polyline(
     """
     pts = np.asarray(polyline_um, dtype=np.float64).reshape(-1, 2)
     seg = np.diff(pts, axis=0)
-    seg_len = np.sqrt(seg[:, 0] * seg[:, 0] + seg[:, 1] * seg[:, 1])
+    seg_len = segment_lengths(pts)
     keep = seg_len > 0
     seg, seg_len = seg[keep], seg_len[keep]
     starts = pts[:-1][keep]
     total = float(seg_len.sum())
     if not total >= MIN_LENGTH_FRACTION * rest_length_um:
         raise ValueError(f"polyline shorter than {MIN_LENGTH_FRACTION * rest_length_um:g} um")
-    cum = np.concatenate(([0.0], np.cumsum(seg_len)))
+    # The arc length at the start of each kept segment, and at the end (a zero-length
+    # segment adds exactly 0.0, so skipping it changes no value).
+    cum = arc_lengths(pts)[np.concatenate((keep, [True]))]
     n_full = math.floor(total / rest_length_um + 1e-9)
     arc = rest_length_um * np.arange(n_full + 1, dtype=np.float64)
     arc = arc[arc <= total]
@@ -127,9 +143,12 @@ class ChainState:
             slices,
         )
 
-    def copy(self) -> ChainState:
-        """An independent copy (positions and pins; the layout is shared)."""
-        return ChainState(self.positions.copy(), self.rest_um, self.pinned.copy(), self.robots)
+    def robot_lengths_um(self) -> dict[str, float]:
+        """Rest length of every robot (the sum of its springs), um; 0 for a one-point robot."""
+        return {
+            r.name: float(np.nansum(self.rest_um[r.start : r.stop])) if r.count > 1 else 0.0
+            for r in self.robots
+        }
 
     def robot(self, name: str) -> RobotSlice:
         """The slice of the robot called ``name`` (KeyError if none)."""

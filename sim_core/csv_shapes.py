@@ -75,13 +75,3 @@ def shapes_from_text(text: str, where: str = "<csv>") -> dict[str, np.ndarray]:
                 where, f"line {first_line[name]}", f"{who} has zero length; expected distinct points"
             )
     return {name: np.asarray(pts, dtype=np.float64) for name, pts in shapes.items()}
-
-
-def shapes_to_csv(shapes: dict[str, np.ndarray]) -> str:
-    """CSV text for shapes (with a ``robot`` column unless the one key is :data:`NO_ROBOT`)."""
-    with_robot = list(shapes) != [NO_ROBOT]
-    lines = ["robot,x_um,y_um" if with_robot else "x_um,y_um"]
-    for name, pts in shapes.items():
-        for x, y in np.asarray(pts, dtype=np.float64):
-            lines.append(f"{name},{x:.6g},{y:.6g}" if with_robot else f"{x:.6g},{y:.6g}")
-    return "\n".join(lines) + "\n"

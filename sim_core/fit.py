@@ -38,7 +38,6 @@ from scipy.optimize import minimize
 from .errors import InputError
 from .metrics import ShapeDistance, scene_distance
 from .params import READINGS, ModelParams
-from .plan import robot_lengths
 from .runner import run_scene
 from .scene import Scene
 
@@ -135,7 +134,7 @@ class _Model:
         self.observed = observed
         self.engine = engine
         self.count = 0
-        self.lengths = robot_lengths(scene)
+        self.lengths = scene.initial_state().robot_lengths_um()
         # Every run: (reading, parameter values, mean distance um), for the consistent ranges.
         self.log: list[tuple[str, dict[str, float], float]] = []
 
@@ -154,7 +153,7 @@ class _Model:
         except (InputError, ValueError, IndexError):
             # A rest length that moves a stress index off the robot: not a candidate.
             return math.inf, [], []
-        lengths = robot_lengths(scene)
+        lengths = scene.initial_state().robot_lengths_um()
         per = [
             scene_distance(pred, obs, lengths)[0]
             for pred, obs in zip(self.pushes_compared(predicted), self.observed)

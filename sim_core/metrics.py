@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .chain import arc_lengths
+
 SAMPLE_STEP_UM = 1.0
 """Largest arc-length step between samples of a polyline, um."""
 
@@ -79,9 +81,7 @@ def sample_polyline(points_um: np.ndarray, step_um: float = SAMPLE_STEP_UM) -> n
     A polyline of zero length (all points equal) gives its one point.
     """
     pts = np.asarray(points_um, dtype=np.float64).reshape(-1, 2)
-    seg = np.diff(pts, axis=0)
-    seg_len = np.sqrt((seg * seg).sum(axis=1))
-    cum = np.concatenate(([0.0], np.cumsum(seg_len)))
+    cum = arc_lengths(pts)
     total = float(cum[-1])
     if not total > 0:
         return pts[:1].copy()

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
-from .chain import ChainState
+from .chain import ChainState, arc_lengths
 from .errors import InputError
 from .metrics import ShapeDistance, sample_polyline, scene_distance, shape_distance
 from .push import PushSpec, StressSpec
@@ -109,11 +109,7 @@ ProgressFn = Callable[[int, int, float], None]
 
 def robot_lengths(scene: Scene) -> dict[str, float]:
     """Rest length of every robot of the scene (sum of its springs), um."""
-    state = scene.initial_state()
-    return {
-        r.name: float(np.nansum(state.rest_um[r.start : r.stop])) if r.count > 1 else 0.0
-        for r in state.robots
-    }
+    return scene.initial_state().robot_lengths_um()
 
 
 def match_targets(shapes: Mapping[str, np.ndarray], scene: Scene, where: str) -> dict[str, np.ndarray]:
@@ -150,10 +146,7 @@ def live_distance(
     ``lengths`` (robot name -> rest length, um) defaults to the state's own.
     """
     if lengths is None:
-        lengths = {
-            r.name: float(np.nansum(state.rest_um[r.start : r.stop])) if r.count > 1 else 0.0
-            for r in state.robots
-        }
+        lengths = state.robot_lengths_um()
     final = {name: state.points(name) for name in targets}
     return scene_distance(final, targets, lengths)
 
@@ -198,8 +191,7 @@ def default_region(scene: Scene, targets: Mapping[str, np.ndarray]) -> Region:
 
 def _along(target: np.ndarray, s0: float, s1: float, count: int) -> np.ndarray:
     """``count`` points along the target from arc length s0 to s1 (um), s1 included."""
-    seg = np.diff(target, axis=0)
-    cum = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
+    cum = arc_lengths(target)
     arc = np.linspace(s0, s1, count + 1)[1:]
     return np.column_stack((np.interp(arc, cum, target[:, 0]), np.interp(arc, cum, target[:, 1])))
 
@@ -207,8 +199,7 @@ def _along(target: np.ndarray, s0: float, s1: float, count: int) -> np.ndarray:
 def _resample_path(points: np.ndarray, count: int) -> np.ndarray:
     """``count`` waypoints at equal arc-length steps along a path (its start excluded)."""
     dense = sample_polyline(points, step_um=0.25)
-    seg = np.diff(dense, axis=0)
-    cum = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
+    cum = arc_lengths(dense)
     if cum[-1] <= 0:
         return np.repeat(points[-1:], count, axis=0)
     arc = np.linspace(0.0, cum[-1], count + 1)[1:]
@@ -216,11 +207,6 @@ def _resample_path(points: np.ndarray, count: int) -> np.ndarray:
 
 
 GUESS_NAMES = ("direct", "along", "lay", "trail")
-
-
-def _target_arc(target: np.ndarray) -> np.ndarray:
-    seg = np.diff(target, axis=0)
-    return np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
 
 
 def first_guesses(
@@ -242,7 +228,7 @@ def first_guesses(
             still = np.repeat(start[None, :], w, axis=0)
             out.append(dict.fromkeys(GUESS_NAMES, still))
             continue
-        cum = _target_arc(target)
+        cum = arc_lengths(target)
         total = float(cum[-1])
         n = len(pts)
 

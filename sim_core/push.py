@@ -248,13 +248,18 @@ class PushRun:
         )
 
 
-def apply_pins(state: ChainState, spec: PushSpec) -> None:
-    """Apply a push's pin changes to ``state`` (before the push starts)."""
-    for name, pinned in spec.pins:
+def apply_pins(state: ChainState, spec: PushSpec, pinned: np.ndarray | None = None) -> None:
+    """Apply a push's pin changes (before the push starts) to ``pinned``, by default ``state.pinned``.
+
+    ``pinned`` is a (P,) bool array laid out like ``state``'s points; each robot
+    named in ``spec.pins`` gets exactly the pins listed, the others keep theirs.
+    """
+    target = state.pinned if pinned is None else pinned
+    for name, indices in spec.pins:
         robot = state.robot(name)
-        state.pinned[robot.start : robot.stop] = False
-        for i in pinned:
-            state.pinned[robot.start + i] = True
+        target[robot.start : robot.stop] = False
+        for i in indices:
+            target[robot.start + i] = True
 
 
 def resolve_stress(state: ChainState, spec: StressSpec) -> int:

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
@@ -15,3 +19,34 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 SCENES = ROOT / "assets" / "scenes"
+
+from sim_core.chain import ChainState  # noqa: E402  (after the path set-up above)
+
+if TYPE_CHECKING:
+    from sim_core.push import PushSpec
+    from sim_core.scene import Scene
+
+
+# Helpers only the tests use (kept here, not in the library).
+
+
+def shapes_to_csv(shapes: dict[str, Any]) -> str:
+    """CSV text for shapes (with a ``robot`` column unless the one key is ``NO_ROBOT``)."""
+    from sim_core.csv_shapes import NO_ROBOT
+
+    with_robot = list(shapes) != [NO_ROBOT]
+    lines = ["robot,x_um,y_um" if with_robot else "x_um,y_um"]
+    for name, pts in shapes.items():
+        for x, y in np.asarray(pts, dtype=np.float64):
+            lines.append(f"{name},{x:.6g},{y:.6g}" if with_robot else f"{x:.6g},{y:.6g}")
+    return "\n".join(lines) + "\n"
+
+
+def push_variants(scene: Scene, pushes: Sequence[Sequence[PushSpec]]) -> list[Scene]:
+    """``scene`` with each entry of ``pushes`` as its list of pushes."""
+    return [scene.with_pushes(p) for p in pushes]
+
+
+def copy_state(state: ChainState) -> ChainState:
+    """An independent copy of a state (positions and pins; the layout is shared)."""
+    return ChainState(state.positions.copy(), state.rest_um, state.pinned.copy(), state.robots)

@@ -42,7 +42,7 @@ import pytest
 
 from sim_core import PushRun, PushSpec, Scene, SceneResult, StressSpec, load_scene, run_scene
 from sim_core.roles import ACTIVE, PASSIVE, classify
-from tests.conftest import SCENES
+from tests.conftest import SCENES, copy_state
 
 READINGS = ("follow", "two-sided")
 DEADBAND_UM = 0.05 * 5.0
@@ -146,7 +146,7 @@ def drags_um(s: Scene, push: int, points: tuple[int, ...]) -> list[np.ndarray]:
     state = s.initial_state()
     for spec in s.pushes[:push]:
         PushRun.from_spec(state, s.params, spec).run()
-    held = state.copy()
+    held = copy_state(state)
     stress = s.pushes[push].stress[0]
     index = state.robot(stress.robot).start + stress.index
     zero = PushSpec(

@@ -26,7 +26,7 @@ from sim_core.relax import SweepPlan, build_plan, relax_plain, stress_regions
 from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
 from sim_core.runner import run_scene
 from sim_core.scene import load_scene
-from tests.conftest import ROOT, SCENES
+from tests.conftest import ROOT, SCENES, copy_state
 
 kernel = pytest.importorskip("sim_core.kernel")
 if kernel.compile_status() == "unavailable":
@@ -230,7 +230,7 @@ def test_whole_push_matches_plain(
     params = ModelParams(reading=reading, alpha=alpha, threshold=threshold, max_steps=400)
     runs = []
     for engine in ("plain", "compiled"):
-        st_copy = state.copy()
+        st_copy = copy_state(state)
         run = PushRun(st_copy, params, stress, engine=engine)
         for k, s in enumerate(stress):
             run.paths[k].add(state.positions[s] + (dx, 3.0 * k))
