@@ -192,7 +192,7 @@ def test_import_track_with_a_tiny_dt_is_a_one_line_error(
 
 @pytest.mark.parametrize("cell", ["1_000", "１２", "١٢", "0x10", "1e", "--1", "1,5"])
 def test_csv_numbers_are_plain_ascii_decimals(cell: str, tmp_path: Path) -> None:
-    from headless.csv_rows import number
+    from sim_core.csv_rows import number
 
     with pytest.raises(InputError, match="expected a number, got"):
         number("t.csv", 3, "x_um", [cell], 0)
@@ -200,7 +200,7 @@ def test_csv_numbers_are_plain_ascii_decimals(cell: str, tmp_path: Path) -> None
 
 @pytest.mark.parametrize(("cell", "value"), [("12", 12.0), ("-1.5e2", -150.0), (".5", 0.5), ("+3.", 3.0)])
 def test_csv_numbers_in_decimal_and_exponent_notation_are_read(cell: str, value: float) -> None:
-    from headless.csv_rows import number
+    from sim_core.csv_rows import number
 
     assert number("t.csv", 3, "x_um", [cell], 0) == value
 

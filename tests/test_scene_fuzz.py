@@ -23,9 +23,7 @@ SETTINGS = settings(
     max_examples=400, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 
-texts = st.text(
-    st.characters(min_codepoint=0, max_codepoint=0x10FFFF, exclude_categories=()), max_size=40
-)
+texts = st.text(st.characters(min_codepoint=0, max_codepoint=0x10FFFF, exclude_categories=()), max_size=40)
 numbers = st.one_of(
     st.integers(),
     st.integers(min_value=10**300, max_value=10**420).map(lambda v: v * (-1) ** (v % 2)),
@@ -38,7 +36,7 @@ values = st.recursive(
     lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(texts, inner, max_size=4)),
     max_leaves=12,
 )
-deep = st.integers(min_value=1, max_value=5000).map(lambda n: json.loads("[" * min(n, 900) + "]" * min(n, 900)))
+deep = st.integers(min_value=1, max_value=900).map(lambda n: json.loads("[" * n + "]" * n))
 
 BASE = json.loads((SCENES / "fig3b.json").read_text())
 

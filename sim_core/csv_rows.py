@@ -12,8 +12,8 @@ import math
 import re
 from collections.abc import Sequence
 
-from sim_core.errors import InputError
-from sim_core.params import MAX_COORDINATE_UM
+from .errors import InputError
+from .params import MAX_COORDINATE_UM
 
 PLAIN_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?(?i:nan|inf|infinity)")
 """What a CSV cell may hold as a number: ASCII decimal or exponent notation (Python's
