@@ -16,6 +16,8 @@ class InputError(Exception):
         self.field = field
         self.expected = expected
         text = ": ".join(part for part in (where, field, _cap(expected, MAX_EXPECTED_CHARS)) if part)
+        # One printable line whatever the file held (a lone surrogate in a key is shown escaped).
+        text = text.encode("utf-8", "backslashreplace").decode("utf-8")
         super().__init__(" ".join(text.split()))
 
     def __reduce__(self) -> tuple[type[InputError], tuple[str, str, str]]:

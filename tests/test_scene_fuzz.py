@@ -20,7 +20,7 @@ from sim_core.scene import Scene, scene_from_dict, scene_from_text
 from tests.conftest import SCENES
 
 SETTINGS = settings(
-    max_examples=400, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    max_examples=600, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 
 texts = st.text(st.characters(min_codepoint=0, max_codepoint=0x10FFFF, exclude_categories=()), max_size=40)
@@ -35,6 +35,22 @@ values = st.recursive(
     leaves,
     lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(texts, inner, max_size=4)),
     max_leaves=12,
+)
+nasty = st.sampled_from(
+    [
+        10**400,
+        -(10**400),
+        2**63,
+        "\ud800",
+        "a\x00b",
+        "\x07bell",
+        "\u202e",
+        "x" * 300,
+        float("nan"),
+        -0.0,
+        [],
+        {},
+    ]
 )
 deep = st.integers(min_value=1, max_value=900).map(lambda n: json.loads("[" * n + "]" * n))
 
@@ -78,7 +94,7 @@ def outcome(data: Any) -> str:
 
 
 @SETTINGS
-@given(st.sampled_from(PLACES), st.one_of(values, deep))
+@given(st.sampled_from(PLACES), st.one_of(nasty, nasty, values, deep))
 def test_any_value_anywhere_in_a_scene_loads_or_is_an_input_error(path: tuple[Any, ...], value: Any) -> None:
     data = put(BASE, path, value)
     outcome(data)
