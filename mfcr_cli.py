@@ -108,22 +108,31 @@ def _dispatch(argv: list[str], prog: str) -> int:
             argv = ["replay", str(DEFAULT_SCENE), "--out", "out", "--figure"]
     parser = build_parser(prog)
     args = parser.parse_args(argv)
-    # Global limits reach the library code through the environment (workers inherit it too).
-    for value, name, option in (
-        (args.max_work, "MFCR_MAX_WORK", "--max-work"),
-        (args.max_input_mb, "MFCR_MAX_INPUT_MB", "--max-input-mb"),
-    ):
-        if value is not None:
-            if not 0 < value < float("inf"):
-                raise InputError("command line", option, f"expected a number > 0, got {value!r}")
-            os.environ[name] = repr(value)
     if args.command is None:
         parser.print_help()
         return 2
     if getattr(args, "_missing", False):
         print(f"{prog}: the {args.command!r} command is not available in this build", file=sys.stderr)
         return 2
-    return int(importlib.import_module(args._module).run(args))
+    # Global limits reach the library code through the environment (pool workers inherit
+    # it too), for this run only: an in-process caller's environment is restored after.
+    saved = {name: os.environ.get(name) for name in ("MFCR_MAX_WORK", "MFCR_MAX_INPUT_MB")}
+    try:
+        for value, name, option in (
+            (args.max_work, "MFCR_MAX_WORK", "--max-work"),
+            (args.max_input_mb, "MFCR_MAX_INPUT_MB", "--max-input-mb"),
+        ):
+            if value is not None:
+                if not 0 < value < float("inf"):
+                    raise InputError("command line", option, f"expected a number > 0, got {value!r}")
+                os.environ[name] = repr(value)
+        return int(importlib.import_module(args._module).run(args))
+    finally:
+        for name, old in saved.items():
+            if old is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = old
 
 
 def console() -> None:

@@ -112,23 +112,37 @@ def catch_up_step(
     start: np.ndarray, track: Track, steps: tuple[int, ...] | None, step_um: float, max_steps: int
 ) -> int | None:
     """The time step at which the model's stress point reaches the last tracked position,
-    or None if that is beyond ``max_steps`` (the push would stop at the step limit)."""
-    from sim_core.path import StressPath
+    or None if that is beyond ``max_steps`` (the push would stop at the step limit).
 
-    path = StressPath(start, step_um)
-    for k, xy in enumerate(track.xy_um):
-        path.add(xy, steps[k] if steps else 0)
-    n = 0
-    while not path.reached_end(n):
-        if n >= max_steps:
-            return None
-        n += 1
-        path.advance(n)
-        if path.arc_um >= path.available_um(n) and path.arc_um < path.length_um:
-            # Waiting for the next waypoint: nothing moves until it is known, so skip there.
-            pending = [a for a, c in zip(path.known_after, path.cum) if c > path.arc_um]
-            n = max(n, min(pending[0], max_steps))
-    return n
+    Worked out in closed form, in time linear in the rows (a step-by-step walk costs
+    rows x steps). The point advances ``step_um`` per step but never past the waypoints
+    known so far (:class:`sim_core.path.StressPath`): waypoints known after step ``u``
+    form a plateau of reachable arc length ``c`` from step ``u + 1`` on. The point is at
+    the end ``L`` at step ``n`` when ``n >= L / step_um``, every plateau ``c < L`` that
+    ended at step ``b`` satisfies ``n >= b + (L - c) / step_um``, and the last waypoint
+    is known (``n > u_last``). Rounding of the running sum can move it by one step.
+    """
+    xy = np.vstack(
+        (np.asarray(start, dtype=np.float64).reshape(1, 2), np.asarray(track.xy_um, dtype=np.float64))
+    )
+    seg = np.diff(xy, axis=0)
+    cum = np.concatenate(([0.0], np.cumsum(np.sqrt(seg[:, 0] * seg[:, 0] + seg[:, 1] * seg[:, 1]))))
+    known = np.concatenate(([0], np.asarray(steps if steps else [0] * len(track.xy_um), dtype=np.int64)))
+    total = float(cum[-1])
+    # One plateau per distinct known-after step: its reach is the cum of its group's last waypoint.
+    last_of_group = np.flatnonzero(np.diff(known, append=known[-1] + 1))
+    starts = known[last_of_group]  # plateau i is usable from step starts[i] + 1 ...
+    ends = np.append(starts[1:], np.iinfo(np.int64).max)  # ... to step ends[i]
+    reach = cum[last_of_group]
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        need = [1.0, float(known[-1] + 1), math.ceil(total / step_um) if total > 0 else 0.0]
+        short = reach < total
+        if short.any():
+            need.append(float(np.max(ends[short] + np.ceil((total - reach[short]) / step_um))))
+    n = max(need)
+    if not math.isfinite(n) or n > max_steps:
+        return None
+    return int(n)
 
 
 def run(args: argparse.Namespace) -> int:

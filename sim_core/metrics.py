@@ -92,28 +92,103 @@ def sample_polyline(points_um: np.ndarray, step_um: float = SAMPLE_STEP_UM) -> n
     return np.column_stack((x, y))
 
 
+BRUTE_FORCE_PAIRS = 1_000_000
+"""Up to this many point-segment pairs are measured all at once; beyond, a KD-tree
+(scipy.spatial.cKDTree) picks the few segments that can be nearest."""
+
+
 def point_to_polyline(points_um: np.ndarray, polyline_um: np.ndarray) -> np.ndarray:
     """Distance (m,) from each point to the closest point of the polyline (n, 2), um.
 
-    Point-to-segment distances, vectorised over all point-segment pairs; a
-    one-point polyline is a point.
+    Point-to-segment distances; a one-point polyline is a point. Small inputs
+    are measured over all point-segment pairs; a long polyline (a 10^6-row
+    target) goes through a KD-tree of segment midpoints, with the same
+    arithmetic per pair, so the result is the same to the last bit, in memory
+    linear in m + n.
     """
     p = np.asarray(points_um, dtype=np.float64).reshape(-1, 2)
     line = np.asarray(polyline_um, dtype=np.float64).reshape(-1, 2)
     if len(line) == 1:
         d = p - line[0]
         return np.sqrt((d * d).sum(axis=1))
-    a = line[:-1]
-    ab = line[1:] - a
-    ab2 = (ab * ab).sum(axis=1)
-    # Zero-length segments act as points: their projection parameter is 0.
-    inv = np.divide(1.0, ab2, out=np.zeros_like(ab2), where=ab2 > 0)
-    ap_x = p[:, None, 0] - a[None, :, 0]
-    ap_y = p[:, None, 1] - a[None, :, 1]
-    t = np.clip((ap_x * ab[None, :, 0] + ap_y * ab[None, :, 1]) * inv[None, :], 0.0, 1.0)
-    dx = ap_x - t * ab[None, :, 0]
-    dy = ap_y - t * ab[None, :, 1]
-    return np.sqrt((dx * dx + dy * dy).min(axis=1))
+    if len(p) * (len(line) - 1) <= BRUTE_FORCE_PAIRS:
+        segs = _Segments(line)
+        return np.sqrt(_pair_d2(p[:, None, :], segs, slice(None)).min(axis=1))
+    return _tree_distances(p, line)
+
+
+class _Segments:
+    """A polyline's segments: start ``a``, vector ``ab``, 1/|ab|^2 (0 for a zero-length one)."""
+
+    def __init__(self, line: np.ndarray) -> None:
+        self.a = line[:-1]
+        self.ab = line[1:] - self.a
+        ab2 = (self.ab * self.ab).sum(axis=1)
+        # Zero-length segments act as points: their projection parameter is 0.
+        self.inv = np.divide(1.0, ab2, out=np.zeros_like(ab2), where=ab2 > 0)
+        self.half = 0.5 * np.sqrt(ab2)
+
+
+def _pair_d2(p: np.ndarray, segs: _Segments, index: object) -> np.ndarray:
+    """Squared distance of points ``p`` (broadcast against ``index``) to segments ``index``."""
+    a, ab, inv = segs.a[index], segs.ab[index], segs.inv[index]
+    ap_x = p[..., 0] - a[..., 0]
+    ap_y = p[..., 1] - a[..., 1]
+    t = np.clip((ap_x * ab[..., 0] + ap_y * ab[..., 1]) * inv, 0.0, 1.0)
+    dx = ap_x - t * ab[..., 0]
+    dy = ap_y - t * ab[..., 1]
+    return dx * dx + dy * dy
+
+
+_TREES: dict[tuple[object, ...], tuple[object, _Segments, np.ndarray, np.ndarray, float]] = {}
+
+
+def _tree_for(line: np.ndarray) -> tuple[object, _Segments, np.ndarray, np.ndarray, float]:
+    """The KD-tree of the short segments' midpoints, the long segments, the largest
+    short half-length; cached for the last few polylines (a plan measures one target
+    hundreds of times)."""
+    key = (len(line), float(line.sum()), *line[0], *line[-1], *line[len(line) // 2])
+    if key in _TREES:
+        return _TREES[key]
+    from scipy.spatial import cKDTree  # only here: a large polyline
+
+    segs = _Segments(line)
+    # Segments much longer than most would widen every search: measure those directly.
+    cut = max(4.0 * float(np.median(segs.half)), 1e-300)
+    short = np.flatnonzero(segs.half <= cut)
+    long = np.flatnonzero(segs.half > cut)
+    mid = segs.a[short] + 0.5 * segs.ab[short]
+    entry = (cKDTree(mid), segs, short, long, float(segs.half[short].max()) if len(short) else 0.0)
+    if len(_TREES) >= 4:
+        _TREES.pop(next(iter(_TREES)))
+    _TREES[key] = entry
+    return entry
+
+
+def _tree_distances(p: np.ndarray, line: np.ndarray) -> np.ndarray:
+    tree, segs, short, long, reach = _tree_for(line)
+    best = np.full(len(p), np.inf)
+    for start in range(0, len(long), max(1, BRUTE_FORCE_PAIRS // max(1, len(p)))):
+        chunk = long[start : start + max(1, BRUTE_FORCE_PAIRS // max(1, len(p)))]
+        best = np.minimum(best, _pair_d2(p[:, None, :], segs, chunk[None, :]).min(axis=1))
+    if len(short):
+        # An upper bound from the segment of the nearest midpoint, then every segment that
+        # can be closer: its midpoint lies within that distance plus the longest half.
+        _, nearest = tree.query(p)  # type: ignore[attr-defined]
+        best = np.minimum(best, _pair_d2(p, segs, short[nearest]))
+        radius = np.sqrt(best) * (1 + 1e-12) + reach * (1 + 1e-12) + 1e-300
+        step = max(1, BRUTE_FORCE_PAIRS // 64)
+        for start in range(0, len(p), step):
+            rows = slice(start, start + step)
+            hits = tree.query_ball_point(p[rows], radius[rows])  # type: ignore[attr-defined]
+            counts = np.fromiter((len(h) for h in hits), dtype=np.int64, count=len(hits))
+            if not counts.sum():
+                continue
+            owner = np.repeat(np.arange(start, start + len(hits)), counts)
+            cand = short[np.concatenate([np.asarray(h, dtype=np.int64) for h in hits if h])]
+            d2 = _pair_d2(p[owner], segs, cand)
+            np.minimum.at(best, owner, d2)
+    return np.sqrt(best)
 
 
 def shape_distance(predicted_um: np.ndarray, target_um: np.ndarray, robot_length_um: float) -> ShapeDistance:
