@@ -10,9 +10,16 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
+import time
 from collections.abc import Callable
 from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:  # Windows
+    fcntl = None  # type: ignore[assignment]
 
 
 def _read_umask() -> int:
@@ -56,10 +63,12 @@ def atomic_write_with(path: str | os.PathLike[str], writer: Callable[[str], obje
     writer raises, the temporary file is removed and ``path`` is untouched.
     """
     target = Path(path)
+    _remove_dead_temps(target)
     fd, tmp = tempfile.mkstemp(
         prefix=f".{target.stem}.", suffix=f".tmp{target.suffix}", dir=target.parent or "."
     )
-    os.close(fd)
+    if fcntl is not None:
+        fcntl.flock(fd, fcntl.LOCK_EX)  # "alive": a later writer of the same file leaves it alone
     try:
         # mkstemp makes the file private (0600); give it the mode a plain open() would.
         os.chmod(tmp, 0o666 & ~UMASK)
@@ -73,3 +82,38 @@ def atomic_write_with(path: str | os.PathLike[str], writer: Callable[[str], obje
         if isinstance(err, OSError) and err.filename in (None, tmp):
             err.filename = str(target)  # name the file the user asked for, not our temp
         raise
+    finally:
+        os.close(fd)
+
+
+DEAD_TEMP_AGE_S = 2.0
+"""A temporary file this old whose lock is free belongs to a writer that died."""
+
+
+def _remove_dead_temps(target: Path) -> None:
+    """Remove the temporary files of earlier writers of ``target`` that died (killed
+    mid-write): the names :func:`atomic_write_with` uses, unlocked, a few seconds old."""
+    if fcntl is None:
+        return  # no flock: a live writer's file cannot be told from a dead one's
+    folder = target.parent if str(target.parent) else Path(".")
+    pattern = re.compile(rf"\.{re.escape(target.stem)}\.[A-Za-z0-9_]{{8}}\.tmp{re.escape(target.suffix)}")
+    try:
+        names = [n for n in os.listdir(folder) if pattern.fullmatch(n)]
+    except OSError:
+        return
+    now = time.time()
+    for name in names:
+        path = folder / name
+        try:
+            fd = os.open(path, os.O_RDONLY)
+        except OSError:
+            continue
+        try:
+            if now - os.fstat(fd).st_mtime < DEAD_TEMP_AGE_S:
+                continue  # perhaps made a moment ago, not yet locked
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            os.unlink(path)
+        except OSError:
+            pass  # locked: its writer is alive
+        finally:
+            os.close(fd)

@@ -381,3 +381,27 @@ def test_written_files_get_the_umask_mode_without_touching_the_umask(
     atomic.atomic_write_text(tmp_path / "a.txt", "x")
     assert (tmp_path / "a.txt").stat().st_mode & 0o777 == 0o640
     assert main.main(["replay", str(FIG3B), "--out", str(tmp_path / "out"), "--engine", "plain"]) == 0
+
+
+@pytest.mark.skipif(os.name != "posix", reason="flock")
+def test_a_dead_writers_temporary_file_is_removed_by_the_next_write(tmp_path: Path) -> None:
+    import fcntl
+
+    from sim_core.atomic import atomic_write_text
+
+    dead, live, fresh = (tmp_path / f".new.{k}.tmp.json" for k in ("deadbeef", "alive123", "fresh123"))
+    for path in (dead, live, fresh):
+        path.write_text("{")
+    for path in (dead, live):
+        os.utime(path, (time.time() - 60, time.time() - 60))
+    other = tmp_path / ".other.deadbeef.tmp.json"  # another file's: not ours
+    other.write_text("{")
+    os.utime(other, (time.time() - 60, time.time() - 60))
+    fd = os.open(live, os.O_RDONLY)
+    fcntl.flock(fd, fcntl.LOCK_EX)  # a writer still at work
+    try:
+        atomic_write_text(tmp_path / "new.json", "{}\n")
+    finally:
+        os.close(fd)
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == sorted([live.name, fresh.name, other.name, "new.json"])
