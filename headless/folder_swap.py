@@ -300,6 +300,8 @@ def _carry_over(old: Path, new: Path, stale: re.Pattern[str] | None) -> None:
     stale outputs: after the swap, files the run does not write are still there."""
     for entry in os.scandir(old):
         target = new / entry.name
+        if IN_PLACE_PATTERN.fullmatch(entry.name):
+            continue  # another run's work folder, never part of a result
         if entry.is_dir(follow_symlinks=False):
             if not os.path.lexists(target):
                 os.mkdir(target)
