@@ -163,7 +163,20 @@ def recover(dest: Path) -> list[str]:
             for entry in sorted(os.listdir(dest)):
                 if IN_PLACE_PATTERN.fullmatch(entry) and os.path.isdir(dest / entry):
                     done += _recover_in_place(dest / entry, dest)
+                elif pattern.fullmatch(entry) and os.path.isdir(dest / entry):
+                    done += _remove_unlocked(dest / entry)  # left inside by versions before this one
     return done
+
+
+def _remove_unlocked(work: Path) -> list[str]:
+    fd = _try_lock(work)
+    if fd is None:
+        return []
+    try:
+        shutil.rmtree(work, ignore_errors=True)
+        return [f"removed the leftover {work.parent.name}/{work.name}"]
+    finally:
+        os.close(fd)
 
 
 def _read_journal(work: Path) -> dict[str, object] | None:

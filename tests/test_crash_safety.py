@@ -207,8 +207,13 @@ def test_a_dead_runs_leftover_beside_the_folder_is_removed(tmp_path: Path) -> No
     (dead / "new" / "result.json").write_text("half")
     also = tmp_path / ".outer.abcd1234.tmp"  # another folder's: not ours to touch
     also.mkdir()
-    assert folder_swap.recover(out) == ["removed the leftover .out.abcd1234.tmp"]
-    assert not dead.exists() and also.exists()
+    inside = out / ".out.efgh5678.tmp"  # where earlier versions staged when the parent was read-only
+    inside.mkdir()
+    assert folder_swap.recover(out) == [
+        "removed the leftover .out.abcd1234.tmp",
+        "removed the leftover out/.out.efgh5678.tmp",
+    ]
+    assert not dead.exists() and also.exists() and not inside.exists()
     assert (out / "result.json").read_text() == "old"
 
 
