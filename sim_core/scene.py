@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .atomic import atomic_write_text
 from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
 from .errors import InputError, ParamError, shown
@@ -127,8 +129,18 @@ def _push_to_dict(push: PushSpec) -> dict[str, Any]:
     return out
 
 
+COMPACT_ABOVE_POINTS = 10_000
+"""Scenes with more waypoints and polyline points than this are written without indent:
+JSON's indented writer is pure Python (seconds per 10^6 points) and triples the size."""
+
+
 def scene_to_json(scene: Scene) -> str:
-    """The scene as file text (JSON, two-space indent, trailing newline)."""
+    """The scene as file text (JSON, two-space indent, trailing newline; compact for
+    very large scenes, see :data:`COMPACT_ABOVE_POINTS`)."""
+    size = sum(len(r.polyline_um) for r in scene.robots)
+    size += sum(len(s.path_um) for p in scene.pushes for s in p.stress)
+    if size > COMPACT_ABOVE_POINTS:
+        return json.dumps(scene.to_dict(), separators=(",", ":")) + "\n"
     return json.dumps(scene.to_dict(), indent=2) + "\n"
 
 
@@ -275,7 +287,29 @@ class _Checker:
             raise self.fail(name, f"expected a list of points [[x_um, y_um], ...], got {_kind(value)}")
         if len(value) < minimum:
             raise self.fail(name, f"expected at least {minimum} point(s), got {len(value)}")
+        fast = _plain_points(value)
+        if fast is not None:
+            return fast
         return tuple(self.xy(p, f"{name}[{i}]") for i, p in enumerate(value))
+
+
+def _plain_points(value: list[Any]) -> tuple[tuple[float, float], ...] | None:
+    """The points of a long list in one pass when every one is a valid ``[x, y]`` (None
+    otherwise, and the point-by-point check then names the first bad one)."""
+    if len(value) < 64:
+        return None
+    number = (int, float)
+    if not all(
+        type(p) is list and len(p) == 2 and type(p[0]) in number and type(p[1]) in number for p in value
+    ):
+        return None
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (OverflowError, ValueError):
+        return None
+    if not (np.isfinite(arr).all() and np.abs(arr).max() <= MAX_COORDINATE_UM):
+        return None
+    return tuple(map(tuple, arr.tolist()))
 
 
 def _kind(value: Any) -> str:
@@ -511,7 +545,10 @@ def _push(
                 raise c.fail(
                     f"{fs}.path_steps", f"expected a list of {len(path)} step numbers, one per waypoint"
                 )
-            steps = tuple(c.integer(v, f"{fs}.path_steps[{j}]") for j, v in enumerate(ps))
+            if all(type(v) is int for v in ps) and min(ps) >= 0 and max(ps).bit_length() <= 62:
+                steps = tuple(ps)  # the common case in one pass (a tracked push of 10^6 rows)
+            else:
+                steps = tuple(c.integer(v, f"{fs}.path_steps[{j}]") for j, v in enumerate(ps))
             if any(b < a for a, b in itertools.pairwise(steps)):
                 raise c.fail(f"{fs}.path_steps", "expected non-decreasing step numbers")
         stress.append(StressSpec(robot=robot, path_um=path, index=index, near_um=near, path_steps=steps))

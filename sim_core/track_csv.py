@@ -12,14 +12,18 @@ column.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 
-from .csv_rows import column_index, data_rows, number
+import numpy as np
+
+from .csv_rows import PLAIN_NUMBER, column_index, data_rows, number
 from .errors import InputError
-from .params import MAX_TIME_S
+from .params import MAX_COORDINATE_UM, MAX_TIME_S
 from .userfile import read_user_text
 
 TRACK_COLUMNS = ("time_s", "x_um", "y_um")
+PLAIN_NUMBER_LINES = re.compile(rf"(?:(?:{PLAIN_NUMBER.pattern})\n)*(?:{PLAIN_NUMBER.pattern})")
 
 
 @dataclass(frozen=True)
@@ -46,6 +50,9 @@ def parse_track(text: str, where: str = "<track>") -> Track:
         )
     header_line, header = rows[0]
     col = column_index(where, header_line, header, TRACK_COLUMNS)
+    fast = _plain_track(rows[1:], col)
+    if fast is not None:
+        return fast
     times: list[float] = []
     points: list[tuple[float, float]] = []
     lines: list[int] = []
@@ -70,3 +77,26 @@ def parse_track(text: str, where: str = "<track>") -> Track:
             where, "rows", f"expected at least 2 tracked rows after the header, got {len(times)}"
         )
     return Track(tuple(times), tuple(points), tuple(lines))
+
+
+def _plain_track(rows: list[tuple[int, list[str]]], col: dict[str, int]) -> Track | None:
+    """The track in a few vectorised passes when every row is valid (None otherwise: the
+    row-by-row reader then names the first problem). Linear in the rows."""
+    if len(rows) < 2:
+        return None
+    try:
+        cells = {name: [row[k] for _, row in rows] for name, k in col.items()}
+    except IndexError:
+        return None
+    for values in cells.values():
+        if not PLAIN_NUMBER_LINES.fullmatch("\n".join(v.strip() for v in values)):
+            return None
+    t = np.array(list(map(float, cells["time_s"])))
+    xy = np.column_stack(
+        (np.array(list(map(float, cells["x_um"]))), np.array(list(map(float, cells["y_um"]))))
+    )
+    if not (np.isfinite(t).all() and np.isfinite(xy).all()):
+        return None
+    if np.abs(t).max() > MAX_TIME_S or np.abs(xy).max() > MAX_COORDINATE_UM or not (np.diff(t) > 0).all():
+        return None
+    return Track(tuple(t.tolist()), tuple(map(tuple, xy.tolist())), tuple(n for n, _ in rows))

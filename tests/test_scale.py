@@ -148,3 +148,68 @@ def test_the_input_size_cap_at_its_edge(tmp_path: Path, capsys: pytest.CaptureFi
     smaller = repr((size - 1) / 1e6)
     assert main.main(["--max-input-mb", smaller, "replay", str(FIG2A), "--out", out]) == 2
     assert f"expected a scene file (JSON) of at most {(size - 1) / 1e6:g} MB" in capsys.readouterr().err
+
+
+def _track_text(rows: int, bad_line: int | None = None, bad: str = "") -> str:
+    lines = ["time_s,x_um,y_um"]
+    for k in range(rows):
+        lines.append(f"{k * 0.5!r},{150 + k * 0.01!r},{10 + k * 0.02!r}")
+    if bad_line is not None:
+        lines[bad_line - 1] = bad
+    return "\n".join(lines) + "\n"
+
+
+def test_the_vectorised_track_reader_reads_what_the_row_reader_reads(monkeypatch: pytest.MonkeyPatch) -> None:
+    from sim_core import track_csv
+
+    text = _track_text(200) + "# a comment\n\n" + "100.5,1e2,-3.5E-1\n"
+    fast = track_csv.parse_track(text, "t.csv")
+    monkeypatch.setattr(track_csv, "_plain_track", lambda rows, col: None)
+    assert fast == track_csv.parse_track(text, "t.csv")
+    assert fast.lines[-1] == 204
+
+
+@pytest.mark.parametrize(
+    ("bad", "expected"),
+    [
+        ("50,1_000,3", "line 80, column x_um: expected a number, got '1_000'"),
+        ("50,nan,3", "line 80, column x_um: expected a finite number"),
+        ("1.0,150,3", "line 80, column time_s: expected time to increase"),
+        ("50,150", "line 80, column y_um: expected a number, found an empty field"),
+    ],
+)
+def test_a_bad_row_in_a_long_track_is_named_as_before(bad: str, expected: str) -> None:
+    from sim_core.track_csv import parse_track
+
+    with pytest.raises(InputError, match=expected.replace("(", r"\(")):
+        parse_track(_track_text(200, 80, bad), "t.csv")
+
+
+def test_long_point_lists_in_one_pass_check_every_point() -> None:
+    from sim_core.scene import scene_from_dict
+
+    data = json.loads(FIG2A.read_text())
+    data["pushes"][0]["stress"][0]["path_um"] = [[150 + k * 0.001, 60.0] for k in range(100)]
+    scene = scene_from_dict(data, "s.json")
+    assert scene.pushes[0].stress[0].path_um[99] == (150 + 99 * 0.001, 60.0)
+    field = r"pushes\[0\]\.stress\[0\]\.path_um\[70\]\[1\]: "
+    for bad, expected in ((True, "expected a number, got a bool"), (2e9, "expected a coordinate"), ("1", "")):
+        data["pushes"][0]["stress"][0]["path_um"][70] = [150.0, bad]
+        with pytest.raises(InputError, match=field + expected):
+            scene_from_dict(data, "s.json")
+
+
+def test_a_scene_with_many_waypoints_is_written_compact_and_loads_back(tmp_path: Path) -> None:
+    from sim_core.scene import COMPACT_ABOVE_POINTS, save_scene
+
+    data = json.loads(FIG2A.read_text())
+    data["pushes"][0]["stress"][0]["path_um"] = [
+        [150.0, 10 + k * 1e-3] for k in range(COMPACT_ABOVE_POINTS + 1)
+    ]
+    path = tmp_path / "big.json"
+    from sim_core.scene import scene_from_dict
+
+    scene = scene_from_dict(data, "big.json")
+    save_scene(scene, path)
+    assert path.read_text().count("\n") == 1
+    assert load_scene(path) == scene
