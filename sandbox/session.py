@@ -25,7 +25,7 @@ import numpy as np
 
 from sim_core.chain import ChainState
 from sim_core.params import ModelParams
-from sim_core.push import PushRun, PushSpec, StressSpec
+from sim_core.push import STATIONARY_REASONS, PushRun, PushSpec, StressSpec
 from sim_core.relax import RelaxFn
 from sim_core.roles import PASSIVE
 from sim_core.scene import Scene
@@ -361,7 +361,7 @@ class Session:
             return f"{what}, step {run.steps}"
         if self.history:
             last = self.history[-1]
-            word = "not converged" if last.reason == "step_limit" else "stationary"
+            word = "stationary" if last.reason in STATIONARY_REASONS else "not converged"
             return f"{word} after {last.steps} steps ({last.reason.replace('_', ' ')})"
         return "ready: drag a point"
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from .errors import InputError
 from .params import PARAM_NAMES, ModelParams, material_alpha
-from .push import PushSpec
+from .push import STATIONARY_REASONS, PushSpec
 from .runner import run_scene
 from .scene import Scene
 
@@ -57,7 +57,7 @@ class VariantResult:
     @property
     def converged(self) -> bool:
         """True if every push ended stationary."""
-        return all(r != "step_limit" for r in self.reasons)
+        return all(r in STATIONARY_REASONS for r in self.reasons)
 
 
 ProgressFn = Callable[[int, int], None]

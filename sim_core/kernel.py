@@ -1,4 +1,4 @@
-"""The compiled relaxation kernel (numba): the same sweep as ``relax_plain``, fast.
+"""The compiled relaxation kernels (numba): the same sweeps as ``relax_plain`` and ``relax_net_plain``, fast.
 
 :func:`relax_compiled` has the signature of :func:`sim_core.relax.relax_plain`
 and does, per visit of a point, the same floating-point operations in the
@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from .net import NetPlan, register_net_engine
 from .relax import SweepPlan, register_engine
 
 try:
@@ -194,6 +195,98 @@ def _sweep_args(
     )
 
 
+@_jit
+def _net_sweep(
+    positions: np.ndarray,
+    point: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    rest_left: np.ndarray,
+    limit_left: np.ndarray,
+    rest_right: np.ndarray,
+    limit_right: np.ndarray,
+    alpha: float,
+    substeps: int,
+) -> None:
+    # Statement for statement the loop body of sim_core.net.relax_net_plain: every pull
+    # reads the sub-step's starting positions, the moves are written after all pulls.
+    n = point.shape[0]
+    n_points = positions.shape[0]
+    for k in range(n):
+        if not (0 <= point[k] < n_points and -1 <= left[k] < n_points and -1 <= right[k] < n_points):
+            raise IndexError("net plan refers to a point outside the positions array")
+    new_x = np.empty(n)
+    new_y = np.empty(n)
+    for _ in range(substeps):
+        for k in range(n):
+            # Unsigned: indices were checked, so no negative-index wrap-around per access.
+            p = np.uint64(point[k])
+            px = positions[p, 0]
+            py = positions[p, 1]
+            fx = 0.0
+            fy = 0.0
+            a = left[k]
+            if a >= 0:
+                dx = positions[np.uint64(a), 0] - px
+                dy = positions[np.uint64(a), 1] - py
+                d = math.sqrt(dx * dx + dy * dy)
+                s = d - rest_left[k]
+                if s > limit_left[k]:
+                    f = s / d
+                    fx = fx + f * dx
+                    fy = fy + f * dy
+            b = right[k]
+            if b >= 0:
+                dx = positions[np.uint64(b), 0] - px
+                dy = positions[np.uint64(b), 1] - py
+                d = math.sqrt(dx * dx + dy * dy)
+                s = d - rest_right[k]
+                if s > limit_right[k]:
+                    f = s / d
+                    fx = fx + f * dx
+                    fy = fy + f * dy
+            new_x[k] = px + alpha * fx
+            new_y[k] = py + alpha * fy
+        for k in range(n):
+            p = np.uint64(point[k])
+            positions[p, 0] = new_x[k]
+            positions[p, 1] = new_y[k]
+
+
+def relax_net_compiled(
+    positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int, two_sided: bool = False
+) -> None:
+    """Run ``substeps`` net sub-steps of ``plan``, updating ``positions`` (P, 2, um) in place.
+
+    Same contract and bit-identical results as :func:`sim_core.net.relax_net_plain`
+    (``two_sided`` is ignored); arguments normalised as in :func:`relax_compiled`.
+    """
+    if len(plan) == 0:
+        return
+    work = positions
+    if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
+        work = np.ascontiguousarray(positions, dtype=np.float64).copy()
+    _net_sweep(*_net_args(work, plan, alpha, substeps))
+    if work is not positions:
+        positions[...] = work
+
+
+def _net_args(positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int) -> tuple[Any, ...]:
+    """The arguments of ``_net_sweep``, in its one type signature (the on-disk cache key)."""
+    return (
+        positions,
+        plan.point,
+        plan.left,
+        plan.right,
+        plan.rest_left,
+        plan.limit_left,
+        plan.rest_right,
+        plan.limit_right,
+        float(alpha),
+        int(substeps),
+    )
+
+
 def _tiny_plan() -> tuple[np.ndarray, SweepPlan]:
     """A three-point chain, stress point 0, in the canonical argument types."""
     positions = np.array([[0.0, 1.0], [5.0, 0.0], [10.0, 0.0]])
@@ -211,9 +304,25 @@ def _tiny_plan() -> tuple[np.ndarray, SweepPlan]:
     return positions, plan
 
 
-def _signature() -> tuple[object, ...]:
+def _tiny_net_plan(plan: SweepPlan) -> NetPlan:
+    """The tiny chain's plan as a net plan (same canonical argument types)."""
+    return NetPlan(
+        point=plan.point,
+        left=plan.inner,
+        right=plan.outer,
+        rest_left=plan.rest_inner,
+        rest_right=plan.rest_outer,
+        limit_left=plan.limit_inner,
+        limit_right=plan.limit_outer,
+    )
+
+
+def _signatures() -> list[tuple[Any, tuple[object, ...]]]:
+    """Each compiled function with its one argument signature."""
     positions, plan = _tiny_plan()
-    return tuple(numba.typeof(a) for a in _sweep_args(positions, plan, 0.5, 1, True))
+    sweep = tuple(numba.typeof(a) for a in _sweep_args(positions, plan, 0.5, 1, True))
+    net = tuple(numba.typeof(a) for a in _net_args(positions, _tiny_net_plan(plan), 0.5, 1))
+    return [(_sweep, sweep), (_net_sweep, net)]
 
 
 def compile_status() -> str:
@@ -227,17 +336,21 @@ def compile_status() -> str:
     """
     if numba is None:
         return "unavailable"
-    if _sweep.signatures:
+    if _sweep.signatures and _net_sweep.signatures:
         return "cached"
     try:
-        # numba's own FunctionCache: the index is {} when missing or stale (source changed),
-        # and the key holds the argument types and the CPU (name and features).
-        cache = _sweep._cache
-        index = cache._cache_file._load_index()
-        key = cache._index_key(_signature(), _sweep.targetctx.codegen())
+        for fn, signature in _signatures():
+            if fn.signatures:
+                continue
+            # numba's own FunctionCache: the index is {} when missing or stale (source changed),
+            # and the key holds the argument types and the CPU (name and features).
+            cache = fn._cache
+            index = cache._cache_file._load_index()
+            if cache._index_key(signature, fn.targetctx.codegen()) not in index:
+                return "needs-compile"
     except Exception:  # numba's private cache API changed: assume a compile
         return "needs-compile"
-    return "cached" if key in index else "needs-compile"
+    return "cached"
 
 
 def warm_up() -> None:
@@ -249,7 +362,9 @@ def warm_up() -> None:
         return
     positions, plan = _tiny_plan()
     relax_compiled(positions, plan, 0.5, 1, True)
+    relax_net_compiled(positions, _tiny_net_plan(plan), 0.5, 1)
 
 
 if numba is not None:
     register_engine("compiled", relax_compiled)
+    register_net_engine("compiled", relax_net_compiled)

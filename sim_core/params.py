@@ -11,15 +11,22 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
-READINGS = ("follow", "two-sided")
-"""The two readings of the paper's update rule (see docs/model.md):
+READINGS = ("follow", "two-sided", "net")
+"""The three readings of the paper's update rule (see docs/model.md):
 
 - ``follow``: each free point is pulled toward its inner neighbour only
   (the neighbour on the side of the stress point), as the paper's pseudocode
   does for point 1.
 - ``two-sided``: the literal equations ``jia``/``rRequation``: pulled toward
   the inner neighbour, then back toward the outer neighbour.
+- ``net``: the paper's resultant force ``F_i = F_(i-1,i) + F_(i+1,i)``: every
+  free point moves by alpha times the sum of its two springs' pulls, all
+  points at once from the sub-step's starting positions (Jacobi;
+  :mod:`sim_core.net`). Stable only for alpha <= 0.5.
 """
+
+NET_ALPHA_MAX = 0.5
+"""Largest alpha of the net reading (see :mod:`sim_core.net`)."""
 
 DEFAULT_SPEED_UM_PER_S = 25.0
 """Default stress-point speed. At dt = 0.1 s it moves the stress point
@@ -55,7 +62,7 @@ class ModelParams:
     """Parameters of one prediction run.
 
     Attributes:
-        reading: ``"follow"`` or ``"two-sided"``.
+        reading: ``"follow"``, ``"two-sided"`` or ``"net"``.
         rest_length_um: spacing of the mass points, um (paper: 5).
         alpha: relaxation factor per sub-step, dimensionless, 0 < alpha <= 1;
             the fraction of a spring's excess length removed by one pull.
@@ -96,6 +103,13 @@ class ModelParams:
                 return name, f"expected a finite number > 0, got {value!r}"
         if not _finite_number(self.alpha) or not 0 < self.alpha <= 1:
             return "alpha", f"expected 0 < alpha <= 1, got {self.alpha!r}"
+        if self.reading == "net" and self.alpha > NET_ALPHA_MAX:
+            return "alpha", (
+                f"expected alpha <= {NET_ALPHA_MAX:g} under reading net, got {self.alpha!r}: the net update "
+                f"amplifies the zig-zag mode by 1 - 4*alpha = {1 - 4 * self.alpha:.3g} per sub-step, so the "
+                f"chain would explode; lower alpha, or use more substeps with a smaller alpha "
+                f"(2N substeps at alpha/2 give nearly the shape of N at alpha, docs/model.md)"
+            )
         if not _finite_number(self.threshold) or self.threshold < 0:
             return "threshold", f"expected a finite number >= 0, got {self.threshold!r}"
         for name in ("substeps", "max_steps"):

@@ -17,6 +17,12 @@ first time step after which
    (``"fixed_point"``, where the two-sided reading settles), or
 3. the push has taken ``max_steps`` time steps (``"step_limit"``:
    reported as not converged).
+
+At any step, a relaxation that leaves a coordinate that is not finite or
+beyond :data:`DIVERGED_UM` ends the push at once as ``"diverged"`` (not
+converged), with the positions of the step before: a kernel never hands
+NaN or inf to a caller. No validated scene reaches it (the net reading's
+unstable alphas are refused); it guards against unforeseen cases.
 """
 
 from __future__ import annotations
@@ -30,11 +36,16 @@ import numpy as np
 from .chain import ChainState
 from .params import ModelParams
 from .path import StressPath
+from .net import build_net_plan, get_net_engine
 from .relax import RelaxFn, build_plan, get_engine
 from .roles import ROLE_NAMES, classify
 
-STOP_REASONS = ("within_threshold", "fixed_point", "step_limit")
+STOP_REASONS = ("within_threshold", "fixed_point", "step_limit", "diverged")
 STATIONARY_REASONS = ("within_threshold", "fixed_point")
+
+DIVERGED_UM = 1e12
+"""A coordinate beyond this (1000 x the largest accepted input coordinate) means the
+relaxation diverged: the model only ever pulls points toward others."""
 
 
 @dataclass(frozen=True)
@@ -141,8 +152,12 @@ class PushRun:
         self.params = params
         self.stress = tuple(int(s) for s in stress)
         self.paths = [StressPath(state.positions[s], params.step_length_um) for s in self.stress]
-        self.plan, self.robots = build_plan(state, self.stress, params.threshold, two_sided=params.two_sided)
-        self.relax = get_engine(engine) if isinstance(engine, str) else engine
+        if params.reading == "net":
+            self.plan, self.robots = build_net_plan(state, self.stress, params.threshold)
+            self.relax = get_net_engine(engine) if isinstance(engine, str) else engine
+        else:
+            self.plan, self.robots = build_plan(state, self.stress, params.threshold, two_sided=params.two_sided)
+            self.relax = get_engine(engine) if isinstance(engine, str) else engine
         self.start = state.positions.copy()
         self.steps = 0
         self.reason: str | None = None
@@ -210,6 +225,12 @@ class PushRun:
         # sqrt of the largest square (sqrt is monotonic: the same value as the largest
         # distance), column by column: 6x faster than a row-wise sum on 10,000 points.
         self.last_move_um = math.sqrt(float((dx * dx + dy * dy).max()))
+        if not self.last_move_um <= DIVERGED_UM or not float(np.abs(pos).max()) <= DIVERGED_UM:
+            # NaN fails both comparisons. Hand back the last finite state, never NaN or inf.
+            pos[...] = before
+            self.last_move_um = 0.0
+            self.reason = "diverged"
+            return
         if self.frames is not None:
             self.frames.append(pos.copy())
         if self.on_frame is not None:
