@@ -40,7 +40,14 @@ from .chain import ChainState, RobotSlice
 from .params import NET_ALPHA_MAX
 from .relax import RelaxFn
 
-__all__ = ["NET_ALPHA_MAX", "NetPlan", "build_net_plan", "get_net_engine", "register_net_engine", "relax_net_plain"]
+__all__ = [
+    "NET_ALPHA_MAX",
+    "NetPlan",
+    "build_net_plan",
+    "get_net_engine",
+    "register_net_engine",
+    "relax_net_plain",
+]
 
 
 @dataclass(frozen=True)

@@ -34,9 +34,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .chain import ChainState
+from .net import build_net_plan, get_net_engine
 from .params import ModelParams
 from .path import StressPath
-from .net import build_net_plan, get_net_engine
 from .relax import RelaxFn, build_plan, get_engine
 from .roles import ROLE_NAMES, classify
 
@@ -156,7 +156,8 @@ class PushRun:
             self.plan, self.robots = build_net_plan(state, self.stress, params.threshold)
             self.relax = get_net_engine(engine) if isinstance(engine, str) else engine
         else:
-            self.plan, self.robots = build_plan(state, self.stress, params.threshold, two_sided=params.two_sided)
+            two = params.two_sided
+            self.plan, self.robots = build_plan(state, self.stress, params.threshold, two_sided=two)
             self.relax = get_engine(engine) if isinstance(engine, str) else engine
         self.start = state.positions.copy()
         self.steps = 0
