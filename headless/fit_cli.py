@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from sim_core.errors import InputError
+from sim_core.params import READINGS
 from sim_core.metrics import ShapeDistance
 
 WHERE = "command line"
@@ -57,7 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     parser.add_argument("--fit-rest-length", action="store_true", help="fit the rest length too")
     parser.add_argument(
-        "--reading", choices=("follow", "two-sided"), help="fit under this reading only (default: try both)"
+        "--reading", choices=READINGS, help="fit under this reading only (default: try every reading)"
     )
     parser.add_argument(
         "--evaluations", type=int, default=120, metavar="N", help="simplex budget per reading (default 120)"

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.errors import InputError
+from sim_core.params import READINGS
 from sim_core.scene import Scene
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -74,7 +75,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "write --region=-10,0,50,200 when XMIN is negative",
     )
     parser.add_argument(
-        "--reading", choices=("follow", "two-sided"), help="model reading to plan with (default: the scene's)"
+        "--reading", choices=READINGS, help="model reading to plan with (default: the scene's)"
     )
     parser.add_argument(
         "--evaluations",

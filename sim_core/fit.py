@@ -37,7 +37,7 @@ from scipy.optimize import minimize
 
 from .errors import InputError
 from .metrics import ShapeDistance, scene_distance
-from .params import READINGS, ModelParams
+from .params import NET_ALPHA_MAX, READINGS, ModelParams
 from .plan import robot_lengths
 from .runner import run_scene
 from .scene import Scene
@@ -197,7 +197,8 @@ def fit(
     bounds = dict(BOUNDS)
     bounds["rest_length_um"] = (0.5 * rest0, 2.0 * rest0)
     lo = np.array([bounds[n][0] for n in names])
-    hi = np.array([bounds[n][1] for n in names])
+    hi_all = np.array([bounds[n][1] for n in names])
+    hi = hi_all
 
     def params_of(x: np.ndarray, reading: str) -> ModelParams:
         x = np.clip(x, lo, hi)
@@ -207,6 +208,11 @@ def fit(
     fits = []
     for reading in readings:
         start_count = model.count
+        # The net reading is unstable for alpha > NET_ALPHA_MAX (sim_core.net), so its search
+        # stops there; params_of and everything below read this reading's ``hi``.
+        hi = hi_all.copy()
+        if reading == "net":
+            hi[0] = min(hi[0], NET_ALPHA_MAX)
 
         def objective(x: np.ndarray, reading: str = reading) -> float:
             value = model.run(params_of(np.asarray(x), reading))[0]
@@ -214,7 +220,7 @@ def fit(
                 progress(model.count, value)
             return value
 
-        grids = [ALPHA_GRID, THRESHOLD_GRID] + (
+        grids = [tuple(a for a in ALPHA_GRID if a <= hi[0]), THRESHOLD_GRID] + (
             [tuple(f * rest0 for f in REST_GRID_FACTORS)] if fit_rest_length else []
         )
         best_x, best_v = None, math.inf
