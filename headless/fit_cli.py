@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from sim_core.errors import InputError
-from sim_core.params import READINGS
 from sim_core.metrics import ShapeDistance
+from sim_core.params import READINGS
 
 WHERE = "command line"
 
