@@ -30,11 +30,12 @@ import numpy as np
 from sim_core.atomic import atomic_write_text
 from sim_core.batch import VariantResult, default_workers, param_variants, run_variants
 from sim_core.errors import InputError
-from sim_core.params import PARAM_NAMES
+from sim_core.params import PARAM_NAMES, READINGS
 from sim_core.scene import Scene, load_scene, scene_from_dict
 
 INT_PARAMS = ("substeps", "max_steps")
-SWEEPABLE = tuple(n for n in PARAM_NAMES if n != "reading")
+SWEEPABLE = PARAM_NAMES
+"""Every model parameter; ``reading`` takes a list of names (``reading=follow,net``)."""
 MAX_VARIANTS = 100_000
 """More variants than this is almost surely a typo in COUNT (and would fill memory)."""
 MAX_POINTS = 2_000_000
@@ -47,7 +48,7 @@ class ParamRange:
 
     text: str
     name: str
-    values: tuple[float | int, ...]
+    values: tuple[float | int | str, ...]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -58,7 +59,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         required=True,
         metavar="NAME=START:STOP:COUNT",
         help=f"a model parameter and COUNT evenly spaced values, ends included; repeat for a grid. "
-        f"NAME is one of {', '.join(SWEEPABLE)}",
+        f"NAME is one of {', '.join(SWEEPABLE)}; the reading takes names: reading=NAME,NAME (e.g. "
+        f"reading={','.join(READINGS)})",
     )
     parser.add_argument(
         "--out", required=True, metavar="DIR", help="folder for shapes.csv, sweep.json, overlay.png"
@@ -77,6 +79,8 @@ def parse_param(text: str) -> ParamRange:
         raise InputError(where, "", "expected NAME=START:STOP:COUNT")
     if name not in SWEEPABLE:
         raise InputError(where, "NAME", f"expected one of {', '.join(SWEEPABLE)}, got {name!r}")
+    if name == "reading":
+        return _parse_readings(text, where, spec)
     parts = spec.split(":")
     if len(parts) != 3:
         raise InputError(where, "", "expected NAME=START:STOP:COUNT (three values after '=')")
@@ -112,6 +116,17 @@ def parse_param(text: str) -> ParamRange:
     return ParamRange(text=text, name=name, values=tuple(values))
 
 
+def _parse_readings(text: str, where: str, spec: str) -> ParamRange:
+    """``reading=NAME,NAME,...``: distinct reading names, in the order given."""
+    names = [n.strip() for n in spec.split(",")]
+    for n in names:
+        if n not in READINGS:
+            raise InputError(where, "reading", f"expected names from {', '.join(READINGS)}, got {n!r}")
+    if len(set(names)) != len(names):
+        raise InputError(where, "reading", "expected each reading once")
+    return ParamRange(text=text, name="reading", values=tuple(names))
+
+
 def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
     """Every value must be valid for the model on this scene (one-line error otherwise).
 
@@ -139,7 +154,7 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
                     ) from None
 
 
-def build_grid(ranges: list[ParamRange]) -> list[dict[str, float | int]]:
+def build_grid(ranges: list[ParamRange]) -> list[dict[str, float | int | str]]:
     """The product of the ranges, the first ``--param`` varying slowest."""
     total = math.prod(len(r.values) for r in ranges)
     if total > MAX_VARIANTS:
@@ -191,11 +206,11 @@ class ProgressBar:
             self.stream.flush()
 
 
-def _num(v: float | int) -> str:
+def _num(v: float | int | str) -> str:
     return repr(v) if isinstance(v, float) else str(v)
 
 
-def shapes_csv(grid: list[dict[str, float | int]], results: list[VariantResult]) -> str:
+def shapes_csv(grid: list[dict[str, float | int | str]], results: list[VariantResult]) -> str:
     """One row per point of every variant's final shape."""
     names = list(grid[0]) if grid else []
     lines = [",".join(["variant", *names, "robot", "point", "x_um", "y_um"])]
@@ -214,7 +229,10 @@ def _csv_cell(text: str) -> str:
 
 
 def sweep_json(
-    scene: Scene, ranges: list[ParamRange], grid: list[dict[str, float | int]], results: list[VariantResult]
+    scene: Scene,
+    ranges: list[ParamRange],
+    grid: list[dict[str, float | int | str]],
+    results: list[VariantResult],
 ) -> str:
     """The grid and every variant's outcome as JSON text."""
     doc: dict[str, Any] = {

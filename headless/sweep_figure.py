@@ -81,17 +81,26 @@ def _layout(rest: Sequence[str], combos: list[tuple[float, ...]], aspect: float)
 def overlay_figure(
     initial: Mapping[str, np.ndarray],
     finals: Sequence[Mapping[str, np.ndarray]],
-    grid: Sequence[Mapping[str, float]],
+    grid: Sequence[Mapping[str, float | str]],
     names: Sequence[str],
     title: str,
 ) -> Figure:
     """Build the figure.
 
     ``initial``: (n, 2) points per robot before the pushes, um; ``finals``: the
-    same per variant; ``grid``: each variant's swept values; ``names``: the
-    swept parameters in order (the first one colours the lines).
+    same per variant; ``grid``: each variant's swept values (numbers, or reading
+    names); ``names``: the swept parameters in order (the first one colours
+    the lines).
     """
     first, rest = names[0], list(names[1:])
+    # A swept reading takes names, not numbers: it is coloured and ordered by its position
+    # in the sweep, and labelled by name.
+    categories = {n: _categories(grid, n) for n in names}
+    grid = [{n: categories[n].index(g[n]) if categories[n] else g[n] for n in names} for g in grid]
+
+    def show(name: str, value: float) -> str:
+        return categories[name][int(value)] if categories[name] else _fmt(value)
+
     values = sorted({float(g[first]) for g in grid})
     combos = sorted({tuple(float(g[n]) for n in rest) for g in grid})
     every = np.concatenate([*initial.values(), *(p for f in finals for p in f.values())])
@@ -124,7 +133,7 @@ def overlay_figure(
         )
         ax.set_xlim(lo_xy[0], hi_xy[0])
         ax.set_ylim(lo_xy[1], hi_xy[1])
-        sub = "" if combo is None else ", ".join(f"{k} = {_fmt(v)}" for k, v in zip(rest, combo))
+        sub = "" if combo is None else ", ".join(f"{k} = {show(k, v)}" for k, v in zip(rest, combo))
         if combo is None and rest:
             sub = f"all values of {', '.join(rest)} overlaid"
         ax.set_title(sub, fontsize=font)
@@ -141,7 +150,7 @@ def overlay_figure(
             ax.set_xlabel(f"x ({UM_LABEL})", fontsize=font)
     initial_handle = Line2D([], [], **INITIAL, label="initial shape")
     if legend:
-        text = _labels(values)
+        text = {v: show(first, v) for v in values} if categories[first] else _labels(values)
         handles = [
             Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=f"{first} = {text[v]}") for v in values
         ]
@@ -161,6 +170,18 @@ def overlay_figure(
     )
     fig.suptitle(title, fontsize=12)
     return fig
+
+
+def _categories(grid: Sequence[Mapping[str, object]], name: str) -> list[str] | None:
+    """The names a non-numeric parameter takes, in sweep order; None for a number."""
+    seen: list[str] = []
+    for g in grid:
+        v = g[name]
+        if not isinstance(v, str):
+            return None
+        if v not in seen:
+            seen.append(v)
+    return seen
 
 
 def _widths(values: Sequence[float]) -> dict[float, float]:
