@@ -14,8 +14,13 @@ update order, so no stress regions and no return sweeps: pins and several
 stress points need nothing special.
 
 Stability: on a straight chain the update multiplies the zig-zag mode (every
-other point displaced the opposite way) by ``1 - 4 * alpha``, so for
-``alpha > 0.5`` it grows from sub-step to sub-step and the chain explodes.
+other point displaced the opposite way) by ``1 - 4 * alpha`` along the chain
+and by ``1 - 4 * alpha * (d - l) / d`` across it, so for ``alpha > 0.5`` the
+update overshoots and kinks grow from sub-step to sub-step. Along the chain
+the tension-only deadband caps that growth (a spring that goes slack stops
+pulling: the paper's scenes still end within the deadband at alpha 0.9);
+across a taut chain (``d > 2.25 l`` at alpha 0.9) nothing caps it and the
+coordinates run off to infinity (``tests/test_net.py``).
 :class:`sim_core.params.ModelParams` refuses ``net`` with ``alpha > 0.5``
 (:data:`NET_ALPHA_MAX`); ``N`` sub-steps at ``alpha`` are close to ``2N`` at
 ``alpha / 2`` (docs/model.md gives the measured distance), which is the way

@@ -106,9 +106,11 @@ class ModelParams:
         if self.reading == "net" and self.alpha > NET_ALPHA_MAX:
             return "alpha", (
                 f"expected alpha <= {NET_ALPHA_MAX:g} under reading net, got {self.alpha!r}: the net update "
-                f"amplifies the zig-zag mode by 1 - 4*alpha = {1 - 4 * self.alpha:.3g} per sub-step, so the "
-                f"chain would explode; lower alpha, or use more substeps with a smaller alpha "
-                f"(2N substeps at alpha/2 give nearly the shape of N at alpha, docs/model.md)"
+                f"amplifies the zig-zag mode by 1 - 4*alpha = {1 - 4 * self.alpha:.3g} per sub-step "
+                f"(|.| > 1: it overshoots, and a taut chain's kinks grow without bound); "
+                f"lower alpha, or use 2N "
+                f"substeps at alpha/2 instead of N at alpha (the same shape to within the deadband "
+                f"on Fig. 2A, docs/model.md)"
             )
         if not _finite_number(self.threshold) or self.threshold < 0:
             return "threshold", f"expected a finite number >= 0, got {self.threshold!r}"

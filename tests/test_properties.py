@@ -36,10 +36,12 @@ def polylines(draw, max_vertices: int = 5) -> list[tuple[float, float]]:
 
 @st.composite
 def model_params(draw, reading=None, threshold=None) -> ModelParams:
+    reading = draw(st.sampled_from(READINGS)) if reading is None else reading
     return ModelParams(
-        reading=draw(st.sampled_from(READINGS)) if reading is None else reading,
+        reading=reading,
         rest_length_um=draw(st.floats(2.0, 15.0)),
-        alpha=draw(st.floats(0.05, 1.0)),
+        # net refuses alpha > 0.5 (its zig-zag mode grows; tests/test_net.py)
+        alpha=draw(st.floats(0.05, 0.5 if reading == "net" else 1.0)),
         threshold=draw(st.sampled_from([0.0, 0.01, 0.05, 0.3])) if threshold is None else threshold,
         substeps=draw(st.integers(1, 12)),
         speed_um_per_s=draw(st.floats(1.0, 100.0)),
