@@ -494,3 +494,141 @@ def test_follow_pin_holds_the_chain_back():
     assert reasons == {"follow": "within_threshold", "two-sided": "fixed_point"}
     assert longest["follow"] <= 5.25
     assert longest["two-sided"] == pytest.approx(25.09, abs=0.01)
+
+
+# ---- the net reading (sim_core/net.py): every claim, measured
+#
+# fig2b-alpha-0.9 cannot run under net (alpha > 0.5 is refused); 2B uses alpha 0.2 and 0.5, and
+# 20 sub-steps at 0.45 for the 0.9 scene's "N at alpha = 2N at alpha / 2" stand-in.
+
+NET_SCENES = tuple(p.stem for p in sorted(SCENES.glob("*.json")) if p.stem != "fig2b-alpha-0.9")
+
+
+def test_net_refuses_the_alpha_09_scene():
+    with pytest.raises(ValueError, match="under reading net"):
+        scene("fig2b-alpha-0.9", "net")
+
+
+def test_net_no_point_farther_than_stress_point_at_any_end_or_frame():
+    """Holds: at the end of every push of every scene and in every frame (no exceptions at all)."""
+    for name in NET_SCENES:
+        for k, push in enumerate(run(name, "net").pushes):
+            s = list(push.stress)
+            for frame in [*push.frames, push.final]:
+                d = frame - push.start
+                disp = np.hypot(d[:, 0], d[:, 1])
+                assert disp.max() <= disp[s].max() + 1e-9, (name, k)
+
+
+def test_net_displacement_falls_with_distance():
+    """Holds: largest rise 0 (fig2a)."""
+    push = run("fig2a", "net").pushes[0]
+    assert largest_rise_um(push.displacement_um, push.stress[0]) <= 1e-9
+
+
+def test_net_displacement_roughly_exponential():
+    """Holds: R^2 0.963 over the 23 active points, decay 0.0156 /um; a straight line fits worse (0.879)."""
+    result = run("fig2a", "net")
+    active = result.pushes[0].roles == ACTIVE
+    x = arc_distance_um(result)[active]
+    disp = result.pushes[0].displacement_um[active]
+    slope, r2 = fit_r2(x, np.log(disp))
+    assert slope < 0 and r2 >= 0.95
+    assert int(active.sum()) == 23
+    assert (slope, r2) == pytest.approx((-0.0156, 0.9625), abs=0.0005)
+    assert fit_r2(x, disp)[1] == pytest.approx(0.879, abs=0.001)
+
+
+def test_net_growth_with_travel_holds_between_stationary_ends():
+    """Holds for pushes of 10..50 um run to stationary: 5, 10, 15, 20, 23 active points; mean passive
+    displacement 0.13, 0.96, 2.90, 5.54, 8.70 um (the passive points drift together)."""
+    counts, passive_mean, _ = _travel_series("net")
+    assert counts == [5, 10, 15, 20, 23]
+    assert all(b > a for a, b in itertools.pairwise(passive_mean)), passive_mean
+    assert passive_mean[-1] == pytest.approx(8.70, abs=0.01)
+
+
+def test_net_growth_within_one_push_does_not_hold():
+    """Does not hold in the frames of the one 50 um push (the chain is still relaxing there):
+    8, 12, 12, 20, 18 active points at 10 ... 50 um of travel."""
+    result = run("fig2a", "net")
+    push = result.pushes[0]
+    counts = []
+    for travel in TRAVELS_UM:
+        frame = push.frames[int(travel / 2.5) - 1]
+        roles, _ = classify(result.state, push.start, frame, push.stress, 0.05)
+        counts.append(int((roles == ACTIVE).sum()))
+    assert counts == [8, 12, 12, 20, 18]
+
+
+def test_net_fig2b_softer_spring_more_curvature_does_not_hold():
+    """Does not hold, flat: peak curvature 0.00888, 0.00909 /um for alpha 0.2, 0.5 (and 0.9 is refused;
+    its stand-in, 20 sub-steps at 0.45, gives the same 0.009 /um): no force is left in a chain within
+    the deadband, so alpha only shapes the path the relaxation took."""
+    k = _peak_curvatures("fig2b-alpha-", (0.2, 0.5), "net")
+    assert k == pytest.approx([0.00888, 0.00909], abs=0.00002)
+    stand_in = scene("fig2b-alpha-0.5", "net")
+    stand_in = stand_in.with_params(stand_in.params.with_changes(alpha=0.45, substeps=20))
+    k09 = peak_curvature_per_um(run_scene(stand_in).state.positions)
+    assert abs(k09 - k[1]) / k[1] < 0.15
+    assert not k[0] > k[1]
+
+
+def test_net_fig2c_longer_rest_length_coarser():
+    """Holds: 29, 15, 11 points; largest joint angle 2.7, 5.7, 8.6 degrees."""
+    assert [len(run(f"fig2c-rest-{r}", "net").state.positions) for r in RESTS] == [29, 15, 11]
+    assert _joint_angles("net") == pytest.approx([2.72, 5.70, 8.63], abs=0.01)
+
+
+def test_net_fig2c_longer_rest_length_softer_looking():
+    """Holds, weakly: peak curvature 0.00909, 0.00956, 0.00970 /um rises with l (7 % over l = 5 .. 15)."""
+    k = _peak_curvatures("fig2c-rest-", RESTS, "net")
+    assert k[0] < k[1] < k[2]
+    assert k == pytest.approx([0.00909, 0.00956, 0.00970], abs=0.00002)
+
+
+def test_net_fig2d_larger_threshold_fewer_active_points():
+    """Holds: 19, 14, 11 active points."""
+    assert [active_count(run(f"fig2d-threshold-{t}", "net")) for t in THRESHOLDS] == [19, 14, 11]
+
+
+def test_net_fig3b_waves_independent_does_not_hold():
+    """Does not hold: b's push leaves a alone (0.00 um), but c's push drags a and b by 1.50 um each."""
+    drags = _wave_drags_3b("net")
+    assert drags == pytest.approx([0.0, 1.497, 1.497], abs=0.002)
+    assert max(drags) > DEADBAND_UM
+
+
+@pytest.mark.parametrize(
+    ("c_end_y", "documented"),
+    [(5.0, (3.84, 5.93)), (2.7, (5.54, 7.67))],
+    ids=["scene-c-to-5", "paper-c-to-2.7"],
+)
+def test_net_fig3c_push_at_c_drags_peaks(c_end_y, documented):
+    """Holds: c's push drags a and b downward by 3.8 and 5.9 um (5.5 and 7.7 um with c to 2.7)."""
+    a, b = drags_um(fig3c_with_c_end("net", c_end_y), 2, (A3C, B3C))
+    for v in (a, b):
+        assert np.hypot(*v) > DEADBAND_UM and v[1] < -DEADBAND_UM, v
+    assert (np.hypot(*a), np.hypot(*b)) == pytest.approx(documented, abs=0.01)
+
+
+def test_net_fig3c_c_ends_on_its_path():
+    assert tuple(run("fig3c", "net").state.positions[C3C]) == (149.0, 5.0)
+
+
+def test_net_letters_u_p_k_documented():
+    """U: within the deadband (longest spring 5.25 um), no return sweep needed. P: the foot stays at
+    (0, 0) and the bowl spans x = 0 .. 17.8 um (the target's is 40 um). K: the right robot's ends are
+    drawn to (66.4, 54.3) and (71.2, 125.7); the left robot does not move."""
+    u = run("fig4b-U", "net")
+    assert u.pushes[0].reason == "within_threshold"
+    assert float(np.nanmax(u.state.spring_lengths())) <= 5.25
+    p = run("fig4b-P", "net")
+    assert p.pushes[0].reason == "within_threshold"
+    assert tuple(p.state.positions[0]) == (0.0, 0.0)
+    assert float(p.state.positions[:, 0].max()) == pytest.approx(17.77, abs=0.01)
+    k = run("fig4b-K", "net")
+    right = k.state.points("right")
+    assert np.abs(np.array([right[0], right[-1]]) - [[66.36, 54.32], [71.23, 125.66]]).max() < 0.01
+    left = k.state.robot("left")
+    assert np.array_equal(k.state.points("left"), k.initial[left.start : left.stop])
