@@ -147,8 +147,45 @@ def main() -> None:
             f"{fast.visits / fast.kernel_s / 1e6:>15.0f} {slow.visits / slow.kernel_s / 1e6:>9.2f} "
             f"{peak:>7.1f} {diff:>11.1e}"
         )
+    net_rows(kernel, quick=args.quick)
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
     print(f"\npeak resident size of this process: {rss_mb:.0f} MB (Python, NumPy, numba, LLVM included)")
+
+
+def as_net(scene: Scene) -> Scene:
+    return scene.with_params(scene.params.with_changes(reading="net"))
+
+
+def net_rows(kernel: object, quick: bool) -> None:
+    """The net reading (sim_core/net.py): time steps to stationary and visits per second."""
+    from sim_core.net import relax_net_plain
+
+    scenes = [
+        ("Fig. 2A (140 um)", as_net(load_scene("assets/scenes/fig2a.json"))),
+        ("Fig. 3C (285 um)", as_net(load_scene("assets/scenes/fig3c.json"))),
+        ("3 mm robot", as_net(straight_robot_scene(600))),
+    ]
+    print("\nnet reading")
+    print(
+        f"{'scene':<17} {'points':>6} {'steps per push':>22} {'reasons':>18} {'visits':>10} "
+        f"{'comp M visits/s':>15} {'plain M/s':>9} {'kern x':>7} {'max diff um':>11}"
+    )
+    for label, scene in scenes:
+        fast, _, fast_pos = measure(scene, kernel.relax_net_compiled, repeats=5)
+        result = run_scene(scene)
+        steps = ",".join(str(p.steps) for p in result.pushes)
+        reasons = ",".join(sorted({p.reason for p in result.pushes}))
+        if quick and len(fast_pos) >= 600:
+            head = f"{label:<17} {len(fast_pos):>6} {steps:>22} {reasons:>18} {fast.visits:>10}"
+            print(f"{head} (plain skipped)")
+            continue
+        slow, _, slow_pos = measure(scene, relax_net_plain, repeats=2)
+        diff = float(np.abs(slow_pos - fast_pos).max())
+        print(
+            f"{label:<17} {len(fast_pos):>6} {steps:>22} {reasons:>18} {fast.visits:>10} "
+            f"{fast.visits / fast.kernel_s / 1e6:>15.0f} {slow.visits / slow.kernel_s / 1e6:>9.2f} "
+            f"{slow.kernel_s / fast.kernel_s:>7.0f} {diff:>11.1e}"
+        )
 
 
 if __name__ == "__main__":
