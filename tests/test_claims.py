@@ -1,4 +1,4 @@
-"""The paper's qualitative claims, checked on its own scenarios under both readings.
+"""The paper's qualitative claims, checked on its own scenarios under every reading.
 
 For every claim and reading a test either shows that the claim holds or pins
 down the measured (non-)behaviour that ``docs/model.md`` ("Claims table")
@@ -302,6 +302,44 @@ def test_fig2a_growth_within_one_push(reading, documented):
         assert max(passive_mean) == 0.0
 
 
+# ---- Fig. 2A: passive points move together toward the stress point
+
+
+def passive_drift(reading):
+    """Fig. 2A's passive points at the end: count, smallest displacement (um) and the smallest
+    component of displacement toward the stress point's final position (um)."""
+    push = run("fig2a", reading).pushes[0]
+    passive = np.flatnonzero(push.roles == PASSIVE)
+    u = push.final[passive] - push.start[passive]
+    toward = push.final[push.stress[0]] - push.start[passive]
+    toward /= np.hypot(toward[:, 0], toward[:, 1])[:, None]
+    along = (u * toward).sum(axis=1)
+    return len(passive), float(push.displacement_um[passive].min()), float(along.min())
+
+
+@pytest.mark.parametrize(
+    ("reading", "documented"),
+    [("follow", (13, 31.45, 28.88)), ("net", (4, 8.37, 7.88))],
+)
+def test_fig2a_passive_points_drift_together_toward_the_stress_point(reading, documented):
+    """Holds under follow and net: every passive point moves by more than the deadband, toward the
+    stress point (follow: 13 points, 31.5 .. 34.0 um, at least 28.9 um of it toward the stress point;
+    net: 4 points, 8.4 .. 9.0 um, at least 7.9 um toward it)."""
+    count, least, least_along = passive_drift(reading)
+    assert least > DEADBAND_UM and least_along > DEADBAND_UM
+    assert count == documented[0]
+    assert least == pytest.approx(documented[1], abs=0.01)
+    assert least_along == pytest.approx(documented[2], abs=0.01)
+
+
+def test_fig2a_passive_points_drift_two_sided_does_not_hold():
+    """Does not hold: the 21 passive points do not move at all."""
+    count, least, _ = passive_drift("two-sided")
+    assert count == 21
+    push = run("fig2a", "two-sided").pushes[0]
+    assert least == 0.0 and push.displacement_um[push.roles == PASSIVE].max() == 0.0
+
+
 # ---- Fig. 2B: softer spring, more curvature
 
 ALPHAS = (0.2, 0.5, 0.9)
@@ -386,6 +424,30 @@ def test_fig2d_larger_threshold_fewer_active_points_two_sided_does_not_hold():
     a = run("fig2d-threshold-20", "two-sided").state.positions
     b = run("fig2d-threshold-30", "two-sided").state.positions
     assert np.abs(a - b).max() < 1e-9
+
+
+def _threshold_joint_angles(reading):
+    return [largest_joint_angle_deg(run(f"fig2d-threshold-{t}", reading).state.positions) for t in THRESHOLDS]
+
+
+@pytest.mark.parametrize(
+    ("reading", "documented"),
+    [("follow", [14.04, 14.60, 14.81]), ("net", [3.39, 5.21, 7.00])],
+)
+def test_fig2d_smaller_threshold_smoother(reading, documented):
+    """Holds under follow (weakly: 5 %) and net: the largest joint angle (degrees) grows with the
+    threshold 10, 20, 30 %, each time by more than 0.1 degree, so the smaller threshold gives the
+    smoother shape."""
+    a = _threshold_joint_angles(reading)
+    assert a[1] - a[0] > 0.1 and a[2] - a[1] > 0.1
+    assert a == pytest.approx(documented, abs=0.01)
+
+
+def test_fig2d_smaller_threshold_smoother_two_sided_does_not_hold():
+    """Does not hold: 59.0, 63.4, 63.4 degrees (the 20 % and 30 % shapes are identical)."""
+    a = _threshold_joint_angles("two-sided")
+    assert abs(a[2] - a[1]) < 1e-6
+    assert a == pytest.approx([59.04, 63.43, 63.43], abs=0.01)
 
 
 # ---- Fig. 3: waves
