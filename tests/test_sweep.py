@@ -84,7 +84,7 @@ def test_sweep_command_writes_shapes_json_and_figure(tmp_path: Path) -> None:
     ("param", "says"),
     [
         ("speed=1:2:3", "NAME"),
-        ("reading=1:2:2", "NAME"),
+        ("reading=1:2:2", "expected names from follow, two-sided, net"),
         ("threshold=a:0.2:3", "START"),
         ("threshold=0.1:inf:3", "STOP"),
         ("threshold=0.1:0.2:0", "COUNT"),
