@@ -77,7 +77,7 @@ class ModelParams:
             than this in a whole time step (the two-sided fixed point).
     """
 
-    reading: str = "follow"
+    reading: str = "net"
     rest_length_um: float = 5.0
     alpha: float = 0.5
     threshold: float = 0.05

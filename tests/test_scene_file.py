@@ -47,7 +47,8 @@ def example():
 
 def test_issue_example_is_accepted_as_written(tmp_path):
     scene = load_scene(write(tmp_path, ISSUE_EXAMPLE))
-    assert scene.params == ModelParams()  # every value shown is the default
+    # every value shown is the default, except the reading: the example names follow, the default is net
+    assert scene.params == ModelParams(reading="follow")
     assert [r.name for r in scene.robots] == ["robot"]
     assert scene.robots[0].polyline_um == ((10.0, 10.0), (150.0, 10.0))
     first, second = scene.pushes
@@ -363,7 +364,8 @@ def test_shorter_last_spring_relaxes_to_its_own_rest_length():
     result = push.run()
     assert result.reason == "within_threshold"
     last = float(np.hypot(*(state.positions[3] - state.positions[2])))
-    assert 2.0 < last <= 2.0 * 1.05  # pulled to its own 2 um, not to 5 um
+    assert 2.0 <= last <= 2.0 * 1.05  # pulled to its own 2 um, not to 5 um
+    assert state.positions[3, 0] < 12.0 - 19.0  # and it was pulled: the end followed the 20 um drag
 
 
 def _replay(args, tmp_path):
