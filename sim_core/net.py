@@ -34,7 +34,6 @@ floating-point operations in the same order and registers itself here.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -128,59 +127,58 @@ def relax_net_plain(
     """Run ``substeps`` Jacobi sub-steps of ``plan``, updating ``positions`` (P, 2, um) in place.
 
     The reference implementation every faster net kernel is tested against.
-    ``two_sided`` is ignored (it is there so that every kernel has the
-    signature :data:`sim_core.relax.RelaxFn`).
+    Since every point of a sub-step reads the same starting positions, it is
+    written with NumPy arrays, one operation for all points at a time; per
+    point these are exactly the operations, in the order, of one scalar
+    visit (see :func:`_pull`), so the compiled kernel's scalar loop gives the
+    same bits. ``two_sided`` is ignored (it is there so that every kernel has
+    the signature :data:`sim_core.relax.RelaxFn`).
     """
     if len(plan) == 0:
         return
-    x = positions[:, 0].tolist()
-    y = positions[:, 1].tolist()
-    rows = list(
-        zip(
-            plan.point.tolist(),
-            plan.left.tolist(),
-            plan.right.tolist(),
-            plan.rest_left.tolist(),
-            plan.limit_left.tolist(),
-            plan.rest_right.tolist(),
-            plan.limit_right.tolist(),
-        )
-    )
-    sqrt = math.sqrt
-    new_x = [0.0] * len(rows)
-    new_y = [0.0] * len(rows)
+    point = plan.point
+    has_left = plan.left >= 0
+    has_right = plan.right >= 0
+    # A missing neighbour reads the point itself (distance 0); its pull is masked off.
+    left = np.where(has_left, plan.left, point)
+    right = np.where(has_right, plan.right, point)
+    x = positions[:, 0].copy()
+    y = positions[:, 1].copy()
     for _ in range(substeps):
-        # Every pull reads the positions at the start of the sub-step; the moves are written after.
-        for k, (p, a, b, la, lima, lb, limb) in enumerate(rows):
-            px = x[p]
-            py = y[p]
-            fx = 0.0
-            fy = 0.0
-            if a >= 0:
-                dx = x[a] - px
-                dy = y[a] - py
-                d = sqrt(dx * dx + dy * dy)
-                s = d - la
-                if s > lima:
-                    f = s / d
-                    fx = fx + f * dx
-                    fy = fy + f * dy
-            if b >= 0:
-                dx = x[b] - px
-                dy = y[b] - py
-                d = sqrt(dx * dx + dy * dy)
-                s = d - lb
-                if s > limb:
-                    f = s / d
-                    fx = fx + f * dx
-                    fy = fy + f * dy
-            new_x[k] = px + alpha * fx
-            new_y[k] = py + alpha * fy
-        for k, row in enumerate(rows):
-            x[row[0]] = new_x[k]
-            y[row[0]] = new_y[k]
+        px = x[point]
+        py = y[point]
+        lx, ly = _pull(x, y, px, py, left, has_left, plan.rest_left, plan.limit_left)
+        rx, ry = _pull(x, y, px, py, right, has_right, plan.rest_right, plan.limit_right)
+        # The scalar visit starts from fx = 0.0 and adds each pull that acts: 0.0 + l then + r.
+        # 0.0 + l is never -0.0, so adding a masked-off +0.0 for r leaves it as the scalar
+        # code leaves it; the first 0.0 + turns a -0.0 pull into +0.0 as the scalar code does.
+        fx = (0.0 + lx) + rx
+        fy = (0.0 + ly) + ry
+        x[point] = px + alpha * fx
+        y[point] = py + alpha * fy
     positions[:, 0] = x
     positions[:, 1] = y
+
+
+def _pull(
+    x: np.ndarray,
+    y: np.ndarray,
+    px: np.ndarray,
+    py: np.ndarray,
+    other: np.ndarray,
+    has: np.ndarray,
+    rest: np.ndarray,
+    limit: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each point's pull toward neighbour ``other`` (um), 0 where it has none or the spring is
+    within its deadband: ``(d - l) / d * (r_other - r)`` where ``d - l > limit``."""
+    dx = x[other] - px
+    dy = y[other] - py
+    d = np.sqrt(dx * dx + dy * dy)
+    s = d - rest
+    acts = has & (s > limit)
+    f = np.divide(s, d, out=np.zeros_like(s), where=acts)  # d > l > 0 wherever it acts
+    return np.where(acts, f * dx, 0.0), np.where(acts, f * dy, 0.0)
 
 
 _NET_ENGINES: dict[str, RelaxFn] = {"plain": relax_net_plain}
