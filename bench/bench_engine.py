@@ -147,7 +147,7 @@ def main() -> None:
             f"{fast.visits / fast.kernel_s / 1e6:>15.0f} {slow.visits / slow.kernel_s / 1e6:>9.2f} "
             f"{peak:>7.1f} {diff:>11.1e}"
         )
-    net_rows(kernel, quick=args.quick)
+    net_rows(kernel)
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
     print(f"\npeak resident size of this process: {rss_mb:.0f} MB (Python, NumPy, numba, LLVM included)")
 
@@ -156,8 +156,10 @@ def as_net(scene: Scene) -> Scene:
     return scene.with_params(scene.params.with_changes(reading="net"))
 
 
-def net_rows(kernel: object, quick: bool) -> None:
-    """The net reading (sim_core/net.py): time steps to stationary and visits per second."""
+def net_rows(kernel: object) -> None:
+    """The net reading (sim_core/net.py): time steps to stationary and visits per second.
+
+    Its plain kernel is NumPy (one array operation for all points), so it is run on every scene."""
     from sim_core.net import relax_net_plain
 
     scenes = [
@@ -175,10 +177,6 @@ def net_rows(kernel: object, quick: bool) -> None:
         result = run_scene(scene)
         steps = ",".join(str(p.steps) for p in result.pushes)
         reasons = ",".join(sorted({p.reason for p in result.pushes}))
-        if quick and len(fast_pos) >= 600:
-            head = f"{label:<17} {len(fast_pos):>6} {steps:>22} {reasons:>18} {fast.visits:>10}"
-            print(f"{head} (plain skipped)")
-            continue
         slow, _, slow_pos = measure(scene, relax_net_plain, repeats=2)
         diff = float(np.abs(slow_pos - fast_pos).max())
         print(
