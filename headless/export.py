@@ -45,7 +45,7 @@ def result_to_dict(result: SceneResult) -> dict[str, Any]:
     ``final_um`` (robot name -> [[x_um, y_um], ...] after the last push) and
     ``pushes``: per push in order ``label``, ``steps`` (time steps taken),
     ``stationary``, ``reason`` (within_threshold | fixed_point |
-    step_limit), ``stress`` and ``threshold_points`` (point references) and
+    step_limit | diverged), ``stress`` and ``threshold_points`` (point references) and
     ``roles`` (robot name -> role name per point at the push's end).
     """
     state = result.state
