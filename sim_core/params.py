@@ -64,7 +64,8 @@ class ModelParams:
     Attributes:
         reading: ``"follow"``, ``"two-sided"`` or ``"net"``.
         rest_length_um: spacing of the mass points, um (paper: 5).
-        alpha: relaxation factor per sub-step, dimensionless, 0 < alpha <= 1;
+        alpha: relaxation factor per sub-step, dimensionless, 0 < alpha <= 1
+            (<= 0.5 under ``net``);
             the fraction of a spring's excess length removed by one pull.
         threshold: deadband as a fraction of the rest length (paper: 0.05);
             a spring stretched by at most ``threshold * l`` exerts no pull.

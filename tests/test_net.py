@@ -272,6 +272,18 @@ def test_net_stationary_end_has_every_spring_within_the_deadband(case):
 
 
 @NET_SETTINGS
+@given(cases(reading="net", n_stress=(1, 3)))
+def test_net_points_stay_inside_the_box_of_start_and_paths(case):
+    """alpha <= 0.5 makes every move a convex combination of a point and its neighbours, so no
+    point leaves the bounding box of the start positions and the stress points' waypoints."""
+    _, result = case.run()
+    corners = np.vstack([result.start, *(np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in case.paths)])
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    for frame in [*result.frames, result.final]:
+        assert (frame >= lo).all() and (frame <= hi).all()
+
+
+@NET_SETTINGS
 @given(st.floats(min_value=0.5, max_value=1.0, exclude_min=True))
 def test_net_alpha_above_half_always_refused(alpha):
     with pytest.raises(ValueError, match="zig-zag"):
