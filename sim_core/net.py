@@ -29,7 +29,8 @@ to get the effect of a larger alpha.
 A :class:`NetPlan` lists one row per free point with its two neighbours
 (-1 where the robot ends). :func:`relax_net_plain` is the reference
 implementation; the compiled kernel (:mod:`sim_core.kernel`) does the same
-floating-point operations in the same order and registers itself here.
+floating-point operations in the same order. :func:`sim_core.engines.get_net_engine`
+picks one by name.
 """
 
 from __future__ import annotations
@@ -39,19 +40,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import relax
 from .chain import ChainState, RobotSlice
 from .params import NET_ALPHA_MAX
-from .relax import RelaxFn
 
-__all__ = [
-    "NET_ALPHA_MAX",
-    "NetPlan",
-    "build_net_plan",
-    "get_net_engine",
-    "register_net_engine",
-    "relax_net_plain",
-]
+__all__ = ["NET_ALPHA_MAX", "NetPlan", "build_net_plan", "relax_net_plain"]
 
 
 @dataclass(frozen=True)
@@ -179,26 +171,3 @@ def _pull(
     acts = has & (s > limit)
     f = np.divide(s, d, out=np.zeros_like(s), where=acts)  # d > l > 0 wherever it acts
     return np.where(acts, f * dx, 0.0), np.where(acts, f * dy, 0.0)
-
-
-_NET_ENGINES: dict[str, RelaxFn] = {"plain": relax_net_plain}
-
-
-def register_net_engine(name: str, fn: RelaxFn) -> None:
-    """Make a net kernel available by name (the compiled kernel registers itself)."""
-    _NET_ENGINES[name] = fn
-
-
-def get_net_engine(name: str = "auto") -> RelaxFn:
-    """The net kernel called ``name``; ``"auto"`` is the fastest one available.
-
-    Engine names are those of :func:`sim_core.relax.get_engine`; every engine
-    gives results bit-identical to ``"plain"`` (tested).
-    """
-    relax.get_engine(name)  # loads the compiled kernel when asked for; rejects unknown names
-    if name == "auto":
-        return _NET_ENGINES.get("compiled", relax_net_plain)
-    try:
-        return _NET_ENGINES[name]
-    except KeyError:
-        raise ValueError(f"unknown engine {name!r}; known: {', '.join(sorted(_NET_ENGINES))}") from None

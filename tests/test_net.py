@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from sim_core import InputError, load_scene, run_scene
 from sim_core.chain import ChainState, RobotSlice
-from sim_core.net import NET_ALPHA_MAX, build_net_plan, get_net_engine, relax_net_plain
+from sim_core.engines import get_net_engine
+from sim_core.net import NET_ALPHA_MAX, build_net_plan, relax_net_plain
 from sim_core.params import ModelParams
 from sim_core.push import PushRun
 from tests.conftest import SCENES
