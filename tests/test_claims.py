@@ -694,3 +694,14 @@ def test_net_letters_u_p_k_documented():
     assert np.abs(np.array([right[0], right[-1]]) - [[66.36, 54.32], [71.23, 125.66]]).max() < 0.01
     left = k.state.robot("left")
     assert np.array_equal(k.state.points("left"), k.initial[left.start : left.stop])
+
+
+def test_net_pin_holds_the_chain_back():
+    """Under net a pin pulls like any neighbour: the P with its foot pinned keeps the foot at (0, 0)
+    and ends within the deadband (longest spring 5.25 um, rest 5 um)."""
+    base = load_scene(SCENES / "fig4b-P.json")
+    pinned = dataclasses.replace(base, robots=(dataclasses.replace(base.robots[0], pinned=(0,)),))
+    result = run_scene(pinned.with_params(pinned.params.with_changes(reading="net")))
+    assert tuple(result.state.positions[0]) == (0.0, 0.0)
+    assert result.pushes[0].reason == "within_threshold"
+    assert float(np.nanmax(result.state.spring_lengths())) <= 5.25

@@ -1,4 +1,4 @@
-"""The sandbox's recording (no window): every shipped scene, both readings, replays exactly."""
+"""The sandbox's recording (no window): every shipped scene, every reading, replays exactly."""
 
 from __future__ import annotations
 
@@ -15,10 +15,12 @@ from tests.conftest import SCENES
 SCENE_FILES = sorted(SCENES.glob("*.json"))
 
 
-@pytest.mark.parametrize("reading", ["follow", "two-sided"])
+@pytest.mark.parametrize("reading", ["follow", "two-sided", "net"])
 @pytest.mark.parametrize("path", SCENE_FILES, ids=lambda p: p.stem)
 def test_live_push_on_every_scene_replays_bit_identically(path: Path, reading: str) -> None:
     scene = load_scene(path)
+    if reading == "net" and scene.params.alpha > 0.5:  # refused under net: its 2N-sub-step stand-in
+        scene = scene.with_params(scene.params.with_changes(alpha=scene.params.alpha / 2, substeps=20))
     scene = scene.with_params(scene.params.with_changes(reading=reading))
     s = Session(scene, engine="plain")
     free = np.flatnonzero(~s.state.pinned)
