@@ -1,9 +1,11 @@
 """The one table of the sandbox's keys and mouse actions.
 
-The app dispatches key presses through :func:`action_for_key`, the help
-overlay lists :data:`CONTROLS`, and the README's key table is generated from
-it (:func:`markdown_table`; a test keeps the README in step), so the keys a
-user reads about are always the keys that work.
+Each row names the action, its keys, mouse gesture or panel button, and the
+handler that carries it out (:class:`sandbox.actions.Actions`). Key presses
+are looked up with :func:`action_for_key`, panel buttons are labelled from
+:data:`TABLE`, the help overlay lists :data:`CONTROLS`, and the README's key
+table is generated from it (:func:`markdown_table`; a test keeps the README in
+step), so the keys a user reads about are always the keys that work.
 
 Run ``python -m sandbox.controls`` to print the README table.
 """
@@ -58,17 +60,25 @@ _KEY_NAMES = {
 
 @dataclass(frozen=True)
 class Control:
-    """A row of the table: an action, what triggers it, and what it does.
+    """A row of the table: an action, what triggers it, what it does and who carries it out.
 
-    ``keys`` are dispatched by :func:`action_for_key`; ``mouse`` describes a
-    mouse gesture, which the app handles itself (listed here so that the help
-    and the README name it).
+    ``keys`` are dispatched by :func:`action_for_key`, ``button`` labels the
+    panel's button for the action (:mod:`sandbox.panel`); both run the method
+    ``handler`` of :class:`sandbox.actions.Actions` with ``args``. ``mouse``
+    describes a mouse gesture, which :mod:`sandbox.events` handles itself
+    (listed here so that the help and the README name it; no handler).
+    ``blocked_while_planning``: the action changes the pushes or takes time
+    steps, so it is refused while a plan is being made.
     """
 
     action: str
     description: str
     keys: tuple[Key, ...] = ()
     mouse: str = ""
+    handler: str = ""
+    args: tuple[float, ...] = ()
+    button: str = ""
+    blocked_while_planning: bool = False
 
     @property
     def trigger(self) -> str:
@@ -80,49 +90,149 @@ class Control:
 
 
 K = pygame
-CONTROLS: tuple[Control, ...] = (
+PAN_PX = 60
+"""How far (px) one arrow key pans the view."""
+TABLE: tuple[Control, ...] = (
     Control("push", "push a point: it follows the cursor at the model's speed", mouse="left-drag"),
     Control("pin", "pin or unpin the point under the cursor", mouse="Shift+left-click"),
     Control("pan_drag", "pan the view", mouse="right-drag"),
     Control("zoom_wheel", "zoom at the cursor", mouse="wheel"),
-    Control("help", "show or hide this help", (Key(K.K_h), Key(K.K_F1))),
-    Control("pause", "pause or resume stepping", (Key(K.K_SPACE),)),
-    Control("step", "one time step (while paused)", (Key(K.K_o),)),
-    Control("run", "run the current push to stationary", (Key(K.K_RETURN),)),
-    Control("faster", "more time steps per frame", (Key(K.K_EQUALS), Key(K.K_PLUS))),
-    Control("slower", "fewer time steps per frame", (Key(K.K_MINUS),)),
-    Control("undo", "undo the last push (positions and pins)", (Key(K.K_z, CTRL),)),
-    Control("redo", "redo a push", (Key(K.K_y, CTRL), Key(K.K_z, CTRL | SHIFT))),
-    Control("reset", "reset to the scene's initial state (redo replays the pushes)", (Key(K.K_r),)),
-    Control("prev_scene", "previous scene of assets/scenes/", (Key(K.K_LEFTBRACKET),)),
-    Control("next_scene", "next scene of assets/scenes/", (Key(K.K_RIGHTBRACKET),)),
-    Control("save", "save the scene with its pushes", (Key(K.K_s, CTRL),)),
-    Control("screenshot", "save a PNG of the view (no panel)", (Key(K.K_p),)),
-    Control("frame", "frame the whole scene", (Key(K.K_HOME), Key(K.K_f))),
-    Control("zoom_in", "zoom in at the view's centre", (Key(K.K_z),)),
-    Control("zoom_out", "zoom out at the view's centre", (Key(K.K_x),)),
-    Control("pan_left", "pan left", (Key(K.K_LEFT),)),
-    Control("pan_right", "pan right", (Key(K.K_RIGHT),)),
-    Control("pan_up", "pan up", (Key(K.K_UP),)),
-    Control("pan_down", "pan down", (Key(K.K_DOWN),)),
-    Control("toggle_path", "show or hide the stress point's path", (Key(K.K_t),)),
-    Control("toggle_ghosts", "show or hide outlines of the shape before each push", (Key(K.K_g),)),
-    Control("toggle_target", "show or hide the target shape (with --target)", (Key(K.K_k),)),
+    Control(
+        "help", "show or hide this help", (Key(K.K_h), Key(K.K_F1)), handler="toggle_help", button="Help"
+    ),
+    Control("pause", "pause or resume stepping", (Key(K.K_SPACE),), handler="pause", button="Pause"),
+    Control(
+        "step",
+        "one time step (while paused)",
+        (Key(K.K_o),),
+        handler="step",
+        button="Step",
+        blocked_while_planning=True,
+    ),
+    Control(
+        "run",
+        "run the current push to stationary",
+        (Key(K.K_RETURN),),
+        handler="run",
+        button="Run",
+        blocked_while_planning=True,
+    ),
+    Control(
+        "faster",
+        "more time steps per frame",
+        (Key(K.K_EQUALS), Key(K.K_PLUS)),
+        handler="faster",
+        button="+",
+    ),
+    Control("slower", "fewer time steps per frame", (Key(K.K_MINUS),), handler="slower", button="-"),
+    Control(
+        "undo",
+        "undo the last push (positions and pins)",
+        (Key(K.K_z, CTRL),),
+        handler="undo",
+        button="Undo",
+        blocked_while_planning=True,
+    ),
+    Control(
+        "redo",
+        "redo a push",
+        (Key(K.K_y, CTRL), Key(K.K_z, CTRL | SHIFT)),
+        handler="redo",
+        button="Redo",
+        blocked_while_planning=True,
+    ),
+    Control(
+        "reset",
+        "reset to the scene's initial state (redo replays the pushes)",
+        (Key(K.K_r),),
+        handler="reset",
+        button="Reset",
+        blocked_while_planning=True,
+    ),
+    Control(
+        "prev_scene",
+        "previous scene of assets/scenes/",
+        (Key(K.K_LEFTBRACKET),),
+        handler="next_scene",
+        args=(-1,),
+    ),
+    Control(
+        "next_scene",
+        "next scene of assets/scenes/",
+        (Key(K.K_RIGHTBRACKET),),
+        handler="next_scene",
+        args=(1,),
+    ),
+    Control("save", "save the scene with its pushes", (Key(K.K_s, CTRL),), handler="save", button="Save"),
+    Control(
+        "screenshot",
+        "save a PNG of the view (no panel)",
+        (Key(K.K_p),),
+        handler="screenshot",
+        button="Shot",
+    ),
+    Control("frame", "frame the whole scene", (Key(K.K_HOME), Key(K.K_f)), handler="frame", button="Frame"),
+    Control("zoom_in", "zoom in at the view's centre", (Key(K.K_z),), handler="zoom", args=(1.25,)),
+    Control("zoom_out", "zoom out at the view's centre", (Key(K.K_x),), handler="zoom", args=(0.8,)),
+    Control("pan_left", "pan left", (Key(K.K_LEFT),), handler="pan", args=(PAN_PX, 0)),
+    Control("pan_right", "pan right", (Key(K.K_RIGHT),), handler="pan", args=(-PAN_PX, 0)),
+    Control("pan_up", "pan up", (Key(K.K_UP),), handler="pan", args=(0, PAN_PX)),
+    Control("pan_down", "pan down", (Key(K.K_DOWN),), handler="pan", args=(0, -PAN_PX)),
+    Control(
+        "toggle_path",
+        "show or hide the stress point's path",
+        (Key(K.K_t),),
+        handler="toggle_path",
+        button="Path",
+    ),
+    Control(
+        "toggle_ghosts",
+        "show or hide outlines of the shape before each push",
+        (Key(K.K_g),),
+        handler="toggle_ghosts",
+        button="Ghosts",
+    ),
+    Control(
+        "toggle_target",
+        "show or hide the target shape (with --target)",
+        (Key(K.K_k),),
+        handler="toggle_target",
+    ),
     Control(
         "plan",
         "plan pushes from the initial state to the target (with --target), then play them back; "
         "again: cancel",
         (Key(K.K_l),),
+        handler="plan",
+        button="Plan to target",
     ),
-    Control("toggle_ui", "show or hide the panel", (Key(K.K_TAB),)),
+    Control("toggle_ui", "show or hide the panel", (Key(K.K_TAB),), handler="toggle_ui"),
     Control(
         "quit",
         "quit (the recovery file keeps unsaved pushes); while planning: cancel the plan",
         (Key(K.K_ESCAPE),),
+        handler="quit",
+    ),
+    Control(
+        "apply_params",
+        "apply the model parameters typed in the panel",
+        handler="apply_params",
+        button="Apply parameters",
+        blocked_while_planning=True,
     ),
 )
+"""Every action of the sandbox: mouse gestures, keys and the panel's buttons."""
 
-ACTIONS = tuple(c.action for c in CONTROLS)
+CONTROLS: tuple[Control, ...] = tuple(c for c in TABLE if c.keys or c.mouse)
+"""The rows with a key or a mouse gesture: what the help overlay and the README list
+(a button-only row is labelled on its button)."""
+
+_BY_ACTION = {c.action: c for c in TABLE}
+
+
+def control(action: str) -> Control:
+    """The row of ``action`` (KeyError if there is none)."""
+    return _BY_ACTION[action]
 
 
 def action_for_key(key: int, mods: int) -> str | None:
@@ -132,10 +242,10 @@ def action_for_key(key: int, mods: int) -> str | None:
     Ctrl+Shift+Z redoes); other modifiers (Alt, Num Lock...) are ignored.
     """
     want = (CTRL if mods & CTRL else 0) | (SHIFT if mods & SHIFT else 0)
-    for control in CONTROLS:
-        for k in control.keys:
+    for row in CONTROLS:
+        for k in row.keys:
             if k.code == key and k.mods == want:
-                return control.action
+                return row.action
     # '+' is typed with Shift on most layouts; accept the chord without the Shift too.
     if want == SHIFT:
         return action_for_key(key, 0) if key in (pygame.K_EQUALS, pygame.K_PLUS) else None

@@ -1,7 +1,7 @@
 """The side panel (pygame_gui): scene picker, buttons, steps per frame, parameters.
 
-The panel only reads and writes values; the app decides what a button does,
-through the same action names as the keys of :mod:`sandbox.controls`.
+The panel only reads and writes values; what a button does (and its label)
+is its action's row of :data:`sandbox.controls.TABLE`, as for the keys.
 """
 
 from __future__ import annotations
@@ -15,16 +15,24 @@ from pygame_gui.elements import UIButton, UIDropDownMenu, UILabel, UIPanel, UITe
 
 from sim_core.params import READINGS, ModelParams
 
+from . import controls
+
 PANEL_WIDTH = 300
 
-# (button label, action) rows; the actions are those of sandbox.controls.
-BUTTON_ROWS: tuple[tuple[tuple[str, str], ...], ...] = (
-    (("Pause", "pause"), ("Step", "step"), ("Run", "run")),
-    (("Undo", "undo"), ("Redo", "redo"), ("Reset", "reset")),
-    (("Save", "save"), ("Shot", "screenshot"), ("Help", "help")),
-    (("Path", "toggle_path"), ("Ghosts", "toggle_ghosts"), ("Frame", "frame")),
-    (("Plan to target", "plan"),),
+# Rows of buttons by action; the labels and handlers are those of sandbox.controls.TABLE.
+BUTTON_ROWS: tuple[tuple[str, ...], ...] = (
+    ("pause", "step", "run"),
+    ("undo", "redo", "reset"),
+    ("save", "screenshot", "help"),
+    ("toggle_path", "toggle_ghosts", "frame"),
+    ("plan",),
 )
+STEP_BUTTONS = ("slower", "faster")
+"""The small buttons beside the steps-per-frame label."""
+
+
+def _label(action: str) -> str:
+    return controls.control(action).button
 
 
 @dataclass(frozen=True)
@@ -67,16 +75,19 @@ class Panel:
         self.buttons: dict[pygame_gui.core.UIElement, str] = {}
         for row in BUTTON_ROWS:
             bw = (w - 5 * (len(row) - 1)) // len(row)
-            for k, (label, action) in enumerate(row):
-                b = UIButton(pygame.Rect(10 + k * (bw + 5), y, bw, 30), label, manager, container=self.panel)
+            for k, action in enumerate(row):
+                rect = pygame.Rect(10 + k * (bw + 5), y, bw, 30)
+                b = UIButton(rect, _label(action), manager, container=self.panel)
                 self.buttons[b] = action
                 if action == "plan":
                     self.plan_button = b
             y += 34
         y += 4
         self.steps_label = UILabel(pygame.Rect(10, y, w - 80, 30), "", manager, container=self.panel)
-        for k, (label, action) in enumerate((("-", "slower"), ("+", "faster"))):
-            b = UIButton(pygame.Rect(w - 65 + k * 37, y, 34, 30), label, manager, container=self.panel)
+        for k, action in enumerate(STEP_BUTTONS):
+            b = UIButton(
+                pygame.Rect(w - 65 + k * 37, y, 34, 30), _label(action), manager, container=self.panel
+            )
             self.buttons[b] = action
         y += 40
         UILabel(pygame.Rect(10, y, w, 22), "Model parameters", manager, container=self.panel)
@@ -94,7 +105,7 @@ class Panel:
             )
             y += 34
         self.apply_button = UIButton(
-            pygame.Rect(10, y + 4, w, 30), "Apply parameters", manager, container=self.panel
+            pygame.Rect(10, y + 4, w, 30), _label("apply_params"), manager, container=self.panel
         )
         self.buttons[self.apply_button] = "apply_params"
 
@@ -131,7 +142,7 @@ class Panel:
 
     def set_planning(self, planning: bool) -> None:
         """The plan button says what pressing it does: start a plan, or cancel the one running."""
-        self.plan_button.set_text("Cancel plan" if planning else "Plan to target")
+        self.plan_button.set_text("Cancel plan" if planning else _label("plan"))
 
     def set_steps_per_frame(self, n: int) -> None:
         self.steps_label.set_text(f"steps per frame: {n}")

@@ -1,0 +1,139 @@
+"""What the window shows each frame: the view of the chain, the status line and HUD, the help.
+
+The view itself is drawn by :func:`sandbox.render.draw_frame` from a
+:class:`sandbox.render.RenderFrame` that :meth:`Hud.render_frame` fills from
+the state (a screenshot draws the same frame). Under the view, the status
+line says what the model is doing and the last message; the HUD line gives
+frame rate, engine time and, with a target, the live shape distance (um).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pygame
+
+from sim_core.roles import ACTIVE
+
+from . import controls
+from .render import TARGET, RenderFrame, draw_frame, draw_polyline, font
+from .state import STATUS_HEIGHT, AppState
+
+
+class Hud:
+    """Draws one :class:`AppState` into its window."""
+
+    def __init__(self, state: AppState) -> None:
+        self.state = state
+
+    def shown_roles(self) -> np.ndarray:
+        """Role codes shown now: the planned push playing, else the session's (live push or last)."""
+        st = self.state
+        if st.playback is not None and st.playback.run is not None:
+            return st.playback.roles()  # type: ignore[return-value]
+        return st.session.roles()
+
+    def render_frame(self, roles: np.ndarray | None = None) -> RenderFrame:
+        """What the view draws; ``roles`` if already classified this frame (it costs a pass)."""
+        st = self.state
+        s = st.session
+        play = st.playback if st.playback is not None and st.playback.run is not None else None
+        path = s.current_path() if st.show_path else None
+        paths = [path] if path is not None and len(path) >= 2 else []
+        roles = self.shown_roles() if roles is None else roles
+        ghosts = s.ghosts()
+        if play is not None:  # the planned push playing: its paths, the shape before it
+            paths = play.paths() if st.show_path else []
+            ghosts = [*ghosts, play.before.positions]  # type: ignore[union-attr]
+        return RenderFrame(
+            positions=s.state.positions,
+            robots=s.state.robots,
+            roles=roles,
+            pinned=s.state.pinned,
+            paths=paths,
+            ghosts=ghosts if st.show_ghosts else [],
+            target=self._first_target() if st.show_target else None,
+            hover=st.hover,
+            title=f"{s.scene.name}  ({s.params.reading}, alpha {s.params.alpha:g})",
+        )
+
+    def _first_target(self) -> np.ndarray | None:
+        if self.state.targets is None:
+            return None
+        return next(iter(self.state.targets.targets.values()))
+
+    def draw(self) -> None:
+        """The whole window: view, extra targets, status bar, help overlay, panel."""
+        st = self.state
+        st.screen.fill((255, 255, 255))
+        area = st.screen.subsurface(pygame.Rect((0, 0), st.view.size_px))
+        roles = self.shown_roles()  # once per frame: the view and the HUD both show it
+        draw_frame(area, st.view, self.render_frame(roles))
+        if st.targets is not None and st.show_target:
+            # RenderFrame holds one target; the other robots' targets are drawn the same way here.
+            for extra in list(st.targets.targets.values())[1:]:
+                draw_polyline(area, st.view, extra, TARGET, 3)
+        self._draw_status(roles)
+        if st.help_visible:
+            self._draw_help(area)
+        else:
+            st.help_rows = []
+        if st.show_ui:
+            st.manager.draw_ui(st.screen)
+
+    def status_lines(self, roles: np.ndarray | None = None) -> tuple[str, str]:
+        """The status line and the HUD line shown under the view (``roles`` as in render_frame)."""
+        st = self.state
+        s = st.session
+        roles = self.shown_roles() if roles is None else roles
+        state = s.status()
+        push_steps = s.push_steps()
+        if st.planner is not None:
+            state = f"{st.planner.progress_text()} (from the initial state; Esc cancels)"
+        elif st.playback is not None:
+            state = st.playback.status()
+            if st.playback.run is not None:
+                push_steps = st.playback.run.steps
+        active = int(np.count_nonzero(roles == ACTIVE))
+        if st.paused:
+            state = f"PAUSED - {state}"
+        hud = (
+            f"FPS {st.fps:.0f} | points {len(s.state.positions)} | active {active} | "
+            f"push steps {push_steps} | engine {st.engine_ms:.1f} ms/frame | "
+            f"{st.steps_per_frame} step/frame | pushes {len(s.history)}"
+        )
+        if st.targets is not None:
+            d = st.targets.distance(s.state)
+            hud += f" | target: mean {d.mean_um:.2f} um ({d.mean_pct:.1f} %), max {d.max_um:.1f} um"
+        return state + (f"  -  {st.message}" if st.message else ""), hud
+
+    def _draw_status(self, roles: np.ndarray) -> None:
+        st = self.state
+        h = st.options.size[1]
+        bar = pygame.Rect(0, h - STATUS_HEIGHT, st.view.size_px[0], STATUS_HEIGHT)
+        st.screen.fill((235, 235, 232), bar)
+        line, hud = self.status_lines(roles)
+        f = font(19)
+        st.screen.blit(f.render(line[:200], True, (20, 20, 20)), (8, bar.top + 4))
+        st.screen.blit(f.render(hud, True, (70, 70, 70)), (8, bar.top + 24))
+
+    def _draw_help(self, area: pygame.Surface) -> None:
+        rows = controls.help_lines()
+        f = font(20)
+        key_w = max(f.size(t)[0] for t, _ in rows) + 24
+        line_h = 21
+        box = pygame.Rect(0, 0, key_w + max(f.size(d)[0] for _, d in rows) + 30, line_h * len(rows) + 50)
+        box.center = area.get_rect().center
+        shade = pygame.Surface(box.size, pygame.SRCALPHA)
+        shade.fill((255, 255, 255, 235))
+        area.blit(shade, box.topleft)
+        pygame.draw.rect(area, (120, 120, 120), box, 1)
+        area.blit(
+            font(24).render("Keys and mouse (H or F1 closes)", True, (20, 20, 20)),
+            (box.left + 12, box.top + 8),
+        )
+        y = box.top + 36
+        for trigger, description in rows:
+            area.blit(f.render(trigger, True, (150, 30, 30)), (box.left + 12, y))
+            area.blit(f.render(description, True, (30, 30, 30)), (box.left + 12 + key_w, y))
+            y += line_h
+        self.state.help_rows = rows

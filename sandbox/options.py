@@ -1,0 +1,26 @@
+"""What the sandbox's command line chose, handed to :class:`sandbox.app.SandboxApp`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from sim_core.relax import RelaxFn
+
+
+@dataclass
+class AppOptions:
+    """What the command line chose (see :mod:`sandbox.cli`)."""
+
+    size: tuple[int, int] = (1280, 780)
+    screenshots: Path = Path("screenshots")
+    screenshot_scale: float = 1.0
+    save_path: Path | None = None
+    state_file: Path | None = None
+    show_help: bool | None = None
+    recover: bool | None = None
+    engine: str | RelaxFn = "auto"
+    steps_per_frame: int = 1
+    target: str | None = None
+    plan_evaluations: int = 400
+    """Model runs the planner's optimiser may make (the ``plan`` command's ``--evaluations``)."""
