@@ -84,7 +84,7 @@ class Input:
     def _mouse_down(self, event: pygame.event.Event) -> None:
         st = self.state
         pos = tuple(event.pos)
-        if not self._in_view(pos):  # type: ignore[arg-type]
+        if not self._in_view(pos):
             return
         if event.button == 1:
             if st.planner is not None:
@@ -92,9 +92,9 @@ class Input:
                 return
             mods = pygame.key.get_mods() | getattr(event, "mod", 0)
             if mods & pygame.KMOD_SHIFT:
-                self._toggle_pin(pos)  # type: ignore[arg-type]
+                self._toggle_pin(pos)
                 return
-            k = self.pick(pos, free_only=True)  # type: ignore[arg-type]
+            k = self.pick(pos, free_only=True)
             if k is not None:
                 self.plans.stop_playback()
                 st.running_to_end = False
@@ -121,7 +121,7 @@ class Input:
             st.view.pan_px(pos[0] - st.panning_from[0], pos[1] - st.panning_from[1])
             st.panning_from = pos  # type: ignore[assignment]
         else:
-            st.hover = self.pick(pos, free_only=False) if self._in_view(pos) else None  # type: ignore[arg-type]
+            st.hover = self.pick(pos, free_only=False) if self._in_view(pos) else None
 
     def _mouse_up(self, event: pygame.event.Event) -> None:
         st = self.state
