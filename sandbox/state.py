@@ -1,10 +1,11 @@
 """What the parts of the sandbox share: the window's widgets, the session, the flags.
 
-Each part (:mod:`sandbox.events`, :mod:`sandbox.actions`,
-:mod:`sandbox.plan_control`, :mod:`sandbox.storage`, :mod:`sandbox.hud`)
-reads and changes one :class:`AppState`; none of them imports another's
-state, so the parts form a chain without circles and the loop
-(:mod:`sandbox.app`) only wires them together.
+Each part acts on one :class:`AppState`: :mod:`sandbox.dialogs` (the
+confirmation dialog), :mod:`sandbox.plan_control` (planning and playback),
+:mod:`sandbox.storage` (files), :mod:`sandbox.actions` (the handlers of the
+key/button table), :mod:`sandbox.events` (input) and :mod:`sandbox.hud`
+(drawing). A part calls only the parts before it in that list, so their
+imports never run in a circle; the loop (:mod:`sandbox.app`) wires them.
 """
 
 from __future__ import annotations
