@@ -1,11 +1,12 @@
 """What the parts of the sandbox share: the window's widgets, the session, the flags.
 
 Each part acts on one :class:`AppState`: :mod:`sandbox.dialogs` (the
-confirmation dialog), :mod:`sandbox.plan_control` (planning and playback),
-:mod:`sandbox.storage` (files), :mod:`sandbox.actions` (the handlers of the
-key/button table), :mod:`sandbox.events` (input) and :mod:`sandbox.hud`
-(drawing). A part calls only the parts before it in that list, so their
-imports never run in a circle; the loop (:mod:`sandbox.app`) wires them.
+confirmation dialog), :mod:`sandbox.hud` (drawing the window),
+:mod:`sandbox.plan_control` (planning and playback), :mod:`sandbox.storage`
+(files), :mod:`sandbox.actions` (the handlers of the key/button table) and
+:mod:`sandbox.events` (input). A part calls only the parts before it in that
+list, so their imports never run in a circle; the loop (:mod:`sandbox.app`)
+wires them.
 """
 
 from __future__ import annotations
