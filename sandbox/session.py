@@ -283,6 +283,8 @@ class Session:
         if not self.redo_stack:
             return False
         self.finish()
+        if not self.redo_stack:  # the push in progress ended as a new push, which clears redo
+            return False
         self._run_spec(self.redo_stack.pop())
         return True
 

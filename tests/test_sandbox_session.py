@@ -64,3 +64,22 @@ def test_pin_changes_are_recorded_with_the_next_push_only_when_they_differ() -> 
     with pytest.raises(ValueError):
         s.begin_push(0)  # a pinned point cannot be pushed
     assert np.array_equal(run_scene(s.recorded_scene(), engine="plain").state.positions, s.state.positions)
+
+
+def test_redo_during_a_push_finishes_it_and_then_has_nothing_to_redo() -> None:
+    # fig2a's own push waits on the redo stack; a new push made meanwhile clears it when it
+    # ends, so a redo pressed while that push is in progress has nothing left to make.
+    s = Session(load_scene(SCENES / "fig2a.json"), engine="plain")
+    assert len(s.redo_stack) == 1
+    n = len(s.state.positions)
+    x, y = s.state.positions[n - 1]
+    s.begin_push(n - 1)
+    s.add_waypoint((x - 20.0, y + 30.0))
+    s.step(2)
+    assert s.redo() is False
+    assert not s.running and len(s.history) == 1 and s.redo_stack == []
+    assert np.array_equal(run_scene(s.recorded_scene(), engine="plain").state.positions, s.state.positions)
+    # A click without motion records nothing: the redo after it still makes the file's push.
+    t = Session(load_scene(SCENES / "fig2a.json"), engine="plain")
+    t.begin_push(n - 1)
+    assert t.redo() is True and len(t.history) == 1 and t.redo_stack == []
