@@ -20,12 +20,14 @@ import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from sim_core.errors import InputError
-from sim_core.relax import get_engine
+import numpy as np
+
+from sim_core.push import PushResult
 from sim_core.runner import run_scene
 from sim_core.scene import Scene, load_scene
 
 from .headless_env import init_headless_display, use_headless_sdl
+from .options import check_engine
 from .progress import Progress
 from .staging import check_out_given, staged_dir
 
@@ -102,15 +104,6 @@ def folder_names(scenes: list[Scene], paths: list[str]) -> list[str]:
     return names
 
 
-def check_engine(name: str) -> None:
-    """Raise :class:`InputError` unless ``name`` is a known relaxation engine."""
-    try:
-        get_engine("auto")  # loads the compiled kernel if it can, so it is among the known ones
-        get_engine(name)
-    except ValueError as err:
-        raise InputError("command line", "--engine", f"expected auto or a known engine: {err}") from None
-
-
 def run(args: argparse.Namespace) -> int:
     """Replay the scenes; return the exit status."""
     check_out_given(args.out)
@@ -148,10 +141,10 @@ def replay_scene(
     on_frame = None
     if progress.enabled:
 
-        def on_frame(k: int, step: int, _pos: object) -> None:
+        def on_frame(k: int, step: int, _pos: np.ndarray) -> None:
             progress.update(f"{label}: push {k + 1}/{n_push}, step {step}, {done[0]} push(es) done")
 
-    def on_push(k: int, _result: object) -> None:
+    def on_push(k: int, _result: PushResult) -> None:
         done[0] = k + 1
         progress.update(f"{label}: {done[0]}/{n_push} push(es) done", force=True)
 

@@ -23,6 +23,7 @@ import numpy as np
 import pygame
 import pygame_gui
 
+from draw.render import RenderFrame, font
 from sim_core.params import ModelParams
 
 from . import files
@@ -33,7 +34,6 @@ from .hud import Hud
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .plan_control import PlanController
-from .render import RenderFrame, font
 from .state import AppState
 from .storage import Storage, scene_paths
 
@@ -79,7 +79,7 @@ class SandboxApp(AppState):
     def _warm_kernel(self) -> None:
         """Compile the relaxation kernel if it exists and needs it, saying so on screen."""
         try:
-            from sim_core import kernel  # type: ignore[attr-defined]
+            from sim_core import engines as kernel
         except ImportError:
             return
         try:

@@ -1,7 +1,7 @@
 """What the window shows each frame: the view of the chain, the status line and HUD, the help.
 
-The view itself is drawn by :func:`sandbox.render.draw_frame` from a
-:class:`sandbox.render.RenderFrame` that :meth:`Hud.render_frame` fills from
+The view itself is drawn by :func:`draw.render.draw_frame` from a
+:class:`draw.render.RenderFrame` that :meth:`Hud.render_frame` fills from
 the state (a screenshot draws the same frame). Under the view, the status
 line says what the model is doing and the last message; the HUD line gives
 frame rate, engine time and, with a target, the live shape distance (um).
@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pygame
 
+from draw.render import TARGET, RenderFrame, draw_frame, draw_polyline, font
 from sim_core.roles import ACTIVE
 
 from . import controls
-from .render import TARGET, RenderFrame, draw_frame, draw_polyline, font
 from .state import STATUS_HEIGHT, AppState
 
 

@@ -18,6 +18,7 @@ import pygame
 import pygame_gui
 from pygame_gui.windows import UIConfirmationDialog
 
+from draw.view import View
 from sim_core.scene import Scene
 
 from .options import AppOptions
@@ -25,7 +26,6 @@ from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
 from .session import Session
 from .target import TargetDistance
-from .view import View
 
 STATUS_HEIGHT = 44
 """Height (px) of the status bar under the view."""

@@ -14,6 +14,9 @@ from pathlib import Path
 
 import pygame
 
+from draw.render import RenderFrame, draw_frame
+from draw.view import View
+from sim_core.assets import SCENES_DIR
 from sim_core.atomic import atomic_write_with
 from sim_core.errors import InputError
 from sim_core.scene import Scene, load_scene, save_scene
@@ -21,18 +24,13 @@ from sim_core.scene import Scene, load_scene, save_scene
 from . import files
 from .dialogs import Dialogs
 from .plan_control import PlanController
-from .render import RenderFrame, draw_frame
 from .session import Session
 from .state import AppState
 from .target import TargetDistance, load_target
-from .view import View
-
-SCENES_DIR = Path(__file__).resolve().parents[1] / "assets" / "scenes"
-"""The scenes the picker and the ``[`` / ``]`` keys cycle through."""
 
 
 def scene_paths() -> list[Path]:
-    """The scene files of :data:`SCENES_DIR`, sorted by name."""
+    """The scene files of :data:`sim_core.assets.SCENES_DIR`, sorted by name."""
     return sorted(SCENES_DIR.glob("*.json"))
 
 
@@ -111,7 +109,7 @@ class Storage:
             self.open_scene(path)
 
     def next_scene(self, direction: int) -> None:
-        """Open the next (``+1``) or previous (``-1``) scene of :data:`SCENES_DIR`, cycling."""
+        """Open the next (``+1``) or previous (``-1``) scene of ``assets/scenes/``, cycling."""
         if not self.scene_paths:
             return
         try:

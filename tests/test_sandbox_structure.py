@@ -25,7 +25,7 @@ MAX_CLASS_LINES = 300
 MAX_FUNCTION_LINES = 60
 EXCEPTIONS = {
     # A flat list of argparse declarations, one call per option: splitting it would
-    # only scatter the options. cli.py is reworked by the layout change of issue 9.
+    # only scatter the options (cli.py was outside the app split of issue 9).
     ("cli.py", "add_arguments"): 80,
 }
 
