@@ -1,5 +1,9 @@
 """The relaxation engines by name: ``"plain"`` (NumPy) and ``"compiled"`` (numba).
 
+Two sets with the same names: the sweep kernels of ``follow`` and
+``two-sided`` (:func:`get_engine`) and the all-at-once kernels of ``net``
+(:func:`get_net_engine`).
+
 The one module that chooses an engine, and the only one that imports
 :mod:`sim_core.kernel` (lazily, so importing sim_core never needs numba).
 The kernel depends on :mod:`sim_core.relax` only, so there is no cycle.
@@ -12,9 +16,11 @@ from __future__ import annotations
 import threading
 from types import ModuleType
 
+from .net import relax_net_plain
 from .relax import RelaxFn, relax_plain
 
 _ENGINES: dict[str, RelaxFn] = {"plain": relax_plain}
+_NET_ENGINES: dict[str, RelaxFn] = {"plain": relax_net_plain}
 _COMPILED_LOCK = threading.Lock()
 
 
@@ -31,6 +37,7 @@ def _kernel() -> ModuleType | None:
             return None
         if "compiled" not in _ENGINES and getattr(kernel, "numba", None) is not None:
             _ENGINES["compiled"] = kernel.relax_compiled
+            _NET_ENGINES["compiled"] = kernel.relax_net_compiled
         return kernel
 
 
@@ -48,6 +55,17 @@ def get_engine(name: str = "auto") -> RelaxFn:
         return _ENGINES[name]
     except KeyError:
         raise ValueError(f"unknown engine {name!r}; known: {', '.join(sorted(_ENGINES))}") from None
+
+
+def get_net_engine(name: str = "auto") -> RelaxFn:
+    """The net kernel called ``name`` (the names of :func:`get_engine`); ``"auto"`` is the fastest.
+
+    Every net engine gives results bit-identical to ``"plain"`` (tested).
+    """
+    get_engine(name)  # loads the compiled kernel when asked for; rejects an unknown name
+    if name == "auto":
+        return _NET_ENGINES.get("compiled", relax_net_plain)
+    return _NET_ENGINES[name]
 
 
 def compile_status() -> str:
