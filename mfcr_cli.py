@@ -87,6 +87,7 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as err:
+        guard.signal_handled()
         print(f"interrupted ({err or 'SIGINT'}); the output was left as it was", file=sys.stderr)
         return guard.exit_status_of(err)
     except OSError as err:

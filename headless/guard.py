@@ -18,6 +18,7 @@ import os
 import signal
 import sys
 import tempfile
+import threading
 import traceback
 from pathlib import Path
 
@@ -42,8 +43,37 @@ class Interrupted(KeyboardInterrupt):
 _installed = False
 
 
+RETRY_S = 0.3
+"""If the command is still running this long after a signal was turned into an exception
+(which Python drops when it lands inside a finalizer), the signal is raised again."""
+RETRIES = 2
+"""Raised again this often; then the process ends at once (the next run on the output folder
+removes what it left, see headless/folder_swap.py)."""
+
+_handled = threading.Event()
+_watch_started = threading.Lock()
+
+
 def _raise(signum: int, _frame: object) -> None:
+    if _watch_started.acquire(blocking=False):
+        threading.Thread(target=_retry, args=(signum,), name="signal-retry", daemon=True).start()
     raise Interrupted(signum)
+
+
+def _retry(signum: int) -> None:
+    for _ in range(RETRIES):
+        if _handled.wait(RETRY_S):
+            return
+        os.kill(os.getpid(), signum)
+    if not _handled.wait(RETRY_S):
+        sys.stderr.write(f"interrupted ({signal.Signals(signum).name}); stopped at once\n")
+        sys.stderr.flush()
+        os._exit(128 + signum)
+
+
+def signal_handled() -> None:
+    """The interruption reached the top level: stop re-raising it."""
+    _handled.set()
 
 
 def install_signal_handlers() -> None:
@@ -61,8 +91,6 @@ def install_signal_handlers() -> None:
 def reinstall_signal_handlers() -> None:
     """Install them again if :func:`install_signal_handlers` did before (main thread only):
     Python's record of a handler does not see a C library replacing it."""
-    import threading
-
     if _installed and threading.current_thread() is threading.main_thread():
         install_signal_handlers()
 

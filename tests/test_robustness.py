@@ -405,3 +405,45 @@ def test_a_dead_writers_temporary_file_is_removed_by_the_next_write(tmp_path: Pa
         os.close(fd)
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == sorted([live.name, fresh.name, other.name, "new.json"])
+
+
+DROPPED_SIGNAL = """
+import sys, time
+sys.path.insert(0, sys.argv[1])
+from headless import guard
+
+guard.install_signal_handlers()
+
+
+class Slow:
+    def __del__(self):  # Python drops an exception raised in a finalizer
+        print("in a finalizer", flush=True)
+        start = time.monotonic()
+        while time.monotonic() - start < 3:
+            pass
+
+
+try:
+    while True:
+        Slow()
+except KeyboardInterrupt as err:
+    guard.signal_handled()
+    sys.exit(guard.exit_status_of(err))
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="signals as on Linux")
+def test_a_signal_that_lands_in_a_finalizer_still_stops_within_a_second() -> None:
+    proc = subprocess.Popen(
+        [sys.executable, "-c", DROPPED_SIGNAL, str(ROOT)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "in a finalizer"
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=10)
+    assert time.monotonic() - sent < 1.0
+    assert proc.returncode == 143
