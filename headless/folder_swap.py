@@ -234,6 +234,8 @@ class FolderSwap:
 
     def __init__(self, dest: Path, *, stale: str = "", in_place: bool | None = None) -> None:
         self.dest = dest.absolute()
+        if self.dest.is_symlink():  # --out names a link to a folder: replace the folder, keep the link
+            self.dest = Path(os.path.realpath(self.dest))
         self.stale = re.compile(stale) if stale else None
         self.in_place = _needs_in_place(self.dest) if in_place is None else in_place
         self.work: Path | None = None

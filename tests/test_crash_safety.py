@@ -227,3 +227,15 @@ if sys.platform.startswith("linux"):
         (b / "x").write_text("b")
         assert folder_swap.exchange(a, b)
         assert (a / "x").read_text() == "b" and (b / "x").read_text() == "a"
+
+
+def test_an_out_that_is_a_link_to_a_folder_stays_a_link(tmp_path: Path) -> None:
+    real = tmp_path / "real"
+    real.mkdir()
+    (real / "old.txt").write_text("old")
+    link = tmp_path / "link"
+    link.symlink_to(real)
+    swap = folder_swap.FolderSwap(link)
+    (swap.begin() / "new.txt").write_text("new")
+    swap.commit()
+    assert link.is_symlink() and sorted(p.name for p in link.iterdir()) == ["new.txt", "old.txt"]
