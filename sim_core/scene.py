@@ -29,6 +29,7 @@ VERSION = 1
 
 MATERIAL_FIELDS = ("youngs_modulus_pa", "poisson_ratio", "density_kg_per_m3", "area_um2")
 VIEW_FIELDS = ("center_um", "span_um")
+IMAGE_FIELDS = ("path", "um_per_px", "origin_um", "size_px")
 MAX_POINTS_PER_ROBOT = 2_000_000
 """A robot resampled into more points than this is refused (memory, and time per step)."""
 
@@ -57,6 +58,8 @@ class Scene:
     description: str = ""
     material: dict[str, float] | None = None
     view: dict[str, Any] | None = None
+    image: dict[str, Any] | None = None
+    """The micrograph the robots were traced from (see docs/scene-format.md, ``image``)."""
     source: str | None = field(default=None, compare=False)
 
     def initial_state(self) -> ChainState:
@@ -94,6 +97,8 @@ class Scene:
         out["pushes"] = [_push_to_dict(p) for p in self.pushes]
         if self.view is not None:
             out["view"] = self.view
+        if self.image is not None:
+            out["image"] = self.image
         return out
 
 
@@ -272,7 +277,7 @@ def _kind(value: Any) -> str:
     return f"{type(value).__name__} {value!r}"
 
 
-TOP_FIELDS = ("format", "version", "name", "description", "model", "robots", "pushes", "view")
+TOP_FIELDS = ("format", "version", "name", "description", "model", "robots", "pushes", "view", "image")
 MODEL_FIELDS = (*PARAM_NAMES, "material")
 ROBOT_FIELDS = ("name", "polyline_um", "pinned")
 PUSH_FIELDS = ("label", "pins", "stress", "release_step")
@@ -311,6 +316,7 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
             if not 1e-6 <= span <= 2 * MAX_COORDINATE_UM:
                 raise c.fail("view.span_um", f"expected 1e-06 .. {2 * MAX_COORDINATE_UM:g} um, got {span!r}")
             view["span_um"] = span
+    image = _image(c, top["image"]) if "image" in top else None
     return Scene(
         params=params,
         robots=robots,
@@ -319,8 +325,30 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
         description=description,
         material=material,
         view=view,
+        image=image,
         source=where,
     )
+
+
+def _image(c: _Checker, raw: Any) -> dict[str, Any]:
+    """The ``image`` record: the micrograph's path, scale, origin and size in px."""
+    v = c.obj(raw, "image", IMAGE_FIELDS, required=("path", "um_per_px"))
+    path = c.string(v["path"], "image.path")
+    if not path:
+        raise c.fail("image.path", "expected a non-empty file path")
+    image: dict[str, Any] = {"path": path}
+    s = c.number(v["um_per_px"], "image.um_per_px", positive=True)
+    if s > MAX_COORDINATE_UM:
+        raise c.fail("image.um_per_px", f"expected at most {MAX_COORDINATE_UM:g} um per px, got {s!r}")
+    image["um_per_px"] = s
+    image["origin_um"] = list(c.xy(v.get("origin_um", [0.0, 0.0]), "image.origin_um"))
+    if "size_px" in v:
+        size = v["size_px"]
+        if not isinstance(size, list) or len(size) != 2:
+            raise c.fail("image.size_px", f"expected [width_px, height_px], got {_kind(size)}")
+        image["size_px"] = [c.integer(size[0], "image.size_px[0]", minimum=1),
+                            c.integer(size[1], "image.size_px[1]", minimum=1)]
+    return image
 
 
 def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]:

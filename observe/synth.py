@@ -1,0 +1,278 @@
+"""Synthetic micrographs and videos of filaments whose centreline is known exactly.
+
+The project ships no one's microscopy. Tests, benchmarks and the README's
+worked example use images made here instead, from an analytic centreline
+(or a model prediction) in pixel coordinates, so the truth a test compares
+with never comes from the reading being tested.
+
+How an image is made (:func:`render`), in the order a microscope would:
+
+1. **Filament**: the centreline is sampled every 0.1 px and each sample's
+   share of brightness is spread onto its four neighbouring pixels
+   (bilinear), which keeps the brightness-weighted centre exactly on the
+   line; blurring that with a Gaussian of ``sigma = hypot(width_px / 2.355,
+   psf_sigma_px)`` gives a filament of that full width at half maximum,
+   seen through a Gaussian point-spread function. Peak value 1 on the line.
+2. **Debris**: out-of-focus round blobs (Gaussian, sigma 4-10 px) and
+   in-focus specks (1-2 px), at seeded random places away from the filament.
+3. **Uneven illumination**: the picture is multiplied by a smooth field
+   (a linear ramp plus a vignette), ``1 +- illumination``.
+4. **Camera**: bright-on-dark ``background + contrast * signal`` or
+   dark-on-bright ``background - contrast * signal``; shot noise (Poisson,
+   ``full_well`` photo-electrons at full scale) and read noise (Gaussian,
+   ``read_noise`` of full scale); quantised to 8 or 16 bits.
+5. **Scale bar**: a solid bar of ``scale_bar_um`` at the bottom right with
+   its length written above, burned in at full scale (white on dark
+   images, black on bright ones) as microscope software does.
+
+Writers: :func:`write_png`, :func:`write_tiff` (scale in ImageJ tags or
+standard resolution tags, or none), :func:`write_mp4`, :func:`write_tiff_stack`.
+Everything is seeded: the same arguments give the same pixels.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim_core.atomic import atomic_write_with
+
+SAMPLE_STEP_PX = 0.1
+
+
+@dataclass(frozen=True)
+class Look:
+    """How the picture looks (see the module docstring for each step).
+
+    Attributes:
+        width_px: filament full width at half maximum before the PSF, px.
+        psf_sigma_px: Gaussian point-spread function sigma, px.
+        bright: True for a bright filament on a dark ground, False for dark on bright.
+        background: ground level, share of full scale.
+        contrast: filament peak minus ground, share of full scale.
+        illumination: amplitude of the uneven illumination (0 = flat).
+        full_well: photo-electrons at full scale (shot noise); 0 = no shot noise.
+        read_noise: read noise sigma, share of full scale.
+        debris: number of out-of-focus blobs; as many in-focus specks.
+        scale_bar_um: length of the burned-in scale bar, um (0 = none).
+        bits: 8 or 16.
+    """
+
+    width_px: float = 3.0
+    psf_sigma_px: float = 1.0
+    bright: bool = True
+    background: float = 0.15
+    contrast: float = 0.5
+    illumination: float = 0.2
+    full_well: float = 2000.0
+    read_noise: float = 0.01
+    debris: int = 6
+    scale_bar_um: float = 10.0
+    bits: int = 8
+
+
+def dense(polyline_px: np.ndarray, step: float = SAMPLE_STEP_PX) -> np.ndarray:
+    """Points every ``step`` px along a polyline (n, 2) px, both ends included."""
+    p = np.asarray(polyline_px, dtype=np.float64).reshape(-1, 2)
+    seg = np.hypot(*np.diff(p, axis=0).T)
+    cum = np.concatenate(([0.0], np.cumsum(seg)))
+    n = max(2, math.ceil(cum[-1] / step) + 1)
+    s = np.linspace(0.0, cum[-1], n)
+    return np.column_stack((np.interp(s, cum, p[:, 0]), np.interp(s, cum, p[:, 1])))
+
+
+def filament_signal(shape: tuple[int, int], centrelines_px: Sequence[np.ndarray], look: Look) -> np.ndarray:
+    """Step 1 only: the blurred filament(s), peak 1 on the line, (rows, cols) float64."""
+    from scipy.ndimage import gaussian_filter
+
+    rows, cols = shape
+    acc = np.zeros((rows + 2, cols + 2), dtype=np.float64)
+    for line in centrelines_px:
+        pts = dense(line)
+        x, y = pts[:, 0] + 1, pts[:, 1] + 1  # one pixel of padding so neighbours exist
+        keep = (x >= 0) & (y >= 0) & (x < cols + 1) & (y < rows + 1)
+        x, y = x[keep], y[keep]
+        x0, y0 = np.floor(x).astype(np.intp), np.floor(y).astype(np.intp)
+        fx, fy = x - x0, y - y0
+        w = SAMPLE_STEP_PX
+        np.add.at(acc, (y0, x0), w * (1 - fx) * (1 - fy))
+        np.add.at(acc, (y0, x0 + 1), w * fx * (1 - fy))
+        np.add.at(acc, (y0 + 1, x0), w * (1 - fx) * fy)
+        np.add.at(acc, (y0 + 1, x0 + 1), w * fx * fy)
+    sigma = math.hypot(look.width_px / 2.3548, look.psf_sigma_px)
+    out = gaussian_filter(acc, sigma, mode="constant")[1:-1, 1:-1]
+    return out * (math.sqrt(2 * math.pi) * sigma)  # a line of unit density peaks at 1
+
+
+def _debris(shape: tuple[int, int], signal: np.ndarray, look: Look, rng: np.random.Generator) -> np.ndarray:
+    rows, cols = shape
+    yy, xx = np.mgrid[0:rows, 0:cols]
+    out = np.zeros(shape, dtype=np.float64)
+    placed = 0
+    tries = 0
+    while placed < look.debris and tries < 200 * max(1, look.debris):
+        tries += 1
+        cx, cy = rng.uniform(0, cols), rng.uniform(0, rows)
+        iy, ix = int(min(rows - 1, cy)), int(min(cols - 1, cx))
+        y0, y1, x0, x1 = max(0, iy - 25), min(rows, iy + 26), max(0, ix - 25), min(cols, ix + 26)
+        if signal[y0:y1, x0:x1].max() > 0.02:
+            continue  # keep debris off the filament, where it would change the truth
+        sigma = rng.uniform(4, 10)
+        out += rng.uniform(0.3, 0.8) * np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / (2 * sigma**2))
+        # an in-focus speck somewhere else nearby
+        sx, sy = int(rng.integers(0, cols)), int(rng.integers(0, rows))
+        if signal[max(0, sy - 5) : sy + 6, max(0, sx - 5) : sx + 6].max() < 0.02:
+            out[sy : sy + int(rng.integers(1, 3)), sx : sx + int(rng.integers(1, 3))] += 0.9
+        placed += 1
+    return out
+
+
+def _illumination(shape: tuple[int, int], amount: float) -> np.ndarray:
+    rows, cols = shape
+    yy, xx = np.mgrid[0:rows, 0:cols]
+    u, v = xx / max(1, cols - 1) - 0.5, yy / max(1, rows - 1) - 0.5
+    field = 0.6 * (u + 0.5 * v) - 0.8 * (u * u + v * v) + 0.2
+    return 1.0 + amount * field
+
+
+def _scale_bar(img: np.ndarray, um_per_px: float, look: Look) -> None:
+    from PIL import Image, ImageDraw, ImageFont
+
+    rows, cols = img.shape
+    length_px = round(look.scale_bar_um / um_per_px)
+    if look.scale_bar_um <= 0 or length_px < 4 or length_px > cols - 20:
+        return
+    value = 1.0 if look.bright else 0.0
+    thick = max(3, rows // 100)
+    x1, y1 = cols - 12, rows - 12
+    img[y1 - thick : y1, x1 - length_px : x1] = value
+    size = max(10, rows // 30)
+    font = ImageFont.load_default(size=size)
+    text = f"{look.scale_bar_um:g} um"
+    mask = Image.new("L", (cols, rows), 0)
+    draw = ImageDraw.Draw(mask)
+    w = draw.textlength(text, font=font)
+    draw.text((x1 - length_px / 2 - w / 2, y1 - thick - size - 6), text, fill=255, font=font)
+    m = np.asarray(mask) > 127
+    img[m] = value
+
+
+def render(
+    shape: tuple[int, int],
+    centrelines_px: Sequence[np.ndarray],
+    look: Look = Look(),
+    um_per_px: float = 0.5,
+    seed: int = 0,
+) -> np.ndarray:
+    """A micrograph (rows, cols) of filaments along ``centrelines_px`` ((n, 2) as (col, row)).
+
+    Returns ``uint8`` or ``uint16`` (``look.bits``). ``um_per_px`` sizes the scale bar only.
+    """
+    rng = np.random.default_rng(seed)
+    signal = filament_signal(shape, centrelines_px, look)
+    scene = signal + (_debris(shape, signal, look, rng) if look.debris else 0.0)
+    lit = scene * look.contrast
+    level = look.background + lit if look.bright else look.background + look.contrast - lit
+    level = np.clip(level * _illumination(shape, look.illumination), 0.0, 1.0)
+    if look.full_well > 0:
+        level = rng.poisson(level * look.full_well) / look.full_well
+    level = level + rng.normal(0.0, look.read_noise, shape)
+    level = np.clip(level, 0.0, 1.0)
+    _scale_bar(level, um_per_px, look)
+    full = 255 if look.bits == 8 else 65535
+    dtype = np.uint8 if look.bits == 8 else np.uint16
+    return np.round(level * full).astype(dtype)
+
+
+# --- analytic centrelines (px) ----------------------------------------------------------------
+
+
+def arc(center: tuple[float, float], radius: float, start_deg: float, stop_deg: float) -> np.ndarray:
+    """A circular arc (n, 2) as (col, row), angles counter-clockwise on screen from +x."""
+    n = max(50, int(abs(stop_deg - start_deg) / 360 * 2 * math.pi * radius / 0.5))
+    a = np.radians(np.linspace(start_deg, stop_deg, n))
+    return np.column_stack((center[0] + radius * np.cos(a), center[1] - radius * np.sin(a)))
+
+
+def sine(start: tuple[float, float], length: float, amplitude: float, waves: float) -> np.ndarray:
+    """A sine wave (n, 2) along +x from ``start``, ``amplitude`` px, ``waves`` periods."""
+    x = np.linspace(0.0, length, max(50, int(length / 0.5)))
+    return np.column_stack((start[0] + x, start[1] + amplitude * np.sin(2 * math.pi * waves * x / length)))
+
+
+# --- writers ---------------------------------------------------------------------------------
+
+
+def write_png(path: str | os.PathLike[str], image: np.ndarray) -> None:
+    """An 8- or 16-bit grey PNG, atomically."""
+    import imageio.v3 as iio
+
+    atomic_write_with(path, lambda tmp: iio.imwrite(tmp, image, extension=".png"))
+
+
+def write_tiff(
+    path: str | os.PathLike[str],
+    image: np.ndarray,
+    um_per_px: float | None,
+    tags: str = "imagej",
+    frame_interval_s: float | None = None,
+) -> None:
+    """A TIFF (one image, or a stack (frames, rows, cols)) with its scale in ``tags``.
+
+    ``tags``: ``"imagej"`` (unit micron, XResolution px per um, and ``finterval``),
+    ``"standard"`` (XResolution px per cm, ResolutionUnit 3) or ``"none"``.
+    """
+    import tifffile
+
+    kwargs: dict = {}
+    if um_per_px is not None and tags == "imagej":
+        meta: dict = {"unit": "micron"}
+        if frame_interval_s:
+            meta["finterval"] = frame_interval_s
+        if image.ndim == 3:
+            meta["axes"] = "TYX"
+        kwargs = {"imagej": True, "resolution": (1 / um_per_px, 1 / um_per_px), "metadata": meta}
+    elif um_per_px is not None and tags == "standard":
+        px_per_cm = 1e4 / um_per_px
+        kwargs = {"resolution": (px_per_cm, px_per_cm), "resolutionunit": 3}
+    atomic_write_with(path, lambda tmp: tifffile.imwrite(tmp, image, **kwargs))
+
+
+def write_tiff_stack(
+    path: str | os.PathLike[str], frames: np.ndarray, um_per_px: float | None, fps: float
+) -> None:
+    """A multi-page TIFF stack with ImageJ scale and frame interval."""
+    write_tiff(path, np.asarray(frames), um_per_px, "imagej", 1.0 / fps)
+
+
+def write_mp4(path: str | os.PathLike[str], frames: Sequence[np.ndarray], fps: float) -> None:
+    """An H.264 MP4 of 8-bit grey frames (even sizes; higher bit depths are scaled to 8)."""
+    import imageio_ffmpeg
+
+    first = np.asarray(frames[0])
+    rows, cols = first.shape
+
+    def write(tmp: str) -> None:
+        w = imageio_ffmpeg.write_frames(
+            tmp,
+            (cols, rows),
+            fps=fps,
+            pix_fmt_in="gray",
+            codec="libx264",
+            quality=9,
+            macro_block_size=2,
+            output_params=["-f", "mp4"],
+        )
+        w.send(None)
+        for f in frames:
+            a = np.asarray(f)
+            if a.dtype != np.uint8:
+                a = (a.astype(np.float64) / np.iinfo(a.dtype).max * 255).round().astype(np.uint8)
+            w.send(np.ascontiguousarray(a))
+        w.close()
+
+    atomic_write_with(path, write)

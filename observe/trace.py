@@ -1,0 +1,320 @@
+"""Finding filaments in a grey image and their centrelines to sub-pixel accuracy.
+
+Steps of :func:`find_filaments`:
+
+1. **Background**: the median of 32 x 32 px blocks, smoothed and stretched back
+   to full size, is subtracted (uneven illumination, glow of a large field).
+   The polarity (bright filament on dark, or dark on bright) is the sign of
+   the stronger tail of what remains, unless given.
+2. **Threshold**: the corrected image, smoothed with a 1 px Gaussian, above
+   ``THRESHOLD_SIGMAS`` times its noise (the median absolute deviation,
+   a robust sigma the filament does not inflate); holes below 20 px filled.
+3. **Small objects**: connected regions under ``MIN_AREA_PX`` pixels go.
+4. **Skeleton** (``skimage.morphology.skeletonize``) of each region and the
+   **longest path** through it (the skeleton's graph diameter, found with two
+   Dijkstra searches of ``scipy.sparse.csgraph``; side branches are dropped).
+5. **Candidate rule** (what may become a robot). A region is a filament when
+   all three hold; anything else (debris, specks, the scale bar's text, the
+   scale bar) is listed as rejected with the reason:
+   - its longest path is at least ``min_length_px`` long (default
+     :data:`MIN_LENGTH_PX`): glyphs and specks are shorter;
+   - its aspect ratio, path length over mean width (area / path length),
+     is at least :data:`MIN_ASPECT`: out-of-focus debris is round;
+   - fewer than half of the pixels along its path are at the image's
+     full-scale value (>= 98 % white, or <= 2 % for black): burned-in overlays (scale bar and
+     text) are drawn at full scale, a filament seen through optics is not.
+6. **Sub-pixel refinement**: every 1 px along the path, the intensity-weighted
+   centre of the corrected signal across the path's normal (the lobe
+   around the profile's peak above a fifth of it, within one mean width;
+   twice, re-centred), so the centreline no longer sits on
+   the pixel grid. Each **end** is moved along the end tangent to where the
+   signal falls to half the filament's median peak: the end of a blurred
+   line is at its half maximum.
+
+Positions are pixel positions (col, row) as in :mod:`observe.pixels`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+BLOCK_PX = 32
+THRESHOLD_SIGMAS = 5.0
+MIN_AREA_PX = 20
+MIN_LENGTH_PX = 40.0
+MIN_ASPECT = 5.0
+SATURATED = 0.98
+SATURATED_SHARE = 0.5
+
+
+@dataclass
+class Candidate:
+    """One connected region: its skeleton path and, if accepted, the refined centreline.
+
+    Attributes:
+        path_px: the longest skeleton path (n, 2) as (col, row), pixel centres.
+        length_px: arc length of ``path_px``.
+        width_px: mean width, area / length.
+        centroid_px: (col, row) of the region.
+        reason: why it is not a filament ("" if it is).
+        centreline_px: refined centreline (m, 2) (accepted candidates only).
+    """
+
+    path_px: np.ndarray
+    length_px: float
+    width_px: float
+    centroid_px: tuple[float, float]
+    area_px: int
+    reason: str = ""
+    centreline_px: np.ndarray | None = None
+
+    @property
+    def accepted(self) -> bool:
+        """True if the candidate rule makes it a filament."""
+        return not self.reason
+
+
+@dataclass
+class TraceResult:
+    """Filaments (left to right) and the rejected regions of one image."""
+
+    filaments: list[Candidate]
+    rejected: list[Candidate] = field(default_factory=list)
+    polarity: str = "bright"
+    noise: float = 0.0
+
+
+def background(grey: np.ndarray, block: int = BLOCK_PX) -> np.ndarray:
+    """Smooth background: median of ``block`` x ``block`` tiles, smoothed, bilinear to full size."""
+    from scipy.ndimage import gaussian_filter, zoom
+
+    rows, cols = grey.shape
+    nb_r, nb_c = max(1, rows // block), max(1, cols // block)
+    br, bc = rows // nb_r, cols // nb_c
+    tiles = grey[: nb_r * br, : nb_c * bc].reshape(nb_r, br, nb_c, bc)
+    med = np.median(tiles.transpose(0, 2, 1, 3).reshape(nb_r, nb_c, br * bc), axis=2)
+    if min(nb_r, nb_c) >= 3:
+        med = gaussian_filter(med, 0.7, mode="nearest")
+    big = zoom(med, (rows / nb_r, cols / nb_c), order=1, mode="nearest", grid_mode=True)
+    out = np.empty_like(grey)
+    out[: big.shape[0], : big.shape[1]] = big[:rows, :cols]
+    if big.shape[0] < rows:
+        out[big.shape[0] :, :] = out[big.shape[0] - 1 : big.shape[0], :]
+    if big.shape[1] < cols:
+        out[:, big.shape[1] :] = out[:, big.shape[1] - 1 : big.shape[1]]
+    return out
+
+
+def robust_sigma(values: np.ndarray) -> float:
+    """Noise sigma from the median absolute deviation (1.4826 MAD)."""
+    v = values.ravel()
+    if v.size > 400_000:
+        v = v[:: v.size // 400_000]
+    med = np.median(v)
+    return float(1.4826 * np.median(np.abs(v - med)))
+
+
+def corrected_signal(grey: np.ndarray, polarity: str = "auto") -> tuple[np.ndarray, str]:
+    """Background-subtracted signal, filament positive; and the polarity used."""
+    resid = grey.astype(np.float32) - background(grey)
+    if polarity == "auto":
+        lo, hi = np.percentile(
+            resid[:: max(1, resid.shape[0] // 512), :: max(1, resid.shape[1] // 512)], [0.1, 99.9]
+        )
+        polarity = "bright" if hi >= -lo else "dark"
+    return (resid if polarity == "bright" else -resid), polarity
+
+
+def longest_path(skeleton: np.ndarray) -> np.ndarray:
+    """The longest shortest path (graph diameter) of a skeleton's pixels, (n, 2) as (row, col)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    rr, cc = np.nonzero(skeleton)
+    n = len(rr)
+    if n <= 1:
+        return np.column_stack((rr, cc))
+    index = -np.ones(skeleton.shape, dtype=np.int64)
+    index[rr, cc] = np.arange(n)
+    rows, cols = skeleton.shape
+    src, dst, w = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        r2, c2 = rr + dr, cc + dc
+        ok = (r2 >= 0) & (r2 < rows) & (c2 >= 0) & (c2 < cols)
+        j = np.full(n, -1, dtype=np.int64)
+        j[ok] = index[r2[ok], c2[ok]]
+        has = j >= 0
+        src.append(np.flatnonzero(has))
+        dst.append(j[has])
+        w.append(np.full(int(has.sum()), math.hypot(dr, dc)))
+    graph = coo_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))), shape=(n, n)).tocsr()
+    d0 = dijkstra(graph, directed=False, indices=0)
+    d0[~np.isfinite(d0)] = -1
+    a = int(np.argmax(d0))
+    da, pred = dijkstra(graph, directed=False, indices=a, return_predecessors=True)
+    da[~np.isfinite(da)] = -1
+    b = int(np.argmax(da))
+    path = [b]
+    while path[-1] != a:
+        path.append(int(pred[path[-1]]))
+    idx = np.asarray(path[::-1])
+    return np.column_stack((rr[idx], cc[idx]))
+
+
+def arc_length(p: np.ndarray) -> float:
+    """Length of a polyline (n, 2)."""
+    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) >= 2 else 0.0
+
+
+def _resample(p: np.ndarray, step: float) -> np.ndarray:
+    seg = np.hypot(*np.diff(p, axis=0).T)
+    cum = np.concatenate(([0.0], np.cumsum(seg)))
+    n = max(2, round(cum[-1] / step) + 1)
+    s = np.linspace(0, cum[-1], n)
+    return np.column_stack((np.interp(s, cum, p[:, 0]), np.interp(s, cum, p[:, 1])))
+
+
+def _smooth(p: np.ndarray, k: int) -> np.ndarray:
+    """Moving average over ``2k + 1`` points, ends kept fixed-width by reflection."""
+    if len(p) < 2 * k + 1 or k < 1:
+        return p.copy()
+    pad = np.concatenate([2 * p[:1] - p[k:0:-1], p, 2 * p[-1:] - p[-2 : -k - 2 : -1]])
+    ker = np.ones(2 * k + 1) / (2 * k + 1)
+    return np.column_stack([np.convolve(pad[:, i], ker, mode="valid") for i in range(2)])
+
+
+def _normals(p: np.ndarray) -> np.ndarray:
+    t = np.gradient(p, axis=0)
+    t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
+    return np.column_stack((-t[:, 1], t[:, 0]))
+
+
+def _sample(img: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    from scipy.ndimage import map_coordinates
+
+    shape = xy.shape[:-1]
+    coords = np.stack([xy[..., 1].ravel(), xy[..., 0].ravel()])
+    return map_coordinates(img, coords, order=1, mode="nearest").reshape(shape)
+
+
+def refine(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> np.ndarray:
+    """Sub-pixel centreline (m, 2) as (col, row) from a pixel path (see the module docstring, 6)."""
+    p = _resample(_smooth(path_px.astype(np.float64), 3), 1.0)
+    half = max(3.0, width_px)
+    u = np.arange(-half, half + 1e-9, 0.25)
+    idx = np.arange(len(u))
+    for _ in range(2):
+        nrm = _normals(_smooth(p, 3))
+        xy = p[:, None, :] + u[None, :, None] * nrm[:, None, :]
+        prof = _sample(signal, xy)
+        # Only the lobe around the profile's peak counts (never a neighbouring strand),
+        # and only what rises above a fifth of that peak (noise tails would pull to the middle).
+        central = np.abs(u) <= half / 2
+        m = np.flatnonzero(central)[np.argmax(prof[:, central], axis=1)]
+        level = 0.2 * prof[np.arange(len(p)), m]
+        above = prof > level[:, None]
+        left = np.where(~above & (idx[None, :] < m[:, None]), idx[None, :], -1).max(axis=1)
+        right = np.where(~above & (idx[None, :] > m[:, None]), idx[None, :], len(u)).min(axis=1)
+        inside = (idx[None, :] > left[:, None]) & (idx[None, :] < right[:, None])
+        w = np.where(inside, prof - level[:, None], 0.0)
+        tot = w.sum(axis=1)
+        off = np.divide((w * u[None, :]).sum(axis=1), tot, out=np.zeros(len(p)), where=tot > 0)
+        p = p + np.clip(off, -half, half)[:, None] * nrm
+    peak = float(np.median(_sample(signal, p)))
+    return _refine_ends(signal, p, peak)
+
+
+def _refine_ends(signal: np.ndarray, p: np.ndarray, peak: float) -> np.ndarray:
+    """Move each end along its tangent to where the signal falls to half of ``peak``."""
+    from scipy.ndimage import gaussian_filter
+
+    sm = gaussian_filter(signal, 1.0)
+    half = 0.5 * peak
+    for end in (0, 1):
+        q = p if end == 1 else p[::-1]
+        k = min(len(q) - 1, 5)
+        t = q[-1] - q[-1 - k]
+        norm = math.hypot(*t)
+        if norm == 0:
+            continue
+        t = t / norm
+        u = np.arange(-min(8.0, 0.5 * arc_length(q)), 12.0 + 1e-9, 0.1)
+        vals = _sample(sm, q[-1][None, :] + u[:, None] * t[None, :])
+        inside = np.flatnonzero(u <= 0)
+        start = inside[np.argmax(vals[inside])] if len(inside) else 0
+        below = np.flatnonzero(vals[start:] < half)
+        if len(below) == 0:
+            continue
+        j = start + int(below[0])
+        if j == 0:
+            continue
+        # linear interpolation of the half-maximum crossing
+        v0, v1 = vals[j - 1], vals[j]
+        uc = u[j - 1] + (v0 - half) / (v0 - v1) * (u[j] - u[j - 1]) if v0 != v1 else u[j]
+        new_end = q[-1] + uc * t
+        proj = (q - q[-1]) @ t
+        keep = proj < uc - 0.5
+        q = np.concatenate([q[keep], new_end[None, :]])
+        p = q if end == 1 else q[::-1]
+    return p
+
+
+def find_filaments(
+    grey: np.ndarray,
+    polarity: str = "auto",
+    min_length_px: float = MIN_LENGTH_PX,
+) -> TraceResult:
+    """Every filament of ``grey`` (rows, cols, values 0..1), left to right, and the rejected regions."""
+    from scipy.ndimage import gaussian_filter
+    from skimage.measure import label, regionprops
+    from skimage.morphology import remove_small_holes, remove_small_objects, skeletonize
+
+    signal, polarity = corrected_signal(grey, polarity)
+    smooth = gaussian_filter(signal, 1.0)
+    noise = robust_sigma(smooth)
+    mask = smooth > THRESHOLD_SIGMAS * max(noise, 1e-6)
+    mask = remove_small_objects(mask, max_size=MIN_AREA_PX - 1)
+    mask = remove_small_holes(mask, max_size=20)
+    labels = label(mask, connectivity=2)
+    saturated = grey >= SATURATED if polarity == "bright" else grey <= 1 - SATURATED
+    filaments: list[Candidate] = []
+    rejected: list[Candidate] = []
+    for region in regionprops(labels):
+        r0, c0, _r1, _c1 = region.bbox
+        sub = region.image
+        skel = skeletonize(sub)
+        path_rc = longest_path(skel)
+        path = np.column_stack((path_rc[:, 1] + c0, path_rc[:, 0] + r0)).astype(np.float64)
+        length = arc_length(path)
+        width = region.area / max(length, 1.0)
+        cy, cx = region.centroid
+        cand = Candidate(path, length, width, (float(cx), float(cy)), int(region.area))
+        sat_share = float(saturated[path_rc[:, 0] + r0, path_rc[:, 1] + c0].mean()) if len(path_rc) else 0.0
+        if length < min_length_px:
+            cand.reason = f"shorter than {min_length_px:g} px"
+        elif length / width < MIN_ASPECT:
+            cand.reason = f"aspect ratio {length / width:.2g} below {MIN_ASPECT:g} (round: debris)"
+        elif sat_share >= SATURATED_SHARE:
+            cand.reason = "drawn at full scale (scale bar or text)"
+        if cand.accepted:
+            cand.centreline_px = refine(signal, path, width)
+            cand.length_px = arc_length(cand.centreline_px)
+            filaments.append(cand)
+        else:
+            rejected.append(cand)
+    filaments.sort(key=lambda c: (round(c.centroid_px[0]), c.centroid_px[1]))
+    return TraceResult(filaments, rejected, polarity, noise)
+
+
+def position_names(count: int) -> list[str]:
+    """Robot names by position, left to right: left/right, left/middle/right, else f1..fN."""
+    if count == 1:
+        return ["robot"]
+    if count == 2:
+        return ["left", "right"]
+    if count == 3:
+        return ["left", "middle", "right"]
+    return [f"f{k + 1}" for k in range(count)]

@@ -1,0 +1,204 @@
+"""Reading videos frame by frame: MP4/AVI (imageio-ffmpeg), multi-page TIFF, a folder of images.
+
+A :class:`Video` yields grey frames (float32, 0..1, see
+:mod:`observe.images`) in order without holding them all in memory. Frame
+``k`` is shown at ``t = k / fps`` seconds (frame 0 at t = 0); the rate is
+``--fps`` when given, else the file's own (the container's frame rate for
+MP4/AVI, ImageJ's ``finterval`` for a TIFF stack), else an error: see
+:func:`frame_rate`. A single still image is a video of one frame.
+
+Folder of images: every PNG/JPEG/TIFF file in it, ordered by the last number
+in the name (``img_2.png`` before ``img_10.png``); all must have the same size.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from sim_core.errors import InputError
+
+from .images import STILL_SUFFIXES, TIFF_SUFFIXES, Still, _short, check_file, read_still, tiff_info, to_grey
+
+FFMPEG_SUFFIXES = (".mp4", ".avi", ".mov", ".mkv", ".m4v", ".webm")
+MAX_FPS = 1e7
+
+
+@dataclass
+class Video:
+    """An opened video: its frame count, size, stated rate and scale.
+
+    Attributes:
+        path: the file or folder.
+        kind: ``"ffmpeg"``, ``"tiff"``, ``"folder"`` or ``"still"``.
+        n_frames: number of frames.
+        shape: (rows, cols) of every frame.
+        fps: frames per second the file states, or None.
+        um_per_px: scale the file states (TIFF tags), or None.
+        scale_source: where ``um_per_px`` came from.
+    """
+
+    path: str
+    kind: str
+    n_frames: int
+    shape: tuple[int, int]
+    fps: float | None = None
+    um_per_px: float | None = None
+    scale_source: str = "none"
+    files: list[str] = field(default_factory=list)
+
+    def frames(self, start: int = 0) -> Iterator[tuple[int, np.ndarray]]:
+        """Yield ``(k, grey)`` for frames ``start``, ``start + 1``, ... in order."""
+        if self.kind == "ffmpeg":
+            yield from self._ffmpeg_frames(start)
+        elif self.kind == "tiff":
+            yield from self._tiff_frames(start)
+        elif self.kind == "folder":
+            for k in range(start, self.n_frames):
+                yield k, self._checked(read_still(self.files[k]).grey, self.files[k])
+        else:
+            if start == 0:
+                yield 0, read_still(self.path).grey
+
+    def frame(self, k: int) -> np.ndarray:
+        """Frame ``k`` as grey (0..1); :class:`InputError` if there is none."""
+        if not 0 <= k < self.n_frames:
+            raise InputError(self.path, "--frame", f"expected a frame 0..{self.n_frames - 1}, got {k}")
+        for _, grey in self.frames(k):
+            return grey
+        raise InputError(self.path, "--frame", f"frame {k} could not be read (truncated video?)")
+
+    def _checked(self, grey: np.ndarray, where: str) -> np.ndarray:
+        if grey.shape != self.shape:
+            raise InputError(
+                where,
+                "",
+                f"expected a {self.shape[1]} x {self.shape[0]} px frame like the first, "
+                f"got {grey.shape[1]} x {grey.shape[0]}",
+            )
+        return grey
+
+    def _ffmpeg_frames(self, start: int) -> Iterator[tuple[int, np.ndarray]]:
+        import imageio_ffmpeg
+
+        rows, cols = self.shape
+        gen = imageio_ffmpeg.read_frames(self.path, pix_fmt="gray", bpp=1)
+        try:
+            next(gen)  # the metadata
+            for k, raw in enumerate(gen):
+                if k >= start:
+                    a = np.frombuffer(raw, dtype=np.uint8)
+                    if a.size != rows * cols:
+                        raise InputError(self.path, f"frame {k}", "truncated frame data")
+                    yield k, a.reshape(rows, cols).astype(np.float32) * np.float32(1 / 255)
+        except (RuntimeError, OSError) as err:
+            raise InputError(self.path, "", f"cannot decode the video: {_short(err)}") from None
+        finally:
+            gen.close()
+
+    def _tiff_frames(self, start: int) -> Iterator[tuple[int, np.ndarray]]:
+        import tifffile
+
+        try:
+            with tifffile.TiffFile(self.path) as tif:
+                for k in range(start, self.n_frames):
+                    raw = tif.pages[k].asarray()
+                    grey, _ = to_grey(raw, self.path)
+                    yield k, self._checked(grey, f"{self.path} page {k}")
+        except InputError:
+            raise
+        except Exception as err:
+            raise InputError(self.path, "", f"cannot decode the TIFF stack: {_short(err)}") from None
+
+
+def open_video(path: str | os.PathLike[str]) -> Video:
+    """Open a video (file or folder) and read its size and metadata; :class:`InputError` if unusable."""
+    where = str(path)
+    p = Path(path)
+    if p.is_dir():
+        return _open_folder(where)
+    check_file(path, "a video (MP4/AVI, TIFF stack, folder of images) or an image")
+    suffix = p.suffix.lower()
+    if suffix in FFMPEG_SUFFIXES:
+        return _open_ffmpeg(where)
+    if suffix in TIFF_SUFFIXES:
+        n, scale = tiff_info(where)
+        first = read_still(where, 0)
+        fps = 1.0 / scale.frame_interval_s if scale.frame_interval_s else None
+        kind = "tiff" if n > 1 else "still"
+        return Video(where, kind, n, first.grey.shape, fps, scale.um_per_px, scale.source)
+    if suffix in STILL_SUFFIXES:
+        first = read_still(where)
+        return Video(where, "still", 1, first.grey.shape)
+    raise InputError(
+        where,
+        "",
+        f"unknown file type {suffix or '(none)'}; expected one of "
+        f"{', '.join(FFMPEG_SUFFIXES + STILL_SUFFIXES)} or a folder of images",
+    )
+
+
+def _open_ffmpeg(where: str) -> Video:
+    import imageio_ffmpeg
+
+    try:
+        gen = imageio_ffmpeg.read_frames(where, pix_fmt="gray", bpp=1)
+        meta = next(gen)
+        gen.close()
+        n, _ = imageio_ffmpeg.count_frames_and_secs(where)
+    except (RuntimeError, OSError, StopIteration) as err:
+        raise InputError(
+            where, "", f"cannot decode the video (truncated or not a video?): {_short(err)}"
+        ) from None
+    cols, rows = meta.get("size", (0, 0))
+    if n <= 0 or rows <= 0:
+        raise InputError(where, "", "the video holds no frames")
+    fps = meta.get("fps")
+    fps = float(fps) if isinstance(fps, (int, float)) and 0 < fps < MAX_FPS else None
+    return Video(where, "ffmpeg", int(n), (int(rows), int(cols)), fps)
+
+
+def _frame_number(name: str) -> int | None:
+    found = re.findall(r"\d+", Path(name).stem)
+    return int(found[-1]) if found else None
+
+
+def _open_folder(where: str) -> Video:
+    files = [f for f in Path(where).iterdir() if f.is_file() and f.suffix.lower() in STILL_SUFFIXES]
+    if not files:
+        raise InputError(where, "", "the folder holds no images (PNG, JPEG, TIFF)")
+    numbered = [(_frame_number(f.name), f) for f in files]
+    missing = [f.name for n, f in numbered if n is None]
+    if missing:
+        raise InputError(where, missing[0], "expected a frame number in every image name")
+    numbered.sort(key=lambda nf: (nf[0], nf[1].name))
+    for (a, fa), (b, fb) in itertools.pairwise(numbered):
+        if a == b:
+            raise InputError(where, "", f"{fa.name} and {fb.name} have the same frame number {a}")
+    names = [str(f) for _, f in numbered]
+    first: Still = read_still(names[0])
+    return Video(
+        where, "folder", len(names), first.grey.shape, None, first.um_per_px, first.scale_source, names
+    )
+
+
+def frame_rate(video: Video, fps_arg: float | None) -> float:
+    """Frames per second: ``--fps`` if given, else the file's; :class:`InputError` if neither."""
+    if fps_arg is not None:
+        if not (0 < fps_arg < MAX_FPS):
+            raise InputError("command line", "--fps", f"expected a number > 0, got {fps_arg!r}")
+        return float(fps_arg)
+    if video.fps is None:
+        raise InputError(video.path, "", "the video states no frame rate; give --fps (frames per second)")
+    return video.fps
+
+
+def frame_times(n_frames: int, fps: float) -> np.ndarray:
+    """Time of each frame, s: ``k / fps``."""
+    return np.arange(n_frames, dtype=np.float64) / fps
