@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sweep": ("headless.sweep_cli", "run many variants of a scene over parameter ranges"),
     "plan": ("headless.plan_cli", "plan pushes that shape a robot into a target"),
     "fit": ("headless.fit_cli", "fit model parameters to an observed shape"),
+    "trace": ("headless.trace_cli", "trace the filaments of a micrograph into a scene's robots"),
 }
 
 
