@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "plan": ("headless.plan_cli", "plan pushes that shape a robot into a target"),
     "fit": ("headless.fit_cli", "fit model parameters to an observed shape"),
     "trace": ("headless.trace_cli", "trace the filaments of a micrograph into a scene's robots"),
+    "track": ("headless.track_point_cli", "follow the stress point through a video into a track CSV"),
 }
 
 

@@ -276,3 +276,33 @@ def write_mp4(path: str | os.PathLike[str], frames: Sequence[np.ndarray], fps: f
         w.close()
 
     atomic_write_with(path, write)
+
+
+def render_video(
+    shape: tuple[int, int],
+    centrelines_per_frame: Sequence[Sequence[np.ndarray]],
+    look: Look = Look(),
+    um_per_px: float = 0.5,
+    seed: int = 0,
+) -> list[np.ndarray]:
+    """One :func:`render` per frame (frame ``k`` gets its own noise, seed ``seed + k``)."""
+    return [render(shape, lines, look, um_per_px, seed + k) for k, lines in enumerate(centrelines_per_frame)]
+
+
+def bending_filament(
+    n_frames: int, base: tuple[float, float] = (40.0, 100.0)
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """A filament whose free end travels a known curved path while its middle bends.
+
+    Returns the centreline of every frame ((m, 2) px) and the end's path (n_frames, 2) px:
+    frame k (t = k / (n - 1)) ends at ``(150 + 40 t, 100 - 30 sin(pi t))``.
+    """
+    lines, ends = [], []
+    b = np.asarray(base, dtype=np.float64)
+    for k in range(n_frames):
+        t = k / max(1, n_frames - 1)
+        end = np.array([150 + 40 * t, 100 - 30 * math.sin(math.pi * t)])
+        mid = (b + end) / 2 + np.array([0.0, 15 * t])
+        lines.append(np.vstack([dense(np.array([b, mid]), 0.5), dense(np.array([mid, end]), 0.5)[1:]]))
+        ends.append(end)
+    return lines, np.asarray(ends)

@@ -251,9 +251,12 @@ def _refine_ends(signal: np.ndarray, p: np.ndarray, peak: float) -> np.ndarray:
         j = start + int(below[0])
         if j == 0:
             continue
-        # linear interpolation of the half-maximum crossing
+        # linear interpolation of the half-maximum crossing: the first guess ...
         v0, v1 = vals[j - 1], vals[j]
         uc = u[j - 1] + (v0 - half) / (v0 - v1) * (u[j] - u[j - 1]) if v0 != v1 else u[j]
+        # ... refined by fitting a blurred end (an erfc step) to the whole profile, which
+        # the noise at one crossing cannot pull inwards.
+        uc = _fit_end(u, _sample(signal, q[-1][None, :] + u[:, None] * t[None, :]), uc, peak)
         new_end = q[-1] + uc * t
         proj = (q - q[-1]) @ t
         keep = proj < uc - 0.5
@@ -262,10 +265,26 @@ def _refine_ends(signal: np.ndarray, p: np.ndarray, peak: float) -> np.ndarray:
     return p
 
 
+def _fit_end(u: np.ndarray, vals: np.ndarray, guess: float, peak: float) -> float:
+    """Position ``u0`` of ``b + a/2 erfc((u - u0) / (sqrt(2) s))`` fitted to ``vals``, or ``guess``."""
+    from scipy.optimize import curve_fit
+    from scipy.special import erfc
+
+    def model(x: np.ndarray, u0: float, a: float, s: float, b: float) -> np.ndarray:
+        return b + 0.5 * a * erfc((x - u0) / (math.sqrt(2) * abs(s) + 1e-9))
+
+    try:
+        (u0, _, _, _), _ = curve_fit(model, u, vals, p0=(guess, peak, 1.8, 0.0), maxfev=400)
+    except (RuntimeError, ValueError):
+        return guess
+    return float(u0) if math.isfinite(u0) and abs(u0 - guess) < 3.0 else guess
+
+
 def find_filaments(
     grey: np.ndarray,
     polarity: str = "auto",
     min_length_px: float = MIN_LENGTH_PX,
+    min_aspect: float = MIN_ASPECT,
 ) -> TraceResult:
     """Every filament of ``grey`` (rows, cols, values 0..1), left to right, and the rejected regions."""
     from scipy.ndimage import gaussian_filter
@@ -295,8 +314,8 @@ def find_filaments(
         sat_share = float(saturated[path_rc[:, 0] + r0, path_rc[:, 1] + c0].mean()) if len(path_rc) else 0.0
         if length < min_length_px:
             cand.reason = f"shorter than {min_length_px:g} px"
-        elif length / width < MIN_ASPECT:
-            cand.reason = f"aspect ratio {length / width:.2g} below {MIN_ASPECT:g} (round: debris)"
+        elif length / width < min_aspect:
+            cand.reason = f"aspect ratio {length / width:.2g} below {min_aspect:g} (round: debris)"
         elif sat_share >= SATURATED_SHARE:
             cand.reason = "drawn at full scale (scale bar or text)"
         if cand.accepted:
