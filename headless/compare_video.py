@@ -1,0 +1,144 @@
+"""Drawing a prediction over the video frames it predicts, and writing the comparison video.
+
+The overlay uses the project renderer's colours and pieces (stress path,
+legend, roles as in Fig. 2A), through a :class:`View` that puts every um
+exactly where :class:`observe.pixels.PixelMap` says it is in the image:
+pixel ``(col, row)``'s centre is surface point ``((col + 0.5) z, (row + 0.5) z)``
+for a zoom of ``z`` screen pixels per image pixel.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+
+import numpy as np
+import pygame
+
+from observe.pixels import PixelMap
+from sandbox.render import PATH, ROLE_COLOURS, TARGET, draw_path, draw_polyline, font
+from sandbox.view import View
+from sim_core.chain import RobotSlice
+from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
+
+MIN_WIDTH_PX = 640
+"""Frames narrower than this are enlarged by a whole factor, so the overlay stays readable."""
+OBSERVED = TARGET
+LEGEND = (
+    (ROLE_COLOURS[STRESS], "stress point"),
+    (ROLE_COLOURS[ACTIVE], "active"),
+    (ROLE_COLOURS[THRESHOLD], "threshold point"),
+    (ROLE_COLOURS[PASSIVE], "passive"),
+    (PATH, "stress path"),
+    (OBSERVED, "traced in the video"),
+)
+
+
+def zoom_for(cols: int) -> int:
+    """Whole enlargement factor for a frame ``cols`` pixels wide."""
+    return max(1, -(-MIN_WIDTH_PX // cols))
+
+
+def image_view(pixel_map: PixelMap, cols: int, rows: int, zoom: int) -> View:
+    """The view in which um land on the (enlarged) image's pixels (see the module docstring)."""
+    s = pixel_map.um_per_px
+    w, h = cols * zoom + (cols * zoom) % 2, rows * zoom + (rows * zoom) % 2
+    # View maps center_um to (w/2, h/2); that surface point is image position (w/(2z) - 0.5, h/(2z) - 0.5).
+    center = pixel_map.to_um(np.array([w / (2 * zoom) - 0.5, h / (2 * zoom) - 0.5]))
+    return View(center_um=(float(center[0]), float(center[1])), px_per_um=zoom / s, size_px=(w, h))
+
+
+def frame_surface(grey: np.ndarray, view: View, zoom: int) -> pygame.Surface:
+    """A grey frame (rows, cols; 0..1) as an RGB surface of the view's size."""
+    g8 = np.clip(np.round(grey * 255), 0, 255).astype(np.uint8)
+    if zoom > 1:
+        g8 = np.repeat(np.repeat(g8, zoom, axis=0), zoom, axis=1)
+    canvas = np.zeros((view.size_px[1], view.size_px[0]), dtype=np.uint8)
+    canvas[: g8.shape[0], : g8.shape[1]] = g8
+    rgb = np.repeat(canvas.T[:, :, None], 3, axis=2)
+    return pygame.surfarray.make_surface(rgb)
+
+
+def draw_overlay(
+    surface: pygame.Surface,
+    view: View,
+    robots: list[RobotSlice],
+    positions: np.ndarray,
+    roles: np.ndarray | None,
+    paths: list[np.ndarray],
+    observed: dict[str, np.ndarray],
+    title: str,
+) -> None:
+    """Predicted chain (role colours), stress paths, the traced centrelines and a title and legend."""
+    for line in observed.values():
+        draw_polyline(surface, view, line, OBSERVED, 1)
+    for path in paths:
+        draw_path(surface, view, path)
+    for r in robots:
+        px = view.to_px(positions[r.start : r.stop])
+        rr = roles[r.start : r.stop] if roles is not None else np.full(r.count, PASSIVE)
+        cuts = np.flatnonzero(np.diff(rr)) + 1
+        for a, b in itertools.pairwise([0, *cuts.tolist(), len(px)]):
+            role = int(rr[a])
+            seg = px[a : min(b + 1, len(px))]
+            if len(seg) >= 2:
+                colour = ROLE_COLOURS[ACTIVE if role == THRESHOLD else role]
+                pygame.draw.lines(surface, colour, False, seg.tolist(), 3)
+        for k in np.flatnonzero((rr == STRESS) | (rr == THRESHOLD)).tolist():
+            pygame.draw.circle(surface, ROLE_COLOURS[int(rr[k])], px[k], 5)
+    _label_box(surface, [((255, 255, 255), title)], (8, 8), 20)
+    w = surface.get_width()
+    f = font(16)
+    width = max(f.size(t)[0] for _, t in LEGEND) + 34
+    _label_box(surface, list(LEGEND), (w - width - 8, 8), 16, swatches=True, width=width)
+
+
+def _label_box(
+    surface: pygame.Surface,
+    entries: list[tuple[tuple[int, int, int], str]],
+    at: tuple[int, int],
+    size: int,
+    *,
+    swatches: bool = False,
+    width: int | None = None,
+) -> None:
+    f = font(size)
+    line_h = size + 2
+    w = width or max(f.size(t)[0] for _, t in entries) + 12
+    box = pygame.Surface((w, line_h * len(entries) + 8), pygame.SRCALPHA)
+    box.fill((0, 0, 0, 150))
+    surface.blit(box, at)
+    for k, (colour, text) in enumerate(entries):
+        y = at[1] + 4 + k * line_h
+        x = at[0] + 6
+        if swatches:
+            pygame.draw.line(surface, colour, (x, y + line_h // 2), (x + 16, y + line_h // 2), 3)
+            x += 22
+        surface.blit(f.render(text, True, (255, 255, 255) if swatches else colour), (x, y))
+
+
+class Mp4Writer:
+    """Streams RGB surfaces into an H.264 MP4 (imageio-ffmpeg's own ffmpeg)."""
+
+    def __init__(self, path: str | os.PathLike[str], size: tuple[int, int], fps: float) -> None:
+        import imageio_ffmpeg
+
+        self._gen = imageio_ffmpeg.write_frames(
+            str(path),
+            size,
+            fps=fps,
+            pix_fmt_in="rgb24",
+            codec="libx264",
+            quality=7,
+            macro_block_size=2,
+            output_params=["-f", "mp4"],
+        )
+        self._gen.send(None)
+
+    def add(self, surface: pygame.Surface) -> None:
+        """Append one frame."""
+        self._gen.send(pygame.image.tobytes(surface, "RGB"))
+
+    def close(self) -> None:
+        """Finish the file."""
+        self._gen.close()
