@@ -29,6 +29,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "fit": ("headless.fit_cli", "fit model parameters to an observed shape"),
     "trace": ("headless.trace_cli", "trace the filaments of a micrograph into a scene's robots"),
     "track": ("headless.track_point_cli", "follow the stress point through a video into a track CSV"),
+    "synth": ("headless.synth_cli", "film a scene's run as a generated microscope video (test data)"),
     "compare": ("headless.compare_cli", "draw a scene's prediction over its video; distance per frame"),
 }
 

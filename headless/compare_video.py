@@ -87,10 +87,31 @@ def draw_overlay(
         for k in np.flatnonzero((rr == STRESS) | (rr == THRESHOLD)).tolist():
             pygame.draw.circle(surface, ROLE_COLOURS[int(rr[k])], px[k], 5)
     _label_box(surface, [((255, 255, 255), title)], (8, 8), 20)
-    w = surface.get_width()
     f = font(16)
     width = max(f.size(t)[0] for _, t in LEGEND) + 34
-    _label_box(surface, list(LEGEND), (w - width - 8, 8), 16, swatches=True, width=width)
+    height = 18 * len(LEGEND) + 8
+    _label_box(
+        surface,
+        list(LEGEND),
+        legend_corner(surface, view.to_px(positions), width, height),
+        16,
+        swatches=True,
+        width=width,
+    )
+
+
+def legend_corner(surface: pygame.Surface, px: np.ndarray, width: int, height: int) -> tuple[int, int]:
+    """Top-left of the legend: the corner (top right, bottom right, bottom left) over the fewest
+    chain points, so the legend does not hide the robot (ties keep that order)."""
+    w, h = surface.get_size()
+    corners = [(w - width - 8, 8), (w - width - 8, h - height - 8), (8, h - height - 8)]
+
+    def covered(c: tuple[int, int]) -> int:
+        x, y = px[:, 0], px[:, 1]
+        return int(((x > c[0] - 8) & (x < c[0] + width + 8) & (y > c[1] - 8) & (y < c[1] + height + 8)).sum())
+
+    counts = [covered(c) for c in corners]
+    return corners[counts.index(min(counts))]
 
 
 def _label_box(

@@ -3,6 +3,8 @@
 Model time: the replay's time steps, pushes one after the other, each step
 ``dt_s`` long; entry ``n`` of :func:`timeline` (0 = the initial state) is the
 state at model time ``n * dt_s``. Video time: frame ``k`` at ``k / fps``.
+A frame stands for the time until the next one, so ``n`` frames cover
+``n / fps`` s, which must reach the model's last step.
 The model starts at video time ``start_s`` (default 0): frame ``k`` shows
 the state at step ``floor((k / fps - start_s) / dt_s)``, the initial state
 before the start and the final state after the last step.
@@ -47,14 +49,18 @@ def model_duration_s(steps: list[Step], dt_s: float) -> float:
 def check_long_enough(
     where: str, n_frames: int, fps: float, start_s: float, steps: list[Step], dt_s: float
 ) -> None:
-    """:class:`InputError` unless the video lasts until the model's last step."""
-    video_s = (n_frames - 1) / fps
+    """:class:`InputError` unless the video lasts until the model's last step.
+
+    Frame ``k`` stands for the time from ``k / fps`` to the next frame, so
+    ``n_frames`` frames cover ``n_frames / fps`` seconds.
+    """
+    video_s = n_frames / fps
     need = start_s + model_duration_s(steps, dt_s)
     if video_s + 1e-9 < need:
         raise InputError(
             where,
             "",
-            f"the video is too short for the pushes: {n_frames} frames at {fps:g} fps last {video_s:g} s, "
+            f"the video is too short for the pushes: {n_frames} frames at {fps:g} fps cover {video_s:g} s, "
             f"the pushes take {model_duration_s(steps, dt_s):g} s of model time "
             f"({len(steps) - 1} steps of {dt_s:g} s)" + (f" from {start_s:g} s" if start_s else ""),
         )

@@ -21,8 +21,9 @@ How an image is made (:func:`render`), in the order a microscope would:
    dark-on-bright ``background - contrast * signal``; shot noise (Poisson,
    ``full_well`` photo-electrons at full scale) and read noise (Gaussian,
    ``read_noise`` of full scale); quantised to 8 or 16 bits.
-5. **Scale bar**: a solid bar of ``scale_bar_um`` at the bottom right with
-   its length written above, burned in at full scale (white on dark
+5. **Scale bar**: a solid bar of ``scale_bar_um`` in a corner (``bar_corner``;
+   :func:`free_corner` finds one the filament keeps out of) with its length
+   written above, burned in at full scale (white on dark
    images, black on bright ones) as microscope software does.
 
 Writers: :func:`write_png`, :func:`write_tiff` (scale in ImageJ tags or
@@ -60,6 +61,7 @@ class Look:
         debris: number of out-of-focus blobs; as many in-focus specks.
         scale_bar_um: length of the burned-in scale bar, um (0 = none).
         bits: 8 or 16.
+        bar_corner: where the scale bar goes: "br", "bl", "tr" or "tl" (bottom/top, right/left).
     """
 
     width_px: float = 3.0
@@ -73,6 +75,7 @@ class Look:
     debris: int = 6
     scale_bar_um: float = 10.0
     bits: int = 8
+    bar_corner: str = "br"
 
 
 def dense(polyline_px: np.ndarray, step: float = SAMPLE_STEP_PX) -> np.ndarray:
@@ -139,26 +142,57 @@ def _illumination(shape: tuple[int, int], amount: float) -> np.ndarray:
     return 1.0 + amount * field
 
 
+def bar_box(shape: tuple[int, int], um_per_px: float, look: Look) -> tuple[int, int, int, int] | None:
+    """(top, left, bottom, right) px of the scale bar with its text, or None if there is none."""
+    rows, cols = shape
+    length_px = round(look.scale_bar_um / um_per_px) if um_per_px > 0 else 0
+    if look.scale_bar_um <= 0 or length_px < 4 or length_px > cols - 20:
+        return None
+    thick = max(3, rows // 100)
+    size = max(10, rows // 30)
+    height = thick + size + 8
+    right = cols - 12 if look.bar_corner.endswith("r") else 12 + length_px
+    bottom = rows - 12 if look.bar_corner.startswith("b") else 12 + height
+    return bottom - height, right - length_px, bottom, right
+
+
 def _scale_bar(img: np.ndarray, um_per_px: float, look: Look) -> None:
     from PIL import Image, ImageDraw, ImageFont
 
-    rows, cols = img.shape
-    length_px = round(look.scale_bar_um / um_per_px)
-    if look.scale_bar_um <= 0 or length_px < 4 or length_px > cols - 20:
+    box = bar_box(img.shape, um_per_px, look)
+    if box is None:
         return
+    rows, cols = img.shape
+    _, x0, y1, x1 = box
     value = 1.0 if look.bright else 0.0
     thick = max(3, rows // 100)
-    x1, y1 = cols - 12, rows - 12
-    img[y1 - thick : y1, x1 - length_px : x1] = value
+    img[y1 - thick : y1, x0:x1] = value
     size = max(10, rows // 30)
     font = ImageFont.load_default(size=size)
     text = f"{look.scale_bar_um:g} um"
     mask = Image.new("L", (cols, rows), 0)
     draw = ImageDraw.Draw(mask)
     w = draw.textlength(text, font=font)
-    draw.text((x1 - length_px / 2 - w / 2, y1 - thick - size - 6), text, fill=255, font=font)
-    m = np.asarray(mask) > 127
-    img[m] = value
+    draw.text(((x0 + x1) / 2 - w / 2, y1 - thick - size - 6), text, fill=255, font=font)
+    img[np.asarray(mask) > 127] = value
+
+
+def free_corner(shape: tuple[int, int], points_px: np.ndarray, um_per_px: float, look: Look) -> str:
+    """The scale-bar corner whose box holds the fewest of ``points_px`` (ties: br, bl, tr, tl)."""
+    from dataclasses import replace
+
+    best, best_n = "br", None
+    for corner in ("br", "bl", "tr", "tl"):
+        box = bar_box(shape, um_per_px, replace(look, bar_corner=corner))
+        if box is None:
+            return "br"
+        top, left, bottom, right = box
+        pad = 3 * look.width_px
+        x, y = points_px[:, 0], points_px[:, 1]
+        n = int(((x > left - pad) & (x < right + pad) & (y > top - pad) & (y < bottom + pad)).sum())
+        if best_n is None or n < best_n:
+            best, best_n = corner, n
+    return best
 
 
 def render(

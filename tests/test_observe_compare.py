@@ -107,9 +107,9 @@ def test_bad_inputs(
 ) -> None:
     _, scene, states = setup
     out = tmp_path / "out"
-    short = render(tmp_path, states[:6], name="short.tif")  # 0.5 s of video, 0.8 s of pushes
+    short = render(tmp_path, states[:7], name="short.tif")  # 0.7 s of video, 0.8 s of pushes
     msg = bad(capsys, out, str(short), "--scene", str(scene))
-    assert "too short for the pushes: 6 frames at 10 fps last 0.5 s, the pushes take 0.8 s" in msg
+    assert "too short for the pushes: 7 frames at 10 fps cover 0.7 s, the pushes take 0.8 s" in msg
     two = tmp_path / "two.tif"
     m = PixelMap(S, SHAPE[0])
     frames = [
@@ -119,3 +119,15 @@ def test_bad_inputs(
     msg = bad(capsys, out, str(two), "--scene", str(scene))
     assert "frame 0: 2 filaments where 1 is needed" in msg and "1: length" in msg and "2: length" in msg
     assert "--at" in bad(capsys, out, str(two), "--scene", str(scene), "--at", "9")
+
+
+def test_video_length_rule_at_its_edge() -> None:
+    from observe.compare import Step, check_long_enough
+    from sim_core.errors import InputError
+
+    steps = [Step(0, n, np.zeros((2, 2))) for n in range(9)]  # 8 steps of 0.1 s: 0.8 s
+    check_long_enough("v", 8, 10.0, 0.0, steps, 0.1)  # 8 frames cover 0.8 s: enough
+    with pytest.raises(InputError, match=r"7 frames at 10 fps cover 0\.7 s"):
+        check_long_enough("v", 7, 10.0, 0.0, steps, 0.1)
+    with pytest.raises(InputError, match=r"from 0\.1 s"):
+        check_long_enough("v", 8, 10.0, 0.1, steps, 0.1)
