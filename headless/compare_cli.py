@@ -32,7 +32,8 @@ EPILOG = """\
 time: frame k is at k / fps s (fps from --fps or the video); the model's step n at
   --start-s + n * dt_s. Each frame is compared with the last model state at or
   before its time (the initial state before --start-s, the final one after the end).
-  The video must last until the model's last step.
+  The video must last until the model's last step. --trace-every K measures
+  every K-th frame (and the last) only; the video still shows every frame.
 
 distance (per frame, sim_core/metrics.py): the symmetric mean closest-point distance
   and the Hausdorff distance between the predicted chain and the centreline traced
@@ -63,6 +64,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--start-s", type=float, default=0.0, metavar="T", help="video time of the model's start"
     )
     parser.add_argument("--at", metavar="T1,T2,...", help="times (s) for PNGs (default: first, middle, last)")
+    parser.add_argument(
+        "--trace-every",
+        type=int,
+        default=1,
+        metavar="K",
+        help="trace and measure every K-th frame only (default 1: all; tracing is the slow part)",
+    )
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
 
 
@@ -102,6 +110,8 @@ def run(args: argparse.Namespace) -> int:
     check_out_given(args.out)
     use_headless_sdl()
     check_engine(args.engine)
+    if args.trace_every < 1:
+        raise InputError("command line", "--trace-every", f"expected an integer >= 1, got {args.trace_every}")
     if not math.isfinite(args.start_s) or args.start_s < 0:
         raise InputError("command line", "--start-s", f"expected a time >= 0 s, got {args.start_s!r}")
     scene = load_scene(args.scene)
@@ -119,7 +129,9 @@ def run(args: argparse.Namespace) -> int:
     check_long_enough(args.video, video.n_frames, fps, args.start_s, steps, dt)
     init_headless_display()
     with staged_dir(Path(args.out), stale=r"at-.*s\.png") as tmp:
-        rows_out, files = write_all(tmp, video, fps, pixel_map, result, steps, at, args.start_s)
+        rows_out, files = write_all(
+            tmp, video, fps, pixel_map, result, steps, at, args.start_s, args.trace_every
+        )
         summary = _summary(args, rows_out, s, source, fps, video.n_frames, len(steps) - 1, dt, files)
         (tmp / "compare.json").write_text(json.dumps(summary, indent=2) + "\n")
     means = [r["mean_um"] for r in rows_out]
@@ -145,6 +157,7 @@ def write_all(
     steps: list[Step],
     at: list[float],
     start_s: float,
+    trace_every: int = 1,
 ) -> tuple[list[dict[str, Any]], list[str]]:
     """Go through the video once: trace, measure, draw, encode. Returns the distance rows and file names."""
     import pygame
@@ -174,9 +187,11 @@ def write_all(
             t = k / fps
             n = step_at(t, start_s, dt, len(steps))
             step = steps[n]
-            observed = observed_shapes(grey, scene, pixel_map, f"{video.path} frame {k}")
-            total, _ = frame_distance(result, step.positions, observed)
-            rows.append({"frame": k, "time_s": t, "step": n, **total.to_dict()})
+            measured = k % trace_every == 0 or k == video.n_frames - 1
+            if measured:
+                observed = observed_shapes(grey, scene, pixel_map, f"{video.path} frame {k}")
+                total, _ = frame_distance(result, step.positions, observed)
+                rows.append({"frame": k, "time_s": t, "step": n, **total.to_dict()})
             roles = None
             if step.push >= 0:
                 push = result.pushes[step.push]
@@ -184,9 +199,8 @@ def write_all(
                     result.state, push.start, step.positions, push.stress, scene.params.threshold
                 )
             surface = frame_surface(grey, view, zoom)
-            title = (
-                f"t = {t:.2f} s   model step {n}   "
-                f"mean distance {total.mean_um:.3g} um ({total.mean_pct:.2g} %)"
+            title = f"t = {t:.2f} s   model step {n}   " + (
+                f"mean distance {total.mean_um:.3g} um ({total.mean_pct:.2g} %)" if measured else "not traced"
             )
             draw_overlay(
                 surface,
@@ -195,7 +209,7 @@ def write_all(
                 step.positions,
                 roles,
                 paths[step.push] if step.push >= 0 else [],
-                observed,
+                observed if measured else {},
                 title,
             )
             mp4.add(surface)

@@ -22,7 +22,7 @@ from sim_core.chain import RobotSlice
 from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
 
 MIN_WIDTH_PX = 640
-"""Frames narrower than this are enlarged by a whole factor, so the overlay stays readable."""
+"""Frames narrower than half this are enlarged by a whole factor, so the overlay stays readable."""
 OBSERVED = TARGET
 LEGEND = (
     (ROLE_COLOURS[STRESS], "stress point"),
@@ -35,8 +35,9 @@ LEGEND = (
 
 
 def zoom_for(cols: int) -> int:
-    """Whole enlargement factor for a frame ``cols`` pixels wide."""
-    return max(1, -(-MIN_WIDTH_PX // cols))
+    """Whole enlargement factor for a frame ``cols`` pixels wide: the most that stays within
+    :data:`MIN_WIDTH_PX` (at least 1), so small frames are enlarged and large ones are not."""
+    return max(1, MIN_WIDTH_PX // cols)
 
 
 def image_view(pixel_map: PixelMap, cols: int, rows: int, zoom: int) -> View:
@@ -152,7 +153,8 @@ class Mp4Writer:
             codec="libx264",
             quality=7,
             macro_block_size=2,
-            output_params=["-f", "mp4"],
+            # "veryfast": several times the speed of the default preset, for a slightly larger file.
+            output_params=["-f", "mp4", "-preset", "veryfast"],
         )
         self._gen.send(None)
 

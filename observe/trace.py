@@ -2,13 +2,17 @@
 
 Steps of :func:`find_filaments`:
 
-1. **Background**: the median of 32 x 32 px blocks, smoothed and stretched back
-   to full size, is subtracted (uneven illumination, glow of a large field).
+1. **Background**: the median of 32 x 32 px blocks (each then replaced by
+   the median of the 5 x 5 blocks around it, so a scale bar filling a few
+   blocks does not count), smoothed and stretched back to full size, is
+   subtracted (uneven illumination, glow of a large field).
    The polarity (bright filament on dark, or dark on bright) is the sign of
    the stronger tail of what remains, unless given.
 2. **Threshold**: the corrected image, smoothed with a 1 px Gaussian, above
    ``THRESHOLD_SIGMAS`` times its noise (the median absolute deviation,
-   a robust sigma the filament does not inflate); holes below 20 px filled.
+   a robust sigma the filament does not inflate). A hole in a region makes a
+   loop in its skeleton, which the longest path (4.) goes round, so holes are
+   left as they are.
 3. **Small objects**: connected regions under ``MIN_AREA_PX`` pixels go.
 4. **Skeleton** (``skimage.morphology.skeletonize``) of each region and the
    **longest path** through it (the skeleton's graph diameter, found with two
@@ -48,6 +52,8 @@ MIN_LENGTH_PX = 40.0
 MIN_ASPECT = 5.0
 SATURATED = 0.98
 SATURATED_SHARE = 0.5
+FULL_RES_DETECT_PX = 1024 * 1024
+"""Images with more pixels than this are detected at half resolution (see find_filaments)."""
 
 
 @dataclass
@@ -88,31 +94,48 @@ class TraceResult:
 
 
 def background(grey: np.ndarray, block: int = BLOCK_PX) -> np.ndarray:
-    """Smooth background: median of ``block`` x ``block`` tiles, smoothed, bilinear to full size."""
-    from scipy.ndimage import gaussian_filter, zoom
+    """Smooth background: median of ``block`` x ``block`` tiles (every other pixel of each, which
+    is plenty for a median and four times faster), outlier tiles replaced by the median of
+    their neighbours, smoothed, bilinear to full size."""
+    from scipy.ndimage import gaussian_filter, median_filter
 
     rows, cols = grey.shape
     nb_r, nb_c = max(1, rows // block), max(1, cols // block)
     br, bc = rows // nb_r, cols // nb_c
-    tiles = grey[: nb_r * br, : nb_c * bc].reshape(nb_r, br, nb_c, bc)
-    med = np.median(tiles.transpose(0, 2, 1, 3).reshape(nb_r, nb_c, br * bc), axis=2)
+    tiles = grey[: nb_r * br, : nb_c * bc].reshape(nb_r, br, nb_c, bc)[:, ::2, :, ::2]
+    med = np.median(tiles.transpose(0, 2, 1, 3).reshape(nb_r, nb_c, -1), axis=2).astype(np.float32)
+    if min(nb_r, nb_c) >= 5:
+        # A tile that a large bright object fills (a burned-in scale bar) is an outlier among
+        # its neighbours: the 5 x 5 median of the tile grid replaces it.
+        med = median_filter(med, size=5, mode="mirror")
     if min(nb_r, nb_c) >= 3:
         med = gaussian_filter(med, 0.7, mode="nearest")
-    big = zoom(med, (rows / nb_r, cols / nb_c), order=1, mode="nearest", grid_mode=True)
-    out = np.empty_like(grey)
-    out[: big.shape[0], : big.shape[1]] = big[:rows, :cols]
-    if big.shape[0] < rows:
-        out[big.shape[0] :, :] = out[big.shape[0] - 1 : big.shape[0], :]
-    if big.shape[1] < cols:
-        out[:, big.shape[1] :] = out[:, big.shape[1] - 1 : big.shape[1]]
-    return out
+    # Bilinear between tile centres as two small matrix products (much faster than ndimage.zoom).
+    wr = _interp_matrix(rows, nb_r, br)
+    wc = _interp_matrix(cols, nb_c, bc)
+    return (wr @ med @ wc.T).astype(np.float32)
+
+
+def _interp_matrix(n: int, m: int, size: int) -> np.ndarray:
+    """(n, m) weights interpolating ``m`` tile centres (``size`` px apart) linearly at ``n`` pixels."""
+    centres = (np.arange(m) + 0.5) * size - 0.5
+    x = np.clip(np.arange(n, dtype=np.float64), centres[0], centres[-1])
+    w = np.zeros((n, m), dtype=np.float32)
+    if m == 1:
+        w[:, 0] = 1.0
+        return w
+    j = np.clip(np.searchsorted(centres, x, side="right") - 1, 0, m - 2)
+    f = (x - centres[j]) / (centres[j + 1] - centres[j])
+    w[np.arange(n), j] = 1 - f
+    w[np.arange(n), j + 1] = f
+    return w
 
 
 def robust_sigma(values: np.ndarray) -> float:
     """Noise sigma from the median absolute deviation (1.4826 MAD)."""
     v = values.ravel()
-    if v.size > 400_000:
-        v = v[:: v.size // 400_000]
+    if v.size > 65_536:
+        v = v[:: v.size // 65_536]  # a 65k-sample median is as good an estimate, and 4-30x faster
     med = np.median(v)
     return float(1.4826 * np.median(np.abs(v - med)))
 
@@ -229,9 +252,6 @@ def refine(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> np.ndarr
 
 def _refine_ends(signal: np.ndarray, p: np.ndarray, peak: float) -> np.ndarray:
     """Move each end along its tangent to where the signal falls to half of ``peak``."""
-    from scipy.ndimage import gaussian_filter
-
-    sm = gaussian_filter(signal, 1.0)
     half = 0.5 * peak
     for end in (0, 1):
         q = p if end == 1 else p[::-1]
@@ -242,7 +262,8 @@ def _refine_ends(signal: np.ndarray, p: np.ndarray, peak: float) -> np.ndarray:
             continue
         t = t / norm
         u = np.arange(-min(8.0, 0.5 * arc_length(q)), 12.0 + 1e-9, 0.1)
-        vals = _sample(sm, q[-1][None, :] + u[:, None] * t[None, :])
+        raw = _sample(signal, q[-1][None, :] + u[:, None] * t[None, :])
+        vals = np.convolve(raw, np.ones(11) / 11, mode="same")  # a 1 px running mean for the first guess
         inside = np.flatnonzero(u <= 0)
         start = inside[np.argmax(vals[inside])] if len(inside) else 0
         below = np.flatnonzero(vals[start:] < half)
@@ -256,7 +277,7 @@ def _refine_ends(signal: np.ndarray, p: np.ndarray, peak: float) -> np.ndarray:
         uc = u[j - 1] + (v0 - half) / (v0 - v1) * (u[j] - u[j - 1]) if v0 != v1 else u[j]
         # ... refined by fitting a blurred end (an erfc step) to the whole profile, which
         # the noise at one crossing cannot pull inwards.
-        uc = _fit_end(u, _sample(signal, q[-1][None, :] + u[:, None] * t[None, :]), uc, peak)
+        uc = _fit_end(u, raw, uc, peak)
         new_end = q[-1] + uc * t
         proj = (q - q[-1]) @ t
         keep = proj < uc - 0.5
@@ -273,8 +294,14 @@ def _fit_end(u: np.ndarray, vals: np.ndarray, guess: float, peak: float) -> floa
     def model(x: np.ndarray, u0: float, a: float, s: float, b: float) -> np.ndarray:
         return b + 0.5 * a * erfc((x - u0) / (math.sqrt(2) * abs(s) + 1e-9))
 
+    import warnings
+
+    from scipy.optimize import OptimizeWarning
+
     try:
-        (u0, _, _, _), _ = curve_fit(model, u, vals, p0=(guess, peak, 1.8, 0.0), maxfev=400)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OptimizeWarning)  # the covariance is not used
+            (u0, _, _, _), _ = curve_fit(model, u, vals, p0=(guess, peak, 1.8, 0.0), maxfev=400)
     except (RuntimeError, ValueError):
         return guess
     return float(u0) if math.isfinite(u0) and abs(u0 - guess) < 3.0 else guess
@@ -286,32 +313,49 @@ def find_filaments(
     min_length_px: float = MIN_LENGTH_PX,
     min_aspect: float = MIN_ASPECT,
 ) -> TraceResult:
-    """Every filament of ``grey`` (rows, cols, values 0..1), left to right, and the rejected regions."""
+    """Every filament of ``grey`` (rows, cols, values 0..1), left to right, and the rejected regions.
+
+    Images over :data:`FULL_RES_DETECT_PX` pixels are *detected* (steps 2 to 5) at half
+    resolution (2 x 2 means), which smooths as the 1 px Gaussian would at a quarter of the
+    work; the refinement (6.) always runs on the full-resolution signal.
+    """
     from scipy.ndimage import gaussian_filter
     from skimage.measure import label, regionprops
-    from skimage.morphology import remove_small_holes, remove_small_objects, skeletonize
+    from skimage.morphology import skeletonize
 
     signal, polarity = corrected_signal(grey, polarity)
-    smooth = gaussian_filter(signal, 1.0)
+    f = 2 if grey.size > FULL_RES_DETECT_PX else 1
+    if f == 1:
+        smooth = gaussian_filter(signal, 1.0, truncate=3.0)
+    else:
+        r2, c2 = signal.shape[0] // 2, signal.shape[1] // 2
+        smooth = signal[: 2 * r2, : 2 * c2].reshape(r2, 2, c2, 2).mean(axis=(1, 3))
+        smooth = gaussian_filter(smooth, 0.5, truncate=3.0)
     noise = robust_sigma(smooth)
-    mask = smooth > THRESHOLD_SIGMAS * max(noise, 1e-6)
-    mask = remove_small_objects(mask, max_size=MIN_AREA_PX - 1)
-    mask = remove_small_holes(mask, max_size=20)
-    labels = label(mask, connectivity=2)
+    labels = label(smooth > THRESHOLD_SIGMAS * max(noise, 1e-6), connectivity=2)
     saturated = grey >= SATURATED if polarity == "bright" else grey <= 1 - SATURATED
     filaments: list[Candidate] = []
     rejected: list[Candidate] = []
     for region in regionprops(labels):
-        r0, c0, _r1, _c1 = region.bbox
-        sub = region.image
-        skel = skeletonize(sub)
-        path_rc = longest_path(skel)
-        path = np.column_stack((path_rc[:, 1] + c0, path_rc[:, 0] + r0)).astype(np.float64)
+        if region.area * f * f < MIN_AREA_PX:
+            continue  # small objects: specks of noise, not even listed
+        r0, c0, _, _ = region.bbox
+        skel = skeletonize(region.image)
+        if skel.sum() * math.sqrt(2) * f < min_length_px:
+            path_rc = np.argwhere(skel)[:1]  # too few skeleton pixels for the length rule: no search
+        else:
+            path_rc = longest_path(skel)
+        # a detection pixel i covers full-resolution pixels f i .. f i + f - 1: centre f i + (f - 1) / 2
+        path = (np.column_stack((path_rc[:, 1] + c0, path_rc[:, 0] + r0)) * f + (f - 1) / 2).astype(
+            np.float64
+        )
         length = arc_length(path)
-        width = region.area / max(length, 1.0)
+        width = region.area * f * f / max(length, 1.0)
         cy, cx = region.centroid
-        cand = Candidate(path, length, width, (float(cx), float(cy)), int(region.area))
-        sat_share = float(saturated[path_rc[:, 0] + r0, path_rc[:, 1] + c0].mean()) if len(path_rc) else 0.0
+        centroid = (float(cx) * f + (f - 1) / 2, float(cy) * f + (f - 1) / 2)
+        cand = Candidate(path, length, width, centroid, int(region.area * f * f))
+        on = np.round(path).astype(np.intp)
+        sat_share = float(saturated[on[:, 1], on[:, 0]].mean()) if len(on) else 0.0
         if length < min_length_px:
             cand.reason = f"shorter than {min_length_px:g} px"
         elif length / width < min_aspect:

@@ -131,3 +131,15 @@ def test_video_length_rule_at_its_edge() -> None:
         check_long_enough("v", 7, 10.0, 0.0, steps, 0.1)
     with pytest.raises(InputError, match=r"from 0\.1 s"):
         check_long_enough("v", 8, 10.0, 0.1, steps, 0.1)
+
+
+def test_trace_every_k_frames(setup: tuple[Path, Path, list[np.ndarray]]) -> None:
+    tmp, scene, states = setup
+    video = render(tmp, states, name="every.tif")
+    out = tmp / "every"
+    assert (
+        main.main(["compare", str(video), "--scene", str(scene), "--out", str(out), "--trace-every", "4"])
+        == 0
+    )
+    rows = np.genfromtxt(out / "distance.csv", delimiter=",", names=True)
+    assert rows["frame"].tolist() == [0, 4, 8, 12, 14]  # every 4th and the last

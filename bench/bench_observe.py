@@ -1,0 +1,144 @@
+"""Microscopy commands on generated data: trace, track and the compare video, timed.
+
+Run from the project folder: ``python bench/bench_observe.py [--frames N]``.
+Targets (issue 13): ``trace`` of a 2048 x 2048 16-bit image < 1 s; ``track``
+over 1,000 frames of 512 x 512 < 10 s (decoding the MP4 included); compare's
+video written at >= 100 frames per second (drawing and encoding; the per-frame
+tracing that compare also does is timed on its own line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from machine import describe
+
+from observe import synth
+from observe.images import to_grey
+from observe.trace import find_filaments
+from observe.track import track_point
+from observe.video import open_video
+
+
+def best_of(n: int, fn: Callable[[], object]) -> float:
+    """Fastest of ``n`` runs, s (the least disturbed by the other work on a shared machine)."""
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def bench_trace() -> float:
+    shape = (2048, 2048)
+    truth = synth.arc((1024.0, 1700.0), 800.0, 20.0, 160.0)
+    img = synth.render(shape, [truth], synth.Look(bits=16, debris=30, scale_bar_um=100), 0.25, 1)
+    grey, _ = to_grey(img, "bench")
+    found = find_filaments(grey)
+    assert len(found.filaments) == 1
+    from sim_core.metrics import shape_distance
+
+    assert shape_distance(found.filaments[0].centreline_px, truth, 1.0).mean_um < 0.5
+    return best_of(3, lambda: find_filaments(grey))
+
+
+def make_video(path: Path, n: int) -> np.ndarray:
+    """A 512 x 512 video whose filament end moves 0.3 px per frame (shifted copies, fresh noise)."""
+    import imageio_ffmpeg
+
+    rows = cols = 512
+    line = np.array([[100.0, 256.0], [300.0, 256.0]])
+    base = synth.render((rows, cols), [line], synth.Look(debris=10, read_noise=0), 0.5, 0).astype(np.float64)
+    rng = np.random.default_rng(0)
+    w = imageio_ffmpeg.write_frames(str(path), (cols, rows), fps=30, pix_fmt_in="gray", macro_block_size=2)
+    w.send(None)
+    ends = []
+    for k in range(n):
+        dx, dy = 60 * np.sin(k / 200), 40 * np.sin(k / 130)
+        shifted = np.roll(base, (round(dy), round(dx)), axis=(0, 1))
+        frame = np.clip(shifted + rng.normal(0, 3, shifted.shape), 0, 255).astype(np.uint8)
+        w.send(np.ascontiguousarray(frame))
+        ends.append((300 + round(dx), 256 + round(dy)))
+    w.close()
+    return np.asarray(ends, dtype=np.float64)
+
+
+def bench_track(n: int) -> tuple[float, float, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "v.mp4"
+        ends = make_video(path, n)
+        video = open_video(path)
+        t0 = time.perf_counter()
+        for _ in video.frames():
+            pass
+        decode = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        result = track_point(video.frames(), tuple(ends[0]), end=True)
+        total = time.perf_counter() - t0
+        assert result.lost_at is None, result.lost_at
+        rms = float(np.sqrt(((result.xy_px - ends) ** 2).sum(axis=1).mean()))
+        return total, decode, rms
+
+
+def bench_compare_video(n: int) -> tuple[float, float]:
+    """Frames per second of compare's drawing + MP4 encoding, and of its per-frame tracing."""
+    from headless.headless_env import init_headless_display
+
+    init_headless_display()
+    from headless.compare_video import Mp4Writer, draw_overlay, frame_surface, image_view, zoom_for
+    from observe.pixels import PixelMap
+    from sim_core.chain import RobotSlice
+
+    rows, cols = 512, 512
+    pm = PixelMap(0.5, rows)
+    line = np.array([[100.0, 256.0], [300.0, 256.0]])
+    grey, _ = to_grey(synth.render((rows, cols), [line], synth.Look(), 0.5, 0), "bench")
+    pts = pm.to_um(synth.dense(line, 10.0))
+    robots = [RobotSlice("robot", 0, len(pts))]
+    roles = np.zeros(len(pts), dtype=np.int64)
+    zoom = zoom_for(cols)
+    view = image_view(pm, cols, rows, zoom)
+    with tempfile.TemporaryDirectory() as tmp:
+        mp4 = Mp4Writer(Path(tmp) / "c.mp4", view.size_px, 30)
+        t0 = time.perf_counter()
+        for k in range(n):
+            surface = frame_surface(grey, view, zoom)
+            draw_overlay(surface, view, robots, pts, roles, [pts[-3:]], {"robot": pts}, f"frame {k}")
+            mp4.add(surface)
+        mp4.close()
+        draw_fps = n / (time.perf_counter() - t0)
+    m = max(5, n // 10)
+    t0 = time.perf_counter()
+    for _ in range(m):
+        find_filaments(grey)
+    trace_fps = m / (time.perf_counter() - t0)
+    return draw_fps, trace_fps
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--frames", type=int, default=1000, help="frames for track (default 1000)")
+    args = parser.parse_args()
+    print(describe())
+    t = bench_trace()
+    print(f"trace, 2048 x 2048 16-bit, one filament + 30 debris + scale bar: {t:.3f} s (target < 1 s)")
+    total, decode, rms = bench_track(args.frames)
+    print(
+        f"track, {args.frames} frames of 512 x 512 MP4: {total:.2f} s (target < 10 s; decoding alone "
+        f"{decode:.2f} s); end error {rms:.2f} px RMS"
+    )
+    draw_fps, trace_fps = bench_compare_video(200)
+    print(
+        f"compare video, 512 x 512 frames, overlay drawn + H.264: {draw_fps:.0f} frames/s "
+        f"(target >= 100); tracing each 512 x 512 frame: {trace_fps:.0f} frames/s"
+    )
+
+
+if __name__ == "__main__":
+    main()
