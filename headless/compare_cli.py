@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from observe.video import Video
     from sim_core.runner import SceneResult
 
-from .trace_cli import add_scale_arguments, parse_xy
+from .options import add_scale_arguments, parse_xy
 
 EPILOG = """\
 time: frame k is at k / fps s (fps from --fps or the video); the model's step n at
@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.scene import load_scene
 
     from .headless_env import init_headless_display, use_headless_sdl
-    from .replay_cli import check_engine
+    from .options import check_engine
     from .staging import check_out_given, staged_dir
 
     check_out_given(args.out)

@@ -15,9 +15,9 @@ import os
 import numpy as np
 import pygame
 
+from draw.render import PATH, ROLE_COLOURS, TARGET, draw_path, draw_polyline, font
+from draw.view import View
 from observe.pixels import PixelMap
-from sandbox.render import PATH, ROLE_COLOURS, TARGET, draw_path, draw_polyline, font
-from sandbox.view import View
 from sim_core.chain import RobotSlice
 from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
 

@@ -131,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _bar_um(width_um: float) -> float:
     """A round scale-bar length near a fifth of the frame."""
-    from sandbox.view import nice_step
+    from draw.view import nice_step
 
     return nice_step(width_um / 6)
 

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING
 
 from sim_core.errors import InputError
 
+from .options import add_scale_arguments, parse_xy
+
 if TYPE_CHECKING:
     from sim_core.params import ModelParams
 
@@ -61,26 +63,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="UM",
         help="the scene's model.rest_length_um (default: the model's 5 um)",
     )
-
-
-def add_scale_arguments(parser: argparse.ArgumentParser) -> None:
-    """--um-per-px and --origin-um, shared by trace, track and compare."""
-    parser.add_argument("--um-per-px", type=float, metavar="S", help="micrometres per pixel")
-    parser.add_argument("--origin-um", metavar="X,Y", help="scene position of the bottom-left pixel (um)")
-
-
-def parse_xy(text: str, option: str) -> tuple[float, float]:
-    """``"X,Y"`` as two finite numbers, or :class:`InputError` naming ``option``."""
-    import math
-
-    parts = text.split(",")
-    try:
-        x, y = (float(p) for p in parts)
-    except ValueError:
-        raise InputError("command line", option, f"expected two numbers X,Y, got {text!r}") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise InputError("command line", option, f"expected finite numbers, got {text!r}")
-    return x, y
 
 
 def run(args: argparse.Namespace) -> int:

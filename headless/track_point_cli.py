@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from observe.pixels import PixelMap
     from sim_core.scene import Scene
 
-from .trace_cli import add_scale_arguments, parse_xy
+from .options import add_scale_arguments, parse_xy
 
 ON_ROBOT_PX = 5.0
 """--point must lie within this many pixels of a robot of the scene."""
@@ -209,7 +209,6 @@ def _write(
 ) -> None:
     """The track CSV and (staged as one folder) the traced shapes."""
 
-    from .csv_shapes import shapes_to_csv
     from .staging import staged_dir
 
     lines = ["time_s,x_um,y_um,frame,quality"]
@@ -221,7 +220,7 @@ def _write(
         folder = Path(args.shapes_dir) if args.shapes_dir else out.with_name(out.stem + "-shapes")
         with staged_dir(folder, stale=r"frame-\d+\.csv", option="--shapes-dir") as tmp:
             for k, per in shapes.items():
-                (tmp / f"frame-{k:05d}.csv").write_text(shapes_to_csv(per))
+                (tmp / f"frame-{k:05d}.csv").write_text(shapes_csv(per))
             _atomic_csv(args.out, text)
     else:
         _atomic_csv(args.out, text)
@@ -234,3 +233,11 @@ def _atomic_csv(path: str, text: str) -> None:
         atomic_write_text(path, text)
     except OSError as err:
         raise InputError(path, "--out", f"cannot write the track: {err.strerror}") from None
+
+
+def shapes_csv(shapes: dict[str, np.ndarray]) -> str:
+    """Observed shapes as the CSV ``fit --observed`` reads: ``robot,x_um,y_um`` in polyline order."""
+    lines = ["robot,x_um,y_um"]
+    for name, pts in shapes.items():
+        lines.extend(f"{name},{x:.6f},{y:.6f}" for x, y in np.asarray(pts, dtype=np.float64))
+    return "\n".join(lines) + "\n"

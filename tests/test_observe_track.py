@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 import main
-from headless.csv_shapes import read_shapes
-from headless.track_csv import read_track
 from observe import synth
 from observe.images import to_grey
 from observe.track import track_point
+from sim_core.csv_shapes import read_shapes
 from sim_core.metrics import shape_distance
 from sim_core.scene import load_scene
+from sim_core.track_csv import read_track
 
 SHAPE = (200, 240)
 S = 0.5  # um per px
