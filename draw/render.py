@@ -9,7 +9,7 @@ point and passive points, each in its own colour, with a legend.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -104,14 +104,25 @@ MAX_LINE_POINTS = 1500
 sub-pixel detail is worth."""
 
 
-def draw_frame(surface: pygame.Surface, view: View, frame: RenderFrame, *, legend: bool = True) -> None:
+def draw_frame(
+    surface: pygame.Surface,
+    view: View,
+    frame: RenderFrame,
+    *,
+    legend: bool = True,
+    underlay: Callable[[pygame.Surface, View], None] | None = None,
+) -> None:
     """Draw grid, axes, scale bar, robots, roles, paths and legend on ``surface``.
 
     The legend goes to the corner of the view that covers the fewest robot
     points, so it never hides the part of the robot being looked at.
+    ``underlay(surface, view)``, if given, draws after the grid and before
+    everything else (the sandbox's micrograph beneath the chain).
     """
     surface.fill(BACKGROUND)
     draw_grid(surface, view)
+    if underlay is not None:
+        underlay(surface, view)
     if frame.target is not None and len(frame.target) >= 2:
         draw_polyline(surface, view, frame.target, TARGET, 3)
     for ghost in frame.ghosts:

@@ -30,6 +30,7 @@ from sim_core.roles import ACTIVE
 from sim_core.scene import Scene, load_scene, save_scene
 
 from . import controls, files
+from .image_tools import ImageTools
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
 from .session import Session
@@ -59,6 +60,9 @@ class AppOptions:
     target: str | None = None
     plan_evaluations: int = 400
     """Model runs the planner's optimiser may make (the ``plan`` command's ``--evaluations``)."""
+    background: str | None = None
+    """An image drawn beneath the chain (``--background``; default the scene's recorded image)."""
+    um_per_px: float | None = None
 
 
 PLANNER_SHARE_S = 0.004
@@ -174,6 +178,7 @@ class SandboxApp:
                 self.targets = None
                 self.message = f"target not shown for {path.name}: {err}"
         self.session = Session(scene, engine=self.options.engine, on_push=self._write_recovery)
+        self.image_tools = ImageTools.for_scene(self, scene, self.options.background, self.options.um_per_px)
         self.dragging = False
         self.hover = None
         self.running_to_end = False
@@ -291,11 +296,15 @@ class SandboxApp:
         if event.type == pygame.KEYDOWN:
             if consumed or (self.show_ui and self.panel.focused_entry()) or self.dialog is not None:
                 return
+            if self.image_tools.handle_event(event):
+                return
             action = controls.action_for_key(event.key, event.mod)
             if action is not None:
                 self.do(action)
             return
         if consumed and not self.dragging:
+            return
+        if self.image_tools.handle_event(event):
             return
         if event.type == pygame.MOUSEBUTTONDOWN:
             self._mouse_down(event)
@@ -729,7 +738,8 @@ class SandboxApp:
         self.screen.fill((255, 255, 255))
         area = self.screen.subsurface(pygame.Rect((0, 0), self.view.size_px))
         roles = self.shown_roles()  # once per frame: the view and the HUD both show it
-        draw_frame(area, self.view, self.render_frame(roles))
+        draw_frame(area, self.view, self.render_frame(roles), underlay=self.image_tools.underlay)
+        self.image_tools.draw_overlay(area)
         if self.targets is not None and self.show_target:
             # RenderFrame holds one target; the other robots' targets are drawn the same way here.
             for extra in list(self.targets.targets.values())[1:]:

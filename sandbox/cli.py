@@ -78,6 +78,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="model runs for the planner's optimiser when L plans to the target (default 400, "
         "as main.py plan --evaluations)",
     )
+    parser.add_argument(
+        "--background",
+        metavar="IMAGE",
+        default=None,
+        help="an image (or a video's first frame) drawn beneath the chain, aligned in um "
+        "(default: the scene's recorded image); B toggles it, , and . change its opacity",
+    )
+    parser.add_argument(
+        "--um-per-px", type=float, default=None, metavar="S", help="the background's scale (default: tags)"
+    )
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
     parser.add_argument(
         "--frames",
@@ -135,6 +145,8 @@ def options_from_args(args: argparse.Namespace) -> AppOptions:
         engine=args.engine,
         target=args.target,
         plan_evaluations=args.plan_evaluations,
+        background=args.background,
+        um_per_px=args.um_per_px,
     )
 
 
@@ -147,6 +159,12 @@ def run(args: argparse.Namespace) -> int:
         from .target import load_target
 
         load_target(args.target, scene)
+    if args.background is not None:
+        from observe.scale import check_um_per_px
+        from observe.video import open_video
+
+        check_um_per_px(args.um_per_px)
+        open_video(args.background)  # a bad image is a one-line error before any window opens
     options = options_from_args(args)
     if args.frames is not None and args.frames < 1:
         raise InputError("--frames", "", f"expected an integer >= 1, got {args.frames}")
