@@ -45,8 +45,8 @@ files: compare.mp4, compare.gif, at-<t>s.png, distance.csv
 exit status: 0 written, 2 bad input (one-line error; DIR left as it was)
 """
 
-GIF_FRAMES = 150
-GIF_WIDTH_PX = 480
+GIF_FRAMES = 80
+GIF_WIDTH_PX = 400
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

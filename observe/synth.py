@@ -14,7 +14,9 @@ How an image is made (:func:`render`), in the order a microscope would:
    psf_sigma_px)`` gives a filament of that full width at half maximum,
    seen through a Gaussian point-spread function. Peak value 1 on the line.
 2. **Debris**: out-of-focus round blobs (Gaussian, sigma 4-10 px) and
-   in-focus specks (1-2 px), at seeded random places away from the filament.
+   in-focus specks (1-2 px), at seeded random places away from the filament
+   and the scale bar (debris touching the bar would merge with it into one
+   region, which the tracer's overlay rule does not always reject).
 3. **Uneven illumination**: the picture is multiplied by a smooth field
    (a linear ramp plus a vignette), ``1 +- illumination``.
 4. **Camera**: bright-on-dark ``background + contrast * signal`` or
@@ -111,7 +113,13 @@ def filament_signal(shape: tuple[int, int], centrelines_px: Sequence[np.ndarray]
     return out * (math.sqrt(2 * math.pi) * sigma)  # a line of unit density peaks at 1
 
 
-def _debris(shape: tuple[int, int], signal: np.ndarray, look: Look, rng: np.random.Generator) -> np.ndarray:
+def _debris(
+    shape: tuple[int, int],
+    signal: np.ndarray,
+    look: Look,
+    rng: np.random.Generator,
+    keep_clear: tuple[int, int, int, int] | None = None,
+) -> np.ndarray:
     rows, cols = shape
     yy, xx = np.mgrid[0:rows, 0:cols]
     out = np.zeros(shape, dtype=np.float64)
@@ -124,6 +132,10 @@ def _debris(shape: tuple[int, int], signal: np.ndarray, look: Look, rng: np.rand
         y0, y1, x0, x1 = max(0, iy - 25), min(rows, iy + 26), max(0, ix - 25), min(cols, ix + 26)
         if signal[y0:y1, x0:x1].max() > 0.02:
             continue  # keep debris off the filament, where it would change the truth
+        if keep_clear is not None:
+            top, left, bottom, right = keep_clear
+            if top - 25 < cy < bottom + 25 and left - 25 < cx < right + 25:
+                continue  # and off the scale bar, with which it would merge
         sigma = rng.uniform(4, 10)
         out += rng.uniform(0.3, 0.8) * np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / (2 * sigma**2))
         # an in-focus speck somewhere else nearby
@@ -208,7 +220,8 @@ def render(
     """
     rng = np.random.default_rng(seed)
     signal = filament_signal(shape, centrelines_px, look)
-    scene = signal + (_debris(shape, signal, look, rng) if look.debris else 0.0)
+    bar = bar_box(shape, um_per_px, look)
+    scene = signal + (_debris(shape, signal, look, rng, bar) if look.debris else 0.0)
     lit = scene * look.contrast
     level = look.background + lit if look.bright else look.background + look.contrast - lit
     level = np.clip(level * _illumination(shape, look.illumination), 0.0, 1.0)
