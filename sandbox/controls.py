@@ -114,6 +114,13 @@ CONTROLS: tuple[Control, ...] = (
         "again: cancel",
         (Key(K.K_l),),
     ),
+    Control("toggle_background", "show or hide the background image (with --background)", (Key(K.K_b),)),
+    Control("background_fainter", "background image fainter", (Key(K.K_COMMA),)),
+    Control("background_stronger", "background image stronger", (Key(K.K_PERIOD),)),
+    Control(
+        "calibrate", "calibrate: click the scale bar's ends, type its length in um, Enter", (Key(K.K_c),)
+    ),
+    Control("trace_by_hand", "add a robot: click along the filament, Enter adds it", (Key(K.K_a),)),
     Control("toggle_ui", "show or hide the panel", (Key(K.K_TAB),)),
     Control(
         "quit",

@@ -1,7 +1,7 @@
 """The sandbox's micrograph tools: the background image, scale calibration, tracing by hand.
 
-Keys (handled here before the sandbox's own table, so they work without
-changes to it; the help overlay does not list them yet):
+Keys (in :data:`sandbox.controls.CONTROLS`, handled here before the app's
+own actions):
 
 - ``B``: show or hide the background image; ``,`` / ``.``: its opacity down / up.
 - ``C``: calibrate: click both ends of the image's scale bar, type its length
@@ -30,15 +30,13 @@ from observe.scale import image_record, recorded_image_path
 from sim_core.errors import InputError
 from sim_core.scene import RobotSpec, Scene, scene_from_dict
 
+from . import controls
 from .background import OPACITY_STEP, Background
 
-KEYS = {
-    pygame.K_b: "toggle_background",
-    pygame.K_COMMA: "background_fainter",
-    pygame.K_PERIOD: "background_stronger",
-    pygame.K_c: "calibrate",
-    pygame.K_a: "trace_by_hand",
-}
+ACTIONS = frozenset(
+    {"toggle_background", "background_fainter", "background_stronger", "calibrate", "trace_by_hand"}
+)
+"""The actions of :data:`sandbox.controls.CONTROLS` this module carries out."""
 MARK = (255, 200, 0)
 
 
@@ -119,8 +117,8 @@ class ImageTools:
     def _key(self, event: pygame.event.Event) -> bool:
         if self.mode is not None:
             return self._tool_key(event)
-        action = KEYS.get(event.key) if not event.mod & (pygame.KMOD_CTRL | pygame.KMOD_SHIFT) else None
-        if action is None:
+        action = controls.action_for_key(event.key, event.mod)
+        if action not in ACTIONS:
             return False
         if action == "trace_by_hand":
             self._start("trace")
