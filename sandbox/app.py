@@ -788,9 +788,9 @@ class SandboxApp:
 
     def _draw_help(self, area: pygame.Surface) -> None:
         rows = controls.help_lines()
-        f = font(20)
+        line_h = max(12, min(21, (area.get_height() - 50) // len(rows)))  # all rows fit the view
+        f = font(line_h - 1)
         key_w = max(f.size(t)[0] for t, _ in rows) + 24
-        line_h = 21
         box = pygame.Rect(0, 0, key_w + max(f.size(d)[0] for _, d in rows) + 30, line_h * len(rows) + 50)
         box.center = area.get_rect().center
         shade = pygame.Surface(box.size, pygame.SRCALPHA)
