@@ -113,7 +113,7 @@ def read_still(path: str | os.PathLike[str], page: int = 0) -> Still:
     import imageio.v3 as iio
 
     try:
-        raw = iio.imread(where)
+        raw = iio.imread(where, plugin="pillow")  # not every plugin in turn (a bad file would reach DICOM)
     except Exception as err:  # decoders raise many types (OSError, ValueError, SyntaxError...)
         raise InputError(
             where, "", f"cannot decode the image (truncated or not an image?): {_short(err)}"

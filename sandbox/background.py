@@ -5,6 +5,11 @@ mapping): pixel ``(col, row)`` covers the square of side ``um_per_px``
 centred on ``x = origin_x + col * s``, ``y = origin_y + (rows - 1 - row) * s``.
 Only the part of the image inside the view is scaled each time the view
 changes, so zooming into a large image stays cheap.
+
+A video (with a frame rate) plays in step with the model: :meth:`Background.show_time`
+shows frame ``floor(t * fps)`` for model time ``t`` (the last frame after the
+end). Its frames are kept in memory as 8-bit grey, up to :data:`MAX_VIDEO_BYTES`;
+a longer video shows its first frame only.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from observe.pixels import PixelMap
 from sim_core.scene import Scene
 
 OPACITY_STEP = 0.1
+MAX_VIDEO_BYTES = 256 * 1024 * 1024
 DEFAULT_UM_PER_PX = 1.0
 """Used when neither the scene, the file nor the command line gives a scale (calibrate with C)."""
 
@@ -44,6 +50,10 @@ class Background:
     scale_source: str = "none"
     opacity: float = 0.7
     visible: bool = True
+    frames: list[np.ndarray] | None = None
+    """A video's frames (8-bit grey), or None for a still."""
+    fps: float | None = None
+    frame_index: int = 0
     _surface: pygame.Surface | None = field(default=None, repr=False)
     _cache: tuple[tuple[object, ...], pygame.Surface, tuple[int, int]] | None = field(
         default=None, repr=False
@@ -57,6 +67,9 @@ class Background:
 
         video = open_video(path)
         grey = video.frame(0)
+        frames = None
+        if video.n_frames > 1 and video.fps is not None and video.n_frames * grey.size <= MAX_VIDEO_BYTES:
+            frames = [np.clip(np.round(g * 255), 0, 255).astype(np.uint8) for _, g in video.frames()]
         origin = (0.0, 0.0)
         record = scene.image or {}
         if record:
@@ -69,7 +82,17 @@ class Background:
             s, source = float(record["um_per_px"]), "the scene's image record"
         else:
             s, source = DEFAULT_UM_PER_PX, "none (1 um per px assumed; calibrate with C)"
-        return cls(grey, PixelMap(s, grey.shape[0], origin), str(path), source)
+        return cls(grey, PixelMap(s, grey.shape[0], origin), str(path), source, frames=frames, fps=video.fps)
+
+    def show_time(self, time_s: float) -> None:
+        """Show the video frame of model time ``time_s`` (a still: nothing changes)."""
+        if self.frames is None or self.fps is None:
+            return
+        k = min(len(self.frames) - 1, max(0, math.floor(time_s * self.fps + 1e-9)))
+        if k != self.frame_index:
+            self.frame_index = k
+            self._surface = None
+            self._cache = None
 
     @property
     def size_px(self) -> tuple[int, int]:
@@ -93,7 +116,10 @@ class Background:
 
     def _base(self) -> pygame.Surface:
         if self._surface is None:
-            g8 = np.clip(np.round(self.grey * 255), 0, 255).astype(np.uint8)
+            if self.frames is not None:
+                g8 = self.frames[self.frame_index]
+            else:
+                g8 = np.clip(np.round(self.grey * 255), 0, 255).astype(np.uint8)
             self._surface = pygame.surfarray.make_surface(np.repeat(g8.T[:, :, None], 3, axis=2))
         return self._surface
 

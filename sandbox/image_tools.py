@@ -11,7 +11,9 @@ own actions):
   (Backspace drops the last click, Esc cancels).
 
 The image comes from ``--background IMAGE`` or the scene's recorded image;
-it is drawn beneath the chain (:func:`draw.render.draw_frame`'s underlay).
+it is drawn beneath the chain (:func:`draw.render.draw_frame`'s underlay). A
+video plays in step with the model's time (the steps of the finished pushes
+and of the one running: a drag, or a plan's visible playback).
 """
 
 from __future__ import annotations
@@ -78,9 +80,21 @@ class ImageTools:
 
     # -------------------------------------------------------------- drawing
     def underlay(self, surface: pygame.Surface, view: View) -> None:
-        """Draw the background image (beneath the chain)."""
+        """Draw the background image (beneath the chain); a video at the model's time."""
         if self.background is not None:
+            self.background.show_time(self.model_time_s())
             self.background.draw(surface, view)
+
+    def model_time_s(self) -> float:
+        """Time steps taken since the scene's start (finished pushes and the one running) times dt_s."""
+        session = self.app.session
+        steps = sum(e.steps for e in session.history)
+        if session.drag is not None:
+            steps += session.drag.run.steps
+        playback = getattr(self.app, "playback", None)
+        if playback is not None and getattr(playback, "run", None) is not None:
+            steps += playback.run.steps
+        return steps * session.params.dt_s
 
     def draw_overlay(self, surface: pygame.Surface) -> None:
         """The clicks of the tool in use and its prompt."""

@@ -155,3 +155,23 @@ def test_bad_background_is_a_one_line_error(tmp_path: Path, capsys: pytest.Captu
     assert main.main(["sandbox", str(scene_file(tmp_path)), "--background", str(bad), "--frames", "1"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"error: {bad}: cannot decode the image") and "\n" not in err
+
+
+def test_video_background_follows_the_model_time(tmp_path: Path) -> None:
+    frames = [np.full((ROWS, COLS), 20 * (k + 1), dtype=np.uint8) for k in range(6)]
+    synth.write_tiff_stack(tmp_path / "v.tif", np.stack(frames), S, fps=10)  # one frame per 0.1 s step
+    app = make_app(tmp_path, background=str(tmp_path / "v.tif"))
+    bg = app.image_tools.background
+    assert bg.frames is not None and bg.frame_index == 0
+    app.paused = False
+    end = app.view.to_px(app.session.state.positions[-1])
+    pygame.event.post(
+        pygame.event.Event(pygame.MOUSEBUTTONDOWN, pos=(round(end[0]), round(end[1])), button=1)
+    )
+    for k in range(3):  # drag up: one model step per frame
+        pos = (round(end[0]), round(end[1]) - 20 * (k + 1))
+        pygame.event.post(pygame.event.Event(pygame.MOUSEMOTION, pos=pos, rel=(0, -20), buttons=(1, 0, 0)))
+        app.frame()
+    steps = app.session.drag.run.steps
+    assert steps >= 2 and bg.frame_index == min(5, steps)
+    app.alive = False
