@@ -102,6 +102,11 @@ def test_calibration_sets_and_saves_um_per_px(tmp_path: Path) -> None:
     saved = load_scene(tmp_path / "mine.session.json")
     assert saved.image is not None and saved.image["um_per_px"] == pytest.approx(0.25, rel=0.02)
     assert saved.image["path"] == "bg.png" and saved.image["size_px"] == [COLS, ROWS]
+    # ...and the commands use it for a file without tags (the PNG has none).
+    from observe.scale import resolve_um_per_px
+
+    s, source = resolve_um_per_px("bg.png", None, None, "none", saved)
+    assert s == saved.image["um_per_px"] and "image record" in source
     app.alive = False
 
 
