@@ -49,15 +49,24 @@ def image_view(pixel_map: PixelMap, cols: int, rows: int, zoom: int) -> View:
     return View(center_um=(float(center[0]), float(center[1])), px_per_um=zoom / s, size_px=(w, h))
 
 
+GREYS = [(i, i, i) for i in range(256)]
+
+
 def frame_surface(grey: np.ndarray, view: View, zoom: int) -> pygame.Surface:
-    """A grey frame (rows, cols; 0..1) as an RGB surface of the view's size."""
-    g8 = np.clip(np.round(grey * 255), 0, 255).astype(np.uint8)
+    """A grey frame (rows, cols; 0..1) as an RGB surface of the view's size.
+
+    Made as an 8-bit palette surface and blitted onto the RGB one (SDL converts),
+    several times faster than building the RGB array in NumPy.
+    """
+    rows, cols = grey.shape
+    g8 = np.ascontiguousarray((np.clip(grey, 0.0, 1.0) * 255 + 0.5).astype(np.uint8))
+    indexed = pygame.image.frombuffer(g8.tobytes(), (cols, rows), "P")
+    indexed.set_palette(GREYS)
     if zoom > 1:
-        g8 = np.repeat(np.repeat(g8, zoom, axis=0), zoom, axis=1)
-    canvas = np.zeros((view.size_px[1], view.size_px[0]), dtype=np.uint8)
-    canvas[: g8.shape[0], : g8.shape[1]] = g8
-    rgb = np.repeat(canvas.T[:, :, None], 3, axis=2)
-    return pygame.surfarray.make_surface(rgb)
+        indexed = pygame.transform.scale(indexed, (cols * zoom, rows * zoom))
+    out = pygame.Surface(view.size_px)
+    out.blit(indexed, (0, 0))
+    return out
 
 
 def draw_overlay(
