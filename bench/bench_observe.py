@@ -86,8 +86,18 @@ def bench_track(n: int) -> tuple[float, float, float]:
         return total, decode, rms
 
 
-def bench_compare_video(n: int) -> tuple[float, float]:
-    """Frames per second of compare's drawing + MP4 encoding, and of its per-frame tracing."""
+def cpu_s() -> float:
+    """CPU time of this process and its finished children (ffmpeg), s."""
+    import resource
+
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def bench_compare_video(n: int) -> tuple[float, float, float]:
+    """Frames per second of compare's drawing + MP4 encoding (wall clock, and per CPU second
+    of this process and ffmpeg, which does not depend on what else the machine runs), and
+    frames per second of its per-frame tracing."""
     from headless.headless_env import init_headless_display
 
     init_headless_display()
@@ -106,6 +116,7 @@ def bench_compare_video(n: int) -> tuple[float, float]:
     view = image_view(pm, cols, rows, zoom)
     with tempfile.TemporaryDirectory() as tmp:
         mp4 = Mp4Writer(Path(tmp) / "c.mp4", view.size_px, 30)
+        c0 = cpu_s()
         t0 = time.perf_counter()
         for k in range(n):
             surface = frame_surface(grey, view, zoom)
@@ -113,12 +124,13 @@ def bench_compare_video(n: int) -> tuple[float, float]:
             mp4.add(surface)
         mp4.close()
         draw_fps = n / (time.perf_counter() - t0)
+        cpu_fps = n / (cpu_s() - c0)
     m = max(5, n // 10)
     t0 = time.perf_counter()
     for _ in range(m):
         find_filaments(grey)
     trace_fps = m / (time.perf_counter() - t0)
-    return draw_fps, trace_fps
+    return draw_fps, cpu_fps, trace_fps
 
 
 def main() -> None:
@@ -133,10 +145,11 @@ def main() -> None:
         f"track, {args.frames} frames of 512 x 512 MP4: {total:.2f} s (target < 10 s; decoding alone "
         f"{decode:.2f} s); end error {rms:.2f} px RMS"
     )
-    draw_fps, trace_fps = bench_compare_video(200)
+    draw_fps, cpu_fps, trace_fps = bench_compare_video(200)
     print(
-        f"compare video, 512 x 512 frames, overlay drawn + H.264: {draw_fps:.0f} frames/s "
-        f"(target >= 100); tracing each 512 x 512 frame: {trace_fps:.0f} frames/s"
+        f"compare video, 512 x 512 frames, overlay drawn + H.264: {draw_fps:.0f} frames/s wall clock, "
+        f"{cpu_fps:.0f} frames per CPU second (target >= 100); "
+        f"tracing each 512 x 512 frame: {trace_fps:.0f} frames/s"
     )
 
 

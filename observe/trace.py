@@ -110,25 +110,23 @@ def background(grey: np.ndarray, block: int = BLOCK_PX) -> np.ndarray:
         med = median_filter(med, size=5, mode="mirror")
     if min(nb_r, nb_c) >= 3:
         med = gaussian_filter(med, 0.7, mode="nearest")
-    # Bilinear between tile centres as two small matrix products (much faster than ndimage.zoom).
-    wr = _interp_matrix(rows, nb_r, br)
-    wc = _interp_matrix(cols, nb_c, bc)
-    return (wr @ med @ wc.T).astype(np.float32)
+    # Bilinear between tile centres: rows, then columns, each a gather of two neighbours.
+    jr, fr = _interp_index(rows, nb_r, br)
+    jc, fc = _interp_index(cols, nb_c, bc)
+    by_row = med[jr] * (1 - fr)[:, None] + med[jr + 1] * fr[:, None]
+    return (by_row[:, jc] * (1 - fc) + by_row[:, jc + 1] * fc).astype(np.float32)
 
 
-def _interp_matrix(n: int, m: int, size: int) -> np.ndarray:
-    """(n, m) weights interpolating ``m`` tile centres (``size`` px apart) linearly at ``n`` pixels."""
+def _interp_index(n: int, m: int, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """For ``n`` pixels between ``m`` tile centres ``size`` px apart: the tile on the left
+    of each pixel and the weight of the one on its right (0 beyond the first and last centre)."""
+    if m == 1:
+        return np.zeros(n, dtype=np.intp), np.zeros(n, dtype=np.float32)
     centres = (np.arange(m) + 0.5) * size - 0.5
     x = np.clip(np.arange(n, dtype=np.float64), centres[0], centres[-1])
-    w = np.zeros((n, m), dtype=np.float32)
-    if m == 1:
-        w[:, 0] = 1.0
-        return w
     j = np.clip(np.searchsorted(centres, x, side="right") - 1, 0, m - 2)
     f = (x - centres[j]) / (centres[j + 1] - centres[j])
-    w[np.arange(n), j] = 1 - f
-    w[np.arange(n), j + 1] = f
-    return w
+    return j, f.astype(np.float32)
 
 
 def robust_sigma(values: np.ndarray) -> float:
