@@ -111,22 +111,23 @@ def background(grey: np.ndarray, block: int = BLOCK_PX) -> np.ndarray:
     if min(nb_r, nb_c) >= 3:
         med = gaussian_filter(med, 0.7, mode="nearest")
     # Bilinear between tile centres: rows, then columns, each a gather of two neighbours.
-    jr, fr = _interp_index(rows, nb_r, br)
-    jc, fc = _interp_index(cols, nb_c, bc)
-    by_row = med[jr] * (1 - fr)[:, None] + med[jr + 1] * fr[:, None]
-    return (by_row[:, jc] * (1 - fc) + by_row[:, jc + 1] * fc).astype(np.float32)
+    jr, jr1, fr = _interp_index(rows, nb_r, br)
+    jc, jc1, fc = _interp_index(cols, nb_c, bc)
+    by_row = med[jr] * (1 - fr)[:, None] + med[jr1] * fr[:, None]
+    return (by_row[:, jc] * (1 - fc) + by_row[:, jc1] * fc).astype(np.float32)
 
 
-def _interp_index(n: int, m: int, size: int) -> tuple[np.ndarray, np.ndarray]:
-    """For ``n`` pixels between ``m`` tile centres ``size`` px apart: the tile on the left
-    of each pixel and the weight of the one on its right (0 beyond the first and last centre)."""
+def _interp_index(n: int, m: int, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For ``n`` pixels between ``m`` tile centres ``size`` px apart: the tiles left and right
+    of each pixel and the right one's weight (0 beyond the first and last centre)."""
     if m == 1:
-        return np.zeros(n, dtype=np.intp), np.zeros(n, dtype=np.float32)
+        zero = np.zeros(n, dtype=np.intp)
+        return zero, zero, np.zeros(n, dtype=np.float32)
     centres = (np.arange(m) + 0.5) * size - 0.5
     x = np.clip(np.arange(n, dtype=np.float64), centres[0], centres[-1])
     j = np.clip(np.searchsorted(centres, x, side="right") - 1, 0, m - 2)
     f = (x - centres[j]) / (centres[j + 1] - centres[j])
-    return j, f.astype(np.float32)
+    return j, j + 1, f.astype(np.float32)
 
 
 def robust_sigma(values: np.ndarray) -> float:
