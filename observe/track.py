@@ -23,9 +23,10 @@ tip): a patch in the middle of a straight filament matches all along it.
 
 **Robot ends** (``end=True``): a patch around a filament's end matches a
 turned end a little to the side (the patch's straight body pulls it), so
-there the matched position is only a first guess: the filament is traced in
-a :data:`END_CROP_PX` crop around it (:func:`observe.trace.find_filaments`)
-and the end nearest the guess, refined to its half maximum, is the point.
+there the matched position (against the previous frame's patch only) is a
+first guess: the filament is traced in a :data:`END_CROP_PX` crop around it
+(:func:`observe.trace.find_filaments`) and the end nearest the guess, within
+:data:`END_SEARCH_PX`, refined to its half maximum, is the point.
 """
 
 from __future__ import annotations
@@ -41,6 +42,8 @@ TEMPLATE_RADIUS_PX = 10
 SEARCH_PX = 12
 END_CROP_PX = 24
 """Half-size of the crop traced around a matched robot end, px."""
+END_SEARCH_PX = 8.0
+"""The traced end nearest the matched position, within this distance, is the point."""
 
 
 @dataclass
@@ -131,24 +134,29 @@ def track_point(
     prev, prev_c = anchor, anchor_c
     out_frames, out_xy, out_q = [k0], [pos.copy()], [1.0]
     for k, img in it:
-        pa, qa = match(img, anchor, anchor_c, pos, search_px)
-        if pa is not None and qa >= REANCHOR_QUALITY:
-            new, q = pa, qa
+        if end:
+            # The end is found anew in every frame, so the previous frame's patch (turned
+            # least) is the better guess, and nothing drifts that the anchor would stop.
+            new, q = match(img, prev, prev_c, pos, search_px)
         else:
-            pp, qp = match(img, prev, prev_c, pos, search_px)
-            new, q = (pp, qp) if pp is not None and qp >= qa else (pa, qa)
-            if new is not None and q >= min_quality:
-                t, tc = take(img, new)
-                if t is not None:
-                    anchor, anchor_c = t, tc
+            pa, qa = match(img, anchor, anchor_c, pos, search_px)
+            if pa is not None and qa >= REANCHOR_QUALITY:
+                new, q = pa, qa
+            else:
+                pp, qp = match(img, prev, prev_c, pos, search_px)
+                new, q = (pp, qp) if pp is not None and qp >= qa else (pa, qa)
+                if new is not None and q >= min_quality:
+                    t, tc = take(img, new)
+                    if t is not None:
+                        anchor, anchor_c = t, tc
         if new is None or q < min_quality:
             return TrackResult(out_frames, np.asarray(out_xy), np.asarray(out_q), k, q)
+        if end:
+            new = refine_end(img, new)
         t, tc = take(img, new)
         if t is None:  # too close to the edge to go on
             return TrackResult(out_frames, np.asarray(out_xy), np.asarray(out_q), k, q)
         prev, prev_c = t, tc
-        if end:
-            new = refine_end(img, new)
         pos = new
         out_frames.append(k)
         out_xy.append(pos.copy())
@@ -167,7 +175,9 @@ def refine_end(img: np.ndarray, guess: np.ndarray) -> np.ndarray:
     if min(crop.shape) < 16:
         return guess
     found = find_filaments(crop, min_length_px=6.0, min_aspect=1.0)
-    best, best_d = guess, 3.0  # an end further than this from the guess is not the one matched
+    # The guess can be several px to the side of a turning end (see the module docstring);
+    # an end further than END_SEARCH_PX from it is not the one matched.
+    best, best_d = guess, END_SEARCH_PX
     for f in found.filaments:
         for e in (f.centreline_px[0], f.centreline_px[-1]):
             p = e + np.array([left, top])

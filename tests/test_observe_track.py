@@ -138,3 +138,18 @@ def test_bad_points_and_lost_tracks(
     plain = tmp_path / "plain.json"
     plain.write_text('{"format": "mfcr-scene", "version": 1, "robots": [{"polyline_um": [[0, 0], [50, 0]]}]}')
     assert "no scale" in bad(capsys, out, str(tmp / "v.mp4"), "--scene", str(plain), "--point", "50,0")
+
+
+def test_an_end_that_turns_a_right_angle() -> None:
+    # A straight filament swinging about its base by 80 degrees in 20 frames (4 degrees a
+    # frame): the matched patch lands beside the turned end, the local trace puts it back.
+    base, length = np.array([60.0, 170.0]), 120.0
+    angles = np.radians(np.linspace(0.0, 80.0, 21))
+    tips = base + length * np.column_stack((np.cos(angles), -np.sin(angles)))
+    frames = [
+        (k, to_grey(synth.render(SHAPE, [np.array([base, tip])], LOOK, S, k), "x")[0])
+        for k, tip in enumerate(tips)
+    ]
+    result = track_point(frames, tuple(tips[0]), end=True)
+    assert result.lost_at is None
+    assert rms(result.xy_px, tips) < 0.3
