@@ -1,7 +1,8 @@
 """The sandbox's micrograph tools: the background image, scale calibration, tracing by hand.
 
-Keys (in :data:`sandbox.controls.CONTROLS`, handled here before the app's
-own actions):
+Keys (rows of :data:`sandbox.controls.TABLE` whose handler,
+``Actions.image_tool``, calls :meth:`ImageTools.do`; while a tool is in use it
+takes every key and left click first):
 
 - ``B``: show or hide the background image; ``,`` / ``.``: its opacity down / up.
 - ``C``: calibrate: click both ends of the image's scale bar, type its length
@@ -18,6 +19,7 @@ and of the one running: a drag, or a plan's visible playback).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -32,34 +34,45 @@ from observe.scale import image_record, recorded_image_path
 from sim_core.errors import InputError
 from sim_core.scene import RobotSpec, Scene, scene_from_dict
 
-from . import controls
 from .background import OPACITY_STEP, Background
 
-ACTIONS = frozenset(
-    {"toggle_background", "background_fainter", "background_stronger", "calibrate", "trace_by_hand"}
-)
-"""The actions of :data:`sandbox.controls.CONTROLS` this module carries out."""
+ACTIONS = ("toggle_background", "background_fainter", "background_stronger", "calibrate", "trace_by_hand")
+"""This module's actions, numbered as the ``args`` of their rows in :data:`sandbox.controls.TABLE`."""
 MARK = (255, 200, 0)
 
 
 class ImageTools:
-    """Background, calibration and hand tracing for one :class:`sandbox.app.SandboxApp`.
+    """Background, calibration and hand tracing for one sandbox (:class:`sandbox.state.AppState`).
 
-    ``app`` is used for its ``view``, ``session``, ``message``, ``save()``,
-    ``options.engine`` and ``_write_recovery`` (duck-typed, so this module
-    does not import the app).
+    ``app`` is used for its ``view``, ``session``, ``message``, ``save_path``,
+    ``options.engine`` and ``playback`` (duck-typed: the state imports this
+    module); ``save`` and ``write_recovery`` are :class:`sandbox.storage.Storage`'s.
     """
 
-    def __init__(self, app: Any, background: Background | None) -> None:
+    def __init__(
+        self,
+        app: Any,
+        background: Background | None,
+        save: Callable[[], Path | None],
+        write_recovery: Callable[[Any], None],
+    ) -> None:
         self.app = app
         self.background = background
+        self.save = save
+        self.write_recovery = write_recovery
         self.mode: str | None = None
         self.clicks_px: list[tuple[float, float]] = []  # screen positions of this tool's clicks
         self.text = ""
 
     @classmethod
     def for_scene(
-        cls, app: Any, scene: Scene, path: str | None, um_per_px: float | None = None
+        cls,
+        app: Any,
+        scene: Scene,
+        path: str | None,
+        um_per_px: float | None,
+        save: Callable[[], Path | None],
+        write_recovery: Callable[[Any], None],
     ) -> ImageTools:
         """Tools with the background from ``path`` (``--background``) or the scene's recorded image.
 
@@ -76,7 +89,7 @@ class ImageTools:
                     background = Background.load(recorded, scene, um_per_px)
                 except InputError as err:
                     app.message = f"background not shown: {err}"
-        return cls(app, background)
+        return cls(app, background, save, write_recovery)
 
     # -------------------------------------------------------------- drawing
     def underlay(self, surface: pygame.Surface, view: View) -> None:
@@ -117,10 +130,12 @@ class ImageTools:
 
     # -------------------------------------------------------------- input
     def handle_event(self, event: pygame.event.Event) -> bool:
-        """Act on ``event`` if it is this module's; True if it was consumed."""
+        """While a tool is in use: take its keys and left clicks (True: consumed)."""
+        if self.mode is None:
+            return False
         if event.type == pygame.KEYDOWN:
-            return self._key(event)
-        if event.type == pygame.MOUSEBUTTONDOWN and event.button == 1 and self.mode is not None:
+            return self._tool_key(event)
+        if event.type == pygame.MOUSEBUTTONDOWN and event.button == 1:
             w, h = self.app.view.size_px
             x, y = event.pos
             if 0 <= x < w and 0 <= y < h and not (self.mode == "calibrate" and len(self.clicks_px) >= 2):
@@ -128,18 +143,15 @@ class ImageTools:
             return True
         return False
 
-    def _key(self, event: pygame.event.Event) -> bool:
-        if self.mode is not None:
-            return self._tool_key(event)
-        action = controls.action_for_key(event.key, event.mod)
-        if action not in ACTIONS:
-            return False
+    def do(self, which: int) -> None:
+        """Carry out action number ``which`` of :data:`ACTIONS` (a key of the table)."""
+        action = ACTIONS[which]
         if action == "trace_by_hand":
             self._start("trace")
-            return True
+            return
         if self.background is None:
             self.app.message = "no background image: give --background IMAGE (or a scene with one)"
-            return True
+            return
         bg = self.background
         if action == "toggle_background":
             bg.visible = not bg.visible
@@ -150,7 +162,6 @@ class ImageTools:
             self.app.message = f"background opacity {bg.change_opacity(OPACITY_STEP):.0%}"
         elif action == "calibrate":
             self._start("calibrate")
-        return True
 
     def _start(self, mode: str) -> None:
         self.mode, self.clicks_px, self.text = mode, [], ""
@@ -204,7 +215,7 @@ class ImageTools:
         s = length_um / dist_px
         bg.set_pixel_map(PixelMap(s, bg.grey.shape[0], bg.pixel_map.origin_um), "the sandbox's calibration")
         self._record_image()
-        saved = self.app.save()
+        saved = self.save()
         where = f"; saved in {saved}" if saved is not None else ""
         self.app.message = f"calibrated: {s:.6g} um per px ({length_um:g} um over {dist_px:.1f} px){where}"
         return s
@@ -225,7 +236,7 @@ class ImageTools:
         new = scene_from_dict(replace(scene, robots=(*scene.robots, robot)).to_dict(), "trace tool")
         new = replace(new, source=scene.source)
         app = self.app
-        app.session = Session(new, engine=app.options.engine, apply_pushes=True, on_push=app._write_recovery)
+        app.session = Session(new, engine=app.options.engine, apply_pushes=True, on_push=self.write_recovery)
         self._record_image()
         length = float(np.hypot(*np.diff(np.asarray(pts), axis=0).T).sum())
         app.message = f"added robot {name!r}: {len(pts)} points, {length:.4g} um (Ctrl+S saves it)"
