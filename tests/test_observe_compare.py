@@ -26,6 +26,7 @@ def scene_file(tmp: Path) -> Path:
         "format": "mfcr-scene",
         "version": 1,
         "name": "push",
+        "model": {"reading": "follow"},  # the step counts worked out below are follow's
         "robots": [{"name": "robot", "polyline_um": [[20, 40], [100, 40]]}],
         "pushes": [{"stress": [{"index": 16, "path_um": [[100, 60]]}]}],
         "image": {"path": "v.tif", "um_per_px": S, "origin_um": [0, 0], "size_px": [SHAPE[1], SHAPE[0]]},

@@ -17,6 +17,7 @@ def test_filmed_run_traces_back_to_the_scene(tmp_path: Path, capsys: pytest.Capt
     data = {
         "format": "mfcr-scene",
         "version": 1,
+        "model": {"reading": "follow"},  # the frame count worked out below is follow's
         "robots": [{"polyline_um": [[20, 20], [80, 20]]}],
         "pushes": [{"stress": [{"index": 12, "path_um": [[80, 30]]}]}],
     }
