@@ -49,6 +49,14 @@ UPPER_LIMITS: dict[str, float] = {
 """Upper bounds of the parameters: far beyond any useful value, they keep a
 mistyped number from turning a run into an endless or overflowing one."""
 
+ROD_READING = "rod"
+"""The mechanical reference (:mod:`sim_core.rod_push`): an elastic rod with
+friction, selected like a reading and configured by the scene's ``model.rod``
+block. It is not one of the geometric :data:`READINGS`."""
+
+MODEL_READINGS = (*READINGS, ROD_READING)
+"""Every value ``model.reading`` accepts."""
+
 
 @dataclass(frozen=True)
 class ModelParams:
@@ -88,8 +96,8 @@ class ModelParams:
 
     def problem(self) -> tuple[str, str] | None:
         """Return ``(field, expected)`` for the first invalid value, else None."""
-        if self.reading not in READINGS:
-            return "reading", f"expected one of {', '.join(READINGS)}, got {self.reading!r}"
+        if self.reading not in MODEL_READINGS:
+            return "reading", f"expected one of {', '.join(MODEL_READINGS)}, got {self.reading!r}"
         for name in ("rest_length_um", "dt_s", "speed_um_per_s"):
             value = getattr(self, name)
             if not _finite_number(value) or value <= 0:

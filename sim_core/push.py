@@ -28,13 +28,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .chain import ChainState
-from .params import ModelParams
+from .params import ROD_READING, ModelParams
 from .path import StressPath
 from .relax import RelaxFn, build_plan, get_engine
 from .roles import ROLE_NAMES, classify
 
-STOP_REASONS = ("within_threshold", "fixed_point", "step_limit")
-STATIONARY_REASONS = ("within_threshold", "fixed_point")
+STOP_REASONS = ("within_threshold", "fixed_point", "step_limit", "equilibrium", "not_converged")
+STATIONARY_REASONS = ("within_threshold", "fixed_point", "equilibrium")
+# "equilibrium" and "not_converged" end pushes of the rod reference (sim_core.rod_push).
 
 
 @dataclass(frozen=True)
@@ -137,6 +138,8 @@ class PushRun:
         for s in stress:
             if state.pinned[s]:
                 raise ValueError(f"stress point {s} is pinned")
+        if params.reading == ROD_READING:
+            raise ValueError("the rod reading runs as sim_core.rod_push.RodPushRun, not PushRun")
         self.state = state
         self.params = params
         self.stress = tuple(int(s) for s in stress)

@@ -9,9 +9,21 @@ import numpy as np
 
 from .chain import ChainState
 from .errors import InputError
+from .params import ROD_READING
 from .push import FrameCallback, PushResult, PushRun
 from .relax import RelaxFn
+from .rod_push import RodPushRun
+from .rod_solver import RodModel
 from .scene import Scene
+
+
+def rod_model(scene: Scene, initial: ChainState) -> RodModel | None:
+    """The scene's rod (natural shape = ``initial``) under the rod reading, else None."""
+    if scene.params.reading != ROD_READING:
+        return None
+    if scene.rod is None:
+        raise InputError(scene.source or scene.name, "model.rod", 'required with model.reading "rod"')
+    return RodModel(initial, scene.rod)
 
 
 @dataclass
@@ -51,6 +63,7 @@ def run_scene(
     state = scene.initial_state()
     initial = state.positions.copy()
     results: list[PushResult] = []
+    rod = rod_model(scene, state)
     for i, spec in enumerate(scene.pushes):
         callback: FrameCallback | None = None
         if on_frame is not None:
@@ -59,9 +72,14 @@ def run_scene(
                 on_frame(_i, step, pos)
 
         try:
-            run = PushRun.from_spec(
-                state, scene.params, spec, keep_frames=keep_frames, on_frame=callback, engine=engine
-            )
+            if rod is not None:
+                run: PushRun | RodPushRun = RodPushRun.from_spec(
+                    state, scene.params, rod, spec, keep_frames=keep_frames, on_frame=callback
+                )
+            else:
+                run = PushRun.from_spec(
+                    state, scene.params, spec, keep_frames=keep_frames, on_frame=callback, engine=engine
+                )
         except ValueError as err:
             raise InputError(scene.source or scene.name, f"pushes[{i}].stress", str(err)) from None
         result = run.run()

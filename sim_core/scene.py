@@ -20,8 +20,9 @@ from typing import Any
 from .atomic import atomic_write_text
 from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
 from .errors import InputError
-from .params import MAX_COORDINATE_UM, PARAM_NAMES, ModelParams, material_alpha
+from .params import MAX_COORDINATE_UM, PARAM_NAMES, ROD_READING, ModelParams, material_alpha
 from .push import PushSpec, StressSpec
+from .rod_params import RodInputError, RodParams, rod_from_dict
 from .userfile import read_user_text
 
 FORMAT = "mfcr-scene"
@@ -57,6 +58,7 @@ class Scene:
     description: str = ""
     material: dict[str, float] | None = None
     view: dict[str, Any] | None = None
+    rod: RodParams | None = None
     source: str | None = field(default=None, compare=False)
 
     def initial_state(self) -> ChainState:
@@ -70,8 +72,14 @@ class Scene:
         return _replace(self, pushes=tuple(pushes))
 
     def with_params(self, params: ModelParams) -> Scene:
-        """The same scene with other model parameters (material route dropped)."""
-        return _replace(self, params=params, material=None)
+        """The same scene with other model parameters (material route dropped; the
+        rod block kept only under the rod reading)."""
+        rod = self.rod if params.reading == ROD_READING else None
+        return _replace(self, params=params, material=None, rod=rod)
+
+    def with_rod(self, rod: RodParams) -> Scene:
+        """The same scene under the rod reference with the rod parameters ``rod``."""
+        return _replace(self, params=self.params.with_changes(reading=ROD_READING), material=None, rod=rod)
 
     def to_dict(self) -> dict[str, Any]:
         """The scene as a JSON-ready dict in the file format."""
@@ -79,6 +87,8 @@ class Scene:
         if self.material is not None:
             del model["alpha"]
             model["material"] = dict(self.material)
+        if self.rod is not None:
+            model["rod"] = self.rod.to_dict()
         out: dict[str, Any] = {"format": FORMAT, "version": VERSION, "name": self.name}
         if self.description:
             out["description"] = self.description
@@ -273,7 +283,7 @@ def _kind(value: Any) -> str:
 
 
 TOP_FIELDS = ("format", "version", "name", "description", "model", "robots", "pushes", "view")
-MODEL_FIELDS = (*PARAM_NAMES, "material")
+MODEL_FIELDS = (*PARAM_NAMES, "material", "rod")
 ROBOT_FIELDS = ("name", "polyline_um", "pinned")
 PUSH_FIELDS = ("label", "pins", "stress", "release_step")
 STRESS_FIELDS = ("robot", "index", "near_um", "path_um", "path_steps")
@@ -291,6 +301,7 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
     description = c.string(top.get("description", ""), "description")
 
     params, material = _model(c, top.get("model", {}))
+    rod = _rod(c, top.get("model", {}), params)
     robots = _robots(c, top["robots"], params)
     counts = {r.name: len(resample_polyline(r.polyline_um, params.rest_length_um)[0]) for r in robots}
     pinned_now = {r.name: set(r.pinned) for r in robots}
@@ -319,6 +330,7 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
         description=description,
         material=material,
         view=view,
+        rod=rod,
         source=where,
     )
 
@@ -373,6 +385,24 @@ def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]
         field_name, _, expected = str(err).partition(": ")
         raise c.fail(f"model.{field_name}", expected) from None
     return params, material
+
+
+def _rod(c: _Checker, model: dict[str, Any], params: ModelParams) -> RodParams | None:
+    """The ``model.rod`` block: required under the rod reading, refused under any other."""
+    if params.reading != ROD_READING:
+        if "rod" in model:
+            raise c.fail(
+                "model.rod",
+                f'a rod block needs model.reading "rod", got {params.reading!r} '
+                "(remove the block or change the reading)",
+            )
+        return None
+    if "rod" not in model:
+        raise c.fail("model.rod", 'required with model.reading "rod" (bending stiffness, friction)')
+    try:
+        return rod_from_dict(model["rod"])
+    except RodInputError as err:
+        raise c.fail(f"model.rod.{err.field}" if err.field else "model.rod", err.expected) from None
 
 
 def _robots(c: _Checker, raw: Any, params: ModelParams) -> tuple[RobotSpec, ...]:

@@ -1,0 +1,189 @@
+"""The rod's incremental energy over one time step: value, gradient and banded Hessian.
+
+For positions ``X`` (m, 2) of the solved points (um) and their positions
+``X0`` at the start of the time step, the step minimises
+
+    Pi(X) = sum_springs  EA / (2 l_i) * (d_i - l_i)^2                (stretching)
+          + sum_joints   EI / (2 lb_j) * (theta_j - theta0_j)^2       (bending)
+          + sum_points   f_i * (sqrt(|X_i - X0_i|^2 + eps^2) - eps)  (friction work)
+
+where ``d_i`` is the current length of spring ``i`` and ``l_i`` its natural
+length, ``theta_j`` the turning angle at joint ``j`` (the angle between its
+two springs) and ``theta0_j`` its natural value, ``lb_j`` the joint's share
+of the rod's length (half of each adjacent spring, except a spring held
+between two pins, which is not elastic), ``f_i = mu * q * m_i`` the Coulomb
+force of point ``i`` (``m_i`` its share of the length) and ``eps`` the
+regularisation of the friction (the friction work ``f |slip|`` rounded off
+over a slip of ``eps``). Units: um and nN, energies in nN um.
+
+The Hessian couples each point with its neighbours and theirs, so in the
+point-major order ``(x0, y0, x1, y1, ...)`` it is banded with five
+sub-diagonals; it is returned in LAPACK's lower banded form (6, 2m)
+``ab[k, c] = H[c + k, c]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+BANDS = 6
+"""Rows of the lower banded Hessian (the diagonal and five below it)."""
+
+
+@dataclass(frozen=True)
+class RodLayout:
+    """The discrete rod of one push: which points are solved and how they interact.
+
+    All indices are local (into the solved points, 0 .. m-1).
+
+    Attributes:
+        points: flat state indices of the solved points (m,).
+        fixed: (m,) True for points held where they are told (pins, stress points).
+        s0: first point of each spring (its second is ``s0 + 1``).
+        rest_um: natural length of each spring, um.
+        k_stretch: ``EA / l`` per spring, nN/um.
+        j0: first point of each joint (the joint is at ``j0 + 1``).
+        theta0: natural turning angle per joint, rad.
+        k_bend: ``EI / lb`` per joint, nN um.
+        friction_force: Coulomb force per point when sliding, nN.
+        eps_um: friction regularisation, um.
+    """
+
+    points: np.ndarray
+    fixed: np.ndarray
+    s0: np.ndarray
+    rest_um: np.ndarray
+    k_stretch: np.ndarray
+    j0: np.ndarray
+    theta0: np.ndarray
+    k_bend: np.ndarray
+    friction_force: np.ndarray
+    eps_um: float
+
+    @property
+    def size(self) -> int:
+        """Number of solved points."""
+        return len(self.points)
+
+
+def turning_angles(points_um: np.ndarray, j0: np.ndarray) -> np.ndarray:
+    """Signed turning angle (rad, in (-pi, pi]) at joints ``j0 + 1`` of (m, 2) points."""
+    e1 = points_um[j0 + 1] - points_um[j0]
+    e2 = points_um[j0 + 2] - points_um[j0 + 1]
+    cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    dot = e1[:, 0] * e2[:, 0] + e1[:, 1] * e2[:, 1]
+    return np.arctan2(cross, dot)
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def _add_band(ab: np.ndarray, blocks: np.ndarray, start: np.ndarray) -> None:
+    """Add symmetric element matrices ``blocks`` (n, k, k) at DOFs ``start .. start + k - 1``.
+
+    For one (row, column) pair the target columns of different elements are
+    distinct (elements start at distinct points), so plain fancy-index
+    addition accumulates correctly.
+    """
+    k = blocks.shape[1]
+    for a in range(k):
+        for b in range(a + 1):
+            ab[a - b, start + b] += blocks[:, a, b]
+
+
+def phi_hessian(e: np.ndarray) -> np.ndarray:
+    """Hessian (n, 2, 2) of the direction angle atan2(e_y, e_x) with respect to ``e``."""
+    ex, ey = e[:, 0], e[:, 1]
+    r4 = (ex * ex + ey * ey) ** 2
+    h = np.empty((len(e), 2, 2))
+    h[:, 0, 0] = 2.0 * ex * ey / r4
+    h[:, 0, 1] = h[:, 1, 0] = (ey * ey - ex * ex) / r4
+    h[:, 1, 1] = -2.0 * ex * ey / r4
+    return h
+
+
+def energy(
+    x: np.ndarray, x0: np.ndarray, lay: RodLayout, order: int = 0, convex: bool = False
+) -> tuple[float, np.ndarray | None, np.ndarray | None]:
+    """``Pi`` at positions ``x`` (m, 2); with ``order >= 1`` its gradient (2m,), with
+    ``order == 2`` the banded Hessian (6, 2m).
+
+    ``convex=True`` drops the parts of the element Hessians that can make them
+    indefinite (compressed springs, the curvature of the turning angle), the
+    usual fallback when the full Hessian is not positive definite.
+    """
+    m = lay.size
+    # Stretching.
+    e = x[lay.s0 + 1] - x[lay.s0]
+    d = np.sqrt(e[:, 0] * e[:, 0] + e[:, 1] * e[:, 1])
+    s = d - lay.rest_um
+    value = 0.5 * float((lay.k_stretch * s * s).sum())
+    # Bending.
+    a, b, c = x[lay.j0], x[lay.j0 + 1], x[lay.j0 + 2]
+    e1, e2 = b - a, c - b
+    cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    dot = e1[:, 0] * e2[:, 0] + e1[:, 1] * e2[:, 1]
+    dth = _wrap(np.arctan2(cross, dot) - lay.theta0)
+    value += 0.5 * float((lay.k_bend * dth * dth).sum())
+    # Friction work over the step.
+    u = x - x0
+    slip = np.sqrt(u[:, 0] * u[:, 0] + u[:, 1] * u[:, 1] + lay.eps_um * lay.eps_um)
+    value += float((lay.friction_force * (slip - lay.eps_um)).sum())
+    if order == 0:
+        return value, None, None
+
+    grad = np.zeros((m, 2))
+    n = e / d[:, None]
+    ge = (lay.k_stretch * s)[:, None] * n
+    np.add.at(grad, lay.s0, -ge)
+    np.add.at(grad, lay.s0 + 1, ge)
+    r1 = e1[:, 0] ** 2 + e1[:, 1] ** 2
+    r2 = e2[:, 0] ** 2 + e2[:, 1] ** 2
+    g1 = np.column_stack((e1[:, 1] / r1, -e1[:, 0] / r1))  # d theta / d e1
+    g2 = np.column_stack((-e2[:, 1] / r2, e2[:, 0] / r2))  # d theta / d e2
+    gth = np.hstack((-g1, g1 - g2, g2))  # d theta / d (a, b, c), (nj, 6)
+    mom = lay.k_bend * dth
+    gb = mom[:, None] * gth
+    np.add.at(grad, lay.j0, gb[:, 0:2])
+    np.add.at(grad, lay.j0 + 1, gb[:, 2:4])
+    np.add.at(grad, lay.j0 + 2, gb[:, 4:6])
+    grad += (lay.friction_force / slip)[:, None] * u
+    if order == 1:
+        return value, grad.reshape(-1), None
+
+    ab = np.zeros((BANDS, 2 * m))
+    # Stretching: k (n n^T + (s / d) (I - n n^T)) on e, mapped to the spring's two points.
+    coef = s / d
+    if convex:
+        coef = np.maximum(coef, 0.0)
+    nn = n[:, :, None] * n[:, None, :]
+    he = lay.k_stretch[:, None, None] * (nn + coef[:, None, None] * (np.eye(2)[None] - nn))
+    hs = np.empty((len(he), 4, 4))
+    hs[:, :2, :2] = he
+    hs[:, 2:, 2:] = he
+    hs[:, :2, 2:] = -he
+    hs[:, 2:, :2] = -he
+    _add_band(ab, hs, 2 * lay.s0)
+    # Bending: k (g g^T + dtheta * d2theta).
+    hb = lay.k_bend[:, None, None] * (gth[:, :, None] * gth[:, None, :])
+    if not convex:
+        h1, h2 = phi_hessian(e1), phi_hessian(e2)
+        w = mom[:, None, None]
+        hb[:, 0:2, 0:2] += w * -h1
+        hb[:, 0:2, 2:4] += w * h1
+        hb[:, 2:4, 0:2] += w * h1
+        hb[:, 2:4, 2:4] += w * (h2 - h1)
+        hb[:, 2:4, 4:6] += w * -h2
+        hb[:, 4:6, 2:4] += w * -h2
+        hb[:, 4:6, 4:6] += w * h2
+    _add_band(ab, hb, 2 * lay.j0)
+    # Friction: f / s (I - u u^T / s^2) per point.
+    fs = lay.friction_force / slip
+    uu = u / slip[:, None]
+    ab[0, 0::2] += fs * (1.0 - uu[:, 0] * uu[:, 0])
+    ab[0, 1::2] += fs * (1.0 - uu[:, 1] * uu[:, 1])
+    ab[1, 0::2] += -fs * uu[:, 0] * uu[:, 1]
+    return value, grad.reshape(-1), ab

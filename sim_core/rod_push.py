@@ -1,0 +1,205 @@
+"""A push under the mechanical reference (``model.reading: "rod"``).
+
+Same interface as :class:`sim_core.push.PushRun` (``step``, ``run``,
+``result``, live waypoints, frames), so the runner, the replay and the
+sandbox drive it the same way. Per time step each stress point advances
+along its path by ``speed * dt`` exactly as in the geometric readings, then
+the rod is brought to that step's quasi-static equilibrium
+(:func:`sim_core.rod_solver.solve_step`). Every step ends in equilibrium, so
+the push ends (``"equilibrium"``) at the first step after which every path
+is finished; if a step's Newton iteration does not converge within
+``model.rod.max_iterations``, the push stops there (``"not_converged"``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import rod_solver
+from .chain import ChainState
+from .params import ModelParams
+from .path import StressPath
+from .push import FrameCallback, PushResult, PushSpec, apply_pins, resolve_stress
+from .rod_solver import RodModel, solve_step
+from .roles import classify
+
+ROD_REASONS = ("equilibrium", "not_converged")
+
+
+@dataclass
+class RodPushResult(PushResult):
+    """A rod push's result, with what the solver found.
+
+    Attributes:
+        newton_iterations: Newton iterations per time step.
+        failed_step: the time step that did not converge (0 if none).
+        residual_force: largest force imbalance left on a free point in that step, nN.
+        reactions: (P, 2) force the probes and pins exert on their points at the
+            end, nN (zero on free points).
+        tensions: axial force of every spring of the pushed robots at the end,
+            (P,) nN, NaN elsewhere.
+    """
+
+    newton_iterations: list[int] = field(default_factory=list)
+    failed_step: int = 0
+    residual_force: float = 0.0
+    reactions: np.ndarray | None = None
+    tensions: np.ndarray | None = None
+
+    @property
+    def stationary(self) -> bool:
+        """True if every step reached equilibrium and the path finished."""
+        return self.reason == "equilibrium"
+
+
+class RodPushRun:
+    """One push of the rod on a :class:`ChainState` (updated in place)."""
+
+    def __init__(
+        self,
+        state: ChainState,
+        params: ModelParams,
+        model: RodModel,
+        stress: Sequence[int],
+        *,
+        released: bool = True,
+        release_step: int = 0,
+        keep_frames: bool = False,
+        on_frame: FrameCallback | None = None,
+    ) -> None:
+        if len(set(stress)) != len(stress) or not stress:
+            raise ValueError("a push needs one or more distinct stress points")
+        for s in stress:
+            if state.pinned[s]:
+                raise ValueError(f"stress point {s} is pinned")
+        self.state = state
+        self.params = params
+        self.model = model
+        self.stress = tuple(int(s) for s in stress)
+        self.paths = [StressPath(state.positions[s], params.step_length_um) for s in self.stress]
+        self.layout, self.robots = model.layout(state, self.stress)
+        local = {int(p): k for k, p in enumerate(self.layout.points.tolist())}
+        self._local_stress = [local[s] for s in self.stress]
+        self.start = state.positions.copy()
+        self.steps = 0
+        self.reason: str | None = None
+        self.released = released
+        self.release_step = release_step
+        self.keep_frames = keep_frames
+        self.frames: list[np.ndarray] | None = [] if keep_frames else None
+        self.on_frame = on_frame
+        self.iterations: list[int] = []
+        self.failed_step = 0
+        self.residual_force = 0.0
+        self._x0 = state.positions[self.layout.points].copy()
+        self._prev_x0: np.ndarray | None = None
+
+    @classmethod
+    def from_spec(
+        cls, state: ChainState, params: ModelParams, model: RodModel, spec: PushSpec, **kwargs: object
+    ) -> RodPushRun:
+        """Start the push ``spec`` (pins applied, stress points resolved)."""
+        apply_pins(state, spec)
+        stress = [resolve_stress(state, s) for s in spec.stress]
+        run = cls(state, params, model, stress, release_step=spec.release_step, **kwargs)  # type: ignore[arg-type]
+        for k, s in enumerate(spec.stress):
+            steps = s.path_steps or (0,) * len(s.path_um)
+            for xy, known in zip(s.path_um, steps):
+                run.paths[k].add(xy, known)
+        return run
+
+    @property
+    def done(self) -> bool:
+        """True once the push has ended."""
+        return self.reason is not None
+
+    def add_waypoint(self, k: int, xy_um: Sequence[float]) -> None:
+        """Live drag: stress point ``k`` should next head for ``xy_um`` (um)."""
+        self.paths[k].add(xy_um, self.steps)
+
+    def release(self) -> None:
+        """Live drag: the path is complete."""
+        if not self.released:
+            self.released = True
+            self.release_step = self.steps
+
+    def path_finished(self) -> bool:
+        """True after the current step if all paths are done and released."""
+        return (
+            self.released
+            and self.release_step < self.steps
+            and all(p.reached_end(self.steps) for p in self.paths)
+        )
+
+    def step(self) -> None:
+        """Advance one time step and solve its equilibrium (no-op once done)."""
+        if self.reason is not None:
+            return
+        n = self.steps + 1
+        lay = self.layout
+        x = self._x0.copy()
+        if self._prev_x0 is not None:
+            # Predictor: the free points continue the previous step's motion (quasi-static
+            # sliding changes slowly); Newton starts closer, the equilibrium is the same.
+            x += self._x0 - self._prev_x0
+        for k, path in zip(self._local_stress, self.paths):
+            x[k] = path.advance(n)
+        solution = solve_step(x, self._x0, lay, self.model.rod.max_iterations, self.model.rod.tolerance_um)
+        self.iterations.append(solution.iterations)
+        self.state.positions[lay.points] = x
+        self.steps = n
+        if self.frames is not None:
+            self.frames.append(self.state.positions.copy())
+        if self.on_frame is not None:
+            self.on_frame(n, self.state.positions)
+        if not solution.converged:
+            self.reason = "not_converged"
+            self.failed_step = n
+            self.residual_force = solution.residual_force
+            return
+        self._prev_x0 = self._x0
+        self._x0 = x
+        if self.path_finished():
+            self.reason = "equilibrium"
+        elif n >= self.params.max_steps:
+            self.reason = "step_limit"
+
+    def run(self) -> RodPushResult:
+        """Step until done and return the result."""
+        while self.reason is None:
+            self.step()
+        return self.result()
+
+    def roles_now(self) -> tuple[np.ndarray, list[int]]:
+        """Roles of the points now (same rule as the geometric readings)."""
+        return classify(self.state, self.start, self.state.positions, self.stress, self.params.threshold)
+
+    def result(self) -> RodPushResult:
+        """The result so far."""
+        roles, thresholds = self.roles_now()
+        lay = self.layout
+        x = self.state.positions[lay.points]
+        reactions = np.zeros_like(self.state.positions)
+        tensions = np.full(len(self.state.positions), np.nan)
+        # The reaction of the last step: the friction work is measured from its start.
+        x_prev = x if self._prev_x0 is None else self._prev_x0
+        reactions[lay.points] = rod_solver.reactions(x, x_prev, lay)
+        tensions[lay.points[lay.s0]] = rod_solver.tensions(x, lay)
+        return RodPushResult(
+            steps=self.steps,
+            reason=self.reason or "running",
+            stress=self.stress,
+            start=self.start,
+            final=self.state.positions.copy(),
+            roles=roles,
+            threshold_points=thresholds,
+            frames=self.frames,
+            newton_iterations=list(self.iterations),
+            failed_step=self.failed_step,
+            residual_force=self.residual_force,
+            reactions=reactions,
+            tensions=tensions,
+        )
