@@ -29,11 +29,13 @@ FRICTION_LAWS = ("coulomb",)
 the slip, no motion below it), regularised as described in
 :mod:`sim_core.rod_solver`."""
 
-INEXTENSIBLE_FACTOR = 1e4
+INEXTENSIBLE_FACTOR = 1e5
 """Default stretching stiffness, as a multiple of the largest force scale of
 the scene (``max(f L, EI / L^2)``, ``f`` friction per length, ``L`` the
-longest robot): keeps the strain below about 1e-4 (a robot sliding as a
-whole carries at most ``f L`` of tension)."""
+longest robot): keeps the strain below about 1e-5 (a robot sliding as a
+whole carries at most ``f L`` of tension). Stiffer is closer to
+inextensible but costs Newton iterations (Fig. 2A: 113 at 1e4, 146 at 1e5,
+210 at 1e6) and at 1e7 the energy's rounding stops the line search."""
 
 DEFAULT_REGULARISATION_UM = 1e-3
 """Slip per time step below which the friction force is rounded off (um)."""
