@@ -48,12 +48,22 @@ def write_scene_outputs(
 
 
 def not_converged_messages(result: SceneResult) -> list[str]:
-    """One line per push that stopped at the step limit (empty when all converged)."""
+    """One line per push that stopped at the step limit, or whose rod equilibrium did not
+    converge (empty when all converged)."""
     out = []
     max_steps = result.scene.params.max_steps
     for k, (spec, push) in enumerate(zip(result.scene.pushes, result.pushes)):
         if not push.stationary:
             what = f" ({spec.label})" if spec.label else ""
+            if push.reason == "not_converged":
+                rod = result.scene.rod
+                limit = rod.max_iterations if rod is not None else "?"
+                out.append(
+                    f"push {k + 1}{what}: the rod's equilibrium did not converge at step "
+                    f"{getattr(push, 'failed_step', push.steps)} within model.rod.max_iterations = {limit} "
+                    f"Newton iterations (force residual {getattr(push, 'residual_force', float('nan')):.3g} nN)"
+                )
+                continue
             out.append(
                 f"push {k + 1}{what} stopped at the step limit after {push.steps} steps "
                 f"(model.max_steps = {max_steps}) without becoming stationary"

@@ -45,8 +45,17 @@ files written (per scene):
   figure.png/.svg/.pdf  (--figure) matplotlib report figure, axes in um
   frames/frame-NNNNN.png, animation.gif  (--frames) every time step
 
-exit status: 0 converged, 1 a push stopped at the step limit (files still
-written), 2 bad input (one-line error; the output folder is left as it was)
+with --compare (side by side with the rod reference), per scene:
+  <reading>/...      the files above, once per reading (rod included)
+  compare.csv        push,label,reading,mean_um,hausdorff_um,mean_pct,hausdorff_pct:
+                     distance of each geometric reading's shape to the rod's after
+                     each push (symmetric mean and Hausdorff; % of the robot's length)
+  compare.json       the same, with the rod's parameters
+  compare.png/.svg   overlay per push: the rod's shape and each reading's
+
+exit status: 0 converged, 1 a push stopped at the step limit or the rod's
+equilibrium did not converge (files still written), 2 bad input (one-line
+error; the output folder is left as it was)
 """
 
 
@@ -70,6 +79,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="auto",
         metavar="auto|plain|compiled",
         help="relaxation kernel (default auto: the compiled one where numba is installed, else plain)",
+    )
+    parser.add_argument(
+        "--compare",
+        metavar="READINGS",
+        help="replay under each reading and compare with the rod reference: 'rod' (every geometric "
+        "reading) or a comma list such as follow,two-sided,rod",
+    )
+    parser.add_argument(
+        "--rod",
+        metavar="ROD.json",
+        help="rod parameters for --compare (a JSON object like a scene's model.rod block); default: "
+        "the scene's own model.rod block",
     )
 
 
@@ -117,6 +138,11 @@ def run(args: argparse.Namespace) -> int:
     use_headless_sdl()
     check_engine(args.engine)
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
+    compare_setup = None
+    if getattr(args, "compare", None) or getattr(args, "rod", None):
+        from .compare_run import check_compare
+
+        compare_setup = check_compare(args, scenes)
     init_headless_display()
     names = folder_names(scenes, args.scenes)
     single = len(scenes) == 1
@@ -130,7 +156,12 @@ def run(args: argparse.Namespace) -> int:
                 folder.mkdir(exist_ok=True)
                 label = scene.name if single else f"scene {n + 1}/{len(scenes)} {scene.name}"
                 output = SceneOutput(scene.name, out if single else out / name)
-                replay_scene(scene, folder, args, progress, label, output)
+                if compare_setup is not None:
+                    from .compare_run import compare_scene
+
+                    compare_scene(scene, folder, args, compare_setup, progress, label, output)
+                else:
+                    replay_scene(scene, folder, args, progress, label, output)
                 outputs.append(output)
         finally:
             progress.close()

@@ -27,6 +27,8 @@ from .rod_solver import RodModel, solve_step
 from .roles import classify
 
 ROD_REASONS = ("equilibrium", "not_converged")
+MAX_SPLITS = 4
+"""How many times a time step that does not converge is halved (at most 16 pieces)."""
 
 
 @dataclass
@@ -140,25 +142,24 @@ class RodPushRun:
             return
         n = self.steps + 1
         lay = self.layout
-        x = self._x0.copy()
+        targets = np.array([path.advance(n) for path in self.paths], dtype=np.float64).reshape(-1, 2)
+        guess = self._x0.copy()
         if self._prev_x0 is not None:
             # Predictor: the free points continue the previous step's motion (quasi-static
             # sliding changes slowly); Newton starts closer, the equilibrium is the same.
-            x += self._x0 - self._prev_x0
-        for k, path in zip(self._local_stress, self.paths):
-            x[k] = path.advance(n)
-        solution = solve_step(x, self._x0, lay, self.model.rod.max_iterations, self.model.rod.tolerance_um)
-        self.iterations.append(solution.iterations)
+            guess += self._x0 - self._prev_x0
+        x, ok, iterations, residual = self._solve(self._x0, guess, targets, 0)
+        self.iterations.append(iterations)
         self.state.positions[lay.points] = x
         self.steps = n
         if self.frames is not None:
             self.frames.append(self.state.positions.copy())
         if self.on_frame is not None:
             self.on_frame(n, self.state.positions)
-        if not solution.converged:
+        if not ok:
             self.reason = "not_converged"
             self.failed_step = n
-            self.residual_force = solution.residual_force
+            self.residual_force = residual
             return
         self._prev_x0 = self._x0
         self._x0 = x
@@ -166,6 +167,26 @@ class RodPushRun:
             self.reason = "equilibrium"
         elif n >= self.params.max_steps:
             self.reason = "step_limit"
+
+    def _solve(
+        self, x0: np.ndarray, guess: np.ndarray, targets: np.ndarray, depth: int
+    ) -> tuple[np.ndarray, bool, int, float]:
+        """Equilibrium from ``x0`` with the stress points at ``targets``: positions,
+        converged, Newton iterations, force residual (nN). A step that does not converge
+        is tried again as two half steps of the stress points, up to :data:`MAX_SPLITS`
+        times deep (a finer sampling of the same path), then reported."""
+        rod = self.model.rod
+        x = guess.copy()
+        x[self._local_stress] = targets
+        solution = solve_step(x, x0, self.layout, rod.max_iterations, rod.tolerance_um)
+        if solution.converged or depth >= MAX_SPLITS:
+            return x, solution.converged, solution.iterations, solution.residual_force
+        mid = 0.5 * (x0[self._local_stress] + targets)
+        half, ok, first, residual = self._solve(x0, x0, mid, depth + 1)
+        if not ok:
+            return half, False, solution.iterations + first, residual
+        x, ok, second, residual = self._solve(half, half, targets, depth + 1)
+        return x, ok, solution.iterations + first + second, residual
 
     def run(self) -> RodPushResult:
         """Step until done and return the result."""

@@ -21,6 +21,7 @@ Units: um, nN (EI in nN um^2).
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -33,12 +34,19 @@ from sim_core.scene import scene_from_dict
 from tests.conftest import SCENES
 
 EI = 1000.0
+REFERENCE_ROD = {"bending_stiffness_nN_um2": EI, "mu": 0.5, "normal_load_nN_per_um": 2.0}
+"""EI / (mu q) = 1000 um^3: a bending length of 10 um."""
 STIFF = {"bending_stiffness_nN_um2": EI, "stretch_stiffness_nN": 1e6}
 """Near-inextensible (strain about 1e-7): at large deflection the tip force is sensitive
 to the rod's length (EA = 1e3 nN, a strain of 1e-4, already shifts it by 3 %)."""
 
 # Bisshopp & Drucker (1945), Table 1: P L^2 / EI -> (y/L, (L - x)/L) at the tip.
-BISSHOPP_DRUCKER = {1.0: (0.3017, 0.0564), 2.0: (0.4935, 0.1606), 5.0: (0.7138, 0.3876), 10.0: (0.8106, 0.5550)}
+BISSHOPP_DRUCKER = {
+    1.0: (0.3017, 0.0564),
+    2.0: (0.4935, 0.1606),
+    5.0: (0.7138, 0.3876),
+    10.0: (0.8106, 0.5550),
+}
 
 
 def rod_scene(
@@ -49,10 +57,19 @@ def rod_scene(
         "format": "mfcr-scene",
         "version": 1,
         "name": name,
-        "model": {"reading": "rod", "rest_length_um": rest, "speed_um_per_s": speed, "dt_s": dt, "rod": block},
+        "model": {
+            "reading": "rod",
+            "rest_length_um": rest,
+            "speed_um_per_s": speed,
+            "dt_s": dt,
+            "rod": block,
+        },
         "robots": [{"name": "robot", "polyline_um": [list(p) for p in polyline], "pinned": list(pinned)}],
-        "pushes": [{"stress": [{"robot": "robot", "index": stress_index, "path_um": [list(p) for p in path]}]}],
+        "pushes": [
+            {"stress": [{"robot": "robot", "index": stress_index, "path_um": [list(p) for p in path]}]}
+        ],
     }
+    data["model"]["rod"] = block
     return scene_from_dict(data)
 
 
@@ -154,7 +171,7 @@ def test_convergence_with_the_number_of_points_is_second_order():
     springs: 22.5, 5.0, 1.27, 0.33 %, falling by about 4 each time the spacing halves
     (measured orders 2.17, 1.98, 1.94)."""
     errors = [_elastica_error(n + 1) for n in (10, 20, 40, 80)]
-    orders = [math.log2(a / b) for a, b in zip(errors, errors[1:])]
+    orders = [math.log2(a / b) for a, b in itertools.pairwise(errors)]
     assert all(1.8 < p < 2.3 for p in orders), (errors, orders)
     assert errors[-1] < 4e-3
 
@@ -209,13 +226,14 @@ def test_pulled_extensible_bar_sets_in_motion_only_the_length_set_by_friction():
 
 
 def _fig2a_rod(**model):
-    from sim_core.scene import load_scene
-
     from sim_core.rod_params import rod_from_dict
+    from sim_core.scene import load_scene
 
     s = load_scene(SCENES / "fig2a.json")
     s = s.with_params(s.params.with_changes(**model)) if model else s
-    return s.with_rod(rod_from_dict({"bending_stiffness_nN_um2": EI, "mu": 0.5, "normal_load_nN_per_um": 2.0}))
+    return s.with_rod(
+        rod_from_dict({"bending_stiffness_nN_um2": EI, "mu": 0.5, "normal_load_nN_per_um": 2.0})
+    )
 
 
 def test_time_step_enters_only_through_the_path_sampling():
