@@ -125,14 +125,15 @@ def comparison_figure(comparison: Comparison) -> Any:
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(5, len(labels)), fontsize=8)
     fig.suptitle(
-        f"{comparison.scene.name}: geometric readings against the rod "
-        "(distance as % of the robot's length)",
+        f"{comparison.scene.name}: geometric readings against the rod (distance as % of the robot's length)",
         fontsize=10,
     )
     return fig
 
 
-def write_comparison(folder: Path, comparison: Comparison, *, figure: bool = False, frames: bool = False) -> list[str]:
+def write_comparison(
+    folder: Path, comparison: Comparison, *, figure: bool = False, frames: bool = False
+) -> list[str]:
     """Write every reading's replay files into ``folder/<reading>/`` and the comparison
     files into ``folder``; return the names written."""
     from .figure import save_figure
@@ -164,5 +165,7 @@ def summary_lines(comparison: Comparison) -> list[str]:
     """The table as text lines for the terminal."""
     lines = ["push  reading     mean % of length   Hausdorff % of length"]
     for r in comparison.rows:
-        lines.append(f"{r.push + 1:>4}  {r.reading:<10}  {r.distance.mean_pct:>16.2f}   {r.distance.max_pct:>20.2f}")
+        lines.append(
+            f"{r.push + 1:>4}  {r.reading:<10}  {r.distance.mean_pct:>16.2f}   {r.distance.max_pct:>20.2f}"
+        )
     return lines

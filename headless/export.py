@@ -64,15 +64,35 @@ def result_to_dict(result: SceneResult) -> dict[str, Any]:
                 "roles": {r.name: names[r.start : r.stop] for r in state.robots},
             }
         )
+    model = scene.params.to_dict()
+    if scene.rod is not None:
+        model["rod"] = scene.rod.to_dict()
+        for entry, push in zip(pushes, result.pushes):
+            entry["rod"] = rod_push_summary(state, push)
     return {
         "format": RESULT_FORMAT,
         "version": RESULT_VERSION,
         "scene": scene.name,
         "scene_file": scene.source,
-        "model": scene.params.to_dict(),
+        "model": model,
         "converged": result.converged,
         "final_um": {name: pts.tolist() for name, pts in result.final_points().items()},
         "pushes": pushes,
+    }
+
+
+def rod_push_summary(state: ChainState, push: Any) -> dict[str, Any]:
+    """What the rod's solver found in one push: Newton iterations per step and the force
+    (nN) each probe exerted at the end (pushes of the rod reading only)."""
+    reactions = getattr(push, "reactions", None)
+    forces = []
+    if reactions is not None:
+        for ref, s in zip(point_refs(state, push.stress), push.stress):
+            forces.append({**ref, "force_nN": [float(v) for v in reactions[s]]})
+    return {
+        "newton_iterations": list(getattr(push, "newton_iterations", [])),
+        "failed_step": int(getattr(push, "failed_step", 0)),
+        "probe_forces": forces,
     }
 
 

@@ -58,10 +58,12 @@ def not_converged_messages(result: SceneResult) -> list[str]:
             if push.reason == "not_converged":
                 rod = result.scene.rod
                 limit = rod.max_iterations if rod is not None else "?"
+                step = getattr(push, "failed_step", push.steps)
+                residual = getattr(push, "residual_force", float("nan"))
                 out.append(
-                    f"push {k + 1}{what}: the rod's equilibrium did not converge at step "
-                    f"{getattr(push, 'failed_step', push.steps)} within model.rod.max_iterations = {limit} "
-                    f"Newton iterations (force residual {getattr(push, 'residual_force', float('nan')):.3g} nN)"
+                    f"push {k + 1}{what}: the rod's equilibrium did not converge at step {step} "
+                    f"within model.rod.max_iterations = {limit} Newton iterations "
+                    f"(force residual {residual:.3g} nN)"
                 )
                 continue
             out.append(

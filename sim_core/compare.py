@@ -60,7 +60,9 @@ def parse_readings(text: str, where: str = "command line", option: str = "--comp
         if n not in MODEL_READINGS:
             raise InputError(where, option, f"expected readings from {', '.join(MODEL_READINGS)}, got {n!r}")
     if ROD_READING not in names:
-        raise InputError(where, option, f"expected a list that holds {ROD_READING!r} (the reference), got {text!r}")
+        raise InputError(
+            where, option, f"expected a list that holds {ROD_READING!r} (the reference), got {text!r}"
+        )
     geometric = [n for n in dict.fromkeys(names) if n != ROD_READING]
     return geometric or list(READINGS)
 
