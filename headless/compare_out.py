@@ -81,7 +81,7 @@ def comparison_figure(comparison: Comparison) -> Any:
     span = np.ptp(np.vstack(every), axis=0)
     # Panels as tall as the shapes need (equal aspect), so flat scenes do not float in white.
     panel_h = float(np.clip(4.6 * span[1] / max(span[0], 1e-9), 1.4, 4.6)) + 1.0
-    fig = Figure(figsize=(4.6 * cols, panel_h * rows + 0.9), layout="constrained")
+    fig = Figure(figsize=(max(6.4, 4.6 * cols), panel_h * rows + 0.9), layout="constrained")
     axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
     by_key = {(r.push, r.reading): r.distance for r in comparison.rows}
     for k in range(n):
@@ -95,6 +95,7 @@ def comparison_figure(comparison: Comparison) -> Any:
             for j, r in enumerate(robots):
                 pts = final[r.start : r.stop]
                 ax.plot(pts[:, 0], pts[:, 1], label="rod (mechanics)" if j == 0 else None, **ROD_STYLE)
+        _draw_paths(ax, comparison, k)
         lines = []
         for c, reading in enumerate(comparison.readings):
             pushes = comparison.results[reading].pushes
@@ -125,10 +126,32 @@ def comparison_figure(comparison: Comparison) -> Any:
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(5, len(labels)), fontsize=8)
     fig.suptitle(
-        f"{comparison.scene.name}: geometric readings against the rod (distance as % of the robot's length)",
+        f"{comparison.scene.name}: geometric readings against the rod\n(distance as % of the robot's length)",
         fontsize=10,
     )
     return fig
+
+
+def _draw_paths(ax: Any, comparison: Comparison, k: int) -> None:
+    """The stress points' paths of push ``k``, from where the rod's push found them."""
+    from .figure import PATH_COLOUR
+
+    rod_result = comparison.results[ROD_READING]
+    if k >= len(rod_result.pushes):
+        return
+    push = rod_result.pushes[k]
+    for n, (s, spec) in enumerate(zip(push.stress, comparison.scene.pushes[k].stress)):
+        path = np.vstack([push.start[s], np.asarray(spec.path_um, dtype=np.float64)])
+        ax.plot(
+            path[:, 0],
+            path[:, 1],
+            color=PATH_COLOUR,
+            linestyle=":",
+            linewidth=1.2,
+            marker="x",
+            markersize=4,
+            label="stress-point path" if n == 0 else None,
+        )
 
 
 def write_comparison(
