@@ -494,3 +494,170 @@ def test_follow_pin_holds_the_chain_back():
     assert reasons == {"follow": "within_threshold", "two-sided": "fixed_point"}
     assert longest["follow"] <= 5.25
     assert longest["two-sided"] == pytest.approx(25.09, abs=0.01)
+
+
+# ---- the rod reference (mechanics): the same claims, scenes and measures
+#
+# The rod of assets/rods/reference.json (EI = 1000 nN um^2, mu q = 1 nN/um: a bending
+# length (EI / (mu q))^(1/3) of 10 um, as in ../shared/notes/model-reading.md) replaces the
+# spring chain; the scenes' other parameters are unchanged (alpha does not enter the rod,
+# the threshold only the role classification).
+
+ROD_FILE = SCENES.parent / "rods" / "reference.json"
+
+
+def rod_block(**changes: float) -> dict:
+    import json
+
+    return {**json.loads(ROD_FILE.read_text()), **changes}
+
+
+def rod_scene(name: str, **changes: float) -> Scene:
+    from sim_core.rod_params import rod_from_dict
+
+    return load_scene(SCENES / f"{name}.json").with_rod(rod_from_dict(rod_block(**changes)))
+
+
+@functools.cache
+def rod_run(name: str) -> SceneResult:
+    return run_scene(rod_scene(name), keep_frames=True)
+
+
+def start_push(s: Scene, state, spec: PushSpec):
+    """A push run under the scene's reading (the rod's natural shape: the scene's start)."""
+    if s.params.reading == "rod":
+        from sim_core.rod_push import RodPushRun
+        from sim_core.rod_solver import RodModel
+
+        return RodPushRun.from_spec(state, s.params, RodModel(s.initial_state(), s.rod), spec)
+    return PushRun.from_spec(state, s.params, spec)
+
+
+def rod_drags_um(s: Scene, push: int, points: tuple[int, ...]) -> list[np.ndarray]:
+    """:func:`drags_um` under the rod."""
+    state = s.initial_state()
+    for spec in s.pushes[:push]:
+        start_push(s, state, spec).run()
+    held = state.copy()
+    stress = s.pushes[push].stress[0]
+    index = state.robot(stress.robot).start + stress.index
+    zero = PushSpec(
+        stress=(StressSpec(robot=stress.robot, index=stress.index, path_um=(tuple(held.positions[index]),)),)
+    )
+    start_push(s, held, zero).run()
+    start_push(s, state, s.pushes[push]).run()
+    return [state.positions[p] - held.positions[p] for p in points]
+
+
+def test_rod_no_point_farther_than_the_stress_point():
+    """Holds at the end of every push of every scene and in every frame except fig4b-K's,
+    where a point leads the turning stress point by 0.41 um (as under follow, 0.50 um)."""
+    found = {}
+    for path in sorted(SCENES.glob("*.json")):
+        for k, push in enumerate(rod_run(path.stem).pushes):
+            assert push.reason == "equilibrium"
+            disp = push.displacement_um
+            assert disp.max() <= disp[list(push.stress)].max() + 1e-9, (path.stem, k)
+            worst = 0.0
+            for frame in push.frames:
+                d = np.hypot(*(frame - push.start).T)
+                worst = max(worst, float(d.max() - d[list(push.stress)].max()))
+            if worst > 1e-9:
+                found[(path.stem, k)] = round(worst, 2)
+    assert found == {("fig4b-K", 0): 0.41}
+
+
+def test_rod_displacement_falls_with_distance_but_not_exponentially():
+    """Monotone within the deadband (largest rise 0.002 um); ln(displacement) against arc
+    distance over the active points gives R^2 = 0.915 (< 0.95: not roughly exponential)."""
+    result = rod_run("fig2a")
+    push = result.pushes[0]
+    assert largest_rise_um(push.displacement_um, push.stress[0]) < 0.01
+    active = push.roles == ACTIVE
+    slope, r2 = fit_r2(arc_distance_um(result)[active], np.log(push.displacement_um[active]))
+    assert slope < 0 and r2 < 0.95
+    assert r2 == pytest.approx(0.915, abs=0.005)
+
+
+def test_rod_fig2a_active_points_and_passive_displacement_grow_with_travel():
+    """Holds: 8, 13, 17, 20, 23 active points for 10..50 um; mean passive displacement
+    1.3, 3.6, 6.7, 10.4, 14.6 um (the tail slides toward the stress point)."""
+    counts, passive = [], []
+    for t in TRAVELS_UM:
+        stress = StressSpec(robot="robot", near_um=(150.0, 10.0), path_um=((150.0, 10.0 + t),))
+        result = run_scene(rod_scene("fig2a").with_pushes([PushSpec(stress=(stress,))]))
+        counts.append(active_count(result))
+        p = result.pushes[0]
+        passive.append(float(p.displacement_um[p.roles == PASSIVE].mean()))
+    assert counts == [8, 13, 17, 20, 23]
+    assert all(b > a for a, b in itertools.pairwise(passive))
+    assert passive == pytest.approx([1.27, 3.65, 6.74, 10.42, 14.63], abs=0.01)
+
+
+def test_rod_fig2b_softer_rod_more_curvature_does_not_hold():
+    """Does not hold: with EI scaled like alpha (400, 1000, 1800 nN um^2: bending lengths
+    7.4, 10, 12.2 um) peak curvature is 0.00789, 0.00788, 0.00785 /um, flat within 0.5 %:
+    the bent region is longer than the bending length, so friction, not EI, sets the shape."""
+    scenes = [rod_scene(f"fig2b-alpha-{a}", bending_stiffness_nN_um2=2000 * a) for a in ALPHAS]
+    k = [peak_curvature_per_um(run_scene(s).state.positions) for s in scenes]
+    assert max(k) / min(k) < 1.01
+    assert k == pytest.approx([0.00789, 0.00788, 0.00785], abs=0.00001)
+
+
+def test_rod_fig2c_coarser_only_by_sampling_and_not_softer():
+    """The same rod sampled at l = 5, 10, 15 um: largest joint angle 2.3, 4.5, 6.7 degrees
+    (coarser: it grows with l, the turning spread over fewer joints) while peak curvature
+    stays 0.0079 /um (not softer-looking)."""
+    angles = [largest_joint_angle_deg(rod_run(f"fig2c-rest-{r}").state.positions) for r in RESTS]
+    assert angles == pytest.approx([2.26, 4.51, 6.73], abs=0.01)
+    k = [peak_curvature_per_um(rod_run(f"fig2c-rest-{r}").state.positions) for r in RESTS]
+    assert max(k) / min(k) < 1.01
+
+
+def test_rod_fig2d_fewer_active_points_only_through_the_classification():
+    """21, 17, 15 active points for thresholds 10, 20, 30 %, but the three shapes are
+    identical: the threshold does not enter the rod, only which relative motion counts."""
+    counts = [active_count(rod_run(f"fig2d-threshold-{t}")) for t in THRESHOLDS]
+    assert counts == [21, 17, 15]
+    a = rod_run("fig2d-threshold-10").state.positions
+    for t in (20, 30):
+        assert np.array_equal(a, rod_run(f"fig2d-threshold-{t}").state.positions)
+
+
+def test_rod_fig3b_waves_independent_does_not_hold():
+    """Does not hold: b's push drags a by 3.6 um, c's drags a by 1.4 um and b by 4.6 um: an
+    inextensible rod draws the length of a new bump from its neighbours."""
+    s = rod_scene("fig3b")
+    drags = [float(np.hypot(*v)) for v in rod_drags_um(s, 1, (A3B,)) + rod_drags_um(s, 2, (A3B, B3B))]
+    assert min(drags) > DEADBAND_UM
+    assert drags == pytest.approx([3.60, 1.36, 4.65], abs=0.01)
+
+
+@pytest.mark.parametrize("c_end_y", [5.0, 2.7], ids=["scene-c-to-5", "paper-c-to-2.7"])
+def test_rod_fig3c_push_at_c_drags_peaks(c_end_y):
+    """Holds: c's push drags a by 8.0 um and b by 10.5 um downward (9.5, 12.0 to 2.7)."""
+    s = rod_scene("fig3c")
+    pushes = list(s.pushes)
+    c = pushes[2].stress[0]
+    pushes[2] = PushSpec(stress=(StressSpec(robot=c.robot, index=c.index, path_um=((149.0, c_end_y),)),))
+    a, b = rod_drags_um(s.with_pushes(pushes), 2, (A3C, B3C))
+    for v in (a, b):
+        assert np.hypot(*v) > DEADBAND_UM and v[1] < -DEADBAND_UM, v
+    expected = {5.0: [8.04, 10.48], 2.7: [9.55, 12.04]}[c_end_y]
+    assert [float(np.hypot(*a)), float(np.hypot(*b))] == pytest.approx(expected, abs=0.01)
+
+
+def test_rod_fig4b_letters():
+    """P: the foot stays (moves 0.004 um) and the path makes a small closed bowl; U: whole,
+    every spring within 1e-5 of its length; K: the right robot is dragged as a whole toward
+    the left one (its ends from x = 90 to 67.4 and 67.9 um), as under follow."""
+    p = rod_run("fig4b-P")
+    assert np.hypot(*p.state.positions[0]) < 0.01
+    pts = p.state.positions
+    bowl = pts[pts[:, 1] > 70]
+    assert 10.0 < float(np.ptp(bowl[:, 0])) < 20.0
+    u = rod_run("fig4b-U")
+    lengths = u.state.spring_lengths()
+    assert np.nanmax(np.abs(lengths - u.state.rest_um) / u.state.rest_um) < 1e-4
+    right = rod_run("fig4b-K").state.points("right")
+    assert [round(float(right[0, 0]), 1), round(float(right[-1, 0]), 1)] == [67.4, 67.9]
