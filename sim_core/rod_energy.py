@@ -138,8 +138,10 @@ def energy(
     grad = np.zeros((m, 2))
     n = e / d[:, None]
     ge = (lay.k_stretch * s)[:, None] * n
-    np.add.at(grad, lay.s0, -ge)
-    np.add.at(grad, lay.s0 + 1, ge)
+    # s0 (and j0) hold distinct points, so plain fancy-index addition accumulates (no
+    # np.add.at, which is several times slower).
+    grad[lay.s0] -= ge
+    grad[lay.s0 + 1] += ge
     r1 = e1[:, 0] ** 2 + e1[:, 1] ** 2
     r2 = e2[:, 0] ** 2 + e2[:, 1] ** 2
     g1 = np.column_stack((e1[:, 1] / r1, -e1[:, 0] / r1))  # d theta / d e1
@@ -147,9 +149,9 @@ def energy(
     gth = np.hstack((-g1, g1 - g2, g2))  # d theta / d (a, b, c), (nj, 6)
     mom = lay.k_bend * dth
     gb = mom[:, None] * gth
-    np.add.at(grad, lay.j0, gb[:, 0:2])
-    np.add.at(grad, lay.j0 + 1, gb[:, 2:4])
-    np.add.at(grad, lay.j0 + 2, gb[:, 4:6])
+    grad[lay.j0] += gb[:, 0:2]
+    grad[lay.j0 + 1] += gb[:, 2:4]
+    grad[lay.j0 + 2] += gb[:, 4:6]
     grad += (lay.friction_force / slip)[:, None] * u
     if order == 1:
         return value, grad.reshape(-1), None

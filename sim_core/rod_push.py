@@ -23,7 +23,7 @@ from .chain import ChainState
 from .params import ModelParams
 from .path import StressPath
 from .push import FrameCallback, PushResult, PushSpec, apply_pins, resolve_stress
-from .rod_solver import RodModel, solve_step
+from .rod_solver import RodModel, solve_smoothed
 from .roles import classify
 
 ROD_REASONS = ("equilibrium", "not_converged")
@@ -178,7 +178,7 @@ class RodPushRun:
         rod = self.model.rod
         x = guess.copy()
         x[self._local_stress] = targets
-        solution = solve_step(x, x0, self.layout, rod.max_iterations, rod.tolerance_um)
+        solution = solve_smoothed(x, x0, self.layout, rod.max_iterations, rod.tolerance_um)
         if solution.converged or depth >= MAX_SPLITS:
             return x, solution.converged, solution.iterations, solution.residual_force
         mid = 0.5 * (x0[self._local_stress] + targets)

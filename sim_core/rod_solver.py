@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -239,3 +239,40 @@ def tensions(x: np.ndarray, lay: RodLayout) -> np.ndarray:
     e = x[lay.s0 + 1] - x[lay.s0]
     d = np.sqrt(e[:, 0] * e[:, 0] + e[:, 1] * e[:, 1])
     return lay.k_stretch * (d - lay.rest_um)
+
+
+DIRECT_BUDGET = 30
+"""Newton iterations a step first gets without the continuation (most steps need 4 to 30)."""
+
+CONTINUATION_START_UM = 0.1
+"""The smoothest friction regularisation a step starts from (um of slip)."""
+
+
+def solve_smoothed(
+    x: np.ndarray, x0: np.ndarray, lay: RodLayout, max_iterations: int, tolerance_um: float
+) -> StepSolution:
+    """:func:`solve_step`, and if it does not converge within :data:`DIRECT_BUDGET`
+    iterations, again through a continuation in the friction regularisation: first
+    with a slip scale of 0.1 um (smooth, Newton converges in a few iterations), then ten
+    times sharper each time down to the rod's own ``eps``, each stage starting from the
+    last. Only the final stage's equilibrium is the answer; the stages just lead Newton
+    through the stick-slip transitions. The iteration limit applies to every stage."""
+    direct = x.copy()
+    first = solve_step(direct, x0, lay, min(max_iterations, DIRECT_BUDGET), tolerance_um)
+    if first.converged:
+        x[:] = direct
+        return first
+    stages = []
+    eps = max(CONTINUATION_START_UM, lay.eps_um)
+    while eps > lay.eps_um * (1 + 1e-12):
+        stages.append(eps)
+        eps /= 10.0
+    total = first.iterations
+    for e in stages:
+        trial = x.copy()
+        sol = solve_step(trial, x0, replace(lay, eps_um=e), max_iterations, max(tolerance_um, 1e-6))
+        total += sol.iterations
+        if sol.converged:
+            x[:] = trial
+    sol = solve_step(x, x0, lay, max_iterations, tolerance_um)
+    return StepSolution(sol.converged, total + sol.iterations, sol.residual_force, sol.last_step_um)

@@ -1,0 +1,86 @@
+"""The rod reference's speed: Fig. 2A, the paper's other scenes, and scaling in the number of points.
+
+Run from the project folder: ``python bench/bench_rod.py`` (``--quick``: fewer
+sizes and repeats). Rod parameters: ``assets/rods/reference.json`` (bending
+length 10 um). Prints, per case, the best wall time of a few ``run_scene``
+calls in this process (SciPy already imported: the first call of a process
+pays about 0.3 s more to import it), the time steps, the Newton iterations
+and the time per Newton iteration.
+
+Scaling: a straight robot of N points (5 um apart) whose end is lifted by
+50 um (Fig. 2A stretched out). The banded Cholesky and the element
+assembly are O(N) per iteration, so the time per iteration should grow
+linearly once N is large enough to hide NumPy's per-call overhead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+from machine import ROOT, describe
+
+from sim_core.rod_params import rod_from_dict
+from sim_core.runner import SceneResult, run_scene
+from sim_core.scene import Scene, load_scene, scene_from_dict
+
+SCENES = ROOT / "assets" / "scenes"
+ROD = json.loads((ROOT / "assets" / "rods" / "reference.json").read_text())
+
+
+def straight(points: int) -> Scene:
+    """A straight rod of ``points`` points, its end lifted 50 um."""
+    length = 5.0 * (points - 1)
+    return scene_from_dict(
+        {
+            "format": "mfcr-scene",
+            "version": 1,
+            "name": f"straight-{points}",
+            "model": {"reading": "rod", "rod": ROD},
+            "robots": [{"name": "robot", "polyline_um": [[0, 0], [length, 0]]}],
+            "pushes": [{"stress": [{"index": points - 1, "path_um": [[length, 50.0]]}]}],
+        }
+    )
+
+
+def timed(scene: Scene, repeats: int) -> tuple[float, SceneResult]:
+    best, result = float("inf"), None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = run_scene(scene)
+        best = min(best, time.perf_counter() - t0)
+    assert result is not None
+    return best, result
+
+
+def row(name: str, seconds: float, result: SceneResult) -> str:
+    steps = sum(p.steps for p in result.pushes)
+    iterations = sum(sum(p.newton_iterations) for p in result.pushes)  # type: ignore[attr-defined]
+    state = "converged" if result.converged else "NOT converged"
+    return (
+        f"{name:<16} {len(result.state.positions):>7} {seconds:>9.3f} {steps:>6} {iterations:>7} "
+        f"{1e3 * seconds / max(iterations, 1):>9.3f}  {state}"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer sizes and repeats")
+    args = parser.parse_args()
+    repeats = 2 if args.quick else 3
+    print(describe())
+    print(f"rod: {ROD}")
+    print(f"{'case':<16} {'points':>7} {'best s':>9} {'steps':>6} {'Newton':>7} {'ms/iter':>9}")
+    run_scene(straight(10))  # import SciPy outside the timings
+    names = ["fig2a"] if args.quick else ["fig2a", "fig3b", "fig3c", "fig4b-P", "fig4b-U", "fig4b-K"]
+    for name in names:
+        scene = load_scene(SCENES / f"{name}.json").with_rod(rod_from_dict(ROD))
+        print(row(name, *timed(scene, repeats)))
+    sizes = (29, 100, 1000) if args.quick else (29, 100, 300, 1000, 3000, 10000)
+    for n in sizes:
+        print(row(f"straight-{n}", *timed(straight(n), 1 if n >= 3000 else repeats)))
+
+
+if __name__ == "__main__":
+    main()
