@@ -144,9 +144,11 @@ class RodPushRun:
         lay = self.layout
         targets = np.array([path.advance(n) for path in self.paths], dtype=np.float64).reshape(-1, 2)
         guess = self._x0.copy()
-        if self._prev_x0 is not None:
+        moving = bool(np.any(targets != self._x0[self._local_stress]))
+        if self._prev_x0 is not None and moving:
             # Predictor: the free points continue the previous step's motion (quasi-static
-            # sliding changes slowly); Newton starts closer, the equilibrium is the same.
+            # sliding changes slowly); Newton starts closer, the equilibrium is the same. Not
+            # while the stress points wait (a live drag): then nothing is moving.
             guess += self._x0 - self._prev_x0
         x, ok, iterations, residual = self._solve(self._x0, guess, targets, 0)
         self.iterations.append(iterations)

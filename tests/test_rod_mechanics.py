@@ -245,3 +245,24 @@ def test_time_step_enters_only_through_the_path_sampling():
     assert np.array_equal(a, b)
     c = run_scene(_fig2a_rod(speed_um_per_s=12.5)).state.positions
     assert np.abs(a - c).max() < 0.15
+
+
+def test_holding_still_creeps_only_by_the_regularisation():
+    """The regularised friction lets a loaded point slip about eps (1e-3 um) per step: a
+    live drag that holds Fig. 2A's stress point still for 200 steps after the push moves
+    no point by more than 0.02 um (measured 0.013 um), far inside the deadband."""
+    from sim_core.rod_push import RodPushRun
+    from sim_core.rod_solver import RodModel
+
+    scene = _fig2a_rod()
+    state = scene.initial_state()
+    run = RodPushRun(state, scene.params, RodModel(scene.initial_state(), scene.rod), [28], released=False)
+    run.add_waypoint(0, (150.0, 60.0))
+    for _ in range(20):
+        run.step()
+    before = state.positions.copy()
+    for _ in range(200):
+        run.step()
+    assert not run.done
+    creep = float(np.abs(state.positions - before).max())
+    assert 0 < creep < 0.02
