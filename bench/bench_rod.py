@@ -19,14 +19,15 @@ import argparse
 import json
 import time
 
-from machine import ROOT, describe
+from machine import describe
 
+from sim_core.assets import REFERENCE_ROD, SCENES_DIR
 from sim_core.rod_params import rod_from_dict
 from sim_core.runner import SceneResult, run_scene
 from sim_core.scene import Scene, load_scene, scene_from_dict
 
-SCENES = ROOT / "assets" / "scenes"
-ROD = json.loads((ROOT / "assets" / "rods" / "reference.json").read_text())
+SCENES = SCENES_DIR
+ROD = json.loads(REFERENCE_ROD.read_text())
 
 
 def straight(points: int) -> Scene:

@@ -91,8 +91,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--rod",
         metavar="ROD.json",
-        help="rod parameters for --compare (a JSON object like a scene's model.rod block); default: "
-        "the scene's own model.rod block",
+        help="rod parameters for --compare: a JSON object like a scene's model.rod block, or a name "
+        "from assets/rods (reference: bending length 10 um); default: the scene's own model.rod block",
     )
 
 

@@ -41,6 +41,7 @@ import numpy as np
 import pytest
 
 from sim_core import PushRun, PushSpec, Scene, SceneResult, StressSpec, load_scene, run_scene
+from sim_core.assets import REFERENCE_ROD
 from sim_core.roles import ACTIVE, PASSIVE, classify
 from tests.conftest import SCENES, copy_state
 
@@ -503,7 +504,7 @@ def test_follow_pin_holds_the_chain_back():
 # spring chain; the scenes' other parameters are unchanged (alpha does not enter the rod,
 # the threshold only the role classification).
 
-ROD_FILE = SCENES.parent / "rods" / "reference.json"
+ROD_FILE = REFERENCE_ROD
 
 
 def rod_block(**changes: float) -> dict:
