@@ -539,7 +539,7 @@ def rod_drags_um(s: Scene, push: int, points: tuple[int, ...]) -> list[np.ndarra
     state = s.initial_state()
     for spec in s.pushes[:push]:
         start_push(s, state, spec).run()
-    held = state.copy()
+    held = copy_state(state)
     stress = s.pushes[push].stress[0]
     index = state.robot(stress.robot).start + stress.index
     zero = PushSpec(
