@@ -32,6 +32,7 @@ from sim_core.scene import Scene, load_scene, save_scene
 from . import controls, files
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
+from .rod_ghost import RodGhost
 from .session import Session
 from .target import TargetDistance, load_target
 
@@ -94,6 +95,7 @@ class SandboxApp:
         self.show_path = True
         self.show_ghosts = True
         self.show_target = True
+        self.rod_ghost = RodGhost()
         self.targets: TargetDistance | None = None
         self.hover: int | None = None
         self.dragging = False
@@ -173,6 +175,7 @@ class SandboxApp:
                     raise
                 self.targets = None
                 self.message = f"target not shown for {path.name}: {err}"
+        scene = self.rod_ghost.adopt(scene)
         self.session = Session(scene, engine=self.options.engine, on_push=self._write_recovery)
         self.dragging = False
         self.hover = None
@@ -266,6 +269,7 @@ class SandboxApp:
             self.playback = None
             self.running_to_end = False
             self.message = f"plan played back: {len(self.session.history)} push(es); Ctrl+S saves it"
+        self.rod_ghost.update(self.session)
         self.engine_ms = (time.perf_counter() - t0) * 1000.0
         self.manager.update(dt_s)
         self.draw()
@@ -481,6 +485,8 @@ class SandboxApp:
             self.show_path = not self.show_path
         elif action == "toggle_ghosts":
             self.show_ghosts = not self.show_ghosts
+        elif action == "toggle_rod":
+            self.message = self.rod_ghost.toggle()
         elif action == "toggle_target":
             self.show_target = not self.show_target
             if self.targets is None:
@@ -730,6 +736,7 @@ class SandboxApp:
         area = self.screen.subsurface(pygame.Rect((0, 0), self.view.size_px))
         roles = self.shown_roles()  # once per frame: the view and the HUD both show it
         draw_frame(area, self.view, self.render_frame(roles))
+        self.rod_ghost.draw(area, self.view)
         if self.targets is not None and self.show_target:
             # RenderFrame holds one target; the other robots' targets are drawn the same way here.
             for extra in list(self.targets.targets.values())[1:]:

@@ -109,6 +109,11 @@ CONTROLS: tuple[Control, ...] = (
     Control("toggle_ghosts", "show or hide outlines of the shape before each push", (Key(K.K_g),)),
     Control("toggle_target", "show or hide the target shape (with --target)", (Key(K.K_k),)),
     Control(
+        "toggle_rod",
+        "show or hide the rod reference (elastic rod with friction) as an orange ghost; off at start",
+        (Key(K.K_m),),
+    ),
+    Control(
         "plan",
         "plan pushes from the initial state to the target (with --target), then play them back; "
         "again: cancel",

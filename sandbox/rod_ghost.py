@@ -1,0 +1,138 @@
+"""The rod reference as a ghost beside the live prediction (key M; off by default).
+
+The ghost runs the session's pushes on its own copy of the robots under the
+rod reference (:mod:`sim_core.rod_push`): the pushes already made, then the
+live drag with the waypoints the mouse has given so far. It spends at most
+:data:`BUDGET_S` of each frame, so during a fast drag it may lag and it
+catches up when the push ends. It is a display: its own history restarts
+whenever the session's pushes change (undo, reset, other parameters), and
+its live pushes use the waypoints as they arrive, without the live run's
+waiting times (the replay's ``--compare rod`` is the reproducible
+comparison).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from typing import Any
+
+import numpy as np
+import pygame
+
+from draw.render import draw_polyline
+from draw.view import View
+from sim_core.assets import REFERENCE_ROD
+from sim_core.params import READINGS, ROD_READING
+from sim_core.push import PushSpec, StressSpec
+from sim_core.rod_params import RodParams, rod_from_dict
+from sim_core.rod_push import RodPushRun
+from sim_core.rod_solver import RodModel
+from sim_core.scene import Scene
+
+BUDGET_S = 0.006
+"""Wall time per frame the ghost may spend on rod steps (its result does not depend on it)."""
+
+COLOUR = (235, 140, 20)
+WIDTH = 5
+
+
+def default_rod() -> RodParams:
+    """The reference rod of ``assets/rods/reference.json`` (bending length 10 um)."""
+    return rod_from_dict(json.loads(REFERENCE_ROD.read_text(encoding="utf-8")))
+
+
+class RodGhost:
+    """The rod's shape for a session's pushes."""
+
+    def __init__(self, rod: RodParams | None = None) -> None:
+        self.rod = rod or default_rod()
+        self.visible = False
+        self._session: Any = None
+        self._done: list[PushSpec] = []
+        self._run: RodPushRun | None = None
+        self._live: Any = None
+        self._fed = 0
+        self.state: Any = None
+        self.model: RodModel | None = None
+
+    def toggle(self) -> str:
+        """Show or hide the ghost; the status message."""
+        self.visible = not self.visible
+        if not self.visible:
+            return "rod ghost hidden"
+        lb = self.rod.bending_length_um()
+        return f"rod ghost: elastic rod with Coulomb friction, bending length {lb:.3g} um (M hides it)"
+
+    def adopt(self, scene: Scene) -> Scene:
+        """The scene the sandbox runs live: a scene under the rod reading gives its rod to
+        the ghost (shown) and runs live under the default geometric reading."""
+        if scene.params.reading != ROD_READING or scene.rod is None:
+            return scene
+        self.rod = scene.rod
+        self.visible = True
+        self._session = None
+        return scene.with_params(scene.params.with_changes(reading=READINGS[0]))
+
+    def _restart(self, session: Any) -> None:
+        self._session = session
+        self.state = session.scene.initial_state()
+        self.model = RodModel(session.scene.initial_state(), self.rod)
+        self._done, self._run, self._live, self._fed = [], None, None, 0
+
+    def update(self, session: Any, budget_s: float = BUDGET_S) -> None:
+        """Advance the ghost toward the session's pushes within ``budget_s`` of wall time."""
+        if not self.visible:
+            return
+        finished = [e.spec for e in session.history]
+        if session is not self._session or finished[: len(self._done)] != self._done:
+            self._restart(session)
+        deadline = time.perf_counter() + budget_s
+        while time.perf_counter() < deadline:
+            if not self._advance(session, finished):
+                return
+
+    def _advance(self, session: Any, finished: list[PushSpec]) -> bool:
+        """One rod step (starting the next push if needed); False when nothing is left to do."""
+        assert self.model is not None
+        if self._run is None:
+            k = len(self._done)
+            if k < len(finished):
+                self._run = RodPushRun.from_spec(self.state, session.params, self.model, finished[k])
+            elif session.drag is not None:
+                drag = session.drag
+                spec = PushSpec(
+                    stress=(StressSpec(robot=drag.robot, index=drag.local_index, path_um=()),),
+                    pins=drag.pins,
+                )
+                self._run = RodPushRun.from_spec(self.state, session.params, self.model, spec, released=False)
+                self._live, self._fed = drag, 0
+            else:
+                return False
+        run = self._run
+        if self._live is not None:
+            drag = self._live
+            for xy in drag.waypoints[self._fed :]:
+                run.paths[0].add(xy, 0)
+            self._fed = len(drag.waypoints)
+            if drag.run.released or session.drag is not drag:  # the mouse let go: path complete
+                run.release()
+            elif run.paths[0].reached_end(run.steps + 1):
+                return False  # waiting for the mouse
+        run.step()
+        if run.done:
+            if self._live is not None:
+                k = len(self._done)
+                self._done.append(finished[k] if k < len(finished) else PushSpec(stress=()))
+            else:
+                self._done.append(finished[len(self._done)])
+            self._run, self._live = None, None
+        return True
+
+    def draw(self, surface: pygame.Surface, view: View) -> None:
+        """Draw the ghost's robots (when shown and started)."""
+        if not self.visible or self.state is None:
+            return
+        for r in self.state.robots:
+            pts = np.asarray(self.state.positions[r.start : r.stop])
+            draw_polyline(surface, view, pts, COLOUR, WIDTH)
