@@ -45,8 +45,12 @@ def result_to_dict(result: SceneResult) -> dict[str, Any]:
     ``final_um`` (robot name -> [[x_um, y_um], ...] after the last push) and
     ``pushes``: per push in order ``label``, ``steps`` (time steps taken),
     ``stationary``, ``reason`` (within_threshold | fixed_point |
-    step_limit), ``stress`` and ``threshold_points`` (point references) and
-    ``roles`` (robot name -> role name per point at the push's end).
+    step_limit, and under the rod reading equilibrium | not_converged),
+    ``stress`` and ``threshold_points`` (point references) and
+    ``roles`` (robot name -> role name per point at the push's end). Under
+    the rod reading ``model.rod`` is the rod block and each push has
+    ``rod``: Newton iterations per step, the step that failed (0: none) and
+    the force each probe exerted at the end (``force_nN``).
     """
     state = result.state
     scene = result.scene
