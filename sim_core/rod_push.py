@@ -208,7 +208,8 @@ class RodPushRun:
         reactions = np.zeros_like(self.state.positions)
         tensions = np.full(len(self.state.positions), np.nan)
         # The reaction of the last step: the friction work is measured from its start.
-        x_prev = x if self._prev_x0 is None else self._prev_x0
+        # After a failed step its start is _x0; after a converged one, _prev_x0.
+        x_prev = self._x0 if self.reason == "not_converged" or self._prev_x0 is None else self._prev_x0
         reactions[lay.points] = rod_solver.reactions(x, x_prev, lay)
         tensions[lay.points[lay.s0]] = rod_solver.tensions(x, lay)
         return RodPushResult(

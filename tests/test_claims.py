@@ -664,3 +664,13 @@ def test_rod_fig4b_letters():
     assert np.nanmax(np.abs(lengths - u.state.rest_um) / u.state.rest_um) < 1e-4
     right = rod_run("fig4b-K").state.points("right")
     assert [round(float(right[0, 0]), 1), round(float(right[-1, 0]), 1)] == [67.4, 67.9]
+
+
+def test_rod_fig2b_holds_once_the_bending_length_reaches_the_bent_region():
+    """With EI 100 times larger (bending lengths 34, 46, 57 um, as long as the bent part of
+    Fig. 2B), peak curvature 0.0069, 0.0053, 0.0039 /um: the softer rod bends more sharply,
+    the paper's direction (the reading notes report the same from about 46 um)."""
+    scenes = [rod_scene(f"fig2b-alpha-{a}", bending_stiffness_nN_um2=2e5 * a) for a in ALPHAS]
+    k = [peak_curvature_per_um(run_scene(s).state.positions) for s in scenes]
+    assert k[0] > k[1] > k[2]
+    assert k == pytest.approx([0.00692, 0.00534, 0.00386], abs=0.00002)
