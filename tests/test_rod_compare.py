@@ -13,6 +13,7 @@ import main
 from sim_core.compare import compare
 from sim_core.errors import InputError
 from sim_core.metrics import shape_distance
+from sim_core.params import READINGS
 from sim_core.rod_params import rod_from_dict
 from sim_core.runner import run_scene
 from sim_core.scene import load_scene, scene_from_dict, scene_from_text
@@ -61,7 +62,7 @@ def test_compare_table_matches_the_metric_on_each_readings_shapes(tmp_path, caps
     assert code == 0
     with open(out / "compare.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert [r["reading"] for r in rows] == ["follow", "two-sided"]
+    assert [r["reading"] for r in rows] == list(READINGS)  # every geometric reading, in order
 
     def final(reading):
         with open(out / reading / "final.csv") as fh:
@@ -75,7 +76,7 @@ def test_compare_table_matches_the_metric_on_each_readings_shapes(tmp_path, caps
         assert float(row["mean_pct"]) == pytest.approx(100 * d.mean_um / 140.0, rel=1e-12)
         assert d.max_um >= d.mean_um > 0
     summary = json.loads((out / "compare.json").read_text())
-    assert summary["rod"] == ROD and summary["converged"] == {"follow": True, "two-sided": True, "rod": True}
+    assert summary["rod"] == ROD and summary["converged"] == {**dict.fromkeys(READINGS, True), "rod": True}
     assert (out / "compare.png").stat().st_size > 0 and (out / "compare.svg").stat().st_size > 0
 
 
