@@ -203,11 +203,14 @@ def rod_from_dict(raw: Any) -> RodParams:
     if "bending_stiffness_nN_um2" in raw:
         ei = _number(raw, "bending_stiffness_nN_um2")
         if not ei > 0:
-            raise RodInputError("bending_stiffness_nN_um2", f"expected EI > 0 (nN um^2), got {ei!r}")
+            raise RodInputError(
+                "bending_stiffness_nN_um2",
+                f"expected EI > 0 (nN um^2), got {raw['bending_stiffness_nN_um2']!r}",
+            )
     else:
         e = _number(raw, "youngs_modulus_pa")
         if not e > 0:
-            raise RodInputError("youngs_modulus_pa", f"expected E > 0 (Pa), got {e!r}")
+            raise RodInputError("youngs_modulus_pa", f"expected E > 0 (Pa), got {raw['youngs_modulus_pa']!r}")
         if area is None or inertia is None:
             raise RodInputError("cross_section", "required with youngs_modulus_pa")
         ei = e * inertia * 1e-3
@@ -221,7 +224,7 @@ def rod_from_dict(raw: Any) -> RodParams:
     if "mu" in raw:
         mu = _number(raw, "mu")
         if mu < 0:
-            raise RodInputError("mu", f"expected a friction coefficient >= 0, got {mu!r}")
+            raise RodInputError("mu", f"expected a friction coefficient >= 0, got {raw['mu']!r}")
     if "normal_load_nN_per_um" in raw and "density_kg_per_m3" in raw:
         raise RodInputError("normal_load_nN_per_um", "give either normal_load_nN_per_um or density_kg_per_m3")
     load = 0.0
@@ -229,7 +232,8 @@ def rod_from_dict(raw: Any) -> RodParams:
         load = _number(raw, "normal_load_nN_per_um")
         if load < 0:
             raise RodInputError(
-                "normal_load_nN_per_um", f"expected a load per length >= 0 (nN/um), got {load!r}"
+                "normal_load_nN_per_um",
+                f"expected a load per length >= 0 (nN/um), got {raw['normal_load_nN_per_um']!r}",
             )
     elif "density_kg_per_m3" in raw:
         rho = _number(raw, "density_kg_per_m3", minimum=0)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import main
+from sim_core.assets import REFERENCE_ROD
 from sim_core.compare import compare
 from sim_core.errors import InputError
 from sim_core.metrics import shape_distance
@@ -236,3 +237,16 @@ def test_compare_library_distances_are_zero_for_the_rod_itself():
     own = shape_distance(c.results["rod"].state.positions, c.results["rod"].state.positions, 140.0)
     assert own.mean_um < 1e-12 and own.max_um < 1e-12
     assert c.rows[0].distance.mean_um > 0
+
+
+def test_rod_option_takes_a_name_from_the_assets_and_reports_a_bad_file(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    args = ["replay", str(SCENES / "fig2a.json"), "--out", str(out), "--compare", "follow,rod"]
+    assert main.main([*args, "--rod", "reference"]) == 0
+    assert json.loads((out / "compare.json").read_text())["rod"] == json.loads(REFERENCE_ROD.read_text())
+    bad = tmp_path / "bad-rod.json"
+    bad.write_text(json.dumps({"bending_stiffness_nN_um2": -5}))
+    capsys.readouterr()
+    assert main.main([*args, "--rod", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: {bad}: bending_stiffness_nN_um2: expected EI > 0 (nN um^2), got -5\n"
