@@ -269,8 +269,8 @@ class SandboxApp:
             self.playback = None
             self.running_to_end = False
             self.message = f"plan played back: {len(self.session.history)} push(es); Ctrl+S saves it"
-        self.rod_ghost.update(self.session)
         self.engine_ms = (time.perf_counter() - t0) * 1000.0
+        self.rod_ghost.update(self.session)
         self.manager.update(dt_s)
         self.draw()
         pygame.display.flip()

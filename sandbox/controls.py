@@ -110,7 +110,7 @@ CONTROLS: tuple[Control, ...] = (
     Control("toggle_target", "show or hide the target shape (with --target)", (Key(K.K_k),)),
     Control(
         "toggle_rod",
-        "show or hide the rod reference (elastic rod with friction) as an orange ghost; off at start",
+        "show or hide the rod reference (elastic rod with friction) as a teal ghost; off at start",
         (Key(K.K_m),),
     ),
     Control(

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import pygame
 
-from draw.render import draw_polyline
+from draw.render import draw_polyline, font
 from draw.view import View
 from sim_core.assets import REFERENCE_ROD
 from sim_core.params import READINGS, ROD_READING
@@ -33,8 +33,10 @@ from sim_core.scene import Scene
 BUDGET_S = 0.006
 """Wall time per frame the ghost may spend on rod steps (its result does not depend on it)."""
 
-COLOUR = (235, 140, 20)
-WIDTH = 5
+COLOUR = (0, 150, 170)
+"""Teal: apart from the role colours (red, orange, purple, blue), the path's magenta,
+the grey outlines and the target's green."""
+WIDTH = 4
 
 
 def default_rod() -> RodParams:
@@ -136,3 +138,7 @@ class RodGhost:
         for r in self.state.robots:
             pts = np.asarray(self.state.positions[r.start : r.stop])
             draw_polyline(surface, view, pts, COLOUR, WIDTH)
+        r = self.state.robots[0]
+        x, y = view.to_px(self.state.positions[r.start : r.start + 1])[0]
+        label = font(14).render("rod (mechanics)", True, COLOUR)
+        surface.blit(label, (int(x) + 6, int(y) + 4))
