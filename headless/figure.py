@@ -144,6 +144,12 @@ def shape_figure(
 
 def _default_title(result: SceneResult) -> str:
     p = result.scene.params
+    rod = result.scene.rod
+    if rod is not None:  # alpha does not enter the rod reference
+        return (
+            f"{result.scene.name}: rod, EI = {rod.bending_stiffness:g} nN {UM_LABEL}$^2$, "
+            rf"$\mu q$ = {rod.friction_per_length:g} nN/{UM_LABEL}, l = {p.rest_length_um:g} {UM_LABEL}"
+        )
     return (
         f"{result.scene.name}: {p.reading}, l = {p.rest_length_um:g} {UM_LABEL}, "
         rf"$\alpha$ = {p.alpha:g}, threshold = {p.threshold:g}"
