@@ -40,7 +40,7 @@ inextensible but costs Newton iterations (Fig. 2A: 113 at 1e4, 146 at 1e5,
 DEFAULT_REGULARISATION_UM = 1e-3
 """Slip per time step below which the friction force is rounded off (um)."""
 
-DEFAULT_MAX_ITERATIONS = 60
+DEFAULT_MAX_ITERATIONS = 200
 """Newton iterations allowed per time step before the push is reported not converged."""
 
 DEFAULT_TOLERANCE_UM = 1e-8
