@@ -23,7 +23,7 @@ import pygame
 from draw.render import draw_polyline, font
 from draw.view import View
 from sim_core.assets import REFERENCE_ROD
-from sim_core.params import READINGS, ROD_READING
+from sim_core.params import READINGS, ROD_READING, ModelParams
 from sim_core.push import PushSpec, StressSpec
 from sim_core.rod_params import RodParams, rod_from_dict
 from sim_core.rod_push import RodPushRun
@@ -68,13 +68,19 @@ class RodGhost:
 
     def adopt(self, scene: Scene) -> Scene:
         """The scene the sandbox runs live: a scene under the rod reading gives its rod to
-        the ghost (shown) and runs live under the default geometric reading."""
+        the ghost (shown) and runs live under the default geometric reading (or, if its
+        alpha does not suit that one, the first reading that takes it)."""
         if scene.params.reading != ROD_READING or scene.rod is None:
             return scene
         self.rod = scene.rod
         self.visible = True
         self._session = None
-        return scene.with_params(scene.params.with_changes(reading=READINGS[0]))
+        for reading in dict.fromkeys((ModelParams().reading, *READINGS)):
+            try:
+                return scene.with_params(scene.params.with_changes(reading=reading))
+            except ValueError:
+                continue
+        raise AssertionError("every geometric reading accepts alpha <= 0.5")  # pragma: no cover
 
     def _restart(self, session: Any) -> None:
         self._session = session

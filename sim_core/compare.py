@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .errors import InputError
+from .errors import InputError, ParamError
 from .metrics import ShapeDistance, scene_distance
 from .params import MODEL_READINGS, READINGS, ROD_READING
 from .plan import robot_lengths
@@ -93,7 +93,15 @@ def compare(
     distances after each push to the rod's shape."""
     results: dict[str, SceneResult] = {}
     for reading in readings:
-        variant = scene.with_params(scene.params.with_changes(reading=reading))
+        try:
+            variant = scene.with_params(scene.params.with_changes(reading=reading))
+        except ParamError as err:  # e.g. net refuses alpha > 0.5
+            others = ",".join([r for r in readings if r != reading] + [ROD_READING])
+            raise InputError(
+                scene.source or scene.name,
+                f"model.{err.field}",
+                f"under reading {reading}: {err.expected}; compare without it (--compare {others})",
+            ) from None
         results[reading] = run_scene(variant, keep_frames=keep_frames, engine=engine)
     results[ROD_READING] = run_scene(scene.with_rod(rod), keep_frames=keep_frames)
     lengths = robot_lengths(scene)

@@ -250,3 +250,14 @@ def test_rod_option_takes_a_name_from_the_assets_and_reports_a_bad_file(tmp_path
     assert main.main([*args, "--rod", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err == f"error: {bad}: bending_stiffness_nN_um2: expected EI > 0 (nN um^2), got -5\n"
+
+
+def test_compare_names_a_reading_that_refuses_the_scenes_alpha(tmp_path, capsys):
+    """net takes alpha <= 0.5 only: comparing the alpha 0.9 scene says so and how to leave it out."""
+    out = tmp_path / "cmp"
+    args = ["replay", str(SCENES / "fig2b-alpha-0.9.json"), "--out", str(out), "--compare", "rod"]
+    assert main.main([*args, "--rod", "reference"]) == 2
+    err = capsys.readouterr().err
+    assert "model.alpha: under reading net: expected alpha <= 0.5" in err
+    assert "(--compare follow,two-sided,rod)" in err and err.count("\n") == 1
+    assert not out.exists()

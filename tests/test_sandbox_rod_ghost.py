@@ -10,6 +10,7 @@ import pygame
 
 from sandbox import rod_ghost
 from sim_core.assets import REFERENCE_ROD
+from sim_core.params import ModelParams
 from sim_core.rod_params import rod_from_dict
 from sim_core.runner import run_scene
 from tests.conftest import SCENES
@@ -26,7 +27,7 @@ def catch_up(app, frames: int = 500) -> None:
 
 
 def orange_pixels(app) -> int:
-    app.draw()
+    app.hud.draw()
     pixels = pygame.surfarray.pixels3d(app.screen)
     hit = (pixels[:, :, 0] == rod_ghost.COLOUR[0]) & (pixels[:, :, 1] == rod_ghost.COLOUR[1])
     return int(np.count_nonzero(hit & (pixels[:, :, 2] == rod_ghost.COLOUR[2])))
@@ -77,5 +78,5 @@ def test_a_rod_scene_runs_live_under_follow_with_its_rod_as_the_ghost(tmp_path: 
     path = tmp_path / "fig2a-rod.json"
     path.write_text(json.dumps(data))
     app = make_app(tmp_path, path)
-    assert app.session.params.reading == "follow"
+    assert app.session.params.reading == ModelParams().reading  # the default geometric reading
     assert app.rod_ghost.visible and app.rod_ghost.rod.bending_stiffness == 50.0
