@@ -888,3 +888,24 @@ def test_net_pin_holds_the_chain_back():
     assert tuple(result.state.positions[0]) == (0.0, 0.0)
     assert result.pushes[0].reason == "within_threshold"
     assert float(np.nanmax(result.state.spring_lengths())) <= 5.25
+
+
+def test_rod_fig2a_passive_points_drift_together_toward_the_stress_point():
+    """Holds: the 4 passive points move 14.63 um (together, within 0.003 um), at least 13.7 um of
+    it toward the stress point: the tail slides after the bend."""
+    push = rod_run("fig2a").pushes[0]
+    passive = np.flatnonzero(push.roles == PASSIVE)
+    u = push.final[passive] - push.start[passive]
+    toward = push.final[push.stress[0]] - push.start[passive]
+    toward /= np.hypot(toward[:, 0], toward[:, 1])[:, None]
+    disp = push.displacement_um[passive]
+    assert len(passive) == 4
+    assert disp.min() == pytest.approx(14.63, abs=0.01) and disp.max() - disp.min() < 0.003
+    assert float((u * toward).sum(axis=1).min()) == pytest.approx(13.67, abs=0.01)
+
+
+def test_rod_fig2d_smaller_threshold_smoother_does_not_hold():
+    """Does not hold: the threshold does not enter the rod, so the largest joint angle is the
+    same 2.26 degrees for 10, 20 and 30 %."""
+    a = [largest_joint_angle_deg(rod_run(f"fig2d-threshold-{t}").state.positions) for t in THRESHOLDS]
+    assert a == pytest.approx([2.26] * 3, abs=0.005) and max(a) == min(a)
