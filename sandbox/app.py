@@ -131,6 +131,7 @@ class SandboxApp(AppState):
         t0 = time.perf_counter()
         self._take_steps()
         self.engine_ms = (time.perf_counter() - t0) * 1000.0
+        self.rod_ghost.update(self.session)
         self.manager.update(dt_s)
         self.hud.draw()
         pygame.display.flip()

@@ -24,6 +24,7 @@ from sim_core.scene import Scene
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
+from .rod_ghost import RodGhost
 from .session import Session
 from .target import TargetDistance
 
@@ -60,6 +61,7 @@ class AppState:
         self.show_path = True
         self.show_ghosts = True
         self.show_target = True
+        self.rod_ghost = RodGhost()
         self.targets: TargetDistance | None = None
         self.hover: int | None = None
         self.dragging = False
