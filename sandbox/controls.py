@@ -199,6 +199,12 @@ TABLE: tuple[Control, ...] = (
         handler="toggle_target",
     ),
     Control(
+        "toggle_rod",
+        "show or hide the rod reference (elastic rod with friction) as a teal ghost; off at start",
+        (Key(K.K_m),),
+        handler="toggle_rod",
+    ),
+    Control(
         "plan",
         "plan pushes from the initial state to the target (with --target), then play them back; "
         "again: cancel",

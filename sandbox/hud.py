@@ -71,6 +71,7 @@ class Hud:
         draw_frame(area, st.view, self.render_frame(roles), underlay=tools.underlay if tools else None)
         if tools is not None:
             tools.draw_overlay(area)
+        st.rod_ghost.draw(area, st.view)
         if st.targets is not None and st.show_target:
             # RenderFrame holds one target; the other robots' targets are drawn the same way here.
             for extra in list(st.targets.targets.values())[1:]:

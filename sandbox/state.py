@@ -25,6 +25,7 @@ from .image_tools import ImageTools
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
+from .rod_ghost import RodGhost
 from .session import Session
 from .target import TargetDistance
 
@@ -61,6 +62,7 @@ class AppState:
         self.show_path = True
         self.show_ghosts = True
         self.show_target = True
+        self.rod_ghost = RodGhost()
         self.targets: TargetDistance | None = None
         self.hover: int | None = None
         self.dragging = False
