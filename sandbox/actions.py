@@ -197,6 +197,11 @@ class Actions:
         if st.targets is None:
             st.message = "no target: start with --target CSV (or a name from assets/targets/)"
 
+    def image_tool(self, which: float) -> None:
+        """The background, calibration and hand-trace keys (``sandbox.image_tools.ACTIONS``, by number)."""
+        if self.state.image_tools is not None:
+            self.state.image_tools.do(int(which))
+
     def toggle_ui(self) -> None:
         st = self.state
         st.show_ui = not st.show_ui

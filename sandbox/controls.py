@@ -212,6 +212,37 @@ TABLE: tuple[Control, ...] = (
         handler="plan",
         button="Plan to target",
     ),
+    Control(
+        "toggle_background",
+        "show or hide the background image (with --background)",
+        (Key(K.K_b),),
+        handler="image_tool",
+        args=(0,),
+    ),
+    Control(
+        "background_fainter", "background image fainter", (Key(K.K_COMMA),), handler="image_tool", args=(1,)
+    ),
+    Control(
+        "background_stronger",
+        "background image stronger",
+        (Key(K.K_PERIOD),),
+        handler="image_tool",
+        args=(2,),
+    ),
+    Control(
+        "calibrate",
+        "calibrate: click the scale bar's ends, type its length in um, Enter",
+        (Key(K.K_c),),
+        handler="image_tool",
+        args=(3,),
+    ),
+    Control(
+        "trace_by_hand",
+        "add a robot: click along the filament, Enter adds it",
+        (Key(K.K_a),),
+        handler="image_tool",
+        args=(4,),
+    ),
     Control("toggle_ui", "show or hide the panel", (Key(K.K_TAB),), handler="toggle_ui"),
     Control(
         "quit",

@@ -67,7 +67,10 @@ class Hud:
         st.screen.fill((255, 255, 255))
         area = st.screen.subsurface(pygame.Rect((0, 0), st.view.size_px))
         roles = self.shown_roles()  # once per frame: the view and the HUD both show it
-        draw_frame(area, st.view, self.render_frame(roles))
+        tools = st.image_tools
+        draw_frame(area, st.view, self.render_frame(roles), underlay=tools.underlay if tools else None)
+        if tools is not None:
+            tools.draw_overlay(area)
         st.rod_ghost.draw(area, st.view)
         if st.targets is not None and st.show_target:
             # RenderFrame holds one target; the other robots' targets are drawn the same way here.
@@ -119,9 +122,9 @@ class Hud:
 
     def _draw_help(self, area: pygame.Surface) -> None:
         rows = controls.help_lines()
-        f = font(20)
+        line_h = max(12, min(21, (area.get_height() - 50) // len(rows)))  # all rows fit the view
+        f = font(line_h - 1)
         key_w = max(f.size(t)[0] for t, _ in rows) + 24
-        line_h = 21
         box = pygame.Rect(0, 0, key_w + max(f.size(d)[0] for _, d in rows) + 30, line_h * len(rows) + 50)
         box.center = area.get_rect().center
         shade = pygame.Surface(box.size, pygame.SRCALPHA)

@@ -24,3 +24,7 @@ class AppOptions:
     target: str | None = None
     plan_evaluations: int = 400
     """Model runs the planner's optimiser may make (the ``plan`` command's ``--evaluations``)."""
+    background: str | None = None
+    """An image drawn beneath the chain (``--background``; default the scene's recorded image)."""
+    um_per_px: float | None = None
+    """The background's scale (``--um-per-px``; default its tags or the scene's record)."""

@@ -21,6 +21,7 @@ from pygame_gui.windows import UIConfirmationDialog
 from draw.view import View
 from sim_core.scene import Scene
 
+from .image_tools import ImageTools
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
@@ -79,6 +80,7 @@ class AppState:
         self.last_save: Path | None = None
         self.planner: PlanJob | None = None
         self.playback: Playback | None = None
+        self.image_tools: ImageTools | None = None  # set with each scene (sandbox.storage)
 
     def view_size(self) -> tuple[int, int]:
         """The view's size (px): the window without the panel (if shown) and the status bar."""
