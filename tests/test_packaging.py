@@ -86,3 +86,11 @@ def test_the_checkout_assets_come_first() -> None:
     assert assets._find_assets() == ROOT / "assets"
     assert assets.DEFAULT_SCENE == ROOT / "assets" / "scenes" / "fig2a.json"
     assert assets.DEFAULT_SCENE.is_file() and (assets.TARGETS_DIR / "P.csv").is_file()
+
+
+def test_every_top_level_package_is_packaged() -> None:
+    # A package left out of the list installs without it: `mfcr trace` would then fail
+    # on an installed copy only, never in a checkout.
+    listed = set(PYPROJECT["tool"]["setuptools"]["packages"])
+    on_disk = {p.parent.name for p in ROOT.glob("*/__init__.py")} - {"tests", "bench", "assets"}
+    assert on_disk <= listed, sorted(on_disk - listed)
