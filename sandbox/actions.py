@@ -188,11 +188,19 @@ class Actions:
     def toggle_ghosts(self) -> None:
         self.state.show_ghosts = not self.state.show_ghosts
 
+    def toggle_rod(self) -> None:
+        self.state.message = self.state.rod_ghost.toggle()
+
     def toggle_target(self) -> None:
         st = self.state
         st.show_target = not st.show_target
         if st.targets is None:
             st.message = "no target: start with --target CSV (or a name from assets/targets/)"
+
+    def image_tool(self, which: float) -> None:
+        """The background, calibration and hand-trace keys (``sandbox.image_tools.ACTIONS``, by number)."""
+        if self.state.image_tools is not None:
+            self.state.image_tools.do(int(which))
 
     def toggle_ui(self) -> None:
         st = self.state

@@ -52,12 +52,16 @@ class Input:
         if event.type == pygame.KEYDOWN:
             if consumed or (st.show_ui and st.panel.focused_entry()) or st.dialog is not None:
                 return
+            if st.image_tools is not None and st.image_tools.handle_event(event):
+                return  # a calibration or hand trace in progress takes every key
             action = controls.action_for_key(event.key, event.mod)
             if action is not None:
                 self.actions.do(action)
             return
         if consumed and not st.dragging:
             return
+        if st.image_tools is not None and st.image_tools.handle_event(event):
+            return  # a click of a calibration or hand trace
         if event.type == pygame.MOUSEBUTTONDOWN:
             self._mouse_down(event)
         elif event.type == pygame.MOUSEMOTION:

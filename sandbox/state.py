@@ -21,9 +21,11 @@ from pygame_gui.windows import UIConfirmationDialog
 from draw.view import View
 from sim_core.scene import Scene
 
+from .image_tools import ImageTools
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
+from .rod_ghost import RodGhost
 from .session import Session
 from .target import TargetDistance
 
@@ -60,6 +62,7 @@ class AppState:
         self.show_path = True
         self.show_ghosts = True
         self.show_target = True
+        self.rod_ghost = RodGhost()
         self.targets: TargetDistance | None = None
         self.hover: int | None = None
         self.dragging = False
@@ -77,6 +80,7 @@ class AppState:
         self.last_save: Path | None = None
         self.planner: PlanJob | None = None
         self.playback: Playback | None = None
+        self.image_tools: ImageTools | None = None  # set with each scene (sandbox.storage)
 
     def view_size(self) -> tuple[int, int]:
         """The view's size (px): the window without the panel (if shown) and the status bar."""

@@ -22,8 +22,9 @@ import numpy as np
 from .atomic import atomic_write_text
 from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
 from .errors import InputError, ParamError, shown
-from .params import MATERIAL_FIELDS, MAX_COORDINATE_UM, PARAM_NAMES, Material, ModelParams
+from .params import MATERIAL_FIELDS, MAX_COORDINATE_UM, PARAM_NAMES, ROD_READING, Material, ModelParams
 from .push import PushSpec, StressSpec
+from .rod_params import RodInputError, RodParams, rod_from_dict
 from .userfile import read_user_text
 
 FORMAT = "mfcr-scene"
@@ -32,6 +33,7 @@ VERSION = 1
 VIEW_FIELDS = ("center_um", "span_um")
 MAX_NAME_CHARS = 200
 """Longest scene or robot name (it becomes a file or folder name, a CSV cell)."""
+IMAGE_FIELDS = ("path", "um_per_px", "origin_um", "size_px")
 MAX_POINTS_PER_ROBOT = 2_000_000
 """A robot resampled into more points than this is refused (memory, and time per step)."""
 
@@ -60,6 +62,9 @@ class Scene:
     description: str = ""
     material: Material | None = None
     view: dict[str, Any] | None = None
+    image: dict[str, Any] | None = None
+    """The micrograph the robots were traced from (see docs/scene-format.md, ``image``)."""
+    rod: RodParams | None = None
     source: str | None = field(default=None, compare=False)
 
     def initial_state(self) -> ChainState:
@@ -73,8 +78,14 @@ class Scene:
         return _replace(self, pushes=tuple(pushes))
 
     def with_params(self, params: ModelParams) -> Scene:
-        """The same scene with other model parameters (material route dropped)."""
-        return _replace(self, params=params, material=None)
+        """The same scene with other model parameters (material route dropped; the
+        rod block kept only under the rod reading)."""
+        rod = self.rod if params.reading == ROD_READING else None
+        return _replace(self, params=params, material=None, rod=rod)
+
+    def with_rod(self, rod: RodParams) -> Scene:
+        """The same scene under the rod reference with the rod parameters ``rod``."""
+        return _replace(self, params=self.params.with_changes(reading=ROD_READING), material=None, rod=rod)
 
     def to_dict(self) -> dict[str, Any]:
         """The scene as a JSON-ready dict in the file format."""
@@ -82,6 +93,8 @@ class Scene:
         if self.material is not None:
             del model["alpha"]
             model["material"] = dict(self.material)
+        if self.rod is not None:
+            model["rod"] = self.rod.to_dict()
         out: dict[str, Any] = {"format": FORMAT, "version": VERSION, "name": self.name}
         if self.description:
             out["description"] = self.description
@@ -97,6 +110,8 @@ class Scene:
         out["pushes"] = [_push_to_dict(p) for p in self.pushes]
         if self.view is not None:
             out["view"] = self.view
+        if self.image is not None:
+            out["image"] = self.image
         return out
 
 
@@ -326,8 +341,8 @@ def _kind(value: Any) -> str:
     return f"{type(value).__name__} {shown(value)}"
 
 
-TOP_FIELDS = ("format", "version", "name", "description", "model", "robots", "pushes", "view")
-MODEL_FIELDS = (*PARAM_NAMES, "material")
+TOP_FIELDS = ("format", "version", "name", "description", "model", "robots", "pushes", "view", "image")
+MODEL_FIELDS = (*PARAM_NAMES, "material", "rod")
 ROBOT_FIELDS = ("name", "polyline_um", "pinned")
 PUSH_FIELDS = ("label", "pins", "stress", "release_step")
 STRESS_FIELDS = ("robot", "index", "near_um", "path_um", "path_steps")
@@ -345,6 +360,7 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
     description = c.string(top.get("description", ""), "description")
 
     params, material = _model(c, top.get("model", {}))
+    rod = _rod(c, top.get("model", {}), params)
     robots = _robots(c, top["robots"], params)
     counts = {r.name: len(resample_polyline(r.polyline_um, params.rest_length_um)[0]) for r in robots}
     pinned_now = {r.name: set(r.pinned) for r in robots}
@@ -365,6 +381,7 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
             if not 1e-6 <= span <= 2 * MAX_COORDINATE_UM:
                 raise c.fail("view.span_um", f"expected 1e-06 .. {2 * MAX_COORDINATE_UM:g} um, got {span!r}")
             view["span_um"] = span
+    image = _image(c, top["image"]) if "image" in top else None
     return Scene(
         params=params,
         robots=robots,
@@ -373,8 +390,31 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
         description=description,
         material=material,
         view=view,
+        image=image,
+        rod=rod,
         source=where,
     )
+
+
+def _image(c: _Checker, raw: Any) -> dict[str, Any]:
+    """The ``image`` record: the micrograph's path, scale, origin and size in px."""
+    v = c.obj(raw, "image", IMAGE_FIELDS, required=("path", "um_per_px"))
+    path = c.string(v["path"], "image.path")
+    if not path:
+        raise c.fail("image.path", "expected a non-empty file path")
+    image: dict[str, Any] = {"path": path}
+    s = c.number(v["um_per_px"], "image.um_per_px", positive=True)
+    if s > MAX_COORDINATE_UM:
+        raise c.fail("image.um_per_px", f"expected at most {MAX_COORDINATE_UM:g} um per px, got {s!r}")
+    image["um_per_px"] = s
+    image["origin_um"] = list(c.xy(v.get("origin_um", [0.0, 0.0]), "image.origin_um"))
+    if "size_px" in v:
+        size = v["size_px"]
+        if not isinstance(size, list) or len(size) != 2:
+            raise c.fail("image.size_px", f"expected [width_px, height_px], got {_kind(size)}")
+        image["size_px"] = [c.integer(size[0], "image.size_px[0]", minimum=1),
+                            c.integer(size[1], "image.size_px[1]", minimum=1)]
+    return image
 
 
 def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]:
@@ -424,6 +464,24 @@ def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]
     except ParamError as err:
         raise err.at(c.where, "model.") from None
     return params, material
+
+
+def _rod(c: _Checker, model: dict[str, Any], params: ModelParams) -> RodParams | None:
+    """The ``model.rod`` block: required under the rod reading, refused under any other."""
+    if params.reading != ROD_READING:
+        if "rod" in model:
+            raise c.fail(
+                "model.rod",
+                f'a rod block needs model.reading "rod", got {params.reading!r} '
+                "(remove the block or change the reading)",
+            )
+        return None
+    if "rod" not in model:
+        raise c.fail("model.rod", 'required with model.reading "rod" (bending stiffness, friction)')
+    try:
+        return rod_from_dict(model["rod"])
+    except RodInputError as err:
+        raise c.fail(f"model.rod.{err.field}" if err.field else "model.rod", err.expected) from None
 
 
 def _robots(c: _Checker, raw: Any, params: ModelParams) -> tuple[RobotSpec, ...]:
