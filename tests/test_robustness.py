@@ -447,3 +447,22 @@ def test_a_signal_that_lands_in_a_finalizer_still_stops_within_a_second() -> Non
     proc.wait(timeout=10)
     assert time.monotonic() - sent < 1.0
     assert proc.returncode == 143
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="signals as on Linux")
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_stops_the_sandbox_within_a_second(tmp_path: Path, sig: int, status: int) -> None:
+    # SDL takes SIGINT/SIGTERM for its quit event unless the command's handlers come first.
+    cmd = [sys.executable, str(ROOT / "main.py"), "sandbox", str(FIG2A), "--frames", "1000000"]
+    proc = subprocess.Popen(
+        cmd,
+        env={**env(), "MFCR_SANDBOX_STATE": str(tmp_path / "state.json")},
+        cwd=tmp_path,
+        stderr=subprocess.PIPE,
+    )
+    time.sleep(5.0)
+    assert proc.poll() is None
+    sent = time.monotonic()
+    proc.send_signal(sig)
+    proc.communicate(timeout=10)
+    assert time.monotonic() - sent < 1.0 and proc.returncode == status
