@@ -6,6 +6,7 @@ installed ``mfcr`` command runs too, so both accept the same subcommands.
 
 from __future__ import annotations
 
+import os
 import sys
 
 from mfcr_cli import main
@@ -13,4 +14,11 @@ from mfcr_cli import main
 __all__ = ["main"]
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    if status in (130, 143):
+        # Stopped by a signal: every cleanup has run; skip the interpreter's teardown
+        # (seconds with numba and pygame loaded) so the process ends within the second.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    sys.exit(status)

@@ -12,6 +12,7 @@ import argparse
 import importlib
 import os
 import sys
+import threading
 
 # pygame's banner on stdout would mix into every command's output.
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
@@ -50,6 +51,15 @@ def build_parser(prog: str = "main.py") -> argparse.ArgumentParser:
         description="Predict and explore the shape of micro-fabricated continuum robots (units: um).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {VERSION}")
+    parser.add_argument(
+        "--max-work",
+        type=float,
+        metavar="N",
+        help="refuse runs estimated above N visits (steps x points x substeps; default 2e10, about a minute)",
+    )
+    parser.add_argument(
+        "--max-input-mb", type=float, metavar="MB", help="largest input file read (default 100 MB)"
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -64,8 +74,35 @@ def build_parser(prog: str = "main.py") -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
-    """Run one command (``argv`` without the program name); return the exit status."""
+    """Run one command (``argv`` without the program name); return the exit status.
+
+    0 / 1 are the command's (1: not converged), 2 bad input or a machine problem
+    (a full disk), 3 a bug (traceback in a log file), 130 / 143 SIGINT / SIGTERM.
+    """
     argv = sys.argv[1:] if argv is None else argv
+    from headless import guard
+    from sim_core.errors import InputError
+
+    if threading.current_thread() is threading.main_thread():
+        guard.install_signal_handlers()
+    try:
+        return _dispatch(argv, prog)
+    except InputError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as err:
+        guard.signal_handled()
+        print(f"interrupted ({err or 'SIGINT'}); the output was left as it was", file=sys.stderr)
+        return guard.exit_status_of(err)
+    except OSError as err:
+        print(guard.os_error_line(err), file=sys.stderr)
+        return guard.EXIT_BAD_INPUT
+    except Exception as err:  # a bug: never let it look like a model result (exit 1)
+        print(guard.report_bug(err, argv), file=sys.stderr)
+        return guard.EXIT_BUG
+
+
+def _dispatch(argv: list[str], prog: str) -> int:
     from sim_core.errors import InputError
 
     if not argv:
@@ -82,14 +119,25 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
     if getattr(args, "_missing", False):
         print(f"{prog}: the {args.command!r} command is not available in this build", file=sys.stderr)
         return 2
+    # Global limits reach the library code through the environment (pool workers inherit
+    # it too), for this run only: an in-process caller's environment is restored after.
+    saved = {name: os.environ.get(name) for name in ("MFCR_MAX_WORK", "MFCR_MAX_INPUT_MB")}
     try:
+        for value, name, option in (
+            (args.max_work, "MFCR_MAX_WORK", "--max-work"),
+            (args.max_input_mb, "MFCR_MAX_INPUT_MB", "--max-input-mb"),
+        ):
+            if value is not None:
+                if not 0 < value < float("inf"):
+                    raise InputError("command line", option, f"expected a number > 0, got {value!r}")
+                os.environ[name] = repr(value)
         return int(importlib.import_module(args._module).run(args))
-    except InputError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    finally:
+        for name, old in saved.items():
+            if old is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = old
 
 
 def console() -> None:
