@@ -267,9 +267,12 @@ def test_net_stationary_end_has_every_spring_within_the_deadband(case):
                 rest = state.rest_um[sl]
                 assert (lengths[sl] - rest <= params.threshold * rest).all()
     else:
-        # Pins and several stress points can hold a spring stretched forever (a fixed point);
-        # anything else must not happen within 5000 steps.
-        assert result.reason == "fixed_point", result.reason
+        # Pins and several stress points can hold a spring stretched forever (a fixed point), and
+        # a small alpha with a zero threshold can need more than 5000 steps to settle (the slowest
+        # mode of a 7-point chain at alpha 1/16 decays by about 0.997 a step); what must never
+        # happen at alpha <= 0.5 is a divergence or a non-finite position.
+        assert result.reason in ("fixed_point", "step_limit"), result.reason
+        assert np.isfinite(state.positions).all()
 
 
 @NET_SETTINGS
