@@ -16,6 +16,7 @@ import sys
 # pygame's banner on stdout would mix into every command's output.
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
+from draw.screen import has_screen
 from sim_core.assets import DEFAULT_SCENE
 from sim_core.version import VERSION
 
@@ -28,15 +29,6 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "plan": ("headless.plan_cli", "plan pushes that shape a robot into a target"),
     "fit": ("headless.fit_cli", "fit model parameters to an observed shape"),
 }
-
-
-def has_screen() -> bool:
-    """True if a window can be opened here (not under the SDL dummy driver)."""
-    if os.environ.get("SDL_VIDEODRIVER", "") in ("dummy", "offscreen"):
-        return False
-    if sys.platform in ("win32", "darwin"):
-        return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def build_parser(prog: str = "main.py") -> argparse.ArgumentParser:

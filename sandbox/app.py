@@ -109,8 +109,12 @@ class SandboxApp(AppState):
             files.write_state(state_file, {**prefs, "help_seen": True})
 
     # ------------------------------------------------------------ the loop
-    def run(self, frames: int | None = None) -> int:
-        """The real window loop until quit (or ``frames`` frames); returns the exit status."""
+    def run(self, frames: int | None = None, shot: Path | None = None, save: bool = False) -> int:
+        """The real window loop until quit (or ``frames`` frames); returns the exit status.
+
+        At the end, ``shot`` gets a PNG of the window's last frame and ``save``
+        writes the session (to ``--save``); a file that cannot be written is exit 2.
+        """
         clock = pygame.time.Clock()
         dt = 1 / 60
         while self.alive and (frames is None or frames > 0):
@@ -118,8 +122,17 @@ class SandboxApp(AppState):
             dt = clock.tick(60) / 1000.0
             frames = None if frames is None else frames - 1
         self.plans.drop()
+        status = 0
+        if save and self.storage.save() is None:
+            status = 2
+        if shot is not None and self.storage.window_shot(shot) is None:
+            status = 2
+        if status:
+            import sys
+
+            print(f"error: {self.message}", file=sys.stderr)
         pygame.quit()
-        return 0
+        return status
 
     def frame(self, dt_s: float = 1 / 60) -> bool:
         """One frame: handle queued events, take this frame's time steps, draw. False once quit."""

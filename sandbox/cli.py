@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from draw.screen import has_screen
 from sim_core.assets import DEFAULT_SCENE as ASSETS_DEFAULT_SCENE
 from sim_core.errors import InputError
 
@@ -35,7 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=Path,
         default=None,
         metavar="PATH",
-        help="where Ctrl+S saves (default: SCENE.session.json in the current folder)",
+        help="where Ctrl+S saves (default: SCENE.session.json in the current folder); "
+        "with --frames the session is written there at the end",
     )
     recover = parser.add_mutually_exclusive_group()
     recover.add_argument(
@@ -84,7 +86,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=None,
         metavar="N",
-        help="run N frames and exit (a smoke test; needed where there is no screen)",
+        help="run N frames and exit (a smoke test; runs without a screen, on SDL's dummy driver)",
+    )
+    parser.add_argument(
+        "--shot",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="with --frames: a PNG of the window's last frame",
     )
 
 
@@ -150,14 +159,23 @@ def run(args: argparse.Namespace) -> int:
     options = options_from_args(args)
     if args.frames is not None and args.frames < 1:
         raise InputError("--frames", "", f"expected an integer >= 1, got {args.frames}")
-    if args.frames is None and os.environ.get("SDL_VIDEODRIVER", "") in ("dummy", "offscreen"):
-        # Nobody could close an invisible window: refuse instead of hanging.
+    if args.frames is None and not has_screen():
+        # SDL would fall back to an invisible window nobody can close: refuse instead of hanging.
         raise InputError(
-            "sandbox", "", "no screen (SDL_VIDEODRIVER=dummy); give --frames N, or use main.py replay"
+            "sandbox",
+            "",
+            "no screen found (no DISPLAY or WAYLAND_DISPLAY, or SDL_VIDEODRIVER=dummy); "
+            "give --frames N to run N frames without one (--shot PNG, --save SESSION), "
+            "or use main.py replay SCENE --out DIR",
         )
-    if args.save is not None and not args.save.parent.is_dir():
-        raise InputError("--save", "", f"expected a file in an existing folder, got {str(args.save)!r}")
+    if args.frames is None and args.shot is not None:
+        raise InputError("--shot", "", "expected together with --frames N (the window's last frame)")
+    if not has_screen():
+        os.environ["SDL_VIDEODRIVER"] = "dummy"  # --frames N where no window can open
+    for flag, path in (("--save", args.save), ("--shot", args.shot)):
+        if path is not None and not path.parent.is_dir():
+            raise InputError(flag, "", f"expected a file in an existing folder, got {str(path)!r}")
     from .app import SandboxApp
 
     app = SandboxApp(args.scene, options)
-    return app.run(args.frames)
+    return app.run(args.frames, shot=args.shot, save=args.frames is not None and args.save is not None)

@@ -201,3 +201,14 @@ class Storage:
         st.last_screenshot = path
         st.message = f"screenshot: {path}"
         return path
+
+    def window_shot(self, path: Path) -> Path | None:
+        """A PNG of the whole window as last drawn (panel and status line included)."""
+        try:
+            atomic_write_with(path, lambda tmp: pygame.image.save(self.state.screen, tmp))
+        except (OSError, pygame.error) as err:
+            why = getattr(err, "strerror", None) or err
+            self.state.message = f"no screenshot: cannot write {path}: {why}"
+            return None
+        self.state.message = f"screenshot: {path}"
+        return path
