@@ -18,6 +18,7 @@ import pygame
 from sim_core.chain import RobotSlice
 from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
 
+from . import palette
 from .view import View, nice_step
 
 BACKGROUND = (250, 250, 247)
@@ -25,18 +26,13 @@ GRID_MINOR = (232, 232, 228)
 GRID_MAJOR = (205, 205, 200)
 AXIS_TEXT = (40, 40, 40)
 ROBOT_LINE = (60, 60, 70)
-GHOST = (170, 170, 180)
-PATH = (165, 20, 125)
-TARGET = (80, 170, 90)
-PIN = (20, 20, 20)
-HOVER = (255, 190, 0)
-ROLE_COLOURS = {
-    STRESS: (215, 40, 40),
-    ACTIVE: (240, 140, 30),
-    THRESHOLD: (130, 60, 200),
-    PASSIVE: (40, 110, 200),
-}
-ROLE_LABELS = {STRESS: "stress point", ACTIVE: "active", THRESHOLD: "threshold point", PASSIVE: "passive"}
+GHOST = palette.GHOST
+PATH = palette.PATH
+TARGET = palette.TARGET
+PIN = palette.PIN
+HOVER = palette.HOVER
+ROLE_COLOURS = palette.ROLE_COLOURS
+ROLE_LABELS = palette.ROLE_LABELS
 
 _FONTS: dict[int, pygame.font.Font] = {}
 
@@ -144,11 +140,10 @@ def _draw_robot(surface: pygame.Surface, view: View, frame: RenderFrame, r: Robo
         _polyline_px(surface, px, ROBOT_LINE, 2)
         if roles is None:
             for p in px:
-                pygame.draw.circle(surface, ROLE_COLOURS[PASSIVE], p, radius)
+                draw_marker(surface, PASSIVE, p, radius)
         else:
             for p, role in zip(px, roles.tolist()):
-                big = role in (STRESS, THRESHOLD)
-                pygame.draw.circle(surface, ROLE_COLOURS[role], p, radius + (2 if big else 0))
+                draw_marker(surface, role, p, radius)
     else:
         # Dense: one polyline per run of equal roles; stress and threshold points still get a dot.
         width = 4
@@ -164,7 +159,7 @@ def _draw_robot(surface: pygame.Surface, view: View, frame: RenderFrame, r: Robo
                 colour = ROLE_COLOURS[ACTIVE if role == THRESHOLD else role]
                 _polyline_px(surface, seg, colour, width)
             for k in np.flatnonzero((roles == STRESS) | (roles == THRESHOLD)).tolist():
-                pygame.draw.circle(surface, ROLE_COLOURS[int(roles[k])], px[k], radius + 2)
+                draw_marker(surface, int(roles[k]), px[k], radius)
     if frame.pinned is not None:
         for k in np.flatnonzero(frame.pinned[r.start : r.stop]).tolist():
             x, y = px[k]
@@ -174,6 +169,31 @@ def _draw_robot(surface: pygame.Surface, view: View, frame: RenderFrame, r: Robo
                 pygame.Rect(int(x) - radius - 2, int(y) - radius - 2, 2 * radius + 5, 2 * radius + 5),
                 2,
             )
+
+
+def draw_marker(surface: pygame.Surface, role: int, centre: Sequence[float], radius: int) -> None:
+    """A role's marker at ``centre`` (px), the shape of :data:`draw.palette.ROLE_MARKERS`:
+    a star (stress point), a diamond (threshold point), a disc (active), a small disc (passive)."""
+    x, y = float(centre[0]), float(centre[1])
+    colour = ROLE_COLOURS[role]
+    if role == STRESS:
+        r_out, r_in = radius + 5, (radius + 5) * 0.45
+        star = [
+            (x + (r_out if k % 2 == 0 else r_in) * np.sin(k * np.pi / 5),
+             y - (r_out if k % 2 == 0 else r_in) * np.cos(k * np.pi / 5))
+            for k in range(10)
+        ]  # fmt: skip
+        pygame.draw.polygon(surface, colour, star)
+        pygame.draw.polygon(surface, (40, 40, 40), star, 1)
+    elif role == THRESHOLD:
+        r = radius + 3
+        diamond = [(x, y - r), (x + r, y), (x, y + r), (x - r, y)]
+        pygame.draw.polygon(surface, colour, diamond)
+        pygame.draw.polygon(surface, (40, 40, 40), diamond, 1)
+    elif role == ACTIVE:
+        pygame.draw.circle(surface, colour, (x, y), radius)
+    else:
+        pygame.draw.circle(surface, colour, (x, y), max(2, radius - 1))
 
 
 def draw_path(surface: pygame.Surface, view: View, path_um: np.ndarray) -> None:
@@ -218,6 +238,8 @@ def _decimate(px: np.ndarray) -> np.ndarray:
     return keep
 
 
+UM = "\u00b5m"
+"""The unit as every label writes it."""
 AXIS_BAND_PX = 20
 """Height of the band at the bottom that holds the x labels; nothing else goes there."""
 
@@ -238,16 +260,28 @@ def draw_grid(surface: pygame.Surface, view: View) -> None:
         for k in range(int(np.floor(y0 / step)), int(np.ceil(y1 / step)) + 1):
             y = view.to_px((0.0, k * step))[1]
             pygame.draw.line(surface, colour, (0, y), (w, y))
+    x_title_left = w - 12 - font(18).size(f"x ({UM})")[0]
     for k in range(int(np.floor(x0 / major)), int(np.ceil(x1 / major)) + 1):
         x = view.to_px((k * major, 0.0))[0]
         img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
-        surface.blit(img, (x + 3, h - 16))
+        if x + 3 + img.get_width() < x_title_left:  # the axis title keeps the band's right end
+            surface.blit(img, (x + 3, h - 16))
     for k in range(int(np.floor(y0 / major)), int(np.ceil(y1 / major)) + 1):
         y = view.to_px((0.0, k * major))[1]
-        if y > h - AXIS_BAND_PX - 4 or y < 32:
-            continue  # keep the bottom band for the x labels and the top one for the title
+        if y > h - AXIS_BAND_PX - 4 or y < 52:
+            continue  # keep the bottom band for the x labels, the top for the title and y title
         img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
         surface.blit(img, (Y_LABEL_MARGIN_PX, y - 14))
+    _axis_titles(surface, view)
+
+
+def _axis_titles(surface: pygame.Surface, view: View) -> None:
+    """``x (µm)`` at the right end of the x-label band, ``y (µm)`` above the y labels."""
+    w, h = view.size_px
+    title_font = font(18)
+    x_title = title_font.render(f"x ({UM})", True, AXIS_TEXT)
+    surface.blit(x_title, x_title.get_rect(bottomright=(w - 6, h - 2)))
+    surface.blit(title_font.render(f"y ({UM})", True, AXIS_TEXT), (Y_LABEL_MARGIN_PX, 32))
 
 
 def draw_scale_bar(surface: pygame.Surface, view: View) -> None:
@@ -256,7 +290,7 @@ def draw_scale_bar(surface: pygame.Surface, view: View) -> None:
     w, h = view.size_px
     length = nice_step(120.0 / view.px_per_um)
     px = length * view.px_per_um
-    text = font(18).render(f"{_fmt(length)} um   (axes in um)", True, (20, 20, 20))
+    text = font(18).render(f"{_fmt(length)} {UM}", True, (20, 20, 20))
     box_w = max(px, text.get_width()) + 20
     box = pygame.Rect(int(w - box_w - 10), int(h - AXIS_BAND_PX - 46), int(box_w), 42)
     pygame.draw.rect(surface, (255, 255, 255), box)
@@ -269,17 +303,23 @@ def draw_scale_bar(surface: pygame.Surface, view: View) -> None:
     surface.blit(text, (box.right - 10 - text.get_width(), box.top + 5))
 
 
-def legend_entries(frame: RenderFrame) -> list[tuple[tuple[int, int, int], str]]:
-    """(colour, label) of every legend line for ``frame``."""
-    entries = [(ROLE_COLOURS[c], ROLE_LABELS[c]) for c in (STRESS, ACTIVE, THRESHOLD, PASSIVE)]
+LegendEntry = tuple[tuple[int, int, int], str, str]
+"""(colour, label, how it is drawn: a role name ``role:N``, ``line``, ``faint``, ``thick`` or ``square``)."""
+
+
+def legend_entries(frame: RenderFrame) -> list[LegendEntry]:
+    """(colour, label, glyph) of every legend line for ``frame``, drawn as the thing is drawn."""
+    entries: list[LegendEntry] = [
+        (ROLE_COLOURS[c], ROLE_LABELS[c], f"role:{c}") for c in (STRESS, ACTIVE, THRESHOLD, PASSIVE)
+    ]
     if frame.pinned is not None and frame.pinned.any():
-        entries.append((PIN, "pinned"))
+        entries.append((PIN, "pinned", "square"))
     if frame.paths:
-        entries.append((PATH, "stress path"))
+        entries.append((PATH, "stress path", "line"))
     if frame.ghosts:
-        entries.append((GHOST, "before push"))
+        entries.append((GHOST, "before push", "faint"))
     if frame.target is not None:
-        entries.append((TARGET, "target"))
+        entries.append((TARGET, "target", "thick"))
     return entries
 
 
@@ -291,7 +331,7 @@ def legend_rect(surface: pygame.Surface, frame: RenderFrame, view: View | None =
     """
     f = font(18)
     entries = legend_entries(frame)
-    width = max(f.size(label)[0] for _, label in entries) + 34
+    width = max(f.size(label)[0] for _, label, _ in entries) + 34
     height = 20 * len(entries) + 8
     w, h = surface.get_size()
     m = LEGEND_MARGIN_PX
@@ -324,12 +364,15 @@ def draw_legend(surface: pygame.Surface, frame: RenderFrame, view: View | None =
     box = legend_rect(surface, frame, view)
     pygame.draw.rect(surface, (255, 255, 255), box)
     pygame.draw.rect(surface, (180, 180, 180), box, 1)
-    for k, (colour, label) in enumerate(legend_entries(frame)):
+    for k, (colour, label, glyph) in enumerate(legend_entries(frame)):
         cy = box.top + 14 + 20 * k
-        if colour == PATH:  # drawn as a line, the way the path looks
-            pygame.draw.line(surface, colour, (box.left + 6, cy), (box.left + 22, cy), PATH_WIDTH_PX)
-        else:
-            pygame.draw.circle(surface, colour, (box.left + 14, cy), 6)
+        a, b = (box.left + 6, cy), (box.left + 22, cy)
+        if glyph.startswith("role:"):
+            draw_marker(surface, int(glyph[5:]), (box.left + 14, cy), 4)
+        elif glyph == "square":
+            pygame.draw.rect(surface, colour, pygame.Rect(box.left + 8, cy - 6, 13, 13), 2)
+        else:  # lines as the view draws them: path, ghost (1 px), target (3 px)
+            pygame.draw.line(surface, colour, a, b, {"line": PATH_WIDTH_PX, "faint": 1, "thick": 3}[glyph])
         surface.blit(f.render(label, True, (30, 30, 30)), (box.left + 26, cy - 7))
 
 

@@ -19,18 +19,22 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from draw.palette import GHOST, PATH, ROLE_COLOURS, ROLE_LABELS, ROLE_MARKERS, hex_colour, push_colour
 from sim_core.atomic import atomic_write_with
 from sim_core.chain import RobotSlice
+from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
 from sim_core.runner import SceneResult
 
 from .snapshots import stress_paths
 
-INITIAL_STYLE = {"color": "0.55", "linestyle": "--", "linewidth": 1.2}
-STRESS_COLOUR = "#d72828"
-THRESHOLD_COLOUR = "#8236c8"
-PATH_COLOUR = "#c83ca0"
+INITIAL_STYLE = {"color": hex_colour(GHOST), "linestyle": "--", "linewidth": 1.2}
+STRESS_COLOUR = hex_colour(ROLE_COLOURS[STRESS])
+THRESHOLD_COLOUR = hex_colour(ROLE_COLOURS[THRESHOLD])
+PATH_COLOUR = hex_colour(PATH)
+MARGIN = 0.08
+"""Share of the data's span left free on each side when a figure is framed to its data."""
 FIGURE_FORMATS = ("png", "svg", "pdf")
-UM_LABEL = r"$\mu$m"
+UM_LABEL = "\u00b5m"
 
 
 def plot_chain(
@@ -62,15 +66,38 @@ def plot_points(ax: Axes, points: np.ndarray, label: str | None = None, **style:
         ax.scatter(pts[:, 0], pts[:, 1], label=label, zorder=5, **style)
 
 
-def style_axes(ax: Axes, title: str = "") -> None:
-    """The paper's look: x and y in um, equal aspect, a light grid."""
-    ax.set_aspect("equal", adjustable="datalim")
+def style_axes(ax: Axes, title: str = "", *, exaggeration: float = 1.0) -> None:
+    """The paper's look: x and y in µm, equal aspect (or y stretched ``exaggeration`` times,
+    said on the y axis), a light grid."""
+    ax.set_aspect(exaggeration, adjustable="box")
     ax.set_xlabel(f"x ({UM_LABEL})")
-    ax.set_ylabel(f"y ({UM_LABEL})")
+    ylabel = f"y ({UM_LABEL})"
+    if exaggeration != 1.0:
+        ylabel += f", vertical exaggeration \u00d7{exaggeration:g}"
+    ax.set_ylabel(ylabel)
     ax.grid(True, color="0.9", linewidth=0.6)
     ax.set_axisbelow(True)
     if title:
         ax.set_title(title)
+
+
+def frame_to(ax: Axes, points: np.ndarray, margin: float = MARGIN) -> None:
+    """Limit the axes to ``points`` (n, 2) µm with ``margin`` of the larger span on each side,
+    so a flat scene (9 µm waves on a 285 µm robot) fills the width instead of a square box."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if not len(pts):
+        return
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pad = margin * max(float((hi - lo).max()), 1.0)
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+
+
+def units_in_words(text: str) -> str:
+    """A scene's own label with ``um`` written ``µm`` ("moved 10 um up" -> "moved 10 µm up")."""
+    import re
+
+    return re.sub(r"(?<![A-Za-z])um\b", UM_LABEL, text)
 
 
 def push_label(result: SceneResult, k: int) -> str:
@@ -78,85 +105,83 @@ def push_label(result: SceneResult, k: int) -> str:
     spec, push = result.scene.pushes[k], result.pushes[k]
     text = f"after push {k + 1}"
     if spec.label:
-        text += f": {spec.label}"
+        text += f": {units_in_words(spec.label)}"
     if not push.stationary:
         text += " (not converged)"
     return text
 
 
 def shape_figure(
-    result: SceneResult, *, title: str | None = None, size_in: tuple[float, float] = (7.0, 5.0)
+    result: SceneResult,
+    *,
+    title: str | None = None,
+    size_in: tuple[float, float] | None = None,
+    exaggeration: float = 1.0,
 ) -> Figure:
-    """A report figure of a scene run: shapes before and after each push, stress points, paths."""
-    fig = Figure(figsize=size_in, dpi=150, layout="constrained")
+    """A report figure of a scene run: shapes before and after each push, stress points, paths,
+    and the roles (active, passive, threshold point) at the end of the last push.
+
+    ``exaggeration`` stretches y for flat scenes (labelled on the axis); 1 draws true shape.
+    """
+    everything = np.concatenate([result.initial, *(p.final for p in result.pushes),
+                                 *(p.start for p in result.pushes)])  # fmt: skip
+    fig = Figure(figsize=size_in or _size_for(everything, exaggeration), dpi=150, layout="constrained")
     ax = fig.add_subplot()
     robots = result.state.robots
-    colours = _push_colours(len(result.pushes))
+    n = len(result.pushes)
     plot_chain(ax, result.initial, robots, "initial shape", markers=False, **INITIAL_STYLE)
     for k, push in enumerate(result.pushes):
-        plot_chain(ax, push.final, robots, push_label(result, k), color=colours[k], linewidth=1.6)
-    for k, push in enumerate(result.pushes):
-        first = k == 0
+        # Earlier pushes wider and under later ones: a later shape on top never hides an earlier one.
+        width = 1.2 + 1.6 * (n - 1 - k) / max(1, n - 1)
+        plot_chain(
+            ax, push.final, robots, push_label(result, k), markers=False,
+            color=push_colour(k), linewidth=width, zorder=2 + k / max(1, n),
+        )  # fmt: skip
+    first = True
+    for k in range(n):
         for path in stress_paths(result, k):
-            ax.plot(
-                path[:, 0],
-                path[:, 1],
-                color=PATH_COLOUR,
-                linestyle=":",
-                linewidth=1.2,
-                label="stress-point path" if first else None,
-            )
+            ax.plot(path[:, 0], path[:, 1], color=PATH_COLOUR, linestyle=":", linewidth=1.2, zorder=1.5,
+                    label="stress-point path" if first else None)  # fmt: skip
             first = False
-        plot_points(
-            ax,
-            push.start[list(push.stress)],
-            "stress point (start)" if k == 0 else None,
-            marker="o",
-            facecolors="none",
-            edgecolors=STRESS_COLOUR,
-            s=40,
-        )
-        plot_points(
-            ax,
-            push.final[list(push.stress)],
-            "stress point (end)" if k == 0 else None,
-            marker="*",
-            color=STRESS_COLOUR,
-            s=80,
-        )
-        plot_points(
-            ax,
-            push.final[push.threshold_points],
-            "threshold point" if k == 0 else None,
-            marker="D",
-            color=THRESHOLD_COLOUR,
-            s=22,
-        )
+    if n:
+        _roles_of_last_push(ax, result)
     pinned = result.state.pinned
     if pinned.any():
         plot_points(
             ax, result.state.positions[pinned], "pinned", marker="s", facecolors="none", edgecolors="k", s=36
         )
-    style_axes(ax, title if title is not None else _default_title(result))
-    ax.legend(loc="best", fontsize=7, framealpha=0.9)
+    frame_to(ax, everything)
+    style_axes(ax, title if title is not None else _default_title(result), exaggeration=exaggeration)
+    fig.legend(loc="outside lower center", ncol=2, fontsize=7, framealpha=0.9)
     return fig
+
+
+def _size_for(points: np.ndarray, exaggeration: float) -> tuple[float, float]:
+    """A figure size (in) whose plot area has about the data's aspect (legend below)."""
+    span = np.ptp(points, axis=0) + 2 * MARGIN * max(float(np.ptp(points, axis=0).max()), 1.0)
+    aspect = float(span[1] * exaggeration / max(span[0], 1e-9))
+    return (7.0, float(np.clip(6.0 * aspect + 2.6, 3.6, 8.0)))
+
+
+def _roles_of_last_push(ax: Axes, result: SceneResult) -> None:
+    """The last push's roles as the renderer shows them (colour and marker of draw.palette)."""
+    push = result.pushes[-1]
+    plot_points(ax, push.start[list(push.stress)], "stress point (start)", marker="o",
+                facecolors="none", edgecolors=STRESS_COLOUR, s=40)  # fmt: skip
+    for role, size in ((PASSIVE, 10), (ACTIVE, 14), (THRESHOLD, 30), (STRESS, 90)):
+        where = np.flatnonzero(push.roles == role)
+        label = f"{ROLE_LABELS[role]} (end of push {len(result.pushes)})"
+        colour = hex_colour(ROLE_COLOURS[role])
+        plot_points(ax, push.final[where], label, marker=ROLE_MARKERS[role], color=colour, s=size,
+                    edgecolors="0.2", linewidths=0.3)  # fmt: skip
 
 
 def _default_title(result: SceneResult) -> str:
     p = result.scene.params
     return (
         f"{result.scene.name}: {p.reading}, l = {p.rest_length_um:g} {UM_LABEL}, "
-        rf"$\alpha$ = {p.alpha:g}, threshold = {p.threshold:g}"
+        f"\u03b1 = {p.alpha:g}, threshold = {p.threshold:g}"
     )
-
-
-def _push_colours(n: int) -> list[tuple[float, float, float, float]]:
-    from matplotlib import colormaps
-
-    cmap = colormaps["viridis"]
-    if n <= 1:
-        return [cmap(0.35)]
-    return [cmap(0.1 + 0.75 * k / (n - 1)) for k in range(n)]
 
 
 def save_figure(

@@ -17,13 +17,20 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from draw.palette import DRIVEN_COLOURS, PREDICTED, TARGET, VERMILLION, hex_colour
 from sim_core.scene import Scene
 
-from .figure import INITIAL_STYLE, PATH_COLOUR, STRESS_COLOUR, UM_LABEL, plot_points, save_figure, style_axes
+from .figure import INITIAL_STYLE, UM_LABEL, plot_points, save_figure, style_axes
 
-TARGET_STYLE = {"color": "#f2a33a", "linewidth": 7.0, "alpha": 0.55, "solid_capstyle": "round"}
-PREDICTED_STYLE = {"color": "#1f4e9c", "linewidth": 1.6, "marker": "o", "markersize": 2.2}
-OBSERVED_STYLE = {"color": "#2c8c3c", "linewidth": 1.4, "linestyle": "-", "marker": "s", "markersize": 2.2}
+TARGET_STYLE = {"color": hex_colour(TARGET), "linewidth": 7.0, "alpha": 0.5, "solid_capstyle": "round"}
+PREDICTED_STYLE = {"color": hex_colour(PREDICTED), "linewidth": 1.6, "marker": "o", "markersize": 2.2}
+OBSERVED_STYLE = TARGET_STYLE
+"""An observed shape is what the model should reach, as a target is: drawn alike."""
+BEFORE_FIT_STYLE = {"color": hex_colour(VERMILLION), "linewidth": 1.4, "linestyle": "-.", "marker": "^",
+                    "markersize": 2.5, "markevery": 4}  # fmt: skip
+"""The prediction with the scene's own parameters: a colour, line and marker the initial
+shape (grey dashes) does not have."""
+DRIVEN_MARKERS = ("*", "^", "s", "v", "P", "X")
 
 
 def draw_shapes(ax: Axes, shapes: Mapping[str, np.ndarray], label: str, **style: object) -> None:
@@ -36,36 +43,28 @@ def draw_shapes(ax: Axes, shapes: Mapping[str, np.ndarray], label: str, **style:
 def draw_paths(ax: Axes, scene: Scene, starts: Sequence[np.ndarray]) -> None:
     """Draw every push's stress-point paths from where each push found its point.
 
-    ``starts[k]`` is the state (P, 2) at the start of push ``k``.
+    ``starts[k]`` is the state (P, 2) at the start of push ``k``. Each driven
+    point (robot and index) has its own colour and end marker, in every push.
     """
     state = scene.initial_state()
-    first = True
+    keys: list[tuple[str, int]] = []
     for k, push in enumerate(scene.pushes):
         for s in push.stress:
             r = state.robot(s.robot)
             assert s.index is not None
+            key = (s.robot, s.index)
+            new = key not in keys
+            if new:
+                keys.append(key)
+            j = keys.index(key)
+            colour = hex_colour(DRIVEN_COLOURS[j % len(DRIVEN_COLOURS)])
             start = starts[k][r.start + s.index]
             path = np.vstack([start, np.asarray(s.path_um)])
-            ax.plot(
-                path[:, 0],
-                path[:, 1],
-                color=PATH_COLOUR,
-                linestyle=":",
-                linewidth=1.3,
-                marker="x",
-                markersize=4,
-                label="planned path (waypoints x)" if first else None,
-            )
-            first = False
-            plot_points(
-                ax,
-                start[None, :],
-                "driven point (start)" if k == 0 and s is push.stress[0] else None,
-                marker="o",
-                facecolors="none",
-                edgecolors=STRESS_COLOUR,
-                s=36,
-            )
+            ax.plot(path[:, 0], path[:, 1], color=colour, linestyle=":", linewidth=1.3, zorder=3)
+            plot_points(ax, start[None, :], None, marker="o", facecolors="none", edgecolors=colour, s=30)
+            label = f"driven point {s.robot}:{s.index} (path, end)" if new else None
+            plot_points(ax, path[-1:], label, marker=DRIVEN_MARKERS[j % len(DRIVEN_MARKERS)], color=colour,
+                        s=60, edgecolors="0.2", linewidths=0.4)  # fmt: skip
 
 
 def plan_axes(
@@ -119,10 +118,8 @@ def fit_figure(
     axes = fig.subplots(1, n, squeeze=False)[0]
     for k, ax in enumerate(axes):
         draw_shapes(ax, initial, "initial shape", **INITIAL_STYLE)
-        draw_shapes(ax, observed[k], "observed", **TARGET_STYLE)
-        draw_shapes(
-            ax, before[k], "predicted, scene's parameters", color="0.35", linewidth=1.2, linestyle="--"
-        )
+        draw_shapes(ax, observed[k], "observed", **OBSERVED_STYLE)
+        draw_shapes(ax, before[k], "predicted with the scene's parameters", **BEFORE_FIT_STYLE)
         draw_shapes(ax, after[k], "predicted, fitted parameters", **PREDICTED_STYLE)
         style_axes(ax, titles[k])
         ax.legend(loc="best", fontsize=7, framealpha=0.9)
@@ -166,5 +163,21 @@ def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
     return save_figure(fig, Path(out_dir) / "pku", formats=("png", "svg"))
 
 
+def main(argv: Sequence[str]) -> int:
+    """``python -m headless.shape_figures [DIR]``: make DIR (default docs/img) and write the figures."""
+    out = Path(argv[0] if argv else "docs/img")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        print(f"error: {out}: cannot make the folder: {err.strerror or err}", file=sys.stderr)
+        return 2
+    try:
+        print(", ".join(pku_figure(str(out))))
+    except OSError as err:
+        print(f"error: {out}: cannot write the figures: {err.strerror or err}", file=sys.stderr)
+        return 2
+    return 0
+
+
 if __name__ == "__main__":
-    print(", ".join(pku_figure(sys.argv[1] if len(sys.argv) > 1 else "docs/img")))
+    sys.exit(main(sys.argv[1:]))
