@@ -88,9 +88,16 @@ def frame_to(ax: Axes, points: np.ndarray, margin: float = MARGIN) -> None:
     if not len(pts):
         return
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    pad = margin * max(float((hi - lo).max()), 1.0)
-    ax.set_xlim(lo[0] - pad, hi[0] + pad)
-    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    pad = _pads(hi - lo, margin)
+    ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+    ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
+
+
+def _pads(span: np.ndarray, margin: float) -> np.ndarray:
+    """Per axis, ``margin`` of its own span, at least a quarter of that of the larger span
+    (a flat robot keeps a visible band around it) and at least 1 µm."""
+    big = float(span.max())
+    return np.maximum(np.maximum(margin * span, 0.25 * margin * big), 1.0)
 
 
 def units_in_words(text: str) -> str:
@@ -158,9 +165,9 @@ def shape_figure(
 
 def _size_for(points: np.ndarray, exaggeration: float) -> tuple[float, float]:
     """A figure size (in) whose plot area has about the data's aspect (legend below)."""
-    span = np.ptp(points, axis=0) + 2 * MARGIN * max(float(np.ptp(points, axis=0).max()), 1.0)
+    span = np.ptp(points, axis=0) + 2 * _pads(np.ptp(points, axis=0), MARGIN)
     aspect = float(span[1] * exaggeration / max(span[0], 1e-9))
-    return (7.0, float(np.clip(6.0 * aspect + 2.6, 3.6, 8.0)))
+    return (7.0, float(np.clip(6.0 * aspect + 2.2, 3.2, 8.0)))
 
 
 def _roles_of_last_push(ax: Axes, result: SceneResult) -> None:

@@ -17,10 +17,16 @@ from .snapshots import framed_view, write_snapshots
 
 
 def write_scene_outputs(
-    folder: str | Path, result: SceneResult, *, figure: bool = False, frames: bool = False
+    folder: str | Path,
+    result: SceneResult,
+    *,
+    figure: bool = False,
+    frames: bool = False,
+    exaggeration: float = 1.0,
 ) -> list[str]:
     """Write result.json, final.csv, push-NN.csv/.png, final.png and, if asked, the
-    matplotlib figure (figure.png/.svg/.pdf) and the step frames (frames/, animation.gif;
+    matplotlib figures (figure.png/.svg/.pdf, y stretched ``exaggeration`` times; profile.*:
+    displacement and curvature along the robot) and the step frames (frames/, animation.gif;
     the run must have kept its frames). Return the names written, in order.
 
     ``folder`` should be a staging folder (:mod:`headless.staging`).
@@ -37,8 +43,10 @@ def write_scene_outputs(
     files += write_snapshots(folder, result, view)
     if figure:
         from .figure import save_figure, shape_figure
+        from .push_profile import profile_figure
 
-        files += save_figure(shape_figure(result), folder / "figure")
+        files += save_figure(shape_figure(result, exaggeration=exaggeration), folder / "figure")
+        files += save_figure(profile_figure(result), folder / "profile")
     if frames:
         from .frames import write_frames
 

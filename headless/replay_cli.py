@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim_core.errors import InputError
 from sim_core.push import PushResult
 from sim_core.runner import run_scene
 from sim_core.scene import Scene, load_scene
@@ -63,7 +64,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="output folder (created if missing); with several scenes one subfolder per scene name",
     )
-    parser.add_argument("--figure", action="store_true", help="also write a matplotlib report figure")
+    parser.add_argument(
+        "--figure",
+        action="store_true",
+        help="also write a matplotlib report figure and profile.png (displacement and curvature "
+        "against arc length, per push)",
+    )
+    parser.add_argument(
+        "--exaggerate",
+        type=float,
+        default=1.0,
+        metavar="Y",
+        help="with --figure: stretch y Y times in figure.png, labelled on its axis (for flat "
+        "scenes such as Fig. 3B/3C; default 1, true shape)",
+    )
     parser.add_argument(
         "--frames", action="store_true", help="also write every time step as PNG frames and an animated GIF"
     )
@@ -109,6 +123,9 @@ def run(args: argparse.Namespace) -> int:
     check_out_given(args.out)
     use_headless_sdl()
     check_engine(args.engine)
+    if not (args.exaggerate > 0 and args.exaggerate <= 100):
+        got = f"got {args.exaggerate:g}"
+        raise InputError("--exaggerate", "", f"expected a number above 0 and at most 100, {got}")
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
     init_headless_display()
     names = folder_names(scenes, args.scenes)
@@ -150,7 +167,9 @@ def replay_scene(
 
     result = run_scene(scene, keep_frames=args.frames, on_frame=on_frame, on_push=on_push, engine=args.engine)
     progress.update(f"{label}: writing files", force=True)
-    output.files = write_scene_outputs(folder, result, figure=args.figure, frames=args.frames)
+    output.files = write_scene_outputs(
+        folder, result, figure=args.figure, frames=args.frames, exaggeration=args.exaggerate
+    )
     output.not_converged = not_converged_messages(result)
 
 

@@ -1,0 +1,48 @@
+"""Report figures: the push profile's curvature, the labelled vertical exaggeration, µm labels."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from headless.figure import shape_figure, units_in_words
+from headless.push_profile import curvature_per_um, profile_figure
+from sim_core.runner import run_scene
+from sim_core.scene import load_scene
+from tests.conftest import SCENES
+
+
+def test_curvature_of_a_circle_is_one_over_its_radius() -> None:
+    # 73 points on a counter-clockwise circle of radius 20 µm: turning angle 5° per chord of
+    # length 2 R sin(2.5°); curvature = angle / chord, within 0.1 % of 1/R.
+    t = np.radians(np.arange(0, 361, 5))
+    pts = 20.0 * np.column_stack([np.cos(t), np.sin(t)])
+    k = curvature_per_um(pts)
+    assert k[0] == 0.0 and k[-1] == 0.0
+    assert np.allclose(k[1:-1], np.radians(5) / (40.0 * np.sin(np.radians(2.5))))
+    assert np.allclose(k[1:-1], 1 / 20.0, rtol=1e-3)
+    assert np.all(curvature_per_um(pts[::-1])[1:-1] < 0)  # clockwise: negative
+    assert np.all(curvature_per_um(np.array([[0.0, 0.0], [5.0, 0.0], [10.0, 0.0]])) == 0.0)
+
+
+def test_profile_has_one_line_per_push_and_says_its_units() -> None:
+    result = run_scene(load_scene(SCENES / "fig3c.json"), engine="plain")
+    fig = profile_figure(result)
+    top, bottom = fig.axes
+    assert len(top.lines) == len(result.pushes) == 3
+    assert "µm" in top.get_ylabel() and "1/µm" in bottom.get_ylabel() and "arc length" in bottom.get_xlabel()
+    moved = top.lines[0].get_ydata()
+    push = result.pushes[0]
+    assert np.allclose(moved, np.hypot(*(push.final - push.start).T))
+
+
+def test_exaggeration_is_off_by_default_and_labelled_when_on() -> None:
+    result = run_scene(load_scene(SCENES / "fig3c.json"), engine="plain")
+    plain = shape_figure(result).axes[0]
+    assert plain.get_aspect() == 1.0 and "exaggeration" not in plain.get_ylabel()
+    stretched = shape_figure(result, exaggeration=4).axes[0]
+    assert stretched.get_aspect() == 4.0 and "vertical exaggeration ×4" in stretched.get_ylabel()
+
+
+def test_scene_labels_say_micrometres() -> None:
+    assert units_in_words("point a moved 10 um up") == "point a moved 10 µm up"
+    assert units_in_words("10um, drum, um") == "10µm, drum, µm"
