@@ -9,7 +9,9 @@ inclusive) on all cores (:func:`sim_core.batch.run_variants`) and writes to
   (``variant, <params...>, robot, point, x_um, y_um``);
 - ``sweep.json``: the grid, and per variant its values, steps, stop reasons
   and final shape;
-- ``overlay.png``: one line per variant, as the paper's Fig. 2B-D.
+- ``overlay.png``: one line per variant (at most a dozen representative ones per panel),
+  as the paper's Fig. 2B-D;
+- ``summary.png``: far end, active points and peak curvature against the swept parameter.
 
 A progress bar is shown on stderr when it is a terminal.
 """
@@ -234,6 +236,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     from headless.sweep_figure import overlay_figure, save_overlay
+    from headless.sweep_summary import write_summary
 
     initial = {r.name: p for r, p in zip(scene.initial_state().robots, _initial_points(scene))}
     swept = ", ".join(f"{r.name} {_num(r.values[0])}..{_num(r.values[-1])}" for r in ranges)
@@ -245,9 +248,10 @@ def run(args: argparse.Namespace) -> int:
             initial, [r.final for r in results], grid, [r.name for r in ranges], f"{scene.name}: {swept}"
         )
         save_overlay(tmp / "overlay.png", fig)
+        write_summary(tmp / "summary.png", variants, results, grid, [r.name for r in ranges])
     stuck = sum(not r.converged for r in results)
     note = f" ({stuck} not converged: step limit)" if stuck else ""
-    files = ", ".join(str(out / f) for f in ("shapes.csv", "sweep.json", "overlay.png"))
+    files = ", ".join(str(out / f) for f in ("shapes.csv", "sweep.json", "overlay.png", "summary.png"))
     count = f"{len(results)} variant" + ("" if len(results) == 1 else "s")
     print(f"{count}{note}; wrote {files}")
     return 0

@@ -35,8 +35,11 @@ from matplotlib.lines import Line2D
 from sim_core.atomic import atomic_write_with
 
 from .figure import UM_LABEL
+from .sweep_summary import param_axis_label, param_value_text
 
 MAX_PANELS = 12
+MAX_LINES = 12
+"""At most this many variants (representative, evenly spread) are drawn in one panel."""
 MAX_LEGEND = 6
 """Up to this many values of the first parameter get a legend, more a colour bar."""
 MAX_COLUMNS = 4
@@ -116,17 +119,17 @@ def overlay_figure(
         if combo is None and len(cells) > 1:
             ax.set_visible(False)  # a combination the grid does not have
             continue
-        members = [
+        members = representative([
             i for i, g in enumerate(grid) if combo is None or tuple(float(g[k]) for k in rest) == combo
-        ]
+        ], [float(g[first]) for g in grid])  # fmt: skip
         _draw_panel(
             ax, initial, [finals[i] for i in members], [float(grid[i][first]) for i in members], widths, norm
         )
         ax.set_xlim(lo_xy[0], hi_xy[0])
         ax.set_ylim(lo_xy[1], hi_xy[1])
-        sub = "" if combo is None else ", ".join(f"{k} = {_fmt(v)}" for k, v in zip(rest, combo))
+        sub = "" if combo is None else ", ".join(param_value_text(k, v) for k, v in zip(rest, combo))
         if combo is None and rest:
-            sub = f"all values of {', '.join(rest)} overlaid"
+            sub = f"all values of {', '.join(param_axis_label(k) for k in rest)} overlaid"
         ax.set_title(sub, fontsize=font)
         ax.tick_params(labelsize=font - 1)
         if n % cols == 0:
@@ -143,13 +146,14 @@ def overlay_figure(
     if legend:
         text = _labels(values)
         handles = [
-            Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=f"{first} = {text[v]}") for v in values
+            Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=_value_label(first, v, text[v]))
+            for v in values
         ]
         handles.append(initial_handle)
     else:
         sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
         bar = fig.colorbar(sm, ax=axes.ravel().tolist(), location="bottom", shrink=0.6, aspect=40)
-        bar.set_label(first, fontsize=font + 1)
+        bar.set_label(_bar_label(first), fontsize=font + 1)
         handles = [initial_handle]
     # Below the panels, outside the axes: never hides a shape, never clipped.
     fig.legend(
@@ -161,6 +165,26 @@ def overlay_figure(
     )
     fig.suptitle(title, fontsize=12)
     return fig
+
+
+def _value_label(name: str, value: float, text: str) -> str:
+    """A legend entry in words (``threshold = 10 %``), keeping the distinct digits of ``text``."""
+    return param_value_text(name, value) if name != "threshold" else f"threshold = {float(text) * 100:.4g} %"
+
+
+def _bar_label(name: str) -> str:
+    """The colour bar's title: it shows the model's own value (the threshold as a fraction)."""
+    return "threshold (fraction of the rest length)" if name == "threshold" else param_axis_label(name)
+
+
+def representative(members: Sequence[int], colour_values: Sequence[float]) -> list[int]:
+    """At most :data:`MAX_LINES` of ``members``, evenly spread over their sorted values
+    (both ends kept), so a thousand-variant panel stays readable."""
+    order = sorted(members, key=lambda i: colour_values[i])
+    if len(order) <= MAX_LINES:
+        return order
+    picks = np.unique(np.round(np.linspace(0, len(order) - 1, MAX_LINES)).astype(int))
+    return [order[k] for k in picks]
 
 
 def _widths(values: Sequence[float]) -> dict[float, float]:

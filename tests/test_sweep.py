@@ -288,7 +288,7 @@ def test_multi_parameter_overlay_is_a_grid_of_panels_with_a_legend_inside_the_fi
     assert height < 1.2 * width  # not one tall column
     (legend,) = fig.legends
     texts = [t.get_text() for t in legend.get_texts()]
-    assert texts == ["alpha = 0.2", "alpha = 0.55", "alpha = 0.9", "initial shape"]
+    assert texts == ["α = 0.2", "α = 0.55", "α = 0.9", "initial shape"]  # in words (issue 14)
     box = legend.get_window_extent()
     assert box.x0 >= 0 and box.x1 <= fig.bbox.x1 and box.y0 >= 0 and box.y1 <= fig.bbox.y1
     plt.close(fig)

@@ -1,0 +1,57 @@
+"""The sweep's summary figure and its representative overlay."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from headless.sweep_figure import MAX_LINES, representative
+from headless.sweep_summary import param_axis_label, param_value_text, variant_numbers
+from sim_core.batch import param_variants, run_variant
+from sim_core.roles import ACTIVE
+from sim_core.runner import run_scene
+from sim_core.scene import load_scene
+from tests.conftest import SCENES
+
+
+def test_numbers_of_a_run_without_a_push_are_zero() -> None:
+    scene = load_scene(SCENES / "fig2a.json").with_pushes([])
+    far, active, peak = variant_numbers(scene, run_variant(scene, engine="plain"))
+    assert np.isnan(far) and active == 0 and peak == 0.0  # straight robot, no stress point
+
+
+def test_numbers_agree_with_the_replay_of_a_one_push_scene() -> None:
+    scene = load_scene(SCENES / "fig2a.json")
+    (variant,) = param_variants(scene, [{"threshold": 0.1}])
+    far, active, _ = variant_numbers(variant, run_variant(variant, engine="plain"))
+    replay = run_scene(variant, engine="plain")
+    push = replay.pushes[0]
+    assert active == int((push.roles == ACTIVE).sum()) > 0
+    # The stress point is the robot's last point, so the far end is its first.
+    assert push.stress == (len(push.start) - 1,)
+    assert far == float(np.hypot(*(push.final[0] - push.start[0])))
+
+
+def test_overlay_draws_at_most_a_dozen_spread_over_the_range() -> None:
+    values = [float(v) for v in np.linspace(0.01, 0.3, 1000)]
+    picks = representative(list(range(1000)), values)
+    assert len(picks) == MAX_LINES and picks[0] == 0 and picks[-1] == 999
+    assert picks == sorted(picks)
+    assert representative([4, 2, 3], values) == [2, 3, 4]  # few: all, in value order
+
+
+def test_sweep_writes_the_summary(tmp_path: Path) -> None:
+    import main
+
+    out = tmp_path / "s"
+    args = ["sweep", str(SCENES / "fig2a.json"), "--param", "threshold=0.05:0.25:5", "--out", str(out)]
+    assert main.main([*args, "--workers", "1"]) == 0
+    assert (out / "summary.png").stat().st_size > 10_000
+
+
+def test_parameters_in_words_with_units() -> None:
+    assert param_value_text("threshold", 0.1) == "threshold = 10 %"
+    assert param_value_text("rest_length_um", 5.0) == "rest length = 5 µm"
+    assert param_value_text("alpha", 0.5) == "α = 0.5"
+    assert param_axis_label("speed_um_per_s") == "stress-point speed (µm/s)"
