@@ -162,9 +162,11 @@ def run(args: argparse.Namespace) -> int:
     ]
     initial = scene.initial_state()
     names = list(observed[0])
+    from .sweep_summary import param_value_text
+
     shaky = {p.name for p in best.profiles if not p.identifiable}
     params_text = ", ".join(
-        f"{k} = {v:.3g}" + (" (not identifiable)" if k in shaky else "") for k, v in best.params.items()
+        param_value_text(k, v) + (" (not identifiable)" if k in shaky else "") for k, v in best.params.items()
     )
     fig = fit_figure(
         observed,
