@@ -20,6 +20,7 @@ from typing import Any
 from .atomic import atomic_write_text
 from .chain import MIN_LENGTH_FRACTION, ChainState, resample_polyline
 from .errors import InputError, ParamError
+from .json_errors import describe as describe_json_error
 from .params import MATERIAL_FIELDS, MAX_COORDINATE_UM, PARAM_NAMES, Material, ModelParams
 from .push import PushSpec, StressSpec
 from .userfile import read_user_text
@@ -176,7 +177,8 @@ def parse_json(text: str, where: str) -> Any:
         raise InputError(where, "", f"invalid JSON: {err}") from None
     except json.JSONDecodeError as err:
         what = "truncated JSON" if err.pos >= len(text.rstrip()) else "invalid JSON"
-        raise InputError(where, f"line {err.lineno}", f"{what}: {err.msg}") from None
+        line, msg = describe_json_error(text, err)
+        raise InputError(where, f"line {line}", f"{what}: {msg}") from None
     except RecursionError:
         raise InputError(where, "", "invalid JSON: nested too deeply") from None
     except ValueError:  # Python refuses integer literals of thousands of digits
