@@ -106,7 +106,11 @@ def summary_figure(
     first, rest = names[0], list(names[1:])
     numbers = np.array([variant_numbers(v, r) for v, r in zip(variants, results)], dtype=np.float64)
     factor = WORDS.get(first, (first, "", 1.0))[2]
-    x = np.array([float(g[first]) * factor for g in grid])
+    names_taken = list(dict.fromkeys(str(g[first]) for g in grid))
+    categorical = isinstance(grid[0][first], str)  # a reading: names, drawn at positions 0, 1, ...
+    x = np.array(
+        [names_taken.index(str(g[first])) if categorical else float(g[first]) * factor for g in grid]
+    )
     combos = sorted({tuple(g[n] for n in rest) for g in grid})
     fig = Figure(figsize=(7.0, 7.2), dpi=150, layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
@@ -126,6 +130,8 @@ def summary_figure(
         ax.grid(True, color="0.9", linewidth=0.6)
         ax.set_axisbelow(True)
     axes[-1].set_xlabel(param_axis_label(first))
+    if categorical:
+        axes[-1].set_xticks(range(len(names_taken)), names_taken)
     if rest and len(combos) <= MAX_SERIES:
         axes[0].legend(loc="best", fontsize=7, framealpha=0.9)
     elif rest:

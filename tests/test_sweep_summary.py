@@ -55,3 +55,13 @@ def test_parameters_in_words_with_units() -> None:
     assert param_value_text("rest_length_um", 5.0) == "rest length = 5 µm"
     assert param_value_text("alpha", 0.5) == "α = 0.5"
     assert param_axis_label("speed_um_per_s") == "stress-point speed (µm/s)"
+
+
+def test_summary_with_a_swept_reading(tmp_path: Path) -> None:
+    import main
+
+    out = tmp_path / "s"
+    args = ["sweep", str(SCENES / "fig2a.json"), "--param", "reading=follow,net"]
+    args += ["--param", "alpha=0.2:0.5:2"]
+    assert main.main([*args, "--out", str(out), "--workers", "1"]) == 0
+    assert (out / "summary.png").stat().st_size > 10_000
