@@ -35,6 +35,7 @@ from sim_core.params import PARAM_NAMES, READINGS
 from sim_core.scene import Scene, load_scene, scene_from_dict
 
 from .progress import ProgressBar
+from .suggest import did_you_mean
 
 INT_PARAMS = ("substeps", "max_steps")
 SWEEPABLE = PARAM_NAMES
@@ -81,7 +82,8 @@ def parse_param(text: str) -> ParamRange:
     if not eq:
         raise InputError(where, "", "expected NAME=START:STOP:COUNT")
     if name not in SWEEPABLE:
-        raise InputError(where, "NAME", f"expected one of {', '.join(SWEEPABLE)}, got {name!r}")
+        hint = did_you_mean(name, SWEEPABLE)
+        raise InputError(where, "NAME", f"expected one of {', '.join(SWEEPABLE)}, got {name!r}{hint}")
     if name == "reading":
         return _parse_readings(text, where, spec)
     parts = spec.split(":")

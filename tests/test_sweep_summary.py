@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from headless.sweep_figure import MAX_LINES, representative
 from headless.sweep_summary import param_axis_label, param_value_text, variant_numbers
@@ -65,3 +66,24 @@ def test_summary_with_a_swept_reading(tmp_path: Path) -> None:
     args += ["--param", "alpha=0.2:0.5:2"]
     assert main.main([*args, "--out", str(out), "--workers", "1"]) == 0
     assert (out / "summary.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    ("typed", "meant"), [("alpah", "alpha"), ("treshold", "threshold"), ("rest_length", "rest_length_um")]
+)
+def test_unknown_param_name_gets_a_suggestion(
+    typed: str, meant: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import main
+
+    args = ["sweep", str(SCENES / "fig2a.json"), "--param", f"{typed}=0.1:0.2:2"]
+    args += ["--out", str(tmp_path / "s")]
+    assert main.main(args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"got {typed!r} (did you mean {meant!r}?)" in err
+
+
+def test_no_suggestion_for_a_name_like_nothing() -> None:
+    from headless.suggest import did_you_mean
+
+    assert did_you_mean("zzzz", ("alpha", "threshold")) == ""
