@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from headless.figure import shape_figure, units_in_words
@@ -46,3 +48,17 @@ def test_exaggeration_is_off_by_default_and_labelled_when_on() -> None:
 def test_scene_labels_say_micrometres() -> None:
     assert units_in_words("point a moved 10 um up") == "point a moved 10 µm up"
     assert units_in_words("10um, drum, um") == "10µm, drum, µm"
+
+
+def test_shape_figures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    cmd = [sys.executable, "-m", "headless.shape_figures", str(a_file / "img")]
+    done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith(f"error: {a_file / 'img'}: cannot make")
