@@ -16,12 +16,14 @@ from .dialogs import Dialogs
 from .plan_control import PlanController
 from .state import MAX_STEPS_PER_FRAME, AppState
 from .storage import Storage
+from .tool_actions import ToolActions
 
 PLANNING_REFUSAL = "planning: wait for the plan, or press Esc (or L) to cancel it"
 
 
-class Actions:
-    """Carries out the actions of the table on one :class:`AppState`."""
+class Actions(ToolActions):
+    """Carries out the actions of the table on one :class:`AppState` (the inspecting tools'
+    handlers are those of :class:`sandbox.tool_actions.ToolActions`)."""
 
     def __init__(self, state: AppState, dialogs: Dialogs, plans: PlanController, storage: Storage) -> None:
         self.state = state
@@ -53,6 +55,8 @@ class Actions:
 
     def run(self) -> None:
         st = self.state
+        if self.finish_robot():  # Enter while drawing a robot finishes it
+            return
         if st.session.running and st.dragging:
             st.message = "release the mouse first: the drag is still feeding the path"
         else:
@@ -102,7 +106,9 @@ class Actions:
 
     def quit(self) -> None:
         st = self.state
-        if st.planner is not None:
+        if st.drawing is not None:  # Esc while drawing a robot cancels the drawing
+            self.draw_robot()
+        elif st.planner is not None:
             st.planner.cancel()
             st.message = "cancelling the plan..."
         else:

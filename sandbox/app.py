@@ -34,8 +34,10 @@ from .hud import Hud
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .plan_control import PlanController
+from .recorder import draw_indicator
 from .state import AppState
 from .storage import Storage, scene_paths
+from .tool_actions import model_steps
 
 __all__ = ["AppOptions", "SandboxApp"]
 
@@ -122,6 +124,8 @@ class SandboxApp(AppState):
             dt = clock.tick(60) / 1000.0
             frames = None if frames is None else frames - 1
         self.plans.drop()
+        if self.recorder is not None:  # quitting while recording keeps the video
+            self.actions.toggle_recording()
         status = 0
         if save and self.storage.save() is None:
             status = 2
@@ -146,6 +150,11 @@ class SandboxApp(AppState):
         self.engine_ms = (time.perf_counter() - t0) * 1000.0
         self.manager.update(dt_s)
         self.hud.draw()
+        if self.recorder is not None:  # captured before the indicator: it is not in the video
+            steps = model_steps(self)
+            self.recorder.add(self.screen, max(0, steps - self.recorded_steps))
+            self.recorded_steps = steps
+            draw_indicator(self.screen, self.recorder, self.session.params.dt_s)
         pygame.display.flip()
         if self.planner is not None:
             # Hand the planner's thread the interpreter for a moment each frame: frames

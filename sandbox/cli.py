@@ -80,7 +80,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="model runs for the planner's optimiser when L plans to the target (default 400, "
         "as main.py plan --evaluations)",
     )
+    _add_run_arguments(parser)
+
+
+def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """How the sandbox runs: engine, recording format, a fixed number of frames and what they leave."""
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
+    parser.add_argument(
+        "--record-format",
+        choices=("mp4", "gif"),
+        default="mp4",
+        help="what V records the window to, into the --screenshots folder (default mp4)",
+    )
     parser.add_argument(
         "--frames",
         type=int,
@@ -144,6 +155,7 @@ def options_from_args(args: argparse.Namespace) -> AppOptions:
         engine=args.engine,
         target=args.target,
         plan_evaluations=args.plan_evaluations,
+        record_format=args.record_format,
     )
 
 

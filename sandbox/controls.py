@@ -55,6 +55,9 @@ _KEY_NAMES = {
     "f1": "F1",
     "home": "Home",
     "tab": "Tab",
+    "backspace": "Backspace",
+    "page up": "PageUp",
+    "page down": "PageDown",
 }
 
 
@@ -165,15 +168,50 @@ TABLE: tuple[Control, ...] = (
     ),
     Control("save", "save the scene with its pushes", (Key(K.K_s, CTRL),), handler="save", button="Save"),
     Control(
+        "save_as",
+        "save the scene with its pushes where you choose (file dialog)",
+        (Key(K.K_s, CTRL | SHIFT),),
+        handler="save_as",
+        button="Save as...",
+    ),
+    Control(
+        "open_file",
+        "open any scene or session file (file dialog; the picker lists recent files)",
+        (Key(K.K_o, CTRL),),
+        handler="open_file",
+        button="Open...",
+    ),
+    Control(
         "screenshot",
         "save a PNG of the view (no panel)",
         (Key(K.K_p),),
         handler="screenshot",
-        button="Shot",
+        button="Screenshot",
+    ),
+    Control(
+        "record",
+        "start or stop recording the window to a video (MP4, or GIF with --record-format gif), "
+        "one frame per time step",
+        (Key(K.K_v),),
+        handler="toggle_recording",
+        button="Record",
+    ),
+    Control(
+        "ruler", "measure a distance (\u00b5m) and an angle; it stays until Backspace", mouse="Ctrl+left-drag"
+    ),
+    Control("clear_ruler", "remove the ruler", (Key(K.K_BACKSPACE),), handler="clear_ruler"),
+    Control(
+        "draw_robot",
+        "draw a new robot: click its polyline, Enter finishes (resampled at the rest length), "
+        "N or Esc cancels",
+        (Key(K.K_n),),
+        handler="draw_robot",
+        button="Draw robot",
+        blocked_while_planning=True,
     ),
     Control("frame", "frame the whole scene", (Key(K.K_HOME), Key(K.K_f)), handler="frame", button="Frame"),
-    Control("zoom_in", "zoom in at the view's centre", (Key(K.K_z),), handler="zoom", args=(1.25,)),
-    Control("zoom_out", "zoom out at the view's centre", (Key(K.K_x),), handler="zoom", args=(0.8,)),
+    Control("zoom_in", "zoom in at the view's centre", (Key(K.K_PAGEUP),), handler="zoom", args=(1.25,)),
+    Control("zoom_out", "zoom out at the view's centre", (Key(K.K_PAGEDOWN),), handler="zoom", args=(0.8,)),
     Control("pan_left", "pan left", (Key(K.K_LEFT),), handler="pan", args=(PAN_PX, 0)),
     Control("pan_right", "pan right", (Key(K.K_RIGHT),), handler="pan", args=(-PAN_PX, 0)),
     Control("pan_up", "pan up", (Key(K.K_UP),), handler="pan", args=(0, PAN_PX)),
@@ -238,8 +276,8 @@ def control(action: str) -> Control:
 def action_for_key(key: int, mods: int) -> str | None:
     """The action bound to a key press with modifiers ``mods``, or None.
 
-    Ctrl and Shift must match the chord exactly (Ctrl+Z is undo, Z zooms in,
-    Ctrl+Shift+Z redoes); other modifiers (Alt, Num Lock...) are ignored.
+    Ctrl and Shift must match the chord exactly (Ctrl+Z is undo, Ctrl+Shift+Z
+    redoes); other modifiers (Alt, Num Lock...) are ignored.
     """
     want = (CTRL if mods & CTRL else 0) | (SHIFT if mods & SHIFT else 0)
     for row in CONTROLS:

@@ -12,7 +12,7 @@ import numpy as np
 import pygame
 import pygame_gui
 
-from . import controls
+from . import controls, tools
 from .actions import PLANNING_REFUSAL, Actions
 from .dialogs import Dialogs
 from .plan_control import PlanController
@@ -45,12 +45,17 @@ class Input:
             return
         if event.type == pygame.MOUSEMOTION:
             st.mouse_pos = tuple(event.pos)  # type: ignore[assignment]
+        if event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP) and event.button == 1:
+            st.mouse_held = event.type == pygame.MOUSEBUTTONDOWN
+            if not st.mouse_held and st.panel.sliders.released():  # a slider let go: apply
+                self.actions.apply_params()
         consumed = st.show_ui and st.manager.process_events(event)
         if event.type >= pygame.USEREVENT:  # pygame_gui's own events
             self._ui_event(event)
             return
         if event.type == pygame.KEYDOWN:
-            if consumed or (st.show_ui and st.panel.focused_entry()) or st.dialog is not None:
+            busy = st.dialog is not None or self.storage.file_dialogs.dialog is not None
+            if consumed or (st.show_ui and st.panel.focused_entry()) or busy:
                 return
             action = controls.action_for_key(event.key, event.mod)
             if action is not None:
@@ -91,6 +96,8 @@ class Input:
                 st.message = PLANNING_REFUSAL
                 return
             mods = pygame.key.get_mods() | getattr(event, "mod", 0)
+            if tools.press(st, pos, mods):  # the ruler (Ctrl) or a robot being drawn
+                return
             if mods & pygame.KMOD_SHIFT:
                 self._toggle_pin(pos)
                 return
@@ -115,7 +122,9 @@ class Input:
     def _mouse_motion(self, event: pygame.event.Event) -> None:
         st = self.state
         pos = tuple(event.pos)
-        if st.dragging:
+        if st.ruler_dragging:
+            tools.drag_ruler(st, pos)
+        elif st.dragging:
             st.session.add_waypoint(st.view.to_um(pos))
         elif st.panning_from is not None:
             st.view.pan_px(pos[0] - st.panning_from[0], pos[1] - st.panning_from[1])
@@ -125,7 +134,10 @@ class Input:
 
     def _mouse_up(self, event: pygame.event.Event) -> None:
         st = self.state
-        if event.button == 1 and st.dragging:
+        if event.button == 1 and st.ruler_dragging:
+            tools.drag_ruler(st, tuple(event.pos))
+            st.ruler_dragging = False
+        elif event.button == 1 and st.dragging:
             st.session.add_waypoint(st.view.to_um(tuple(event.pos)))
             st.session.release()
             st.dragging = False
@@ -134,8 +146,12 @@ class Input:
 
     def _ui_event(self, event: pygame.event.Event) -> None:
         st = self.state
+        if self.storage.file_dialogs.handle(event):
+            return
         if event.type == pygame_gui.UI_BUTTON_PRESSED and event.ui_element in st.panel.buttons:
             self.actions.do(st.panel.buttons[event.ui_element])
+        elif st.panel.sliders.handle(event, st.mouse_held):
+            self.actions.apply_params()
         elif event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is st.panel.scene_menu:
             self.storage.open_named(event.text)
         elif event.type == pygame_gui.UI_CONFIRMATION_DIALOG_CONFIRMED and event.ui_element is st.dialog:

@@ -16,7 +16,9 @@ from draw.render import TARGET, RenderFrame, draw_frame, draw_polyline, font
 from sim_core.roles import ACTIVE
 
 from . import controls
+from .readout import cursor_text, hover_readout
 from .state import STATUS_HEIGHT, AppState
+from .tools import draw_tools
 
 
 class Hud:
@@ -37,8 +39,7 @@ class Hud:
         st = self.state
         s = st.session
         play = st.playback if st.playback is not None and st.playback.run is not None else None
-        path = s.current_path() if st.show_path else None
-        paths = [path] if path is not None and len(path) >= 2 else []
+        paths = [p for p in s.current_paths() if len(p) >= 2] if st.show_path else []
         roles = self.shown_roles() if roles is None else roles
         ghosts = s.ghosts()
         if play is not None:  # the planned push playing: its paths, the shape before it
@@ -53,7 +54,7 @@ class Hud:
             ghosts=ghosts if st.show_ghosts else [],
             target=self._first_target() if st.show_target else None,
             hover=st.hover,
-            title=f"{s.scene.name}  ({s.params.reading}, alpha {s.params.alpha:g})",
+            title=f"{s.scene.name}  ({s.params.reading}, \u03b1 = {s.params.alpha:g})",
         )
 
     def _first_target(self) -> np.ndarray | None:
@@ -68,6 +69,7 @@ class Hud:
         area = st.screen.subsurface(pygame.Rect((0, 0), st.view.size_px))
         roles = self.shown_roles()  # once per frame: the view and the HUD both show it
         draw_frame(area, st.view, self.render_frame(roles))
+        draw_tools(area, st.view, st)
         if st.targets is not None and st.show_target:
             # RenderFrame holds one target; the other robots' targets are drawn the same way here.
             for extra in list(st.targets.targets.values())[1:]:
@@ -103,7 +105,7 @@ class Hud:
         )
         if st.targets is not None:
             d = st.targets.distance(s.state)
-            hud += f" | target: mean {d.mean_um:.2f} um ({d.mean_pct:.1f} %), max {d.max_um:.1f} um"
+            hud += f" | target: mean {d.mean_um:.2f} \u00b5m ({d.mean_pct:.1f} %), max {d.max_um:.1f} \u00b5m"
         return state + (f"  -  {st.message}" if st.message else ""), hud
 
     def _draw_status(self, roles: np.ndarray) -> None:
@@ -115,6 +117,19 @@ class Hud:
         f = font(19)
         st.screen.blit(f.render(line[:200], True, (20, 20, 20)), (8, bar.top + 4))
         st.screen.blit(f.render(hud, True, (70, 70, 70)), (8, bar.top + 24))
+        st.screen.blit(f.render(self.inspect_line(roles), True, (20, 40, 90)), (8, bar.top + 44))
+
+    def inspect_line(self, roles: np.ndarray | None = None) -> str:
+        """The third line: the cursor's position (µm) and the readout of the point under it."""
+        st = self.state
+        roles = self.shown_roles() if roles is None else roles
+        parts = [cursor_text(st)]
+        point = hover_readout(st, roles)
+        if point is not None:
+            parts.append(point.text())
+        if st.ruler is not None:
+            parts.append(f"ruler {st.ruler.text()} (Backspace removes)")
+        return "  |  ".join(p for p in parts if p)
 
     def _draw_help(self, area: pygame.Surface) -> None:
         rows = controls.help_lines()

@@ -22,5 +22,7 @@ class AppOptions:
     engine: str | RelaxFn = "auto"
     steps_per_frame: int = 1
     target: str | None = None
+    record_format: str = "mp4"
+    """What V records the window to: ``mp4`` (imageio-ffmpeg) or ``gif``."""
     plan_evaluations: int = 400
     """Model runs the planner's optimiser may make (the ``plan`` command's ``--evaluations``)."""

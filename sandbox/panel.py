@@ -16,6 +16,7 @@ from pygame_gui.elements import UIButton, UIDropDownMenu, UILabel, UIPanel, UITe
 from sim_core.params import READINGS, ModelParams
 
 from . import controls
+from .sliders import ParamSliders
 
 PANEL_WIDTH = 300
 
@@ -25,8 +26,12 @@ BUTTON_ROWS: tuple[tuple[str, ...], ...] = (
     ("undo", "redo", "reset"),
     ("save", "screenshot", "help"),
     ("toggle_path", "toggle_ghosts", "frame"),
+    ("record", "draw_robot"),
+    ("open_file", "save_as"),
     ("plan",),
 )
+RECENT_PREFIX = "recent: "
+"""How the scene picker lists a recently opened or saved file (its whole path follows)."""
 STEP_BUTTONS = ("slower", "faster")
 """The small buttons beside the steps-per-frame label."""
 
@@ -45,11 +50,13 @@ class ParamField:
 
 
 PARAM_FIELDS = (
-    ParamField("alpha", "stiffness alpha (0-1]"),
-    ParamField("threshold", "threshold (x rest length)"),
-    ParamField("rest_length_um", "rest length (um)"),
-    ParamField("substeps", "sub-steps N per step", integer=True),
-    ParamField("speed_um_per_s", "speed (um/s)"),
+    ParamField("alpha", "\u03b1 (0-1]"),
+    ParamField("threshold", "threshold (\u00d7 l)"),
+    ParamField("rest_length_um", "rest l (\u00b5m)"),
+    ParamField("substeps", "sub-steps N", integer=True),
+    ParamField("speed_um_per_s", "speed (\u00b5m/s)"),
+    ParamField("dt_s", "time step (s)"),
+    ParamField("max_steps", "step limit", integer=True),
 )
 
 
@@ -64,6 +71,7 @@ class Panel:
         UILabel(pygame.Rect(10, y, w, 22), "Scene (assets/scenes)", manager, container=self.panel)
         y += 24
         self.scene_names = scene_names
+        self.recent: list[str] = []
         self.scene_menu = UIDropDownMenu(
             scene_names or ["(none)"],
             scene_names[0] if scene_names else "(none)",
@@ -98,12 +106,13 @@ class Panel:
         )
         y += 34
         self.entries: dict[str, UITextEntryLine] = {}
-        for f in PARAM_FIELDS:
-            UILabel(pygame.Rect(10, y, 180, 30), f.label, manager, container=self.panel)
-            self.entries[f.name] = UITextEntryLine(
-                pygame.Rect(195, y, w - 185, 30), manager, container=self.panel
-            )
-            y += 34
+        self.sliders = ParamSliders(self.entries, {f.name for f in PARAM_FIELDS if f.integer})
+        for f in PARAM_FIELDS:  # label | slider | entry (the slider's value, or type an exact one)
+            UILabel(pygame.Rect(4, y, 104, 28), f.label, manager, container=self.panel)
+            self.sliders.add(f.name, pygame.Rect(108, y + 2, w - 178, 26), 1.0, manager, self.panel)
+            entry = UITextEntryLine(pygame.Rect(w - 66, y, 76, 28), manager, container=self.panel)
+            self.entries[f.name] = entry
+            y += 31
         self.apply_button = UIButton(
             pygame.Rect(10, y + 4, w, 30), _label("apply_params"), manager, container=self.panel
         )
@@ -114,6 +123,7 @@ class Panel:
         for f in PARAM_FIELDS:
             value = getattr(params, f.name)
             self.entries[f.name].set_text(str(value) if f.integer else f"{value:.6g}")
+        self.sliders.show({f.name: getattr(params, f.name) for f in PARAM_FIELDS})
         if self.reading_menu.selected_option[0] != params.reading:
             rect = self.reading_menu.relative_rect
             container = self.reading_menu.ui_container
@@ -153,7 +163,7 @@ class Panel:
         A file from outside ``assets/scenes/`` is shown as an extra first entry
         (picking it again does nothing; the app ignores unknown names).
         """
-        options = list(self.scene_names)
+        options = [f"{RECENT_PREFIX}{p}" for p in self.recent] + list(self.scene_names)
         if name not in options:
             name = f"(file) {name}"
             options.insert(0, name)
@@ -163,6 +173,13 @@ class Panel:
         container = self.scene_menu.ui_container
         self.scene_menu.kill()
         self.scene_menu = UIDropDownMenu(options, name, rect, self.manager, container=container)
+
+    def set_recent(self, recent: list[str]) -> None:
+        """List ``recent`` files (full paths) first in the scene picker."""
+        self.recent = list(recent)
+        shown = self.scene_menu.selected_option[0]
+        self.scene_menu.selected_option = ("", "")  # force select_scene to rebuild the menu
+        self.select_scene(shown.removeprefix("(file) "))
 
     def focused_entry(self) -> bool:
         """True while a text entry has the keyboard (keys then go to it, not to the app)."""

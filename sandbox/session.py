@@ -56,7 +56,8 @@ class Entry:
     steps: int
     reason: str
     roles: np.ndarray
-    path_um: np.ndarray
+    paths_um: tuple[np.ndarray, ...]
+    """Every stress point's path (um), its start first, in the push's stress order."""
 
 
 @dataclass
@@ -206,9 +207,8 @@ class Session:
 
     def _record(self, spec: PushSpec, before: Snapshot, run: PushRun) -> None:
         roles, _ = run.roles_now()
-        start = before.positions[run.stress[0]]
-        path = np.array([start, *spec.stress[0].path_um], dtype=np.float64)
-        self.history.append(Entry(spec, before, run.steps, run.reason or "running", roles, path))
+        paths = _stress_paths(spec, before, run)
+        self.history.append(Entry(spec, before, run.steps, run.reason or "running", roles, paths))
 
     def record_run(self, spec: PushSpec, before: Snapshot, run: PushRun) -> None:
         """Record a push of the redo stack that the caller stepped to its end.
@@ -339,14 +339,15 @@ class Session:
             return self.history[-1].roles
         return np.full(len(self.state.positions), PASSIVE, dtype=np.int8)
 
-    def current_path(self) -> np.ndarray | None:
-        """The path (um) of the push in progress or the last push, start first."""
+    def current_paths(self) -> list[np.ndarray]:
+        """The paths (um, start first) of every stress point of the push in progress, else of
+        the last push; empty before the first."""
         if self.drag is not None:
             start = self.drag.before.positions[self.drag.run.stress[0]]
-            return np.array([start, *self.drag.waypoints], dtype=np.float64)
+            return [np.array([start, *self.drag.waypoints], dtype=np.float64)]
         if self.history:
-            return self.history[-1].path_um
-        return None
+            return list(self.history[-1].paths_um)
+        return []
 
     def ghosts(self) -> list[np.ndarray]:
         """The shapes before each push (and before the one in progress), um."""
@@ -372,3 +373,11 @@ class Session:
         if self.drag is not None:
             return self.drag.run.steps
         return self.history[-1].steps if self.history else 0
+
+
+def _stress_paths(spec: PushSpec, before: Snapshot, run: PushRun) -> tuple[np.ndarray, ...]:
+    """Every stress point's path (um) of a push, from where the point was when it started."""
+    return tuple(
+        np.array([before.positions[k], *stress.path_um], dtype=np.float64)
+        for k, stress in zip(run.stress, spec.stress)
+    )

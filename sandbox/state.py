@@ -24,10 +24,12 @@ from sim_core.scene import Scene
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
+from .recorder import Recorder
+from .ruler import Ruler
 from .session import Session
 from .target import TargetDistance
 
-STATUS_HEIGHT = 44
+STATUS_HEIGHT = 64
 """Height (px) of the status bar under the view."""
 MAX_STEPS_PER_FRAME = 200
 
@@ -77,6 +79,15 @@ class AppState:
         self.last_save: Path | None = None
         self.planner: PlanJob | None = None
         self.playback: Playback | None = None
+        # The inspecting tools (sandbox.tool_actions): ruler, recording, a robot being drawn.
+        self.ruler: Ruler | None = None
+        self.ruler_dragging = False
+        self.recorder: Recorder | None = None
+        self.recorded_steps = 0
+        self.last_recording: Path | None = None
+        self.drawing: list[tuple[float, float]] | None = None
+        self.mouse_held = False
+        """The left button is down (a slider being dragged applies on release)."""
 
     def view_size(self) -> tuple[int, int]:
         """The view's size (px): the window without the panel (if shown) and the status bar."""

@@ -23,6 +23,8 @@ from sim_core.scene import Scene, load_scene, save_scene
 
 from . import files
 from .dialogs import Dialogs
+from .file_dialogs import FileDialogs, read_recent, remember
+from .panel import RECENT_PREFIX
 from .plan_control import PlanController
 from .session import Session
 from .state import AppState
@@ -55,6 +57,9 @@ class Storage:
         self.plans = plans
         self.render = render
         self.scene_paths = scenes
+        self.file_dialogs = FileDialogs(state, self.picked)
+        self.state_file = state.options.state_file or files.default_state_file()
+        state.panel.set_recent(read_recent(self.state_file))
 
     # ------------------------------------------------------------ scenes
     def open_scene(self, path: Path, *, save_path: Path | None = None, startup: bool = False) -> None:
@@ -102,8 +107,28 @@ class Storage:
             st.targets = None
             st.message = f"target not shown for {path.name}: {err}"
 
+    def picked(self, kind: str, path: Path) -> None:
+        """The file dialog chose ``path``: open it, or save the session there (save as)."""
+        st = self.state
+        if kind == "open":
+            self.open_scene(path)
+            if st.scene_path != path:
+                return  # not opened (the status line says why)
+        else:
+            st.save_path = path
+            st.recovery = files.recovery_path(path)
+            if self.save() is None:
+                return
+        st.panel.set_recent(remember(self.state_file, path))
+
     def open_named(self, name: str) -> None:
-        """The scene picker chose ``name``: open ``assets/scenes/NAME.json`` unless it is open."""
+        """The scene picker chose ``name``: open ``assets/scenes/NAME.json`` (or a recent file)
+        unless it is open."""
+        if name.startswith(RECENT_PREFIX):
+            path = Path(name.removeprefix(RECENT_PREFIX))
+            if path != self.state.scene_path:
+                self.open_scene(path)
+            return
         path = SCENES_DIR / f"{name}.json"
         if name in self.state.panel.scene_names and path != self.state.scene_path:
             self.open_scene(path)

@@ -228,8 +228,11 @@ def test_screenshot_is_written_not_blank_and_scaled(tmp_path: Path) -> None:
     pixels = pygame.surfarray.array3d(img).reshape(-1, 3)
     colours = {tuple(c) for c in pixels[:: max(1, len(pixels) // 20000)]}
     assert len(colours) > 10
-    # The robot's passive blue is in the picture.
-    assert (np.abs(pixels.astype(int) - (40, 110, 200)).sum(axis=1) < 30).sum() > 50
+    # The robot's passive colour (draw.palette) is in the picture.
+    from draw.palette import ROLE_COLOURS
+    from sim_core.roles import PASSIVE
+
+    assert (np.abs(pixels.astype(int) - ROLE_COLOURS[PASSIVE]).sum(axis=1) < 30).sum() > 50
 
 
 def test_help_overlay_lists_every_control_and_opens_on_first_start(tmp_path: Path) -> None:
@@ -256,7 +259,8 @@ def test_every_bound_key_dispatches_its_own_action() -> None:
             assert controls.action_for_key(k.code, k.mods) == control.action
             seen.add((k.code, k.mods))
     assert len(seen) == sum(len(c.keys) for c in controls.CONTROLS)  # no chord bound twice
-    assert controls.action_for_key(pygame.K_z, 0) == "zoom_in"
+    assert controls.action_for_key(pygame.K_z, 0) is None  # zoom moved off Z: Ctrl+Z is undo
+    assert controls.action_for_key(pygame.K_PAGEUP, 0) == "zoom_in"
     assert controls.action_for_key(pygame.K_z, pygame.KMOD_LCTRL) == "undo"
     assert controls.action_for_key(pygame.K_q, 0) is None
 
@@ -351,14 +355,14 @@ def test_target_is_drawn_with_a_live_shape_distance(tmp_path: Path) -> None:
     app = make_app(tmp_path, scene=SCENES / "fig4b-U.json", target="U")
     assert app.targets is not None and app.render_frame().target is not None
     before = app.targets.distance(app.session.state)
-    assert f"{before.mean_um:.2f} um" in app.status_lines()[1]
+    assert f"{before.mean_um:.2f} µm" in app.status_lines()[1]
     n = len(app.session.state.positions)
     x, y = point_px(app, n // 2)
     drag(app, (x, y), [(x, y + 60)])
     settle(app)
     after = app.targets.distance(app.session.state)
     assert after.mean_um != before.mean_um
-    assert f"{after.mean_um:.2f} um" in app.status_lines()[1]
+    assert f"{after.mean_um:.2f} µm" in app.status_lines()[1]
     key(app, pygame.K_k)
     assert app.render_frame().target is None
 

@@ -27,7 +27,7 @@ from tests.test_sandbox import click, key, make_app
 U_SCENE = SCENES / "fig4b-U.json"
 EVALUATIONS = 12
 PROGRESS = re.compile(r"Planning\.\.\. (\d+)/(\d+) model runs, best (\d+\.\d+) um")
-HUD_DISTANCE = re.compile(r"target: mean (\d+\.\d+) um \((\d+\.\d+) %\), max (\d+\.\d+) um")
+HUD_DISTANCE = re.compile(r"target: mean (\d+\.\d+) µm \((\d+\.\d+) %\), max (\d+\.\d+) µm")
 
 
 def plan_frames(app: SandboxApp, timeout_s: float = 60.0) -> list[str]:

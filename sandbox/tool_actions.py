@@ -1,0 +1,119 @@
+"""The handlers of the inspecting tools' rows of :data:`sandbox.controls.TABLE`.
+
+A mixin of :class:`sandbox.actions.Actions` (so every handler a row names is
+a method of ``Actions``): the ruler, recording the window, drawing a new
+robot, and opening or saving files through a file dialog.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+from dataclasses import replace
+from typing import TYPE_CHECKING
+
+from sim_core.errors import InputError
+from sim_core.scene import RobotSpec, scene_from_dict
+
+from .recorder import Recorder
+from .session import Session
+
+if TYPE_CHECKING:
+    from .state import AppState
+    from .storage import Storage
+
+
+class ToolActions:
+    """Handlers for the ruler, the recorder, robot drawing and the file dialogs."""
+
+    state: AppState
+    storage: Storage
+
+    # ------------------------------------------------------------ ruler
+    def clear_ruler(self) -> None:
+        self.state.ruler = None
+        self.state.ruler_dragging = False
+
+    # ------------------------------------------------------------ recording
+    def toggle_recording(self) -> None:
+        """Start recording the window (MP4, or GIF with ``--record-format gif``), or stop."""
+        st = self.state
+        if st.recorder is not None:
+            frames = st.recorder.close()
+            seconds = frames * st.session.params.dt_s
+            st.message = f"recorded {frames} frame(s) ({seconds:g} s of model time) to {st.recorder.path}"
+            st.last_recording = st.recorder.path
+            st.recorder = None
+            return
+        folder = st.options.screenshots
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        path = folder / f"{st.scene_path.stem.removesuffix('.session')}-{stamp}.{st.options.record_format}"
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            st.recorder = Recorder(path, st.session.params.dt_s)
+        except (OSError, ImportError, RuntimeError, ValueError) as err:
+            st.message = f"cannot record to {path}: {err}"
+            return
+        st.recorder.add(st.screen)  # the window as recording starts
+        st.recorded_steps = model_steps(st)
+        st.message = f"recording to {path} (V stops)"
+
+    # ------------------------------------------------------------ files
+    def open_file(self) -> None:
+        """Ctrl+O: a file dialog for any scene or session file."""
+        self.storage.file_dialogs.ask("open")
+
+    def save_as(self) -> None:
+        """Ctrl+Shift+S: a file dialog for where to save the session."""
+        self.storage.file_dialogs.ask("save_as")
+
+    # ------------------------------------------------------------ drawing a robot
+    def draw_robot(self) -> None:
+        """Start (or cancel) drawing a new robot: clicks add vertices, Enter finishes."""
+        st = self.state
+        if st.drawing is not None:
+            st.drawing = None
+            st.message = "drawing cancelled"
+            return
+        st.drawing = []
+        st.message = "drawing a robot: click its polyline, Enter finishes, N cancels"
+
+    def finish_robot(self) -> bool:
+        """Add the drawn polyline as a robot, resampled at the rest length; False if not drawing."""
+        st = self.state
+        points, st.drawing = st.drawing, None
+        if points is None:
+            return False
+        s = st.session
+        name = _new_name([r.name for r in s.scene.robots])
+        robot = RobotSpec(name=name, polyline_um=tuple((float(x), float(y)) for x, y in points))
+        recorded = s.recorded_scene()
+        scene = replace(recorded, robots=(*recorded.robots, robot))
+        try:  # the scene file's own checks: at least two points, long enough, finite
+            scene = scene_from_dict(scene.to_dict(), "drawn robot")
+        except InputError as err:
+            st.message = f"robot not added: {err}"
+            return True
+        st.session = Session(
+            scene, engine=st.options.engine, apply_pushes=True, on_push=self.storage.write_recovery
+        )
+        count = st.session.state.robot(name).count
+        spacing = f"{s.params.rest_length_um:g} \u00b5m"
+        st.message = f"added robot {name!r}: {count} points {spacing} apart (Ctrl+S saves)"
+        return True
+
+
+def model_steps(state: AppState) -> int:
+    """Time steps the model has taken in the session so far (pushes recorded, in progress, playing)."""
+    s = state.session
+    total = sum(e.steps for e in s.history) + (s.drag.run.steps if s.drag is not None else 0)
+    play = state.playback
+    if play is not None and play.run is not None:
+        total += play.run.steps
+    return total
+
+
+def _new_name(taken: list[str]) -> str:
+    k = 1
+    while f"drawn-{k}" in taken:
+        k += 1
+    return f"drawn-{k}"
