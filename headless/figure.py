@@ -167,7 +167,7 @@ def _size_for(points: np.ndarray, exaggeration: float) -> tuple[float, float]:
     """A figure size (in) whose plot area has about the data's aspect (legend below)."""
     span = np.ptp(points, axis=0) + 2 * _pads(np.ptp(points, axis=0), MARGIN)
     aspect = float(span[1] * exaggeration / max(span[0], 1e-9))
-    return (7.0, float(np.clip(6.0 * aspect + 2.2, 3.2, 8.0)))
+    return (7.0, float(np.clip(5.6 * aspect + 2.4, 2.6, 8.0)))
 
 
 def _roles_of_last_push(ax: Axes, result: SceneResult) -> None:

@@ -4,12 +4,16 @@ Built as :class:`matplotlib.figure.Figure` objects (no pyplot, no GUI
 backend), in the look of :mod:`headless.figure`, whose helpers they reuse.
 ``python -m headless.shape_figures DIR`` plans the letters P, K and U
 (``assets/targets``) for the paper's Fig. 4B scenes and writes DIR/pku.png
-and DIR/pku.svg (the README's image).
+and DIR/pku.svg, and the README's report figures (DIR/figure.png,
+DIR/sweep-summary.png: :mod:`headless.readme_figures`).
 """
 
 from __future__ import annotations
 
+import os
 import sys
+
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # run as a script: no banner on stdout
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -158,6 +162,9 @@ def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
             ax, result.scene, targets, plan_starts(result.scene), result.final_points, title, legend=False
         )
     handles, labels = axes[0].get_legend_handles_labels()
+    # One panel's driven points stand for all: each panel colours its own points.
+    driven = "driven point: path and end (a colour each)"
+    labels = [driven if t.startswith("driven point") else t for t in labels]
     fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8)
     fig.suptitle("Letters PKU: planned pushes and predicted shapes (follow reading)", fontsize=11)
     return save_figure(fig, Path(out_dir) / "pku", formats=("png", "svg"))
@@ -171,8 +178,10 @@ def main(argv: Sequence[str]) -> int:
     except OSError as err:
         print(f"error: {out}: cannot make the folder: {err.strerror or err}", file=sys.stderr)
         return 2
+    from .readme_figures import readme_figures
+
     try:
-        print(", ".join(pku_figure(str(out))))
+        print(", ".join([*pku_figure(str(out)), *readme_figures(out)]))
     except OSError as err:
         print(f"error: {out}: cannot write the figures: {err.strerror or err}", file=sys.stderr)
         return 2

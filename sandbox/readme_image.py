@@ -3,8 +3,9 @@
     SDL_VIDEODRIVER=dummy python -m sandbox.readme_image [OUT.png]
 
 It opens the Fig. 2A scene, drags the free end up and to the left with
-posted mouse events, lets the chain settle and saves the whole window (view,
-status line and panel).
+posted mouse events, lets the chain settle, lays a ruler from the first point
+to the stress point, hovers a point and saves the whole window (view, status
+lines and panel).
 """
 
 from __future__ import annotations
@@ -59,7 +60,14 @@ def make(out: Path) -> Path:
         post(pygame.MOUSEBUTTONUP, pos=(x - 180, y - 240), button=1)
         for _ in range(60):
             app.frame()
-        post(pygame.MOUSEMOTION, pos=px(n // 3), rel=(0, 0), buttons=(0, 0, 0))  # hover highlight
+        # A ruler from the first point to the stress point (Ctrl+drag), then a hovered point.
+        a, b = px(0), px(n - 1)
+        post(pygame.MOUSEBUTTONDOWN, pos=a, button=1, mod=pygame.KMOD_CTRL)
+        app.frame()
+        post(pygame.MOUSEMOTION, pos=b, rel=(b[0] - a[0], b[1] - a[1]), buttons=(1, 0, 0))
+        post(pygame.MOUSEBUTTONUP, pos=b, button=1, mod=pygame.KMOD_CTRL)
+        app.frame()
+        post(pygame.MOUSEMOTION, pos=px(n - 6), rel=(0, 0), buttons=(0, 0, 0))  # hover readout
         app.frame()
         out.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_with(out, lambda tmp_name: pygame.image.save(app.screen, tmp_name))
