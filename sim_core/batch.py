@@ -109,6 +109,24 @@ def _pool_context() -> multiprocessing.context.BaseContext:
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
+def _ignore_interrupt() -> None:
+    """In a worker: Ctrl+C is the parent's to handle (it ends the workers), not a traceback each."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_now(pool: ProcessPoolExecutor) -> None:
+    """Ctrl+C: drop the chunks not started and end the busy workers at once (leaving the pool
+    would otherwise wait for every queued chunk, tens of seconds on a large sweep)."""
+    workers = list((getattr(pool, "_processes", None) or {}).values())  # no public handle on them
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in workers:
+        p.terminate()
+    for p in workers:
+        p.join(timeout=1.0)
+
+
 def run_variants(
     scenes: Sequence[Scene],
     *,
@@ -151,12 +169,17 @@ def run_variants(
             engines.warm_up()
         size = max(1, math.ceil(total / (workers * CHUNKS_PER_WORKER)))
         chunks = [indexed[i : i + size] for i in range(0, total, size)]
-        with ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=_pool_context()) as pool:
+        pool_args = {"max_workers": min(workers, len(chunks)), "mp_context": _pool_context()}
+        with ProcessPoolExecutor(**pool_args, initializer=_ignore_interrupt) as pool:
             pending: set[Future[Any]] = {pool.submit(_run_chunk, c, engine) for c in chunks}
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in finished:
-                    collect(f.result())
+            try:
+                while pending:
+                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in finished:
+                        collect(f.result())
+            except KeyboardInterrupt:
+                _stop_now(pool)
+                raise
     if errors:
         first = min(errors)
         raise errors[first]
