@@ -102,7 +102,8 @@ def test_replay_fig2a_writes_results_pngs_and_figure(tmp_path):
     got = check_matches_sim_core(out, SCENES / "fig2a.json")
     assert got["pushes"][0]["reason"] == "within_threshold"
     expected = ["result.json", "final.csv", "push-01.csv", "push-01.png", "final.png"]
-    assert sorted(tree(out)) == sorted([*expected, "figure.png", "figure.svg", "figure.pdf"])
+    figures = ["figure.png", "figure.svg", "figure.pdf", "profile.png", "profile.svg", "profile.pdf"]
+    assert sorted(tree(out)) == sorted([*expected, *figures])
     for name in ("push-01.png", "final.png"):
         check_png(out / name)
     figure = pygame.image.load(str(out / "figure.png"))
