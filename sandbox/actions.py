@@ -55,8 +55,6 @@ class Actions(ToolActions):
 
     def run(self) -> None:
         st = self.state
-        if self.finish_robot():  # Enter while drawing a robot finishes it
-            return
         if st.session.running and st.dragging:
             st.message = "release the mouse first: the drag is still feeding the path"
         else:
@@ -106,9 +104,7 @@ class Actions(ToolActions):
 
     def quit(self) -> None:
         st = self.state
-        if st.drawing is not None:  # Esc while drawing a robot cancels the drawing
-            self.draw_robot()
-        elif st.planner is not None:
+        if st.planner is not None:
             st.planner.cancel()
             st.message = "cancelling the plan..."
         else:
@@ -194,11 +190,19 @@ class Actions(ToolActions):
     def toggle_ghosts(self) -> None:
         self.state.show_ghosts = not self.state.show_ghosts
 
+    def toggle_rod(self) -> None:
+        self.state.message = self.state.rod_ghost.toggle()
+
     def toggle_target(self) -> None:
         st = self.state
         st.show_target = not st.show_target
         if st.targets is None:
             st.message = "no target: start with --target CSV (or a name from assets/targets/)"
+
+    def image_tool(self, which: float) -> None:
+        """The background, calibration and hand-trace keys (``sandbox.image_tools.ACTIONS``, by number)."""
+        if self.state.image_tools is not None:
+            self.state.image_tools.do(int(which))
 
     def toggle_ui(self) -> None:
         st = self.state

@@ -200,15 +200,6 @@ TABLE: tuple[Control, ...] = (
         "ruler", "measure a distance (\u00b5m) and an angle; it stays until Backspace", mouse="Ctrl+left-drag"
     ),
     Control("clear_ruler", "remove the ruler", (Key(K.K_BACKSPACE),), handler="clear_ruler"),
-    Control(
-        "draw_robot",
-        "draw a new robot: click its polyline, Enter finishes (resampled at the rest length), "
-        "N or Esc cancels",
-        (Key(K.K_n),),
-        handler="draw_robot",
-        button="Draw robot",
-        blocked_while_planning=True,
-    ),
     Control("frame", "frame the whole scene", (Key(K.K_HOME), Key(K.K_f)), handler="frame", button="Frame"),
     Control("zoom_in", "zoom in at the view's centre", (Key(K.K_PAGEUP),), handler="zoom", args=(1.25,)),
     Control("zoom_out", "zoom out at the view's centre", (Key(K.K_PAGEDOWN),), handler="zoom", args=(0.8,)),
@@ -237,12 +228,50 @@ TABLE: tuple[Control, ...] = (
         handler="toggle_target",
     ),
     Control(
+        "toggle_rod",
+        "show or hide the rod reference (elastic rod with friction) as a teal ghost; off at start",
+        (Key(K.K_m),),
+        handler="toggle_rod",
+    ),
+    Control(
         "plan",
         "plan pushes from the initial state to the target (with --target), then play them back; "
         "again: cancel",
         (Key(K.K_l),),
         handler="plan",
         button="Plan to target",
+    ),
+    Control(
+        "toggle_background",
+        "show or hide the background image (with --background)",
+        (Key(K.K_b),),
+        handler="image_tool",
+        args=(0,),
+    ),
+    Control(
+        "background_fainter", "background image fainter", (Key(K.K_COMMA),), handler="image_tool", args=(1,)
+    ),
+    Control(
+        "background_stronger",
+        "background image stronger",
+        (Key(K.K_PERIOD),),
+        handler="image_tool",
+        args=(2,),
+    ),
+    Control(
+        "calibrate",
+        "calibrate: click the scale bar's ends, type its length in um, Enter",
+        (Key(K.K_c),),
+        handler="image_tool",
+        args=(3,),
+    ),
+    Control(
+        "trace_by_hand",
+        "add a robot: click along the filament, Enter adds it",
+        (Key(K.K_a),),
+        handler="image_tool",
+        args=(4,),
+        button="Draw robot",
     ),
     Control("toggle_ui", "show or hide the panel", (Key(K.K_TAB),), handler="toggle_ui"),
     Control(

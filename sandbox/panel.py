@@ -26,7 +26,7 @@ BUTTON_ROWS: tuple[tuple[str, ...], ...] = (
     ("undo", "redo", "reset"),
     ("save", "screenshot", "help"),
     ("toggle_path", "toggle_ghosts", "frame"),
-    ("record", "draw_robot"),
+    ("record", "trace_by_hand"),
     ("open_file", "save_as"),
     ("plan",),
 )

@@ -21,10 +21,12 @@ from pygame_gui.windows import UIConfirmationDialog
 from draw.view import View
 from sim_core.scene import Scene
 
+from .image_tools import ImageTools
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
 from .recorder import Recorder
+from .rod_ghost import RodGhost
 from .ruler import Ruler
 from .session import Session
 from .target import TargetDistance
@@ -62,6 +64,7 @@ class AppState:
         self.show_path = True
         self.show_ghosts = True
         self.show_target = True
+        self.rod_ghost = RodGhost()
         self.targets: TargetDistance | None = None
         self.hover: int | None = None
         self.dragging = False
@@ -79,15 +82,15 @@ class AppState:
         self.last_save: Path | None = None
         self.planner: PlanJob | None = None
         self.playback: Playback | None = None
-        # The inspecting tools (sandbox.tool_actions): ruler, recording, a robot being drawn.
+        # The inspecting tools (sandbox.tool_actions): the ruler, recording the window.
         self.ruler: Ruler | None = None
         self.ruler_dragging = False
         self.recorder: Recorder | None = None
         self.recorded_steps = 0
         self.last_recording: Path | None = None
-        self.drawing: list[tuple[float, float]] | None = None
         self.mouse_held = False
         """The left button is down (a slider being dragged applies on release)."""
+        self.image_tools: ImageTools | None = None  # set with each scene (sandbox.storage)
 
     def view_size(self) -> tuple[int, int]:
         """The view's size (px): the window without the panel (if shown) and the status bar."""

@@ -24,6 +24,7 @@ from sim_core.scene import Scene, load_scene, save_scene
 from . import files
 from .dialogs import Dialogs
 from .file_dialogs import FileDialogs, read_recent, remember
+from .image_tools import ImageTools
 from .panel import RECENT_PREFIX
 from .plan_control import PlanController
 from .session import Session
@@ -81,7 +82,11 @@ class Storage:
         st.save_path = save_path or files.default_save_path(path)
         st.recovery = files.recovery_path(st.save_path)
         self._load_target(path, scene, startup)
+        scene = st.rod_ghost.adopt(scene)
         st.session = Session(scene, engine=st.options.engine, on_push=self.write_recovery)
+        st.image_tools = ImageTools.for_scene(
+            st, scene, st.options.background, st.options.um_per_px, self.save, self.write_recovery
+        )
         st.dragging = False
         st.hover = None
         st.running_to_end = False

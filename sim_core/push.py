@@ -36,13 +36,14 @@ import numpy as np
 from .chain import ChainState
 from .engines import get_engine, get_net_engine
 from .net import build_net_plan
-from .params import ModelParams
+from .params import ROD_READING, ModelParams
 from .path import StressPath
 from .relax import RelaxFn, build_plan
 from .roles import ROLE_NAMES, classify
 
-STOP_REASONS = ("within_threshold", "fixed_point", "step_limit", "diverged")
-STATIONARY_REASONS = ("within_threshold", "fixed_point")
+STOP_REASONS = ("within_threshold", "fixed_point", "step_limit", "diverged", "equilibrium", "not_converged")
+STATIONARY_REASONS = ("within_threshold", "fixed_point", "equilibrium")
+# "equilibrium" and "not_converged" end pushes of the rod reference (sim_core.rod_push).
 
 DIVERGED_UM = 1e12
 """A coordinate beyond this (1000 x the largest accepted input coordinate) means the
@@ -149,6 +150,8 @@ class PushRun:
         for s in stress:
             if state.pinned[s]:
                 raise ValueError(f"stress point {s} is pinned")
+        if params.reading == ROD_READING:
+            raise ValueError("the rod reading runs as sim_core.rod_push.RodPushRun, not PushRun")
         self.state = state
         self.params = params
         self.stress = tuple(int(s) for s in stress)

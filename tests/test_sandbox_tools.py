@@ -131,34 +131,27 @@ def test_save_as_and_open_round_trip_with_recent_files(tmp_path: Path) -> None:
 
 
 def test_a_drawn_robot_is_resampled_and_saved(tmp_path: Path) -> None:
+    # Drawing a robot is issue 13's trace tool (A, or the panel's "Draw robot"): one tool.
     app = make_app(tmp_path)
-    key(app, pygame.K_n)
+    button = next(b for b, action in app.panel.buttons.items() if action == "trace_by_hand")
+    assert button.text == "Draw robot"
+    click(app, button.rect.center, frames=2)
     clicks = [(150, 500), (350, 500), (350, 380)]
     for pos in clicks:
         click(app, pos, frames=1)
-    assert len(app.drawing or []) == 3 and app.session.state.robots[-1].name == "robot"
     key(app, pygame.K_RETURN)
     robot = app.session.state.robots[-1]
-    assert robot.name == "drawn-1" and app.drawing is None
+    assert robot.name == "traced" and len(app.session.state.robots) == 2
     polyline = [app.view.to_um(p) for p in clicks]
     expected, _ = resample_polyline(polyline, app.session.params.rest_length_um)
-    assert np.array_equal(app.session.state.points("drawn-1"), expected)
+    assert np.array_equal(app.session.state.points("traced"), expected)
     gaps = np.hypot(*np.diff(expected, axis=0).T)
     # Points a rest length apart along the arc: every chord is one, but across the corner and
     # the remainder at the far end.
     assert np.isclose(gaps, app.session.params.rest_length_um).sum() >= len(gaps) - 2
     saved = app.save()
     assert saved is not None
-    names = [r.name for r in load_scene(saved).robots]
-    assert names == ["robot", "drawn-1"]
-
-
-def test_drawing_is_cancelled_by_escape_without_quitting(tmp_path: Path) -> None:
-    app = make_app(tmp_path)
-    key(app, pygame.K_n)
-    click(app, (150, 500), frames=1)
-    key(app, pygame.K_ESCAPE)
-    assert app.drawing is None and app.alive and len(app.session.state.robots) == 1
+    assert [r.name for r in load_scene(saved).robots] == ["robot", "traced"]
 
 
 def _count_frames(path: Path) -> int:
