@@ -120,11 +120,19 @@ def _stop_now(pool: ProcessPoolExecutor) -> None:
     """Ctrl+C: drop the chunks not started and end the busy workers at once (leaving the pool
     would otherwise wait for every queued chunk, tens of seconds on a large sweep)."""
     workers = list((getattr(pool, "_processes", None) or {}).values())  # no public handle on them
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for p in workers:
         p.terminate()
     for p in workers:
         p.join(timeout=1.0)
+    # The pool's manager thread now sees its workers gone and ends; wait for it, then forget
+    # its wake-up pipe: at exit, CPython 3.11 would write to that closed pipe and print a
+    # traceback ("Bad file descriptor") after the one-line "interrupted".
+    pool.shutdown(wait=True)
+    from concurrent.futures import process as futures_process
+
+    getattr(futures_process, "_threads_wakeups", {}).pop(manager, None)
 
 
 def run_variants(
