@@ -17,6 +17,7 @@ import threading
 # pygame's banner on stdout would mix into every command's output.
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
+from draw.screen import has_screen
 from sim_core.assets import DEFAULT_SCENE
 from sim_core.version import VERSION
 
@@ -33,15 +34,6 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "synth": ("headless.synth_cli", "film a scene's run as a generated microscope video (test data)"),
     "compare": ("headless.compare_cli", "draw a scene's prediction over its video; distance per frame"),
 }
-
-
-def has_screen() -> bool:
-    """True if a window can be opened here (not under the SDL dummy driver)."""
-    if os.environ.get("SDL_VIDEODRIVER", "") in ("dummy", "offscreen"):
-        return False
-    if sys.platform in ("win32", "darwin"):
-        return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def build_parser(prog: str = "main.py") -> argparse.ArgumentParser:

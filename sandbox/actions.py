@@ -16,12 +16,14 @@ from .dialogs import Dialogs
 from .plan_control import PlanController
 from .state import MAX_STEPS_PER_FRAME, AppState
 from .storage import Storage
+from .tool_actions import ToolActions
 
 PLANNING_REFUSAL = "planning: wait for the plan, or press Esc (or L) to cancel it"
 
 
-class Actions:
-    """Carries out the actions of the table on one :class:`AppState`."""
+class Actions(ToolActions):
+    """Carries out the actions of the table on one :class:`AppState` (the inspecting tools'
+    handlers are those of :class:`sandbox.tool_actions.ToolActions`)."""
 
     def __init__(self, state: AppState, dialogs: Dialogs, plans: PlanController, storage: Storage) -> None:
         self.state = state

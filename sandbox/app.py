@@ -34,8 +34,10 @@ from .hud import Hud
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .plan_control import PlanController
+from .recorder import draw_indicator
 from .state import AppState
 from .storage import Storage, scene_paths
+from .tool_actions import model_steps
 
 __all__ = ["AppOptions", "SandboxApp"]
 
@@ -109,8 +111,12 @@ class SandboxApp(AppState):
             files.write_state(state_file, {**prefs, "help_seen": True})
 
     # ------------------------------------------------------------ the loop
-    def run(self, frames: int | None = None) -> int:
-        """The real window loop until quit (or ``frames`` frames); returns the exit status."""
+    def run(self, frames: int | None = None, shot: Path | None = None, save: bool = False) -> int:
+        """The real window loop until quit (or ``frames`` frames); returns the exit status.
+
+        At the end, ``shot`` gets a PNG of the window's last frame and ``save``
+        writes the session (to ``--save``); a file that cannot be written is exit 2.
+        """
         clock = pygame.time.Clock()
         dt = 1 / 60
         while self.alive and (frames is None or frames > 0):
@@ -118,8 +124,19 @@ class SandboxApp(AppState):
             dt = clock.tick(60) / 1000.0
             frames = None if frames is None else frames - 1
         self.plans.drop()
+        if self.recorder is not None:  # quitting while recording keeps the video
+            self.actions.toggle_recording()
+        status = 0
+        if save and self.storage.save() is None:
+            status = 2
+        if shot is not None and self.storage.window_shot(shot) is None:
+            status = 2
+        if status:
+            import sys
+
+            print(f"error: {self.message}", file=sys.stderr)
         pygame.quit()
-        return 0
+        return status
 
     def frame(self, dt_s: float = 1 / 60) -> bool:
         """One frame: handle queued events, take this frame's time steps, draw. False once quit."""
@@ -134,6 +151,11 @@ class SandboxApp(AppState):
         self.rod_ghost.update(self.session)
         self.manager.update(dt_s)
         self.hud.draw()
+        if self.recorder is not None:  # captured before the indicator: it is not in the video
+            steps = model_steps(self)
+            self.recorder.add(self.screen, max(0, steps - self.recorded_steps))
+            self.recorded_steps = steps
+            draw_indicator(self.screen, self.recorder, self.session.params.dt_s)
         pygame.display.flip()
         if self.planner is not None:
             # Hand the planner's thread the interpreter for a moment each frame: frames

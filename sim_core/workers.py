@@ -63,7 +63,16 @@ def stop_pool(pool: ProcessPoolExecutor) -> None:
     for proc in processes:
         with contextlib.suppress(Exception):
             proc.kill()
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in processes:
         with contextlib.suppress(Exception):
             proc.join(1.0)
+    # The pool's manager thread sees its workers gone and ends; wait for it, then forget its
+    # wake-up pipe: at exit CPython 3.11 would write to that closed pipe and print a traceback
+    # ("Bad file descriptor") after the one-line "interrupted".
+    with contextlib.suppress(Exception):
+        pool.shutdown(wait=True)
+        from concurrent.futures import process as futures_process
+
+        getattr(futures_process, "_threads_wakeups", {}).pop(manager, None)
