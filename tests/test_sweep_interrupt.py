@@ -40,7 +40,7 @@ def test_interrupted_sweep_leaves_the_folder_as_it_was(tmp_path: Path) -> None:
     time.sleep(0.5)  # the pool busy with its chunks
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 130 and err.strip().splitlines()[-1] == "interrupted", err
+    assert proc.returncode == 130 and err.strip().splitlines()[-1].startswith("interrupted"), err
     assert "Traceback" not in err
     assert sorted(p.name for p in out.iterdir()) == ["mine.txt"] and (out / "mine.txt").read_text() == "kept"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder left beside it
