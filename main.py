@@ -39,7 +39,13 @@ def has_screen() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The command-line parser; with ``only``, just that command's options are loaded.
+
+    Loading a command's options imports its module, and some import heavy
+    libraries; a command run pays only for its own (the others still appear in
+    ``--help`` by their one-line help).
+    """
     parser = argparse.ArgumentParser(
         prog="main.py",
         description="Predict and explore the shape of micro-fabricated continuum robots (units: um).",
@@ -48,6 +54,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.set_defaults(_module=module)
+        if only is not None and name != only:
+            continue
         try:
             importlib.import_module(module).add_arguments(p)
         except ModuleNotFoundError as err:
@@ -67,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             print("No screen found: replaying the Fig. 2A scene headless into out/ instead.")
             argv = ["replay", str(DEFAULT_SCENE), "--out", "out", "--figure"]
-    parser = build_parser()
+    parser = build_parser(only=next((a for a in argv if not a.startswith("-")), None))
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()

@@ -20,6 +20,7 @@ import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from sim_core.engine_choice import KNOWN_ENGINES, choose_engine, estimated_visits
 from sim_core.errors import InputError
 from sim_core.relax import get_engine
 from sim_core.runner import run_scene
@@ -103,12 +104,20 @@ def folder_names(scenes: list[Scene], paths: list[str]) -> list[str]:
 
 
 def check_engine(name: str) -> None:
-    """Raise :class:`InputError` unless ``name`` is a known relaxation engine."""
-    try:
-        get_engine("auto")  # loads the compiled kernel if it can, so it is among the known ones
-        get_engine(name)
-    except ValueError as err:
-        raise InputError("command line", "--engine", f"expected auto or a known engine: {err}") from None
+    """Raise :class:`InputError` unless ``name`` is a known relaxation engine.
+
+    Checked without importing numba (a plain run must not pay for it): only
+    ``compiled`` needs numba, and then it is loaded now, so a missing one fails
+    before anything runs.
+    """
+    if name not in KNOWN_ENGINES:
+        known = ", ".join(KNOWN_ENGINES)
+        raise InputError("command line", "--engine", f"expected one of {known}, got {name!r}")
+    if name == "compiled":
+        try:
+            get_engine(name)
+        except ValueError:
+            raise InputError("command line", "--engine", "compiled needs numba (not installed)") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -155,7 +164,8 @@ def replay_scene(
         done[0] = k + 1
         progress.update(f"{label}: {done[0]}/{n_push} push(es) done", force=True)
 
-    result = run_scene(scene, keep_frames=args.frames, on_frame=on_frame, on_push=on_push, engine=args.engine)
+    engine = choose_engine(args.engine, estimated_visits(scene))
+    result = run_scene(scene, keep_frames=args.frames, on_frame=on_frame, on_push=on_push, engine=engine)
     progress.update(f"{label}: writing files", force=True)
     output.files = write_scene_outputs(folder, result, figure=args.figure, frames=args.frames)
     output.not_converged = not_converged_messages(result)

@@ -127,6 +127,8 @@ class SandboxApp:
     # ------------------------------------------------------------ start-up
     def _warm_kernel(self) -> None:
         """Compile the relaxation kernel if it exists and needs it, saying so on screen."""
+        if self.options.engine == "plain":
+            return  # chosen for a small scene (or by the user): numba is never loaded
         try:
             from sim_core import kernel  # type: ignore[attr-defined]
         except ImportError:

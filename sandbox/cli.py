@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from sim_core.errors import InputError
+from sim_core.scene import Scene
 
 DEFAULT_SCENE = Path(__file__).resolve().parents[1] / "assets" / "scenes" / "fig2a.json"
 
@@ -105,18 +106,31 @@ def _check_screenshots(folder: Path) -> None:
         raise InputError("--screenshots", "", f"expected a folder path, but {str(parent)!r} is a file")
 
 
-def options_from_args(args: argparse.Namespace) -> object:
+LIVE_COMPILED_FROM = 20_000
+"""Point visits per time step (points x sub-steps) from which the sandbox's
+``auto`` engine loads the compiled kernel: below it a plain step takes at most
+about 3 ms (0.15 us per visit), well inside a frame, and the start-up saves
+numba's 0.5 s. A scene opened later in the same session keeps this choice."""
+
+
+def sandbox_engine(name: str, scene: Scene) -> str:
+    """``auto`` -> ``plain`` for a scene small enough to drag live on the plain path."""
+    if name != "auto":
+        return name
+    points = len(scene.initial_state().positions)
+    return "plain" if points * scene.params.substeps < LIVE_COMPILED_FROM else "auto"
+
+
+def options_from_args(args: argparse.Namespace, scene: Scene | None = None) -> object:
     """The :class:`sandbox.app.AppOptions` for parsed arguments (InputError if bad)."""
     from .app import AppOptions
 
     if not 0.25 <= args.scale <= 8:
         raise InputError("--scale", "", f"expected a number from 0.25 to 8, got {args.scale:g}")
-    from sim_core.relax import get_engine
+    from sim_core.engine_choice import KNOWN_ENGINES
 
-    try:
-        get_engine(args.engine)
-    except ValueError as err:
-        raise InputError("--engine", "", str(err)) from None
+    if args.engine not in KNOWN_ENGINES:
+        raise InputError("--engine", "", f"expected one of {', '.join(KNOWN_ENGINES)}, got {args.engine!r}")
     if args.plan_evaluations < 0:
         raise InputError("--plan-evaluations", "", f"expected an integer >= 0, got {args.plan_evaluations}")
     _check_screenshots(args.screenshots)
@@ -127,7 +141,7 @@ def options_from_args(args: argparse.Namespace) -> object:
         save_path=args.save,
         state_file=args.state_file,
         recover=args.recover,
-        engine=args.engine,
+        engine=args.engine if scene is None else sandbox_engine(args.engine, scene),
         target=args.target,
         plan_evaluations=args.plan_evaluations,
     )
@@ -142,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
         from .target import load_target
 
         load_target(args.target, scene)
-    options = options_from_args(args)
+    options = options_from_args(args, scene)
     if args.frames is not None and args.frames < 1:
         raise InputError("--frames", "", f"expected an integer >= 1, got {args.frames}")
     if args.frames is None and os.environ.get("SDL_VIDEODRIVER", "") in ("dummy", "offscreen"):

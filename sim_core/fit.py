@@ -33,7 +33,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize
 
 from .errors import InputError
 from .metrics import ShapeDistance, scene_distance
@@ -189,6 +188,8 @@ def fit(
         raise ValueError(
             f"expected 1 observed shape or one per push ({len(scene.pushes)}), got {len(observed)}"
         )
+    from scipy.optimize import minimize  # heavy (about 0.4 s): imported by the fit only
+
     t0 = time.perf_counter()
     model = _Model(scene, observed, engine)
     before_um, before_per, predicted_before = model.run(scene.params, search=False)

@@ -30,7 +30,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize
 
 from .chain import ChainState
 from .errors import InputError
@@ -384,6 +383,8 @@ def plan(
     guess_name = name0 if len(set(choice)) == 1 else "+".join(choice)
     guess_distance = objective.evaluate(x0)[1]
     if options.evaluations > 0:
+        from scipy.optimize import minimize  # heavy (about 0.4 s): only when refining
+
         bounds = [(lo, hi) for _ in range(len(x0) // 2) for lo, hi in zip(objective.lo, objective.hi)]
         minimize(
             objective,

@@ -415,7 +415,7 @@ def test_compile_message_is_on_screen_before_the_kernel_compiles(
     fake = types.SimpleNamespace(compile_status=lambda: "needs-compile", warm_up=warm_up)
     monkeypatch.setattr(sim_core, "kernel", fake, raising=False)
     monkeypatch.setitem(__import__("sys").modules, "sim_core.kernel", fake)
-    make_app(tmp_path)
+    make_app(tmp_path, engine="auto")  # the plain engine never loads the kernel
     assert len(seen) == 1 and seen[0] > 100
 
 

@@ -1,0 +1,96 @@
+"""A command pays only for what it uses: heavy libraries load only on the paths that need them,
+and ``--engine auto`` picks the plain path for small work (the rule in sim_core.engine_choice)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sim_core.engine_choice import COMPILED_FROM_VISITS, choose_engine, estimated_visits
+from sim_core.scene import load_scene
+from tests.conftest import ROOT, SCENES
+
+HEAVY = (
+    "numba",
+    "scipy",
+    "matplotlib",
+    "pygame_gui",
+    "dask",
+    "distributed",
+    "skimage",
+    "imageio",
+    "tifffile",
+)
+FIG2A = str(SCENES / "fig2a.json")
+
+
+def heavy_modules_after(*argv: str) -> tuple[int, list[str]]:
+    """Run ``main.main(argv)`` in a fresh interpreter; its exit status and the heavy modules it loaded."""
+    code = (
+        "import json, sys\n"
+        f"sys.path.insert(0, {str(ROOT)!r})\n"
+        "import main\n"
+        f"rc = main.main({list(argv)!r})\n"
+        f"print(json.dumps([rc, sorted(m for m in {HEAVY!r} if m in sys.modules)]))\n"
+    )
+    env = dict(os.environ, SDL_VIDEODRIVER="dummy")
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    rc, loaded = json.loads(done.stdout.strip().splitlines()[-1])
+    return rc, loaded
+
+
+def test_small_replay_without_figure_loads_no_heavy_library(tmp_path: Path) -> None:
+    rc, loaded = heavy_modules_after("replay", FIG2A, "--out", str(tmp_path / "out"))
+    assert rc == 0
+    assert loaded == []
+
+
+def test_replay_with_figure_loads_matplotlib_only(tmp_path: Path) -> None:
+    rc, loaded = heavy_modules_after("replay", FIG2A, "--out", str(tmp_path / "out"), "--figure")
+    assert rc == 0
+    assert loaded == ["matplotlib"]
+
+
+def test_compiled_engine_asked_for_loads_numba(tmp_path: Path) -> None:
+    rc, loaded = heavy_modules_after("replay", FIG2A, "--out", str(tmp_path / "out"), "--engine", "compiled")
+    assert rc == 0
+    assert "numba" in loaded
+    assert "matplotlib" not in loaded
+
+
+def test_small_sandbox_frame_loads_neither_numba_nor_scipy(tmp_path: Path) -> None:
+    rc, loaded = heavy_modules_after(
+        "sandbox", FIG2A, "--frames", "1", "--state-file", str(tmp_path / "s.json")
+    )
+    assert rc == 0
+    assert loaded == ["pygame_gui"]
+
+
+def test_estimated_visits_of_fig2a_by_hand() -> None:
+    # 29 points (140 um at 5 um), 10 sub-steps; the stress end walks 50 um at
+    # 25 um/s x 0.1 s = 2.5 um per step: 20 steps, plus one.
+    scene = load_scene(FIG2A)
+    assert estimated_visits(scene) == 29 * 10 * (math.ceil(50 / 2.5) + 1)
+
+
+def test_auto_rule_switches_exactly_at_the_crossover(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("sim_core.engine_choice.kernel_loaded", lambda: False)
+    assert choose_engine("auto", COMPILED_FROM_VISITS - 1) == "plain"
+    assert choose_engine("auto", COMPILED_FROM_VISITS) == "auto"
+    # The user's choice is never overridden.
+    assert choose_engine("compiled", 0) == "compiled"
+    assert choose_engine("plain", 10 * COMPILED_FROM_VISITS) == "plain"
+
+
+def test_auto_keeps_the_kernel_once_it_is_loaded(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("sim_core.engine_choice.kernel_loaded", lambda: True)
+    assert choose_engine("auto", 1) == "auto"
