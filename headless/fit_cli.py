@@ -18,6 +18,8 @@ from typing import Any
 from sim_core.errors import InputError
 from sim_core.metrics import ShapeDistance
 
+from .where_options import add_where_arguments, where_from_args
+
 WHERE = "command line"
 
 EPILOG = """\
@@ -63,6 +65,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--evaluations", type=int, default=120, metavar="N", help="simplex budget per reading (default 120)"
     )
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
+    add_where_arguments(parser)
+
+
+GRID_AND_PROFILE_RUNS = 500
+"""About how many model runs a reading's grids and profiles add to the simplex budget
+(for the engine choice only)."""
 
 
 def _distance(d: ShapeDistance) -> dict[str, float]:
@@ -76,6 +84,8 @@ def _mean_pct(distances: list[ShapeDistance]) -> float:
 def run(args: argparse.Namespace) -> int:
     """Fit, write the files, print a summary; return the exit status."""
     from sim_core.atomic import atomic_write_text
+    from sim_core.engine_choice import choose_engine, estimated_visits
+    from sim_core.executors import Executor
     from sim_core.fit import fit
     from sim_core.params import READINGS
     from sim_core.scene import load_scene, save_scene
@@ -91,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
     if args.evaluations < 0:
         raise InputError(WHERE, "--evaluations", f"expected an integer >= 0, got {args.evaluations}")
     check_engine(args.engine)
+    where = where_from_args(args)
     check_writable_dir(Path(args.out))
     scene = load_scene(args.scene)
     if not scene.pushes:
@@ -106,17 +117,21 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(str(path), "", "file not found")
     observed = [load_targets(path, scene) for path in args.observed]
     readings = (args.reading,) if args.reading else READINGS
+    runs = len(readings) * (args.evaluations + GRID_AND_PROFILE_RUNS)
+    engine = choose_engine(args.engine, estimated_visits(scene) * runs // where.parallel_workers())
     progress = Progress()
     try:
-        result = fit(
-            scene,
-            observed,
-            fit_rest_length=args.fit_rest_length,
-            readings=readings,
-            evaluations=args.evaluations,
-            engine=args.engine,
-            progress=lambda n, v: progress.update(f"fit: model run {n}, last {v:.3f} um"),
-        )
+        with Executor(where) as executor:
+            result = fit(
+                scene,
+                observed,
+                fit_rest_length=args.fit_rest_length,
+                readings=readings,
+                evaluations=args.evaluations,
+                engine=engine,
+                progress=lambda n, v: progress.update(f"fit: model run {n}, last {v:.3f} um"),
+                executor=executor,
+            )
     finally:
         progress.close()
     best = result.best

@@ -2,14 +2,18 @@
 
 Runs the scene once per point of the parameter grid (the product of every
 ``--param``, each ``COUNT`` evenly spaced values from ``START`` to ``STOP``
-inclusive) on all cores (:func:`sim_core.batch.run_variants`) and writes to
-``DIR``:
+inclusive) and writes to ``DIR`` (see :mod:`headless.sweep_study`):
+``results.csv`` (one row per variant: parameters and measures; and
+``results.parquet`` when pyarrow is installed), ``shapes.csv`` (every final
+point; not with ``--no-shapes``), ``sweep.json`` and ``overlay.png`` (one line
+per variant, as the paper's Fig. 2B-D; at most 1,000 evenly spaced variants).
 
-- ``shapes.csv``: the final shape of every variant, one row per point
-  (``variant, <params...>, robot, point, x_um, y_um``);
-- ``sweep.json``: the grid, and per variant its values, steps, stop reasons
-  and final shape;
-- ``overlay.png``: one line per variant, as the paper's Fig. 2B-D.
+Where it runs: local worker processes (``--workers N``, default all usable
+cores), a Dask LocalCluster (``--scheduler local --workers N``) or a Dask
+cluster (``--scheduler tcp://HOST:PORT``, see docs/cluster.md). The files are
+byte-identical whichever is used. Results stream to disk in chunks, so memory
+stays flat up to millions of variants; the folder is replaced only when
+everything is written (Ctrl+C or a lost scheduler leave it as it was).
 
 A progress bar is shown on stderr when it is a terminal.
 """
@@ -17,37 +21,28 @@ A progress bar is shown on stderr when it is a terminal.
 from __future__ import annotations
 
 import argparse
-import itertools
-import json
 import math
 import sys
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TextIO
 
 import numpy as np
 
-from sim_core.atomic import atomic_write_text
-from sim_core.batch import VariantResult, default_workers, param_variants, run_variants
+from sim_core.batch import param_variants
 from sim_core.errors import InputError
 from sim_core.params import PARAM_NAMES
 from sim_core.scene import Scene, load_scene, scene_from_dict
 
+from .sweep_study import Grid, ParamRange, num
+from .where_options import add_where_arguments, where_from_args
+
 INT_PARAMS = ("substeps", "max_steps")
 SWEEPABLE = tuple(n for n in PARAM_NAMES if n != "reading")
-MAX_VARIANTS = 100_000
-"""More variants than this is almost surely a typo in COUNT (and would fill memory)."""
+MAX_VARIANTS = 10_000_000
+"""More variants than this is almost surely a typo in COUNT."""
 MAX_POINTS = 2_000_000
-"""At most this many points in all final shapes together (about 100 MB of CSV)."""
-
-
-@dataclass(frozen=True)
-class ParamRange:
-    """One ``--param``: a model parameter and the values it takes."""
-
-    text: str
-    name: str
-    values: tuple[float | int, ...]
+"""At most this many points in all final shapes together (about 100 MB of CSV);
+beyond it ``--no-shapes`` writes the table and the JSON without the shapes."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -61,10 +56,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         f"NAME is one of {', '.join(SWEEPABLE)}",
     )
     parser.add_argument(
-        "--out", required=True, metavar="DIR", help="folder for shapes.csv, sweep.json, overlay.png"
+        "--out", required=True, metavar="DIR", help="folder for results.csv, shapes.csv, sweep.json, ..."
+    )
+    add_where_arguments(parser)
+    parser.add_argument(
+        "--no-shapes", action="store_true", help="do not write every final point (shapes.csv, JSON final_um)"
     )
     parser.add_argument(
-        "--workers", type=int, default=None, metavar="N", help="worker processes (default: all usable cores)"
+        "--engine", default="auto", metavar="auto|plain|compiled", help="relaxation engine (default auto)"
     )
 
 
@@ -139,14 +138,12 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
                     ) from None
 
 
-def build_grid(ranges: list[ParamRange]) -> list[dict[str, float | int]]:
-    """The product of the ranges, the first ``--param`` varying slowest."""
-    total = math.prod(len(r.values) for r in ranges)
-    if total > MAX_VARIANTS:
-        raise InputError("--param", "", f"the grid has {total} variants; expected at most {MAX_VARIANTS}")
-    return [
-        dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*(r.values for r in ranges))
-    ]
+def build_grid(ranges: list[ParamRange]) -> Grid:
+    """The product of the ranges, the first ``--param`` varying slowest (computed per index)."""
+    grid = Grid(ranges)
+    if len(grid) > MAX_VARIANTS:
+        raise InputError("--param", "", f"the grid has {len(grid)} variants; expected at most {MAX_VARIANTS}")
+    return grid
 
 
 def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
@@ -159,7 +156,7 @@ def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
             "--param",
             "",
             f"{variants} variants of this scene hold {total:,} points in all; expected at most "
-            f"{MAX_POINTS:,} (fewer values, or split the sweep)",
+            f"{MAX_POINTS:,} (fewer values, split the sweep, or --no-shapes)",
         )
 
 
@@ -191,93 +188,56 @@ class ProgressBar:
             self.stream.flush()
 
 
-def _num(v: float | int) -> str:
-    return repr(v) if isinstance(v, float) else str(v)
-
-
-def shapes_csv(grid: list[dict[str, float | int]], results: list[VariantResult]) -> str:
-    """One row per point of every variant's final shape."""
-    names = list(grid[0]) if grid else []
-    lines = [",".join(["variant", *names, "robot", "point", "x_um", "y_um"])]
-    for g, res in zip(grid, results):
-        head = [str(res.index), *(_num(g[n]) for n in names)]
-        for robot, pts in res.final.items():
-            for i, (x, y) in enumerate(pts.tolist()):
-                lines.append(",".join([*head, _csv_cell(robot), str(i), repr(x), repr(y)]))
-    return "\n".join(lines) + "\n"
-
-
-def _csv_cell(text: str) -> str:
-    if any(c in text for c in ',"\n\r'):
-        return '"' + text.replace('"', '""') + '"'
-    return text
-
-
-def sweep_json(
-    scene: Scene, ranges: list[ParamRange], grid: list[dict[str, float | int]], results: list[VariantResult]
-) -> str:
-    """The grid and every variant's outcome as JSON text."""
-    doc: dict[str, Any] = {
-        "format": "mfcr-sweep",
-        "version": 1,
-        "scene": scene.source,
-        "scene_name": scene.name,
-        "params": [{"name": r.name, "values": list(r.values), "arg": r.text} for r in ranges],
-        "variants": [
-            {
-                "index": res.index,
-                "values": g,
-                "converged": res.converged,
-                "steps": list(res.steps),
-                "reasons": list(res.reasons),
-                "final_um": {name: pts.tolist() for name, pts in res.final.items()},
-            }
-            for g, res in zip(grid, results)
-        ],
-    }
-    return json.dumps(doc, separators=(",", ":")) + "\n"
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the grid of variants, write the files, print a summary; return the exit status."""
-    from headless.staging import check_out_given, check_writable_dir, staged_dir
+    from sim_core.engine_choice import choose_engine, estimated_visits
+
+    from .replay_cli import check_engine
+    from .staging import check_out_given, check_writable_dir, staged_dir
+    from .sweep_study import run_study
 
     check_out_given(args.out)
+    check_engine(args.engine)
+    where = where_from_args(args)
     scene = load_scene(args.scene)
     ranges = [parse_param(t) for t in args.param]
     check_values(scene, ranges)
     grid = build_grid(ranges)
-    check_size(scene, ranges, len(grid))
-    if args.workers is not None and args.workers < 1:
-        raise InputError("--workers", "", f"expected a whole number >= 1, got {args.workers}")
+    if not args.no_shapes:
+        check_size(scene, ranges, len(grid))
     out = Path(args.out)
     check_writable_dir(out)  # before the grid runs: a bad folder fails at once
-    try:
-        variants = param_variants(scene, grid)
-    except ValueError as err:  # checked above; kept so a model rule added later still gives one line
-        raise InputError("--param", "", str(err)) from None
+    # auto: the compiled kernel only when the work per worker outweighs loading it.
+    engine = choose_engine(args.engine, estimated_visits(scene) * len(grid) // where.parallel_workers())
     bar = ProgressBar()
-    try:
-        results = run_variants(variants, workers=args.workers or default_workers(), on_progress=bar)
-    finally:
-        bar.close()
-    from headless.sweep_figure import overlay_figure, save_overlay
-
-    initial = {r.name: p for r, p in zip(scene.initial_state().robots, _initial_points(scene))}
-    swept = ", ".join(f"{r.name} {_num(r.values[0])}..{_num(r.values[-1])}" for r in ranges)
     # Staged like the replay: DIR only ever holds a complete set of files.
     with staged_dir(out) as tmp:
-        atomic_write_text(tmp / "shapes.csv", shapes_csv(grid, results))
-        atomic_write_text(tmp / "sweep.json", sweep_json(scene, ranges, grid, results))
+        try:
+            study = run_study(
+                scene, ranges, tmp, where=where, engine=engine, shapes=not args.no_shapes, on_progress=bar
+            )
+        finally:
+            bar.close()
+        from headless.sweep_figure import overlay_figure, save_overlay
+
+        initial = {r.name: p for r, p in zip(scene.initial_state().robots, _initial_points(scene))}
+        swept = ", ".join(f"{r.name} {num(r.values[0])}..{num(r.values[-1])}" for r in ranges)
+        shown = sorted(study.kept)
+        title = f"{scene.name}: {swept}"
+        if study.keep_every > 1:
+            title += f" (every {study.keep_every}th of {study.total:,} variants drawn)"
         fig = overlay_figure(
-            initial, [r.final for r in results], grid, [r.name for r in ranges], f"{scene.name}: {swept}"
+            initial,
+            [study.kept[i] for i in shown],
+            [grid.point(i) for i in shown],
+            [r.name for r in ranges],
+            title,
         )
         save_overlay(tmp / "overlay.png", fig)
-    stuck = sum(not r.converged for r in results)
-    note = f" ({stuck} not converged: step limit)" if stuck else ""
-    files = ", ".join(str(out / f) for f in ("shapes.csv", "sweep.json", "overlay.png"))
-    count = f"{len(results)} variant" + ("" if len(results) == 1 else "s")
-    print(f"{count}{note}; wrote {files}")
+    files = [*study.files, "overlay.png"]
+    note = f" ({study.stuck} not converged: step limit)" if study.stuck else ""
+    count = f"{study.total} variant" + ("" if study.total == 1 else "s")
+    print(f"{count}{note}; wrote {', '.join(str(out / f) for f in files)}")
     return 0
 
 

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InputError
+from .executors import Executor
 from .metrics import ShapeDistance, scene_distance
 from .params import READINGS, ModelParams
 from .plan import robot_lengths
@@ -126,13 +127,61 @@ def shapes_after_pushes(scene: Scene, engine: str = "auto") -> list[dict[str, np
     return [{r.name: p.final[r.start : r.stop].copy() for r in robots} for p in result.pushes]
 
 
-class _Model:
-    """Distance of the scene's predictions to the observations, per parameter set."""
+def evaluate(
+    scene: Scene, observed: Sequence[Shapes], engine: str, params: ModelParams, search: bool
+) -> tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]:
+    """Distance (um) of the predictions with ``params`` to ``observed``, per push, and the predictions.
 
-    def __init__(self, scene: Scene, observed: Sequence[Shapes], engine: str) -> None:
+    While searching (``search``) the step limit is :data:`SEARCH_MAX_STEPS`.
+    A parameter set the model cannot run (a rest length that moves a stress
+    index off the robot) is not a candidate: distance infinity.
+    """
+    if search:
+        params = params.with_changes(max_steps=min(params.max_steps, SEARCH_MAX_STEPS))
+    scene = scene.with_params(params)
+    try:
+        predicted = shapes_after_pushes(scene, engine)
+    except (InputError, ValueError, IndexError):
+        return math.inf, [], []
+    lengths = robot_lengths(scene)
+    compared = predicted[-1:] if len(observed) == 1 else predicted
+    per = [scene_distance(pred, obs, lengths)[0] for pred, obs in zip(compared, observed)]
+    return float(np.mean([d.mean_um for d in per])), per, predicted
+
+
+def evaluate_batch(
+    scene: Scene, observed: Sequence[Shapes], engine: str, batch: Sequence[ModelParams]
+) -> list[tuple[float, list[ShapeDistance]]]:
+    """:func:`evaluate` (searching) for each parameter set of ``batch``, in order (a worker's task)."""
+    return [evaluate(scene, observed, engine, p, True)[:2] for p in batch]
+
+
+BATCHES_PER_WORKER = 2
+"""Independent candidates go out in this many batches per worker (fewer: less overhead per task)."""
+
+
+class _Model:
+    """Distance of the scene's predictions to the observations, per parameter set.
+
+    Candidates that do not depend on each other's results (grids, profiles)
+    go through :meth:`run_many`, which spreads them over the executor's
+    workers when there is one; results come back in input order, so the fit
+    is the same wherever it ran.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        observed: Sequence[Shapes],
+        engine: str,
+        executor: Executor | None = None,
+        progress: ProgressFn | None = None,
+    ) -> None:
         self.scene = scene
         self.observed = observed
         self.engine = engine
+        self.executor = executor
+        self.progress = progress
         self.count = 0
         self.lengths = robot_lengths(scene)
         # Every run: (reading, parameter values, mean distance um), for the consistent ranges.
@@ -141,31 +190,39 @@ class _Model:
     def pushes_compared(self, predicted: list[dict[str, np.ndarray]]) -> list[dict[str, np.ndarray]]:
         return predicted[-1:] if len(self.observed) == 1 else predicted
 
-    def run(
-        self, params: ModelParams, search: bool = True
-    ) -> tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]:
+    def _note(self, params: ModelParams, value: float) -> None:
         self.count += 1
-        if search:
-            params = params.with_changes(max_steps=min(params.max_steps, SEARCH_MAX_STEPS))
-        scene = self.scene.with_params(params)
-        try:
-            predicted = shapes_after_pushes(scene, self.engine)
-        except (InputError, ValueError, IndexError):
-            # A rest length that moves a stress index off the robot: not a candidate.
-            return math.inf, [], []
-        lengths = robot_lengths(scene)
-        per = [
-            scene_distance(pred, obs, lengths)[0]
-            for pred, obs in zip(self.pushes_compared(predicted), self.observed)
-        ]
-        value = float(np.mean([d.mean_um for d in per]))
         values = {
             "alpha": params.alpha,
             "threshold": params.threshold,
             "rest_length_um": params.rest_length_um,
         }
         self.log.append((params.reading, values, value))
+
+    def run(
+        self, params: ModelParams, search: bool = True
+    ) -> tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]:
+        value, per, predicted = evaluate(self.scene, self.observed, self.engine, params, search)
+        self._note(params, value)
         return value, per, predicted
+
+    def run_many(self, batch: Sequence[ModelParams]) -> list[float]:
+        """Searching distances of independent candidates, in order; progress after each."""
+        ex = self.executor
+        if ex is None or len(batch) < 2:
+            values = [evaluate(self.scene, self.observed, self.engine, p, True)[0] for p in batch]
+        else:
+            size = max(1, math.ceil(len(batch) / (ex.where.parallel_workers() * BATCHES_PER_WORKER)))
+            tasks = [
+                (self.scene, self.observed, self.engine, tuple(batch[i : i + size]))
+                for i in range(0, len(batch), size)
+            ]
+            values = [v for part in ex.run_ordered(evaluate_batch, tasks) for v, _ in part]
+        for p, v in zip(batch, values):
+            self._note(p, v)
+            if self.progress is not None:
+                self.progress(self.count, v)
+        return values
 
 
 def fit(
@@ -177,12 +234,15 @@ def fit(
     evaluations: int = 120,
     engine: str = "auto",
     progress: ProgressFn | None = None,
+    executor: Executor | None = None,
 ) -> FitResult:
     """Fit the model to ``observed`` shapes (see the module docstring).
 
     ``observed`` holds one shape (after the last push) or one per push; each
     maps robot names of the scene to (n, 2) polylines in um. ``evaluations``
     is the Nelder-Mead budget per reading (the grid and profiles come on top).
+    With an ``executor`` the grids and profiles run on its workers (the
+    result is the same to the last bit; the simplex runs here).
     """
     if len(observed) != 1 and len(observed) != len(scene.pushes):
         raise ValueError(
@@ -191,7 +251,7 @@ def fit(
     from scipy.optimize import minimize  # heavy (about 0.4 s): imported by the fit only
 
     t0 = time.perf_counter()
-    model = _Model(scene, observed, engine)
+    model = _Model(scene, observed, engine, executor, progress)
     before_um, before_per, predicted_before = model.run(scene.params, search=False)
     names = ["alpha", "threshold"] + (["rest_length_um"] if fit_rest_length else [])
     rest0 = scene.params.rest_length_um
@@ -225,8 +285,8 @@ def fit(
         # The scene's own parameters are a candidate (first), so the fit never
         # starts from, or ends at, a point worse than them.
         candidates = ([tuple(start_x)] if own else []) + _product(grids)
-        for point in candidates:
-            v = objective(np.array(point))
+        coarse = model.run_many([params_of(np.array(p), reading) for p in candidates])
+        for point, v in zip(candidates, coarse):
             if v < best_v:
                 best_x, best_v = np.array(point, dtype=np.float64), v
         assert best_x is not None
@@ -237,8 +297,9 @@ def fit(
             tuple(np.clip(np.linspace(c - h, c + h, FINE_POINTS), lo[i], hi[i]))
             for i, (c, h) in enumerate(zip(best_x, spacing))
         ]
-        for point in _product(fine):
-            v = objective(np.array(point))
+        fine_points = _product(fine)
+        fine_values = model.run_many([params_of(np.array(p), reading) for p in fine_points])
+        for point, v in zip(fine_points, fine_values):
             if v < best_v:
                 best_x, best_v = np.array(point, dtype=np.float64), v
         step = 0.08 * (hi - lo)
@@ -320,11 +381,13 @@ def _profile(
         {*np.linspace(lo[i], hi[i], PROFILE_POINTS).tolist(), float(x[i])}
         | {v for v in near if lo[i] <= v <= hi[i]}
     )
-    distances = []
+    # Every trial is independent of the others: one batch, reduced in the same order.
+    groups: list[int] = []
+    trials: list[ModelParams] = []
     for v in values:
         trial = x.copy()
         trial[i] = v
-        best = model.run(params_of(trial, reading))[0]
+        group = [params_of(trial, reading)]
         for j in range(len(x)):
             if j == i:
                 continue
@@ -333,8 +396,15 @@ def _profile(
                 if lo[j] <= w <= hi[j] and w != x[j]:
                     other = trial.copy()
                     other[j] = w
-                    best = min(best, model.run(params_of(other, reading))[0])
-        distances.append(best)
+                    group.append(params_of(other, reading))
+        groups.append(len(group))
+        trials += group
+    results = model.run_many(trials)
+    distances = []
+    at = 0
+    for n in groups:
+        distances.append(min(results[at : at + n]))
+        at += n
     return ParamProfile(
         name=name,
         values=[float(v) for v in values],

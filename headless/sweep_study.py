@@ -1,0 +1,342 @@
+"""A parameter sweep as a library: the grid, the runs in chunks, the files streamed to disk.
+
+The grid is the product of the swept ranges (the first ``--param`` varies
+slowest); variant ``i`` is computed from ``i`` (:class:`Grid`), so a grid of
+10^6 variants is never held in memory. Variants run in chunks
+(:func:`run_chunk`, a module-level function so pool and Dask workers can
+import it); each chunk's rows are formatted on the worker and come back as
+text, which :func:`run_study` writes to one part file per chunk in a
+``.parts`` folder as chunks finish, in any order. At the end the parts are
+concatenated in chunk order into the output files, and the folder removed.
+So memory stays flat whatever the number of variants (only the chunks in
+flight are held) and the bytes written do not depend on where, in which
+order or in how many chunks the variants ran.
+
+Files (in the folder given, normally a staged folder that replaces ``--out``
+only when complete):
+
+- ``results.csv``: the tidy table, one row per variant: ``variant``, every
+  swept parameter, then every measure (:data:`MEASURES` per robot, and
+  ``converged``, ``steps``, ``reasons``); ``results.parquet`` too when pyarrow
+  is installed;
+- ``shapes.csv``: every point of every final shape (``variant, <params>,
+  robot, point, x_um, y_um``), unless ``shapes=False``;
+- ``sweep.json``: the grid and per variant its values, convergence, steps,
+  stop reasons and (with shapes) final shape.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim_core.errors import InputError
+from sim_core.executors import Executor, Where
+from sim_core.scene import Scene
+
+MEASURES = ("tip_x_um", "tip_y_um", "tip_moved_um", "max_moved_um", "mean_moved_um")
+"""Per robot: its last point's final position, how far that point moved, and
+the largest and mean distance any of its points moved over the whole scene, um."""
+
+CHUNK_MAX = 2000
+"""At most this many variants per chunk: its text (a few MB) is what a worker holds."""
+CHUNKS_PER_WORKER = 4
+"""At least this many chunks per worker, for load balance and a smooth progress bar."""
+OVERLAY_MAX = 1000
+"""At most this many variants (evenly spaced in index) are drawn in the overlay."""
+
+
+@dataclass(frozen=True)
+class ParamRange:
+    """One ``--param``: a model parameter and the values it takes."""
+
+    text: str
+    name: str
+    values: tuple[float | int, ...]
+
+
+class Grid:
+    """The product of the ranges; variant ``i``'s values computed from ``i`` (first range slowest)."""
+
+    def __init__(self, ranges: Sequence[ParamRange]) -> None:
+        self.names = [r.name for r in ranges]
+        self.values = [r.values for r in ranges]
+        self.size = math.prod(len(v) for v in self.values)
+
+    def __len__(self) -> int:
+        return self.size
+
+    def point(self, index: int) -> dict[str, float | int]:
+        """The parameter values of variant ``index``."""
+        out: dict[str, float | int] = {}
+        rest = index
+        for name, values in zip(reversed(self.names), reversed(self.values)):
+            rest, k = divmod(rest, len(values))
+            out[name] = values[k]
+        return {n: out[n] for n in self.names}
+
+
+def num(v: float | int) -> str:
+    """A number as the files write it: ``repr`` of a float (round-trips), an int as is."""
+    return repr(v) if isinstance(v, float) else str(v)
+
+
+def csv_cell(text: str) -> str:
+    """``text`` quoted for CSV when it needs it."""
+    if any(c in text for c in ',"\n\r'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def table_header(names: Sequence[str], robots: Sequence[str]) -> str:
+    """The header line of ``results.csv`` (robot names prefix the measures when there are several)."""
+    per_robot = [m if len(robots) == 1 else f"{r}.{m}" for r in robots for m in MEASURES]
+    return ",".join(["variant", *names, "converged", "steps", "reasons", *map(csv_cell, per_robot)]) + "\n"
+
+
+def shapes_header(names: Sequence[str]) -> str:
+    """The header line of ``shapes.csv``."""
+    return ",".join(["variant", *names, "robot", "point", "x_um", "y_um"]) + "\n"
+
+
+@dataclass
+class ChunkOut:
+    """What one chunk sends back: its files' text, counts, errors and the finals to draw."""
+
+    start: int
+    count: int
+    table: str
+    shapes: str
+    entries: str
+    stuck: int
+    errors: list[tuple[int, str, str, str]]
+    kept: dict[int, dict[str, np.ndarray]] = field(default_factory=dict)
+
+
+def run_chunk(
+    scene: Scene,
+    ranges: Sequence[ParamRange],
+    start: int,
+    stop: int,
+    engine: str,
+    shapes: bool,
+    keep_every: int,
+) -> ChunkOut:
+    """Run variants ``start .. stop - 1`` of the grid and format their rows (worker side).
+
+    Bad input in a variant travels back as ``(index, where, field, expected)``
+    (an :class:`InputError` does not unpickle: its constructor takes three arguments).
+    """
+    from sim_core.batch import param_variants, run_variant
+
+    grid = Grid(ranges)
+    names = grid.names
+    initial = scene.initial_state()
+    table: list[str] = []
+    shape_rows: list[str] = []
+    entries: list[str] = []
+    errors: list[tuple[int, str, str, str]] = []
+    kept: dict[int, dict[str, np.ndarray]] = {}
+    stuck = 0
+    for index in range(start, stop):
+        values = grid.point(index)
+        try:
+            (variant,) = param_variants(scene, [values])
+            res = run_variant(variant, index, engine)
+        except ValueError as err:
+            field_name, _, expected = str(err).partition(": ")
+            errors.append((index, f"variant {index} ({_values_text(values)})", field_name, expected))
+            continue
+        except InputError as err:
+            where = f"variant {index} ({_values_text(values)}): {err.where}"
+            errors.append((index, where, err.field, err.expected))
+            continue
+        stuck += not res.converged
+        head = [str(index), *(num(values[n]) for n in names)]
+        start_pts = initial if not any(n == "rest_length_um" for n in names) else variant.initial_state()
+        measures: list[str] = []
+        for robot, pts in res.final.items():
+            moved = np.sqrt(((pts - start_pts.points(robot)) ** 2).sum(axis=1))
+            measures += [
+                repr(float(pts[-1, 0])),
+                repr(float(pts[-1, 1])),
+                repr(float(moved[-1])),
+                repr(float(moved.max())),
+                repr(float(moved.mean())),
+            ]
+            if shapes:
+                for i, (x, y) in enumerate(pts.tolist()):
+                    shape_rows.append(",".join([*head, csv_cell(robot), str(i), repr(x), repr(y)]))
+        reasons = ";".join(res.reasons)
+        table.append(",".join([*head, str(res.converged), str(sum(res.steps)), reasons, *measures]))
+        entry: dict[str, Any] = {
+            "index": index,
+            "values": values,
+            "converged": res.converged,
+            "steps": list(res.steps),
+            "reasons": list(res.reasons),
+        }
+        if shapes:
+            entry["final_um"] = {name: pts.tolist() for name, pts in res.final.items()}
+        entries.append(json.dumps(entry, separators=(",", ":")))
+        if index % keep_every == 0:
+            kept[index] = res.final
+    return ChunkOut(
+        start=start,
+        count=stop - start,
+        table="".join(line + "\n" for line in table),
+        shapes="".join(line + "\n" for line in shape_rows),
+        entries=",".join(entries),
+        stuck=stuck,
+        errors=errors,
+        kept=kept,
+    )
+
+
+def _values_text(values: dict[str, float | int]) -> str:
+    return ", ".join(f"{k}={num(v)}" for k, v in values.items())
+
+
+def chunk_bounds(total: int, workers: int) -> list[tuple[int, int]]:
+    """``(start, stop)`` of each chunk: at least CHUNKS_PER_WORKER per worker, at most CHUNK_MAX long."""
+    size = max(1, min(CHUNK_MAX, math.ceil(total / (workers * CHUNKS_PER_WORKER))))
+    return [(i, min(total, i + size)) for i in range(0, total, size)]
+
+
+@dataclass
+class StudyResult:
+    """Summary of a finished sweep (the files are written)."""
+
+    total: int
+    stuck: int
+    kept: dict[int, dict[str, np.ndarray]]
+    files: list[str]
+    keep_every: int
+
+
+ProgressFn = Callable[[int, int], None]
+
+
+def run_study(
+    scene: Scene,
+    ranges: Sequence[ParamRange],
+    folder: Path,
+    *,
+    where: Where,
+    engine: str = "auto",
+    shapes: bool = True,
+    on_progress: ProgressFn | None = None,
+    executor: Executor | None = None,
+) -> StudyResult:
+    """Run the sweep and write its files into ``folder`` (see the module docstring).
+
+    Raises :class:`InputError` for the variant with the lowest index whose
+    values the model rejects or whose push cannot start (after every chunk ran,
+    so which one is reported does not depend on timing).
+    """
+    grid = Grid(ranges)
+    total = len(grid)
+    keep_every = max(1, math.ceil(total / OVERLAY_MAX))
+    bounds = chunk_bounds(total, where.parallel_workers())
+    parts = folder / ".parts"
+    parts.mkdir(parents=True, exist_ok=True)
+    done = stuck = 0
+    errors: list[tuple[int, str, str, str]] = []
+    kept: dict[int, dict[str, np.ndarray]] = {}
+    tasks = [(scene, tuple(ranges), a, b, engine, shapes, keep_every) for a, b in bounds]
+    own = executor is None
+    ex = Executor(where) if executor is None else executor
+    try:
+        if own:
+            ex.__enter__()
+        for k, out in ex.run(run_chunk, tasks):
+            # One part file per chunk, named by its place: the merge below is in grid order.
+            (parts / f"{k:08d}.table").write_text(out.table, encoding="utf-8")
+            (parts / f"{k:08d}.json").write_text(out.entries, encoding="utf-8")
+            if shapes:
+                (parts / f"{k:08d}.shapes").write_text(out.shapes, encoding="utf-8")
+            done += out.count
+            stuck += out.stuck
+            errors += out.errors
+            kept.update(out.kept)
+            if on_progress is not None:
+                on_progress(done, total)
+    except BaseException:
+        if own:
+            ex.close(cancel=True)
+        raise
+    else:
+        if own:
+            ex.close()
+    if errors:
+        _, where_text, field_name, expected = min(errors)
+        raise InputError(where_text, field_name, expected)
+    robots = [r.name for r in scene.initial_state().robots]
+    files = ["results.csv"]
+    _merge(folder / "results.csv", table_header(grid.names, robots), parts, "table", len(bounds))
+    if shapes:
+        _merge(folder / "shapes.csv", shapes_header(grid.names), parts, "shapes", len(bounds))
+        files.append("shapes.csv")
+    _merge_json(folder / "sweep.json", _json_head(scene, ranges), parts, len(bounds))
+    files.append("sweep.json")
+    shutil.rmtree(parts)
+    if write_parquet(folder / "results.csv", folder / "results.parquet"):
+        files.insert(1, "results.parquet")
+    return StudyResult(total=total, stuck=stuck, kept=kept, files=files, keep_every=keep_every)
+
+
+def _json_head(scene: Scene, ranges: Sequence[ParamRange]) -> str:
+    doc: dict[str, Any] = {
+        "format": "mfcr-sweep",
+        "version": 1,
+        "scene": scene.source,
+        "scene_name": scene.name,
+        "params": [{"name": r.name, "values": list(r.values), "arg": r.text} for r in ranges],
+    }
+    text = json.dumps(doc, separators=(",", ":"))
+    return text[:-1] + ',"variants":['
+
+
+def _merge(target: Path, header: str, parts: Path, kind: str, count: int) -> None:
+    with target.open("w", encoding="utf-8", newline="") as out:
+        out.write(header)
+        for k in range(count):
+            with (parts / f"{k:08d}.{kind}").open(encoding="utf-8", newline="") as part:
+                shutil.copyfileobj(part, out, 1 << 20)
+
+
+def _merge_json(target: Path, head: str, parts: Path, count: int) -> None:
+    with target.open("w", encoding="utf-8", newline="") as out:
+        out.write(head)
+        first = True
+        for k in range(count):
+            with (parts / f"{k:08d}.json").open(encoding="utf-8") as part:
+                text = part.read()
+            if not text:
+                continue
+            if not first:
+                out.write(",")
+            out.write(text)
+            first = False
+        out.write("]}\n")
+
+
+def write_parquet(csv_path: Path, parquet_path: Path) -> bool:
+    """Write the table as Parquet too when pyarrow is installed (streamed in batches); True if written."""
+    try:
+        from pyarrow import csv as pa_csv
+        from pyarrow import parquet as pq
+    except ImportError:
+        return False
+    reader = pa_csv.open_csv(str(csv_path))
+    with pq.ParquetWriter(str(parquet_path), reader.schema) as writer:
+        for batch in reader:
+            writer.write_batch(batch)
+    return True

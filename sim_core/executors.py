@@ -1,0 +1,226 @@
+"""Where independent tasks run: this process, a local process pool, or a Dask cluster.
+
+A *task* is a call ``fn(*args)`` of a module-level function whose result
+depends on its arguments only (a chunk of sweep variants, a batch of fit
+candidates). :class:`Executor` runs a list of tasks and hands back each result
+with the task's index, so a caller that orders by index gets the same output
+whatever ran where and in which order tasks finished.
+
+- ``Where()``: up to ``workers`` local worker processes (fork where the OS has
+  it, so they start in milliseconds); one worker or one task runs in this
+  process.
+- ``Where(scheduler="local", workers=N)``: a Dask ``LocalCluster`` of N worker
+  processes on this machine (a few seconds to start).
+- ``Where(scheduler="tcp://host:8786")``: an existing Dask cluster (see
+  docs/cluster.md). The connection must be made within ``connect_timeout_s``
+  (default :data:`CONNECT_TIMEOUT_S`), else an :class:`InputError` names the
+  address.
+
+Dask recomputes the tasks of a worker that dies (up to its
+``allowed-failures``, 3 by default); a lost scheduler, a task that raises or
+Ctrl+C end the run with the exception, and every worker of this process (pool
+or LocalCluster) is stopped. ``dask.distributed`` is imported only when a Dask
+scheduler is asked for.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from types import TracebackType
+from typing import Any
+
+from .errors import InputError
+
+CONNECT_TIMEOUT_S = 10.0
+"""How long to try to reach a Dask scheduler before giving up, s."""
+
+
+@dataclass(frozen=True)
+class Where:
+    """Where tasks run (see the module docstring).
+
+    Attributes:
+        workers: local worker processes (pool or LocalCluster); None: the usable cores.
+        scheduler: None (process pool), ``"local"`` (Dask LocalCluster) or a
+            Dask scheduler address such as ``tcp://10.0.0.5:8786``.
+        connect_timeout_s: how long to try to reach the scheduler, s.
+    """
+
+    workers: int | None = None
+    scheduler: str | None = None
+    connect_timeout_s: float = CONNECT_TIMEOUT_S
+
+    @property
+    def on_dask(self) -> bool:
+        """True if tasks run on a Dask cluster."""
+        return self.scheduler is not None
+
+    def parallel_workers(self) -> int:
+        """How many tasks can run at once locally (for sizing chunks); a remote cluster counts as
+        the local core count, its real size being unknown until connected."""
+        return max(1, self.workers or usable_cores())
+
+
+def usable_cores() -> int:
+    """Cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+TaskFn = Callable[..., Any]
+
+
+class Executor:
+    """Runs tasks where :class:`Where` says; use as a context manager (workers stop on exit)."""
+
+    def __init__(self, where: Where) -> None:
+        self.where = where
+        self._pool: ProcessPoolExecutor | None = None
+        self._client: Any = None
+        self._cluster: Any = None
+
+    def __enter__(self) -> Executor:
+        if self.where.on_dask:
+            self._connect()
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, err: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close(cancel=kind is not None)
+
+    # ------------------------------------------------------------------ Dask
+    def _connect(self) -> None:
+        from distributed import Client
+
+        address = self.where.scheduler
+        if address == "local":
+            from distributed import LocalCluster
+
+            # One thread per worker process: the model holds the GIL between kernel calls.
+            self._cluster = LocalCluster(
+                n_workers=self.where.parallel_workers(),
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=40,  # logging.ERROR: no start-up chatter on the terminal
+            )
+            self._client = Client(self._cluster)
+            return
+        try:
+            self._client = Client(address, timeout=self.where.connect_timeout_s)
+        except (OSError, TimeoutError, ValueError) as err:
+            reason = " ".join(str(err).split()) or type(err).__name__
+            if len(reason) > 160:
+                reason = reason[:157] + "..."
+            raise InputError(
+                "--scheduler",
+                str(address),
+                f"no Dask scheduler reachable within {self.where.connect_timeout_s:g} s ({reason})",
+            ) from None
+
+    @property
+    def dask_client(self) -> Any:
+        """The ``distributed.Client`` (None unless on Dask)."""
+        return self._client
+
+    # ------------------------------------------------------------------ running
+    def run(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> Iterator[tuple[int, Any]]:
+        """Yield ``(index, fn(*tasks[index]))`` for every task, in completion order."""
+        if not tasks:
+            return
+        if self.where.on_dask:
+            yield from self._run_dask(fn, tasks)
+        elif len(tasks) == 1 or self.where.parallel_workers() == 1:
+            for i, args in enumerate(tasks):
+                yield i, fn(*args)
+        else:
+            yield from self._run_pool(fn, tasks)
+
+    def run_ordered(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> list[Any]:
+        """``[fn(*t) for t in tasks]``, computed where :class:`Where` says."""
+        out: list[Any] = [None] * len(tasks)
+        for i, result in self.run(fn, tasks):
+            out[i] = result
+        return out
+
+    def _run_pool(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> Iterator[tuple[int, Any]]:
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(
+                max_workers=min(self.where.parallel_workers(), len(tasks)), mp_context=_pool_context()
+            )
+        futures: dict[Future[Any], int] = {self._pool.submit(fn, *args): i for i, args in enumerate(tasks)}
+        pending = set(futures)
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in finished:
+                yield futures.pop(f), f.result()
+
+    def _run_dask(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> Iterator[tuple[int, Any]]:
+        from distributed import KilledWorker, as_completed
+
+        client = self._client
+        # pure=False: two equal tasks stay two tasks (each gets its own random key).
+        # A result is released as soon as it is read, so workers hold only those not yet read.
+        futures = [client.submit(fn, *args, pure=False) for args in tasks]
+        index = {f.key: i for i, f in enumerate(futures)}
+        try:
+            for f in as_completed(futures):
+                try:
+                    result = f.result()
+                except KilledWorker as err:
+                    raise InputError(
+                        "--scheduler", str(self.where.scheduler), f"workers died running one task ({err})"
+                    ) from None
+                except (OSError, TimeoutError, CancelledError) as err:
+                    if client.status == "running" and not isinstance(err, CancelledError):
+                        raise
+                    raise InputError(
+                        "--scheduler",
+                        str(self.where.scheduler),
+                        "lost the connection to the Dask scheduler during the run; nothing was written",
+                    ) from None
+                i = index[f.key]
+                f.release()
+                yield i, result
+        finally:
+            for f in futures:
+                f.release()
+
+    def close(self, cancel: bool = False) -> None:
+        """Stop the workers this process started (pool or LocalCluster); disconnect from a scheduler."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=not cancel, cancel_futures=cancel)
+            if cancel:
+                _kill_pool(self._pool)
+            self._pool = None
+        if self._client is not None:
+            # A lost scheduler cannot be left politely: whatever closing raises, go on.
+            with contextlib.suppress(Exception):
+                self._client.close(timeout=5)
+            self._client = None
+        if self._cluster is not None:
+            with contextlib.suppress(Exception):
+                self._cluster.close(timeout=10)
+            self._cluster = None
+
+
+def _kill_pool(pool: ProcessPoolExecutor) -> None:
+    # An interrupted run must not leave workers computing on: stop them now.
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        if proc.is_alive():
+            proc.kill()
+
+
+def _pool_context() -> multiprocessing.context.BaseContext:
+    # fork starts workers in milliseconds and they inherit the loaded modules; elsewhere
+    # (macOS, Windows) spawn imports the project again in each worker.
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
