@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 
+import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
@@ -166,8 +167,12 @@ def save_figure(
     names = []
     for fmt in formats:
         path = f"{os.fspath(base)}.{fmt}"
-        # metadata without a date keeps SVG/PDF output the same from run to run.
+        # metadata without a date, and a fixed salt for SVG's element ids (random by
+        # default), keep SVG/PDF output the same from run to run.
         meta = {"Date": None} if fmt in ("svg", "pdf") else {}
-        atomic_write_with(path, lambda tmp, fmt=fmt, meta=meta: fig.savefig(tmp, format=fmt, metadata=meta))
+        with matplotlib.rc_context({"svg.hashsalt": "mfcr-shape"}):
+            atomic_write_with(
+                path, lambda tmp, fmt=fmt, meta=meta: fig.savefig(tmp, format=fmt, metadata=meta)
+            )
         names.append(os.path.basename(path))
     return names

@@ -109,7 +109,7 @@ class Executor:
                 n_workers=self.where.parallel_workers(),
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                dashboard_address=":0",
                 silence_logs=40,  # logging.ERROR: no start-up chatter on the terminal
             )
             self._client = Client(self._cluster)
