@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import threading
 from pathlib import Path
 from typing import TextIO
 
@@ -209,15 +210,26 @@ def run(args: argparse.Namespace) -> int:
     check_writable_dir(out)  # before the grid runs: a bad folder fails at once
     # auto: the compiled kernel only when the work per worker outweighs loading it.
     engine = choose_engine(args.engine, estimated_visits(scene) * len(grid) // where.parallel_workers())
+    # The figure's libraries (matplotlib: about 0.3 s) load while the workers run the variants.
+    preload = threading.Thread(target=_load_figure_modules, daemon=True)
     bar = ProgressBar()
     # Staged like the replay: DIR only ever holds a complete set of files.
     with staged_dir(out) as tmp:
         try:
             study = run_study(
-                scene, ranges, tmp, where=where, engine=engine, shapes=not args.no_shapes, on_progress=bar
+                scene,
+                ranges,
+                tmp,
+                where=where,
+                engine=engine,
+                shapes=not args.no_shapes,
+                on_progress=bar,
+                on_started=preload.start,
             )
         finally:
             bar.close()
+        if preload.is_alive():
+            preload.join()
         from headless.sweep_figure import overlay_figure, save_overlay
 
         initial = {r.name: p for r, p in zip(scene.initial_state().robots, _initial_points(scene))}
@@ -239,6 +251,10 @@ def run(args: argparse.Namespace) -> int:
     count = f"{study.total} variant" + ("" if study.total == 1 else "s")
     print(f"{count}{note}; wrote {', '.join(str(out / f) for f in files)}")
     return 0
+
+
+def _load_figure_modules() -> None:
+    import headless.sweep_figure  # noqa: F401
 
 
 def _initial_points(scene: Scene) -> list[np.ndarray]:

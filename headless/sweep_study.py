@@ -234,12 +234,14 @@ def run_study(
     shapes: bool = True,
     on_progress: ProgressFn | None = None,
     executor: Executor | None = None,
+    on_started: Callable[[], None] | None = None,
 ) -> StudyResult:
     """Run the sweep and write its files into ``folder`` (see the module docstring).
 
     Raises :class:`InputError` for the variant with the lowest index whose
     values the model rejects or whose push cannot start (after every chunk ran,
-    so which one is reported does not depend on timing).
+    so which one is reported does not depend on timing). ``on_started()`` is
+    called once the chunks are handed out (see :meth:`Executor.run`).
     """
     grid = Grid(ranges)
     total = len(grid)
@@ -256,7 +258,7 @@ def run_study(
     try:
         if own:
             ex.__enter__()
-        for k, out in ex.run(run_chunk, tasks):
+        for k, out in ex.run(run_chunk, tasks, on_started):
             # One part file per chunk, named by its place: the merge below is in grid order.
             (parts / f"{k:08d}.table").write_text(out.table, encoding="utf-8")
             (parts / f"{k:08d}.json").write_text(out.entries, encoding="utf-8")

@@ -132,17 +132,25 @@ class Executor:
         return self._client
 
     # ------------------------------------------------------------------ running
-    def run(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> Iterator[tuple[int, Any]]:
-        """Yield ``(index, fn(*tasks[index]))`` for every task, in completion order."""
+    def run(
+        self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]], on_submitted: Callable[[], None] | None = None
+    ) -> Iterator[tuple[int, Any]]:
+        """Yield ``(index, fn(*tasks[index]))`` for every task, in completion order.
+
+        ``on_submitted()`` is called once every task is handed out (and local
+        workers are forked): from then on this process is free to start threads.
+        """
         if not tasks:
             return
         if self.where.on_dask:
-            yield from self._run_dask(fn, tasks)
+            yield from self._run_dask(fn, tasks, on_submitted)
         elif len(tasks) == 1 or self.where.parallel_workers() == 1:
+            if on_submitted is not None:
+                on_submitted()
             for i, args in enumerate(tasks):
                 yield i, fn(*args)
         else:
-            yield from self._run_pool(fn, tasks)
+            yield from self._run_pool(fn, tasks, on_submitted)
 
     def run_ordered(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> list[Any]:
         """``[fn(*t) for t in tasks]``, computed where :class:`Where` says."""
@@ -151,19 +159,27 @@ class Executor:
             out[i] = result
         return out
 
-    def _run_pool(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> Iterator[tuple[int, Any]]:
+    def _run_pool(
+        self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]], on_submitted: Callable[[], None] | None
+    ) -> Iterator[tuple[int, Any]]:
         if self._pool is None:
             self._pool = ProcessPoolExecutor(
                 max_workers=min(self.where.parallel_workers(), len(tasks)), mp_context=_pool_context()
             )
         futures: dict[Future[Any], int] = {self._pool.submit(fn, *args): i for i, args in enumerate(tasks)}
+        if on_submitted is not None:
+            # Workers fork at the first submit; a thread started before that could hold an
+            # import lock that a forked worker would then wait on forever.
+            on_submitted()
         pending = set(futures)
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for f in finished:
                 yield futures.pop(f), f.result()
 
-    def _run_dask(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> Iterator[tuple[int, Any]]:
+    def _run_dask(
+        self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]], on_submitted: Callable[[], None] | None
+    ) -> Iterator[tuple[int, Any]]:
         from distributed import KilledWorker, as_completed
 
         client = self._client
@@ -171,6 +187,8 @@ class Executor:
         # A result is released as soon as it is read, so workers hold only those not yet read.
         futures = [client.submit(fn, *args, pure=False) for args in tasks]
         index = {f.key: i for i, f in enumerate(futures)}
+        if on_submitted is not None:
+            on_submitted()
         try:
             for f in as_completed(futures):
                 try:

@@ -1,0 +1,111 @@
+"""Whole commands as a user waits for them: each run in a fresh process, against its target.
+
+Run from the project folder: ``python bench/bench_commands.py [--runs 5] [--only NAME]``.
+Each command runs once untimed (numba's disk cache, Python's bytecode cache
+and the OS file cache warm, as on a user's second run), then ``--runs`` times;
+the table gives min / median / max wall time next to the target. On a shared
+machine compare the medians.
+
+Python's bytecode cache: this project's shared environment sets
+``PYTHONDONTWRITEBYTECODE=1``, which makes every start compile the project's
+sources again (about 30 ms). A user's install writes the cache, so the runs
+here drop that variable and keep the bytecode in a temporary folder
+(``PYTHONPYCACHEPREFIX``); ``--no-bytecode-cache`` measures as the
+environment is.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from machine import ROOT, describe
+
+
+@dataclass(frozen=True)
+class Command:
+    name: str
+    args: tuple[str, ...]
+    target_s: float
+    note: str = ""
+
+
+SCENES = ROOT / "assets" / "scenes"
+COMMANDS = (
+    Command("replay fig2a", ("replay", str(SCENES / "fig2a.json"), "--out", "{out}"), 0.35),
+    Command(
+        "replay 2,000 points, 6 pushes",
+        ("replay", str(ROOT / "bench" / "scenes" / "long-robot-2000.json"), "--out", "{out}"),
+        0.8,
+    ),
+    Command(
+        "sweep 1,000 thresholds (figure incl.)",
+        ("sweep", str(SCENES / "fig2a.json"), "--param", "threshold=0.05:0.3:1000", "--out", "{out}"),
+        1.0,
+    ),
+    Command(
+        "plan P", ("plan", "--scene", str(SCENES / "fig4b-P.json"), "--target", "P", "--out", "{out}"), 1.0
+    ),
+    Command(
+        "sandbox --frames 1 (warm)",
+        ("sandbox", str(SCENES / "fig2a.json"), "--frames", "1", "--state-file", "{tmp}/state.json"),
+        0.6,
+    ),
+)
+
+
+def timed_runs(cmd: Command, runs: int, env: dict[str, str], tmp: Path) -> list[float]:
+    """Wall times of ``runs`` runs after one untimed run, s."""
+    out = tmp / "out"
+    argv = [sys.executable, str(ROOT / "main.py"), *(a.format(out=out, tmp=tmp) for a in cmd.args)]
+    times = []
+    for k in range(runs + 1):
+        shutil.rmtree(out, ignore_errors=True)
+        t0 = time.perf_counter()
+        done = subprocess.run(argv, cwd=ROOT, env=env, capture_output=True, text=True)
+        elapsed = time.perf_counter() - t0
+        if done.returncode != 0:
+            raise SystemExit(f"{cmd.name}: exit {done.returncode}: {done.stderr.strip()[-500:]}")
+        if k:
+            times.append(elapsed)
+    return times
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--only", action="append", help="run only commands whose name contains this")
+    parser.add_argument("--no-bytecode-cache", action="store_true", help="keep PYTHONDONTWRITEBYTECODE")
+    args = parser.parse_args()
+    print(describe())
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"load:    {load:.2f} (1-minute average at the start; other jobs share the cores)\n")
+    print(f"{'command':<40} {'min':>6} {'median':>7} {'max':>6}  {'target':>6}  ")
+    with tempfile.TemporaryDirectory(prefix="bench-commands-") as name:
+        tmp = Path(name)
+        env = dict(os.environ, SDL_VIDEODRIVER="dummy")
+        if not args.no_bytecode_cache:
+            env.pop("PYTHONDONTWRITEBYTECODE", None)
+            env["PYTHONPYCACHEPREFIX"] = str(tmp / "pycache")
+        for cmd in COMMANDS:
+            if args.only and not any(o in cmd.name for o in args.only):
+                continue
+            times = timed_runs(cmd, args.runs, env, tmp)
+            med = statistics.median(times)
+            verdict = "ok" if med <= cmd.target_s else "OVER"
+            spread = f"{min(times):6.2f} {med:7.2f} {max(times):6.2f}"
+            print(f"{cmd.name:<40} {spread}  {cmd.target_s:6.2f}  {verdict}", flush=True)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"\nload at the end: {load:.2f}; times in s, whole process, {args.runs} runs each")
+
+
+if __name__ == "__main__":
+    main()
