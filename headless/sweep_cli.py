@@ -37,6 +37,8 @@ from sim_core.scene import Scene, load_scene, scene_from_dict
 from .sweep_study import Grid, ParamRange, num
 from .where_options import add_where_arguments, where_from_args
 
+CHECKED_VALUES = 1000
+"""Values of one range checked up front at most (ends included; see check_values)."""
 INT_PARAMS = ("substeps", "max_steps")
 SWEEPABLE = tuple(n for n in PARAM_NAMES if n != "reading")
 MAX_VARIANTS = 10_000_000
@@ -117,6 +119,11 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
 
     A rest length changes how many points each robot has, so the scene's point
     indices (stress points, pins) are checked again for each swept rest length.
+    Every model rule on a parameter is a range (and the points of a robot fall
+    as its rest length grows), so the ends of a range decide; a long range is
+    checked at its ends and :data:`CHECKED_VALUES` evenly spaced values
+    between, and a value missed would still be reported, in one line, by the
+    worker that runs it.
     """
     seen: set[str] = set()
     for r in ranges:
@@ -124,7 +131,8 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
         if r.name in seen:
             raise InputError(where, "NAME", f"{r.name} is swept twice; give each parameter once")
         seen.add(r.name)
-        for v in r.values:
+        step = max(1, len(r.values) // CHECKED_VALUES)
+        for v in (*r.values[::step], r.values[-1]):
             try:
                 (variant,) = param_variants(scene, [{r.name: v}])
             except ValueError as err:

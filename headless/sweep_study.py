@@ -30,7 +30,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -122,22 +122,21 @@ class ChunkOut:
 
 def run_chunk(
     scene: Scene,
-    ranges: Sequence[ParamRange],
+    names: Sequence[str],
     start: int,
-    stop: int,
+    points: Sequence[dict[str, float | int]],
     engine: str,
     shapes: bool,
     keep_every: int,
 ) -> ChunkOut:
-    """Run variants ``start .. stop - 1`` of the grid and format their rows (worker side).
+    """Run variants ``start, start + 1, ...`` (their values ``points``) and format their rows.
 
-    Bad input in a variant travels back as ``(index, where, field, expected)``
-    (an :class:`InputError` does not unpickle: its constructor takes three arguments).
+    This is a worker's task. Bad input in a variant travels back as
+    ``(index, where, field, expected)`` (an :class:`InputError` does not
+    unpickle: its constructor takes three arguments).
     """
     from sim_core.batch import param_variants, run_variant
 
-    grid = Grid(ranges)
-    names = grid.names
     initial = scene.initial_state()
     table: list[str] = []
     shape_rows: list[str] = []
@@ -145,8 +144,7 @@ def run_chunk(
     errors: list[tuple[int, str, str, str]] = []
     kept: dict[int, dict[str, np.ndarray]] = {}
     stuck = 0
-    for index in range(start, stop):
-        values = grid.point(index)
+    for index, values in enumerate(points, start):
         try:
             (variant,) = param_variants(scene, [values])
             res = run_variant(variant, index, engine)
@@ -190,7 +188,7 @@ def run_chunk(
             kept[index] = res.final
     return ChunkOut(
         start=start,
-        count=stop - start,
+        count=len(points),
         table="".join(line + "\n" for line in table),
         shapes="".join(line + "\n" for line in shape_rows),
         entries=",".join(entries),
@@ -246,19 +244,26 @@ def run_study(
     grid = Grid(ranges)
     total = len(grid)
     keep_every = max(1, math.ceil(total / OVERLAY_MAX))
-    bounds = chunk_bounds(total, where.parallel_workers())
     parts = folder / ".parts"
     parts.mkdir(parents=True, exist_ok=True)
     done = stuck = 0
     errors: list[tuple[int, str, str, str]] = []
     kept: dict[int, dict[str, np.ndarray]] = {}
-    tasks = [(scene, tuple(ranges), a, b, engine, shapes, keep_every) for a, b in bounds]
     own = executor is None
     ex = Executor(where) if executor is None else executor
+    bounds: list[tuple[int, int]] = []
+
+    def tasks() -> Iterator[tuple[Any, ...]]:
+        # Built one at a time as workers free up: a chunk's values exist only while it is in flight.
+        for a, b in bounds:
+            points = [grid.point(i) for i in range(a, b)]
+            yield (scene, grid.names, a, points, engine, shapes, keep_every)
+
     try:
         if own:
             ex.__enter__()
-        for k, out in ex.run(run_chunk, tasks, on_started):
+        bounds += chunk_bounds(total, ex.parallel_workers())
+        for k, out in ex.run(run_chunk, tasks(), on_started):
             # One part file per chunk, named by its place: the merge below is in grid order.
             (parts / f"{k:08d}.table").write_text(out.table, encoding="utf-8")
             (parts / f"{k:08d}.json").write_text(out.entries, encoding="utf-8")

@@ -26,9 +26,10 @@ scheduler is asked for.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import multiprocessing
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from types import TracebackType
@@ -38,6 +39,9 @@ from .errors import InputError
 
 CONNECT_TIMEOUT_S = 10.0
 """How long to try to reach a Dask scheduler before giving up, s."""
+IN_FLIGHT_PER_WORKER = 3
+"""Tasks handed out at a time per worker: enough to keep each busy while a
+result travels back, few enough that memory does not grow with the task count."""
 
 
 @dataclass(frozen=True)
@@ -85,6 +89,13 @@ class Executor:
         self._pool: ProcessPoolExecutor | None = None
         self._client: Any = None
         self._cluster: Any = None
+        self._dask_threads = 0
+
+    def parallel_workers(self) -> int:
+        """How many tasks can run at once: the local workers, or the Dask cluster's threads."""
+        if self.where.on_dask and self._dask_threads > 0:
+            return self._dask_threads
+        return self.where.parallel_workers()
 
     def __enter__(self) -> Executor:
         if self.where.on_dask:
@@ -113,6 +124,7 @@ class Executor:
                 silence_logs=40,  # logging.ERROR: no start-up chatter on the terminal
             )
             self._client = Client(self._cluster)
+            self._dask_threads = self.where.parallel_workers()
             return
         try:
             self._client = Client(address, timeout=self.where.connect_timeout_s)
@@ -125,6 +137,11 @@ class Executor:
                 str(address),
                 f"no Dask scheduler reachable within {self.where.connect_timeout_s:g} s ({reason})",
             ) from None
+        # The cluster's size sets how many tasks to hand out at a time (a cluster
+        # still starting may have none yet: then as many as there are local cores).
+        with contextlib.suppress(Exception):
+            workers = self._client.scheduler_info().get("workers", {})
+            self._dask_threads = sum(int(w.get("nthreads", 1)) for w in workers.values())
 
     @property
     def dask_client(self) -> Any:
@@ -133,84 +150,111 @@ class Executor:
 
     # ------------------------------------------------------------------ running
     def run(
-        self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]], on_submitted: Callable[[], None] | None = None
+        self,
+        fn: TaskFn,
+        tasks: Iterable[tuple[Any, ...]],
+        on_submitted: Callable[[], None] | None = None,
+        in_flight: int | None = None,
     ) -> Iterator[tuple[int, Any]]:
-        """Yield ``(index, fn(*tasks[index]))`` for every task, in completion order.
+        """Yield ``(index, fn(*task))`` for every task, in completion order.
 
-        ``on_submitted()`` is called once every task is handed out (and local
-        workers are forked): from then on this process is free to start threads.
+        ``tasks`` may be a generator: at most ``in_flight`` tasks (default
+        :data:`IN_FLIGHT_PER_WORKER` per worker) are handed out at a time and
+        the next one is built only when one finishes, so neither the tasks nor
+        their results pile up in memory. ``on_submitted()`` is called once the
+        first tasks are handed out (and local workers are forked): from then on
+        this process may start threads.
         """
-        if not tasks:
-            return
+        limit = in_flight or IN_FLIGHT_PER_WORKER * self.parallel_workers()
         if self.where.on_dask:
-            yield from self._run_dask(fn, tasks, on_submitted)
-        elif len(tasks) == 1 or self.where.parallel_workers() == 1:
+            yield from self._run_dask(fn, iter(tasks), on_submitted, limit)
+        elif self.where.parallel_workers() == 1:
             if on_submitted is not None:
                 on_submitted()
             for i, args in enumerate(tasks):
                 yield i, fn(*args)
         else:
-            yield from self._run_pool(fn, tasks, on_submitted)
+            yield from self._run_pool(fn, iter(tasks), on_submitted, limit)
 
     def run_ordered(self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]]) -> list[Any]:
         """``[fn(*t) for t in tasks]``, computed where :class:`Where` says."""
         out: list[Any] = [None] * len(tasks)
-        for i, result in self.run(fn, tasks):
+        for i, result in self.run(fn, tasks, in_flight=len(tasks)):
             out[i] = result
         return out
 
     def _run_pool(
-        self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]], on_submitted: Callable[[], None] | None
+        self,
+        fn: TaskFn,
+        tasks: Iterator[tuple[Any, ...]],
+        on_submitted: Callable[[], None] | None,
+        limit: int,
     ) -> Iterator[tuple[int, Any]]:
         if self._pool is None:
             self._pool = ProcessPoolExecutor(
-                max_workers=min(self.where.parallel_workers(), len(tasks)), mp_context=_pool_context()
+                max_workers=self.where.parallel_workers(), mp_context=_pool_context()
             )
-        futures: dict[Future[Any], int] = {self._pool.submit(fn, *args): i for i, args in enumerate(tasks)}
+        pool = self._pool
+        numbered = enumerate(tasks)
+        futures: dict[Future[Any], int] = {}
+        for i, args in itertools.islice(numbered, limit):
+            futures[pool.submit(fn, *args)] = i
         if on_submitted is not None:
             # Workers fork at the first submit; a thread started before that could hold an
             # import lock that a forked worker would then wait on forever.
             on_submitted()
-        pending = set(futures)
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+        while futures:
+            finished, _ = wait(futures, return_when=FIRST_COMPLETED)
             for f in finished:
-                yield futures.pop(f), f.result()
+                i = futures.pop(f)
+                result = f.result()
+                for j, args in itertools.islice(numbered, 1):
+                    futures[pool.submit(fn, *args)] = j
+                yield i, result
 
     def _run_dask(
-        self, fn: TaskFn, tasks: Sequence[tuple[Any, ...]], on_submitted: Callable[[], None] | None
+        self,
+        fn: TaskFn,
+        tasks: Iterator[tuple[Any, ...]],
+        on_submitted: Callable[[], None] | None,
+        limit: int,
     ) -> Iterator[tuple[int, Any]]:
         from distributed import KilledWorker, as_completed
 
         client = self._client
-        # pure=False: two equal tasks stay two tasks (each gets its own random key).
-        # A result is released as soon as it is read, so workers hold only those not yet read.
-        futures = [client.submit(fn, *args, pure=False) for args in tasks]
-        index = {f.key: i for i, f in enumerate(futures)}
+        numbered = enumerate(tasks)
+        index: dict[str, int] = {}
+
+        def submit(i: int, args: tuple[Any, ...]) -> Any:
+            # pure=False: two equal tasks stay two tasks (each gets its own random key).
+            future = client.submit(fn, *args, pure=False)
+            index[future.key] = i
+            return future
+
+        futures = as_completed([submit(i, args) for i, args in itertools.islice(numbered, limit)])
         if on_submitted is not None:
             on_submitted()
-        try:
-            for f in as_completed(futures):
-                try:
-                    result = f.result()
-                except KilledWorker as err:
-                    raise InputError(
-                        "--scheduler", str(self.where.scheduler), f"workers died running one task ({err})"
-                    ) from None
-                except (OSError, TimeoutError, CancelledError) as err:
-                    if client.status == "running" and not isinstance(err, CancelledError):
-                        raise
-                    raise InputError(
-                        "--scheduler",
-                        str(self.where.scheduler),
-                        "lost the connection to the Dask scheduler during the run; nothing was written",
-                    ) from None
-                i = index[f.key]
-                f.release()
-                yield i, result
-        finally:
-            for f in futures:
-                f.release()
+        for f in futures:
+            try:
+                result = f.result()
+            except KilledWorker as err:
+                raise InputError(
+                    "--scheduler", str(self.where.scheduler), f"workers died running one task ({err})"
+                ) from None
+            except (OSError, TimeoutError, CancelledError) as err:
+                if client.status == "running" and not isinstance(err, CancelledError):
+                    raise
+                raise InputError(
+                    "--scheduler",
+                    str(self.where.scheduler),
+                    "lost the connection to the Dask scheduler during the run; nothing was written",
+                ) from None
+            i = index.pop(f.key)
+            # Released once read, so the cluster holds only results not yet read.
+            f.release()
+            for j, args in itertools.islice(numbered, 1):
+                futures.add(submit(j, args))
+            yield i, result
 
     def close(self, cancel: bool = False) -> None:
         """Stop the workers this process started (pool or LocalCluster); disconnect from a scheduler."""

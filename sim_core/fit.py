@@ -212,7 +212,7 @@ class _Model:
         if ex is None or len(batch) < 2:
             values = [evaluate(self.scene, self.observed, self.engine, p, True)[0] for p in batch]
         else:
-            size = max(1, math.ceil(len(batch) / (ex.where.parallel_workers() * BATCHES_PER_WORKER)))
+            size = max(1, math.ceil(len(batch) / (ex.parallel_workers() * BATCHES_PER_WORKER)))
             tasks = [
                 (self.scene, self.observed, self.engine, tuple(batch[i : i + size]))
                 for i in range(0, len(batch), size)
