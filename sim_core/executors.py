@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import itertools
+import logging
 import multiprocessing
 import os
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -110,6 +111,10 @@ class Executor:
     # ------------------------------------------------------------------ Dask
     def _connect(self) -> None:
         from distributed import Client
+
+        # A lost or unreachable scheduler is reported as one line (InputError); Dask's
+        # own log of the same event would add a traceback to the command's output.
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)
 
         address = self.where.scheduler
         if address == "local":
@@ -241,6 +246,16 @@ class Executor:
                 raise InputError(
                     "--scheduler", str(self.where.scheduler), f"workers died running one task ({err})"
                 ) from None
+            except RuntimeError as err:
+                if "deserializ" not in str(err):
+                    raise
+                # Recent Dask unpickles the tasks on the scheduler too, so it must import the project.
+                raise InputError(
+                    "--scheduler",
+                    str(self.where.scheduler),
+                    "the scheduler cannot read the tasks: start it (and every worker) with this project "
+                    "importable, e.g. PYTHONPATH=/path/to/project dask scheduler (docs/cluster.md)",
+                ) from None
             except (OSError, TimeoutError, CancelledError) as err:
                 if client.status == "running" and not isinstance(err, CancelledError):
                     raise
@@ -259,9 +274,15 @@ class Executor:
     def close(self, cancel: bool = False) -> None:
         """Stop the workers this process started (pool or LocalCluster); disconnect from a scheduler."""
         if self._pool is not None:
+            # An interrupted run must not leave workers computing on: kill them (the
+            # process list is gone once the pool is shut down, so take it first).
+            procs = list((getattr(self._pool, "_processes", None) or {}).values()) if cancel else []
+            for proc in procs:
+                if proc.is_alive():
+                    proc.kill()
             self._pool.shutdown(wait=not cancel, cancel_futures=cancel)
-            if cancel:
-                _kill_pool(self._pool)
+            for proc in procs:
+                proc.join(timeout=5)
             self._pool = None
         if self._client is not None:
             # A lost scheduler cannot be left politely: whatever closing raises, go on.
@@ -272,13 +293,6 @@ class Executor:
             with contextlib.suppress(Exception):
                 self._cluster.close(timeout=10)
             self._cluster = None
-
-
-def _kill_pool(pool: ProcessPoolExecutor) -> None:
-    # An interrupted run must not leave workers computing on: stop them now.
-    for proc in list(getattr(pool, "_processes", {}).values()):
-        if proc.is_alive():
-            proc.kill()
 
 
 def _pool_context() -> multiprocessing.context.BaseContext:
