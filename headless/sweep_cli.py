@@ -22,18 +22,17 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import threading
 from pathlib import Path
-from typing import TextIO
 
 import numpy as np
 
 from sim_core.batch import param_variants
-from sim_core.errors import InputError
+from sim_core.errors import InputError, ParamError
 from sim_core.params import PARAM_NAMES
 from sim_core.scene import Scene, load_scene, scene_from_dict
 
+from .progress import ProgressBar
 from .sweep_study import Grid, ParamRange, num
 from .where_options import add_where_arguments, where_from_args
 
@@ -135,9 +134,8 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
         for v in (*r.values[::step], r.values[-1]):
             try:
                 (variant,) = param_variants(scene, [{r.name: v}])
-            except ValueError as err:
-                field, _, expected = str(err).partition(": ")
-                raise InputError(where, field, expected) from None
+            except ParamError as err:
+                raise err.at(where) from None
             if r.name == "rest_length_um":
                 try:
                     scene_from_dict(variant.to_dict(), scene.source or scene.name)
@@ -169,39 +167,11 @@ def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
         )
 
 
-class ProgressBar:
-    """``sweep [#####-----] 512/1000 variants`` on one line, only on a terminal."""
-
-    WIDTH = 30
-
-    def __init__(self, stream: TextIO | None = None) -> None:
-        self.stream = stream if stream is not None else sys.stderr
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = bool(isatty and isatty())
-        self._shown = -1
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled or total <= 0:
-            return
-        filled = self.WIDTH * done // total
-        if filled == self._shown and done != total:
-            return
-        self._shown = filled
-        bar = "#" * filled + "-" * (self.WIDTH - filled)
-        self.stream.write(f"\rsweep [{bar}] {done}/{total} variants")
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.enabled and self._shown >= 0:
-            self.stream.write("\n")
-            self.stream.flush()
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the grid of variants, write the files, print a summary; return the exit status."""
     from sim_core.engine_choice import choose_engine, estimated_visits
 
-    from .replay_cli import check_engine
+    from .options import check_engine
     from .staging import check_out_given, check_writable_dir, staged_dir
     from .sweep_study import run_study
 

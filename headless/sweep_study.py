@@ -148,13 +148,13 @@ def run_chunk(
         try:
             (variant,) = param_variants(scene, [values])
             res = run_variant(variant, index, engine)
+        except InputError as err:  # a ParamError too (its where is empty)
+            where = f"variant {index} ({_values_text(values)})" + (f": {err.where}" if err.where else "")
+            errors.append((index, where, err.field, err.expected))
+            continue
         except ValueError as err:
             field_name, _, expected = str(err).partition(": ")
             errors.append((index, f"variant {index} ({_values_text(values)})", field_name, expected))
-            continue
-        except InputError as err:
-            where = f"variant {index} ({_values_text(values)}): {err.where}"
-            errors.append((index, where, err.field, err.expected))
             continue
         stuck += not res.converged
         head = [str(index), *(num(values[n]) for n in names)]

@@ -5,11 +5,16 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from sim_core.assets import DEFAULT_SCENE as ASSETS_DEFAULT_SCENE
 from sim_core.errors import InputError
 from sim_core.scene import Scene
 
-DEFAULT_SCENE = Path(__file__).resolve().parents[1] / "assets" / "scenes" / "fig2a.json"
+if TYPE_CHECKING:  # the app loads pygame_gui: only when the sandbox really starts
+    from .app import AppOptions
+
+DEFAULT_SCENE = ASSETS_DEFAULT_SCENE
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -121,7 +126,7 @@ def sandbox_engine(name: str, scene: Scene) -> str:
     return "plain" if points * scene.params.substeps < LIVE_COMPILED_FROM else "auto"
 
 
-def options_from_args(args: argparse.Namespace, scene: Scene | None = None) -> object:
+def options_from_args(args: argparse.Namespace, scene: Scene | None = None) -> AppOptions:
     """The :class:`sandbox.app.AppOptions` for parsed arguments (InputError if bad)."""
     from .app import AppOptions
 
@@ -168,5 +173,5 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--save", "", f"expected a file in an existing folder, got {str(args.save)!r}")
     from .app import SandboxApp
 
-    app = SandboxApp(args.scene, options)  # type: ignore[arg-type]
+    app = SandboxApp(args.scene, options)
     return app.run(args.frames)

@@ -38,7 +38,6 @@ from .errors import InputError
 from .executors import Executor
 from .metrics import ShapeDistance, scene_distance
 from .params import READINGS, ModelParams
-from .plan import robot_lengths
 from .runner import run_scene
 from .scene import Scene
 
@@ -143,7 +142,7 @@ def evaluate(
         predicted = shapes_after_pushes(scene, engine)
     except (InputError, ValueError, IndexError):
         return math.inf, [], []
-    lengths = robot_lengths(scene)
+    lengths = scene.initial_state().robot_lengths_um()
     compared = predicted[-1:] if len(observed) == 1 else predicted
     per = [scene_distance(pred, obs, lengths)[0] for pred, obs in zip(compared, observed)]
     return float(np.mean([d.mean_um for d in per])), per, predicted
@@ -183,7 +182,7 @@ class _Model:
         self.executor = executor
         self.progress = progress
         self.count = 0
-        self.lengths = robot_lengths(scene)
+        self.lengths = scene.initial_state().robot_lengths_um()
         # Every run: (reading, parameter values, mean distance um), for the consistent ranges.
         self.log: list[tuple[str, dict[str, float], float]] = []
 
