@@ -94,3 +94,14 @@ def test_auto_rule_switches_exactly_at_the_crossover(monkeypatch: pytest.MonkeyP
 def test_auto_keeps_the_kernel_once_it_is_loaded(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr("sim_core.engine_choice.kernel_loaded", lambda: True)
     assert choose_engine("auto", 1) == "auto"
+
+
+def test_sandbox_auto_is_plain_below_its_live_threshold(monkeypatch: pytest.MonkeyPatch) -> None:
+    from sandbox import cli
+
+    scene = load_scene(FIG2A)  # 29 points x 10 sub-steps = 290 visits per time step
+    monkeypatch.setattr(cli, "LIVE_COMPILED_FROM", 291)
+    assert cli.sandbox_engine("auto", scene) == "plain"
+    monkeypatch.setattr(cli, "LIVE_COMPILED_FROM", 290)
+    assert cli.sandbox_engine("auto", scene) == "auto"
+    assert cli.sandbox_engine("compiled", scene) == "compiled"
