@@ -29,7 +29,7 @@ import numpy as np
 
 from sim_core.batch import param_variants
 from sim_core.errors import InputError, ParamError
-from sim_core.params import PARAM_NAMES
+from sim_core.params import PARAM_NAMES, READINGS
 from sim_core.scene import Scene, load_scene, scene_from_dict
 
 from .progress import ProgressBar
@@ -39,7 +39,8 @@ from .where_options import add_where_arguments, where_from_args
 CHECKED_VALUES = 1000
 """Values of one range checked up front at most (ends included; see check_values)."""
 INT_PARAMS = ("substeps", "max_steps")
-SWEEPABLE = tuple(n for n in PARAM_NAMES if n != "reading")
+SWEEPABLE = PARAM_NAMES
+"""Every model parameter; ``reading`` takes a list of names (``reading=follow,net``)."""
 MAX_VARIANTS = 10_000_000
 """More variants than this is almost surely a typo in COUNT."""
 MAX_POINTS = 2_000_000
@@ -55,7 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         required=True,
         metavar="NAME=START:STOP:COUNT",
         help=f"a model parameter and COUNT evenly spaced values, ends included; repeat for a grid. "
-        f"NAME is one of {', '.join(SWEEPABLE)}",
+        f"NAME is one of {', '.join(SWEEPABLE)}; the reading takes names: reading=NAME,NAME (e.g. "
+        f"reading={','.join(READINGS)})",
     )
     parser.add_argument(
         "--out", required=True, metavar="DIR", help="folder for results.csv, shapes.csv, sweep.json, ..."
@@ -78,6 +80,8 @@ def parse_param(text: str) -> ParamRange:
         raise InputError(where, "", "expected NAME=START:STOP:COUNT")
     if name not in SWEEPABLE:
         raise InputError(where, "NAME", f"expected one of {', '.join(SWEEPABLE)}, got {name!r}")
+    if name == "reading":
+        return _parse_readings(text, where, spec)
     parts = spec.split(":")
     if len(parts) != 3:
         raise InputError(where, "", "expected NAME=START:STOP:COUNT (three values after '=')")
@@ -111,6 +115,17 @@ def parse_param(text: str) -> ParamRange:
             )
         values = [round(v) for v in values]
     return ParamRange(text=text, name=name, values=tuple(values))
+
+
+def _parse_readings(text: str, where: str, spec: str) -> ParamRange:
+    """``reading=NAME,NAME,...``: distinct reading names, in the order given."""
+    names = [n.strip() for n in spec.split(",")]
+    for n in names:
+        if n not in READINGS:
+            raise InputError(where, "reading", f"expected names from {', '.join(READINGS)}, got {n!r}")
+    if len(set(names)) != len(names):
+        raise InputError(where, "reading", "expected each reading once")
+    return ParamRange(text=text, name="reading", values=tuple(names))
 
 
 def check_values(scene: Scene, ranges: list[ParamRange]) -> None:

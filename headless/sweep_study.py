@@ -59,7 +59,7 @@ class ParamRange:
 
     text: str
     name: str
-    values: tuple[float | int, ...]
+    values: tuple[float | int | str, ...]
 
 
 class Grid:
@@ -73,9 +73,9 @@ class Grid:
     def __len__(self) -> int:
         return self.size
 
-    def point(self, index: int) -> dict[str, float | int]:
+    def point(self, index: int) -> dict[str, float | int | str]:
         """The parameter values of variant ``index``."""
-        out: dict[str, float | int] = {}
+        out: dict[str, float | int | str] = {}
         rest = index
         for name, values in zip(reversed(self.names), reversed(self.values)):
             rest, k = divmod(rest, len(values))
@@ -83,8 +83,8 @@ class Grid:
         return {n: out[n] for n in self.names}
 
 
-def num(v: float | int) -> str:
-    """A number as the files write it: ``repr`` of a float (round-trips), an int as is."""
+def num(v: float | int | str) -> str:
+    """A value as the files write it: ``repr`` of a float (round-trips), an int or a reading name as is."""
     return repr(v) if isinstance(v, float) else str(v)
 
 
@@ -124,7 +124,7 @@ def run_chunk(
     scene: Scene,
     names: Sequence[str],
     start: int,
-    points: Sequence[dict[str, float | int]],
+    points: Sequence[dict[str, float | int | str]],
     engine: str,
     shapes: bool,
     keep_every: int,
@@ -198,7 +198,7 @@ def run_chunk(
     )
 
 
-def _values_text(values: dict[str, float | int]) -> str:
+def _values_text(values: dict[str, float | int | str]) -> str:
     return ", ".join(f"{k}={num(v)}" for k, v in values.items())
 
 
