@@ -3,8 +3,10 @@
 Run from the project folder: ``python bench/bench_sweep_memory.py [--counts 10000 100000 1000000]``.
 Each count runs the whole ``main.py sweep`` command on ``bench/scenes/tiny.json``
 (a 5-point robot, so 10^6 variants take minutes, not hours) with
-``--no-shapes`` (10^6 x 5 points exceed the shapes limit), in a fresh
-process, and prints the peak resident size of the command's own process and
+``--no-shapes`` (10^6 x 5 points exceed the shapes limit) and
+``--engine compiled`` (``auto`` would pick plain for the small sweep and
+compiled for the big one, and numba alone adds about 170 MB to a worker), in
+a fresh process, and prints the peak resident size of the command's own process and
 of its largest worker process (``getrusage``), the wall time and the output's
 size. The claim: the 10^6 peak is within 1.5 times the 10^4 peak.
 """
@@ -42,6 +44,8 @@ def measure(count: int, out: Path, extra: list[str]) -> dict[str, float]:
         "--param",
         f"threshold=0.01:0.3:{count}",
         "--no-shapes",
+        "--engine",
+        "compiled",
         "--out",
         str(out),
         *extra,

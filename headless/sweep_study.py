@@ -33,7 +33,7 @@ import shutil
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -291,7 +291,7 @@ def run_study(
     if shapes:
         _merge(folder / "shapes.csv", shapes_header(grid.names), parts, "shapes", len(bounds))
         files.append("shapes.csv")
-    _merge_json(folder / "sweep.json", _json_head(scene, ranges), parts, len(bounds))
+    _merge_json(folder / "sweep.json", scene, ranges, parts, len(bounds))
     files.append("sweep.json")
     shutil.rmtree(parts)
     if write_parquet(folder / "results.csv", folder / "results.parquet"):
@@ -299,16 +299,23 @@ def run_study(
     return StudyResult(total=total, stuck=stuck, kept=kept, files=files, keep_every=keep_every)
 
 
-def _json_head(scene: Scene, ranges: Sequence[ParamRange]) -> str:
-    doc: dict[str, Any] = {
-        "format": "mfcr-sweep",
-        "version": 1,
-        "scene": scene.source,
-        "scene_name": scene.name,
-        "params": [{"name": r.name, "values": list(r.values), "arg": r.text} for r in ranges],
-    }
-    text = json.dumps(doc, separators=(",", ":"))
-    return text[:-1] + ',"variants":['
+def _write_json_head(out: TextIO, scene: Scene, ranges: Sequence[ParamRange]) -> None:
+    """Write the start of ``sweep.json`` up to its variants list: exactly the bytes of
+    ``json.dumps(doc, separators=(",", ":"))``, but each range's values in blocks,
+    so a range of 10^6 values never exists as one string (nor as 10^6 small ones)."""
+    head = {"format": "mfcr-sweep", "version": 1, "scene": scene.source, "scene_name": scene.name}
+    out.write(json.dumps(head, separators=(",", ":"))[:-1] + ',"params":[')
+    for k, r in enumerate(ranges):
+        out.write(("," if k else "") + '{"name":' + json.dumps(r.name) + ',"values":[')
+        for at in range(0, len(r.values), JSON_BLOCK):
+            block = r.values[at : at + JSON_BLOCK]
+            out.write(("," if at else "") + ",".join(json.dumps(v) for v in block))
+        out.write('],"arg":' + json.dumps(r.text) + "}")
+    out.write('],"variants":[')
+
+
+JSON_BLOCK = 10_000
+"""Values written at a time by :func:`_write_json_head`."""
 
 
 def _merge(target: Path, header: str, parts: Path, kind: str, count: int) -> None:
@@ -319,9 +326,9 @@ def _merge(target: Path, header: str, parts: Path, kind: str, count: int) -> Non
                 shutil.copyfileobj(part, out, 1 << 20)
 
 
-def _merge_json(target: Path, head: str, parts: Path, count: int) -> None:
+def _merge_json(target: Path, scene: Scene, ranges: Sequence[ParamRange], parts: Path, count: int) -> None:
     with target.open("w", encoding="utf-8", newline="") as out:
-        out.write(head)
+        _write_json_head(out, scene, ranges)
         first = True
         for k in range(count):
             with (parts / f"{k:08d}.json").open(encoding="utf-8") as part:

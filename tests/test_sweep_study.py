@@ -128,3 +128,21 @@ def test_no_shapes_writes_the_table_and_json_without_points(tmp_path: Path) -> N
     assert sorted(p.name for p in out.iterdir()) == ["overlay.png", "results.csv", "sweep.json"]
     doc = json.loads((out / "sweep.json").read_text())
     assert all("final_um" not in v for v in doc["variants"])
+
+
+def test_json_head_written_in_blocks_is_exactly_what_json_dumps_writes() -> None:
+    import io
+
+    scene = load_scene(FIG2A)
+    ranges = [parse_param("threshold=0.01:0.3:25001"), parse_param("substeps=5:10:2")]
+    out = io.StringIO()
+    sweep_study._write_json_head(out, scene, ranges)
+    doc = {
+        "format": "mfcr-sweep",
+        "version": 1,
+        "scene": scene.source,
+        "scene_name": scene.name,
+        "params": [{"name": r.name, "values": list(r.values), "arg": r.text} for r in ranges],
+        "variants": [],
+    }
+    assert out.getvalue() + "]}" == json.dumps(doc, separators=(",", ":"))
