@@ -3,8 +3,9 @@
 Run from the project folder: ``python bench/bench_commands.py [--runs 5] [--only NAME]``.
 Each command runs once untimed (numba's disk cache, Python's bytecode cache
 and the OS file cache warm, as on a user's second run), then ``--runs`` times;
-the table gives min / median / max wall time next to the target. On a shared
-machine compare the medians.
+the table gives min / median / max wall time next to the target, and the
+median CPU time (user + system, the command and its workers). On a shared
+machine compare the medians; the CPU time is what an idle core would need.
 
 Python's bytecode cache: this project's shared environment sets
 ``PYTHONDONTWRITEBYTECODE=1``, which makes every start compile the project's
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -62,21 +64,26 @@ COMMANDS = (
 )
 
 
-def timed_runs(cmd: Command, runs: int, env: dict[str, str], tmp: Path) -> list[float]:
-    """Wall times of ``runs`` runs after one untimed run, s."""
+def timed_runs(cmd: Command, runs: int, env: dict[str, str], tmp: Path) -> tuple[list[float], list[float]]:
+    """Wall times and CPU times (user + system, the command and its workers) of ``runs``
+    runs after one untimed run, s."""
     out = tmp / "out"
     argv = [sys.executable, str(ROOT / "main.py"), *(a.format(out=out, tmp=tmp) for a in cmd.args)]
-    times = []
+    times, cpus = [], []
     for k in range(runs + 1):
         shutil.rmtree(out, ignore_errors=True)
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         done = subprocess.run(argv, cwd=ROOT, env=env, capture_output=True, text=True)
         elapsed = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
         if done.returncode != 0:
             raise SystemExit(f"{cmd.name}: exit {done.returncode}: {done.stderr.strip()[-500:]}")
         if k:
             times.append(elapsed)
-    return times
+            cpus.append(cpu)
+    return times, cpus
 
 
 def main() -> None:
@@ -88,7 +95,7 @@ def main() -> None:
     print(describe())
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"load:    {load:.2f} (1-minute average at the start; other jobs share the cores)\n")
-    print(f"{'command':<40} {'min':>6} {'median':>7} {'max':>6}  {'target':>6}  ")
+    print(f"{'command':<40} {'min':>6} {'median':>7} {'max':>6}  {'target':>6}        {'cpu s':>6}")
     with tempfile.TemporaryDirectory(prefix="bench-commands-") as name:
         tmp = Path(name)
         env = dict(os.environ, SDL_VIDEODRIVER="dummy")
@@ -98,13 +105,15 @@ def main() -> None:
         for cmd in COMMANDS:
             if args.only and not any(o in cmd.name for o in args.only):
                 continue
-            times = timed_runs(cmd, args.runs, env, tmp)
+            times, cpus = timed_runs(cmd, args.runs, env, tmp)
             med = statistics.median(times)
             verdict = "ok" if med <= cmd.target_s else "OVER"
             spread = f"{min(times):6.2f} {med:7.2f} {max(times):6.2f}"
-            print(f"{cmd.name:<40} {spread}  {cmd.target_s:6.2f}  {verdict}", flush=True)
+            cpu = statistics.median(cpus)
+            print(f"{cmd.name:<40} {spread}  {cmd.target_s:6.2f}  {verdict:<4}  {cpu:6.2f}", flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"\nload at the end: {load:.2f}; times in s, whole process, {args.runs} runs each")
+    print(f"\nload at the end: {load:.2f}; times in s, whole process, {args.runs} runs each; cpu s: median")
+    print("user + system time of the command and its worker processes (less sensitive to other jobs)")
 
 
 if __name__ == "__main__":
