@@ -188,6 +188,9 @@ class Actions:
     def toggle_ghosts(self) -> None:
         self.state.show_ghosts = not self.state.show_ghosts
 
+    def toggle_rod(self) -> None:
+        self.state.message = self.state.rod_ghost.toggle()
+
     def toggle_target(self) -> None:
         st = self.state
         st.show_target = not st.show_target

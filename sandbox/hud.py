@@ -68,6 +68,7 @@ class Hud:
         area = st.screen.subsurface(pygame.Rect((0, 0), st.view.size_px))
         roles = self.shown_roles()  # once per frame: the view and the HUD both show it
         draw_frame(area, st.view, self.render_frame(roles))
+        st.rod_ghost.draw(area, st.view)
         if st.targets is not None and st.show_target:
             # RenderFrame holds one target; the other robots' targets are drawn the same way here.
             for extra in list(st.targets.targets.values())[1:]:

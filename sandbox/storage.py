@@ -76,6 +76,7 @@ class Storage:
         st.save_path = save_path or files.default_save_path(path)
         st.recovery = files.recovery_path(st.save_path)
         self._load_target(path, scene, startup)
+        scene = st.rod_ghost.adopt(scene)
         st.session = Session(scene, engine=st.options.engine, on_push=self.write_recovery)
         st.dragging = False
         st.hover = None
