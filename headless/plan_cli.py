@@ -29,6 +29,8 @@ if TYPE_CHECKING:  # matplotlib loads only when a figure is drawn
     from matplotlib.figure import Figure
 
 WHERE = "command line"
+PLAN_GUESS_RUNS = 16
+"""About how many first-guess runs come before the optimiser's budget (for the engine choice)."""
 
 EPILOG = """\
 target: a CSV file with header x_um,y_um (rows in order along the shape), or
@@ -119,6 +121,7 @@ def _positive(value: int, option: str, minimum: int = 1) -> int:
 def run(args: argparse.Namespace) -> int:
     """Plan, write the files, print a summary; return the exit status."""
     from sim_core.atomic import atomic_write_text
+    from sim_core.engine_choice import choose_engine, estimated_plan_visits
     from sim_core.plan import PlanOptions, default_driven, plan
     from sim_core.scene import load_scene, save_scene
 
@@ -142,13 +145,15 @@ def run(args: argparse.Namespace) -> int:
     driven = parse_driven(args.driven, scene) if args.driven else default_driven(scene, targets)
     if not driven:
         raise InputError(args.target, "", "the target is the robots' present shape already; nothing to plan")
+    runs = evaluations + PLAN_GUESS_RUNS
     options = PlanOptions(
         driven=driven,
         pushes=pushes,
         waypoints=waypoints,
         region=region,
         evaluations=evaluations,
-        engine=args.engine,
+        # auto: plain unless the model runs (the budget and the first guesses) add up to large work.
+        engine=choose_engine(args.engine, estimated_plan_visits(scene, pushes) * runs),
     )
     progress = Progress()
     try:

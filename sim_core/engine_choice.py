@@ -66,6 +66,15 @@ def estimated_visits(scene: Scene) -> int:
     return total
 
 
+def estimated_plan_visits(scene: Scene, pushes: int) -> int:
+    """Rough point visits of one planner run: ``pushes`` pushes of every robot point, each
+    as long as walking the longest robot's length (a planned path runs along the target)."""
+    state = scene.initial_state()
+    longest = max(state.robot_lengths_um().values(), default=0.0)
+    steps = min(scene.params.max_steps, math.ceil(longest / scene.params.step_length_um) + 1)
+    return len(state.positions) * scene.params.substeps * steps * pushes
+
+
 def kernel_loaded() -> bool:
     """True if this process has already imported the compiled kernel (its start-up is paid)."""
     return "sim_core.kernel" in sys.modules and "numba" in sys.modules

@@ -105,3 +105,13 @@ def test_sandbox_auto_is_plain_below_its_live_threshold(monkeypatch: pytest.Monk
     monkeypatch.setattr(cli, "LIVE_COMPILED_FROM", 290)
     assert cli.sandbox_engine("auto", scene) == "auto"
     assert cli.sandbox_engine("compiled", scene) == "compiled"
+
+
+def test_estimated_planner_run_of_fig4b_p_by_hand() -> None:
+    from sim_core.engine_choice import estimated_plan_visits
+
+    # 39 points (190 um at 5 um), 10 sub-steps, a path as long as the robot at 2.5 um
+    # per step: 76 steps, plus one; per push.
+    scene = load_scene(SCENES / "fig4b-P.json")
+    assert estimated_plan_visits(scene, 1) == 39 * 10 * 77
+    assert estimated_plan_visits(scene, 2) == 2 * 39 * 10 * 77
