@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
+import math
+
 from sim_core.engine_choice import KNOWN_ENGINES
 from sim_core.engines import get_engine
 from sim_core.errors import InputError
@@ -22,3 +25,21 @@ def check_engine(name: str) -> None:
             get_engine(name)
         except ValueError:
             raise InputError("command line", "--engine", "compiled needs numba (not installed)") from None
+
+
+def add_scale_arguments(parser: argparse.ArgumentParser) -> None:
+    """--um-per-px and --origin-um, shared by trace, track and compare."""
+    parser.add_argument("--um-per-px", type=float, metavar="S", help="micrometres per pixel")
+    parser.add_argument("--origin-um", metavar="X,Y", help="scene position of the bottom-left pixel (um)")
+
+
+def parse_xy(text: str, option: str) -> tuple[float, float]:
+    """``"X,Y"`` as two finite numbers, or :class:`InputError` naming ``option``."""
+    parts = text.split(",")
+    try:
+        x, y = (float(p) for p in parts)
+    except ValueError:
+        raise InputError("command line", option, f"expected two numbers X,Y, got {text!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise InputError("command line", option, f"expected finite numbers, got {text!r}")
+    return x, y

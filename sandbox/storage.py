@@ -23,6 +23,7 @@ from sim_core.scene import Scene, load_scene, save_scene
 
 from . import files
 from .dialogs import Dialogs
+from .image_tools import ImageTools
 from .plan_control import PlanController
 from .session import Session
 from .state import AppState
@@ -78,6 +79,9 @@ class Storage:
         self._load_target(path, scene, startup)
         scene = st.rod_ghost.adopt(scene)
         st.session = Session(scene, engine=st.options.engine, on_push=self.write_recovery)
+        st.image_tools = ImageTools.for_scene(
+            st, scene, st.options.background, st.options.um_per_px, self.save, self.write_recovery
+        )
         st.dragging = False
         st.hover = None
         st.running_to_end = False
