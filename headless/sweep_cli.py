@@ -21,6 +21,7 @@ A progress bar is shown on stderr when it is a terminal.
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import threading
 from pathlib import Path
@@ -201,6 +202,7 @@ def run(args: argparse.Namespace) -> int:
         check_size(scene, ranges, len(grid))
     out = Path(args.out)
     check_writable_dir(out)  # before the grid runs: a bad folder fails at once
+    check_sweep_budget(scene, ranges, len(grid), f"{args.scene} x {len(grid)} variants")
     # auto: the compiled kernel only when the work per worker outweighs loading it.
     engine = choose_engine(args.engine, estimated_visits(scene) * len(grid) // where.parallel_workers())
     # The figure's libraries (matplotlib: about 0.3 s) load while the workers run the variants.
@@ -244,6 +246,29 @@ def run(args: argparse.Namespace) -> int:
     count = f"{study.total} variant" + ("" if study.total == 1 else "s")
     print(f"{count}{note}; wrote {', '.join(str(out / f) for f in files)}")
     return 0
+
+
+def check_sweep_budget(scene: Scene, ranges: list[ParamRange], variants: int, what: str) -> None:
+    """Refuse a sweep whose estimated work is beyond the budget (:mod:`sim_core.budget`).
+
+    The grid is never built as scenes (it may hold millions), so the work is
+    that of its heaviest corner (every range at one of its ends: the work
+    grows or falls along each parameter) times the number of variants.
+    """
+    from sim_core.budget import MAX_WORK_ENV, max_work, scene_work
+
+    ends = [(r.values[0], r.values[-1]) for r in ranges]
+    corners = [dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*ends)]
+    heaviest = max(scene_work(v) for v in param_variants(scene, corners))
+    total, limit = heaviest * variants, max_work()
+    if total > limit:
+        raise InputError(
+            what,
+            "",
+            f"the estimated work is over {total:.3g} visits (steps x points x substeps), "
+            f"beyond the budget of {limit:.3g} (about a minute); expected a smaller run, "
+            f"or raise the budget with main.py --max-work N (or ${MAX_WORK_ENV})",
+        )
 
 
 def _load_figure_modules() -> None:

@@ -196,8 +196,14 @@ class Executor:
         limit: int,
     ) -> Iterator[tuple[int, Any]]:
         if self._pool is None:
+            from .workers import worker_init
+
+            # Workers ignore Ctrl+C (the parent decides) and die with the parent (sim_core.workers).
             self._pool = ProcessPoolExecutor(
-                max_workers=self.where.parallel_workers(), mp_context=_pool_context()
+                max_workers=self.where.parallel_workers(),
+                mp_context=_pool_context(),
+                initializer=worker_init,
+                initargs=(os.getpid(),),
             )
         pool = self._pool
         numbered = enumerate(tasks)
@@ -274,15 +280,13 @@ class Executor:
     def close(self, cancel: bool = False) -> None:
         """Stop the workers this process started (pool or LocalCluster); disconnect from a scheduler."""
         if self._pool is not None:
-            # An interrupted run must not leave workers computing on: kill them (the
-            # process list is gone once the pool is shut down, so take it first).
-            procs = list((getattr(self._pool, "_processes", None) or {}).values()) if cancel else []
-            for proc in procs:
-                if proc.is_alive():
-                    proc.kill()
-            self._pool.shutdown(wait=not cancel, cancel_futures=cancel)
-            for proc in procs:
-                proc.join(timeout=5)
+            if cancel:
+                # An interrupted run must not leave workers computing on.
+                from .workers import stop_pool
+
+                stop_pool(self._pool)
+            else:
+                self._pool.shutdown(wait=True)
             self._pool = None
         if self._client is not None:
             # A lost scheduler cannot be left politely: whatever closing raises, go on.
