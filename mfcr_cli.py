@@ -119,7 +119,7 @@ def _dispatch(argv: list[str], prog: str) -> int:
         else:
             print("No screen found: replaying the Fig. 2A scene headless into out/ instead.")
             argv = ["replay", str(DEFAULT_SCENE), "--out", "out", "--figure"]
-    parser = build_parser(prog, only=next((a for a in argv if not a.startswith("-")), None))
+    parser = build_parser(prog, only=next((a for a in argv if a in COMMANDS), None))
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()

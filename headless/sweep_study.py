@@ -37,6 +37,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from sim_core.atomic import atomic_write_with
 from sim_core.errors import InputError
 from sim_core.executors import Executor, Where
 from sim_core.scene import Scene
@@ -286,13 +287,16 @@ def run_study(
         _, where_text, field_name, expected = min(errors)
         raise InputError(where_text, field_name, expected)
     robots = [r.name for r in scene.initial_state().robots]
-    files = ["results.csv"]
-    _merge(folder / "results.csv", table_header(grid.names, robots), parts, "table", len(bounds))
+    # Each merged file is written atomically (temp file, fsync, rename), in the order the
+    # sweep always wrote them, the new table last; a full disk names the file.
+    files = []
     if shapes:
         _merge(folder / "shapes.csv", shapes_header(grid.names), parts, "shapes", len(bounds))
         files.append("shapes.csv")
     _merge_json(folder / "sweep.json", scene, ranges, parts, len(bounds))
     files.append("sweep.json")
+    _merge(folder / "results.csv", table_header(grid.names, robots), parts, "table", len(bounds))
+    files.insert(0, "results.csv")
     shutil.rmtree(parts)
     if write_parquet(folder / "results.csv", folder / "results.parquet"):
         files.insert(1, "results.parquet")
@@ -319,15 +323,22 @@ JSON_BLOCK = 10_000
 
 
 def _merge(target: Path, header: str, parts: Path, kind: str, count: int) -> None:
-    with target.open("w", encoding="utf-8", newline="") as out:
-        out.write(header)
-        for k in range(count):
-            with (parts / f"{k:08d}.{kind}").open(encoding="utf-8", newline="") as part:
-                shutil.copyfileobj(part, out, 1 << 20)
+    def write(tmp: str) -> None:
+        with open(tmp, "w", encoding="utf-8", newline="") as out:
+            out.write(header)
+            for k in range(count):
+                with (parts / f"{k:08d}.{kind}").open(encoding="utf-8", newline="") as part:
+                    shutil.copyfileobj(part, out, 1 << 20)
+
+    atomic_write_with(target, write)
 
 
 def _merge_json(target: Path, scene: Scene, ranges: Sequence[ParamRange], parts: Path, count: int) -> None:
-    with target.open("w", encoding="utf-8", newline="") as out:
+    atomic_write_with(target, lambda tmp: _write_json(tmp, scene, ranges, parts, count))
+
+
+def _write_json(path: str, scene: Scene, ranges: Sequence[ParamRange], parts: Path, count: int) -> None:
+    with open(path, "w", encoding="utf-8", newline="") as out:
         _write_json_head(out, scene, ranges)
         first = True
         for k in range(count):
