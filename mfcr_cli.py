@@ -36,8 +36,14 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
-def build_parser(prog: str = "main.py") -> argparse.ArgumentParser:
-    """The parser with one subcommand per entry of :data:`COMMANDS`."""
+def build_parser(prog: str = "main.py", only: str | None = None) -> argparse.ArgumentParser:
+    """The parser with one subcommand per entry of :data:`COMMANDS`.
+
+    With ``only``, just that command's options are loaded: loading a command's
+    options imports its module, and some import heavy libraries, so a command
+    run pays only for its own (the others still appear in ``--help`` by their
+    one-line help).
+    """
     parser = argparse.ArgumentParser(
         prog=prog,
         description="Predict and explore the shape of micro-fabricated continuum robots (units: um).",
@@ -56,6 +62,8 @@ def build_parser(prog: str = "main.py") -> argparse.ArgumentParser:
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.set_defaults(_module=module)
+        if only is not None and name != only:
+            continue
         try:
             importlib.import_module(module).add_arguments(p)
         except ModuleNotFoundError as err:
@@ -103,7 +111,7 @@ def _dispatch(argv: list[str], prog: str) -> int:
         else:
             print("No screen found: replaying the Fig. 2A scene headless into out/ instead.")
             argv = ["replay", str(DEFAULT_SCENE), "--out", "out", "--figure"]
-    parser = build_parser(prog)
+    parser = build_parser(prog, only=next((a for a in argv if a in COMMANDS), None))
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()

@@ -5,17 +5,26 @@ from __future__ import annotations
 import argparse
 import math
 
+from sim_core.engine_choice import KNOWN_ENGINES
 from sim_core.engines import get_engine
 from sim_core.errors import InputError
 
 
 def check_engine(name: str) -> None:
-    """Raise :class:`InputError` unless ``name`` is a known relaxation engine."""
-    try:
-        get_engine("auto")  # loads the compiled kernel if it can, so it is among the known ones
-        get_engine(name)
-    except ValueError as err:
-        raise InputError("command line", "--engine", f"expected auto or a known engine: {err}") from None
+    """Raise :class:`InputError` unless ``name`` is a known relaxation engine.
+
+    Checked without importing numba (a plain run must not pay for it): only
+    ``compiled`` needs numba, and then it is loaded now, so a missing one fails
+    before anything runs.
+    """
+    if name not in KNOWN_ENGINES:
+        known = ", ".join(KNOWN_ENGINES)
+        raise InputError("command line", "--engine", f"expected one of {known}, got {name!r}")
+    if name == "compiled":
+        try:
+            get_engine(name)
+        except ValueError:
+            raise InputError("command line", "--engine", "compiled needs numba (not installed)") from None
 
 
 def add_scale_arguments(parser: argparse.ArgumentParser) -> None:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim_core.engine_choice import choose_engine, estimated_visits
 from sim_core.errors import InputError
 from sim_core.push import PushResult
 from sim_core.runner import run_scene
@@ -205,7 +206,8 @@ def replay_scene(
         done[0] = k + 1
         progress.update(f"{label}: {done[0]}/{n_push} push(es) done", force=True)
 
-    result = run_scene(scene, keep_frames=args.frames, on_frame=on_frame, on_push=on_push, engine=args.engine)
+    engine = choose_engine(args.engine, estimated_visits(scene))
+    result = run_scene(scene, keep_frames=args.frames, on_frame=on_frame, on_push=on_push, engine=engine)
     progress.update(f"{label}: writing files", force=True)
     output.files = write_scene_outputs(
         folder, result, figure=args.figure, frames=args.frames, exaggeration=args.exaggerate

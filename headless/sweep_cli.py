@@ -2,16 +2,21 @@
 
 Runs the scene once per point of the parameter grid (the product of every
 ``--param``, each ``COUNT`` evenly spaced values from ``START`` to ``STOP``
-inclusive) on all cores (:func:`sim_core.batch.run_variants`) and writes to
-``DIR``:
+inclusive) and writes to ``DIR`` (see :mod:`headless.sweep_study`):
+``results.csv`` (one row per variant: parameters and measures; and
+``results.parquet`` when pyarrow is installed), ``shapes.csv`` (every final
+point; not with ``--no-shapes``), ``sweep.json`` and ``overlay.png`` (as the
+paper's Fig. 2B-D: at most a dozen representative variants per panel, chosen
+from at most 1,000 evenly spaced ones).
 
-- ``shapes.csv``: the final shape of every variant, one row per point
-  (``variant, <params...>, robot, point, x_um, y_um``);
-- ``sweep.json``: the grid, and per variant its values, steps, stop reasons
-  and final shape;
-- ``overlay.png``: one line per variant (at most a dozen representative ones per panel),
-  as the paper's Fig. 2B-D;
-- ``summary.png``: far end, active points and peak curvature against the swept parameter.
+Where it runs: local worker processes (``--workers N``, default all usable
+cores), a Dask LocalCluster (``--scheduler local --workers N``) or a Dask
+cluster (``--scheduler tcp://HOST:PORT``, see docs/cluster.md). The files are
+byte-identical whichever is used. Results stream to disk in chunks, so memory
+stays flat up to millions of variants; the folder is replaced only when
+everything is written (Ctrl+C or a lost scheduler leave it as it was).
+``summary.png`` shows the far end's displacement, the active points and the peak
+curvature against the first swept parameter (from the variants the overlay draws).
 
 A progress bar is shown on stderr when it is a terminal.
 """
@@ -20,39 +25,32 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import json
 import math
-from dataclasses import dataclass
+import threading
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from sim_core.atomic import atomic_write_text
-from sim_core.batch import VariantResult, default_workers, param_variants, run_variants
+from sim_core.batch import VariantResult, param_variants
 from sim_core.errors import InputError, ParamError
 from sim_core.params import PARAM_NAMES, READINGS
 from sim_core.scene import Scene, load_scene, scene_from_dict
 
 from .progress import ProgressBar
 from .suggest import did_you_mean
+from .sweep_study import Grid, ParamRange, num
+from .where_options import add_where_arguments, where_from_args
 
+CHECKED_VALUES = 1000
+"""Values of one range checked up front at most (ends included; see check_values)."""
 INT_PARAMS = ("substeps", "max_steps")
 SWEEPABLE = PARAM_NAMES
 """Every model parameter; ``reading`` takes a list of names (``reading=follow,net``)."""
-MAX_VARIANTS = 100_000
-"""More variants than this is almost surely a typo in COUNT (and would fill memory)."""
+MAX_VARIANTS = 10_000_000
+"""More variants than this is almost surely a typo in COUNT."""
 MAX_POINTS = 2_000_000
-"""At most this many points in all final shapes together (about 100 MB of CSV)."""
-
-
-@dataclass(frozen=True)
-class ParamRange:
-    """One ``--param``: a model parameter and the values it takes."""
-
-    text: str
-    name: str
-    values: tuple[float | int | str, ...]
+"""At most this many points in all final shapes together (about 100 MB of CSV);
+beyond it ``--no-shapes`` writes the table and the JSON without the shapes."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -67,10 +65,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         f"reading={','.join(READINGS)})",
     )
     parser.add_argument(
-        "--out", required=True, metavar="DIR", help="folder for shapes.csv, sweep.json, overlay.png"
+        "--out", required=True, metavar="DIR", help="folder for results.csv, shapes.csv, sweep.json, ..."
+    )
+    add_where_arguments(parser)
+    parser.add_argument(
+        "--no-shapes", action="store_true", help="do not write every final point (shapes.csv, JSON final_um)"
     )
     parser.add_argument(
-        "--workers", type=int, default=None, metavar="N", help="worker processes (default: all usable cores)"
+        "--engine", default="auto", metavar="auto|plain|compiled", help="relaxation engine (default auto)"
     )
 
 
@@ -137,6 +139,11 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
 
     A rest length changes how many points each robot has, so the scene's point
     indices (stress points, pins) are checked again for each swept rest length.
+    Every model rule on a parameter is a range (and the points of a robot fall
+    as its rest length grows), so the ends of a range decide; a long range is
+    checked at its ends and :data:`CHECKED_VALUES` evenly spaced values
+    between, and a value missed would still be reported, in one line, by the
+    worker that runs it.
     """
     seen: set[str] = set()
     for r in ranges:
@@ -144,7 +151,8 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
         if r.name in seen:
             raise InputError(where, "NAME", f"{r.name} is swept twice; give each parameter once")
         seen.add(r.name)
-        for v in r.values:
+        step = max(1, len(r.values) // CHECKED_VALUES)
+        for v in (*r.values[::step], r.values[-1]):
             try:
                 (variant,) = param_variants(scene, [{r.name: v}])
             except ParamError as err:
@@ -158,14 +166,12 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
                     ) from None
 
 
-def build_grid(ranges: list[ParamRange]) -> list[dict[str, float | int | str]]:
-    """The product of the ranges, the first ``--param`` varying slowest."""
-    total = math.prod(len(r.values) for r in ranges)
-    if total > MAX_VARIANTS:
-        raise InputError("--param", "", f"the grid has {total} variants; expected at most {MAX_VARIANTS}")
-    return [
-        dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*(r.values for r in ranges))
-    ]
+def build_grid(ranges: list[ParamRange]) -> Grid:
+    """The product of the ranges, the first ``--param`` varying slowest (computed per index)."""
+    grid = Grid(ranges)
+    if len(grid) > MAX_VARIANTS:
+        raise InputError("--param", "", f"the grid has {len(grid)} variants; expected at most {MAX_VARIANTS}")
+    return grid
 
 
 def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
@@ -178,106 +184,106 @@ def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
             "--param",
             "",
             f"{variants} variants of this scene hold {total:,} points in all; expected at most "
-            f"{MAX_POINTS:,} (fewer values, or split the sweep)",
+            f"{MAX_POINTS:,} (fewer values, split the sweep, or --no-shapes)",
         )
-
-
-def _num(v: float | int | str) -> str:
-    return repr(v) if isinstance(v, float) else str(v)
-
-
-def shapes_csv(grid: list[dict[str, float | int | str]], results: list[VariantResult]) -> str:
-    """One row per point of every variant's final shape."""
-    names = list(grid[0]) if grid else []
-    lines = [",".join(["variant", *names, "robot", "point", "x_um", "y_um"])]
-    for g, res in zip(grid, results):
-        head = [str(res.index), *(_num(g[n]) for n in names)]
-        for robot, pts in res.final.items():
-            for i, (x, y) in enumerate(pts.tolist()):
-                lines.append(",".join([*head, _csv_cell(robot), str(i), repr(x), repr(y)]))
-    return "\n".join(lines) + "\n"
-
-
-def _csv_cell(text: str) -> str:
-    if any(c in text for c in ',"\n\r'):
-        return '"' + text.replace('"', '""') + '"'
-    return text
-
-
-def sweep_json(
-    scene: Scene,
-    ranges: list[ParamRange],
-    grid: list[dict[str, float | int | str]],
-    results: list[VariantResult],
-) -> str:
-    """The grid and every variant's outcome as JSON text."""
-    doc: dict[str, Any] = {
-        "format": "mfcr-sweep",
-        "version": 1,
-        "scene": scene.source,
-        "scene_name": scene.name,
-        "params": [{"name": r.name, "values": list(r.values), "arg": r.text} for r in ranges],
-        "variants": [
-            {
-                "index": res.index,
-                "values": g,
-                "converged": res.converged,
-                "steps": list(res.steps),
-                "reasons": list(res.reasons),
-                "final_um": {name: pts.tolist() for name, pts in res.final.items()},
-            }
-            for g, res in zip(grid, results)
-        ],
-    }
-    return json.dumps(doc, separators=(",", ":")) + "\n"
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the grid of variants, write the files, print a summary; return the exit status."""
-    from headless.staging import check_out_given, check_writable_dir, staged_dir
+    from sim_core.engine_choice import choose_engine, estimated_visits
+
+    from .options import check_engine
+    from .staging import check_out_given, check_writable_dir, staged_dir
+    from .sweep_study import run_study
 
     check_out_given(args.out)
+    check_engine(args.engine)
+    where = where_from_args(args)
     scene = load_scene(args.scene)
     ranges = [parse_param(t) for t in args.param]
     check_values(scene, ranges)
     grid = build_grid(ranges)
-    check_size(scene, ranges, len(grid))
-    if args.workers is not None and args.workers < 1:
-        raise InputError("--workers", "", f"expected a whole number >= 1, got {args.workers}")
+    if not args.no_shapes:
+        check_size(scene, ranges, len(grid))
     out = Path(args.out)
     check_writable_dir(out)  # before the grid runs: a bad folder fails at once
-    try:
-        variants = param_variants(scene, grid)
-    except ParamError as err:  # checked above; kept so a model rule added later still gives one line
-        raise err.at("--param") from None
-    from sim_core.budget import check_budget
-
-    check_budget(variants, f"{args.scene} x {len(variants)} variants")
+    check_sweep_budget(scene, ranges, len(grid), f"{args.scene} x {len(grid)} variants")
+    # auto: the compiled kernel only when the work per worker outweighs loading it.
+    engine = choose_engine(args.engine, estimated_visits(scene) * len(grid) // where.parallel_workers())
+    # The figure's libraries (matplotlib: about 0.3 s) load while the workers run the variants.
+    preload = threading.Thread(target=_load_figure_modules, daemon=True)
     bar = ProgressBar()
-    try:
-        results = run_variants(variants, workers=args.workers or default_workers(), on_progress=bar)
-    finally:
-        bar.close()
-    from headless.sweep_figure import overlay_figure, save_overlay
-    from headless.sweep_summary import write_summary
-
-    initial = {r.name: p for r, p in zip(scene.initial_state().robots, _initial_points(scene))}
-    swept = ", ".join(f"{r.name} {_num(r.values[0])}..{_num(r.values[-1])}" for r in ranges)
     # Staged like the replay: DIR only ever holds a complete set of files.
     with staged_dir(out) as tmp:
-        atomic_write_text(tmp / "shapes.csv", shapes_csv(grid, results))
-        atomic_write_text(tmp / "sweep.json", sweep_json(scene, ranges, grid, results))
+        try:
+            study = run_study(
+                scene,
+                ranges,
+                tmp,
+                where=where,
+                engine=engine,
+                shapes=not args.no_shapes,
+                on_progress=bar,
+                on_started=preload.start,
+            )
+        finally:
+            bar.close()
+        if preload.is_alive():
+            preload.join()
+        from headless.sweep_figure import overlay_figure, save_overlay
+
+        initial = {r.name: p for r, p in zip(scene.initial_state().robots, _initial_points(scene))}
+        swept = ", ".join(f"{r.name} {num(r.values[0])}..{num(r.values[-1])}" for r in ranges)
+        shown = sorted(study.kept)
+        title = f"{scene.name}: {swept}"
+        if study.keep_every > 1:
+            title += f" (every {study.keep_every}th of {study.total:,} variants drawn)"
         fig = overlay_figure(
-            initial, [r.final for r in results], grid, [r.name for r in ranges], f"{scene.name}: {swept}"
+            initial,
+            [study.kept[i] for i in shown],
+            [grid.point(i) for i in shown],
+            [r.name for r in ranges],
+            title,
         )
         save_overlay(tmp / "overlay.png", fig)
-        write_summary(tmp / "summary.png", variants, results, grid, [r.name for r in ranges])
-    stuck = sum(not r.converged for r in results)
-    note = f" ({stuck} not converged: step limit)" if stuck else ""
-    files = ", ".join(str(out / f) for f in ("shapes.csv", "sweep.json", "overlay.png", "summary.png"))
-    count = f"{len(results)} variant" + ("" if len(results) == 1 else "s")
-    print(f"{count}{note}; wrote {files}")
+        from headless.sweep_summary import write_summary
+
+        points = [grid.point(i) for i in shown]
+        drawn = [VariantResult(index=i, final=study.kept[i], steps=(), reasons=()) for i in shown]
+        names = [r.name for r in ranges]
+        write_summary(tmp / "summary.png", param_variants(scene, points), drawn, points, names)
+    files = [*study.files, "overlay.png", "summary.png"]
+    note = f" ({study.stuck} not converged: step limit)" if study.stuck else ""
+    count = f"{study.total} variant" + ("" if study.total == 1 else "s")
+    print(f"{count}{note}; wrote {', '.join(str(out / f) for f in files)}")
     return 0
+
+
+def check_sweep_budget(scene: Scene, ranges: list[ParamRange], variants: int, what: str) -> None:
+    """Refuse a sweep whose estimated work is beyond the budget (:mod:`sim_core.budget`).
+
+    The grid is never built as scenes (it may hold millions), so the work is
+    that of its heaviest corner (every range at one of its ends: the work
+    grows or falls along each parameter) times the number of variants.
+    """
+    from sim_core.budget import MAX_WORK_ENV, max_work, scene_work
+
+    ends = [(r.values[0], r.values[-1]) for r in ranges]
+    corners = [dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*ends)]
+    heaviest = max(scene_work(v) for v in param_variants(scene, corners))
+    total, limit = heaviest * variants, max_work()
+    if total > limit:
+        raise InputError(
+            what,
+            "",
+            f"the estimated work is over {total:.3g} visits (steps x points x substeps), "
+            f"beyond the budget of {limit:.3g} (about a minute); expected a smaller run, "
+            f"or raise the budget with main.py --max-work N (or ${MAX_WORK_ENV})",
+        )
+
+
+def _load_figure_modules() -> None:
+    import headless.sweep_figure  # noqa: F401
 
 
 def _initial_points(scene: Scene) -> list[np.ndarray]:

@@ -80,6 +80,8 @@ class SandboxApp(AppState):
     # ------------------------------------------------------------ start-up
     def _warm_kernel(self) -> None:
         """Compile the relaxation kernel if it exists and needs it, saying so on screen."""
+        if self.options.engine == "plain":
+            return  # chosen for a small scene (or by the user): numba is never loaded
         try:
             from sim_core import engines as kernel
         except ImportError:
