@@ -15,3 +15,40 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 SCENES = ROOT / "assets" / "scenes"
+
+# --- Hypothesis: fixed seeds in CI, a long run on demand ------------------------------
+# "ci" (the default) is derandomized: the examples are drawn from a seed derived from
+# each test's source, so a verdict never depends on the run. "long" draws fresh random
+# examples, many more of them; a failure prints the seed to rerun it with
+# (`--hypothesis-seed=N`). Select with HYPOTHESIS_PROFILE=long (docs/testing.md).
+from hypothesis import HealthCheck, settings  # noqa: E402
+
+LONG_FACTOR = 25
+"""How many times more examples each property test draws under the "long" profile."""
+
+settings.register_profile(
+    "ci",
+    derandomize=True,
+    deadline=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile(
+    "long",
+    derandomize=False,
+    max_examples=100 * LONG_FACTOR,
+    deadline=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "ci")
+settings.load_profile(PROFILE)
+
+
+def examples(n: int) -> int:
+    """``n`` examples under the "ci" profile, ``LONG_FACTOR`` times as many under "long".
+
+    Tests that set their own ``max_examples`` pass it through here, so the long
+    run really draws more examples for them too.
+    """
+    return n * LONG_FACTOR if PROFILE == "long" else n

@@ -25,14 +25,14 @@ from sim_core.relax import SweepPlan, build_plan, get_engine, relax_plain, stres
 from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
 from sim_core.runner import run_scene
 from sim_core.scene import load_scene
-from tests.conftest import ROOT, SCENES
+from tests.conftest import ROOT, SCENES, examples
 
 kernel = pytest.importorskip("sim_core.kernel")
 if kernel.compile_status() == "unavailable":
     pytest.skip("numba is not installed", allow_module_level=True)
 
 TOL_UM = 1e-9
-HYP = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+HYP = settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 # --- reference copies of the point-by-point definitions -------------------------------
@@ -220,7 +220,7 @@ def test_kernel_matches_plain_on_generated_chains(
     assert_close(a, b)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(25), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(chain=chains(), reading=readings, alpha=alphas, threshold=thresholds, dx=st.floats(-20, 20))
 def test_whole_push_matches_plain(
     chain: tuple[ChainState, list[int]], reading: str, alpha: float, threshold: float, dx: float

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sim_core.metrics import combine, point_to_polyline, shape_distance
+from tests.conftest import examples
 
 LINE = np.array([[0.0, 0.0], [100.0, 0.0]])
 
@@ -62,7 +63,7 @@ coords = st.floats(-100, 100, allow_nan=False)
 polylines = st.lists(st.tuples(coords, coords), min_size=2, max_size=6).map(np.array)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(polylines, polylines, st.tuples(coords, coords))
 def test_symmetric_non_negative_and_translation_invariant(a, b, shift) -> None:
     ab, ba = shape_distance(a, b, 10.0), shape_distance(b, a, 10.0)
@@ -72,7 +73,7 @@ def test_symmetric_non_negative_and_translation_invariant(a, b, shift) -> None:
     assert abs(moved.mean_um - ab.mean_um) < 1e-6
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(polylines, st.lists(st.tuples(coords, coords), min_size=1, max_size=5).map(np.array))
 def test_point_to_polyline_matches_a_dense_brute_force(line, points) -> None:
     t = np.linspace(0.0, 1.0, 4001)

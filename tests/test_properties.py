@@ -17,8 +17,9 @@ from hypothesis import strategies as st
 
 from sim_core import READINGS, ChainState, ModelParams, PushRun, PushSpec, StressSpec, resample_polyline
 from sim_core.push import STOP_REASONS
+from tests.conftest import examples
 
-SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 coord = st.floats(min_value=-60.0, max_value=60.0, allow_nan=False, allow_infinity=False)
 xy = st.tuples(coord, coord)
