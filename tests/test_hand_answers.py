@@ -86,7 +86,8 @@ def test_a_spring_exactly_at_the_deadband_does_not_move(reading, engine) -> None
     assert 5.25 - 5.0 == 0.25 and 0.05 * 5.0 == 0.25
     state = chain([(0.0, 0.0), (5.25, 0.0)], [5.0])
     before = state.positions.copy()
-    run = PushRun(state, ModelParams(reading=reading, alpha=0.3, threshold=0.05), [0], engine=engine_named(engine))
+    params = ModelParams(reading=reading, alpha=0.3, threshold=0.05)
+    run = PushRun(state, params, [0], engine=engine_named(engine))
     result = run.run()
     assert np.array_equal(state.positions, before)
     assert result.reason == "within_threshold" and result.steps == 1
