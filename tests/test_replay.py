@@ -19,6 +19,7 @@ from sandbox.render import ROLE_COLOURS
 from sim_core import load_scene, run_scene
 from sim_core.roles import STRESS
 from tests.conftest import ROOT, SCENES
+from tests.readonly import read_only_for
 
 
 def headless_env() -> dict[str, str]:
@@ -27,11 +28,12 @@ def headless_env() -> dict[str, str]:
     return {k: v for k, v in os.environ.items() if k not in ("SDL_VIDEODRIVER", "DISPLAY", "WAYLAND_DISPLAY")}
 
 
-def replay(*args: str | Path, **kw: object) -> subprocess.CompletedProcess[str]:
-    """Run ``main.py replay ARGS`` from the repository root, as a user would."""
+def replay(*args: str | Path, prefix: list[str] = (), **kw: object) -> subprocess.CompletedProcess[str]:
+    """Run ``main.py replay ARGS`` from the repository root, as a user would (``prefix``:
+    a command to run it under, e.g. :func:`tests.readonly.read_only_for`'s)."""
     options: dict = {"stdout": subprocess.PIPE, "stderr": subprocess.PIPE, **kw}
     return subprocess.run(
-        [sys.executable, "main.py", "replay", *map(str, args)],
+        [*prefix, sys.executable, "main.py", "replay", *map(str, args)],
         cwd=ROOT,
         env=headless_env(),
         text=True,
@@ -248,17 +250,15 @@ def test_output_folder_that_cannot_be_written(tmp_path):
     assert blocker.read_text() == "not a folder"
 
 
-@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="needs a non-root POSIX user")
 def test_read_only_output_folder(tmp_path, earlier_replay):
     out = _populated_out(tmp_path, earlier_replay)
     before = tree(out)
-    out.chmod(0o555)
-    try:
-        proc = replay(SCENES / "fig2a.json", "--out", out)
-    finally:
-        out.chmod(0o755)
+    with read_only_for(out) as prefix:
+        proc = replay(SCENES / "fig2a.json", "--out", out, prefix=prefix)
     _check_error(proc, out, "not writable")
     assert tree(out) == before
+    # The same folder, writable again: the replay goes through (the refusal was the folder's).
+    assert replay(SCENES / "fig2a.json", "--out", out).returncode == 0
 
 
 def test_progress_line_only_on_a_terminal(tmp_path):
