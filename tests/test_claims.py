@@ -28,6 +28,11 @@ defined here and, in the same words, in ``docs/model.md``:
   0.25 um) and points along the push (y component below -0.25 um for a
   downward push); waves are *independent* when every drag stays within the
   deadband.
+
+The exact numbers asserted here were measured from the code when the claims
+table was written: they are regression guards that keep ``docs/model.md``
+true, not independent truth. The model's rules themselves are checked
+against answers worked out by hand in ``tests/test_hand_answers.py``.
 """
 
 from __future__ import annotations
@@ -270,6 +275,8 @@ def test_fig2a_active_points_and_passive_displacement_grow_with_travel_follow():
     counts, passive_mean, _ = _travel_series("follow")
     assert all(b > a for a, b in itertools.pairwise(counts)), counts
     assert all(b > a for a, b in itertools.pairwise(passive_mean)), passive_mean
+    assert counts == [3, 6, 9, 11, 14]
+    assert (passive_mean[0], passive_mean[-1]) == pytest.approx((1.6, 32.7), abs=0.05)
 
 
 def test_fig2a_growth_with_travel_two_sided_does_not_hold():
@@ -340,6 +347,7 @@ def test_fig2c_longer_rest_length_coarser_follow():
     assert counts == [29, 15, 11]
     a = _joint_angles("follow")
     assert a[0] < a[1] < a[2], a
+    assert a == pytest.approx([13.4, 20.0, 26.1], abs=0.1)
 
 
 def test_fig2c_longer_rest_length_coarser_two_sided_does_not_hold():
@@ -377,6 +385,7 @@ def test_fig2d_larger_threshold_fewer_active_points_follow():
     """Holds: 12, 10, 9 active points."""
     counts = [active_count(run(f"fig2d-threshold-{t}", "follow")) for t in THRESHOLDS]
     assert counts[0] > counts[1] > counts[2], counts
+    assert counts == [12, 10, 9]
 
 
 def test_fig2d_larger_threshold_fewer_active_points_two_sided_does_not_hold():
