@@ -285,11 +285,15 @@ def test_non_contiguous_positions_are_updated_in_place() -> None:
     plan, _ = build_plan(state, [s], 0.05)
     pos_f = np.asfortranarray(state.positions.copy())
     pos_f[s] += (0.0, 10.0)
+    kicked = pos_f.copy()
     ref = np.ascontiguousarray(pos_f).copy()
-    relax_plain(ref, plan, 0.5, 10, False)
-    kernel.relax_compiled(pos_f, plan, 0.5, 10, False)
-    assert_close(pos_f, ref)
-    assert not np.array_equal(ref, state.positions)
+    relax_plain(ref, plan, 0.3, 10, False)
+    same_array = pos_f
+    kernel.relax_compiled(pos_f, plan, 0.3, 10, False)
+    assert pos_f is same_array and pos_f.flags.f_contiguous  # the caller's array, updated
+    assert np.array_equal(pos_f, ref)
+    # The kick was relaxed (the neighbour of the kicked end followed it), not left as it was.
+    assert pos_f[s - 1, 1] > kicked[s - 1, 1] + 1.0
 
 
 # --- vectorised planning and roles against their definitions ----------------------------

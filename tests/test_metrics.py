@@ -65,9 +65,15 @@ polylines = st.lists(st.tuples(coords, coords), min_size=2, max_size=6).map(np.a
 
 @settings(max_examples=examples(40), deadline=None)
 @given(polylines, polylines, st.tuples(coords, coords))
-def test_symmetric_non_negative_and_translation_invariant(a, b, shift) -> None:
+def test_symmetric_bounded_by_the_ends_and_translation_invariant(a, b, shift) -> None:
     ab, ba = shape_distance(a, b, 10.0), shape_distance(b, a, 10.0)
-    assert ab.mean_um >= 0 and ab.max_um >= ab.mean_um - 1e-9
+    assert ab.max_um >= ab.mean_um - 1e-9
+    # Each polyline's ends are among its samples, so the maximum is at least their distances.
+    ends = max(point_to_polyline(a[[0, -1]], b).max(), point_to_polyline(b[[0, -1]], a).max())
+    assert ab.max_um >= ends - 1e-9
+    # A shape whose end lies off the other one is not at mean distance 0 from it.
+    if ends > 1e-6:
+        assert ab.mean_um > 0
     assert abs(ab.mean_um - ba.mean_um) < 1e-9 and abs(ab.max_um - ba.max_um) < 1e-9
     moved = shape_distance(a + shift, b + shift, 10.0)
     assert abs(moved.mean_um - ab.mean_um) < 1e-6

@@ -12,12 +12,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from sim_core import READINGS, ChainState, ModelParams, PushRun, PushSpec, StressSpec, resample_polyline
 from sim_core.push import STOP_REASONS
 from tests.conftest import examples
+from tests.readings import SPRING_READINGS
 
 SETTINGS = settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -121,16 +123,23 @@ def test_results_are_finite_pins_hold_and_runs_end(case):
 
 
 @SETTINGS
-@given(cases())
-def test_same_input_gives_bit_identical_results(case):
-    _, first = case.run()
-    _, second = case.run()
-    assert (first.steps, first.reason) == (second.steps, second.reason)
-    assert len(first.frames) == len(second.frames)
-    for a, b in zip(first.frames, second.frames):
-        assert a.tobytes() == b.tobytes()
-    assert first.roles.tobytes() == second.roles.tobytes()
-    assert first.threshold_points == second.threshold_points
+@given(cases(n_robots=(1, 1)), polylines())
+def test_a_robot_the_push_does_not_touch_changes_nothing(case, other):
+    """Adding a second robot that holds no stress point changes nothing: the pushed robot's
+    frames are bit-identical to a run without it, and the other robot never moves."""
+    try:
+        resample_polyline(other, case.params.rest_length_um)
+    except ValueError:
+        assume(False)
+    _, alone = case.run()
+    both = Case(case.params, [*case.robots, ("bystander", other, [])], case.stress, case.paths)
+    state, together = both.run()
+    n = len(alone.final)
+    assert (together.steps, together.reason) == (alone.steps, alone.reason)
+    for a, b in zip(alone.frames, together.frames):
+        assert np.array_equal(a, b[:n])
+        assert np.array_equal(b[n:], together.start[n:])
+    assert np.array_equal(together.roles[n:], np.zeros(len(state.positions) - n, dtype=np.int8))
 
 
 @SETTINGS
@@ -155,27 +164,36 @@ def test_follow_single_stress_point_ends_within_threshold(case, threshold):
 @SETTINGS
 @given(cases(threshold=0.0), st.integers(1, 5))
 def test_threshold_zero_coincident_points_and_zero_paths_end(case, max_steps):
-    """Threshold 0, coincident polyline points and zero-length paths: no crash, no hang."""
+    """Threshold 0, coincident polyline points and zero-length paths: a chain at rest whose
+    stress points are held still stays where it is (to rounding) and is stationary at once."""
     params = case.params.with_changes(max_steps=max_steps)
     _, result = Case(params, case.robots, case.stress, [[] for _ in case.stress]).run()
-    assert result.reason in STOP_REASONS and result.steps <= max_steps
-    assert np.isfinite(result.final).all()
+    assert result.reason in ("within_threshold", "fixed_point") and result.steps == 1
+    assert np.abs(result.final - result.start).max() <= 1e-9
+    assert np.array_equal(result.final[list(case.stress)], result.start[list(case.stress)])
 
 
-def test_coincident_robot_points_do_not_divide_by_zero():
-    """Two mass points on top of each other (a folded robot) relax without NaN under both readings."""
-    for reading in READINGS:
-        params = ModelParams(reading=reading, threshold=0.0, max_steps=50)
-        state = ChainState.from_polylines([("r", [(0.0, 0.0), (10.0, 0.0), (0.0, 0.0)], [])], 5.0)
-        # The fold puts points 1 and 3 on each other; also put point 2 on point 1,
-        # so that a spring has zero length (the distance the pull divides by).
-        assert np.array_equal(state.positions[1], state.positions[3])
-        state.positions[2] = state.positions[1]
-        push = PushRun(state, params, [3])
-        push.add_waypoint(0, (5.0, 5.0))
-        result = push.run()
-        assert np.isfinite(result.final).all() and result.reason in STOP_REASONS
-        assert not math.isnan(float(result.displacement_um.max()))
+@pytest.mark.parametrize("reading", SPRING_READINGS)
+def test_coincident_robot_points_do_not_divide_by_zero(reading):
+    """Two mass points on top of each other (a folded robot) relax without NaN, and a
+    compressed (here zero-length) spring never pushes its points apart."""
+    params = ModelParams(reading=reading, threshold=0.0, max_steps=50)
+    state = ChainState.from_polylines([("r", [(0.0, 0.0), (10.0, 0.0), (0.0, 0.0)], [])], 5.0)
+    # The fold puts points 1 and 3 on each other; also put point 2 on point 1,
+    # so that a spring has zero length (the distance the pull divides by).
+    assert np.array_equal(state.positions[1], state.positions[3])
+    state.positions[2] = state.positions[1]
+    before = state.positions.copy()
+    push = PushRun(state, params, [3])
+    push.add_waypoint(0, (5.0, 5.0))
+    result = push.run()
+    assert np.isfinite(result.final).all() and result.stationary
+    # By hand: the stress point ends at its waypoint; spring (2, 3) is then exactly at rest
+    # (5 um straight up), so points 0..2 feel no stretched spring and stay, spring (1, 2)
+    # keeps length 0; point 4 is pulled until its spring to (5, 5) is at rest (threshold 0).
+    assert np.array_equal(result.final[3], [5.0, 5.0])
+    assert np.array_equal(result.final[:3], before[:3])
+    assert math.hypot(*(result.final[4] - result.final[3])) == pytest.approx(5.0, abs=1e-8)
 
 
 @SETTINGS
@@ -186,7 +204,10 @@ def test_coincident_robot_points_do_not_divide_by_zero():
 )
 def test_recorded_live_drag_replays_bit_identically(params, schedule, release_at):
     """A live drag (waypoints arriving between time steps, then a release) saved as
-    ``path_steps``/``release_step`` replays to the same frames, bit for bit."""
+    ``path_steps``/``release_step`` replays to the same frames, bit for bit.
+
+    Both sides run through PushRun: this checks the recording (waypoint times, release
+    step), not the model, which tests/test_hand_answers.py checks against hand answers."""
     assume(any(w is not None for w in schedule))
     polyline = [(0.0, 0.0), (40.0, 0.0), (40.0, 25.0)]
     live_state = ChainState.from_polylines([("r", polyline, [0])], params.rest_length_um)
