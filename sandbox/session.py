@@ -25,7 +25,7 @@ import numpy as np
 
 from sim_core.chain import ChainState
 from sim_core.params import ModelParams
-from sim_core.push import PushRun, PushSpec, StressSpec
+from sim_core.push import PushRun, PushSpec, StressSpec, apply_pins
 from sim_core.relax import RelaxFn
 from sim_core.roles import PASSIVE
 from sim_core.scene import Scene
@@ -227,6 +227,9 @@ class Session:
 
     def _run_spec(self, spec: PushSpec) -> None:
         """Run a recorded push to its end at once (redo, replays)."""
+        # Its pin changes first, so that "before" holds the pins the push started with,
+        # as a live push's does (undo then gives the same pins however the push was made).
+        apply_pins(self.state, spec)
         before = Snapshot.of(self.state)
         run = PushRun.from_spec(self.state, self.params, spec, engine=self.engine)
         run.run()
@@ -313,12 +316,16 @@ class Session:
         if params == self.params:
             return
         specs = [e.spec for e in self.history]
+        # Pin changes made since the last push are recorded with the next push; re-running
+        # the pushes must not drop them (pins do not depend on the parameters).
+        pins = self.state.pinned.copy()
         self.params = params
         self.scene = self.scene.with_params(params)
         self.initial.restore(self.state)
         self.history.clear()
         for spec in specs:
             self._run_spec(spec)
+        self.state.pinned[:] = pins
 
     # -------------------------------------------------------------- recording
     def recorded_scene(self) -> Scene:
