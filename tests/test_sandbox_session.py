@@ -64,3 +64,24 @@ def test_pin_changes_are_recorded_with_the_next_push_only_when_they_differ() -> 
     with pytest.raises(ValueError):
         s.begin_push(0)  # a pinned point cannot be pushed
     assert np.array_equal(run_scene(s.recorded_scene(), engine="plain").state.positions, s.state.positions)
+
+
+def test_a_live_drag_gives_the_hand_worked_shape() -> None:
+    """The replay tests above check the recording (both sides run PushRun); this checks the
+    model through a live drag: the straight chain x = 0, 5, 10, 12 dragged by its end along
+    its axis to x = 15 under follow with alpha = 1 ends at 3, 8, 13, 15 (every pull restores
+    a spring's own rest length exactly; tests/test_hand_answers.py derives it)."""
+    scene = scene_from_text(
+        '{"format": "mfcr-scene", "version": 1, "name": "straight",'
+        ' "model": {"reading": "follow", "alpha": 1.0, "substeps": 1, "speed_um_per_s": 30.0},'
+        ' "robots": [{"name": "robot", "polyline_um": [[0, 0], [12, 0]]}], "pushes": []}',
+        "straight",
+    )
+    s = Session(scene, engine="plain")
+    s.begin_push(3)
+    s.add_waypoint((15.0, 0.0))
+    s.release()
+    s.finish()
+    assert s.state.positions[:, 0] == pytest.approx([3.0, 8.0, 13.0, 15.0], abs=1e-13)
+    assert np.array_equal(s.state.positions[:, 1], np.zeros(4))
+    assert s.history[-1].reason == "within_threshold"
