@@ -231,6 +231,9 @@ def test_readers_see_the_old_file_until_the_new_one_is_complete(tmp_path: Path) 
     def writer(tmp: str) -> None:
         assert Path(tmp).parent == tmp_path  # beside the target: the rename stays on one disk
         assert Path(tmp).name != target.name and Path(tmp).suffix == ".bin"  # libraries pick by suffix
+        # Hidden and named after the target: a listing or a glob (*.bin) meanwhile does not
+        # pick it up as a result, and a user can tell what it was.
+        assert Path(tmp).name.startswith(".data.")
         Path(tmp).write_bytes(b"new, ")
         seen.append(target.read_bytes())
         with open(tmp, "ab") as fh:
@@ -267,14 +270,15 @@ def test_a_writer_that_removes_its_temporary_file_still_raises_its_own_error(tmp
 
 
 def test_written_files_get_the_mode_of_a_plain_open(tmp_path: Path) -> None:
-    old = os.umask(0o027)
+    old = os.umask(0o022)
     try:
         atomic_write_bytes(tmp_path / "a.bin", b"\x00\x01")
         atomic_write_text(tmp_path / "b.txt", "µm\r\n")
+        assert os.umask(0o022) == 0o022  # and the umask is as it was
     finally:
         os.umask(old)
     for name in ("a.bin", "b.txt"):
-        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o640
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o644
     assert (tmp_path / "a.bin").read_bytes() == b"\x00\x01"
     assert (tmp_path / "b.txt").read_bytes() == "µm\r\n".encode()  # UTF-8, newlines as given
 
@@ -431,3 +435,72 @@ def test_a_failure_while_publishing_leaves_the_old_folder_whole(
         code = main.main(["replay", str(SCENES / "fig3b.json"), "--out", str(out)])
     assert code != 0
     assert tree(out) == before
+
+
+def test_staged_folder_replaces_a_file_by_a_folder_and_back_and_cleans_stale_files_below(
+    tmp_path: Path,
+) -> None:
+    from headless.staging import staged_dir
+
+    out = tmp_path / "out"
+    (out / "frames").mkdir(parents=True)
+    (out / "frames" / "push-09.csv").write_text("stale, in a subfolder")
+    (out / "frames" / "keep.txt").write_text("mine")
+    (out / "was-a-file").write_text("old file")
+    (out / "was-a-folder").mkdir()
+    (out / "was-a-folder" / "x").write_text("old")
+    with staged_dir(out, stale=r"push-\d+\.csv") as tmp:
+        (tmp / "frames").mkdir()
+        (tmp / "frames" / "push-01.csv").write_text("new")
+        (tmp / "was-a-file").mkdir()
+        (tmp / "was-a-file" / "inside").write_text("new folder")
+        (tmp / "was-a-folder").write_text("new file")
+    assert tree(out) == {
+        "frames/keep.txt": b"mine",
+        "frames/push-01.csv": b"new",
+        "was-a-file/inside": b"new folder",
+        "was-a-folder": b"new file",
+    }
+
+
+def test_the_output_folder_checks_name_the_problem(tmp_path: Path) -> None:
+    from headless.staging import check_out_given, check_writable_dir
+    from sim_core.errors import InputError
+
+    for empty in ("", "  "):
+        with pytest.raises(InputError, match=r"--out: expected a folder path, got an empty string"):
+            check_out_given(empty)
+    check_out_given("out")  # a name is fine
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    with pytest.raises(InputError, match=r"a-file: --out: expected a folder, found a file"):
+        check_writable_dir(blocker)
+    with pytest.raises(InputError, match=rf"expected a folder path, but {blocker} is a file"):
+        check_writable_dir(blocker / "deeper" / "out", "--dir")
+    # A folder that does not exist yet is staged in its nearest existing ancestor.
+    assert check_writable_dir(tmp_path / "new" / "deeper") == tmp_path
+    assert check_writable_dir(tmp_path) == tmp_path
+
+
+def test_an_unwritable_folder_is_refused_before_anything_runs(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+    from tests.readonly import read_only_for
+
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    code = (
+        "import sys; from pathlib import Path; from headless.staging import check_writable_dir\n"
+        "from sim_core.errors import InputError\n"
+        "for p in (Path(sys.argv[1]), Path(sys.argv[1]) / 'new'):\n"
+        "    try: check_writable_dir(p)\n"
+        "    except InputError as e: print(e)\n"
+    )
+    with read_only_for(ro) as prefix:
+        cmd = [*prefix, sys.executable, "-c", code, str(ro)]
+        proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=60)
+    lines = proc.stdout.splitlines()
+    assert len(lines) == 2, (proc.stdout, proc.stderr)
+    assert all(f"expected a writable folder; {ro} is not writable" in line for line in lines)
