@@ -233,3 +233,15 @@ def test_recorded_live_drag_replays_bit_identically(params, schedule, release_at
     replay = PushRun.from_spec(replay_state, params, spec, keep_frames=True).run()
     assert (replay.steps, replay.reason) == (live_result.steps, live_result.reason)
     assert all(a.tobytes() == b.tobytes() for a, b in zip(live_result.frames, replay.frames))
+
+
+def test_the_default_profile_is_derandomized():
+    """CI's verdicts must not depend on a seed: the "ci" profile (the default) draws the same
+    examples every run, and every property test here inherits it."""
+    import os
+
+    from hypothesis import settings as current
+
+    if os.environ.get("HYPOTHESIS_PROFILE", "ci") != "ci":
+        pytest.skip("another Hypothesis profile was chosen")
+    assert current.default.derandomize and SETTINGS.derandomize
