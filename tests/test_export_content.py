@@ -1,0 +1,138 @@
+"""What result.json and the CSVs say, written out by hand for a scene whose answer is known.
+
+Two straight robots under follow with alpha = 1 and one sub-step per time
+step: every pull restores a spring's rest length exactly, so a robot dragged
+along its own axis translates rigidly (tests/test_hand_answers.py derives
+it). Push 1 drags robot a (x = 0, 5, 10, 12) by its end from 12 to 15: a ends
+at 3, 8, 13, 15. Push 2 drags robot b (x = 0, 5, 10 at y = 50) by its first
+point to -3: b ends at -3, 2, 7. Rigid motion moves no spring relative to
+another, so there is no threshold point and every point but the stress point
+is passive. The files are compared with their whole expected text.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from headless.export import (
+    final_csv_text,
+    push_csv_text,
+    push_file_stem,
+    result_json_text,
+    result_to_dict,
+)
+from sim_core.chain import ChainState
+from sim_core.runner import SceneResult, run_scene
+from sim_core.scene import scene_from_dict
+
+SCENE = {
+    "format": "mfcr-scene",
+    "version": 1,
+    "name": "export",
+    "model": {"reading": "follow", "alpha": 1.0, "substeps": 1, "speed_um_per_s": 30.0},
+    "robots": [
+        {"name": "a", "polyline_um": [[0, 0], [12, 0]]},
+        {"name": "b", "polyline_um": [[0, 50], [10, 50]]},
+    ],
+    "pushes": [
+        {"label": "first", "stress": [{"robot": "a", "index": 3, "path_um": [[15, 0]]}]},
+        {"stress": [{"robot": "b", "index": 0, "path_um": [[-3, 50]]}]},
+    ],
+}
+MODEL = {
+    "reading": "follow",
+    "rest_length_um": 5.0,
+    "alpha": 1.0,
+    "threshold": 0.05,
+    "substeps": 1,
+    "dt_s": 0.1,
+    "speed_um_per_s": 30.0,
+    "max_steps": 100000,
+    "tolerance_um": 1e-9,
+}
+PASSIVE3 = ["passive"] * 3
+
+
+@pytest.fixture(scope="module")
+def result() -> SceneResult:
+    return run_scene(scene_from_dict(SCENE), engine="plain")
+
+
+def test_result_json_by_hand(result: SceneResult) -> None:
+    expected = {
+        "format": "mfcr-result",
+        "version": 1,
+        "scene": "export",
+        "scene_file": "<scene>",
+        "model": MODEL,
+        "converged": True,
+        "final_um": {
+            "a": [[3.0, 0.0], [8.0, 0.0], [13.0, 0.0], [15.0, 0.0]],
+            "b": [[-3.0, 50.0], [2.0, 50.0], [7.0, 50.0]],
+        },
+        "pushes": [
+            {
+                "label": "first",
+                "steps": 1,
+                "stationary": True,
+                "reason": "within_threshold",
+                "stress": [{"robot": "a", "index": 3}],
+                "threshold_points": [],
+                "roles": {"a": [*PASSIVE3, "stress"], "b": PASSIVE3},
+            },
+            {
+                "label": "",
+                "steps": 1,
+                "stationary": True,
+                "reason": "within_threshold",
+                "stress": [{"robot": "b", "index": 0}],  # the robot's own index, not the flat 4
+                "threshold_points": [],
+                "roles": {"a": [*PASSIVE3, "passive"], "b": ["stress", "passive", "passive"]},
+            },
+        ],
+    }
+    text = result_json_text(result)
+    assert json.loads(text) == expected
+    assert result_to_dict(result) == expected
+    # Two-space indent, one trailing newline.
+    assert text.startswith('{\n  "format": "mfcr-result",\n  "version": 1,\n') and text.endswith("}\n")
+
+
+def test_result_json_refuses_a_nan_rather_than_writing_invalid_json(result: SceneResult) -> None:
+    s = result.state
+    state = ChainState(s.positions.copy(), s.rest_um, s.pinned.copy(), s.robots)
+    state.positions[0, 0] = math.nan
+    broken = SceneResult(result.scene, result.initial, result.pushes, state)
+    with pytest.raises(ValueError):
+        result_json_text(broken)
+
+
+def test_final_csv_by_hand(result: SceneResult) -> None:
+    assert final_csv_text(result) == (
+        "robot,index,x_um,y_um\n"
+        "a,0,3.0,0.0\na,1,8.0,0.0\na,2,13.0,0.0\na,3,15.0,0.0\n"
+        "b,0,-3.0,50.0\nb,1,2.0,50.0\nb,2,7.0,50.0\n"
+    )
+
+
+def test_push_csvs_by_hand(result: SceneResult) -> None:
+    header = "robot,index,x_um,y_um,displacement_um,role\n"
+    assert push_csv_text(result, 0) == header + (
+        "a,0,3.0,0.0,3.0,passive\na,1,8.0,0.0,3.0,passive\na,2,13.0,0.0,3.0,passive\n"
+        "a,3,15.0,0.0,3.0,stress\n"
+        "b,0,0.0,50.0,0.0,passive\nb,1,5.0,50.0,0.0,passive\nb,2,10.0,50.0,0.0,passive\n"
+    )
+    # Displacement is during this push only: a does not move in push 2.
+    assert push_csv_text(result, 1) == header + (
+        "a,0,3.0,0.0,0.0,passive\na,1,8.0,0.0,0.0,passive\na,2,13.0,0.0,0.0,passive\n"
+        "a,3,15.0,0.0,0.0,passive\n"
+        "b,0,-3.0,50.0,3.0,stress\nb,1,2.0,50.0,3.0,passive\nb,2,7.0,50.0,3.0,passive\n"
+    )
+
+
+def test_push_file_names_sort_in_push_order() -> None:
+    stems = [push_file_stem(k) for k in (0, 1, 8, 9, 98)]
+    assert stems == ["push-01", "push-02", "push-09", "push-10", "push-99"]
