@@ -60,3 +60,27 @@ def read_only_for(folder: Path) -> Iterator[list[str]]:
             subprocess.run([chattr, "-i", str(folder)], check=True)
         return
     pytest.skip("running as root, and neither a read-only bind mount nor chattr +i works here")
+
+
+@contextlib.contextmanager
+def unwritable_here(folder: Path) -> Iterator[None]:
+    """Within the block ``folder`` is unwritable for this very process (for in-process
+    checks): ``chmod 0o555`` when not root, ``chattr +i`` as root; else skip."""
+    if os.name != "posix":
+        pytest.skip("needs POSIX permissions")
+    if os.geteuid() != 0:
+        mode = folder.stat().st_mode
+        folder.chmod(0o555)
+        try:
+            yield
+        finally:
+            folder.chmod(mode)
+        return
+    chattr = shutil.which("chattr")
+    if chattr and _works([chattr, "+i", str(folder)]):
+        try:
+            yield
+        finally:
+            subprocess.run([chattr, "-i", str(folder)], check=True)
+        return
+    pytest.skip("running as root, and chattr +i does not work on this file system")

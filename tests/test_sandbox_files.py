@@ -47,3 +47,17 @@ def test_screenshots_never_overwrite(tmp_path: Path) -> None:
     assert second.name == "fig2a-20261215-010203-2.png"
     second.write_bytes(b"png")
     assert screenshot_path(tmp_path, "fig2a", now).name == "fig2a-20261215-010203-3.png"
+
+
+def test_the_state_file_location(monkeypatch, tmp_path: Path) -> None:
+    from sandbox.files import default_state_file
+
+    monkeypatch.setenv("MFCR_SANDBOX_STATE", str(tmp_path / "mine.json"))
+    assert default_state_file() == tmp_path / "mine.json"
+    monkeypatch.delenv("MFCR_SANDBOX_STATE")
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "xdg"))
+    if __import__("os").name != "nt":
+        assert default_state_file() == tmp_path / "xdg" / "mfcr-shape" / "sandbox-state.json"
+        monkeypatch.delenv("XDG_CONFIG_HOME")
+        monkeypatch.setenv("HOME", str(tmp_path / "home"))
+        assert default_state_file() == tmp_path / "home" / ".config" / "mfcr-shape" / "sandbox-state.json"

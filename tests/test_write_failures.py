@@ -466,20 +466,39 @@ def test_staged_folder_replaces_a_file_by_a_folder_and_back_and_cleans_stale_fil
 def test_the_output_folder_checks_name_the_problem(tmp_path: Path) -> None:
     from headless.staging import check_out_given, check_writable_dir
     from sim_core.errors import InputError
+    from tests.readonly import unwritable_here
+
+    def message(call: Callable[[], object]) -> str:
+        with pytest.raises(InputError) as info:
+            call()
+        return str(info.value)
 
     for empty in ("", "  "):
-        with pytest.raises(InputError, match=r"--out: expected a folder path, got an empty string"):
-            check_out_given(empty)
+        assert message(lambda e=empty: check_out_given(e)) == (
+            "command line: --out: expected a folder path, got an empty string"
+        )
+    assert message(lambda: check_out_given("", "--dir", "a file name")) == (
+        "command line: --dir: expected a file name, got an empty string"
+    )
     check_out_given("out")  # a name is fine
     blocker = tmp_path / "a-file"
     blocker.write_text("x")
-    with pytest.raises(InputError, match=r"a-file: --out: expected a folder, found a file"):
-        check_writable_dir(blocker)
-    with pytest.raises(InputError, match=rf"expected a folder path, but {blocker} is a file"):
-        check_writable_dir(blocker / "deeper" / "out", "--dir")
+    found_file = f"{blocker}: --out: expected a folder, found a file"
+    assert message(lambda: check_writable_dir(blocker)) == found_file
+    deep = blocker / "deeper" / "out"
+    assert message(lambda: check_writable_dir(deep, "--dir")) == (
+        f"{deep}: --dir: expected a folder path, but {blocker} is a file"
+    )
     # A folder that does not exist yet is staged in its nearest existing ancestor.
     assert check_writable_dir(tmp_path / "new" / "deeper") == tmp_path
     assert check_writable_dir(tmp_path) == tmp_path
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    with unwritable_here(ro):
+        for target in (ro, ro / "new"):
+            assert message(lambda t=target: check_writable_dir(t, "--dir")) == (
+                f"{target}: --dir: expected a writable folder; {ro} is not writable"
+            )
 
 
 def test_an_unwritable_folder_is_refused_before_anything_runs(tmp_path: Path) -> None:
