@@ -20,18 +20,19 @@ import argparse
 import itertools
 import json
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
 
 from sim_core.atomic import atomic_write_text
 from sim_core.batch import VariantResult, default_workers, param_variants, run_variants
-from sim_core.errors import InputError
+from sim_core.errors import InputError, ParamError
 from sim_core.params import PARAM_NAMES
 from sim_core.scene import Scene, load_scene, scene_from_dict
+
+from .progress import ProgressBar
 
 INT_PARAMS = ("substeps", "max_steps")
 SWEEPABLE = tuple(n for n in PARAM_NAMES if n != "reading")
@@ -127,9 +128,8 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
         for v in r.values:
             try:
                 (variant,) = param_variants(scene, [{r.name: v}])
-            except ValueError as err:
-                field, _, expected = str(err).partition(": ")
-                raise InputError(where, field, expected) from None
+            except ParamError as err:
+                raise err.at(where) from None
             if r.name == "rest_length_um":
                 try:
                     scene_from_dict(variant.to_dict(), scene.source or scene.name)
@@ -161,34 +161,6 @@ def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
             f"{variants} variants of this scene hold {total:,} points in all; expected at most "
             f"{MAX_POINTS:,} (fewer values, or split the sweep)",
         )
-
-
-class ProgressBar:
-    """``sweep [#####-----] 512/1000 variants`` on one line, only on a terminal."""
-
-    WIDTH = 30
-
-    def __init__(self, stream: TextIO | None = None) -> None:
-        self.stream = stream if stream is not None else sys.stderr
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = bool(isatty and isatty())
-        self._shown = -1
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled or total <= 0:
-            return
-        filled = self.WIDTH * done // total
-        if filled == self._shown and done != total:
-            return
-        self._shown = filled
-        bar = "#" * filled + "-" * (self.WIDTH - filled)
-        self.stream.write(f"\rsweep [{bar}] {done}/{total} variants")
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.enabled and self._shown >= 0:
-            self.stream.write("\n")
-            self.stream.flush()
 
 
 def _num(v: float | int) -> str:
@@ -254,8 +226,8 @@ def run(args: argparse.Namespace) -> int:
     check_writable_dir(out)  # before the grid runs: a bad folder fails at once
     try:
         variants = param_variants(scene, grid)
-    except ValueError as err:  # checked above; kept so a model rule added later still gives one line
-        raise InputError("--param", "", str(err)) from None
+    except ParamError as err:  # checked above; kept so a model rule added later still gives one line
+        raise err.at("--param") from None
     bar = ProgressBar()
     try:
         results = run_variants(variants, workers=args.workers or default_workers(), on_progress=bar)

@@ -252,7 +252,7 @@ class Session:
             last = self.history[-1]
             # Pins never change during a push, so they are those set at its start.
             pins = last.before.pinned.copy()
-            _apply_pin_spec(self.state, pins, last.spec)
+            apply_pins(self.state, last.spec, pins)
             return pins
         return self.initial.pinned
 
@@ -377,11 +377,3 @@ class Session:
         if self.drag is not None:
             return self.drag.run.steps
         return self.history[-1].steps if self.history else 0
-
-
-def _apply_pin_spec(state: ChainState, pinned: np.ndarray, spec: PushSpec) -> None:
-    for name, idx in spec.pins:
-        r = state.robot(name)
-        pinned[r.start : r.stop] = False
-        for i in idx:
-            pinned[r.start + i] = True
