@@ -96,3 +96,25 @@ def test_random_cases_cover_the_kernel_paths() -> None:
     assert any(len(s.robots) > 1 for s, _, _, _ in cases)
     assert any(p.threshold == 0.0 for _, p, _, _ in cases)
     assert all(abs(np.log2(p.alpha) - round(np.log2(p.alpha))) > 1e-6 for _, p, _, _ in cases)
+
+
+def test_engines_by_name(monkeypatch: pytest.MonkeyPatch) -> None:
+    """"auto" is the compiled kernel where numba is, "plain" the reference; an unknown name
+    is refused naming the known ones; the registry fills itself again from empty."""
+    compiled_engine_or_skip()
+    from sim_core import engines, kernel
+    from sim_core.relax import relax_plain
+
+    monkeypatch.setattr(engines, "_ENGINES", {"plain": relax_plain})
+    assert engines.get_engine("plain") is relax_plain
+    assert engines.get_engine("compiled") is kernel.relax_compiled
+    assert engines.get_engine("auto") is kernel.relax_compiled
+    assert engines.get_engine() is kernel.relax_compiled
+    monkeypatch.setattr(engines, "_ENGINES", {"plain": relax_plain})
+    assert engines.get_engine("auto") is kernel.relax_compiled  # auto loads it too
+    with pytest.raises(ValueError, match=r"unknown engine 'fast'; known: compiled, plain"):
+        engines.get_engine("fast")
+    assert engines.compile_status() == kernel.compile_status()
+    assert engines.compile_status() in ("cached", "needs-compile")
+    engines.warm_up()
+    assert engines.compile_status() == "cached"
