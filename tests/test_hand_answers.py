@@ -255,3 +255,16 @@ def test_shape_distance_of_an_arc_from_its_chord_sampled_both_ways() -> None:
     # The polylines are chords of the circles: within 10 * (1 - cos(pi / 4000)) of them.
     assert d.mean_um == pytest.approx(3.0, abs=1e-5)
     assert d.max_um == pytest.approx(3.0, abs=1e-5)
+
+
+def test_combined_distance_of_two_robots_by_hand() -> None:
+    # Robot a (50 um) 1 um from its target, b (100 um) 4 um: the mean is weighted by
+    # length, (50 * 1 + 100 * 4) / 150 = 3; the max is the larger, 4; the percentages
+    # refer to the robots' mean length, 75 um: 3 / 75 = 4 %.
+    from sim_core.metrics import combine
+
+    a = shape_distance(np.array([[0.0, 0.0], [50.0, 0.0]]), np.array([[0.0, 1.0], [50.0, 1.0]]), 50.0)
+    b = shape_distance(np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([[0.0, 4.0], [100.0, 4.0]]), 100.0)
+    both = combine({"a": a, "b": b})
+    assert (both.mean_um, both.max_um, both.length_um) == pytest.approx((3.0, 4.0, 75.0), abs=1e-12)
+    assert both.mean_pct == pytest.approx(4.0)

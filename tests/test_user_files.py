@@ -21,7 +21,7 @@ def message(path: Path) -> str:
 
 def test_text_is_read_as_utf8_without_a_byte_order_mark(tmp_path: Path) -> None:
     path = tmp_path / "s.json"
-    path.write_bytes(b"\xef\xbb\xbf{\"name\": \"\xc2\xb5\"}\r\n")
+    path.write_bytes(b'\xef\xbb\xbf{"name": "\xc2\xb5"}\r\n')
     assert read_user_text(path, KIND) == '{"name": "µ"}\r\n'
 
 
@@ -32,6 +32,11 @@ def test_every_fault_is_one_line_naming_the_file(tmp_path: Path, monkeypatch: py
     utf16 = tmp_path / "utf16.json"
     utf16.write_bytes("{}".encode("utf-16"))
     assert message(utf16) == f"{utf16}: expected {KIND} as UTF-8 text, found UTF-16: save it as UTF-8"
+    big_endian = tmp_path / "utf16be.json"
+    big_endian.write_bytes(b"\xfe\xff" + "{}".encode("utf-16-be"))
+    assert (
+        message(big_endian) == f"{big_endian}: expected {KIND} as UTF-8 text, found UTF-16: save it as UTF-8"
+    )
     binary = tmp_path / "image.json"
     binary.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00")
     assert message(binary) == f"{binary}: expected {KIND} as UTF-8 text, found binary data"
