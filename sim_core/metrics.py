@@ -106,8 +106,10 @@ def point_to_polyline(points_um: np.ndarray, polyline_um: np.ndarray) -> np.ndar
     a = line[:-1]
     ab = line[1:] - a
     ab2 = (ab * ab).sum(axis=1)
-    # Zero-length segments act as points: their projection parameter is 0.
-    inv = np.divide(1.0, ab2, out=np.zeros_like(ab2), where=ab2 > 0)
+    # Zero-length segments act as points: their projection parameter is 0. So do segments
+    # shorter than 1.5e-154 um, whose squared length's reciprocal would overflow to inf
+    # (and 0 * inf gives NaN distances); treating them as points errs by less than that.
+    inv = np.divide(1.0, ab2, out=np.zeros_like(ab2), where=ab2 > np.finfo(np.float64).tiny)
     ap_x = p[:, None, 0] - a[None, :, 0]
     ap_y = p[:, None, 1] - a[None, :, 1]
     t = np.clip((ap_x * ab[None, :, 0] + ap_y * ab[None, :, 1]) * inv[None, :], 0.0, 1.0)

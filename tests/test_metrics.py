@@ -90,3 +90,12 @@ def test_point_to_polyline_matches_a_dense_brute_force(line, points) -> None:
     # The dense samples are at most half a step from the exact closest point.
     steps = np.hypot(*(line[1:] - line[:-1]).T).max() / 4000
     assert np.all(brute - exact <= steps / 2 + 1e-9)
+
+
+def test_a_vanishingly_short_segment_gives_no_nan() -> None:
+    """A segment of 1e-160 um (its squared length is subnormal, its reciprocal inf) once made
+    the distance NaN; it counts as a point. Found by the derandomized property test above."""
+    tiny = np.array([[0.0, 0.0], [1e-160, 0.0], [5.0, 0.0]])
+    assert point_to_polyline(np.array([[0.0, 1.0]]), tiny).tolist() == [1.0]
+    d = shape_distance(tiny, np.array([[0.0, 1.0], [5.0, 1.0]]), 5.0)
+    assert (d.mean_um, d.max_um) == (1.0, 1.0)
