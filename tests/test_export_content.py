@@ -136,3 +136,34 @@ def test_push_csvs_by_hand(result: SceneResult) -> None:
 def test_push_file_names_sort_in_push_order() -> None:
     stems = [push_file_stem(k) for k in (0, 1, 8, 9, 98)]
     assert stems == ["push-01", "push-02", "push-09", "push-10", "push-99"]
+
+
+def test_run_scene_reports_every_step_and_push_as_it_goes() -> None:
+    frames: list[tuple[int, int, list[float]]] = []
+    pushes: list[tuple[int, str]] = []
+    result = run_scene(
+        scene_from_dict(SCENE),
+        keep_frames=True,
+        on_frame=lambda k, step, pos: frames.append((k, step, pos[:, 0].tolist())),
+        on_push=lambda k, push: pushes.append((k, push.reason)),
+        engine="plain",
+    )
+    # One time step per push (see the module docstring), positions as worked out there.
+    assert frames == [
+        (0, 1, [3.0, 8.0, 13.0, 15.0, 0.0, 5.0, 10.0]),
+        (1, 1, [3.0, 8.0, 13.0, 15.0, -3.0, 2.0, 7.0]),
+    ]
+    assert pushes == [(0, "within_threshold"), (1, "within_threshold")]
+    assert [len(p.frames) for p in result.pushes] == [1, 1]
+    assert run_scene(scene_from_dict(SCENE), engine="plain").pushes[0].frames is None
+
+
+def test_a_push_that_cannot_start_names_its_scene_and_push() -> None:
+    from sim_core.errors import InputError
+
+    # Two stress points given by position that resolve to the same point when the push starts.
+    twice = [{"robot": "b", "near_um": [x, 50], "path_um": [[5, 60]]} for x in (5.0, 5.2)]
+    bad = {**SCENE, "pushes": [SCENE["pushes"][0], {"stress": twice}]}
+    with pytest.raises(InputError) as info:
+        run_scene(scene_from_dict(bad), engine="plain")
+    assert str(info.value) == "<scene>: pushes[1].stress: a push needs one or more distinct stress points"
