@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -99,3 +100,36 @@ def test_a_vanishingly_short_segment_gives_no_nan() -> None:
     assert point_to_polyline(np.array([[0.0, 1.0]]), tiny).tolist() == [1.0]
     d = shape_distance(tiny, np.array([[0.0, 1.0], [5.0, 1.0]]), 5.0)
     assert (d.mean_um, d.max_um) == (1.0, 1.0)
+
+
+def test_sampling_by_hand() -> None:
+    """Samples every step_um of arc (both ends included), at least MIN_SAMPLES = 20."""
+    from sim_core.metrics import sample_polyline
+
+    seg = np.array([[0.0, 0.0], [30.0, 0.0]])
+    assert np.array_equal(sample_polyline(seg)[:, 0], np.arange(31.0))  # 31 samples 1 um apart
+    quarter = sample_polyline(np.array([[0.0, 0.0], [10.0, 0.0]]), step_um=0.25)
+    assert len(quarter) == 41 and np.allclose(np.diff(quarter[:, 0]), 0.25)
+    assert len(sample_polyline(np.array([[0.0, 0.0], [3.0, 0.0]]))) == 20
+    assert sample_polyline(np.array([[2.0, 1.0], [2.0, 1.0]])).tolist() == [[2.0, 1.0]]
+
+
+def test_point_to_polyline_edge_cases_by_hand() -> None:
+    # A one-point polyline is a point: distances 5 and 1 from (0, 0).
+    assert point_to_polyline(np.array([[3.0, 4.0], [0.0, 1.0]]), np.array([[0.0, 0.0]])).tolist() == [
+        5.0,
+        1.0,
+    ]
+    # A zero-length segment inside a polyline is a point too.
+    line = np.array([[0.0, 0.0], [0.0, 0.0], [10.0, 0.0]])
+    assert point_to_polyline(np.array([[-3.0, 4.0], [5.0, 2.0]]), line).tolist() == [5.0, 2.0]
+
+
+def test_integer_coordinates_and_short_shapes() -> None:
+    # Integer arrays work as floats do (a parallel copy 1 um away).
+    d = shape_distance(np.array([[0, 0], [10, 0]]), np.array([[0, 1], [10, 1]]), 10.0)
+    assert (d.mean_um, d.max_um) == (1.0, 1.0)
+    # A shape shorter than 1 um is sampled along its length, not as one point: the 0.8 um
+    # segment and its diagonal copy, (L / (2 sqrt 2) + L / 2) / 2 with L = 0.8.
+    short = shape_distance(np.array([[0.0, 0.0], [0.8, 0.0]]), np.array([[0.0, 0.0], [0.8, 0.8]]), 0.8)
+    assert short.mean_um == pytest.approx(0.5 * (0.8 / (2 * np.sqrt(2)) + 0.4), abs=1e-12)
