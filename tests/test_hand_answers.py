@@ -268,3 +268,38 @@ def test_combined_distance_of_two_robots_by_hand() -> None:
     both = combine({"a": a, "b": b})
     assert (both.mean_um, both.max_um, both.length_um) == pytest.approx((3.0, 4.0, 75.0), abs=1e-12)
     assert both.mean_pct == pytest.approx(4.0)
+
+
+# --- pins and stress points given by position -------------------------------------------------
+
+
+def test_pin_changes_replace_a_robots_pins_and_leave_the_others() -> None:
+    from sim_core.push import PushSpec, apply_pins
+
+    state = ChainState.from_polylines([("a", [(0, 0), (20, 0)], [0, 1]), ("b", [(0, 9), (20, 9)], [4])], 5.0)
+    spec = PushSpec(stress=(), pins=(("a", (2, 4)),))
+    apply_pins(state, spec)
+    assert np.flatnonzero(state.pinned).tolist() == [2, 4, 9]  # a: exactly 2 and 4; b keeps its 4
+    other = np.zeros(len(state.positions), dtype=bool)
+    apply_pins(state, PushSpec(stress=(), pins=(("b", (0, 1)),)), other)
+    assert np.flatnonzero(other).tolist() == [5, 6]  # into the given array, the state untouched
+    assert np.flatnonzero(state.pinned).tolist() == [2, 4, 9]
+
+
+def test_a_stress_point_given_by_position_is_the_nearest_free_point() -> None:
+    from sim_core.push import StressSpec, resolve_stress
+
+    # a: x = 0, 5, 10 (pinned), 15, 20 on y = 0 (flat 0..4); b: an L through (0, 9), (5, 9),
+    # (10, 9), (10, 14), (10, 19) (flat 5..9).
+    state = ChainState.from_polylines(
+        [("a", [(0, 0), (20, 0)], [2]), ("b", [(0, 9), (10, 9), (10, 19)], [])], 5.0
+    )
+
+    def near(robot, x, y):
+        return resolve_stress(state, StressSpec(robot=robot, path_um=(), near_um=(x, y)))
+
+    assert near("a", 9.0, -1.0) == 1  # (10, 0) is pinned: (5, 0) at 4.1 beats (15, 0) at 6.1
+    assert near("a", 17.5, 0.0) == 3  # a tie between (15, 0) and (20, 0) goes to the lower index
+    assert near("b", 7.0, 13.0) == 8  # (10, 14): squared distance 10 (vs 20 for (5, 9))
+    assert near("b", 7.0, 9.5) == 6  # (5, 9): 4.25 (vs 9.25 for (10, 9))
+    assert resolve_stress(state, StressSpec(robot="b", path_um=(), index=3)) == 8
