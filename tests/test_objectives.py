@@ -181,3 +181,36 @@ def test_fit_never_reports_worse_than_the_scenes_own_parameters() -> None:
     result = before_fit(scene, [translated(3.0, 0.0, 0.0)])
     assert result.before_um == pytest.approx(0.0, abs=1e-9)
     assert result.best.distance_um <= result.before_um + 1e-12
+
+
+def test_planner_progress_counts_every_model_run_against_a_budget() -> None:
+    scene = scene_from_dict(planning_scene())
+    calls: list[tuple[int, int]] = []
+    result = plan(
+        scene,
+        {"a": np.array([[0.0, 2.0], [L, 2.0]])},
+        PlanOptions(driven=(Driven("driven", 10),), waypoints=2, evaluations=0, engine="plain"),
+        progress=lambda count, budget, best: calls.append((count, budget)),
+    )
+    counts = [c for c, _ in calls]
+    assert counts == list(range(1, len(calls) + 1)) and counts[-1] == result.evaluations
+    budgets = {b for _, b in calls}
+    assert len(budgets) == 1 and budgets.pop() >= result.evaluations  # a progress bar never passes 100 %
+
+
+@pytest.mark.parametrize(
+    ("region", "x"), [((-100.0, -300.0, 40.0, 0.0), 40.0), ((60.0, -300.0, 100.0, 0.0), 60.0)]
+)
+def test_planned_waypoints_are_clipped_to_both_sides_of_the_region(region, x) -> None:
+    # The driven point starts at (50, -200); every first guess keeps it there, so a region
+    # that ends at x = 40 (or starts at x = 60) moves every waypoint onto its edge.
+    scene = scene_from_dict(planning_scene())
+    result = plan(
+        scene,
+        {"a": np.array([[0.0, 2.0], [L, 2.0]])},
+        PlanOptions(
+            driven=(Driven("driven", 10),), waypoints=2, region=region, evaluations=0, engine="plain"
+        ),
+    )
+    path = np.array(result.scene.pushes[0].stress[0].path_um)
+    assert np.array_equal(path, [[x, -200.0], [x, -200.0]])
