@@ -245,3 +245,25 @@ def test_the_default_profile_is_derandomized():
     if os.environ.get("HYPOTHESIS_PROFILE", "ci") != "ci":
         pytest.skip("another Hypothesis profile was chosen")
     assert current.default.derandomize and SETTINGS.derandomize
+
+
+def test_a_drag_held_still_before_release_replays_to_the_same_step():
+    """The user stops moving but keeps the button down until step 30: the live push goes on
+    relaxing until then, and its replay must too (``release_step``), not stop at the first
+    stationary step after the last waypoint."""
+    params = ModelParams(reading="follow", max_steps=200)
+    polyline = [(0.0, 0.0), (40.0, 0.0)]
+    live_state = ChainState.from_polylines([("r", polyline, [])], params.rest_length_um)
+    live = PushRun(live_state, params, [8], released=False)
+    live.add_waypoint(0, (40.0, 5.0))
+    for _ in range(30):
+        live.step()
+    live.release()
+    result = live.run()
+    assert live.release_step == 30 and result.steps == 31  # stationary long before, ends after release
+    spec = PushSpec(
+        stress=(StressSpec(robot="r", index=8, path_um=((40.0, 5.0),), path_steps=(0,)),), release_step=30
+    )
+    replay_state = ChainState.from_polylines([("r", polyline, [])], params.rest_length_um)
+    replay = PushRun.from_spec(replay_state, params, spec).run()
+    assert replay.steps == result.steps and np.array_equal(replay.final, result.final)
