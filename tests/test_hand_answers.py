@@ -303,3 +303,41 @@ def test_a_stress_point_given_by_position_is_the_nearest_free_point() -> None:
     assert near("b", 7.0, 13.0) == 8  # (10, 14): squared distance 10 (vs 20 for (5, 9))
     assert near("b", 7.0, 9.5) == 6  # (5, 9): 4.25 (vs 9.25 for (10, 9))
     assert resolve_stress(state, StressSpec(robot="b", path_um=(), index=3)) == 8
+
+
+OUTER_EDGE = {"follow": 5.0, "two-sided": "moves", "net": "moves"}
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("reading", SPRING_READINGS)
+def test_the_outer_spring_at_exactly_the_deadband_does_not_pull_either(reading, engine) -> None:
+    # Points 0, 5, 10.25: spring (0, 1) at rest, spring (1, 2) stretched by exactly 0.25, the
+    # deadband. Stress point 0 held still: nothing moves in any reading. One ulp further,
+    # the readings that pull a point toward its outer neighbour (two-sided, net) move point 1
+    # by alpha times the excess toward point 2; follow pulls only toward the inner one.
+    state = chain([(0.0, 0.0), (5.0, 0.0), (10.25, 0.0)], [5.0, 5.0])
+    before = state.positions.copy()
+    one_step(state, ModelParams(reading=reading, alpha=0.3, substeps=1), 0, engine_named(engine))
+    assert np.array_equal(state.positions, before)
+    x2 = math.nextafter(10.25, math.inf)
+    excess = (x2 - 5.0) - 5.0  # exact: 0.25 + one ulp of 10.25
+    state = chain([(0.0, 0.0), (5.0, 0.0), (x2, 0.0)], [5.0, 5.0])
+    one_step(state, ModelParams(reading=reading, alpha=0.3, substeps=1), 0, engine_named(engine))
+    expected = hand_answer(OUTER_EDGE, reading)
+    if expected == "moves":
+        assert state.positions[1, 0] == pytest.approx(5.0 + 0.3 * excess, abs=2e-15)
+        assert state.positions[1, 0] > 5.0
+    else:
+        assert state.positions[1, 0] == expected
+
+
+def test_resampling_keeps_short_segments_and_lays_robots_end_to_end() -> None:
+    # A 0.5 um first segment is part of the arc: samples every 5 um of it, from (0, 0).
+    points, rest = resample_polyline([(0.0, 0.0), (0.5, 0.0), (10.5, 0.0)], 5.0)
+    assert np.allclose(points, [[0, 0], [5, 0], [10, 0], [10.5, 0]]) and np.allclose(rest, [5, 5, 0.5])
+    state = ChainState.from_polylines(
+        [("a", [(0, 0), (10, 0)], []), ("b", [(0, 5), (5, 5)], []), ("c", [(0, 9), (15, 9)], [1])], 5.0
+    )
+    assert [(r.name, r.start, r.count) for r in state.robots] == [("a", 0, 3), ("b", 3, 2), ("c", 5, 4)]
+    assert np.flatnonzero(state.pinned).tolist() == [6]
+    assert np.array_equal(state.points("c")[:, 0], [0, 5, 10, 15])
