@@ -1,4 +1,4 @@
-"""The sandbox's recording (no window): every shipped scene, both readings, replays exactly."""
+"""The sandbox's recording (no window): every shipped scene, every reading, replays exactly."""
 
 from __future__ import annotations
 
@@ -15,10 +15,12 @@ from tests.conftest import SCENES
 SCENE_FILES = sorted(SCENES.glob("*.json"))
 
 
-@pytest.mark.parametrize("reading", ["follow", "two-sided"])
+@pytest.mark.parametrize("reading", ["follow", "two-sided", "net"])
 @pytest.mark.parametrize("path", SCENE_FILES, ids=lambda p: p.stem)
 def test_live_push_on_every_scene_replays_bit_identically(path: Path, reading: str) -> None:
     scene = load_scene(path)
+    if reading == "net" and scene.params.alpha > 0.5:  # refused under net: its 2N-sub-step stand-in
+        scene = scene.with_params(scene.params.with_changes(alpha=scene.params.alpha / 2, substeps=20))
     scene = scene.with_params(scene.params.with_changes(reading=reading))
     s = Session(scene, engine="plain")
     free = np.flatnonzero(~s.state.pinned)
@@ -85,3 +87,22 @@ def test_a_live_drag_gives_the_hand_worked_shape() -> None:
     assert s.state.positions[:, 0] == pytest.approx([3.0, 8.0, 13.0, 15.0], abs=1e-13)
     assert np.array_equal(s.state.positions[:, 1], np.zeros(4))
     assert s.history[-1].reason == "within_threshold"
+
+
+def test_redo_during_a_push_finishes_it_and_then_has_nothing_to_redo() -> None:
+    # fig2a's own push waits on the redo stack; a new push made meanwhile clears it when it
+    # ends, so a redo pressed while that push is in progress has nothing left to make.
+    s = Session(load_scene(SCENES / "fig2a.json"), engine="plain")
+    assert len(s.redo_stack) == 1
+    n = len(s.state.positions)
+    x, y = s.state.positions[n - 1]
+    s.begin_push(n - 1)
+    s.add_waypoint((x - 20.0, y + 30.0))
+    s.step(2)
+    assert s.redo() is False
+    assert not s.running and len(s.history) == 1 and s.redo_stack == []
+    assert np.array_equal(run_scene(s.recorded_scene(), engine="plain").state.positions, s.state.positions)
+    # A click without motion records nothing: the redo after it still makes the file's push.
+    t = Session(load_scene(SCENES / "fig2a.json"), engine="plain")
+    t.begin_push(n - 1)
+    assert t.redo() is True and len(t.history) == 1 and t.redo_stack == []
