@@ -341,3 +341,26 @@ def test_resampling_keeps_short_segments_and_lays_robots_end_to_end() -> None:
     assert [(r.name, r.start, r.count) for r in state.robots] == [("a", 0, 3), ("b", 3, 2), ("c", 5, 4)]
     assert np.flatnonzero(state.pinned).tolist() == [6]
     assert np.array_equal(state.points("c")[:, 0], [0, 5, 10, 15])
+
+
+def test_a_stress_path_walks_its_waypoints_at_the_step_length() -> None:
+    from sim_core.path import StressPath
+
+    path = StressPath((0.0, 0.0), 2.0)
+    path.add((3.0, 0.0))  # known from the start: usable in step 1
+    path.add((3.0, 4.0), 2)  # known after step 2: usable from step 3
+    assert path.length_um == 7.0
+    assert path.advance(1) == (2.0, 0.0)
+    assert path.advance(2) == (3.0, 0.0)  # waits at the last known waypoint
+    assert not path.reached_end(2)
+    assert path.advance(3) == (3.0, 2.0) and path.advance(4) == (3.0, 4.0) and path.reached_end(4)
+    with pytest.raises(ValueError, match="waypoint times must not decrease"):
+        path.add((0.0, 0.0), 1)
+
+
+def test_an_unfinished_push_reports_running() -> None:
+    state = chain([(0.0, 0.0), (5.0, 0.0)], [5.0])
+    run = PushRun(state, ModelParams(), [0], released=False)
+    run.add_waypoint(0, (0.0, 9.0))
+    run.step()
+    assert not run.done and run.result().reason == "running" and not run.result().stationary
