@@ -227,9 +227,7 @@ class Session:
 
     def _run_spec(self, spec: PushSpec) -> None:
         """Run a recorded push to its end at once (redo, replays)."""
-        # Its pin changes first, so that "before" holds the pins the push started with,
-        # as a live push's does (undo then gives the same pins however the push was made).
-        apply_pins(self.state, spec)
+        apply_pins(self.state, spec)  # first: "before" then holds the pins it started with, as live
         before = Snapshot.of(self.state)
         run = PushRun.from_spec(self.state, self.params, spec, engine=self.engine)
         run.run()
@@ -318,16 +316,9 @@ class Session:
         if params == self.params:
             return
         specs = [e.spec for e in self.history]
-        # Pin changes made since the last push are recorded with the next push; re-running
-        # the pushes must not drop them (pins do not depend on the parameters).
-        pins = self.state.pinned.copy()
         self.params = params
         self.scene = self.scene.with_params(params)
-        self.initial.restore(self.state)
-        self.history.clear()
-        for spec in specs:
-            self._run_spec(spec)
-        self.state.pinned[:] = pins
+        _rerun(self, specs)
 
     # -------------------------------------------------------------- recording
     def recorded_scene(self) -> Scene:
@@ -379,3 +370,17 @@ class Session:
         if self.drag is not None:
             return self.drag.run.steps
         return self.history[-1].steps if self.history else 0
+
+
+def _rerun(session: Session, specs: list[PushSpec]) -> None:
+    """Re-run ``specs`` from the initial state under the session's parameters.
+
+    Pin changes not yet recorded (they go with the next push) are kept: pins do
+    not depend on the parameters.
+    """
+    pins = session.state.pinned.copy()
+    session.initial.restore(session.state)
+    session.history.clear()
+    for spec in specs:
+        session._run_spec(spec)
+    session.state.pinned[:] = pins
