@@ -364,3 +364,21 @@ def test_an_unfinished_push_reports_running() -> None:
     run.add_waypoint(0, (0.0, 9.0))
     run.step()
     assert not run.done and run.result().reason == "running" and not run.result().stationary
+
+
+def test_the_stop_rule_sees_every_spring_of_the_pushed_robots_only() -> None:
+    # Robot a (two points) stretched to 7 um (rest 5): 7 - 5 - 0.25 = 1.75 beyond the deadband.
+    # Robot b (three points) at rest: 0 - 0.25 = -0.25. Each robot is judged on its own springs.
+    pos = np.array([[0.0, 0.0], [7.0, 0.0], [0.0, 9.0], [5.0, 9.0], [10.0, 9.0]])
+    robots = [RobotSlice("a", 0, 2), RobotSlice("b", 2, 3)]
+    state = ChainState(pos, np.array([5.0, np.nan, 5.0, 5.0, np.nan]), np.zeros(5, dtype=bool), robots)
+    assert state.max_stretch_excess(0.05, robots[:1]) == pytest.approx(1.75)
+    assert state.max_stretch_excess(0.05, robots[1:]) == pytest.approx(-0.25)
+    assert state.max_stretch_excess(0.05, robots) == pytest.approx(1.75)
+    # So a two-point robot pulled 5 um in one step with alpha = 0.1 is not stationary yet.
+    two = chain([(0.0, 0.0), (5.0, 0.0)], [5.0])
+    run = PushRun(two, ModelParams(reading="follow", alpha=0.1, speed_um_per_s=50.0), [0], engine="plain")
+    run.add_waypoint(0, (-5.0, 0.0))
+    result = run.run()
+    assert result.steps > 1 and result.reason == "within_threshold"
+    assert two.positions[1, 0] - two.positions[0, 0] <= 5.25
