@@ -67,8 +67,22 @@ def path_steps_for(time_s: tuple[float, ...], dt_s: float) -> tuple[int, ...]:
 
     A tiny tolerance keeps ``0.3 / 0.1 = 2.9999999999999996`` at step 3.
     """
-    t0 = time_s[0]
-    return tuple(math.floor((t - t0) / dt_s + 1e-9) for t in time_s)
+    t = np.asarray(time_s, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        steps = np.floor((t - t[0]) / dt_s + 1e-9)
+    if not (np.isfinite(steps[-1]) and steps[-1] <= MAX_TRACK_STEPS):
+        raise InputError(
+            "command line",
+            "--timing measured",
+            f"the track lasts {t[-1] - t[0]:g} s, {steps[-1]:.3g} time steps of the scene's "
+            f"model.dt_s = {dt_s:g} s; expected at most {MAX_TRACK_STEPS:.0e} steps "
+            "(a larger dt_s, or --timing geometry)",
+        )
+    return tuple(int(v) for v in steps.tolist())
+
+
+MAX_TRACK_STEPS = 100_000_000
+"""The most time steps a measured track may span (the largest model.max_steps)."""
 
 
 def nearest_point(
@@ -98,23 +112,37 @@ def catch_up_step(
     start: np.ndarray, track: Track, steps: tuple[int, ...] | None, step_um: float, max_steps: int
 ) -> int | None:
     """The time step at which the model's stress point reaches the last tracked position,
-    or None if that is beyond ``max_steps`` (the push would stop at the step limit)."""
-    from sim_core.path import StressPath
+    or None if that is beyond ``max_steps`` (the push would stop at the step limit).
 
-    path = StressPath(start, step_um)
-    for k, xy in enumerate(track.xy_um):
-        path.add(xy, steps[k] if steps else 0)
-    n = 0
-    while not path.reached_end(n):
-        if n >= max_steps:
-            return None
-        n += 1
-        path.advance(n)
-        if path.arc_um >= path.available_um(n) and path.arc_um < path.length_um:
-            # Waiting for the next waypoint: nothing moves until it is known, so skip there.
-            pending = [a for a, c in zip(path.known_after, path.cum) if c > path.arc_um]
-            n = max(n, min(pending[0], max_steps))
-    return n
+    Worked out in closed form, in time linear in the rows (a step-by-step walk costs
+    rows x steps). The point advances ``step_um`` per step but never past the waypoints
+    known so far (:class:`sim_core.path.StressPath`): waypoints known after step ``u``
+    form a plateau of reachable arc length ``c`` from step ``u + 1`` on. The point is at
+    the end ``L`` at step ``n`` when ``n >= L / step_um``, every plateau ``c < L`` that
+    ended at step ``b`` satisfies ``n >= b + (L - c) / step_um``, and the last waypoint
+    is known (``n > u_last``). Rounding of the running sum can move it by one step.
+    """
+    xy = np.vstack(
+        (np.asarray(start, dtype=np.float64).reshape(1, 2), np.asarray(track.xy_um, dtype=np.float64))
+    )
+    seg = np.diff(xy, axis=0)
+    cum = np.concatenate(([0.0], np.cumsum(np.sqrt(seg[:, 0] * seg[:, 0] + seg[:, 1] * seg[:, 1]))))
+    known = np.concatenate(([0], np.asarray(steps if steps else [0] * len(track.xy_um), dtype=np.int64)))
+    total = float(cum[-1])
+    # One plateau per distinct known-after step: its reach is the cum of its group's last waypoint.
+    last_of_group = np.flatnonzero(np.diff(known, append=known[-1] + 1))
+    starts = known[last_of_group]  # plateau i is usable from step starts[i] + 1 ...
+    ends = np.append(starts[1:], np.iinfo(np.int64).max)  # ... to step ends[i]
+    reach = cum[last_of_group]
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        need = [1.0, float(known[-1] + 1), math.ceil(total / step_um) if total > 0 else 0.0]
+        short = reach < total
+        if short.any():
+            need.append(float(np.max(ends[short] + np.ceil((total - reach[short]) / step_um))))
+    n = max(need)
+    if not math.isfinite(n) or n > max_steps:
+        return None
+    return int(n)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -136,6 +164,9 @@ def run(args: argparse.Namespace) -> int:
             "--robot",
             f"expected a robot of {args.scene} ({', '.join(names)}), got {args.robot!r}",
         )
+    from sim_core.budget import check_budget
+
+    check_budget([scene], args.scene)  # the earlier pushes run first
     # The point is chosen where the robot is when this push starts: after the earlier pushes.
     before = run_scene(scene)
     state = before.state
