@@ -9,6 +9,8 @@ from sim_core.csv_rows import column_index, data_rows, number
 from sim_core.csv_shapes import NO_ROBOT, read_shapes, shapes_from_text
 from sim_core.errors import InputError
 
+HINT = " (ASCII decimal or exponent notation: 12.5, 1.25e1)"
+
 
 def message(text: str) -> str:
     with pytest.raises(InputError) as info:
@@ -51,7 +53,11 @@ def test_read_shapes_reads_the_file(tmp_path) -> None:
         ),
         ("x_um,y_um\n0,0\n1\n", "t.csv: line 3: expected 2 columns (x_um,y_um), got 1"),
         ("x_um,y_um\n0,0\n1,\n", "t.csv: line 3, column y_um: expected a number, found an empty field"),
-        ("x_um,y_um\n0,0\nabc,1\n", "t.csv: line 3, column x_um: expected a number, got 'abc'"),
+        (
+            "x_um,y_um\n0,0\nabc,1\n",
+            "t.csv: line 3, column x_um: expected a number, got 'abc'"
+            " (ASCII decimal or exponent notation: 12.5, 1.25e1)",
+        ),
         ("x_um,y_um\n0,0\n1,nan\n", "t.csv: line 3, column y_um: expected a finite number, got 'nan'"),
         (
             "x_um,y_um\n0,0\n1,2e9\n",
@@ -99,4 +105,4 @@ def test_the_row_helpers_directly() -> None:
     long = "9" * 40 + "x"
     with pytest.raises(InputError) as info:
         number("f", 5, "x_um", [long], 0)
-    assert str(info.value) == f"f: line 5, column x_um: expected a number, got {long[:30]!r}"
+    assert str(info.value) == f"f: line 5, column x_um: expected a number, got {long[:30]!r}{HINT}"
