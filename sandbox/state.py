@@ -25,11 +25,13 @@ from .image_tools import ImageTools
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
+from .recorder import Recorder
 from .rod_ghost import RodGhost
+from .ruler import Ruler
 from .session import Session
 from .target import TargetDistance
 
-STATUS_HEIGHT = 44
+STATUS_HEIGHT = 64
 """Height (px) of the status bar under the view."""
 MAX_STEPS_PER_FRAME = 200
 
@@ -80,6 +82,14 @@ class AppState:
         self.last_save: Path | None = None
         self.planner: PlanJob | None = None
         self.playback: Playback | None = None
+        # The inspecting tools (sandbox.tool_actions): the ruler, recording the window.
+        self.ruler: Ruler | None = None
+        self.ruler_dragging = False
+        self.recorder: Recorder | None = None
+        self.recorded_steps = 0
+        self.last_recording: Path | None = None
+        self.mouse_held = False
+        """The left button is down (a slider being dragged applies on release)."""
         self.image_tools: ImageTools | None = None  # set with each scene (sandbox.storage)
 
     def view_size(self) -> tuple[int, int]:
