@@ -227,6 +227,7 @@ class Session:
 
     def _run_spec(self, spec: PushSpec) -> None:
         """Run a recorded push to its end at once (redo, replays)."""
+        apply_pins(self.state, spec)  # first: "before" then holds the pins it started with, as live
         before = Snapshot.of(self.state)
         run = PushRun.from_spec(self.state, self.params, spec, engine=self.engine)
         run.run()
@@ -317,10 +318,7 @@ class Session:
         specs = [e.spec for e in self.history]
         self.params = params
         self.scene = self.scene.with_params(params)
-        self.initial.restore(self.state)
-        self.history.clear()
-        for spec in specs:
-            self._run_spec(spec)
+        _rerun(self, specs)
 
     # -------------------------------------------------------------- recording
     def recorded_scene(self) -> Scene:
@@ -373,6 +371,20 @@ class Session:
         if self.drag is not None:
             return self.drag.run.steps
         return self.history[-1].steps if self.history else 0
+
+
+def _rerun(session: Session, specs: list[PushSpec]) -> None:
+    """Re-run ``specs`` from the initial state under the session's parameters.
+
+    Pin changes not yet recorded (they go with the next push) are kept: pins do
+    not depend on the parameters.
+    """
+    pins = session.state.pinned.copy()
+    session.initial.restore(session.state)
+    session.history.clear()
+    for spec in specs:
+        session._run_spec(spec)
+    session.state.pinned[:] = pins
 
 
 def _stress_paths(spec: PushSpec, before: Snapshot, run: PushRun) -> tuple[np.ndarray, ...]:

@@ -124,8 +124,10 @@ class _Segments:
         self.a = line[:-1]
         self.ab = line[1:] - self.a
         ab2 = (self.ab * self.ab).sum(axis=1)
-        # Zero-length segments act as points: their projection parameter is 0.
-        self.inv = np.divide(1.0, ab2, out=np.zeros_like(ab2), where=ab2 > 0)
+        # Zero-length segments act as points: their projection parameter is 0. So do segments
+        # shorter than 1.5e-154 um, whose squared length's reciprocal would overflow to inf
+        # (and 0 * inf gives NaN distances); treating them as points errs by less than that.
+        self.inv = np.divide(1.0, ab2, out=np.zeros_like(ab2), where=ab2 > np.finfo(np.float64).tiny)
         self.half = 0.5 * np.sqrt(ab2)
 
 

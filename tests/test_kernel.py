@@ -26,14 +26,14 @@ from sim_core.relax import SweepPlan, build_plan, relax_plain, stress_regions
 from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
 from sim_core.runner import run_scene
 from sim_core.scene import load_scene
-from tests.conftest import ROOT, SCENES, copy_state
+from tests.conftest import ROOT, SCENES, copy_state, examples
 
 kernel = pytest.importorskip("sim_core.kernel")
 if kernel.compile_status() == "unavailable":
     pytest.skip("numba is not installed", allow_module_level=True)
 
 TOL_UM = 1e-9
-HYP = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+HYP = settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 # --- reference copies of the point-by-point definitions -------------------------------
@@ -221,7 +221,7 @@ def test_kernel_matches_plain_on_generated_chains(
     assert_close(a, b)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(25), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(chain=chains(), reading=readings, alpha=alphas, threshold=thresholds, dx=st.floats(-20, 20))
 def test_whole_push_matches_plain(
     chain: tuple[ChainState, list[int]], reading: str, alpha: float, threshold: float, dx: float
@@ -286,11 +286,15 @@ def test_non_contiguous_positions_are_updated_in_place() -> None:
     plan, _ = build_plan(state, [s], 0.05)
     pos_f = np.asfortranarray(state.positions.copy())
     pos_f[s] += (0.0, 10.0)
+    kicked = pos_f.copy()
     ref = np.ascontiguousarray(pos_f).copy()
-    relax_plain(ref, plan, 0.5, 10, False)
-    kernel.relax_compiled(pos_f, plan, 0.5, 10, False)
-    assert_close(pos_f, ref)
-    assert not np.array_equal(ref, state.positions)
+    relax_plain(ref, plan, 0.3, 10, False)
+    same_array = pos_f
+    kernel.relax_compiled(pos_f, plan, 0.3, 10, False)
+    assert pos_f is same_array and pos_f.flags.f_contiguous  # the caller's array, updated
+    assert np.array_equal(pos_f, ref)
+    # The kick was relaxed (the neighbour of the kicked end followed it), not left as it was.
+    assert pos_f[s - 1, 1] > kicked[s - 1, 1] + 1.0
 
 
 # --- vectorised planning and roles against their definitions ----------------------------
