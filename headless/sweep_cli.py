@@ -266,20 +266,12 @@ def check_sweep_budget(scene: Scene, ranges: list[ParamRange], variants: int, wh
     that of its heaviest corner (every range at one of its ends: the work
     grows or falls along each parameter) times the number of variants.
     """
-    from sim_core.budget import MAX_WORK_ENV, max_work, scene_work
+    from sim_core.budget import max_work, refuse_over_budget, scene_work
 
     ends = [(r.values[0], r.values[-1]) for r in ranges]
     corners = [dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*ends)]
     heaviest = max(scene_work(v) for v in param_variants(scene, corners))
-    total, limit = heaviest * variants, max_work()
-    if total > limit:
-        raise InputError(
-            what,
-            "",
-            f"the estimated work is over {total:.3g} visits (steps x points x substeps), "
-            f"beyond the budget of {limit:.3g} (about a minute); expected a smaller run, "
-            f"or raise the budget with main.py --max-work N (or ${MAX_WORK_ENV})",
-        )
+    refuse_over_budget(heaviest * variants, max_work(), what)
 
 
 def _load_figure_modules() -> None:

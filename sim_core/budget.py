@@ -80,12 +80,17 @@ def check_budget(scenes: Iterable[Scene], what: str, budget: float | None = None
     total = 0.0
     for scene in scenes:
         total += scene_work(scene)
-        if total > limit:
-            raise InputError(
-                what,
-                "",
-                f"the estimated work is over {total:.3g} visits (steps x points x substeps), "
-                f"beyond the budget of {limit:.3g} (about a minute); expected a smaller run, "
-                f"or raise the budget with main.py --max-work N (or ${MAX_WORK_ENV})",
-            )
+        refuse_over_budget(total, limit, what)
     return total
+
+
+def refuse_over_budget(total: float, limit: float, what: str) -> None:
+    """Raise :class:`InputError` (at ``what``) when ``total`` visits exceed ``limit``."""
+    if total > limit:
+        raise InputError(
+            what,
+            "",
+            f"the estimated work is over {total:.3g} visits (steps x points x substeps), "
+            f"beyond the budget of {limit:.3g} (about a minute); expected a smaller run, "
+            f"or raise the budget with main.py --max-work N (or ${MAX_WORK_ENV})",
+        )

@@ -124,72 +124,38 @@ class PushResult:
 FrameCallback = Callable[[int, np.ndarray], None]
 
 
-class PushRun:
-    """One push in progress on a :class:`ChainState` (which it updates in place).
+class DrivenPush:
+    """What every push shares, whatever relaxes the chain: stress points driven along
+    their paths (:class:`~sim_core.path.StressPath`), live waypoints, the release.
 
-    Build it with :meth:`from_spec` for a scene's push, or directly with
-    resolved stress points for a live drag, then call :meth:`step` until
-    :attr:`done`. Live drags add waypoints with :meth:`add_waypoint` and end
-    the path with :meth:`release`.
+    Subclasses (:class:`PushRun`, :class:`sim_core.rod_push.RodPushRun`) set
+    :attr:`reason` when they end and implement ``step``.
     """
 
-    def __init__(
-        self,
-        state: ChainState,
-        params: ModelParams,
-        stress: Sequence[int],
-        *,
-        released: bool = True,
-        release_step: int = 0,
-        keep_frames: bool = False,
-        on_frame: FrameCallback | None = None,
-        engine: str | RelaxFn = "auto",
+    def _drive(
+        self, state: ChainState, params: ModelParams, stress: Sequence[int], released: bool, release_step: int
     ) -> None:
+        """Check the stress points and start their paths (called first by ``__init__``)."""
         if len(set(stress)) != len(stress) or not stress:
             raise ValueError("a push needs one or more distinct stress points")
         for s in stress:
             if state.pinned[s]:
                 raise ValueError(f"stress point {s} is pinned")
-        if params.reading == ROD_READING:
-            raise ValueError("the rod reading runs as sim_core.rod_push.RodPushRun, not PushRun")
         self.state = state
         self.params = params
         self.stress = tuple(int(s) for s in stress)
         self.paths = [StressPath(state.positions[s], params.step_length_um) for s in self.stress]
-        if params.reading == "net":
-            self.plan, self.robots = build_net_plan(state, self.stress, params.threshold)
-            self.relax = get_net_engine(engine) if isinstance(engine, str) else engine
-        else:
-            two = params.two_sided
-            self.plan, self.robots = build_plan(state, self.stress, params.threshold, two_sided=two)
-            self.relax = get_engine(engine) if isinstance(engine, str) else engine
-        self.start = state.positions.copy()
         self.steps = 0
         self.reason: str | None = None
         self.released = released
         self.release_step = release_step
-        self.keep_frames = keep_frames
-        self.frames: list[np.ndarray] | None = [] if keep_frames else None
-        self.on_frame = on_frame
-        self.last_move_um = 0.0
 
-    @classmethod
-    def from_spec(
-        cls,
-        state: ChainState,
-        params: ModelParams,
-        spec: PushSpec,
-        **kwargs: object,
-    ) -> PushRun:
-        """Start the push ``spec`` (pins applied, stress points resolved)."""
-        apply_pins(state, spec)
-        stress = [resolve_stress(state, s) for s in spec.stress]
-        run = cls(state, params, stress, release_step=spec.release_step, **kwargs)  # type: ignore[arg-type]
+    def _add_spec_paths(self, spec: PushSpec) -> None:
+        """The waypoints of a scene's push, each at the time step it names (0: none named)."""
         for k, s in enumerate(spec.stress):
             steps = s.path_steps or (0,) * len(s.path_um)
             for xy, known in zip(s.path_um, steps):
-                run.paths[k].add(xy, known)
-        return run
+                self.paths[k].add(xy, known)
 
     @property
     def done(self) -> bool:
@@ -213,6 +179,59 @@ class PushRun:
             and self.release_step < self.steps
             and all(p.reached_end(self.steps) for p in self.paths)
         )
+
+
+class PushRun(DrivenPush):
+    """One push in progress on a :class:`ChainState` (which it updates in place).
+
+    Build it with :meth:`from_spec` for a scene's push, or directly with
+    resolved stress points for a live drag, then call :meth:`step` until
+    :attr:`done`. Live drags add waypoints with :meth:`add_waypoint` and end
+    the path with :meth:`release`.
+    """
+
+    def __init__(
+        self,
+        state: ChainState,
+        params: ModelParams,
+        stress: Sequence[int],
+        *,
+        released: bool = True,
+        release_step: int = 0,
+        keep_frames: bool = False,
+        on_frame: FrameCallback | None = None,
+        engine: str | RelaxFn = "auto",
+    ) -> None:
+        if params.reading == ROD_READING:
+            raise ValueError("the rod reading runs as sim_core.rod_push.RodPushRun, not PushRun")
+        self._drive(state, params, stress, released, release_step)
+        if params.reading == "net":
+            self.plan, self.robots = build_net_plan(state, self.stress, params.threshold)
+            self.relax = get_net_engine(engine) if isinstance(engine, str) else engine
+        else:
+            two = params.two_sided
+            self.plan, self.robots = build_plan(state, self.stress, params.threshold, two_sided=two)
+            self.relax = get_engine(engine) if isinstance(engine, str) else engine
+        self.start = state.positions.copy()
+        self.keep_frames = keep_frames
+        self.frames: list[np.ndarray] | None = [] if keep_frames else None
+        self.on_frame = on_frame
+        self.last_move_um = 0.0
+
+    @classmethod
+    def from_spec(
+        cls,
+        state: ChainState,
+        params: ModelParams,
+        spec: PushSpec,
+        **kwargs: object,
+    ) -> PushRun:
+        """Start the push ``spec`` (pins applied, stress points resolved)."""
+        apply_pins(state, spec)
+        stress = [resolve_stress(state, s) for s in spec.stress]
+        run = cls(state, params, stress, release_step=spec.release_step, **kwargs)  # type: ignore[arg-type]
+        run._add_spec_paths(spec)
+        return run
 
     def step(self) -> None:
         """Advance one time step (no-op once done)."""

@@ -21,8 +21,7 @@ import numpy as np
 from . import rod_solver
 from .chain import ChainState
 from .params import ModelParams
-from .path import StressPath
-from .push import FrameCallback, PushResult, PushSpec, apply_pins, resolve_stress
+from .push import DrivenPush, FrameCallback, PushResult, PushSpec, apply_pins, resolve_stress
 from .rod_solver import RodModel, solve_smoothed
 from .roles import classify
 
@@ -57,7 +56,7 @@ class RodPushResult(PushResult):
         return self.reason == "equilibrium"
 
 
-class RodPushRun:
+class RodPushRun(DrivenPush):
     """One push of the rod on a :class:`ChainState` (updated in place)."""
 
     def __init__(
@@ -72,24 +71,12 @@ class RodPushRun:
         keep_frames: bool = False,
         on_frame: FrameCallback | None = None,
     ) -> None:
-        if len(set(stress)) != len(stress) or not stress:
-            raise ValueError("a push needs one or more distinct stress points")
-        for s in stress:
-            if state.pinned[s]:
-                raise ValueError(f"stress point {s} is pinned")
-        self.state = state
-        self.params = params
+        self._drive(state, params, stress, released, release_step)
         self.model = model
-        self.stress = tuple(int(s) for s in stress)
-        self.paths = [StressPath(state.positions[s], params.step_length_um) for s in self.stress]
         self.layout, self.robots = model.layout(state, self.stress)
         local = {int(p): k for k, p in enumerate(self.layout.points.tolist())}
         self._local_stress = [local[s] for s in self.stress]
         self.start = state.positions.copy()
-        self.steps = 0
-        self.reason: str | None = None
-        self.released = released
-        self.release_step = release_step
         self.keep_frames = keep_frames
         self.frames: list[np.ndarray] | None = [] if keep_frames else None
         self.on_frame = on_frame
@@ -107,34 +94,8 @@ class RodPushRun:
         apply_pins(state, spec)
         stress = [resolve_stress(state, s) for s in spec.stress]
         run = cls(state, params, model, stress, release_step=spec.release_step, **kwargs)  # type: ignore[arg-type]
-        for k, s in enumerate(spec.stress):
-            steps = s.path_steps or (0,) * len(s.path_um)
-            for xy, known in zip(s.path_um, steps):
-                run.paths[k].add(xy, known)
+        run._add_spec_paths(spec)
         return run
-
-    @property
-    def done(self) -> bool:
-        """True once the push has ended."""
-        return self.reason is not None
-
-    def add_waypoint(self, k: int, xy_um: Sequence[float]) -> None:
-        """Live drag: stress point ``k`` should next head for ``xy_um`` (um)."""
-        self.paths[k].add(xy_um, self.steps)
-
-    def release(self) -> None:
-        """Live drag: the path is complete."""
-        if not self.released:
-            self.released = True
-            self.release_step = self.steps
-
-    def path_finished(self) -> bool:
-        """True after the current step if all paths are done and released."""
-        return (
-            self.released
-            and self.release_step < self.steps
-            and all(p.reached_end(self.steps) for p in self.paths)
-        )
 
     def step(self) -> None:
         """Advance one time step and solve its equilibrium (no-op once done)."""

@@ -125,7 +125,8 @@ def test_no_shapes_writes_the_table_and_json_without_points(tmp_path: Path) -> N
         main.main(["sweep", str(FIG2A), "--param", "threshold=0.05:0.2:3", "--no-shapes", "--out", str(out)])
         == 0
     )
-    assert sorted(p.name for p in out.iterdir()) == ["overlay.png", "results.csv", "summary.png", "sweep.json"]
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["overlay.png", "results.csv", "summary.png", "sweep.json"]
     doc = json.loads((out / "sweep.json").read_text())
     assert all("final_um" not in v for v in doc["variants"])
 
