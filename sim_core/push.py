@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Generic, TypeVar
 
 import numpy as np
 
@@ -124,7 +125,11 @@ class PushResult:
 FrameCallback = Callable[[int, np.ndarray], None]
 
 
-class DrivenPush:
+ResultT = TypeVar("ResultT")
+"""What a push's :meth:`DrivenPush.result` returns (PushResult, RodPushResult)."""
+
+
+class DrivenPush(Generic[ResultT]):
     """What every push shares, whatever relaxes the chain: stress points driven along
     their paths (:class:`~sim_core.path.StressPath`), live waypoints, the release.
 
@@ -180,8 +185,26 @@ class DrivenPush:
             and all(p.reached_end(self.steps) for p in self.paths)
         )
 
+    def step(self) -> None:
+        """Advance one time step (each subclass relaxes the chain its own way)."""
+        raise NotImplementedError
 
-class PushRun(DrivenPush):
+    def result(self) -> ResultT:
+        """The result so far (each subclass says what it holds)."""
+        raise NotImplementedError
+
+    def run(self) -> ResultT:
+        """Step until done and return the result."""
+        while self.reason is None:
+            self.step()
+        return self.result()
+
+    def roles_now(self) -> tuple[np.ndarray, list[int]]:
+        """Roles of the points now against the push's start (same rule for every reading)."""
+        return classify(self.state, self.start, self.state.positions, self.stress, self.params.threshold)
+
+
+class PushRun(DrivenPush[PushResult]):
     """One push in progress on a :class:`ChainState` (which it updates in place).
 
     Build it with :meth:`from_spec` for a scene's push, or directly with
@@ -266,16 +289,6 @@ class PushRun(DrivenPush):
                 self.reason = "fixed_point"
         if self.reason is None and n >= self.params.max_steps:
             self.reason = "step_limit"
-
-    def run(self) -> PushResult:
-        """Step until done and return the result."""
-        while self.reason is None:
-            self.step()
-        return self.result()
-
-    def roles_now(self) -> tuple[np.ndarray, list[int]]:
-        """Roles of the points at the current step (for live display)."""
-        return classify(self.state, self.start, self.state.positions, self.stress, self.params.threshold)
 
     def result(self) -> PushResult:
         """The result so far (call when :attr:`done` for a final one)."""

@@ -23,7 +23,6 @@ from .chain import ChainState
 from .params import ModelParams
 from .push import DrivenPush, FrameCallback, PushResult, PushSpec, apply_pins, resolve_stress
 from .rod_solver import RodModel, solve_smoothed
-from .roles import classify
 
 ROD_REASONS = ("equilibrium", "not_converged")
 MAX_SPLITS = 4
@@ -56,7 +55,7 @@ class RodPushResult(PushResult):
         return self.reason == "equilibrium"
 
 
-class RodPushRun(DrivenPush):
+class RodPushRun(DrivenPush[RodPushResult]):
     """One push of the rod on a :class:`ChainState` (updated in place)."""
 
     def __init__(
@@ -150,16 +149,6 @@ class RodPushRun(DrivenPush):
             return half, False, solution.iterations + first, residual
         x, ok, second, residual = self._solve(half, half, targets, depth + 1)
         return x, ok, solution.iterations + first + second, residual
-
-    def run(self) -> RodPushResult:
-        """Step until done and return the result."""
-        while self.reason is None:
-            self.step()
-        return self.result()
-
-    def roles_now(self) -> tuple[np.ndarray, list[int]]:
-        """Roles of the points now (same rule as the geometric readings)."""
-        return classify(self.state, self.start, self.state.positions, self.stress, self.params.threshold)
 
     def result(self) -> RodPushResult:
         """The result so far."""
