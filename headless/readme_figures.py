@@ -28,5 +28,6 @@ def readme_figures(out_dir: str | Path) -> list[str]:
     grid = [{"threshold": 0.01 + (0.3 - 0.01) * k / 199} for k in range(200)]
     variants = param_variants(scene, grid)
     results = run_variants(variants, workers=1)
-    names.append(write_summary(out / "sweep-summary.png", variants, results, grid, ["threshold"]))
+    finals = [r.final for r in results]
+    names.append(write_summary(out / "sweep-summary.png", variants, finals, grid, ["threshold"]))
     return names

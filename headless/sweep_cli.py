@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.batch import VariantResult, param_variants
+from sim_core.batch import param_variants
 from sim_core.errors import InputError, ParamError
 from sim_core.params import PARAM_NAMES, READINGS
 from sim_core.scene import Scene, load_scene, scene_from_dict
@@ -249,9 +249,9 @@ def run(args: argparse.Namespace) -> int:
         from headless.sweep_summary import write_summary
 
         points = [grid.point(i) for i in shown]
-        drawn = [VariantResult(index=i, final=study.kept[i], steps=(), reasons=()) for i in shown]
+        finals = [study.kept[i] for i in shown]
         names = [r.name for r in ranges]
-        write_summary(tmp / "summary.png", param_variants(scene, points), drawn, points, names)
+        write_summary(tmp / "summary.png", param_variants(scene, points), finals, points, names)
     files = [*study.files, "overlay.png", "summary.png"]
     note = f" ({study.stuck} not converged: step limit)" if study.stuck else ""
     count = f"{study.total} variant" + ("" if study.total == 1 else "s")

@@ -22,7 +22,6 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from draw.palette import push_colour
-from sim_core.batch import VariantResult
 from sim_core.roles import ACTIVE, classify
 from sim_core.scene import Scene
 
@@ -60,22 +59,23 @@ def param_value_text(name: str, value: float | str) -> str:
     return f"{words} = {shown} {unit}".rstrip()
 
 
-def variant_numbers(scene: Scene, result: VariantResult) -> tuple[float, int, float]:
-    """(far-end displacement µm, active points, peak |curvature| 1/µm) of one variant's run."""
+def variant_numbers(scene: Scene, final: Mapping[str, np.ndarray]) -> tuple[float, int, float]:
+    """(far-end displacement µm, active points, peak |curvature| 1/µm) of one variant's run,
+    from its final points per robot name (µm)."""
     state = scene.initial_state()
     start = state.positions.copy()
-    final = start.copy()
+    end_pos = start.copy()
     for r in state.robots:
-        final[r.start : r.stop] = result.final[r.name]
+        end_pos[r.start : r.stop] = final[r.name]
     stress = _stress_points(scene)
     far = np.nan
     if stress:
         robot = next(r for r in state.robots if r.start <= stress[0] < r.stop)
         ends = (robot.start, robot.stop - 1)
         end = max(ends, key=lambda e: float(np.hypot(*(start[e] - start[stress[0]]))))
-        far = float(np.hypot(*(final[end] - start[end])))
-    roles, _ = classify(state, start, final, stress, scene.params.threshold)
-    peak = max((float(np.abs(curvature_per_um(p)).max()) for p in result.final.values()), default=0.0)
+        far = float(np.hypot(*(end_pos[end] - start[end])))
+    roles, _ = classify(state, start, end_pos, stress, scene.params.threshold)
+    peak = max((float(np.abs(curvature_per_um(p)).max()) for p in final.values()), default=0.0)
     return far, int((roles == ACTIVE).sum()), peak
 
 
@@ -97,14 +97,14 @@ def _stress_points(scene: Scene) -> list[int]:
 
 def summary_figure(
     variants: Sequence[Scene],
-    results: Sequence[VariantResult],
+    finals: Sequence[Mapping[str, np.ndarray]],
     grid: Sequence[Mapping[str, float | int]],
     names: Sequence[str],
     title: str,
 ) -> Figure:
     """Three panels against the first swept parameter: far end, active points, peak curvature."""
     first, rest = names[0], list(names[1:])
-    numbers = np.array([variant_numbers(v, r) for v, r in zip(variants, results)], dtype=np.float64)
+    numbers = np.array([variant_numbers(v, f) for v, f in zip(variants, finals)], dtype=np.float64)
     factor = WORDS.get(first, (first, "", 1.0))[2]
     names_taken = list(dict.fromkeys(str(g[first]) for g in grid))
     categorical = isinstance(grid[0][first], str)  # a reading: names, drawn at positions 0, 1, ...
@@ -143,7 +143,7 @@ def summary_figure(
 def write_summary(
     path: str | os.PathLike[str],
     variants: Sequence[Scene],
-    results: Sequence[VariantResult],
+    finals: Sequence[Mapping[str, np.ndarray]],
     grid: Sequence[Mapping[str, float | int]],
     names: Sequence[str],
 ) -> str:
@@ -151,6 +151,6 @@ def write_summary(
     from sim_core.atomic import atomic_write_with
 
     title = f"{variants[0].name}: sweep of {', '.join(param_axis_label(n) for n in names)}"
-    fig = summary_figure(variants, results, grid, names, title)
+    fig = summary_figure(variants, finals, grid, names, title)
     atomic_write_with(path, lambda tmp: fig.savefig(tmp, format="png"))
     return os.path.basename(os.fspath(path))

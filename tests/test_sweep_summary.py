@@ -18,14 +18,14 @@ from tests.conftest import SCENES
 
 def test_numbers_of_a_run_without_a_push_are_zero() -> None:
     scene = load_scene(SCENES / "fig2a.json").with_pushes([])
-    far, active, peak = variant_numbers(scene, run_variant(scene, engine="plain"))
+    far, active, peak = variant_numbers(scene, run_variant(scene, engine="plain").final)
     assert np.isnan(far) and active == 0 and peak == 0.0  # straight robot, no stress point
 
 
 def test_numbers_agree_with_the_replay_of_a_one_push_scene() -> None:
     scene = load_scene(SCENES / "fig2a.json")
     (variant,) = param_variants(scene, [{"threshold": 0.1}])
-    far, active, _ = variant_numbers(variant, run_variant(variant, engine="plain"))
+    far, active, _ = variant_numbers(variant, run_variant(variant, engine="plain").final)
     replay = run_scene(variant, engine="plain")
     push = replay.pushes[0]
     assert active == int((push.roles == ACTIVE).sum()) > 0
