@@ -94,7 +94,7 @@ def test_a_point_given_twice_even_spelled_differently() -> None:
 
 
 @pytest.mark.parametrize(("offset", "driven"), [(0.75, True), (0.25, False)])
-def test_default_driven_takes_both_ends_of_a_robot_more_than_1_percent_off(offset: float, driven: bool) -> None:
+def test_default_driven_takes_both_ends_of_a_robot_over_1_percent_off(offset: float, driven: bool) -> None:
     sc = two_robots()
     targets = {
         "a": np.array([[0.0, offset], [L, offset]]),
