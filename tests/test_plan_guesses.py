@@ -120,3 +120,15 @@ def test_a_refined_plan_prints_no_warning() -> None:
         warnings.simplefilter("error")
         result = plan(scene(), TARGET, options)
     assert result.evaluations > 8 - 1
+
+
+def test_without_refinement_the_plan_is_the_best_first_guess_for_both_ends() -> None:
+    # Two driven points, 3 waypoints each: 4 guesses for both at once, then 3 other kinds
+    # for each point in turn: 4 + 2 * 3 = 10 model runs.
+    options = PlanOptions(driven=(Driven("arm", 0), Driven("arm", 10)), waypoints=3, evaluations=0)
+    result = plan(scene(), TARGET, options)
+    assert result.evaluations == 10
+    assert [len(s.path_um) for s in result.scene.pushes[0].stress] == [3, 3]
+    name, distance = result.first_guess
+    assert all(part in ("direct", "along", "lay", "trail") for part in name.split("+"))
+    assert result.distance == distance
