@@ -25,7 +25,20 @@ def test_rest_length_is_fitted_over_half_to_twice_the_scenes() -> None:
         }
     )
     observed = shapes_after_pushes(scene)
-    result = fit(scene, observed, fit_rest_length=True, readings=("follow",), evaluations=5, engine="plain")
+    seen: list[int] = []
+    result = fit(
+        scene,
+        observed,
+        fit_rest_length=True,
+        readings=("follow",),
+        evaluations=5,
+        engine="plain",
+        progress=lambda count, _: seen.append(count),
+    )
+    # The progress count of model runs moves forward with every searched run (the scene's
+    # own run, not a search, is run 1; later full-length runs are counted but not shown).
+    assert seen[0] == 2 and all(isinstance(c, int) for c in seen)
+    assert seen == sorted(set(seen))
     assert set(result.best.params) == {"alpha", "threshold", "rest_length_um"}
     assert result.before_um == pytest.approx(0.0, abs=1e-9)
     assert result.best.distance_um <= result.before_um + 1e-12
