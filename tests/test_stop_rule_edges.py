@@ -1,7 +1,11 @@
-"""The divergence guard of a push at its exact edges: a step that moves a point by exactly
-``DIVERGED_UM`` (1e12 um) onto the coordinate 1e12 um is still a step; one float beyond either
-limit, the move or the coordinate, each on its own, ends the push as "diverged" with the
-positions of the step before. The relaxation is injected (no accepted scene gets near)."""
+"""A push's stop rules after a step, at their exact edges, with the relaxation injected.
+
+Divergence: a step that moves a point by exactly ``DIVERGED_UM`` (1e12 um) onto the coordinate
+1e12 um is still a step; one float beyond either limit, the move or the coordinate, each on its
+own, ends the push as "diverged" with the positions of the step before (no accepted scene gets
+near). Fixed point: once the path is done, a step whose largest move is exactly
+``tolerance_um`` ends the push as "fixed_point" even with a spring beyond its deadband; one
+float more does not."""
 
 from __future__ import annotations
 
@@ -15,7 +19,7 @@ from sim_core.params import ModelParams
 from sim_core.push import DIVERGED_UM, PushRun
 
 
-def one_step(start_x: float, end_x: float) -> tuple[PushRun, np.ndarray]:
+def one_step(start_x: float, end_x: float, params: ModelParams | None = None) -> tuple[PushRun, np.ndarray]:
     """Stress point 0 held at (0, 10) um; an injected kernel puts point 1 from (start_x, 0)
     at (end_x, 0). Returns the run after one time step and the positions before it."""
     positions = np.array([[0.0, 10.0], [start_x, 0.0]])
@@ -26,7 +30,7 @@ def one_step(start_x: float, end_x: float) -> tuple[PushRun, np.ndarray]:
         pos[1, 0] = end_x
 
     before = state.positions.copy()
-    run = PushRun(state, ModelParams(), [0], engine=jump)
+    run = PushRun(state, params or ModelParams(), [0], engine=jump)
     run.step()
     return run, before
 
@@ -52,3 +56,15 @@ def test_one_float_beyond_either_limit_diverges(start_x: float, end_x: float) ->
     assert run.reason == "diverged"
     assert np.array_equal(run.state.positions, before)
     assert run.result().reason == "diverged" and not run.result().stationary
+
+
+@pytest.mark.parametrize(
+    ("tolerance", "reason"), [(0.25, "fixed_point"), (math.nextafter(0.25, 0.0), None)]
+)
+def test_fixed_point_at_exactly_the_tolerance(tolerance: float, reason: str | None) -> None:
+    """Point 1 moves from x = 20 to 20.25 um (exactly 0.25 um); its spring (rest 10 um) is
+    about 22 um long, far beyond the deadband, so only the fixed-point rule can end the push."""
+    run, _ = one_step(20.0, 20.25, ModelParams(tolerance_um=tolerance))
+    assert run.last_move_um == 0.25
+    assert run.state.max_stretch_excess(run.params.threshold, run.robots) > 0
+    assert run.reason == reason
