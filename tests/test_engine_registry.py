@@ -3,7 +3,8 @@
 Without numba (or when ``sim_core.kernel`` cannot be imported at all) ``"auto"`` must give the
 plain NumPy engines, ``"compiled"`` must be refused by name, the status must read
 ``"unavailable"`` (the sandbox shows no "compiling" screen then) and ``warm_up`` must do
-nothing. With numba an emptied registry fills itself again, net engines included. Each case
+nothing. With numba an emptied registry fills itself again, net engines included; asking for
+"plain" never imports the kernel. Each case
 empties the registries first: the module fills them once per process, so a test that ran
 earlier would otherwise decide what these tests see.
 """
@@ -92,3 +93,18 @@ def test_warm_up_hands_over_to_the_kernel(monkeypatch: pytest.MonkeyPatch) -> No
     monkeypatch.setattr(kernel, "warm_up", lambda: calls.append("warm_up"))
     engines.warm_up()
     assert calls == ["warm_up"]
+
+
+def test_plain_engine_never_imports_the_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Asking for "plain" (small scenes, or the user's choice) must not load the compiled kernel
+    module: with numba that import costs seconds. The kernel is taken out of this process's
+    modules first (and put back afterwards) so that an import would show."""
+    import sim_core
+
+    monkeypatch.delitem(sys.modules, "sim_core.kernel", raising=False)
+    monkeypatch.delattr(sim_core, "kernel", raising=False)
+    _empty_registries(monkeypatch)
+    assert engines.get_engine("plain") is relax_plain
+    assert engines.get_net_engine("plain") is relax_net_plain
+    assert "sim_core.kernel" not in sys.modules
+    assert sorted(engines._ENGINES) == ["plain"] and sorted(engines._NET_ENGINES) == ["plain"]
