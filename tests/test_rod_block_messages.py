@@ -30,6 +30,7 @@ FIELDS = (
     "mu, normal_load_nN_per_um, density_kg_per_m3, regularisation_um, max_iterations, tolerance_um"
 )
 RECT = {"width_um": 4.0, "thickness_um": 2.0}
+EIF = "model.rod.bending_stiffness_nN_um2"
 
 
 def scene_text(rod: object) -> str:
@@ -61,10 +62,11 @@ BAD = [
      "youngs_modulus_pa (with cross_section)"),
     ({"bending_stiffness_nN_um2": "1000"},
      "model.rod.bending_stiffness_nN_um2: expected a number, got str '1000'"),
-    ({"bending_stiffness_nN_um2": True}, "model.rod.bending_stiffness_nN_um2: expected a number, got bool True"),
+    ({"bending_stiffness_nN_um2": True}, f"{EIF}: expected a number, got bool True"),
     ({"bending_stiffness_nN_um2": 0}, "model.rod.bending_stiffness_nN_um2: expected EI > 0 (nN um^2), got 0"),
-    ({"bending_stiffness_nN_um2": 1e31}, "model.rod.bending_stiffness_nN_um2: expected at most 1e+30, got 1e+31"),
-    ({"youngs_modulus_pa": -2.0, "cross_section": RECT}, "model.rod.youngs_modulus_pa: expected E > 0 (Pa), got -2.0"),
+    ({"bending_stiffness_nN_um2": 1e31}, f"{EIF}: expected at most 1e+30, got 1e+31"),
+    ({"youngs_modulus_pa": -2.0, "cross_section": RECT},
+     "model.rod.youngs_modulus_pa: expected E > 0 (Pa), got -2.0"),
     ({"youngs_modulus_pa": 1e6}, "model.rod.cross_section: required with youngs_modulus_pa"),
     ({"youngs_modulus_pa": 1e6, "cross_section": [4, 2]},
      "model.rod.cross_section: expected an object {width_um, thickness_um} or {diameter_um}"),
@@ -116,7 +118,8 @@ def test_non_finite_numbers_are_refused_by_name():
     """JSON has no NaN, but a library caller can pass one: refused as not finite."""
     with pytest.raises(RodInputError) as err:
         rod_from_dict({"bending_stiffness_nN_um2": math.nan})
-    assert (err.value.field, err.value.expected) == ("bending_stiffness_nN_um2", "expected a finite number, got nan")
+    assert err.value.field == "bending_stiffness_nN_um2"
+    assert err.value.expected == "expected a finite number, got nan"
     with pytest.raises(RodInputError) as err:
         rod_from_dict({**EI, "mu": math.inf, "normal_load_nN_per_um": 1.0})
     assert (err.value.field, err.value.expected) == ("mu", "expected a finite number, got inf")
@@ -224,13 +227,13 @@ def test_summary_holds_the_resolved_values():
 
 def test_bending_length_scales_as_the_cube_root():
     """EI = 64, f = 1: 4 um; EI = 1000, f = 8: 5 um; no friction: infinite."""
-    assert rod_from_dict({"bending_stiffness_nN_um2": 64.0, "mu": 1.0, "normal_load_nN_per_um": 1.0}) \
-        .bending_length_um() == pytest.approx(4.0, rel=1e-12)  # fmt: skip
-    assert rod_from_dict({**EI, "mu": 2.0, "normal_load_nN_per_um": 4.0}).bending_length_um() == pytest.approx(
-        5.0, rel=1e-12
-    )
+    four = rod_from_dict({"bending_stiffness_nN_um2": 64.0, "mu": 1.0, "normal_load_nN_per_um": 1.0})
+    assert four.bending_length_um() == pytest.approx(4.0, rel=1e-12)
+    eight = rod_from_dict({**EI, "mu": 2.0, "normal_load_nN_per_um": 4.0})
+    assert eight.bending_length_um() == pytest.approx(5.0, rel=1e-12)
     assert rod_from_dict(EI).bending_length_um() == math.inf
-    assert rod_from_dict({**EI, "mu": 0.5, "normal_load_nN_per_um": 0.0}).summary()["bending_length_um"] == math.inf
+    unloaded = rod_from_dict({**EI, "mu": 0.5, "normal_load_nN_per_um": 0.0})
+    assert unloaded.summary()["bending_length_um"] == math.inf
 
 
 def test_to_dict_writes_back_the_block_as_given():
@@ -253,7 +256,8 @@ def test_to_dict_of_parameters_built_in_code_is_a_block_that_reads_back():
         "normal_load_nN_per_um": 4.0,
     }
     back = rod_from_dict(block)
-    assert (back.bending_stiffness, back.stretch_stiffness, back.mu, back.normal_load) == (500.0, 2e4, 0.25, 4.0)
+    assert (back.bending_stiffness, back.stretch_stiffness) == (500.0, 2e4)
+    assert (back.mu, back.normal_load) == (0.25, 4.0)
     # Without a stretching stiffness the default one is left to the reader (no key).
     assert rod_from_dict(RodParams(bending_stiffness=500.0).to_dict()).stretch_stiffness is None
     assert "stretch_stiffness_nN" not in RodParams(bending_stiffness=500.0).to_dict()
