@@ -8,6 +8,7 @@ including the ones outside the band, which must be zero).
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -241,3 +242,19 @@ def test_convex_hessian_is_positive_semidefinite_where_the_full_one_is_not():
     convex_h = full(energy(x, x0, lay, order=2, convex=True)[2])
     assert np.linalg.eigvalsh(full_h).min() < -1.0
     assert np.linalg.eigvalsh(convex_h).min() > -1e-9
+
+
+def test_no_floating_point_warnings_on_straight_or_right_angled_rods():
+    """A straight rod has zero second derivatives of its direction angles and no moment:
+    the energy, gradient and both Hessians are computed without a divide-by-zero or
+    invalid-value warning (a command would print it on stderr)."""
+    lay = layout(3, rest=[1.0, 1.0], k_stretch=[5.0, 5.0], theta0=[0.0], k_bend=[4.0], friction=[1.0] * 3)
+    for x in (
+        np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]),
+        np.array([[0.0, 0.0], [0.0, 1.0], [0.0, 2.0]]),
+        np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]),
+    ):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            for convex in (False, True):
+                energy(x, x, lay, order=2, convex=convex)
