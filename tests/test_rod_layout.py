@@ -94,3 +94,23 @@ def test_a_robot_held_whole_by_pins_has_no_bending_stiffness():
     # Joints at points 1, 2 join two held springs (lb 0); the joint at 3 joins held 2-3 and elastic 3-4.
     assert lay.k_bend == pytest.approx([0.0, 0.0, 400.0], rel=1e-12)
     assert np.isfinite(lay.k_bend).all()
+
+
+def test_longest_robot_counts_only_its_own_springs():
+    """A 15 um robot followed by a 10 um one: the longest is 15 um (not 15 + the next
+    robot's first spring), so EA = 1e5 * max(1 * 15, 1000 / 225) = 1.5e6 nN."""
+    scene = scene_from_dict(
+        {
+            "format": "mfcr-scene",
+            "version": 1,
+            "model": {"reading": "rod", "rest_length_um": 5.0, "rod": ROD},
+            "robots": [
+                {"name": "a", "polyline_um": [[0, 0], [15, 0]]},
+                {"name": "b", "polyline_um": [[0, 10], [10, 10]]},
+            ],
+            "pushes": [{"stress": [{"robot": "a", "index": 3, "path_um": [[15, 5]]}]}],
+        }
+    )
+    model = RodModel(scene.initial_state(), scene.rod)
+    assert model.longest_um == 15.0
+    assert model.stretch_nN == pytest.approx(1.5e6, rel=1e-12)

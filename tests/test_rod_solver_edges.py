@@ -214,3 +214,19 @@ def test_rod_push_keeps_and_streams_its_frames():
     assert len(push.frames) == 2 and push.frames[-1].tolist() == push.final.tolist()
     assert seen == [(0, 1), (0, 2)]
     assert run_scene(rod_push_scene()).pushes[0].frames is None
+
+
+def test_a_push_started_in_code_ends_after_its_one_step_path_and_keeps_no_frames():
+    """RodPushRun with its defaults (released, no recorded release step, no frames): a
+    waypoint one step (2.5 um) away ends the push at step 1, converged, with no residual."""
+    from sim_core.rod_push import RodPushRun
+    from sim_core.rod_solver import RodModel
+
+    scene = rod_push_scene()
+    state = scene.initial_state()
+    run = RodPushRun(state, scene.params, RodModel(scene.initial_state(), scene.rod), [4])
+    run.add_waypoint(0, (20.0, 2.5))
+    push = run.run()
+    assert (push.reason, push.steps, push.failed_step, push.residual_force) == ("equilibrium", 1, 0, 0.0)
+    assert push.frames is None
+    assert push.final[4].tolist() == [20.0, 2.5]
