@@ -230,3 +230,71 @@ def test_a_push_started_in_code_ends_after_its_one_step_path_and_keeps_no_frames
     assert (push.reason, push.steps, push.failed_step, push.residual_force) == ("equilibrium", 1, 0, 0.0)
     assert push.frames is None
     assert push.final[4].tolist() == [20.0, 2.5]
+
+
+def straight_rod_scene(rod: dict, stress: list, end: tuple[float, float] = (100.0, 0.0)) -> object:
+    """A 100 um straight rod from the origin to ``end`` at 5 um spacing (21 points), 2.5 um
+    per time step."""
+    return scene_from_dict(
+        {
+            "format": "mfcr-scene",
+            "version": 1,
+            "model": {
+                "reading": "rod",
+                "rest_length_um": 5.0,
+                "speed_um_per_s": 25.0,
+                "dt_s": 0.1,
+                "rod": rod,
+            },
+            "robots": [{"polyline_um": [[0, 0], list(end)]}],
+            "pushes": [{"stress": stress}],
+        }
+    )
+
+
+SLIDING = {"bending_stiffness_nN_um2": 1000.0, "mu": 0.4, "normal_load_nN_per_um": 2.5}
+
+
+@pytest.mark.parametrize("direction", [(1.0, 0.0), (0.6, 0.8)])
+def test_steady_sliding_needs_one_newton_iteration_per_step(direction):
+    """Pulled 20 um along its axis (8 steps; along x, and along a diagonal where both
+    coordinates move): from step 3 on the rod slides as a whole with its tension already
+    built up, so the predictor (the previous step's motion repeated) is the equilibrium
+    and Newton's first step is below the tolerance."""
+    ux, uy = direction
+    end = (100 * ux, 100 * uy)
+    pull = [[120 * ux, 120 * uy]]
+    push = run_scene(straight_rod_scene(SLIDING, [{"index": 20, "path_um": pull}], end)).pushes[0]
+    assert (push.reason, push.steps) == ("equilibrium", 8)
+    assert push.newton_iterations[2:] == [1] * 6
+    assert all(isinstance(k, int) and k >= 1 for k in push.newton_iterations)
+
+
+def test_a_step_that_never_converges_is_halved_four_times_then_reported():
+    """One Newton iteration allowed: each try costs 4 iterations (direct, two continuation
+    stages, final; see above); the step and its first halves down to 1/16 are tried (5
+    tries, 20 iterations), then the push stops at step 1, not converged, with the force
+    left on a free point."""
+    push = run_scene(
+        straight_rod_scene({**SLIDING, "max_iterations": 1}, [{"index": 20, "path_um": [[100, 5]]}])
+    ).pushes[0]
+    assert (push.reason, push.steps, push.failed_step, push.stationary) == ("not_converged", 1, 1, False)
+    assert push.newton_iterations == [20]
+    assert 0 < push.residual_force < np.inf
+
+
+def test_two_stress_points_each_reach_their_own_target():
+    push = run_scene(
+        straight_rod_scene(SLIDING, [{"index": 0, "path_um": [[0, 5]]}, {"index": 20, "path_um": [[100, 5]]}])
+    ).pushes[0]
+    assert (push.reason, push.steps) == ("equilibrium", 2)
+    assert push.final[0].tolist() == [0.0, 5.0]
+    assert push.final[20].tolist() == [100.0, 5.0]
+
+
+def test_frames_streamed_are_the_positions_after_each_step():
+    seen = []
+    result = run_scene(rod_push_scene(), keep_frames=True, on_frame=lambda i, n, pos: seen.append(pos.copy()))
+    push = result.pushes[0]
+    assert [s.tolist() for s in seen] == [f.tolist() for f in push.frames]
+    assert seen[0][4].tolist() == [20.0, 2.5]
