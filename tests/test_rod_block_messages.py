@@ -131,6 +131,11 @@ def test_the_library_error_reads_field_then_expected():
         rod_from_dict({**EI, "mu": 0.1})
     assert str(err.value) == "normal_load_nN_per_um: required with mu > 0 (or density_kg_per_m3)"
     assert isinstance(err.value, ValueError)
+    # The block itself is not an object: the field is the empty path (a str, as callers
+    # prefix it), so the line reads just the expected value after the file name.
+    with pytest.raises(RodInputError) as err:
+        rod_from_dict([1, 2])
+    assert (err.value.field, err.value.expected) == ("", "expected an object, got list")
 
 
 def test_edge_values_are_accepted():
