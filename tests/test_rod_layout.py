@@ -114,3 +114,31 @@ def test_longest_robot_counts_only_its_own_springs():
     model = RodModel(scene.initial_state(), scene.rod)
     assert model.longest_um == 15.0
     assert model.stretch_nN == pytest.approx(1.5e6, rel=1e-12)
+
+
+def test_a_stress_point_at_a_robots_first_point_moves_that_robot_only():
+    """Flat index 4 is b's first point and follows a's last (3): only b is solved."""
+    model, state = two_robots()
+    lay, moved = model.layout(state, [4])
+    assert [r.name for r in moved] == ["b"]
+    assert lay.points.tolist() == [4, 5, 6, 7, 8]
+    assert lay.fixed.tolist() == [True, False, False, False, False]
+    assert lay.s0.tolist() == [0, 1, 2, 3]
+    assert lay.j0.tolist() == [0, 1, 2]
+
+
+def test_a_robot_shorter_than_a_micrometre_keeps_its_own_length():
+    """A 0.5 um robot at 0.1 um spacing, EI = 1e-3 nN um^2, no friction: EA = 1e5 EI / L^2 =
+    1e5 * 1e-3 / 0.25 = 400 nN (the length is floored only against zero, at 1e-12 um)."""
+    scene = scene_from_dict(
+        {
+            "format": "mfcr-scene",
+            "version": 1,
+            "model": {"reading": "rod", "rest_length_um": 0.1, "rod": {"bending_stiffness_nN_um2": 1e-3}},
+            "robots": [{"polyline_um": [[0, 0], [0.5, 0]]}],
+            "pushes": [{"stress": [{"index": 5, "path_um": [[0.5, 0.1]]}]}],
+        }
+    )
+    model = RodModel(scene.initial_state(), scene.rod)
+    assert model.longest_um == pytest.approx(0.5, rel=1e-12)
+    assert model.stretch_nN == pytest.approx(400.0, rel=1e-9)
