@@ -298,3 +298,48 @@ def test_frames_streamed_are_the_positions_after_each_step():
     push = result.pushes[0]
     assert [s.tolist() for s in seen] == [f.tolist() for f in push.frames]
     assert seen[0][4].tolist() == [20.0, 2.5]
+
+
+def test_a_free_first_point_is_solved_as_exactly():
+    """The hand spring the other way round: free point at the origin, held point at (6, 0).
+    The held point's row and column are cut out of the Hessian (down to DOF 0), so the
+    first Newton step is +1 um (to rounding) and the second within the tolerance."""
+    x, lay = chain([[0.0, 0.0], [6.0, 0.0]], [False, True], [5.0], [2.0])
+    sol = solve_step(x, x.copy(), lay, max_iterations=2, tolerance_um=1e-8)
+    assert (sol.converged, sol.iterations) == (True, 2)
+    assert sol.last_step_um < 1e-15
+    assert x == pytest.approx(np.array([[1.0, 0.0], [6.0, 0.0]]), abs=1e-15)
+
+
+def test_newton_direction_uses_the_full_hessian_when_it_is_positive_definite():
+    """A bent three-point rod near its natural shape (stretched springs, small bending):
+    the full Hessian is positive definite, and the direction is -H^-1 g on the free DOFs,
+    H including the curvature of the turning angle that the convex fallback drops."""
+    lay = RodLayout(
+        points=np.arange(3),
+        fixed=np.array([True, False, False]),
+        s0=np.arange(2, dtype=np.int64),
+        rest_um=np.array([5.0, 5.0]),
+        k_stretch=np.array([10.0, 10.0]),
+        j0=np.zeros(1, np.int64),
+        theta0=np.array([0.3]),
+        k_bend=np.array([50.0]),
+        friction_force=np.zeros(3),
+        eps_um=1e-3,
+    )
+    x = np.array([[0.0, 0.0], [5.2, 0.0], [10.0, 2.5]])
+    fixed = np.repeat(lay.fixed, 2)
+    grad = energy(x, x, lay, order=1)[1]
+    grad[fixed] = 0.0
+    ab = energy(x, x, lay, order=2)[2]
+    h = np.zeros((6, 6))
+    for k in range(ab.shape[0]):
+        for c in range(6 - k):
+            h[c + k, c] = h[c, c + k] = ab[k, c]
+    free = ~fixed
+    hf = h[np.ix_(free, free)]
+    assert np.linalg.eigvalsh(hf).min() > 0
+    expected = np.linalg.solve(hf, -grad[free])
+    step = newton_direction(x, x, lay, grad, fixed)
+    assert step[free] == pytest.approx(expected, rel=1e-9)
+    assert not np.allclose(energy(x, x, lay, order=2, convex=True)[2], ab)  # the fallback differs
