@@ -10,6 +10,7 @@ exactly -1 um to (5, 0), and the second step is zero.
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -343,3 +344,12 @@ def test_newton_direction_uses_the_full_hessian_when_it_is_positive_definite():
     step = newton_direction(x, x, lay, grad, fixed)
     assert step[free] == pytest.approx(expected, rel=1e-9)
     assert not np.allclose(energy(x, x, lay, order=2, convex=True)[2], ab)  # the fallback differs
+
+
+def test_no_iteration_allowed_reports_no_step_and_the_force_left():
+    """max_iterations 0 (the scene refuses it, a caller may not): nothing moves, not
+    converged, no step taken (inf), the spring's 2 nN left on the free point."""
+    x, lay = spring()
+    sol = solve_step(x, x.copy(), lay, max_iterations=0, tolerance_um=1e-8)
+    assert (sol.converged, sol.iterations, sol.residual_force, sol.last_step_um) == (False, 0, 2.0, math.inf)
+    assert x.tolist() == [[0.0, 0.0], [6.0, 0.0]]
