@@ -353,3 +353,14 @@ def test_no_iteration_allowed_reports_no_step_and_the_force_left():
     sol = solve_step(x, x.copy(), lay, max_iterations=0, tolerance_um=1e-8)
     assert (sol.converged, sol.iterations, sol.residual_force, sol.last_step_um) == (False, 0, 2.0, math.inf)
     assert x.tolist() == [[0.0, 0.0], [6.0, 0.0]]
+
+
+def test_the_tolerance_bounds_each_points_move_not_the_whole_step():
+    """Held (0,0), free (6,0) and (12,0), rests 5: the exact Newton step moves the points by
+    1 and 2 um (the whole step is sqrt(5) = 2.24 um long). A tolerance of 2.1 um bounds every
+    point's move: converged in one iteration."""
+    x, lay = chain([[0.0, 0.0], [6.0, 0.0], [12.0, 0.0]], [True, False, False], [5.0, 5.0], [2.0, 2.0])
+    sol = solve_step(x, x.copy(), lay, max_iterations=1, tolerance_um=2.1)
+    assert sol.converged and sol.iterations == 1
+    assert sol.last_step_um == pytest.approx(2.0, rel=1e-14)
+    assert x == pytest.approx(np.array([[0.0, 0.0], [5.0, 0.0], [10.0, 0.0]]), abs=1e-14)
