@@ -450,10 +450,13 @@ def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]
                 for key in MATERIAL_FIELDS
             }
         )
-        alpha = material.alpha(
-            values.get("rest_length_um", defaults.rest_length_um),
-            values.get("dt_s", defaults.dt_s),
-        )
+        try:
+            alpha = material.alpha(
+                values.get("rest_length_um", defaults.rest_length_um),
+                values.get("dt_s", defaults.dt_s),
+            )
+        except ZeroDivisionError:  # A * l * rho underflowed to 0: the formula's alpha is unbounded
+            alpha = math.inf
         if not (math.isfinite(alpha) and 0 < alpha <= 1):
             raise c.fail(
                 "model.material",
