@@ -126,6 +126,7 @@ def test_max_work_flag_raises_and_lowers_the_budget(
 def test_the_issues_hour_long_runs_are_refused_up_front(
     model: dict[str, float], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    model = dict(model)  # the parameter itself is shared by every run of the test in this process
     data = json.loads(FIG2A.read_text())
     if "release" in model:
         data["pushes"][0]["release_step"] = model.pop("release")
