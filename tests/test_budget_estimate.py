@@ -1,0 +1,125 @@
+"""The work budget's estimate worked out by hand, its environment variable, and its message.
+
+Rule (sim_core/budget.py): a push takes at least max(1, release step), its last
+recorded waypoint step + 1, and ceil(path length / step length) time steps, at
+most max_steps; each step costs points x substeps + STEP_OVERHEAD visits.
+Defaults: 10 sub-steps, 25 um/s x 0.1 s = 2.5 um per step.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from sim_core.budget import (
+    DEFAULT_MAX_WORK,
+    MAX_WORK_ENV,
+    STEP_OVERHEAD,
+    check_budget,
+    max_work,
+    push_steps,
+    refuse_over_budget,
+    scene_work,
+)
+from sim_core.errors import InputError
+from sim_core.scene import scene_from_dict
+
+
+def scene(pushes, **model):
+    # a: 20 um, points 0..4 at x = 0, 5, .., 20; b: 10 um, 3 points
+    return scene_from_dict(
+        {
+            "format": "mfcr-scene",
+            "version": 1,
+            "model": model,
+            "robots": [
+                {"name": "a", "polyline_um": [[0, 0], [20, 0]]},
+                {"name": "b", "polyline_um": [[0, 10], [10, 10]]},
+            ],
+            "pushes": pushes,
+        }
+    )
+
+
+PUSHES = [
+    # 10 um from point 4 (20, 0): 4 steps
+    {"stress": [{"robot": "a", "index": 4, "path_um": [[20, 10]]}]},
+    # b: 5 um from near_um (0, 10): 2 steps; a: 7.5 + 5 um from point 0 (0, 0): 5 steps
+    {
+        "stress": [
+            {"robot": "b", "near_um": [0, 10], "path_um": [[3, 14]]},
+            {"robot": "a", "index": 0, "path_um": [[0, -7.5], [0, -12.5]]},
+        ]
+    },
+    # no path length; released at step 9: 9 steps
+    {"stress": [{"robot": "a", "index": 2, "path_um": [[10, 0]]}], "release_step": 9},
+    # 2.5 um (1 step) but the waypoint was recorded at step 30: 31 steps
+    {"stress": [{"robot": "b", "index": 1, "path_um": [[5, 12.5]], "path_steps": [30]}]},
+    # nothing to walk, no release: still 1 step
+    {"stress": [{"robot": "b", "index": 2, "path_um": [[10, 10]]}]},
+]
+
+
+def test_the_steps_of_each_push_by_hand() -> None:
+    s = scene(PUSHES)
+    assert [push_steps(s, k) for k in range(len(PUSHES))] == [4, 5, 9, 31, 1]
+
+
+def test_max_steps_caps_every_rule() -> None:
+    s = scene(PUSHES, max_steps=3)
+    assert [push_steps(s, k) for k in range(len(PUSHES))] == [3, 3, 3, 3, 1]
+
+
+def test_a_path_too_long_for_the_step_length_counts_max_steps() -> None:
+    # 1e-300 um/s x 1e-9 s = 1e-309 um per step: 10 um / 1e-309 overflows to inf
+    s = scene(PUSHES[:1], speed_um_per_s=1e-300, dt_s=1e-9, max_steps=1000)
+    assert push_steps(s, 0) == 1000
+
+
+def test_scene_work_by_hand() -> None:
+    # 8 points x 10 sub-steps + overhead per step; 4 + 5 + 9 + 31 + 1 = 50 steps
+    assert scene_work(scene(PUSHES)) == 50 * (8 * 10 + STEP_OVERHEAD)
+    assert scene_work(scene(PUSHES, substeps=3)) == 50 * (8 * 3 + STEP_OVERHEAD)
+    assert scene_work(scene([])) == 0.0
+
+
+def test_the_budget_adds_the_scenes_and_refuses_one_visit_over(monkeypatch) -> None:
+    monkeypatch.delenv(MAX_WORK_ENV, raising=False)
+    one = scene(PUSHES[:1])  # 4 steps x 3080 = 12320 visits
+    assert check_budget([one, one], "s.json", budget=24640) == 24640
+    with pytest.raises(InputError) as info:
+        check_budget([one, one], "s.json", budget=24639)
+    assert str(info.value) == (
+        "s.json: the estimated work is over 2.46e+04 visits (steps x points x substeps), beyond the budget "
+        "of 2.46e+04 (about a minute); expected a smaller run, or raise the budget with main.py --max-work N "
+        "(or $MFCR_MAX_WORK)"
+    )
+    monkeypatch.setenv(MAX_WORK_ENV, "12320")
+    assert check_budget([one], "s.json") == 12320
+    with pytest.raises(InputError, match=r"^s\.json: the estimated work is over 2\.46e"):
+        check_budget([one, one], "s.json")
+
+
+def test_refuse_over_budget_at_its_edge() -> None:
+    refuse_over_budget(10.0, 10.0, "x")
+    with pytest.raises(InputError, match=r"^x: the estimated work is over 10 visits .* budget of 9\.99 "):
+        refuse_over_budget(10.0, 9.99, "x")
+
+
+@pytest.mark.parametrize(
+    ("value", "expected"),
+    [
+        (None, DEFAULT_MAX_WORK),
+        ("5e3", 5000.0),
+        ("1", 1.0),
+        ("abc", DEFAULT_MAX_WORK),
+        ("0", DEFAULT_MAX_WORK),
+        ("-4", DEFAULT_MAX_WORK),
+    ],
+)
+def test_the_budget_from_the_environment(monkeypatch, value, expected) -> None:
+    if value is None:
+        monkeypatch.delenv(MAX_WORK_ENV, raising=False)
+    else:
+        monkeypatch.setenv(MAX_WORK_ENV, value)
+    assert max_work() == expected
+    assert DEFAULT_MAX_WORK == 2e10
