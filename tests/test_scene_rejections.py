@@ -542,6 +542,11 @@ CASES = [
         "s.json: pushes[0].stress[0].path_steps[1]: expected an integer, got a boolean (true)",
     ),
     (
+        "path-steps-string",
+        build(ONE, pushes=[push(index=1, path_steps=["0"])]),
+        "s.json: pushes[0].stress[0].path_steps[0]: expected an integer, got a string ('0')",
+    ),
+    (
         "path-steps-2**62",
         build(ONE, pushes=[push(index=1, path_steps=[2**62])]),
         "s.json: pushes[0].stress[0].path_steps[0]: expected an integer below 2**62, got 4611686018427387904",
@@ -787,10 +792,10 @@ def test_optional_push_fields_default_to_nothing() -> None:
 
 
 def test_path_steps_as_whole_floats_are_read_as_integers() -> None:
-    (p,) = scene_from_dict(
-        build(ONE, pushes=[push(index=1, path_um=[[1, 1], [2, 2]], path_steps=[0, 3.0])])
-    ).pushes
-    assert p.stress[0].path_steps == (0, 3) and all(type(v) is int for v in p.stress[0].path_steps)
+    for given in ([0, 3.0], [0.0, 3.0]):
+        data = build(ONE, pushes=[push(index=1, path_um=[[1, 1], [2, 2]], path_steps=given)])
+        (p,) = scene_from_dict(data).pushes
+        assert p.stress[0].path_steps == (0, 3) and all(type(v) is int for v in p.stress[0].path_steps)
 
 
 def test_view_and_image_are_kept_as_checked() -> None:
