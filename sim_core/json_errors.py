@@ -29,7 +29,7 @@ def describe(text: str, err: json.JSONDecodeError) -> tuple[int, str]:
     pos = err.pos
     prev = _previous_token(text, pos)
     here = text[pos] if pos < len(text) else ""
-    if prev >= 0 and text[prev] == "," and here in "}]":
+    if prev >= 0 and text[prev] == "," and here in ("}", "]"):  # not "" (a file cut after a comma)
         return _line_of(text, prev), f"trailing comma before '{here}' (remove the last ',')"
     if err.msg == "Expecting ',' delimiter" and prev >= 0 and _line_of(text, prev) < err.lineno:
         return _line_of(text, prev), "missing ',' at the end of this line"
