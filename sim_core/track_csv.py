@@ -89,7 +89,9 @@ def _plain_track(rows: list[tuple[int, list[str]]], col: dict[str, int]) -> Trac
     except IndexError:
         return None
     for values in cells.values():
-        if not PLAIN_NUMBER_LINES.fullmatch("\n".join(v.strip() for v in values)):
+        lines = "\n".join(v.strip() for v in values)
+        # A quoted cell may hold a line break: then the lines are not the cells.
+        if lines.count("\n") != len(values) - 1 or not PLAIN_NUMBER_LINES.fullmatch(lines):
             return None
     t = np.array(list(map(float, cells["time_s"])))
     xy = np.column_stack(

@@ -142,6 +142,18 @@ CASES = [
         "t.csv: line 6, column time_s: expected time to increase: got 0.25 after 0.5 (line 5)",
     ),
     (
+        # every cell of the row fails: the first column's is named
+        "all-cells-text",
+        "time_s,x_um,y_um\n0,1,2\na,b,c\n",
+        f"t.csv: line 3, column time_s: expected a number, got 'a'{HINT}",
+    ),
+    (
+        # a quoted cell holding a line break (the row ends on file line 4)
+        "line-break-in-a-cell",
+        'time_s,x_um,y_um\n0,1,2\n"1\n2",3,4\n',
+        f"t.csv: line 4, column time_s: expected a number, got '1\\n2'{HINT}",
+    ),
+    (
         "unclosed-quote",
         'time_s,x_um,y_um\n0,1,2\n"' + "9" * 140_000 + ",0,0\n",
         "t.csv: line 3: expected CSV text: field larger than field limit (131072)",
