@@ -897,3 +897,9 @@ def test_non_finite_constants_reach_the_fields_check() -> None:
     with pytest.raises(InputError) as info:
         scene_from_text(text.replace("NaN", "0.5"), "s.json")
     assert str(info.value) == "s.json: robots[0].polyline_um[1][0]: expected a finite number, got inf"
+
+
+def test_text_without_a_file_name_is_called_scene() -> None:
+    with pytest.raises(InputError) as info:
+        scene_from_text('{"format": "mfcr-scene", "version": 2, "robots": []}')
+    assert str(info.value) == "<scene>: version: expected 1, got 2"
