@@ -123,3 +123,31 @@ def test_the_budget_from_the_environment(monkeypatch, value, expected) -> None:
         monkeypatch.setenv(MAX_WORK_ENV, value)
     assert max_work() == expected
     assert DEFAULT_MAX_WORK == 2e10
+
+
+def test_a_stress_point_by_index_on_the_second_robot_starts_at_its_own_point() -> None:
+    # b's point 1 is (5, 10) (flat index 6); to (5, 30) is 20 um: 8 steps. (Flat index 4, robot a's
+    # last point (20, 0), would be 25 um away: 10 steps.)
+    s = scene([{"stress": [{"robot": "b", "index": 1, "path_um": [[5, 30]]}]}])
+    assert push_steps(s, 0) == 8
+
+
+def test_the_path_is_measured_from_the_state_given() -> None:
+    s = scene(PUSHES[:1])  # point 4 of a, to (20, 10)
+    state = s.initial_state()
+    state.positions[4] = (20.0, -15.0)  # where an earlier push left it: 25 um away, 10 steps
+    assert push_steps(s, 0, state) == 10
+    assert push_steps(s, 0) == 4
+
+
+def test_a_path_shorter_than_a_step_length_of_one_um_still_counts() -> None:
+    # 5 um/s x 0.1 s = 0.5 um per step: a 1 um path takes 2 steps
+    s = scene([{"stress": [{"robot": "a", "index": 4, "path_um": [[21, 0]]}]}], speed_um_per_s=5.0)
+    assert push_steps(s, 0) == 2
+
+
+def test_a_stress_point_without_index_or_near_starts_at_its_first_waypoint() -> None:
+    from sim_core.push import PushSpec, StressSpec
+
+    s = scene([]).with_pushes([PushSpec(stress=(StressSpec("a", ((0.0, 0.0), (0.0, 10.0), (0.0, 15.0))),))])
+    assert push_steps(s, 0) == 6  # 10 + 5 um from (0, 0) at 2.5 um per step
