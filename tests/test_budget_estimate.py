@@ -151,3 +151,15 @@ def test_a_stress_point_without_index_or_near_starts_at_its_first_waypoint() -> 
 
     s = scene([]).with_pushes([PushSpec(stress=(StressSpec("a", ((0.0, 0.0), (0.0, 10.0), (0.0, 15.0))),))])
     assert push_steps(s, 0) == 6  # 10 + 5 um from (0, 0) at 2.5 um per step
+
+
+def test_a_stress_point_near_a_place_starts_there() -> None:
+    # from near_um (0, 10) to (3, 14): 5 um, 2 steps (from the waypoint itself it would be 1)
+    s = scene([{"stress": [{"robot": "b", "near_um": [0, 10], "path_um": [[3, 14]]}]}])
+    assert push_steps(s, 0) == 2
+
+
+def test_the_refusal_is_about_the_whole_run_not_a_field() -> None:
+    with pytest.raises(InputError) as info:
+        refuse_over_budget(2.0, 1.0, "s.json")
+    assert (info.value.where, info.value.field) == ("s.json", "")

@@ -152,3 +152,21 @@ def test_an_installed_package_without_scenes_is_not_taken(tmp_path, monkeypatch)
     (tmp_path / "lib" / "mfcr_assets" / "__init__.py").write_text("")
     monkeypatch.syspath_prepend(str(tmp_path / "lib"))
     assert assets._find_assets() == tmp_path / "site" / "assets"
+
+
+def test_estimated_visits_of_pushes_built_in_code() -> None:
+    scene = two_robots()
+    # b's point 0 (0, 10) to (-10, 10): 10 um along x, 4 + 1 = 5 steps x 3 points x 10
+    along_x = PushSpec(stress=(StressSpec("b", ((-10.0, 10.0),), index=0),))
+    # a stress point standing still (its only waypoint where it is): 1 step x 5 points x 10
+    still = PushSpec(stress=(StressSpec("a", ((20.0, 0.0),), index=4),))
+    # an index past the robot's end (not validated): measured from the first waypoint, 5 um
+    past = PushSpec(stress=(StressSpec("b", ((0.0, 0.0), (3.0, 4.0)), index=3),))
+    # no waypoint at all: nothing to walk, 1 step
+    empty = PushSpec(stress=(StressSpec("a", ()),))
+    assert [estimated_visits(scene.with_pushes([p])) for p in (along_x, still, past, empty)] == [
+        150,
+        50,
+        90,
+        50,
+    ]
