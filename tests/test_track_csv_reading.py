@@ -154,6 +154,12 @@ CASES = [
         f"t.csv: line 4, column time_s: expected a number, got '1\\n2'{HINT}",
     ),
     (
+        # line breaks in a cell of every column (the row ends on file line 6)
+        "line-breaks-in-every-cell",
+        'time_s,x_um,y_um\n0,1,2\n"1\n2","3\n4","5\n6"\n',
+        f"t.csv: line 6, column time_s: expected a number, got '1\\n2'{HINT}",
+    ),
+    (
         "unclosed-quote",
         'time_s,x_um,y_um\n0,1,2\n"' + "9" * 140_000 + ",0,0\n",
         "t.csv: line 3: expected CSV text: field larger than field limit (131072)",
@@ -179,3 +185,20 @@ def test_a_problem_deep_in_a_long_track_is_named_at_its_line(cell: str, column: 
     rows[60] = {"time": ["29.0", "60", "0"], "x": ["30.0", "3e9", "0"], "y": ["30.0", "60", "inf"]}[cell]
     text = "time_s,x_um,y_um\n" + "".join(",".join(r) + "\n" for r in rows)
     assert message(text) == f"t.csv: line 62, column {column}: {expected}"
+
+
+VALID = [
+    "time_s,x_um,y_um\n0,1,2\n1,3,4\n",
+    "frame, Y_um ,quality,time_s, x_um\n0,2,0.9,0,1\n# paused\n\n1,3.5,0.8,0.25,-1e9\n2,4,0.7,1e9,1e9\n",
+    "time_s,x_um,y_um\n" + "".join(f"{k / 8!r},{k * 1.5!r},-{k}\n" for k in range(100)),
+    "time_s,x_um,y_um\n.5,+1.,1E2\n5.,-.25,2e-3\n",
+]
+
+
+@pytest.mark.parametrize("text", VALID, ids=["two-rows", "tracker-export", "100-rows", "number-forms"])
+def test_the_row_by_row_reader_gives_the_same_track(text: str, monkeypatch) -> None:
+    import sim_core.track_csv as track_csv
+
+    fast = parse_track(text)
+    monkeypatch.setattr(track_csv, "_plain_track", lambda rows, col: None)
+    assert parse_track(text) == fast
