@@ -903,3 +903,22 @@ def test_text_without_a_file_name_is_called_scene() -> None:
     with pytest.raises(InputError) as info:
         scene_from_text('{"format": "mfcr-scene", "version": 2, "robots": []}')
     assert str(info.value) == "<scene>: version: expected 1, got 2"
+
+
+@pytest.mark.parametrize(
+    "text",
+    ['{"a": 1, "a": 2}', "[" * 100_000, '{"a": 1' + "0" * 5000 + "}"],
+    ids=["duplicate", "deep", "long"],
+)
+def test_unreadable_json_is_about_the_whole_file(text) -> None:
+    with pytest.raises(InputError) as info:
+        scene_from_text(text, "s.json")
+    assert (info.value.where, info.value.field) == ("s.json", "")
+
+
+def test_a_folder_given_as_a_scene_says_a_scene_file_was_expected(tmp_path) -> None:
+    from sim_core.scene import load_scene
+
+    with pytest.raises(InputError) as info:
+        load_scene(tmp_path)
+    assert str(info.value) == f"{tmp_path}: expected a scene file (JSON), found a folder"
