@@ -922,3 +922,29 @@ def test_a_folder_given_as_a_scene_says_a_scene_file_was_expected(tmp_path) -> N
     with pytest.raises(InputError) as info:
         load_scene(tmp_path)
     assert str(info.value) == f"{tmp_path}: expected a scene file (JSON), found a folder"
+
+
+def test_the_too_many_points_message_states_the_robots_length() -> None:
+    # from x = 1000 to 13,000,000 um: 12,999,000 um, at 5 um 2,599,800 points
+    data = build(ONE, robots__0__polyline_um=[[1000, 0], [13_000_000, 0]])
+    assert rejection(data) == (
+        "s.json: robots[0].polyline_um: a 1.2999e+07 um robot at rest length 5 um would have 2.6e+06 points; "
+        "expected at most 2,000,000 (give a larger model.rest_length_um)"
+    )
+
+
+@pytest.mark.parametrize(
+    ("point", "expected"),
+    [
+        (["1", "2"], "expected a number, got a string ('1')"),
+        ([1, 2, 3], "expected a point [x_um, y_um], got a list of 3"),
+        ((1, 2), "expected a point [x_um, y_um], got tuple (1, 2)"),
+    ],
+    ids=["numeric-strings", "three-numbers", "tuples"],
+)
+@pytest.mark.parametrize("count", [3, 70])
+def test_a_polyline_of_only_bad_points_is_refused_whatever_its_length(point, expected, count) -> None:
+    message = rejection(
+        build(ONE, robots__0__polyline_um=[list(point) if isinstance(point, list) else point] * count)
+    )
+    assert message.startswith("s.json: robots[0].polyline_um[0]") and message.endswith(expected)
