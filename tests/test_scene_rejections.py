@@ -936,11 +936,12 @@ def test_the_too_many_points_message_states_the_robots_length() -> None:
 @pytest.mark.parametrize(
     ("point", "expected"),
     [
-        (["1", "2"], "expected a number, got a string ('1')"),
+        (["1", 2], "expected a number, got a string ('1')"),
+        ([1, "2"], "expected a number, got a string ('2')"),
         ([1, 2, 3], "expected a point [x_um, y_um], got a list of 3"),
         ((1, 2), "expected a point [x_um, y_um], got tuple (1, 2)"),
     ],
-    ids=["numeric-strings", "three-numbers", "tuples"],
+    ids=["string-x", "string-y", "three-numbers", "tuples"],
 )
 @pytest.mark.parametrize("count", [3, 70])
 def test_a_polyline_of_only_bad_points_is_refused_whatever_its_length(point, expected, count) -> None:
