@@ -926,11 +926,11 @@ def test_a_folder_given_as_a_scene_says_a_scene_file_was_expected(tmp_path) -> N
 
 def test_the_too_many_points_message_states_the_robots_length() -> None:
     # from x = 1000 to 13,000,000 um: 12,999,000 um, at 5 um 2,599,800 points
-    data = build(ONE, robots__0__polyline_um=[[1000, 0], [13_000_000, 0]])
-    assert rejection(data) == (
-        "s.json: robots[0].polyline_um: a 1.2999e+07 um robot at rest length 5 um would have 2.6e+06 points; "
-        "expected at most 2,000,000 (give a larger model.rest_length_um)"
-    )
+    for poly in ([[1000, 0], [13_000_000, 0]], [[0, 1000], [0, 13_000_000]]):
+        assert rejection(build(ONE, robots__0__polyline_um=poly)) == (
+            "s.json: robots[0].polyline_um: a 1.2999e+07 um robot at rest length 5 um would have 2.6e+06 "
+            "points; expected at most 2,000,000 (give a larger model.rest_length_um)"
+        )
 
 
 @pytest.mark.parametrize(
