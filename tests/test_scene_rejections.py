@@ -328,6 +328,11 @@ CASES = [
         build(ONE, robots=[{"name": "r"}]),
         "s.json: robots[0].polyline_um: required field is missing",
     ),
+    (
+        "robot-name-number",
+        build(ONE, robots__0__name=7),
+        "s.json: robots[0].name: expected a string, got int 7",
+    ),
     ("robot-name-empty", build(ONE, robots__0__name=""), "s.json: robots[0].name: expected a non-empty name"),
     (
         "robot-name-twice",
