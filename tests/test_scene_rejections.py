@@ -184,6 +184,11 @@ CASES = [
         "s.json: model.substeps: expected an integer >= 1, got 0",
     ),
     (
+        "max-steps-negative",
+        build(ONE, model={"max_steps": -1}),
+        "s.json: model.max_steps: expected an integer >= 1, got -1",
+    ),
+    (
         "max-steps-zero",
         build(ONE, model={"max_steps": 0}),
         "s.json: model.max_steps: expected an integer >= 1, got 0",
