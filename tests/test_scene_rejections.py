@@ -959,3 +959,10 @@ def test_a_polyline_of_only_bad_points_is_refused_whatever_its_length(point, exp
         build(ONE, robots__0__polyline_um=[list(point) if isinstance(point, list) else point] * count)
     )
     assert message.startswith("s.json: robots[0].polyline_um[0]") and message.endswith(expected)
+
+
+def test_a_scene_without_a_description_has_none_and_a_non_object_is_about_the_whole_file() -> None:
+    assert scene_from_dict(ONE).description == ""
+    with pytest.raises(InputError) as info:
+        scene_from_dict([1], "s.json")
+    assert (info.value.where, info.value.field) == ("s.json", "")
