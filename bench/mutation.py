@@ -29,8 +29,6 @@ from __future__ import annotations
 
 import argparse
 import collections
-import contextlib
-import io
 import json
 import math
 import os
@@ -297,9 +295,13 @@ def verify(
         pid = os.fork()
         if pid == 0:
             trampoline.set_mutant_under_test(name)
-            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-                code = int(pytest.main(args))
-            os._exit(code)
+            # Silence the child at the descriptors: tests that fork pool workers need real files.
+            quiet = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(quiet, 1)
+            os.dup2(quiet, 2)
+            # A job started in the background inherits SIGINT ignored; the tests expect Python's default.
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            os._exit(int(pytest.main(args)))
         start = time.monotonic()
         while True:
             done, status = os.waitpid(pid, os.WNOHANG)
