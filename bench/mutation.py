@@ -243,6 +243,8 @@ def draw_sample(group_dir: Path, fraction: float, seed: int) -> list[str]:
         plan[module] = (len(pool), k)
     base = group_dir.parent / group_dir.name
     Path(f"{base}-sample.txt").write_text("\n".join(names) + "\n")
+    # What was waiting is not census, even if a later, smaller sample leaves some of it run.
+    Path(f"{base}-pending.txt").write_text("\n".join(sorted(n for v in waiting.values() for n in v)) + "\n")
     Path(f"{base}-sample.json").write_text(
         json.dumps({"fraction": fraction, "seed": seed, "modules": plan}, indent=1)
     )
