@@ -15,10 +15,9 @@ it costs as much as the kernel itself. Measured in ``bench/bench_sweep.py``.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
 from typing import Any
 
@@ -102,13 +101,6 @@ def _run_chunk(items: list[tuple[int, Scene]], engine: str) -> list[VariantResul
     return out
 
 
-def _pool_context() -> multiprocessing.context.BaseContext:
-    # fork starts workers in milliseconds and they inherit the loaded kernel; elsewhere
-    # (macOS, Windows) spawn imports sim_core and loads the kernel from the disk cache.
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-
-
 def run_variants(
     scenes: Sequence[Scene],
     *,
@@ -151,14 +143,9 @@ def run_variants(
             engines.warm_up()
         size = max(1, math.ceil(total / (workers * CHUNKS_PER_WORKER)))
         chunks = [indexed[i : i + size] for i in range(0, total, size)]
-        from .workers import stop_pool, worker_init
+        from .workers import new_pool, stop_pool
 
-        with ProcessPoolExecutor(
-            max_workers=min(workers, len(chunks)),
-            mp_context=_pool_context(),
-            initializer=worker_init,
-            initargs=(os.getpid(),),
-        ) as pool:
+        with new_pool(min(workers, len(chunks))) as pool:
             try:
                 pending: set[Future[Any]] = {pool.submit(_run_chunk, c, engine) for c in chunks}
                 while pending:

@@ -28,7 +28,6 @@ from __future__ import annotations
 import contextlib
 import itertools
 import logging
-import multiprocessing
 import os
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
@@ -196,15 +195,10 @@ class Executor:
         limit: int,
     ) -> Iterator[tuple[int, Any]]:
         if self._pool is None:
-            from .workers import worker_init
+            from .workers import new_pool
 
             # Workers ignore Ctrl+C (the parent decides) and die with the parent (sim_core.workers).
-            self._pool = ProcessPoolExecutor(
-                max_workers=self.where.parallel_workers(),
-                mp_context=_pool_context(),
-                initializer=worker_init,
-                initargs=(os.getpid(),),
-            )
+            self._pool = new_pool(self.where.parallel_workers())
         pool = self._pool
         numbered = enumerate(tasks)
         futures: dict[Future[Any], int] = {}
@@ -298,9 +292,3 @@ class Executor:
                 self._cluster.close(timeout=10)
             self._cluster = None
 
-
-def _pool_context() -> multiprocessing.context.BaseContext:
-    # fork starts workers in milliseconds and they inherit the loaded modules; elsewhere
-    # (macOS, Windows) spawn imports the project again in each worker.
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 
@@ -203,6 +203,20 @@ class DrivenPush(Generic[ResultT]):
         """Roles of the points now against the push's start (same rule for every reading)."""
         return classify(self.state, self.start, self.state.positions, self.stress, self.params.threshold)
 
+    def _result_fields(self) -> dict[str, Any]:
+        """The fields of :class:`PushResult` as they stand now (a subclass's result adds its own)."""
+        roles, thresholds = self.roles_now()
+        return {
+            "steps": self.steps,
+            "reason": self.reason or "running",
+            "stress": self.stress,
+            "start": self.start,
+            "final": self.state.positions.copy(),
+            "roles": roles,
+            "threshold_points": thresholds,
+            "frames": self.frames,
+        }
+
 
 class PushRun(DrivenPush[PushResult]):
     """One push in progress on a :class:`ChainState` (which it updates in place).
@@ -292,17 +306,7 @@ class PushRun(DrivenPush[PushResult]):
 
     def result(self) -> PushResult:
         """The result so far (call when :attr:`done` for a final one)."""
-        roles, thresholds = self.roles_now()
-        return PushResult(
-            steps=self.steps,
-            reason=self.reason or "running",
-            stress=self.stress,
-            start=self.start,
-            final=self.state.positions.copy(),
-            roles=roles,
-            threshold_points=thresholds,
-            frames=self.frames,
-        )
+        return PushResult(**self._result_fields())
 
 
 def apply_pins(state: ChainState, spec: PushSpec, pinned: np.ndarray | None = None) -> None:

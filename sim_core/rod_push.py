@@ -152,7 +152,6 @@ class RodPushRun(DrivenPush[RodPushResult]):
 
     def result(self) -> RodPushResult:
         """The result so far."""
-        roles, thresholds = self.roles_now()
         lay = self.layout
         x = self.state.positions[lay.points]
         reactions = np.zeros_like(self.state.positions)
@@ -163,14 +162,7 @@ class RodPushRun(DrivenPush[RodPushResult]):
         reactions[lay.points] = rod_solver.reactions(x, x_prev, lay)
         tensions[lay.points[lay.s0]] = rod_solver.tensions(x, lay)
         return RodPushResult(
-            steps=self.steps,
-            reason=self.reason or "running",
-            stress=self.stress,
-            start=self.start,
-            final=self.state.positions.copy(),
-            roles=roles,
-            threshold_points=thresholds,
-            frames=self.frames,
+            **self._result_fields(),
             newton_iterations=list(self.iterations),
             failed_step=self.failed_step,
             residual_force=self.residual_force,

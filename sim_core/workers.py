@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import ctypes.util
+import multiprocessing
 import os
 import signal
 import sys
@@ -24,6 +25,21 @@ from concurrent.futures import ProcessPoolExecutor
 _PR_SET_PDEATHSIG = 1
 WATCH_INTERVAL_S = 0.5
 """How often the fallback watchdog checks that the parent is alive, s."""
+
+
+def new_pool(max_workers: int) -> ProcessPoolExecutor:
+    """A process pool whose workers ignore Ctrl+C and die with this process (:func:`worker_init`).
+
+    fork starts workers in milliseconds and they inherit the loaded modules (the
+    compiled kernel among them); elsewhere (macOS, Windows) spawn imports the project
+    again in each worker and loads the kernel from the disk cache."""
+    methods = multiprocessing.get_all_start_methods()
+    return ProcessPoolExecutor(
+        max_workers=max_workers,
+        mp_context=multiprocessing.get_context("fork" if "fork" in methods else "spawn"),
+        initializer=worker_init,
+        initargs=(os.getpid(),),
+    )
 
 
 def worker_init(parent_pid: int | None = None) -> None:

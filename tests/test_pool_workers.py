@@ -31,13 +31,15 @@ def worker_signals(_: int) -> tuple[object, int]:
 
 
 def test_pool_workers_ignore_ctrl_c_and_are_killed_with_the_parent() -> None:
+    # A suite started as a background job inherits SIGINT ignored: compare with what it had.
+    before = signal.getsignal(signal.SIGINT)
     with Executor(Where(workers=2)) as ex:
         seen = ex.run_ordered(worker_signals, [(k,) for k in range(4)])
     assert [s for s, _ in seen] == [signal.SIG_IGN] * 4
     if sys.platform.startswith("linux"):
         assert [d for _, d in seen] == [int(signal.SIGKILL)] * 4
     # This process keeps its own Ctrl+C.
-    assert signal.getsignal(signal.SIGINT) is not signal.SIG_IGN
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_one_variant_run_here_is_the_direct_run() -> None:
