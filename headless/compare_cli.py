@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     dt = scene.params.dt_s
     check_long_enough(args.video, video.n_frames, fps, args.start_s, steps, dt)
     init_headless_display()
-    with staged_dir(Path(args.out), stale=r"at-.*s\.png") as tmp:
+    with staged_dir(Path(args.out), owner="compare") as tmp:
         rows_out, files = write_all(
             tmp, video, fps, pixel_map, result, steps, at, args.start_s, args.trace_every
         )

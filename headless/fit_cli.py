@@ -192,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
         titles,
         f"{scene.name}: fitted {best.reading}, {params_text}",
     )
-    with staged_dir(Path(args.out)) as tmp:
+    with staged_dir(Path(args.out), owner="fit") as tmp:
         atomic_write_text(tmp / "fit.json", json.dumps(report, indent=2) + "\n")
         save_scene(fitted, tmp / "fitted-scene.json")
         figures = save_figure(fig, tmp / "fit", formats=("png", "svg"))

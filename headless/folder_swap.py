@@ -4,8 +4,10 @@ A run on ``P/DIR`` works in ``P/.DIR.<random>.tmp/`` (the *work folder*),
 which it holds locked (``flock``) while it lives:
 
 - ``new/``: the new result is built here; at commit, the files of the old
-  ``DIR`` that the run does not replace (and that are not stale outputs) are
-  hard-linked (or copied) in, so ``new/`` is the complete folder to be;
+  ``DIR`` that the run does not replace are hard-linked (or copied) in,
+  except the files that the previous run of the same command wrote there
+  and this one does not (its *stale* outputs), so ``new/`` is the complete
+  folder to be;
 - ``journal``: written atomically once ``new/`` is complete; it records the
   identity (device, inode) of ``new/``;
 - the swap: ``renameat2(RENAME_EXCHANGE)`` exchanges ``new/`` and ``DIR`` in
@@ -24,6 +26,15 @@ current folder or one of its ancestors, which a shell may be sitting in), the
 work folder is ``DIR/.mfcr-work.<random>.tmp/`` and the result is merged file
 by file, driven by a journal listing every name, that the next run finishes:
 whole after the next run, but a reader may see a mix between a crash and it.
+
+**A run owns exactly what it writes.** Each result folder holds a manifest,
+``DIR/.mfcr-outputs.json``, naming for each command the files (relative
+paths) that its last run there wrote. That list, and nothing else, decides
+what a later run of the same command removes: a file named there that the
+new run does not write again. A file no manifest names (the user's notes, an
+earlier result in a subfolder with a manifest of its own, anything at any
+depth) is never removed or replaced. A folder without a manifest (written by
+hand, or by a version before this one) loses nothing.
 """
 
 from __future__ import annotations
@@ -49,6 +60,8 @@ except ImportError:  # Windows: no flock; a leftover is then only removed when i
     fcntl = None  # type: ignore[assignment]
 
 JOURNAL = "journal"
+MANIFEST = ".mfcr-outputs.json"
+MANIFEST_FORMAT = "mfcr-outputs"
 NEW = "new"
 OLD = "old"
 IN_PLACE_PREFIX = ".mfcr-work."
@@ -144,6 +157,96 @@ def _signals_held() -> Iterator[None]:
         yield
 
 
+# --- the manifest: which command wrote which file ---------------------------------------
+
+
+def safe_relative(name: object) -> str | None:
+    """``name`` as a normalised relative path inside a folder, or None when it is not one
+    (absolute, empty, with ``..``, NUL, or not a string): a manifest is a file on disk
+    that anybody may have edited, so its names are never trusted."""
+    if not isinstance(name, str) or not name or "\0" in name or name.startswith(("/", "\\")):
+        return None
+    norm = os.path.normpath(name)
+    parts = Path(norm).parts
+    if norm in (".", "") or ".." in parts or Path(norm).is_absolute():
+        return None
+    return norm
+
+
+def read_manifest(folder: Path) -> dict[str, list[str]]:
+    """The owners and their files recorded in ``folder``'s manifest; ``{}`` when there is
+    none or it cannot be read (then nothing counts as a stale output: nothing is removed)."""
+    path = folder / MANIFEST
+    try:
+        if not path.is_file() or path.is_symlink():
+            return {}
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, UnicodeDecodeError):
+        return {}
+    if not isinstance(data, dict) or data.get("format") != MANIFEST_FORMAT:
+        return {}
+    owners = data.get("written_by")
+    if not isinstance(owners, dict):
+        return {}
+    out: dict[str, list[str]] = {}
+    for owner, names in owners.items():
+        if isinstance(owner, str) and isinstance(names, list):
+            kept = [n for n in (safe_relative(x) for x in names) if n is not None and n != MANIFEST]
+            out[owner] = sorted(set(kept))
+    return out
+
+
+def updated_manifest(old: dict[str, list[str]], owner: str, written: list[str]) -> dict[str, list[str]]:
+    """``old`` with ``owner``'s files replaced by ``written``; a file written now belongs
+    to ``owner`` alone (another command's claim on it is dropped)."""
+    now = set(written)
+    out = {o: [n for n in names if n not in now] for o, names in old.items() if o != owner}
+    out[owner] = sorted(now)
+    return {o: names for o, names in sorted(out.items()) if names}
+
+
+def manifest_text(owners: dict[str, list[str]]) -> str:
+    """The manifest file's text (sorted, so two identical runs write identical bytes)."""
+    return json.dumps({"format": MANIFEST_FORMAT, "version": 1, "written_by": owners}, indent=1) + "\n"
+
+
+def stale_outputs(old: dict[str, list[str]], owner: str, written: list[str]) -> set[str]:
+    """Files the previous run of ``owner`` wrote that this run does not write again."""
+    return set(old.get(owner, [])) - set(written)
+
+
+def _inside_without_links(root: Path, rel: str) -> bool:
+    """True when ``root / rel`` is this result's to remove or replace: no folder on the way
+    is a symbolic link (which could lead outside ``root``) or holds a manifest of its own
+    (a result written there by a later run with its own ``--out``, which owns it now)."""
+    here = root
+    for part in Path(rel).parts[:-1]:
+        here = here / part
+        if here.is_symlink() or not here.is_dir() or os.path.lexists(here / MANIFEST):
+            return False
+    return True
+
+
+def remove_stale(root: Path, names: set[str]) -> None:
+    """Remove the stale outputs ``names`` from ``root`` (only files and links, never a
+    folder's content), then the folders they leave empty, up to ``root`` itself."""
+    for rel in sorted(names):
+        target = root / rel
+        if not _inside_without_links(root, rel):
+            continue
+        with contextlib.suppress(FileNotFoundError):
+            if os.path.isdir(target) and not os.path.islink(target):
+                continue  # the user made a folder of that name: not ours
+            os.unlink(target)
+        parent = target.parent
+        while parent != root:
+            try:
+                os.rmdir(parent)  # only succeeds when empty
+            except OSError:
+                break
+            parent = parent.parent
+
+
 # --- recovery ---------------------------------------------------------------------------
 
 
@@ -232,11 +335,13 @@ class FolderSwap:
     """One transaction on an output folder: :meth:`begin`, fill :attr:`build`, :meth:`commit`
     (or :meth:`abort`)."""
 
-    def __init__(self, dest: Path, *, stale: str = "", in_place: bool | None = None) -> None:
+    def __init__(self, dest: Path, *, owner: str, in_place: bool | None = None) -> None:
         self.dest = dest.absolute()
         if self.dest.is_symlink():  # --out names a link to a folder: replace the folder, keep the link
             self.dest = Path(os.path.realpath(self.dest))
-        self.stale = re.compile(stale) if stale else None
+        if not owner or safe_relative(owner) != owner or "/" in owner:
+            raise ValueError(f"an owner is a plain command name, got {owner!r}")
+        self.owner = owner
         self.in_place = _needs_in_place(self.dest) if in_place is None else in_place
         self.work: Path | None = None
         self._fd: int | None = None
@@ -264,16 +369,19 @@ class FolderSwap:
     def commit(self) -> None:
         """Put the built result in place (whole), then remove the work folder."""
         assert self.work is not None
+        written = [n for n in _relative_files(self.build) if n != MANIFEST]
+        old = read_manifest(self.dest) if self.dest.is_dir() else {}
+        stale = stale_outputs(old, self.owner, written)
+        atomic_write_text(self.build / MANIFEST, manifest_text(updated_manifest(old, self.owner, written)))
         if self.in_place:
-            names = _relative_files(self.build)
-            journal = {"version": 1, "names": names, "stale": self.stale.pattern if self.stale else ""}
+            journal = {"version": 2, "names": [*written, MANIFEST], "remove": sorted(stale)}
             atomic_write_text(self.work / JOURNAL, json.dumps(journal) + "\n")
             fsync_dir(self.work)
             with _signals_held():
                 _merge_by_journal(self.build, self.dest, journal)
         else:
             if self.dest.is_dir():
-                _carry_over(self.dest, self.build, self.stale)
+                _carry_over(self.dest, self.build, stale)
             new_id = _identity(self.build)
             journal_text = json.dumps({"version": 1, "new": list(new_id or ())}) + "\n"
             atomic_write_text(self.work / JOURNAL, journal_text)
@@ -310,21 +418,28 @@ def _needs_in_place(dest: Path) -> bool:
     return cwd == real or real in cwd.parents
 
 
-def _carry_over(old: Path, new: Path, stale: re.Pattern[str] | None) -> None:
+def _carry_over(old: Path, new: Path, stale: set[str], rel: str = "") -> None:
     """Link (or copy) into ``new`` every entry of ``old`` that ``new`` does not have, except
-    stale outputs: after the swap, files the run does not write are still there."""
+    the ``stale`` outputs (relative paths): after the swap, files the run does not write are
+    still there. A folder that held only stale outputs is not carried over."""
     for entry in os.scandir(old):
+        name = os.path.join(rel, entry.name) if rel else entry.name
         target = new / entry.name
         if IN_PLACE_PATTERN.fullmatch(entry.name):
             continue  # another run's work folder, never part of a result
         if entry.is_dir(follow_symlinks=False):
-            if not os.path.lexists(target):
+            made = not os.path.lexists(target)
+            if made:
                 os.mkdir(target)
                 shutil.copystat(entry.path, target, follow_symlinks=False)
             if os.path.isdir(target) and not os.path.islink(target):
-                _carry_over(Path(entry.path), target, stale)
+                # A subfolder with a manifest of its own is another result: all of it stays.
+                nested = os.path.lexists(os.path.join(entry.path, MANIFEST))
+                _carry_over(Path(entry.path), target, set() if nested else stale, name)
+                if made and not os.listdir(target) and os.listdir(entry.path):
+                    os.rmdir(target)  # it held only stale outputs
             continue
-        if os.path.lexists(target) or (stale is not None and stale.fullmatch(entry.name)):
+        if os.path.lexists(target) or name in stale:
             continue
         if entry.is_symlink():
             os.symlink(os.readlink(entry.path), target)
@@ -346,23 +461,24 @@ def _relative_files(root: Path) -> list[str]:
 
 def _merge_by_journal(src: Path, dest: Path, journal: dict[str, object]) -> None:
     """Move every file named in the journal from ``src`` into ``dest`` (idempotent: a file
-    already moved is skipped), after removing stale outputs not written anew."""
-    names = [str(n) for n in journal.get("names", [])]  # type: ignore[union-attr]
-    stale_text = str(journal.get("stale", ""))
-    stale = re.compile(stale_text) if stale_text else None
-    written = set(names)
-    if stale is not None:
-        for folder, dirs, files in os.walk(dest):
-            dirs[:] = [d for d in dirs if not IN_PLACE_PATTERN.fullmatch(d)]
-            rel = os.path.relpath(folder, dest)
-            for f in files:
-                if stale.fullmatch(f) and os.path.normpath(os.path.join(rel, f)) not in written:
-                    os.unlink(os.path.join(folder, f))
+    already moved is skipped), after removing the stale outputs the journal lists.
+
+    A journal of a version before manifests (``"stale"``, a pattern) removes nothing: that
+    pattern matched names at any depth, including files the run never wrote."""
+    names = [n for n in (safe_relative(x) for x in _as_list(journal.get("names"))) if n is not None]
+    remove = {n for n in (safe_relative(x) for x in _as_list(journal.get("remove"))) if n is not None}
+    remove_stale(dest, remove - set(names))
     for name in names:
         source, target = src / name, dest / name
         if not os.path.lexists(source):
             continue  # moved before the crash
+        if not _inside_without_links(dest, name):
+            continue  # a folder on the way was replaced by a link since: never write through it
         target.parent.mkdir(parents=True, exist_ok=True)
         if target.is_dir() and not target.is_symlink():
             shutil.rmtree(target)
         os.replace(source, target)
+
+
+def _as_list(value: object) -> list[object]:
+    return list(value) if isinstance(value, list) else []

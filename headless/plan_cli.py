@@ -203,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if len(result.per_robot) > 1:
         title += "\n" + ", ".join(f"{n}: mean {r.mean_pct:.2f} %" for n, r in result.per_robot.items())
-    with staged_dir(Path(args.out)) as tmp:
+    with staged_dir(Path(args.out), owner="plan") as tmp:
         save_scene(planned, tmp / "plan.json")
         atomic_write_text(tmp / "plan-report.json", json.dumps(report, indent=2) + "\n")
         fig = plan_figure(planned, targets, plan_starts(planned), result.final_points, title)

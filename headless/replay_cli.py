@@ -33,10 +33,6 @@ from .options import check_engine
 from .progress import Progress
 from .staging import check_out_given, staged_dir
 
-# Names of files a replay writes that depend on the run's length: an older
-# replay's extra ones are removed from DIR when a new replay is moved in.
-STALE_OUTPUTS = r"push-\d+\.(csv|png)|frame-\d+\.png"
-
 EPILOG = """\
 files written (per scene):
   result.json        final points per robot; per push: steps, stationary, reason,
@@ -168,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
     single = len(scenes) == 1
     out = Path(args.out)
     outputs: list[SceneOutput] = []
-    with staged_dir(out, stale=STALE_OUTPUTS) as tmp:
+    with staged_dir(out, owner="replay") as tmp:
         progress = Progress()
         try:
             for n, (scene, name) in enumerate(zip(scenes, names)):

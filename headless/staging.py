@@ -5,10 +5,11 @@ the requested output folder ``DIR``; only when all of it is written does it
 replace ``DIR``, in one atomic step (:mod:`headless.folder_swap`). If
 anything fails (bad input found late, a full disk, Ctrl-C, SIGTERM), the
 temporary folder is removed and ``DIR`` is exactly as it was; after a crash
-the next run on ``DIR`` cleans up. Files in ``DIR`` that the command does not write are left alone,
-except older outputs of the same kind named in ``stale`` (for example a
-``push-03.csv`` of an earlier replay with more pushes), which would
-otherwise be mistaken for part of the new result.
+the next run on ``DIR`` cleans up. A run owns exactly what it writes: the
+folder's manifest (:data:`headless.folder_swap.MANIFEST`) records which files
+each command wrote there, and only the files that the previous run of the same
+command wrote and this one does not (a ``push-03.csv`` of an earlier replay
+with more pushes) are removed. Every other file, at any depth, stays.
 """
 
 from __future__ import annotations
@@ -39,10 +40,33 @@ def check_out_given(value: str, option: str = "--out", what: str = "a folder pat
         raise InputError("command line", option, f"expected {what}, got an empty string")
 
 
+def _too_wide(target: Path) -> str:
+    """Why ``target`` may not be an output folder ('' when it may): the root, the home
+    folder, the current folder or any folder above it hold far more than one result."""
+    try:
+        real = target.resolve()
+        cwd = Path.cwd().resolve()
+    except (OSError, RuntimeError):
+        return ""
+    if real == Path(real.anchor):
+        return "the root folder"
+    with contextlib.suppress(RuntimeError, KeyError):
+        if real == Path.home().resolve():
+            return "the home folder"
+    if real == cwd:
+        return "the current folder"
+    if real in cwd.parents:
+        return "a folder above the current one"
+    return ""
+
+
 def check_writable_dir(target: Path, option: str = "--out") -> Path:
-    """Check that ``target`` can be (or already is) a writable folder; return the
-    existing ancestor the staging folder goes in. Raises :class:`InputError`."""
+    """Check that ``target`` can be (or already is) a writable folder of its own; return
+    the existing ancestor the staging folder goes in. Raises :class:`InputError`."""
     where = str(target)
+    wide = _too_wide(target)
+    if wide:
+        raise InputError(where, option, f"expected a folder of its own for the results, not {wide}")
     if target.exists() and not target.is_dir():
         raise InputError(where, option, "expected a folder, found a file")
     base = nearest_existing(target)
@@ -56,19 +80,19 @@ def check_writable_dir(target: Path, option: str = "--out") -> Path:
 
 @contextlib.contextmanager
 def staged_dir(
-    target: str | os.PathLike[str], *, stale: str = "", option: str = "--out", in_place: bool | None = None
+    target: str | os.PathLike[str], *, owner: str, option: str = "--out", in_place: bool | None = None
 ) -> Iterator[Path]:
     """Yield a temporary folder to fill; on normal exit it replaces ``target`` whole.
 
-    ``stale`` is a regular expression of names (relative to a folder of the
-    result, matched in every subfolder) that older runs may have left in
-    ``target`` and that are removed unless written anew. The swap and its
+    ``owner`` names the command: the files its previous run in ``target``
+    wrote (the folder's manifest says which) and this run does not write
+    are removed; nothing else in ``target`` is touched. The swap and its
     recovery after a crash are :mod:`headless.folder_swap`'s; ``in_place``
     forces (True) or forbids (False) its file-by-file mode (default: chosen).
     """
     dest = Path(target)
     check_writable_dir(dest, option)
-    swap = FolderSwap(dest, stale=stale, in_place=in_place)
+    swap = FolderSwap(dest, owner=owner, in_place=in_place)
     try:
         tmp = swap.begin()
     except OSError as err:

@@ -214,7 +214,7 @@ def run(args: argparse.Namespace) -> int:
     preload = threading.Thread(target=_load_figure_modules, daemon=True)
     bar = ProgressBar()
     # Staged like the replay: DIR only ever holds a complete set of files.
-    with staged_dir(out) as tmp:
+    with staged_dir(out, owner="sweep") as tmp:
         try:
             study = run_study(
                 scene,

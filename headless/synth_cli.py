@@ -148,7 +148,7 @@ def _write(out: Path, frames: list[np.ndarray], s: float, fps: float) -> None:
         elif suffix in (".tif", ".tiff"):
             synth.write_tiff_stack(out, np.stack(frames), s, fps)
         elif suffix == "":
-            with staged_dir(out, stale=r"frame-\d+\.png") as tmp:
+            with staged_dir(out, owner="synth") as tmp:
                 for k, f in enumerate(frames):
                     synth.write_png(tmp / f"frame-{k:05d}.png", f)
         else:

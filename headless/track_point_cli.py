@@ -218,7 +218,7 @@ def _write(
     if shapes:
         out = Path(args.out)
         folder = Path(args.shapes_dir) if args.shapes_dir else out.with_name(out.stem + "-shapes")
-        with staged_dir(folder, stale=r"frame-\d+\.csv", option="--shapes-dir") as tmp:
+        with staged_dir(folder, owner="track-shapes", option="--shapes-dir") as tmp:
             for k, per in shapes.items():
                 (tmp / f"frame-{k:05d}.csv").write_text(shapes_csv(per))
             _atomic_csv(args.out, text)

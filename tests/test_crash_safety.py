@@ -8,8 +8,14 @@ k-th call, as a SIGKILL would. After each crash the output folder must hold
 wholly the old result or wholly the new one (a reader may look at any
 instant), and the next run must clean up every leftover and give the new
 result. The same is run with the two-rename fallback (no RENAME_EXCHANGE)
-and in the file-by-file mode (``--out`` is the current folder), whose weaker
-promise is checked as documented: whole once the next run has recovered.
+and in the file-by-file mode (forced, as for a parent folder that cannot be
+written), whose weaker promise is checked as documented: whole once the next
+run has recovered.
+
+Around the output stand files the runs never wrote, which every run and every
+crash must leave byte for byte: the user's notes, files named like outputs
+(``push-01.csv``, ``frames/frame-00001.png``) at depth inside it, an earlier
+result in a subfolder (written with its own ``--out``), and results beside it.
 """
 
 from __future__ import annotations
@@ -68,7 +74,9 @@ def install_crash(at: int, counter: list[int]) -> None:
     wrap(folder_swap, "exchange")
 
 
-def in_fork(argv: list[str], at: int, cwd: Path, no_exchange: bool = False) -> tuple[int, int]:
+def in_fork(
+    argv: list[str], at: int, cwd: Path, no_exchange: bool = False, in_place: bool = False
+) -> tuple[int, int]:
     """Run ``main.main(argv)`` in a forked child crashing at step ``at``; (exit code, steps)."""
     import main
 
@@ -82,6 +90,8 @@ def in_fork(argv: list[str], at: int, cwd: Path, no_exchange: bool = False) -> t
             sys.stdout = sys.stderr = open(os.devnull, "w")  # noqa: SIM115 (the child ends by _exit)
             if no_exchange:
                 folder_swap.exchange = lambda a, b: False
+            if in_place:
+                folder_swap._needs_in_place = lambda dest: dest.exists()
             counter = [0]
             install_crash(at, counter)
             status = main.main(argv)
@@ -101,15 +111,34 @@ def leftovers(parent: Path, out: Path) -> list[str]:
     return found
 
 
+def plant_neighbours(tmp_path: Path, out: Path) -> Path:
+    """Files no run on ``out`` writes: inside it at depth, an earlier result below it, and
+    results beside it. Returns the folder beside ``out`` holding the latter."""
+    earlier = ["replay", str(SCENES / "fig3b.json"), "--engine", "plain"]
+    beside = tmp_path / "beside"
+    assert in_fork([*earlier, "--out", str(out / "earlier")], 0, tmp_path)[0] == 0
+    assert in_fork([*earlier, "--out", str(beside / "result")], 0, tmp_path)[0] == 0
+    (out / "notes.txt").write_text("the user's own file, kept by every run")
+    (out / "mine" / "frames").mkdir(parents=True)
+    (out / "mine" / "push-01.csv").write_text("the user's, named like an output")
+    (out / "mine" / "frames" / "frame-00001.png").write_bytes(b"not ours")
+    (beside / "push-01.csv").write_text("beside the output, named like one")
+    return beside
+
+
 def crash_everywhere(tmp_path: Path, old_argv: list[str], new_argv: list[str], mode: str) -> int:
     """The harness; returns the number of steps crashed at."""
     out = tmp_path / "out"
-    cwd = out if mode == "in-place" else tmp_path
+    cwd = tmp_path
+    flags = {"no_exchange": mode == "two-renames", "in_place": mode == "in-place"}
     out.mkdir()
     status, _ = in_fork(old_argv, 0, cwd)
     assert status == 0
-    (out / "notes.txt").write_text("the user's own file, kept by every run")
+    beside = plant_neighbours(tmp_path, out)
     old = tree(out)
+    around = tree(beside)
+    theirs = {k: v for k, v in old.items() if k.startswith(("earlier/", "mine/")) or k == "notes.txt"}
+    assert len(theirs) > 8
     backup = tmp_path / "backup"
     shutil.copytree(out, backup)
 
@@ -117,14 +146,16 @@ def crash_everywhere(tmp_path: Path, old_argv: list[str], new_argv: list[str], m
         shutil.rmtree(out)
         shutil.copytree(backup, out)
 
-    status, steps = in_fork(new_argv, 0, cwd, no_exchange=mode == "two-renames")
+    status, steps = in_fork(new_argv, 0, cwd, **flags)
     assert status == 0 and steps > 10
     new = tree(out)
-    assert new != old and new["notes.txt"] == old["notes.txt"]
+    assert new != old
+    assert {k: new.get(k) for k in theirs} == theirs  # not one file the runs did not write touched
+    assert tree(beside) == around
 
     for k in range(1, steps + 1):
         restore_old()
-        status, _ = in_fork(new_argv, k, cwd, no_exchange=mode == "two-renames")
+        status, _ = in_fork(new_argv, k, cwd, **flags)
         assert status == CRASH_STATUS, f"step {k}: the run did not reach its crash point"
         seen = tree(out)
         if mode == "two-renames" and not out.exists():
@@ -138,9 +169,10 @@ def crash_everywhere(tmp_path: Path, old_argv: list[str], new_argv: list[str], m
             seen = tree(out)
         assert seen in (old, new), f"crash at step {k} of {steps} left a mix"
         # The next run cleans up and gives the new result.
-        status, _ = in_fork(new_argv, 0, cwd, no_exchange=mode == "two-renames")
+        status, _ = in_fork(new_argv, 0, cwd, **flags)
         assert status == 0
         assert tree(out) == new, f"after the crash at step {k}"
+        assert tree(beside) == around, f"after the crash at step {k}"
         assert leftovers(tmp_path, out) == [], f"after the crash at step {k}"
     return steps
 
@@ -171,7 +203,7 @@ def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
 
 @pytest.mark.parametrize("mode", MODES)
 def test_replay_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str) -> None:
-    out = str(tmp_path / "out") if mode != "in-place" else "."
+    out = str(tmp_path / "out")
     old = ["replay", str(SCENES / "fig3b.json"), "--out", out, "--engine", "plain"]
     new = ["replay", str(SCENES / "fig2a.json"), "--out", out, "--engine", "plain"]
     steps = crash_everywhere(tmp_path, old, new, mode)

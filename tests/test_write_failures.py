@@ -361,26 +361,73 @@ def test_a_failing_first_replay_creates_no_folder(tmp_path: Path, monkeypatch: p
     assert tree(tmp_path) == {} and not (tmp_path / "new" / "out").exists()
 
 
+def _results(folder: Path) -> dict[str, bytes] | None:
+    """``tree`` without the folder's manifest (which the manifest tests read themselves)."""
+    from headless.folder_swap import MANIFEST
+
+    found = tree(folder)
+    return None if found is None else {k: v for k, v in found.items() if k != MANIFEST}
+
+
 def test_staged_folder_publishes_only_after_a_clean_exit(tmp_path: Path) -> None:
     from headless.staging import staged_dir
 
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "push-03.csv").write_text("an older run's")
+    with staged_dir(out, owner="replay") as tmp:
+        for n in (1, 2, 3):
+            (tmp / f"push-0{n}.csv").write_text(f"first run {n}")
     (out / "notes.txt").write_text("mine")
-    with pytest.raises(RuntimeError), staged_dir(out, stale=r"push-\d+\.csv") as tmp:
+    (out / "push-07.csv").write_text("the user's, named like an output")
+    before = tree(out)
+    with pytest.raises(RuntimeError), staged_dir(out, owner="replay") as tmp:
         (tmp / "push-01.csv").write_text("new")
         raise RuntimeError("found late")
-    assert tree(out) == {"notes.txt": b"mine", "push-03.csv": b"an older run's"}
+    assert tree(out) == before
     assert listing(tmp_path) == ["out"]
-    with staged_dir(out, stale=r"push-\d+\.csv") as tmp:
+    with staged_dir(out, owner="replay") as tmp:
         (tmp / "push-01.csv").write_text("new")
         (tmp / "sub").mkdir()
         (tmp / "sub" / "f.txt").write_text("deep")
-        assert tree(out) == {"notes.txt": b"mine", "push-03.csv": b"an older run's"}
-    # Published: the new files, the user's file kept, the stale output of an older run gone.
-    assert tree(out) == {"notes.txt": b"mine", "push-01.csv": b"new", "sub/f.txt": b"deep"}
+        assert tree(out) == before
+    # Published: the new files; the user's files kept, even the one named like an output;
+    # the first run's push-02/03, which this run of the same command does not write, gone.
+    assert _results(out) == {
+        "notes.txt": b"mine",
+        "push-01.csv": b"new",
+        "push-07.csv": b"the user's, named like an output",
+        "sub/f.txt": b"deep",
+    }
     assert listing(tmp_path) == ["out"]
+
+
+def test_staged_folder_replaces_a_file_by_a_folder_and_back_and_cleans_stale_files_below(
+    tmp_path: Path,
+) -> None:
+    from headless.staging import staged_dir
+
+    out = tmp_path / "out"
+    with staged_dir(out, owner="replay") as tmp:
+        (tmp / "frames").mkdir()
+        (tmp / "frames" / "push-09.csv").write_text("an output in a subfolder")
+        (tmp / "only-outputs").mkdir()
+        (tmp / "only-outputs" / "a.csv").write_text("gone with its folder")
+    (out / "frames" / "keep.txt").write_text("mine")
+    (out / "was-a-file").write_text("old file")
+    (out / "was-a-folder").mkdir()
+    (out / "was-a-folder" / "x").write_text("old")
+    with staged_dir(out, owner="replay") as tmp:
+        (tmp / "frames").mkdir()
+        (tmp / "frames" / "push-01.csv").write_text("new")
+        (tmp / "was-a-file").mkdir()
+        (tmp / "was-a-file" / "inside").write_text("new folder")
+        (tmp / "was-a-folder").write_text("new file")
+    assert _results(out) == {
+        "frames/keep.txt": b"mine",
+        "frames/push-01.csv": b"new",
+        "was-a-file/inside": b"new folder",
+        "was-a-folder": b"new file",
+    }
+    assert not (out / "only-outputs").exists()  # it held only the first run's outputs
 
 
 # --- the sandbox's recovery file -----------------------------------------------------------
@@ -421,32 +468,6 @@ def test_a_failing_recovery_write_loses_no_push(tmp_path: Path, monkeypatch: pyt
     recovered = load_scene(recovery)
     assert len(recovered.pushes) == 3
     assert np.array_equal(run_scene(recovered, engine="plain").state.positions, app.session.state.positions)
-
-
-def test_staged_folder_replaces_a_file_by_a_folder_and_back_and_cleans_stale_files_below(
-    tmp_path: Path,
-) -> None:
-    from headless.staging import staged_dir
-
-    out = tmp_path / "out"
-    (out / "frames").mkdir(parents=True)
-    (out / "frames" / "push-09.csv").write_text("stale, in a subfolder")
-    (out / "frames" / "keep.txt").write_text("mine")
-    (out / "was-a-file").write_text("old file")
-    (out / "was-a-folder").mkdir()
-    (out / "was-a-folder" / "x").write_text("old")
-    with staged_dir(out, stale=r"push-\d+\.csv") as tmp:
-        (tmp / "frames").mkdir()
-        (tmp / "frames" / "push-01.csv").write_text("new")
-        (tmp / "was-a-file").mkdir()
-        (tmp / "was-a-file" / "inside").write_text("new folder")
-        (tmp / "was-a-folder").write_text("new file")
-    assert tree(out) == {
-        "frames/keep.txt": b"mine",
-        "frames/push-01.csv": b"new",
-        "was-a-file/inside": b"new folder",
-        "was-a-folder": b"new file",
-    }
 
 
 def test_the_output_folder_checks_name_the_problem(tmp_path: Path) -> None:
