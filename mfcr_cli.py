@@ -18,8 +18,8 @@ import threading
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 from draw.screen import has_screen
-from sim_core.assets import DEFAULT_SCENE
-from sim_core.version import VERSION
+from sim_core import VERSION
+from sim_core.files import DEFAULT_SCENE
 
 # command -> (module with add_arguments(parser) and run(args) -> int, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
     """
     argv = sys.argv[1:] if argv is None else argv
     from headless import guard
-    from sim_core.errors import InputError
+    from sim_core import InputError
 
     if threading.current_thread() is threading.main_thread():
         guard.install_signal_handlers()
@@ -103,7 +103,7 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
 
 
 def _dispatch(argv: list[str], prog: str) -> int:
-    from sim_core.errors import InputError
+    from sim_core import InputError
 
     if not argv:
         if has_screen():

@@ -28,9 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from machine import describe
 
-from sim_core.relax import SweepPlan, relax_plain
-from sim_core.runner import run_scene
-from sim_core.scene import Scene, load_scene, scene_from_dict
+from sim_core.files import load_scene, scene_from_dict
+from sim_core.model import Scene, SweepPlan, relax_plain, run_scene
 
 MODEL = {"reading": "follow", "rest_length_um": 5.0, "alpha": 0.5, "threshold": 0.05, "substeps": 10}
 
@@ -105,7 +104,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="skip the 10 mm robot's plain run")
     args = parser.parse_args()
-    from sim_core import kernel
+    from sim_core.model.readings import kernel
 
     print(describe())
     t0 = time.perf_counter()
@@ -157,10 +156,10 @@ def as_net(scene: Scene) -> Scene:
 
 
 def net_rows(kernel: object) -> None:
-    """The net reading (sim_core/net.py): time steps to stationary and visits per second.
+    """The net reading (sim_core/model/readings/net.py): time steps to stationary and visits per second.
 
     Its plain kernel is NumPy (one array operation for all points), so it is run on every scene."""
-    from sim_core.net import relax_net_plain
+    from sim_core.model import relax_net_plain
 
     scenes = [
         ("Fig. 2A (140 um)", as_net(load_scene("assets/scenes/fig2a.json"))),

@@ -6,9 +6,9 @@ times the whole ``main.py replay`` command in a fresh process with
 ``--engine plain`` and with ``--engine compiled`` (median of ``--runs``; one
 untimed run first so numba's disk cache and the OS file cache are warm),
 prints each scene's estimated point visits
-(:func:`sim_core.engine_choice.estimated_visits`) next to both times, and the
+(:func:`sim_core.studies.engine_choice.estimated_visits`) next to both times, and the
 visits where the compiled kernel starts to win: the measured crossover that
-:data:`sim_core.engine_choice.COMPILED_FROM_VISITS` is set from.
+:data:`sim_core.studies.engine_choice.COMPILED_FROM_VISITS` is set from.
 """
 
 from __future__ import annotations
@@ -26,8 +26,8 @@ import numpy as np
 from bench_engine import straight_robot_scene
 from machine import ROOT, describe
 
-from sim_core.engine_choice import COMPILED_FROM_VISITS, estimated_visits
-from sim_core.scene import scene_to_json
+from sim_core.files import scene_to_json
+from sim_core.studies import COMPILED_FROM_VISITS, estimated_visits
 
 SIZES = (100, 500, 1000, 2000, 4000, 8000)
 
@@ -81,7 +81,7 @@ def main() -> None:
     print(f"compiled: {a_comp:.3f} s + {b_comp * 1e6:.3f} us per visit")
     if b_plain > b_comp:
         print(f"crossover: {(a_comp - a_plain) / (b_plain - b_comp):,.0f} estimated visits")
-    print(f"sim_core.engine_choice.COMPILED_FROM_VISITS = {COMPILED_FROM_VISITS:,}")
+    print(f"sim_core.studies.engine_choice.COMPILED_FROM_VISITS = {COMPILED_FROM_VISITS:,}")
 
 
 if __name__ == "__main__":

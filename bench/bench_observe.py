@@ -42,7 +42,7 @@ def bench_trace() -> float:
     grey, _ = to_grey(img, "bench")
     found = find_filaments(grey)
     assert len(found.filaments) == 1
-    from sim_core.metrics import shape_distance
+    from sim_core.studies import shape_distance
 
     assert shape_distance(found.filaments[0].centreline_px, truth, 1.0).mean_um < 0.5
     return best_of(3, lambda: find_filaments(grey))
@@ -103,7 +103,7 @@ def bench_compare_video(n: int) -> tuple[float, float, float]:
     init_headless_display()
     from headless.compare_video import Mp4Writer, draw_overlay, frame_surface, image_view, zoom_for
     from observe.pixels import PixelMap
-    from sim_core.chain import RobotSlice
+    from sim_core.model import RobotSlice
 
     rows, cols = 512, 512
     pm = PixelMap(0.5, rows)

@@ -21,10 +21,9 @@ import time
 
 from machine import describe
 
-from sim_core.assets import REFERENCE_ROD, SCENES_DIR
-from sim_core.rod_params import rod_from_dict
-from sim_core.runner import SceneResult, run_scene
-from sim_core.scene import Scene, load_scene, scene_from_dict
+from sim_core.files import REFERENCE_ROD, SCENES_DIR, load_scene, scene_from_dict
+from sim_core.model import Scene, SceneResult, run_scene
+from sim_core.rod import rod_from_dict
 
 SCENES = SCENES_DIR
 ROD = json.loads(REFERENCE_ROD.read_text())

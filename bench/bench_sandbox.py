@@ -118,7 +118,7 @@ def main() -> int:
     print("command:", " ".join([Path(sys.executable).name, *sys.argv]))
     print(machine())
     try:
-        from sim_core import engines as kernel
+        from sim_core import model as kernel
 
         print("compiled kernel:", kernel.compile_status())
     except ImportError:

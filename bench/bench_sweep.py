@@ -1,7 +1,7 @@
 """A 1,000-variant threshold sweep of the Fig. 2A scene: wall time on this machine.
 
 Run from the project folder: ``python bench/bench_sweep.py [--variants N]``.
-Prints the wall time of :func:`sim_core.batch.run_variants` with worker
+Prints the wall time of :func:`sim_core.studies.batch.run_variants` with worker
 processes (the way ``main.py sweep`` runs; worker start-up included), with one
 process, and with a thread pool (the alternative the kernel's ``nogil`` would
 allow), checks that all three give the same shapes in the same order, and
@@ -21,8 +21,8 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from machine import ROOT, describe, usable_cores
 
-from sim_core.batch import param_variants, run_variant, run_variants
-from sim_core.scene import load_scene
+from sim_core.files import load_scene
+from sim_core.studies import param_variants, run_variant, run_variants
 
 SCENE = ROOT / "assets" / "scenes" / "fig2a.json"
 LOW, HIGH = 0.01, 0.30
@@ -33,7 +33,7 @@ def main() -> None:
     parser.add_argument("--variants", type=int, default=1000)
     args = parser.parse_args()
     print(describe())
-    from sim_core import engines
+    from sim_core import model as engines
 
     engines.warm_up()
     scene = load_scene(SCENE)

@@ -164,7 +164,7 @@ KILLS = ("1", "3", "timeout")
 
 
 def module_path(name: str) -> str:
-    """``relax`` -> ``sim_core/relax.py``; a path with a slash is kept."""
+    """``relax`` -> ``sim_core/model/readings/sweeps.py``; a path with a slash is kept."""
     return name if "/" in name else f"sim_core/{name}.py"
 
 
@@ -474,7 +474,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("tests", nargs="+", help="test files (paths from the repository root)")
     p.add_argument("--limit-s", type=float, default=60.0, help="a mutant taking longer counts as killed")
     p.add_argument("--deselect", action="append", help="a test node id left out (a fix newer than the run)")
-    p.add_argument("--only", default="", help="only mutants whose name holds this (e.g. sim_core.scene.)")
+    p.add_argument("--only", default="", help="only mutants whose name holds this (e.g. files.scene.)")
     p = sub.add_parser("score")
     p.add_argument("extra", nargs="*", type=Path, help="supplement run folders or verify result files")
     args = parser.parse_args(argv)

@@ -14,7 +14,7 @@ severity 1) by at least :data:`MIN_ROLE_DELTA_E` (CIEDE2000).
 
 from __future__ import annotations
 
-from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
+from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD
 
 RGB = tuple[int, int, int]
 

@@ -15,8 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pygame
 
-from sim_core.chain import RobotSlice
-from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
+from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD, RobotSlice
 
 from . import palette
 from .view import View, nice_step

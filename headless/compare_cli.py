@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 if TYPE_CHECKING:
     from observe.compare import Step
     from observe.pixels import PixelMap
     from observe.video import Video
-    from sim_core.runner import SceneResult
+    from sim_core.model import SceneResult
 
 from .options import add_scale_arguments, parse_xy
 
@@ -35,7 +35,7 @@ time: frame k is at k / fps s (fps from --fps or the video); the model's step n 
   The video must last until the model's last step. --trace-every K measures
   every K-th frame (and the last) only; the video still shows every frame.
 
-distance (per frame, sim_core/metrics.py): the symmetric mean closest-point distance
+distance (per frame, sim_core/studies/metrics.py): the symmetric mean closest-point distance
   and the Hausdorff distance between the predicted chain and the centreline traced
   in the frame, in um and as % of the robot's length; several robots combined
   (length-weighted mean, max of the maxima).
@@ -100,8 +100,8 @@ def run(args: argparse.Namespace) -> int:
     from observe.pixels import PixelMap
     from observe.scale import resolve_um_per_px, scene_pixel_map
     from observe.video import frame_rate, open_video
-    from sim_core.runner import run_scene
-    from sim_core.scene import load_scene
+    from sim_core.files import load_scene
+    from sim_core.model import run_scene
 
     from .headless_env import init_headless_display, use_headless_sdl
     from .options import check_engine
@@ -164,7 +164,7 @@ def write_all(
 
     from observe.compare import frame_distance, step_at
     from observe.shapes import observed_shapes
-    from sim_core.roles import classify
+    from sim_core.model import classify
 
     from .compare_video import Mp4Writer, draw_overlay, frame_surface, image_view, zoom_for
     from .frames import write_gif

@@ -23,9 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from sim_core.atomic import atomic_write_text
-from sim_core.compare import Comparison
-from sim_core.params import ROD_READING
+from sim_core.files import atomic_write_text
+from sim_core.model import ROD_READING
+from sim_core.studies import Comparison
 
 from .export import _csv_text
 from .outputs import not_converged_messages, write_scene_outputs

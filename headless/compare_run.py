@@ -1,7 +1,7 @@
 """``replay --compare``: one scene under several readings and the rod, side by side.
 
 Called by :mod:`headless.replay_cli` (which stays the command module); the
-work is :func:`sim_core.compare.compare`, the files
+work is :func:`sim_core.studies.compare.compare`, the files
 :mod:`headless.compare_out`.
 """
 
@@ -12,11 +12,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sim_core.compare import compare, parse_readings, rod_for
-from sim_core.errors import InputError
-from sim_core.rod_params import RodInputError, RodParams, rod_from_dict
-from sim_core.scene import Scene, parse_json
-from sim_core.userfile import read_user_text
+from sim_core import InputError
+from sim_core.files import parse_json, read_user_text
+from sim_core.model import Scene
+from sim_core.rod import RodInputError, RodParams, rod_from_dict
+from sim_core.studies import compare, parse_readings, rod_for
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,7 @@ class CompareSetup:
 def load_rod_file(path: str) -> RodParams:
     """Read ``--rod ROD.json`` (an object like ``model.rod``), or a name of
     ``assets/rods/`` such as ``reference``; raise :class:`InputError`."""
-    from sim_core.assets import RODS_DIR
+    from sim_core.files import RODS_DIR
 
     named = RODS_DIR / f"{path}.json"
     if not Path(path).exists() and "/" not in path and named.is_file():

@@ -18,8 +18,7 @@ import pygame
 from draw.render import PATH, ROLE_COLOURS, TARGET, draw_path, draw_polyline, font
 from draw.view import View
 from observe.pixels import PixelMap
-from sim_core.chain import RobotSlice
-from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
+from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD, RobotSlice
 
 MIN_WIDTH_PX = 640
 """Frames narrower than half this are enlarged by a whole factor, so the overlay stays readable."""

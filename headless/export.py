@@ -18,9 +18,8 @@ import os
 from collections.abc import Iterable
 from typing import Any
 
-from sim_core.atomic import atomic_write_text
-from sim_core.chain import ChainState
-from sim_core.runner import SceneResult
+from sim_core.files import atomic_write_text
+from sim_core.model import ChainState, SceneResult
 
 RESULT_FORMAT = "mfcr-result"
 RESULT_VERSION = 1

@@ -21,10 +21,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from draw.palette import GHOST, PATH, ROLE_COLOURS, ROLE_LABELS, ROLE_MARKERS, hex_colour, push_colour
-from sim_core.atomic import atomic_write_with
-from sim_core.chain import RobotSlice
-from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
-from sim_core.runner import SceneResult
+from sim_core.files import atomic_write_with
+from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD, RobotSlice, SceneResult
 
 from .snapshots import stress_paths
 

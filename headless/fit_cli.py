@@ -15,9 +15,9 @@ import json
 from pathlib import Path
 from typing import Any
 
-from sim_core.errors import InputError
-from sim_core.metrics import ShapeDistance
-from sim_core.params import READINGS
+from sim_core import InputError
+from sim_core.model import READINGS
+from sim_core.studies import ShapeDistance
 
 from .where_options import add_where_arguments, where_from_args
 
@@ -84,13 +84,10 @@ def _mean_pct(distances: list[ShapeDistance]) -> float:
 
 def run(args: argparse.Namespace) -> int:
     """Fit, write the files, print a summary; return the exit status."""
-    from sim_core.atomic import atomic_write_text
-    from sim_core.engine_choice import choose_engine, estimated_visits
-    from sim_core.executors import Executor
-    from sim_core.fit import fit
-    from sim_core.params import READINGS
-    from sim_core.scene import load_scene, save_scene
-    from sim_core.targets import load_targets
+    from sim_core.execution import Executor
+    from sim_core.files import atomic_write_text, load_scene, load_targets, save_scene
+    from sim_core.model import READINGS
+    from sim_core.studies import choose_engine, estimated_visits, fit
 
     from .figure import UM_LABEL, save_figure
     from .options import check_engine

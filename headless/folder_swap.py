@@ -52,7 +52,7 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-from sim_core.atomic import UMASK, atomic_write_text
+from sim_core.files import UMASK, atomic_write_text
 
 try:
     import fcntl

@@ -17,8 +17,8 @@ import pygame
 from PIL import Image
 
 from draw.view import View
-from sim_core.atomic import atomic_write_with
-from sim_core.runner import SceneResult
+from sim_core.files import atomic_write_with
+from sim_core.model import SceneResult
 
 from .snapshots import final_frame, pinned_per_push, png_bytes, render, step_frame
 

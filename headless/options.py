@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import math
 
-from sim_core.engine_choice import KNOWN_ENGINES
-from sim_core.engines import get_engine
-from sim_core.errors import InputError
+from sim_core import InputError
+from sim_core.model import get_engine
+from sim_core.studies import KNOWN_ENGINES
 
 
 def check_engine(name: str) -> None:

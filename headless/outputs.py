@@ -1,7 +1,7 @@
 """All the files of one scene run, written into one folder.
 
 The replay writes these for every scene; other batch commands can call
-:func:`write_scene_outputs` on their own :class:`~sim_core.runner.SceneResult`
+:func:`write_scene_outputs` on their own :class:`~sim_core.model.runner.SceneResult`
 to give the same set of files. Imports pygame (the renderer), so call
 :func:`headless.headless_env.init_headless_display` first.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sim_core.runner import SceneResult
+from sim_core.model import SceneResult
 
 from .export import push_file_stem, write_final_csv, write_push_csv, write_result_json
 from .snapshots import framed_view, write_snapshots

@@ -19,11 +19,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sim_core.errors import InputError
-from sim_core.params import READINGS
-from sim_core.plan_setup import parse_driven, plan_starts
-from sim_core.scene import Scene
-from sim_core.targets import load_targets, resolve_target_path
+from sim_core import InputError
+from sim_core.files import load_targets, resolve_target_path
+from sim_core.model import READINGS, Scene
+from sim_core.studies import parse_driven, plan_starts
 
 if TYPE_CHECKING:  # matplotlib loads only when a figure is drawn
     from matplotlib.figure import Figure
@@ -120,10 +119,8 @@ def _positive(value: int, option: str, minimum: int = 1) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the files, print a summary; return the exit status."""
-    from sim_core.atomic import atomic_write_text
-    from sim_core.engine_choice import choose_engine, estimated_plan_visits
-    from sim_core.plan import PlanOptions, default_driven, plan
-    from sim_core.scene import load_scene, save_scene
+    from sim_core.files import atomic_write_text, load_scene, save_scene
+    from sim_core.studies import PlanOptions, choose_engine, default_driven, estimated_plan_visits, plan
 
     from .figure import UM_LABEL
     from .options import check_engine

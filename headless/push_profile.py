@@ -12,8 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from draw.palette import push_colour
-from sim_core.chain import arc_lengths
-from sim_core.runner import SceneResult
+from sim_core.model import SceneResult, arc_lengths
 
 from .figure import UM_LABEL, push_label
 

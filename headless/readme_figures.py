@@ -10,10 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sim_core.assets import SCENES_DIR
-from sim_core.batch import param_variants, run_variants
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.files import SCENES_DIR, load_scene
+from sim_core.model import run_scene
+from sim_core.studies import param_variants, run_variants
 
 from .figure import save_figure, shape_figure
 from .sweep_summary import write_summary

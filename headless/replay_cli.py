@@ -22,11 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.engine_choice import choose_engine, estimated_visits
-from sim_core.errors import InputError
-from sim_core.push import PushResult
-from sim_core.runner import run_scene
-from sim_core.scene import Scene, load_scene
+from sim_core import InputError
+from sim_core.files import load_scene
+from sim_core.model import PushResult, Scene, run_scene
+from sim_core.studies import choose_engine, estimated_visits
 
 from .headless_env import init_headless_display, use_headless_sdl
 from .options import check_engine
@@ -151,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
         got = f"got {args.exaggerate:g}"
         raise InputError("--exaggerate", "", f"expected a number above 0 and at most 100, {got}")
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
-    from sim_core.budget import check_budget
+    from sim_core.studies import check_budget
 
     check_budget(scenes, ", ".join(args.scenes) if len(scenes) < 4 else f"{len(scenes)} scenes")
     compare_setup = None

@@ -22,7 +22,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from draw.palette import DRIVEN_COLOURS, PREDICTED, TARGET, VERMILLION, hex_colour
-from sim_core.scene import Scene
+from sim_core.model import Scene
 
 from .figure import INITIAL_STYLE, UM_LABEL, plot_points, save_figure, style_axes
 
@@ -138,12 +138,9 @@ LETTERS += (("U", "fig4b-U", ("robot:0", "robot:-1")),)
 
 def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
     """Plan P, K and U for the Fig. 4B scenes and write ``out_dir``/pku.png/.svg."""
-    from sim_core.assets import SCENES_DIR
-    from sim_core.plan import PlanOptions
-    from sim_core.plan import plan as run_plan
-    from sim_core.plan_setup import parse_driven, plan_starts
-    from sim_core.scene import load_scene
-    from sim_core.targets import load_targets
+    from sim_core.files import SCENES_DIR, load_scene, load_targets
+    from sim_core.studies import PlanOptions, parse_driven, plan_starts
+    from sim_core.studies import plan as run_plan
 
     fig = Figure(figsize=(12.0, 4.6), dpi=150, layout="constrained")
     axes = fig.subplots(1, 3)

@@ -16,10 +16,8 @@ import pygame
 
 from draw.render import RenderFrame, draw_frame
 from draw.view import View
-from sim_core.atomic import atomic_write_bytes
-from sim_core.push import apply_pins
-from sim_core.roles import classify
-from sim_core.runner import SceneResult
+from sim_core.files import atomic_write_bytes
+from sim_core.model import SceneResult, apply_pins, classify
 
 from .export import push_file_stem
 

@@ -19,7 +19,7 @@ import os
 from collections.abc import Iterator
 from pathlib import Path
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 from .folder_swap import FolderSwap
 from .guard import os_error_text

@@ -31,10 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.batch import param_variants
-from sim_core.errors import InputError, ParamError
-from sim_core.params import PARAM_NAMES, READINGS
-from sim_core.scene import Scene, load_scene, scene_from_dict
+from sim_core import InputError, ParamError
+from sim_core.files import load_scene, scene_from_dict
+from sim_core.model import PARAM_NAMES, READINGS, Scene
+from sim_core.studies import param_variants
 
 from .progress import ProgressBar
 from .suggest import did_you_mean
@@ -190,7 +190,7 @@ def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the grid of variants, write the files, print a summary; return the exit status."""
-    from sim_core.engine_choice import choose_engine, estimated_visits
+    from sim_core.studies import choose_engine, estimated_visits
 
     from .options import check_engine
     from .staging import check_out_given, check_writable_dir, staged_dir
@@ -260,13 +260,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def check_sweep_budget(scene: Scene, ranges: list[ParamRange], variants: int, what: str) -> None:
-    """Refuse a sweep whose estimated work is beyond the budget (:mod:`sim_core.budget`).
+    """Refuse a sweep whose estimated work is beyond the budget (:mod:`sim_core.studies.budget`).
 
     The grid is never built as scenes (it may hold millions), so the work is
     that of its heaviest corner (every range at one of its ends: the work
     grows or falls along each parameter) times the number of variants.
     """
-    from sim_core.budget import max_work, refuse_over_budget, scene_work
+    from sim_core.studies import max_work, refuse_over_budget, scene_work
 
     ends = [(r.values[0], r.values[-1]) for r in ranges]
     corners = [dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*ends)]

@@ -32,7 +32,7 @@ from matplotlib.colors import ListedColormap, Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from sim_core.atomic import atomic_write_with
+from sim_core.files import atomic_write_with
 
 from .figure import UM_LABEL
 from .sweep_summary import param_axis_label, param_value_text

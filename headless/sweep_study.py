@@ -37,10 +37,10 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from sim_core.atomic import atomic_write_with
-from sim_core.errors import InputError
-from sim_core.executors import Executor, Where
-from sim_core.scene import Scene
+from sim_core import InputError
+from sim_core.execution import Executor, Where
+from sim_core.files import atomic_write_with
+from sim_core.model import Scene
 
 MEASURES = ("tip_x_um", "tip_y_um", "tip_moved_um", "max_moved_um", "mean_moved_um")
 """Per robot: its last point's final position, how far that point moved, and
@@ -136,7 +136,7 @@ def run_chunk(
     ``(index, where, field, expected)`` (an :class:`InputError` does not
     unpickle: its constructor takes three arguments).
     """
-    from sim_core.batch import param_variants, run_variant
+    from sim_core.studies import param_variants, run_variant
 
     initial = scene.initial_state()
     table: list[str] = []

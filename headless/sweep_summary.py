@@ -6,7 +6,7 @@ per value of the others, up to :data:`MAX_SERIES`):
 
 - the far end's displacement (µm): the end of the first push's robot
   farther from its stress point, from the initial shape to the end of the run;
-- the number of active points (the roles of :func:`sim_core.roles.classify`
+- the number of active points (the roles of :func:`sim_core.model.roles.classify`
   between the initial and the final shape, as if the run were one push:
   exactly the last push's roles for a one-push scene such as Fig. 2A);
 - the peak curvature (1/µm) of the final shape
@@ -22,8 +22,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from draw.palette import push_colour
-from sim_core.roles import ACTIVE, classify
-from sim_core.scene import Scene
+from sim_core.model import ACTIVE, Scene, classify
 
 from .figure import UM_LABEL
 from .push_profile import curvature_per_um
@@ -148,7 +147,7 @@ def write_summary(
     names: Sequence[str],
 ) -> str:
     """Build the summary figure and write it atomically to ``path`` (a PNG); return its name."""
-    from sim_core.atomic import atomic_write_with
+    from sim_core.files import atomic_write_with
 
     title = f"{variants[0].name}: sweep of {', '.join(param_axis_label(n) for n in names)}"
     fig = summary_figure(variants, finals, grid, names, title)

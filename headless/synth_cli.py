@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 EPILOG = """\
 frame: the image's bottom-left pixel is at (0, 0) um when every point of the run
@@ -52,7 +52,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def overrides(items: list[str]) -> dict[str, float | str]:
     """``--set name=value`` pairs as a dict for the scene's model section."""
-    from sim_core.params import PARAM_NAMES
+    from sim_core.model import PARAM_NAMES
 
     out: dict[str, float | str] = {}
     for item in items:
@@ -79,8 +79,8 @@ def run(args: argparse.Namespace) -> int:
     from observe.compare import step_at, timeline
     from observe.pixels import PixelMap
     from observe.scale import check_um_per_px
-    from sim_core.runner import run_scene
-    from sim_core.scene import load_scene, scene_from_dict
+    from sim_core.files import load_scene, scene_from_dict
+    from sim_core.model import run_scene
 
     from .staging import check_out_given
 

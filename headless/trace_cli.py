@@ -11,12 +11,12 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 from .options import add_scale_arguments, parse_xy
 
 if TYPE_CHECKING:
-    from sim_core.params import ModelParams
+    from sim_core.model import ModelParams
 
 EPILOG = """\
 what becomes a robot:
@@ -72,8 +72,8 @@ def run(args: argparse.Namespace) -> int:
     from observe.scale import image_record, resolve_um_per_px
     from observe.trace import find_filaments
     from observe.video import open_video
-    from sim_core.params import ModelParams
-    from sim_core.scene import RobotSpec, Scene, save_scene, scene_from_dict
+    from sim_core.files import save_scene, scene_from_dict
+    from sim_core.model import ModelParams, RobotSpec, Scene
 
     from .staging import check_out_given
 
@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _params(rest_length_um: float) -> ModelParams:
-    from sim_core.params import ModelParams
+    from sim_core.model import ModelParams
 
     try:
         return ModelParams(rest_length_um=rest_length_um)

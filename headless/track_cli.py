@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.chain import ChainState
-from sim_core.errors import InputError
-from sim_core.track_csv import Track
+from sim_core import InputError
+from sim_core.files import Track
+from sim_core.model import ChainState
 
 TIMING_HELP = """\
 how time maps to the model:
@@ -116,7 +116,7 @@ def catch_up_step(
 
     Worked out in closed form, in time linear in the rows (a step-by-step walk costs
     rows x steps). The point advances ``step_um`` per step but never past the waypoints
-    known so far (:class:`sim_core.path.StressPath`): waypoints known after step ``u``
+    known so far (:class:`sim_core.model.path.StressPath`): waypoints known after step ``u``
     form a plateau of reachable arc length ``c`` from step ``u + 1`` on. The point is at
     the end ``L`` at step ``n`` when ``n >= L / step_um``, every plateau ``c < L`` that
     ended at step ``b`` satisfies ``n >= b + (L - c) / step_um``, and the last waypoint
@@ -147,10 +147,8 @@ def catch_up_step(
 
 def run(args: argparse.Namespace) -> int:
     """Append the tracked push to the scene and write the new scene; return the exit status."""
-    from sim_core.push import PushSpec, StressSpec
-    from sim_core.runner import run_scene
-    from sim_core.scene import load_scene, save_scene, scene_from_dict
-    from sim_core.track_csv import read_track
+    from sim_core.files import load_scene, read_track, save_scene, scene_from_dict
+    from sim_core.model import PushSpec, StressSpec, run_scene
 
     from .staging import check_out_given
 
@@ -164,7 +162,7 @@ def run(args: argparse.Namespace) -> int:
             "--robot",
             f"expected a robot of {args.scene} ({', '.join(names)}), got {args.robot!r}",
         )
-    from sim_core.budget import check_budget
+    from sim_core.studies import check_budget
 
     check_budget([scene], args.scene)  # the earlier pushes run first
     # The point is chosen where the robot is when this push starts: after the earlier pushes.

@@ -17,11 +17,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 if TYPE_CHECKING:
     from observe.pixels import PixelMap
-    from sim_core.scene import Scene
+    from sim_core.model import Scene
 
 from .options import add_scale_arguments, parse_xy
 
@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     from observe.scale import resolve_um_per_px, scene_pixel_map
     from observe.track import track_point
     from observe.video import frame_rate, open_video
-    from sim_core.scene import load_scene
+    from sim_core.files import load_scene
 
     from .staging import check_out_given
 
@@ -161,7 +161,7 @@ def check_point(
 
 def on_robot(point: tuple[float, float], scene: Scene, um_per_px: float, scene_path: str) -> bool:
     """Check that ``point`` is on a robot of the scene; True if it is at a robot's end."""
-    from sim_core.metrics import point_to_polyline
+    from sim_core.studies import point_to_polyline
 
     p = np.asarray(point, dtype=np.float64)
     best, name, at_end = math.inf, "", False
@@ -227,7 +227,7 @@ def _write(
 
 
 def _atomic_csv(path: str, text: str) -> None:
-    from sim_core.atomic import atomic_write_text
+    from sim_core.files import atomic_write_text
 
     try:
         atomic_write_text(path, text)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
-from sim_core.errors import InputError
-from sim_core.executors import CONNECT_TIMEOUT_S, Where
+from sim_core import InputError
+from sim_core.execution import CONNECT_TIMEOUT_S, Where
 
 MAX_WORKERS = 1024
 

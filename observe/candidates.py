@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 from .pixels import PixelMap
 from .trace import Candidate, TraceResult, position_names

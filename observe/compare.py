@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim_core.errors import InputError
-from sim_core.metrics import ShapeDistance, combine, shape_distance
-from sim_core.runner import SceneResult
+from sim_core import InputError
+from sim_core.model import SceneResult
+from sim_core.studies import ShapeDistance, combine, shape_distance
 
 
 @dataclass(frozen=True)
@@ -84,7 +84,7 @@ def robot_lengths(result: SceneResult) -> dict[str, float]:
 def frame_distance(
     result: SceneResult, positions: np.ndarray, observed: dict[str, np.ndarray]
 ) -> tuple[ShapeDistance, dict[str, ShapeDistance]]:
-    """Predicted vs observed shape distance per robot and combined (:mod:`sim_core.metrics`)."""
+    """Predicted vs observed shape distance per robot and combined (:mod:`sim_core.studies.metrics`)."""
     lengths = robot_lengths(result)
     per = {
         r.name: shape_distance(positions[r.start : r.stop], observed[r.name], lengths[r.name])

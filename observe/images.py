@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 from .tiff_scale import TiffScale, scale_from_tags
 

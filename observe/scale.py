@@ -13,8 +13,8 @@ import os
 from pathlib import Path
 from typing import Any
 
-from sim_core.errors import InputError
-from sim_core.scene import Scene
+from sim_core import InputError
+from sim_core.model import Scene
 
 from .pixels import PixelMap
 

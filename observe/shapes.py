@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim_core.errors import InputError
-from sim_core.scene import Scene
+from sim_core import InputError
+from sim_core.model import Scene
 
 from .candidates import listing, require_filaments
 from .pixels import PixelMap

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim_core.atomic import atomic_write_with
+from sim_core.files import atomic_write_with
 
 SAMPLE_STEP_PX = 0.1
 

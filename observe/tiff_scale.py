@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 UNIT_UM = {
     "micron": 1.0,

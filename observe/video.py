@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.errors import InputError
+from sim_core import InputError
 
 from .images import STILL_SUFFIXES, TIFF_SUFFIXES, Still, _short, check_file, read_still, tiff_info, to_grey
 

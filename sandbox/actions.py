@@ -9,7 +9,7 @@ the pushes first stop a plan playing back.
 
 from __future__ import annotations
 
-from sim_core.params import ModelParams
+from sim_core.model import ModelParams
 
 from . import controls
 from .dialogs import Dialogs

@@ -24,7 +24,7 @@ import pygame
 import pygame_gui
 
 from draw.render import RenderFrame, font
-from sim_core.params import ModelParams
+from sim_core.model import ModelParams
 
 from . import files
 from .actions import Actions
@@ -83,7 +83,7 @@ class SandboxApp(AppState):
         if self.options.engine == "plain":
             return  # chosen for a small scene (or by the user): numba is never loaded
         try:
-            from sim_core import engines as kernel
+            from sim_core import model as kernel
         except ImportError:
             return
         try:

@@ -23,7 +23,7 @@ import pygame
 
 from draw.view import View
 from observe.pixels import PixelMap
-from sim_core.scene import Scene
+from sim_core.model import Scene
 
 OPACITY_STEP = 0.1
 MAX_VIDEO_BYTES = 256 * 1024 * 1024

@@ -8,9 +8,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from draw.screen import has_screen
-from sim_core.assets import DEFAULT_SCENE as ASSETS_DEFAULT_SCENE
-from sim_core.errors import InputError
-from sim_core.scene import Scene
+from sim_core import InputError
+from sim_core.files import DEFAULT_SCENE as ASSETS_DEFAULT_SCENE
+from sim_core.model import Scene
 
 if TYPE_CHECKING:  # the app loads pygame_gui: only when the sandbox really starts
     from .app import AppOptions
@@ -162,7 +162,7 @@ def options_from_args(args: argparse.Namespace, scene: Scene | None = None) -> A
 
     if not 0.25 <= args.scale <= 8:
         raise InputError("--scale", "", f"expected a number from 0.25 to 8, got {args.scale:g}")
-    from sim_core.engine_choice import KNOWN_ENGINES
+    from sim_core.studies import KNOWN_ENGINES
 
     if args.engine not in KNOWN_ENGINES:
         raise InputError("--engine", "", f"expected one of {', '.join(KNOWN_ENGINES)}, got {args.engine!r}")
@@ -187,7 +187,7 @@ def options_from_args(args: argparse.Namespace, scene: Scene | None = None) -> A
 
 def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-    from sim_core.scene import load_scene
+    from sim_core.files import load_scene
 
     scene = load_scene(args.scene)  # bad input is a one-line error before any window opens
     if args.target is not None:

@@ -16,7 +16,7 @@ import json
 import os
 from pathlib import Path
 
-from sim_core.atomic import atomic_write_text
+from sim_core.files import atomic_write_text
 
 SESSION_SUFFIX = ".session.json"
 RECOVERY_SUFFIX = ".recovery.json"

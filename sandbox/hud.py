@@ -13,7 +13,7 @@ import numpy as np
 import pygame
 
 from draw.render import TARGET, RenderFrame, draw_frame, draw_polyline, font
-from sim_core.roles import ACTIVE
+from sim_core.model import ACTIVE
 
 from . import controls
 from .readout import cursor_text, hover_readout

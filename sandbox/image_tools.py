@@ -31,8 +31,9 @@ from draw.render import font
 from draw.view import View
 from observe.pixels import PixelMap
 from observe.scale import image_record, recorded_image_path
-from sim_core.errors import InputError
-from sim_core.scene import RobotSpec, Scene, scene_from_dict
+from sim_core import InputError
+from sim_core.files import scene_from_dict
+from sim_core.model import RobotSpec, Scene
 
 from .background import OPACITY_STEP, Background
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from sim_core.relax import RelaxFn
+from sim_core.model import RelaxFn
 
 
 @dataclass

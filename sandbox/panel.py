@@ -13,7 +13,7 @@ import pygame
 import pygame_gui
 from pygame_gui.elements import UIButton, UIDropDownMenu, UILabel, UIPanel, UITextEntryLine
 
-from sim_core.params import READINGS, ModelParams
+from sim_core.model import READINGS, ModelParams
 
 from . import controls
 from .sliders import ParamSliders

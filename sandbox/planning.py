@@ -1,6 +1,6 @@
 """Plan pushes to the target from inside the sandbox, and play them back visibly.
 
-:class:`PlanJob` runs :func:`sim_core.plan.plan` in a worker thread (the
+:class:`PlanJob` runs :func:`sim_core.studies.plan.plan` in a worker thread (the
 planner takes a second or more; the window must keep drawing), with the same
 options the ``plan`` command uses by default, so the plan is the one
 ``main.py plan`` finds for the same scene, target and budget. Cancelling sets
@@ -8,7 +8,7 @@ a flag that the progress callback turns into an exception, which stops the
 optimiser at its next model run.
 
 :class:`Playback` then makes the planned pushes, which wait on the session's
-redo stack, one time step at a time through :class:`sim_core.push.PushRun`,
+redo stack, one time step at a time through :class:`sim_core.model.push.PushRun`,
 as a headless run would: the user watches them, and each finished push is
 recorded in the session exactly as a redo records it.
 """
@@ -21,10 +21,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from sim_core.plan import PlanOptions, PlanResult, default_driven, plan
-from sim_core.push import PushRun, PushSpec
-from sim_core.relax import RelaxFn
-from sim_core.scene import Scene
+from sim_core.model import PushRun, PushSpec, RelaxFn, Scene
+from sim_core.studies import PlanOptions, PlanResult, default_driven, plan
 
 from .session import Session, Snapshot
 

@@ -20,8 +20,7 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import pygame
 
-from sim_core.assets import DEFAULT_SCENE, ROOT
-from sim_core.atomic import atomic_write_with
+from sim_core.files import DEFAULT_SCENE, ROOT, atomic_write_with
 
 from .app import AppOptions, SandboxApp
 

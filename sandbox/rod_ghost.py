@@ -1,7 +1,7 @@
 """The rod reference as a ghost beside the live prediction (key M; off by default).
 
 The ghost runs the session's pushes on its own copy of the robots under the
-rod reference (:mod:`sim_core.rod_push`): the pushes already made, then the
+rod reference (:mod:`sim_core.rod.push`): the pushes already made, then the
 live drag with the waypoints the mouse has given so far. It spends at most
 :data:`BUDGET_S` of each frame, so during a fast drag it may lag and it
 catches up when the push ends. It is a display: its own history restarts
@@ -22,13 +22,9 @@ import pygame
 
 from draw.render import draw_polyline, font
 from draw.view import View
-from sim_core.assets import REFERENCE_ROD
-from sim_core.params import READINGS, ROD_READING, ModelParams
-from sim_core.push import PushSpec, StressSpec
-from sim_core.rod_params import RodParams, rod_from_dict
-from sim_core.rod_push import RodPushRun
-from sim_core.rod_solver import RodModel
-from sim_core.scene import Scene
+from sim_core.files import REFERENCE_ROD
+from sim_core.model import READINGS, ROD_READING, ModelParams, PushSpec, Scene, StressSpec
+from sim_core.rod import RodModel, RodParams, RodPushRun, rod_from_dict
 
 BUDGET_S = 0.006
 """Wall time per frame the ghost may spend on rod steps (its result does not depend on it)."""

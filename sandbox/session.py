@@ -1,11 +1,11 @@
 """What the sandbox does to a scene, without any drawing: pushes, recording, undo.
 
 A :class:`Session` holds the live chain and the record of what the user did.
-It never moves a point itself: a drag is a :class:`sim_core.push.PushRun`
+It never moves a point itself: a drag is a :class:`sim_core.model.push.PushRun`
 fed with the cursor's positions as waypoints (each stamped with the number
 of time steps taken when it arrived), and every finished push is recorded as
-a :class:`sim_core.push.PushSpec`. Replaying :meth:`Session.recorded_scene`
-through :func:`sim_core.runner.run_scene` therefore gives the live positions
+a :class:`sim_core.model.push.PushSpec`. Replaying :meth:`Session.recorded_scene`
+through :func:`sim_core.model.runner.run_scene` therefore gives the live positions
 to the last bit.
 
 Parameters: a scene file holds one parameter set, so a change applies from
@@ -23,12 +23,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim_core.chain import ChainState
-from sim_core.params import ModelParams
-from sim_core.push import STATIONARY_REASONS, PushRun, PushSpec, StressSpec, apply_pins
-from sim_core.relax import RelaxFn
-from sim_core.roles import PASSIVE
-from sim_core.scene import Scene
+from sim_core.model import (
+    PASSIVE,
+    STATIONARY_REASONS,
+    ChainState,
+    ModelParams,
+    PushRun,
+    PushSpec,
+    RelaxFn,
+    Scene,
+    StressSpec,
+    apply_pins,
+)
 
 
 @dataclass(frozen=True)

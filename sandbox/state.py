@@ -19,7 +19,7 @@ import pygame_gui
 from pygame_gui.windows import UIConfirmationDialog
 
 from draw.view import View
-from sim_core.scene import Scene
+from sim_core.model import Scene
 
 from .image_tools import ImageTools
 from .options import AppOptions

@@ -16,10 +16,9 @@ import pygame
 
 from draw.render import RenderFrame, draw_frame
 from draw.view import View
-from sim_core.assets import SCENES_DIR
-from sim_core.atomic import atomic_write_with
-from sim_core.errors import InputError
-from sim_core.scene import Scene, load_scene, save_scene
+from sim_core import InputError
+from sim_core.files import SCENES_DIR, atomic_write_with, load_scene, save_scene
+from sim_core.model import Scene
 
 from . import files
 from .dialogs import Dialogs
@@ -33,7 +32,7 @@ from .target import TargetDistance, load_target
 
 
 def scene_paths() -> list[Path]:
-    """The scene files of :data:`sim_core.assets.SCENES_DIR`, sorted by name."""
+    """The scene files of :data:`sim_core.files.assets.SCENES_DIR`, sorted by name."""
     return sorted(SCENES_DIR.glob("*.json"))
 
 

@@ -1,9 +1,9 @@
 """A target shape under the robot and its live shape distance (``--target CSV``).
 
-The target file is read as the planner reads it (:mod:`sim_core.targets`: a
+The target file is read as the planner reads it (:mod:`sim_core.files.targets`: a
 CSV of ``x_um,y_um`` rows, with a ``robot`` column for several robots, or
 the name of a file of ``assets/targets/``). The distance is
-:func:`sim_core.plan.live_distance` (:func:`sim_core.metrics.shape_distance`
+:func:`sim_core.studies.plan.live_distance` (:func:`sim_core.studies.metrics.shape_distance`
 per robot), the one measure the planner and the fitter use, so the number
 on screen is the number they optimise.
 """
@@ -12,11 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim_core.chain import ChainState
-from sim_core.metrics import ShapeDistance
-from sim_core.plan import live_distance
-from sim_core.scene import Scene
-from sim_core.targets import load_targets
+from sim_core.files import load_targets
+from sim_core.model import ChainState, Scene
+from sim_core.studies import ShapeDistance, live_distance
 
 
 def load_target(value: str, scene: Scene) -> dict[str, np.ndarray]:
@@ -33,7 +31,7 @@ class TargetDistance:
         self._value: ShapeDistance | None = None
 
     def distance(self, state: ChainState) -> ShapeDistance:
-        """Length-weighted over the robots that have a target (see :func:`sim_core.metrics.combine`)."""
+        """Length-weighted over the robots that have a target (see :func:`~sim_core.studies.combine`)."""
         key = state.positions.tobytes()
         if key != self._key or self._value is None:
             # The planner's own readout, so the HUD shows the number a plan reports.

@@ -1,45 +1,20 @@
 """The geometrical prediction engine for micro-fabricated continuum robots.
 
 Pure NumPy (plus an optional compiled kernel); it never imports a front end.
-Units: micrometres and seconds throughout.
+Units: micrometres and seconds throughout. Its rooms, each with a face that
+front ends import from: :mod:`sim_core.model` (and its readings),
+:mod:`sim_core.rod`, :mod:`sim_core.files`, :mod:`sim_core.studies`,
+:mod:`sim_core.execution`. This face gives the errors every room raises and
+the version.
 """
 
-from .chain import ChainState, RobotSlice, resample_polyline
-from .engines import get_engine
+from __future__ import annotations
+
 from .errors import InputError, ParamError
-from .params import READINGS, Material, ModelParams, material_alpha
-from .push import STOP_REASONS, PushResult, PushRun, PushSpec, StressSpec
-from .relax import build_plan, relax_plain
-from .roles import ROLE_NAMES, classify
-from .runner import SceneResult, run_scene
-from .scene import RobotSpec, Scene, load_scene, save_scene, scene_from_dict, scene_to_json
+from .version import VERSION
 
 __all__ = [
-    "READINGS",
-    "ROLE_NAMES",
-    "STOP_REASONS",
-    "ChainState",
+    "VERSION",
     "InputError",
-    "Material",
-    "ModelParams",
     "ParamError",
-    "PushResult",
-    "PushRun",
-    "PushSpec",
-    "RobotSlice",
-    "RobotSpec",
-    "Scene",
-    "SceneResult",
-    "StressSpec",
-    "build_plan",
-    "classify",
-    "get_engine",
-    "load_scene",
-    "material_alpha",
-    "relax_plain",
-    "resample_polyline",
-    "run_scene",
-    "save_scene",
-    "scene_from_dict",
-    "scene_to_json",
 ]

@@ -20,11 +20,10 @@ if str(ROOT) not in sys.path:
 
 SCENES = ROOT / "assets" / "scenes"
 
-from sim_core.chain import ChainState  # noqa: E402  (after the path set-up above)
+from sim_core.model.chain import ChainState  # noqa: E402  (after the path set-up above)
 
 if TYPE_CHECKING:
-    from sim_core.push import PushSpec
-    from sim_core.scene import Scene
+    from sim_core.model.specs import PushSpec, Scene
 
 
 # Helpers only the tests use (kept here, not in the library).
@@ -32,7 +31,7 @@ if TYPE_CHECKING:
 
 def shapes_to_csv(shapes: dict[str, Any]) -> str:
     """CSV text for shapes (with a ``robot`` column unless the one key is ``NO_ROBOT``)."""
-    from sim_core.csv_shapes import NO_ROBOT
+    from sim_core.files.csv_shapes import NO_ROBOT
 
     with_robot = list(shapes) != [NO_ROBOT]
     lines = ["robot,x_um,y_um" if with_robot else "x_um,y_um"]

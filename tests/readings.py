@@ -1,7 +1,7 @@
 """Which readings the tests run over: every one the code registers, so new ones join.
 
 Tests parametrised over :data:`SPRING_READINGS` run for every reading in
-``sim_core.params.READINGS`` (a new reading is tested without editing the
+``sim_core.model.params.READINGS`` (a new reading is tested without editing the
 tests). A test whose answer depends on the reading keeps a table of answers
 worked out by hand per reading and fails, naming the reading, when the table
 has no entry: whoever adds a reading then works its answers out too.
@@ -14,7 +14,7 @@ from typing import TypeVar
 
 import pytest
 
-from sim_core.params import READINGS
+from sim_core.model.params import READINGS
 
 NON_SPRING_MODELS = frozenset({"rod"})
 """Models selectable like a reading that are not the spring chain with a deadband
@@ -38,7 +38,7 @@ def hand_answer(table: Mapping[str, T], reading: str) -> T:
 
 def compiled_engine_or_skip() -> str:
     """``"compiled"`` when numba can build the kernel here, else skip the test."""
-    kernel = pytest.importorskip("sim_core.kernel")
+    kernel = pytest.importorskip("sim_core.model.readings.kernel")
     if kernel.compile_status() == "unavailable":
         pytest.skip("numba is not installed: no compiled engine to compare")
     return "compiled"

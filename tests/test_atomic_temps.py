@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from sim_core import atomic
-from sim_core.atomic import DEAD_TEMP_AGE_S, atomic_write_text, atomic_write_with
+from sim_core.files import atomic
+from sim_core.files.atomic import DEAD_TEMP_AGE_S, atomic_write_text, atomic_write_with
 
 pytestmark = pytest.mark.skipif(atomic.fcntl is None, reason="flock (POSIX)")
 

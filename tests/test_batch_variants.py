@@ -13,9 +13,10 @@ import os
 
 import pytest
 
-from sim_core import batch, executors
-from sim_core.batch import SERIAL_BELOW, param_variants, run_variants
-from sim_core.scene import scene_from_dict
+from sim_core.execution import executors
+from sim_core.files.scene import scene_from_dict
+from sim_core.studies import batch
+from sim_core.studies.batch import SERIAL_BELOW, param_variants, run_variants
 
 DT = 1e-3
 # nu = 0 so k = E / 2; with A = 1 um^2, rho = 1 kg/m^3, L = 5 um, alpha = E * 5e10 (about 0.2).

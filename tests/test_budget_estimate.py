@@ -1,6 +1,6 @@
 """The work budget's estimate worked out by hand, its environment variable, and its message.
 
-Rule (sim_core/budget.py): a push takes at least max(1, release step), its last
+Rule (sim_core/studies/budget.py): a push takes at least max(1, release step), its last
 recorded waypoint step + 1, and ceil(path length / step length) time steps, at
 most max_steps; each step costs points x substeps + STEP_OVERHEAD visits.
 Defaults: 10 sub-steps, 25 um/s x 0.1 s = 2.5 um per step.
@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import pytest
 
-from sim_core.budget import (
+from sim_core.errors import InputError
+from sim_core.files.scene import scene_from_dict
+from sim_core.studies.budget import (
     DEFAULT_MAX_WORK,
     MAX_WORK_ENV,
     STEP_OVERHEAD,
@@ -20,8 +22,6 @@ from sim_core.budget import (
     refuse_over_budget,
     scene_work,
 )
-from sim_core.errors import InputError
-from sim_core.scene import scene_from_dict
 
 
 def scene(pushes, **model):
@@ -147,7 +147,7 @@ def test_a_path_shorter_than_a_step_length_of_one_um_still_counts() -> None:
 
 
 def test_a_stress_point_without_index_or_near_starts_at_its_first_waypoint() -> None:
-    from sim_core.push import PushSpec, StressSpec
+    from sim_core.model.specs import PushSpec, StressSpec
 
     s = scene([]).with_pushes([PushSpec(stress=(StressSpec("a", ((0.0, 0.0), (0.0, 10.0), (0.0, 15.0))),))])
     assert push_steps(s, 0) == 6  # 10 + 5 um from (0, 0) at 2.5 um per step

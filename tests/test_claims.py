@@ -45,9 +45,12 @@ import math
 import numpy as np
 import pytest
 
-from sim_core import PushRun, PushSpec, Scene, SceneResult, StressSpec, load_scene, run_scene
-from sim_core.assets import REFERENCE_ROD
-from sim_core.roles import ACTIVE, PASSIVE, classify
+from sim_core.files.assets import REFERENCE_ROD
+from sim_core.files.scene import load_scene
+from sim_core.model.push import PushRun
+from sim_core.model.roles import ACTIVE, PASSIVE, classify
+from sim_core.model.runner import SceneResult, run_scene
+from sim_core.model.specs import PushSpec, Scene, StressSpec
 from tests.conftest import SCENES, copy_state
 
 READINGS = ("follow", "two-sided")
@@ -585,7 +588,7 @@ def rod_block(**changes: float) -> dict:
 
 
 def rod_scene(name: str, **changes: float) -> Scene:
-    from sim_core.rod_params import rod_from_dict
+    from sim_core.rod.params import rod_from_dict
 
     return load_scene(SCENES / f"{name}.json").with_rod(rod_from_dict(rod_block(**changes)))
 
@@ -598,8 +601,8 @@ def rod_run(name: str) -> SceneResult:
 def start_push(s: Scene, state, spec: PushSpec):
     """A push run under the scene's reading (the rod's natural shape: the scene's start)."""
     if s.params.reading == "rod":
-        from sim_core.rod_push import RodPushRun
-        from sim_core.rod_solver import RodModel
+        from sim_core.rod.push import RodPushRun
+        from sim_core.rod.solver import RodModel
 
         return RodPushRun.from_spec(state, s.params, RodModel(s.initial_state(), s.rod), spec)
     return PushRun.from_spec(state, s.params, spec)
@@ -750,7 +753,7 @@ def test_rod_fig2b_holds_once_the_bending_length_reaches_the_bent_region():
     assert k[0] > k[1] > k[2]
     assert k == pytest.approx([0.00692, 0.00534, 0.00386], abs=0.00002)
 
-# ---- the net reading (sim_core/net.py): every claim, measured
+# ---- the net reading (sim_core/model/readings/net.py): every claim, measured
 #
 # fig2b-alpha-0.9 cannot run under net (alpha > 0.5 is refused); 2B uses alpha 0.2 and 0.5, and
 # 20 sub-steps at 0.45 for the 0.9 scene's "N at alpha = 2N at alpha / 2" stand-in.

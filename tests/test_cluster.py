@@ -19,10 +19,10 @@ import pytest
 import main
 from headless.sweep_cli import parse_param
 from headless.sweep_study import run_study
-from sim_core.csv_shapes import NO_ROBOT
-from sim_core.executors import Executor, Where
-from sim_core.fit import shapes_after_pushes
-from sim_core.scene import load_scene, scene_from_dict
+from sim_core.execution.executors import Executor, Where
+from sim_core.files.csv_shapes import NO_ROBOT
+from sim_core.files.scene import load_scene, scene_from_dict
+from sim_core.studies.fit import shapes_after_pushes
 from tests.conftest import SCENES, shapes_to_csv
 
 distributed = pytest.importorskip("distributed")

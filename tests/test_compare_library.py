@@ -1,4 +1,4 @@
-"""The side-by-side comparison with the rod (sim_core.compare), called in-process: the
+"""The side-by-side comparison with the rod (sim_core.studies.compare), called in-process: the
 readings it takes, where its errors point, the rows it writes (push, label, reading) and
 the options it passes on to the runs (frames, engine)."""
 
@@ -8,12 +8,12 @@ from dataclasses import replace
 
 import pytest
 
-from sim_core.compare import compare, parse_readings, rod_for
-from sim_core.engines import get_engine
 from sim_core.errors import InputError
-from sim_core.params import READINGS
-from sim_core.rod_params import rod_from_dict
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.model.params import READINGS
+from sim_core.model.readings.registry import get_engine
+from sim_core.rod.params import rod_from_dict
+from sim_core.studies.compare import compare, parse_readings, rod_for
 
 ROD = {"bending_stiffness_nN_um2": 1000.0, "mu": 0.5, "normal_load_nN_per_um": 2.0}
 

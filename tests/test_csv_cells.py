@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from sim_core.csv_rows import column_index, data_rows, number
-from sim_core.csv_shapes import shapes_from_text
 from sim_core.errors import InputError
+from sim_core.files.csv_rows import column_index, data_rows, number
+from sim_core.files.csv_shapes import shapes_from_text
 
 
 def message(text: str) -> str:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim_core.csv_rows import column_index, data_rows, number
-from sim_core.csv_shapes import NO_ROBOT, read_shapes, shapes_from_text
 from sim_core.errors import InputError
+from sim_core.files.csv_rows import column_index, data_rows, number
+from sim_core.files.csv_shapes import NO_ROBOT, read_shapes, shapes_from_text
 
 HINT = " (ASCII decimal or exponent notation: 12.5, 1.25e1)"
 

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.plan import Driven, default_driven
-from sim_core.plan_setup import parse_driven
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.studies.plan import Driven, default_driven
+from sim_core.studies.plan_setup import parse_driven
 
 L = 50.0
 

@@ -1,6 +1,6 @@
 """``--engine auto``'s estimate and rule, ``--target`` names, and where the assets are found.
 
-The visit counts are worked out by hand from the rule in sim_core/engine_choice.py:
+The visit counts are worked out by hand from the rule in sim_core/studies/engine_choice.py:
 per push, the points of the robots it touches x sub-steps x time steps, where the
 time steps are ceil(longest path / step length) + 1 (at least the release step + 1,
 at most max_steps). Defaults: 10 sub-steps, 25 um/s x 0.1 s = 2.5 um per step.
@@ -14,18 +14,18 @@ import types
 import numpy as np
 import pytest
 
-from sim_core import assets
-from sim_core.engine_choice import (
+from sim_core.errors import InputError
+from sim_core.files import assets
+from sim_core.files.scene import scene_from_dict
+from sim_core.files.targets import load_targets, resolve_target_path
+from sim_core.model.specs import PushSpec, StressSpec
+from sim_core.studies.engine_choice import (
     COMPILED_FROM_VISITS,
     choose_engine,
     estimated_plan_visits,
     estimated_visits,
     kernel_loaded,
 )
-from sim_core.errors import InputError
-from sim_core.push import PushSpec, StressSpec
-from sim_core.scene import scene_from_dict
-from sim_core.targets import load_targets, resolve_target_path
 
 
 def two_robots(**model):
@@ -87,13 +87,14 @@ def test_estimated_plan_visits_by_hand() -> None:
 
 
 def test_auto_is_plain_below_the_threshold_unless_the_kernel_is_loaded(monkeypatch) -> None:
-    monkeypatch.delitem(sys.modules, "sim_core.kernel", raising=False)
+    monkeypatch.delitem(sys.modules, "sim_core.model.readings.kernel", raising=False)
     monkeypatch.setitem(sys.modules, "numba", types.ModuleType("numba"))
     assert not kernel_loaded()
     assert choose_engine("auto", COMPILED_FROM_VISITS - 1) == "plain"
     assert choose_engine("auto", COMPILED_FROM_VISITS) == "auto"
     assert choose_engine("plain", 10**12) == "plain" and choose_engine("compiled", 0) == "compiled"
-    monkeypatch.setitem(sys.modules, "sim_core.kernel", types.ModuleType("sim_core.kernel"))
+    name = "sim_core.model.readings.kernel"
+    monkeypatch.setitem(sys.modules, name, types.ModuleType(name))
     assert kernel_loaded()
     assert choose_engine("auto", 0) == "auto"  # its start-up is paid already
     monkeypatch.delitem(sys.modules, "numba")

@@ -15,9 +15,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim_core.chain import ChainState
-from sim_core.params import ModelParams
-from sim_core.push import PushRun
+from sim_core.model.chain import ChainState
+from sim_core.model.params import ModelParams
+from sim_core.model.push import PushRun
 from tests.readings import SPRING_READINGS, compiled_engine_or_skip
 
 SEEDS = range(16)
@@ -102,8 +102,9 @@ def test_engines_by_name(monkeypatch: pytest.MonkeyPatch) -> None:
     """"auto" is the compiled kernel where numba is, "plain" the reference; an unknown name
     is refused naming the known ones; the registry fills itself again from empty."""
     compiled_engine_or_skip()
-    from sim_core import engines, kernel
-    from sim_core.relax import relax_plain
+    from sim_core.model.readings import kernel
+    from sim_core.model.readings import registry as engines
+    from sim_core.model.readings.sweeps import relax_plain
 
     monkeypatch.setattr(engines, "_ENGINES", {"plain": relax_plain})
     assert engines.get_engine("plain") is relax_plain

@@ -8,7 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from sim_core import InputError, Material, ModelParams, ParamError, load_scene
+from sim_core.errors import InputError, ParamError
+from sim_core.files.scene import load_scene
+from sim_core.model.params import Material, ModelParams
 from tests.conftest import SCENES
 
 

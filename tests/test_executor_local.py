@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from sim_core.executors import IN_FLIGHT_PER_WORKER, Executor, Where
+from sim_core.execution.executors import IN_FLIGHT_PER_WORKER, Executor, Where
 
 
 def square(x: int) -> int:

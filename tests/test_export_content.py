@@ -24,9 +24,9 @@ from headless.export import (
     result_json_text,
     result_to_dict,
 )
-from sim_core.chain import ChainState
-from sim_core.runner import SceneResult, run_scene
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.model.chain import ChainState
+from sim_core.model.runner import SceneResult, run_scene
 
 SCENE = {
     "format": "mfcr-scene",

@@ -20,9 +20,9 @@ import json
 from pathlib import Path
 
 import main
-from sim_core import scene_from_dict
-from sim_core.csv_shapes import NO_ROBOT
-from sim_core.fit import fit, shapes_after_pushes
+from sim_core.files.csv_shapes import NO_ROBOT
+from sim_core.files.scene import scene_from_dict
+from sim_core.studies.fit import fit, shapes_after_pushes
 from tests.conftest import SCENES, shapes_to_csv
 
 TRUE_ALPHA, TRUE_THRESHOLD = 0.35, 0.08

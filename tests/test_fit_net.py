@@ -7,7 +7,7 @@ from 0.14 to 0.5 fits within the tolerance."""
 
 from __future__ import annotations
 
-from sim_core.fit import fit
+from sim_core.studies.fit import fit
 from tests.test_fit import TRUE_THRESHOLD, observed_with
 
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import pytest
 
-from sim_core.fit import fit, shapes_after_pushes
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.studies.fit import fit, shapes_after_pushes
 
 
 def test_rest_length_is_fitted_over_half_to_twice_the_scenes() -> None:

@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 
-from sim_core.chain import ChainState, RobotSlice
-from sim_core.relax import build_plan
+from sim_core.model.chain import ChainState, RobotSlice
+from sim_core.model.readings.sweeps import build_plan
 
 
 def pinned_line() -> ChainState:

@@ -14,11 +14,11 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.chain import ChainState, RobotSlice, resample_polyline
-from sim_core.metrics import shape_distance
-from sim_core.params import ModelParams
-from sim_core.push import PushRun
-from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
+from sim_core.model.chain import ChainState, RobotSlice, resample_polyline
+from sim_core.model.params import ModelParams
+from sim_core.model.push import PushRun
+from sim_core.model.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
+from sim_core.studies.metrics import shape_distance
 from tests.readings import SPRING_READINGS, compiled_engine_or_skip, hand_answer
 
 ENGINES = ["plain", "compiled"]
@@ -261,7 +261,7 @@ def test_combined_distance_of_two_robots_by_hand() -> None:
     # Robot a (50 um) 1 um from its target, b (100 um) 4 um: the mean is weighted by
     # length, (50 * 1 + 100 * 4) / 150 = 3; the max is the larger, 4; the percentages
     # refer to the robots' mean length, 75 um: 3 / 75 = 4 %.
-    from sim_core.metrics import combine
+    from sim_core.studies.metrics import combine
 
     a = shape_distance(np.array([[0.0, 0.0], [50.0, 0.0]]), np.array([[0.0, 1.0], [50.0, 1.0]]), 50.0)
     b = shape_distance(np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([[0.0, 4.0], [100.0, 4.0]]), 100.0)
@@ -274,7 +274,8 @@ def test_combined_distance_of_two_robots_by_hand() -> None:
 
 
 def test_pin_changes_replace_a_robots_pins_and_leave_the_others() -> None:
-    from sim_core.push import PushSpec, apply_pins
+    from sim_core.model.push import apply_pins
+    from sim_core.model.specs import PushSpec
 
     state = ChainState.from_polylines([("a", [(0, 0), (20, 0)], [0, 1]), ("b", [(0, 9), (20, 9)], [4])], 5.0)
     spec = PushSpec(stress=(), pins=(("a", (2, 4)),))
@@ -287,7 +288,8 @@ def test_pin_changes_replace_a_robots_pins_and_leave_the_others() -> None:
 
 
 def test_a_stress_point_given_by_position_is_the_nearest_free_point() -> None:
-    from sim_core.push import StressSpec, resolve_stress
+    from sim_core.model.push import resolve_stress
+    from sim_core.model.specs import StressSpec
 
     # a: x = 0, 5, 10 (pinned), 15, 20 on y = 0 (flat 0..4); b: an L through (0, 9), (5, 9),
     # (10, 9), (10, 14), (10, 19) (flat 5..9).
@@ -344,7 +346,7 @@ def test_resampling_keeps_short_segments_and_lays_robots_end_to_end() -> None:
 
 
 def test_a_stress_path_walks_its_waypoints_at_the_step_length() -> None:
-    from sim_core.path import StressPath
+    from sim_core.model.path import StressPath
 
     path = StressPath((0.0, 0.0), 2.0)
     path.add((3.0, 0.0))  # known from the start: usable in step 1

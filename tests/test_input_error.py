@@ -25,8 +25,8 @@ def test_lookups_that_fail_name_what_was_looked_up() -> None:
     import numpy as np
     import pytest
 
-    from sim_core.chain import ChainState, RobotSlice
-    from sim_core.metrics import combine
+    from sim_core.model.chain import ChainState, RobotSlice
+    from sim_core.studies.metrics import combine
 
     state = ChainState(
         np.zeros((3, 2)),
@@ -45,7 +45,7 @@ def test_lookups_that_fail_name_what_was_looked_up() -> None:
 def test_a_material_has_only_its_own_fields() -> None:
     import pytest
 
-    from sim_core.params import MATERIAL_FIELDS, Material
+    from sim_core.model.params import MATERIAL_FIELDS, Material
 
     with pytest.raises(KeyError, match="colour"):
         Material(**dict.fromkeys(MATERIAL_FIELDS, 1.0))["colour"]

@@ -1,7 +1,7 @@
 """The line and the words of a JSON syntax error, at the edges of the text (in process).
 
 Worked out by hand: the decoder's position for each text, and the line of the fault
-that :func:`sim_core.json_errors.describe` moves the report to.
+that :func:`sim_core.files.json_errors.describe` moves the report to.
 """
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.scene import scene_from_text
+from sim_core.files.scene import scene_from_text
 
 
 @pytest.mark.parametrize(

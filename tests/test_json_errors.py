@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
 
 GOOD = """{
   "format": "mfcr-scene",

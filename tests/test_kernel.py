@@ -18,17 +18,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sim_core.chain import ChainState, RobotSlice
-from sim_core.engines import get_engine
-from sim_core.params import ModelParams
-from sim_core.push import PushRun
-from sim_core.relax import SweepPlan, build_plan, relax_plain, stress_regions
-from sim_core.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.chain import ChainState, RobotSlice
+from sim_core.model.params import ModelParams
+from sim_core.model.push import PushRun
+from sim_core.model.readings.registry import get_engine
+from sim_core.model.readings.sweeps import SweepPlan, build_plan, relax_plain, stress_regions
+from sim_core.model.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD, classify
+from sim_core.model.runner import run_scene
 from tests.conftest import ROOT, SCENES, copy_state, examples
 
-kernel = pytest.importorskip("sim_core.kernel")
+kernel = pytest.importorskip("sim_core.model.readings.kernel")
 if kernel.compile_status() == "unavailable":
     pytest.skip("numba is not installed", allow_module_level=True)
 
@@ -353,7 +353,8 @@ def test_classify_on_fig2a_names_a_threshold_point() -> None:
 # --- the on-disk cache ----------------------------------------------------------------
 
 _STATUS = (
-    "import sim_core.kernel as k; a = k.compile_status(); k.warm_up(); b = k.compile_status(); print(a, b)"
+    "import sim_core.model.readings.kernel as k; a = k.compile_status(); k.warm_up(); "
+    "b = k.compile_status(); print(a, b)"
 )
 
 
@@ -375,8 +376,9 @@ def test_cache_is_written_once_and_then_reported_as_cached(tmp_path: os.PathLike
 def test_without_numba_auto_falls_back_to_plain() -> None:
     code = (
         "import sys; sys.modules['numba'] = None\n"
-        "from sim_core.engines import get_engine\nfrom sim_core.relax import relax_plain\n"
-        "import sim_core.kernel as k\n"
+        "from sim_core.model.readings.registry import get_engine\n"
+        "from sim_core.model.readings.sweeps import relax_plain\n"
+        "import sim_core.model.readings.kernel as k\n"
         "k.warm_up()\n"
         "print(get_engine('auto') is relax_plain, k.compile_status())"
     )

@@ -1,5 +1,5 @@
 """A command pays only for what it uses: heavy libraries load only on the paths that need them,
-and ``--engine auto`` picks the plain path for small work (the rule in sim_core.engine_choice)."""
+and ``--engine auto`` picks the plain path for small work (the rule in sim_core.studies.engine_choice)."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from sim_core.engine_choice import COMPILED_FROM_VISITS, choose_engine, estimated_visits
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.studies.engine_choice import COMPILED_FROM_VISITS, choose_engine, estimated_visits
 from tests.conftest import ROOT, SCENES
 
 HEAVY = (
@@ -83,7 +83,7 @@ def test_estimated_visits_of_fig2a_by_hand() -> None:
 
 
 def test_auto_rule_switches_exactly_at_the_crossover(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr("sim_core.engine_choice.kernel_loaded", lambda: False)
+    monkeypatch.setattr("sim_core.studies.engine_choice.kernel_loaded", lambda: False)
     assert choose_engine("auto", COMPILED_FROM_VISITS - 1) == "plain"
     assert choose_engine("auto", COMPILED_FROM_VISITS) == "auto"
     # The user's choice is never overridden.
@@ -92,7 +92,7 @@ def test_auto_rule_switches_exactly_at_the_crossover(monkeypatch: pytest.MonkeyP
 
 
 def test_auto_keeps_the_kernel_once_it_is_loaded(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr("sim_core.engine_choice.kernel_loaded", lambda: True)
+    monkeypatch.setattr("sim_core.studies.engine_choice.kernel_loaded", lambda: True)
     assert choose_engine("auto", 1) == "auto"
 
 
@@ -108,7 +108,7 @@ def test_sandbox_auto_is_plain_below_its_live_threshold(monkeypatch: pytest.Monk
 
 
 def test_estimated_planner_run_of_fig4b_p_by_hand() -> None:
-    from sim_core.engine_choice import estimated_plan_visits
+    from sim_core.studies.engine_choice import estimated_plan_visits
 
     # 39 points (190 um at 5 um), 10 sub-steps, a path as long as the robot at 2.5 um
     # per step: 76 steps, plus one; per push.

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sim_core.metrics import combine, point_to_polyline, shape_distance
+from sim_core.studies.metrics import combine, point_to_polyline, shape_distance
 from tests.conftest import examples
 
 LINE = np.array([[0.0, 0.0], [100.0, 0.0]])
@@ -104,7 +104,7 @@ def test_a_vanishingly_short_segment_gives_no_nan() -> None:
 
 def test_sampling_by_hand() -> None:
     """Samples every step_um of arc (both ends included), at least MIN_SAMPLES = 20."""
-    from sim_core.metrics import sample_polyline
+    from sim_core.studies.metrics import sample_polyline
 
     seg = np.array([[0.0, 0.0], [30.0, 0.0]])
     assert np.array_equal(sample_polyline(seg)[:, 0], np.arange(31.0))  # 31 samples 1 um apart

@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim_core import metrics
-from sim_core.metrics import ShapeDistance, point_to_polyline, sample_polyline
+from sim_core.studies import metrics
+from sim_core.studies.metrics import ShapeDistance, point_to_polyline, sample_polyline
 
 
 def polyline() -> np.ndarray:

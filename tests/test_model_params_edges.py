@@ -14,7 +14,7 @@ import math
 import pytest
 
 from sim_core.errors import ParamError
-from sim_core.params import UPPER_LIMITS, ModelParams
+from sim_core.model.params import UPPER_LIMITS, ModelParams
 
 REJECTED = [
     ("threshold", -1e-300, "expected a finite number >= 0, got -1e-300"),

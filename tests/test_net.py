@@ -1,4 +1,4 @@
-"""The net reading (sim_core/net.py): its update worked out by hand, its deadband at the exact
+"""The net reading (sim_core/model/readings/net.py): its update worked out by hand, its deadband at the exact
 edge, its refusal of unstable alphas, divergence reported as such, the compiled kernel equal to
 the plain one bit for bit, and its invariants over random pushes (hypothesis, derandomized)."""
 
@@ -12,12 +12,14 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sim_core import InputError, load_scene, run_scene
-from sim_core.chain import ChainState, RobotSlice
-from sim_core.engines import get_net_engine
-from sim_core.net import NET_ALPHA_MAX, build_net_plan, relax_net_plain
-from sim_core.params import ModelParams
-from sim_core.push import PushRun
+from sim_core.errors import InputError
+from sim_core.files.scene import load_scene
+from sim_core.model.chain import ChainState, RobotSlice
+from sim_core.model.params import ModelParams
+from sim_core.model.push import PushRun
+from sim_core.model.readings.net import NET_ALPHA_MAX, build_net_plan, relax_net_plain
+from sim_core.model.readings.registry import get_net_engine
+from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
 from tests.test_properties import Case, cases
 
@@ -205,7 +207,7 @@ def test_equivalence_n_substeps_vs_2n_at_half_alpha():
 
 # ---- compiled equals plain, bit for bit
 
-kernel = pytest.importorskip("sim_core.kernel")
+kernel = pytest.importorskip("sim_core.model.readings.kernel")
 needs_numba = pytest.mark.skipif(kernel.compile_status() == "unavailable", reason="numba not installed")
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 from sim_core.errors import ParamError
-from sim_core.params import ModelParams
+from sim_core.model.params import ModelParams
 
 
 def test_refusal_names_the_limit_and_the_growth_factor() -> None:

@@ -9,8 +9,8 @@ import warnings
 
 import numpy as np
 
-from sim_core.chain import ChainState, RobotSlice
-from sim_core.net import build_net_plan, relax_net_plain
+from sim_core.model.chain import ChainState, RobotSlice
+from sim_core.model.readings.net import build_net_plan, relax_net_plain
 
 NAN = math.nan
 

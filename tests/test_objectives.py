@@ -23,9 +23,9 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.fit import fit
-from sim_core.plan import MAX_WEIGHT, Driven, PlanOptions, plan
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.studies.fit import fit
+from sim_core.studies.plan import MAX_WEIGHT, Driven, PlanOptions, plan
 
 L = 50.0
 

@@ -10,7 +10,7 @@ import pytest
 import main
 from observe import synth
 from observe.pixels import PixelMap
-from sim_core.scene import save_scene, scene_from_dict
+from sim_core.files.scene import save_scene, scene_from_dict
 
 S = 0.5
 SHAPE = (128, 192)

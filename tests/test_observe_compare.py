@@ -11,8 +11,8 @@ import pytest
 import main
 from observe import synth
 from observe.pixels import PixelMap
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene, save_scene, scene_from_dict
+from sim_core.files.scene import load_scene, save_scene, scene_from_dict
+from sim_core.model.runner import run_scene
 
 S = 0.5
 SHAPE = (160, 240)  # rows, cols
@@ -82,7 +82,7 @@ def test_video_of_another_shape_reports_the_difference(setup: tuple[Path, Path, 
     # The video shows the prediction moved 6 px (3 um) down, rigidly: the true distance is
     # 3 um everywhere (parallel curves of a shift perpendicular to a straight robot at the start,
     # and within 10 % as it bends: worked out below from the analytic shift, not from the tracing).
-    from sim_core.metrics import shape_distance
+    from sim_core.studies.metrics import shape_distance
 
     tmp, scene, states = setup
     video = render(tmp, states, shift_px=6.0, name="shifted.tif")

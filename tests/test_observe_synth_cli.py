@@ -9,8 +9,8 @@ import pytest
 
 import main
 from observe.video import open_video
-from sim_core.metrics import shape_distance
-from sim_core.scene import load_scene, save_scene, scene_from_dict
+from sim_core.files.scene import load_scene, save_scene, scene_from_dict
+from sim_core.studies.metrics import shape_distance
 
 
 def test_filmed_run_traces_back_to_the_scene(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -12,8 +12,8 @@ import main
 from observe import synth
 from observe.images import to_grey
 from observe.trace import find_filaments
-from sim_core.metrics import shape_distance
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.studies.metrics import shape_distance
 
 ARC = synth.arc((160.0, 200.0), 120.0, 30.0, 150.0)
 SINE = synth.sine((30.3, 128.6), 260.0, 30.0, 1.0)

@@ -11,10 +11,10 @@ import main
 from observe import synth
 from observe.images import to_grey
 from observe.track import track_point
-from sim_core.csv_shapes import read_shapes
-from sim_core.metrics import shape_distance
-from sim_core.scene import load_scene
-from sim_core.track_csv import read_track
+from sim_core.files.csv_shapes import read_shapes
+from sim_core.files.scene import load_scene
+from sim_core.files.track_csv import read_track
+from sim_core.studies.metrics import shape_distance
 
 SHAPE = (200, 240)
 S = 0.5  # um per px

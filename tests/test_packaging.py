@@ -14,7 +14,7 @@ from packaging.requirements import Requirement
 from packaging.version import Version
 
 import mfcr_cli
-from sim_core import assets
+from sim_core.files import assets
 from sim_core.version import VERSION
 from tests.conftest import ROOT
 

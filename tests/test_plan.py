@@ -12,10 +12,12 @@ import numpy as np
 import pytest
 
 import main
-from sim_core import load_scene, run_scene
-from sim_core.csv_shapes import read_shapes
-from sim_core.metrics import scene_distance
-from sim_core.plan import Driven, PlanOptions, live_distance, match_targets, plan, robot_lengths
+from sim_core.files.csv_shapes import read_shapes
+from sim_core.files.scene import load_scene
+from sim_core.files.targets import match_targets
+from sim_core.model.runner import run_scene
+from sim_core.studies.metrics import scene_distance
+from sim_core.studies.plan import Driven, PlanOptions, live_distance, plan, robot_lengths
 from tests.conftest import ROOT, SCENES
 
 TARGETS = ROOT / "assets" / "targets"

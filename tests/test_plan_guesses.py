@@ -23,16 +23,16 @@ import numpy as np
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.plan import (
+from sim_core.files.scene import scene_from_dict
+from sim_core.files.targets import match_targets
+from sim_core.studies.plan import (
     Driven,
     PlanOptions,
     first_guesses,
-    match_targets,
     orient_targets,
     plan,
     pushes_from_paths,
 )
-from sim_core.scene import scene_from_dict
 
 L = 50.0
 TARGET = {"arm": np.array([[0.0, 0.0], [0.0, L]])}

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import main
-from sim_core import load_scene
+from sim_core.files.scene import load_scene
 from tests.conftest import SCENES
 from tests.test_plan import TARGETS, replayed_distance
 

@@ -1,4 +1,5 @@
-"""Local pool workers (sim_core.executors, sim_core.batch) ignore Ctrl+C and die with their parent.
+"""Local pool workers (sim_core.execution.executors, sim_core.studies.batch) ignore Ctrl+C and die
+with their parent.
 
 A Ctrl+C reaches the whole process group; the parent decides what happens,
 so a worker must ignore SIGINT (else every worker prints its own
@@ -13,10 +14,10 @@ import ctypes.util
 import signal
 import sys
 
-from sim_core.batch import run_variant
-from sim_core.executors import Executor, Where
-from sim_core.runner import run_scene
-from sim_core.scene import scene_from_dict
+from sim_core.execution.executors import Executor, Where
+from sim_core.files.scene import scene_from_dict
+from sim_core.model.runner import run_scene
+from sim_core.studies.batch import run_variant
 
 _PR_GET_PDEATHSIG = 2
 

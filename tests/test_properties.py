@@ -16,8 +16,10 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from sim_core import READINGS, ChainState, ModelParams, PushRun, PushSpec, StressSpec, resample_polyline
-from sim_core.push import STOP_REASONS
+from sim_core.model.chain import ChainState, resample_polyline
+from sim_core.model.params import READINGS, ModelParams
+from sim_core.model.push import STOP_REASONS, PushRun
+from sim_core.model.specs import PushSpec, StressSpec
 from tests.conftest import examples
 from tests.readings import SPRING_READINGS
 

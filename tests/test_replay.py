@@ -16,8 +16,9 @@ import pygame
 import pytest
 
 from draw.render import ROLE_COLOURS
-from sim_core import load_scene, run_scene
-from sim_core.roles import STRESS
+from sim_core.files.scene import load_scene
+from sim_core.model.roles import STRESS
+from sim_core.model.runner import run_scene
 from tests.conftest import ROOT, SCENES
 from tests.readonly import read_only_for
 

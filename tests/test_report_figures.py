@@ -8,8 +8,8 @@ import numpy as np
 
 from headless.figure import shape_figure, units_in_words
 from headless.push_profile import curvature_per_um, profile_figure
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
 
 

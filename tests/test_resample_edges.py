@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 import pytest
 
-from sim_core.chain import MIN_LENGTH_FRACTION, resample_polyline
+from sim_core.model.chain import MIN_LENGTH_FRACTION, resample_polyline
 
 
 def resample(polyline: list[tuple[float, float]], rest: float) -> tuple[list[list[float]], list[float]]:

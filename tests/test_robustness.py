@@ -21,7 +21,7 @@ import pytest
 import main
 from headless import folder_swap, guard
 from sim_core.errors import InputError
-from sim_core.scene import load_scene, scene_from_text
+from sim_core.files.scene import load_scene, scene_from_text
 from tests.conftest import ROOT, SCENES
 
 FIG2A = SCENES / "fig2a.json"
@@ -192,7 +192,7 @@ def test_import_track_with_a_tiny_dt_is_a_one_line_error(
 
 @pytest.mark.parametrize("cell", ["1_000", "１２", "١٢", "0x10", "1e", "--1", "1,5"])
 def test_csv_numbers_are_plain_ascii_decimals(cell: str, tmp_path: Path) -> None:
-    from sim_core.csv_rows import number
+    from sim_core.files.csv_rows import number
 
     with pytest.raises(InputError, match="expected a number, got"):
         number("t.csv", 3, "x_um", [cell], 0)
@@ -200,7 +200,7 @@ def test_csv_numbers_are_plain_ascii_decimals(cell: str, tmp_path: Path) -> None
 
 @pytest.mark.parametrize(("cell", "value"), [("12", 12.0), ("-1.5e2", -150.0), (".5", 0.5), ("+3.", 3.0)])
 def test_csv_numbers_in_decimal_and_exponent_notation_are_read(cell: str, value: float) -> None:
-    from sim_core.csv_rows import number
+    from sim_core.files.csv_rows import number
 
     assert number("t.csv", 3, "x_um", [cell], 0) == value
 
@@ -217,7 +217,7 @@ def test_a_huge_bad_value_is_echoed_short(tmp_path: Path, capsys: pytest.Capture
 
 def _session_text() -> str:
     from sandbox.session import Session
-    from sim_core.scene import scene_to_json
+    from sim_core.files.scene import scene_to_json
 
     s = Session(load_scene(FIG3B), engine="plain", apply_pushes=True)
     return scene_to_json(s.recorded_scene())
@@ -359,13 +359,13 @@ def test_an_internal_error_exits_3_with_one_line_and_a_log(
 def test_written_files_get_the_umask_mode_without_touching_the_umask(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from sim_core import atomic
+    from sim_core.files import atomic
 
     proc = subprocess.run(
         [
             sys.executable,
             "-c",
-            "import os; os.umask(0o027); from sim_core import atomic; print(atomic.UMASK)",
+            "import os; os.umask(0o027); from sim_core.files import atomic; print(atomic.UMASK)",
         ],
         cwd=ROOT,
         capture_output=True,
@@ -387,7 +387,7 @@ def test_written_files_get_the_umask_mode_without_touching_the_umask(
 def test_a_dead_writers_temporary_file_is_removed_by_the_next_write(tmp_path: Path) -> None:
     import fcntl
 
-    from sim_core.atomic import atomic_write_text
+    from sim_core.files.atomic import atomic_write_text
 
     dead, live, fresh = (tmp_path / f".new.{k}.tmp.json" for k in ("deadbeef", "alive123", "fresh123"))
     for path in (dead, live, fresh):

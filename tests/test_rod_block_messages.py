@@ -13,7 +13,8 @@ import math
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.rod_params import (
+from sim_core.files.scene import scene_from_text
+from sim_core.rod.params import (
     DEFAULT_MAX_ITERATIONS,
     DEFAULT_REGULARISATION_UM,
     DEFAULT_TOLERANCE_UM,
@@ -22,7 +23,6 @@ from sim_core.rod_params import (
     RodParams,
     rod_from_dict,
 )
-from sim_core.scene import scene_from_text
 
 EI = {"bending_stiffness_nN_um2": 1000.0}
 FIELDS = (

@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import pytest
 
-from sim_core import InputError, load_scene, run_scene
+from sim_core.errors import InputError
+from sim_core.files.scene import load_scene
+from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
 
 

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 import main
-from sim_core.assets import REFERENCE_ROD
-from sim_core.compare import compare
 from sim_core.errors import InputError
-from sim_core.metrics import shape_distance
-from sim_core.params import READINGS
-from sim_core.rod_params import rod_from_dict
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene, scene_from_dict, scene_from_text
+from sim_core.files.assets import REFERENCE_ROD
+from sim_core.files.scene import load_scene, scene_from_dict, scene_from_text
+from sim_core.model.params import READINGS
+from sim_core.model.runner import run_scene
+from sim_core.rod.params import rod_from_dict
+from sim_core.studies.compare import compare
+from sim_core.studies.metrics import shape_distance
 from tests.conftest import SCENES
 
 ROD = {"bending_stiffness_nN_um2": 1000.0, "friction_law": "coulomb", "mu": 0.5, "normal_load_nN_per_um": 2.0}
@@ -222,7 +222,7 @@ def test_solver_that_does_not_converge_exits_1_and_writes_results(tmp_path, caps
 
 
 def test_geometric_push_refuses_the_rod_reading():
-    from sim_core.push import PushRun
+    from sim_core.model.push import PushRun
 
     scene = scene_from_dict(json.loads(_rod_text(ROD)))
     with pytest.raises(ValueError, match="RodPushRun"):

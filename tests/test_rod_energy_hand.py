@@ -1,4 +1,4 @@
-"""The rod's step energy (sim_core.rod_energy) on rods of one to three points, against
+"""The rod's step energy (sim_core.rod.energy) on rods of one to three points, against
 values worked out by hand, and on a bent five-point rod against finite differences.
 
 Units: um, nN; energies nN um. The banded Hessian is compared in full (every entry,
@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 import pytest
 
-from sim_core.rod_energy import BANDS, RodLayout, energy, phi_hessian, turning_angles
+from sim_core.rod.energy import BANDS, RodLayout, energy, phi_hessian, turning_angles
 
 
 def layout(

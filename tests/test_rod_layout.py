@@ -17,8 +17,8 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.rod_solver import RodModel
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.rod.solver import RodModel
 
 ROD = {"bending_stiffness_nN_um2": 1000.0, "mu": 0.5, "normal_load_nN_per_um": 2.0}
 

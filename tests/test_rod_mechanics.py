@@ -29,8 +29,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from sim_core.runner import SceneResult, run_scene
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.model.runner import SceneResult, run_scene
 from tests.conftest import SCENES
 
 EI = 1000.0
@@ -226,8 +226,8 @@ def test_pulled_extensible_bar_sets_in_motion_only_the_length_set_by_friction():
 
 
 def _fig2a_rod(**model):
-    from sim_core.rod_params import rod_from_dict
-    from sim_core.scene import load_scene
+    from sim_core.files.scene import load_scene
+    from sim_core.rod.params import rod_from_dict
 
     s = load_scene(SCENES / "fig2a.json")
     s = s.with_params(s.params.with_changes(**model)) if model else s
@@ -251,8 +251,8 @@ def test_holding_still_creeps_only_by_the_regularisation():
     """The regularised friction lets a loaded point slip about eps (1e-3 um) per step: a
     live drag that holds Fig. 2A's stress point still for 200 steps after the push moves
     no point by more than 0.02 um (measured 0.013 um), far inside the deadband."""
-    from sim_core.rod_push import RodPushRun
-    from sim_core.rod_solver import RodModel
+    from sim_core.rod.push import RodPushRun
+    from sim_core.rod.solver import RodModel
 
     scene = _fig2a_rod()
     state = scene.initial_state()

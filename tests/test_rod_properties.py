@@ -9,9 +9,9 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from sim_core.rod_params import GRAVITY_M_PER_S2, rod_from_dict
-from sim_core.runner import run_scene
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.model.runner import run_scene
+from sim_core.rod.params import GRAVITY_M_PER_S2, rod_from_dict
 
 SETTINGS = settings(
     max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]

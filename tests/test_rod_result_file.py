@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 from headless.export import result_to_dict, rod_push_summary
-from sim_core import run_scene
-from sim_core.chain import ChainState
-from sim_core.rod_push import RodPushResult
-from sim_core.scene import scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.model.chain import ChainState
+from sim_core.model.runner import run_scene
+from sim_core.rod.push import RodPushResult
 
 ROD = {"bending_stiffness_nN_um2": 2.0}
 

@@ -15,8 +15,10 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.rod_energy import RodLayout, energy
-from sim_core.rod_solver import (
+from sim_core.files.scene import scene_from_dict
+from sim_core.model.runner import run_scene
+from sim_core.rod.energy import RodLayout, energy
+from sim_core.rod.solver import (
     DECREMENT_FLOOR,
     newton_direction,
     reactions,
@@ -24,8 +26,6 @@ from sim_core.rod_solver import (
     solve_step,
     tensions,
 )
-from sim_core.runner import run_scene
-from sim_core.scene import scene_from_dict
 
 
 def chain(points, fixed, rest, k, friction=None, eps: float = 1e-3) -> tuple[np.ndarray, RodLayout]:
@@ -220,8 +220,8 @@ def test_rod_push_keeps_and_streams_its_frames():
 def test_a_push_started_in_code_ends_after_its_one_step_path_and_keeps_no_frames():
     """RodPushRun with its defaults (released, no recorded release step, no frames): a
     waypoint one step (2.5 um) away ends the push at step 1, converged, with no residual."""
-    from sim_core.rod_push import RodPushRun
-    from sim_core.rod_solver import RodModel
+    from sim_core.rod.push import RodPushRun
+    from sim_core.rod.solver import RodModel
 
     scene = rod_push_scene()
     state = scene.initial_state()

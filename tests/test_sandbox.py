@@ -16,8 +16,8 @@ import pytest
 
 from sandbox import controls
 from sandbox.app import AppOptions, SandboxApp
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.runner import run_scene
 from tests.conftest import ROOT, SCENES
 
 FIG2A = SCENES / "fig2a.json"
@@ -230,7 +230,7 @@ def test_screenshot_is_written_not_blank_and_scaled(tmp_path: Path) -> None:
     assert len(colours) > 10
     # The robot's passive colour (draw.palette) is in the picture.
     from draw.palette import ROLE_COLOURS
-    from sim_core.roles import PASSIVE
+    from sim_core.model.roles import PASSIVE
 
     assert (np.abs(pixels.astype(int) - ROLE_COLOURS[PASSIVE]).sum(axis=1) < 30).sum() > 50
 
@@ -418,7 +418,7 @@ def test_compile_message_is_on_screen_before_the_kernel_compiles(
 
     fake = types.SimpleNamespace(compile_status=lambda: "needs-compile", warm_up=warm_up)
     monkeypatch.setattr(sim_core, "kernel", fake, raising=False)
-    monkeypatch.setitem(__import__("sys").modules, "sim_core.kernel", fake)
+    monkeypatch.setitem(__import__("sys").modules, "sim_core.model.readings.kernel", fake)
     make_app(tmp_path, engine="auto")  # the plain engine never loads the kernel
     assert len(seen) == 1 and seen[0] > 100
 

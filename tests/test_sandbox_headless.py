@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pygame
 
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
 from tests.conftest import ROOT, SCENES
 
 FIG2A = SCENES / "fig2a.json"

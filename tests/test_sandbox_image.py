@@ -11,7 +11,7 @@ import pytest
 from observe import synth
 from observe.pixels import PixelMap
 from sandbox.app import AppOptions, SandboxApp
-from sim_core.scene import load_scene, save_scene, scene_from_dict
+from sim_core.files.scene import load_scene, save_scene, scene_from_dict
 
 S = 0.5
 ROWS, COLS = 200, 320

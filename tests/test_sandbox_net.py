@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core import load_scene, run_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.runner import run_scene
 from tests.test_sandbox import drag, make_app, point_px, settle
 
 

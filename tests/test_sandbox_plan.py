@@ -1,7 +1,7 @@
 """Planning to the target from inside the sandbox, driven by posted events (SDL dummy driver).
 
 The plan runs in a worker thread while frames keep being drawn; it must be
-the plan :func:`sim_core.plan.plan` makes for the same scene, target and
+the plan :func:`sim_core.studies.plan.plan` makes for the same scene, target and
 budget, and its playback (time step by time step) must leave the positions a
 headless run of the saved scene gives, to the last bit.
 """
@@ -18,9 +18,9 @@ import pytest
 
 from sandbox.app import SandboxApp
 from sandbox.target import load_target
-from sim_core.plan import PlanOptions, default_driven, live_distance, plan
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.runner import run_scene
+from sim_core.studies.plan import PlanOptions, default_driven, live_distance, plan
 from tests.conftest import SCENES
 from tests.test_sandbox import click, key, make_app
 

@@ -14,8 +14,8 @@ from draw.render import (
     legend_rect,
 )
 from draw.view import View
-from sim_core.chain import RobotSlice
-from sim_core.roles import ACTIVE, PASSIVE, STRESS
+from sim_core.model.chain import RobotSlice
+from sim_core.model.roles import ACTIVE, PASSIVE, STRESS
 
 
 def _surface(size: tuple[int, int]) -> pygame.Surface:

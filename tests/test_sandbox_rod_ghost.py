@@ -9,10 +9,10 @@ import numpy as np
 import pygame
 
 from sandbox import rod_ghost
-from sim_core.assets import REFERENCE_ROD
-from sim_core.params import ModelParams
-from sim_core.rod_params import rod_from_dict
-from sim_core.runner import run_scene
+from sim_core.files.assets import REFERENCE_ROD
+from sim_core.model.params import ModelParams
+from sim_core.model.runner import run_scene
+from sim_core.rod.params import rod_from_dict
 from tests.conftest import SCENES
 from tests.test_sandbox import drag, key, make_app, point_px, settle
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from sandbox.session import Session
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene, scene_from_text, scene_to_json
+from sim_core.files.scene import load_scene, scene_from_text, scene_to_json
+from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
 
 SCENE_FILES = sorted(SCENES.glob("*.json"))

@@ -10,8 +10,8 @@ import pygame
 import pygame_gui
 
 from draw.palette import RULER
-from sim_core.chain import resample_polyline
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.chain import resample_polyline
 from tests.test_sandbox import FIG2A, click, drag, key, make_app, point_px, post, settle
 
 UM = "µm"

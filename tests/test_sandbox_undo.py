@@ -24,9 +24,10 @@ import numpy as np
 import pytest
 
 from sandbox.session import Session, Snapshot
-from sim_core.push import PushRun, PushSpec, StressSpec, apply_pins
-from sim_core.runner import run_scene
-from sim_core.scene import Scene, scene_from_dict
+from sim_core.files.scene import scene_from_dict
+from sim_core.model.push import PushRun, apply_pins
+from sim_core.model.runner import run_scene
+from sim_core.model.specs import PushSpec, Scene, StressSpec
 
 BASE = {
     "format": "mfcr-scene",

@@ -12,19 +12,19 @@ from hypothesis import strategies as st
 
 import main
 from headless.track_cli import catch_up_step
-from sim_core import metrics
-from sim_core.budget import DEFAULT_MAX_WORK, STEP_OVERHEAD, check_budget, scene_work
 from sim_core.errors import InputError
-from sim_core.path import StressPath
-from sim_core.scene import load_scene
-from sim_core.track_csv import Track
+from sim_core.files.scene import load_scene
+from sim_core.files.track_csv import Track
+from sim_core.model.path import StressPath
+from sim_core.studies import metrics
+from sim_core.studies.budget import DEFAULT_MAX_WORK, STEP_OVERHEAD, check_budget, scene_work
 from tests.conftest import SCENES
 
 FIG2A = SCENES / "fig2a.json"
 
 
 def walk(start: tuple[float, float], track: Track, steps: tuple[int, ...] | None, step_um: float, limit: int):
-    """The model's own step-by-step walk (sim_core.path), the reference for the closed form."""
+    """The model's own step-by-step walk (sim_core.model.path), the reference for the closed form."""
     path = StressPath(start, step_um)
     for k, xy in enumerate(track.xy_um):
         path.add(xy, steps[k] if steps else 0)
@@ -161,7 +161,7 @@ def _track_text(rows: int, bad_line: int | None = None, bad: str = "") -> str:
 
 
 def test_the_vectorised_track_reader_reads_what_the_row_reader_reads(monkeypatch: pytest.MonkeyPatch) -> None:
-    from sim_core import track_csv
+    from sim_core.files import track_csv
 
     text = _track_text(200) + "# a comment\n\n" + "100.5,1e2,-3.5E-1\n"
     fast = track_csv.parse_track(text, "t.csv")
@@ -180,14 +180,14 @@ def test_the_vectorised_track_reader_reads_what_the_row_reader_reads(monkeypatch
     ],
 )
 def test_a_bad_row_in_a_long_track_is_named_as_before(bad: str, expected: str) -> None:
-    from sim_core.track_csv import parse_track
+    from sim_core.files.track_csv import parse_track
 
     with pytest.raises(InputError, match=expected.replace("(", r"\(")):
         parse_track(_track_text(200, 80, bad), "t.csv")
 
 
 def test_long_point_lists_in_one_pass_check_every_point() -> None:
-    from sim_core.scene import scene_from_dict
+    from sim_core.files.scene import scene_from_dict
 
     data = json.loads(FIG2A.read_text())
     data["pushes"][0]["stress"][0]["path_um"] = [[150 + k * 0.001, 60.0] for k in range(100)]
@@ -201,14 +201,14 @@ def test_long_point_lists_in_one_pass_check_every_point() -> None:
 
 
 def test_a_scene_with_many_waypoints_is_written_compact_and_loads_back(tmp_path: Path) -> None:
-    from sim_core.scene import COMPACT_ABOVE_POINTS, save_scene
+    from sim_core.files.scene import COMPACT_ABOVE_POINTS, save_scene
 
     data = json.loads(FIG2A.read_text())
     data["pushes"][0]["stress"][0]["path_um"] = [
         [150.0, 10 + k * 1e-3] for k in range(COMPACT_ABOVE_POINTS + 1)
     ]
     path = tmp_path / "big.json"
-    from sim_core.scene import scene_from_dict
+    from sim_core.files.scene import scene_from_dict
 
     scene = scene_from_dict(data, "big.json")
     save_scene(scene, path)

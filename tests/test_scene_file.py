@@ -10,17 +10,12 @@ import sys
 import numpy as np
 import pytest
 
-from sim_core import (
-    ChainState,
-    InputError,
-    ModelParams,
-    PushRun,
-    load_scene,
-    material_alpha,
-    resample_polyline,
-    run_scene,
-    save_scene,
-)
+from sim_core.errors import InputError
+from sim_core.files.scene import load_scene, save_scene
+from sim_core.model.chain import ChainState, resample_polyline
+from sim_core.model.params import ModelParams, material_alpha
+from sim_core.model.push import PushRun
+from sim_core.model.runner import run_scene
 from tests.conftest import ROOT, SCENES
 
 # Copied from issue 2 exactly as written there.

@@ -16,7 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sim_core.errors import InputError
-from sim_core.scene import Scene, scene_from_dict, scene_from_text
+from sim_core.files.scene import scene_from_dict, scene_from_text
+from sim_core.model.specs import Scene
 from tests.conftest import SCENES
 
 SETTINGS = settings(

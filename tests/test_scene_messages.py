@@ -8,7 +8,7 @@ import json
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.scene import scene_from_dict, scene_to_json
+from sim_core.files.scene import scene_from_dict, scene_to_json
 
 BASE = {
     "format": "mfcr-scene",

@@ -14,7 +14,7 @@ import math
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.scene import scene_from_dict, scene_from_text
+from sim_core.files.scene import scene_from_dict, scene_from_text
 
 ONE = {
     "format": "mfcr-scene",
@@ -927,7 +927,7 @@ def test_unreadable_json_is_about_the_whole_file(text) -> None:
 
 
 def test_a_folder_given_as_a_scene_says_a_scene_file_was_expected(tmp_path) -> None:
-    from sim_core.scene import load_scene
+    from sim_core.files.scene import load_scene
 
     with pytest.raises(InputError) as info:
         load_scene(tmp_path)

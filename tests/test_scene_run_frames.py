@@ -10,10 +10,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-from sim_core import load_scene, run_scene
-from sim_core.push import PushRun
-from sim_core.relax import relax_plain
-from sim_core.scene import Scene, scene_from_dict
+from sim_core.files.scene import load_scene, scene_from_dict
+from sim_core.model.push import PushRun
+from sim_core.model.readings.sweeps import relax_plain
+from sim_core.model.runner import run_scene
+from sim_core.model.specs import Scene
 from tests.conftest import SCENES
 
 

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import json
 
-from sim_core.params import ModelParams
-from sim_core.push import PushSpec, StressSpec
-from sim_core.rod_params import rod_from_dict
-from sim_core.scene import RobotSpec, Scene, save_scene, scene_from_dict, scene_to_json
+from sim_core.files.scene import save_scene, scene_from_dict, scene_to_json
+from sim_core.model.params import ModelParams
+from sim_core.model.specs import PushSpec, RobotSpec, Scene, StressSpec
+from sim_core.rod.params import rod_from_dict
 
 DEFAULT_MODEL = {
     "reading": "net",

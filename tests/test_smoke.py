@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from sim_core import READINGS, load_scene, run_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.params import READINGS
+from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
 
 

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from sim_core.chain import ChainState, RobotSlice
+from sim_core.model.chain import ChainState, RobotSlice
 
 
 def state() -> ChainState:

@@ -14,9 +14,9 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.chain import ChainState, RobotSlice
-from sim_core.params import ModelParams
-from sim_core.push import DIVERGED_UM, PushRun
+from sim_core.model.chain import ChainState, RobotSlice
+from sim_core.model.params import ModelParams
+from sim_core.model.push import DIVERGED_UM, PushRun
 
 
 def one_step(start_x: float, end_x: float, params: ModelParams | None = None) -> tuple[PushRun, np.ndarray]:

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from sim_core.path import StressPath
+from sim_core.model.path import StressPath
 
 
 def test_walk_from_an_off_axis_start() -> None:

@@ -18,11 +18,11 @@ from matplotlib import image
 
 import main
 from headless.progress import ProgressBar
-from sim_core.batch import SERIAL_BELOW, param_variants, run_variants
 from sim_core.errors import InputError
-from sim_core.push import PushSpec, StressSpec
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.runner import run_scene
+from sim_core.model.specs import PushSpec, StressSpec
+from sim_core.studies.batch import SERIAL_BELOW, param_variants, run_variants
 from tests.conftest import ROOT, SCENES, push_variants
 
 FIG2A = SCENES / "fig2a.json"

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import main
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
 
 FIG2A = SCENES / "fig2a.json"

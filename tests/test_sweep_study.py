@@ -17,9 +17,9 @@ import main
 from headless import sweep_study
 from headless.sweep_cli import parse_param
 from headless.sweep_study import MEASURES, Grid, chunk_bounds, run_study
-from sim_core.executors import Where
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.execution.executors import Where
+from sim_core.files.scene import load_scene
+from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
 
 FIG2A = SCENES / "fig2a.json"

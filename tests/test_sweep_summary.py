@@ -9,10 +9,10 @@ import pytest
 
 from headless.sweep_figure import MAX_LINES, representative
 from headless.sweep_summary import param_axis_label, param_value_text, variant_numbers
-from sim_core.batch import param_variants, run_variant
-from sim_core.roles import ACTIVE
-from sim_core.runner import run_scene
-from sim_core.scene import load_scene
+from sim_core.files.scene import load_scene
+from sim_core.model.roles import ACTIVE
+from sim_core.model.runner import run_scene
+from sim_core.studies.batch import param_variants, run_variant
 from tests.conftest import SCENES
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.track_csv import Track, parse_track, read_track
+from sim_core.files.track_csv import Track, parse_track, read_track
 
 HINT = " (ASCII decimal or exponent notation: 12.5, 1.25e1)"
 
@@ -197,7 +197,7 @@ VALID = [
 
 @pytest.mark.parametrize("text", VALID, ids=["two-rows", "tracker-export", "100-rows", "number-forms"])
 def test_the_row_by_row_reader_gives_the_same_track(text: str, monkeypatch) -> None:
-    import sim_core.track_csv as track_csv
+    import sim_core.files.track_csv as track_csv
 
     fast = parse_track(text)
     monkeypatch.setattr(track_csv, "_plain_track", lambda rows, col: None)

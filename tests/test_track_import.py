@@ -11,8 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core import InputError, load_scene, run_scene
-from sim_core.track_csv import read_track
+from sim_core.errors import InputError
+from sim_core.files.scene import load_scene
+from sim_core.files.track_csv import read_track
+from sim_core.model.runner import run_scene
 from tests.conftest import ROOT, SCENES
 
 # Times chosen by hand: with dt_s = 0.1 they were measured after 0, 0, 1, 2, 3, 4, 10

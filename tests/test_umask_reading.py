@@ -8,7 +8,7 @@ import os
 
 import pytest
 
-from sim_core import atomic
+from sim_core.files import atomic
 
 
 def real_umask() -> int:

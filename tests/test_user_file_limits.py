@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.userfile import MAX_INPUT_ENV, max_input_bytes, read_user_text
+from sim_core.files.userfile import MAX_INPUT_ENV, max_input_bytes, read_user_text
 
 KIND = "a scene file (JSON)"
 

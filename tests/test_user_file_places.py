@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 
 from sandbox import files
-from sim_core.csv_shapes import read_shapes, shapes_from_text
 from sim_core.errors import InputError
-from sim_core.targets import resolve_target_path
-from sim_core.track_csv import parse_track, read_track
+from sim_core.files.csv_shapes import read_shapes, shapes_from_text
+from sim_core.files.targets import resolve_target_path
+from sim_core.files.track_csv import parse_track, read_track
 
 
 def windows(monkeypatch: pytest.MonkeyPatch, environ: dict[str, str]) -> None:

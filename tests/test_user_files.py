@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.userfile import read_user_text
+from sim_core.files.userfile import read_user_text
 
 KIND = "a scene file (JSON)"
 

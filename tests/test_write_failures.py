@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 
 import main
-from sim_core.atomic import atomic_write_bytes, atomic_write_text, atomic_write_with
-from sim_core.runner import SceneResult, run_scene
-from sim_core.scene import load_scene, save_scene, scene_from_dict
+from sim_core.files.atomic import atomic_write_bytes, atomic_write_text, atomic_write_with
+from sim_core.files.scene import load_scene, save_scene, scene_from_dict
+from sim_core.model.runner import SceneResult, run_scene
 from tests.conftest import SCENES
 
 SMALL = {

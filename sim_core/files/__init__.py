@@ -1,0 +1,36 @@
+"""The files users make and read: scene files, CSV shapes, tracks and targets, the
+shipped assets, and the atomic writer every output goes through.
+
+The face of the room: front ends import from here.
+"""
+
+from __future__ import annotations
+
+from .assets import DEFAULT_SCENE, REFERENCE_ROD, RODS_DIR, ROOT, SCENES_DIR
+from .atomic import UMASK, atomic_write_bytes, atomic_write_text, atomic_write_with
+from .scene import load_scene, parse_json, save_scene, scene_from_dict, scene_to_json
+from .targets import load_targets, resolve_target_path
+from .track_csv import Track, read_track
+from .userfile import read_user_text
+
+__all__ = [
+    "DEFAULT_SCENE",
+    "REFERENCE_ROD",
+    "RODS_DIR",
+    "ROOT",
+    "SCENES_DIR",
+    "UMASK",
+    "Track",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "atomic_write_with",
+    "load_scene",
+    "load_targets",
+    "parse_json",
+    "read_track",
+    "read_user_text",
+    "resolve_target_path",
+    "save_scene",
+    "scene_from_dict",
+    "scene_to_json",
+]

@@ -1,0 +1,233 @@
+"""Model parameters of the spring-chain prediction method, validated.
+
+All lengths are in micrometres (um), times in seconds (s). Defaults are the
+paper's simulation baseline (rest length 5 um, 5 % deadband, N = 10
+sub-steps, dt = 0.1 s).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+from sim_core.errors import ParamError
+
+READINGS = ("follow", "two-sided", "net")
+"""The three readings of the paper's update rule (see docs/model.md):
+
+- ``follow``: each free point is pulled toward its inner neighbour only
+  (the neighbour on the side of the stress point), as the paper's pseudocode
+  does for point 1.
+- ``two-sided``: the literal equations ``jia``/``rRequation``: pulled toward
+  the inner neighbour, then back toward the outer neighbour.
+- ``net``: the paper's resultant force ``F_i = F_(i-1,i) + F_(i+1,i)``: every
+  free point moves by alpha times the sum of its two springs' pulls, all
+  points at once from the sub-step's starting positions (Jacobi;
+  :mod:`sim_core.model.readings.net`). Stable only for alpha <= 0.5.
+"""
+
+NET_ALPHA_MAX = 0.5
+"""Largest alpha of the net reading (see :mod:`sim_core.model.readings.net`)."""
+
+DEFAULT_SPEED_UM_PER_S = 25.0
+"""Default stress-point speed. At dt = 0.1 s it moves the stress point
+2.5 um (half the baseline rest length) per time step, so no spring is
+stretched by more than half a rest length between two relaxations and the
+ten sub-steps of a time step can pull the chain after it; the Fig. 2A push of
+50 um then takes 20 time steps (2 s of model time), comparable to the
+probe and magnetic drags of the paper's experiments."""
+
+
+MAX_COORDINATE_UM = 1e9
+"""Largest coordinate accepted anywhere (1 km): beyond it squared distances lose
+all precision, and no microscope sees that far."""
+
+MAX_TIME_S = 1e9
+"""Largest time accepted in a tracked path (about 30 years)."""
+
+UPPER_LIMITS: dict[str, float] = {
+    "rest_length_um": 1e6,
+    "dt_s": 1e6,
+    "speed_um_per_s": 1e9,
+    "threshold": 100.0,
+    "substeps": 100_000,
+    "max_steps": 100_000_000,
+    "tolerance_um": 1e6,
+}
+"""Upper bounds of the parameters: far beyond any useful value, they keep a
+mistyped number from turning a run into an endless or overflowing one."""
+
+ROD_READING = "rod"
+"""The mechanical reference (:mod:`sim_core.rod.push`): an elastic rod with
+friction, selected like a reading and configured by the scene's ``model.rod``
+block. It is not one of the geometric :data:`READINGS`."""
+
+MODEL_READINGS = (*READINGS, ROD_READING)
+"""Every value ``model.reading`` accepts."""
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Parameters of one prediction run.
+
+    Attributes:
+        reading: ``"follow"``, ``"two-sided"`` or ``"net"``.
+        rest_length_um: spacing of the mass points, um (paper: 5).
+        alpha: relaxation factor per sub-step, dimensionless, 0 < alpha <= 1
+            (<= 0.5 under ``net``);
+            the fraction of a spring's excess length removed by one pull.
+        threshold: deadband as a fraction of the rest length (paper: 0.05);
+            a spring stretched by at most ``threshold * l`` exerts no pull.
+        substeps: sub-steps N per time step (paper: 10).
+        dt_s: time step, s (paper: 0.1).
+        speed_um_per_s: stress-point speed along its path, um/s.
+        max_steps: time-step limit per push; reaching it ends the push as
+            not converged.
+        tolerance_um: a push is also stationary when no point moved more
+            than this in a whole time step (the two-sided fixed point).
+    """
+
+    reading: str = "net"
+    rest_length_um: float = 5.0
+    alpha: float = 0.5
+    threshold: float = 0.05
+    substeps: int = 10
+    dt_s: float = 0.1
+    speed_um_per_s: float = DEFAULT_SPEED_UM_PER_S
+    max_steps: int = 100_000
+    tolerance_um: float = 1e-9
+
+    def __post_init__(self) -> None:
+        problem = self.problem()
+        if problem is not None:
+            field, expected = problem
+            raise ParamError("", field, expected)
+
+    def problem(self) -> tuple[str, str] | None:
+        """Return ``(field, expected)`` for the first invalid value, else None."""
+        if self.reading not in MODEL_READINGS:
+            return "reading", f"expected one of {', '.join(MODEL_READINGS)}, got {self.reading!r}"
+        for name in ("rest_length_um", "dt_s", "speed_um_per_s"):
+            value = getattr(self, name)
+            if not _finite_number(value) or value <= 0:
+                return name, f"expected a finite number > 0, got {value!r}"
+        if not _finite_number(self.alpha) or not 0 < self.alpha <= 1:
+            return "alpha", f"expected 0 < alpha <= 1, got {self.alpha!r}"
+        if self.reading == "net" and self.alpha > NET_ALPHA_MAX:
+            return "alpha", (
+                f"expected alpha <= {NET_ALPHA_MAX:g} under reading net, got {self.alpha!r}: the net update "
+                f"amplifies the zig-zag mode by 1 - 4*alpha = {1 - 4 * self.alpha:.3g} per sub-step "
+                f"(|.| > 1: it overshoots, and a taut chain's kinks grow without bound); "
+                f"lower alpha, or use 2N "
+                f"substeps at alpha/2 instead of N at alpha (the same shape to within the deadband "
+                f"on Fig. 2A, docs/model.md)"
+            )
+        if not _finite_number(self.threshold) or self.threshold < 0:
+            return "threshold", f"expected a finite number >= 0, got {self.threshold!r}"
+        for name in ("substeps", "max_steps"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                return name, f"expected an integer >= 1, got {value!r}"
+        if not _finite_number(self.tolerance_um) or self.tolerance_um < 0:
+            return "tolerance_um", f"expected a finite number >= 0, got {self.tolerance_um!r}"
+        for name, upper in UPPER_LIMITS.items():
+            value = getattr(self, name)
+            if value > upper:
+                return name, f"expected at most {upper:g}, got {value!r}"
+        return None
+
+    @property
+    def step_length_um(self) -> float:
+        """How far a stress point advances along its path per time step, um."""
+        return self.speed_um_per_s * self.dt_s
+
+    @property
+    def two_sided(self) -> bool:
+        """True under the literal two-sided reading."""
+        return self.reading == "two-sided"
+
+    def with_changes(self, **changes: Any) -> ModelParams:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scene-file ``model`` object for these parameters."""
+        return asdict(self)
+
+
+PARAM_NAMES = tuple(f.name for f in fields(ModelParams))
+
+
+def material_alpha(
+    youngs_modulus_pa: float,
+    poisson_ratio: float,
+    density_kg_per_m3: float,
+    area_um2: float,
+    rest_length_um: float,
+    dt_s: float,
+) -> float:
+    """The paper's material route to the relaxation factor.
+
+    ``alpha = c * dt^2 / 2`` with ``c = k / (A * L * rho)`` and
+    ``k = E / (2 (1 + nu))`` (the paper's "elastic coefficient", which is the
+    shear modulus). ``A`` and ``L`` are converted from um to m so that
+    ``E`` in Pa and ``rho`` in kg/m^3 are SI. The paper's formula is not
+    dimensionless (``c * dt^2`` has units 1/m), so the result is only
+    meaningful as a relaxation factor when it lands in (0, 1]; callers must
+    check that (see :func:`sim_core.files.scene` for the error it gives).
+    """
+    k = youngs_modulus_pa / (2.0 * (1.0 + poisson_ratio))
+    area_m2 = area_um2 * 1e-12
+    length_m = rest_length_um * 1e-6
+    c = k / (area_m2 * length_m * density_kg_per_m3)
+    return c * dt_s * dt_s / 2.0
+
+
+@dataclass(frozen=True, eq=False)
+class Material(Mapping[str, float]):
+    """A scene's material (``model.material``), from which the paper derives alpha.
+
+    Also a read-only mapping of the scene file's field names to the values,
+    which is what saving writes back (and what it compares equal to).
+    """
+
+    youngs_modulus_pa: float
+    """Young's modulus E, Pa."""
+    poisson_ratio: float
+    """Poisson's ratio nu, dimensionless."""
+    density_kg_per_m3: float
+    """Density rho, kg/m^3."""
+    area_um2: float
+    """Cross-section area A, um^2."""
+
+    def alpha(self, rest_length_um: float, dt_s: float) -> float:
+        """The relaxation factor of :func:`material_alpha` for this material."""
+        return material_alpha(
+            self.youngs_modulus_pa,
+            self.poisson_ratio,
+            self.density_kg_per_m3,
+            self.area_um2,
+            rest_length_um,
+            dt_s,
+        )
+
+    def __getitem__(self, key: str) -> float:
+        if key not in MATERIAL_FIELDS:
+            raise KeyError(key)
+        return getattr(self, key)  # type: ignore[no-any-return]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(MATERIAL_FIELDS)
+
+    def __len__(self) -> int:
+        return len(MATERIAL_FIELDS)
+
+
+MATERIAL_FIELDS = tuple(f.name for f in fields(Material))
+"""The fields of ``model.material`` in a scene file, in file order."""
+
+
+def _finite_number(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(float(value))

@@ -1,0 +1,173 @@
+"""The ``net`` reading: every free point moves by the resultant of its two springs, all at once.
+
+The paper writes the force on a point as the sum of its two springs' forces,
+``F_i = F_(i-1,i) + F_(i+1,i)``, and its displacement over a step as
+``r_i(dt) = c * dL_i * dt^2``, with the approximation that a point's position
+barely changes within the step. Read that way, one sub-step is a Jacobi
+update: take the positions at the start of the sub-step; every free point
+(not a stress point, not pinned, on a robot that holds a stress point) adds,
+for each of its springs stretched beyond the deadband (``d - l > threshold *
+l``, tension only: a slack or compressed spring never pushes), the pull
+``(d - l) * (unit vector toward that neighbour)``; then every free point
+moves by ``alpha`` times its sum, from those same starting positions. No
+update order, so no stress regions and no return sweeps: pins and several
+stress points need nothing special.
+
+Stability: on a straight chain the update multiplies the zig-zag mode (every
+other point displaced the opposite way) by ``1 - 4 * alpha`` along the chain
+and by ``1 - 4 * alpha * (d - l) / d`` across it, so for ``alpha > 0.5`` the
+update overshoots and kinks grow from sub-step to sub-step. Along the chain
+the tension-only deadband caps that growth (a spring that goes slack stops
+pulling: the paper's scenes still end within the deadband at alpha 0.9);
+across a taut chain (``d > 2.25 l`` at alpha 0.9) nothing caps it and the
+coordinates run off to infinity (``tests/test_net.py``).
+:class:`sim_core.model.params.ModelParams` refuses ``net`` with ``alpha > 0.5``
+(:data:`NET_ALPHA_MAX`); ``N`` sub-steps at ``alpha`` are close to ``2N`` at
+``alpha / 2`` (docs/model.md gives the measured distance), which is the way
+to get the effect of a larger alpha.
+
+A :class:`NetPlan` lists one row per free point with its two neighbours
+(-1 where the robot ends). :func:`relax_net_plain` is the reference
+implementation; the compiled kernel (:mod:`sim_core.model.readings.kernel`) does the same
+floating-point operations in the same order. :func:`sim_core.model.readings.registry.get_net_engine`
+picks one by name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim_core.model.chain import ChainState, RobotSlice
+from sim_core.model.params import NET_ALPHA_MAX
+
+__all__ = ["NET_ALPHA_MAX", "NetPlan", "build_net_plan", "relax_net_plain"]
+
+
+@dataclass(frozen=True)
+class NetPlan:
+    """The free points of one push and their springs (arrays of equal length, one row per point).
+
+    Attributes:
+        point: flat index of the free point.
+        left: flat index of its neighbour ``point - 1``, -1 at a robot's first point.
+        right: flat index of ``point + 1``, -1 at a robot's last point.
+        rest_left, rest_right: rest lengths of those springs, um (0 where none).
+        limit_left, limit_right: ``threshold * rest``, um: the deadbands.
+    """
+
+    point: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    rest_left: np.ndarray
+    rest_right: np.ndarray
+    limit_left: np.ndarray
+    limit_right: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.point)
+
+
+def build_net_plan(
+    state: ChainState, stress: Sequence[int], threshold: float
+) -> tuple[NetPlan, tuple[RobotSlice, ...]]:
+    """The net plan for stress points ``stress`` (flat indices) and the robots it covers.
+
+    Every point of a robot that holds a stress point is a row, except the
+    stress points and the pinned points (they never move, but they pull
+    their neighbours). Robots with no stress point are left out.
+    """
+    stress_set = {int(s) for s in stress}
+    parts: list[np.ndarray] = []
+    involved: list[RobotSlice] = []
+    for robot in state.robots:
+        if not any(robot.start <= s < robot.stop for s in stress_set):
+            continue
+        involved.append(robot)
+        idx = np.arange(robot.start, robot.stop, dtype=np.int64)
+        free = ~state.pinned[robot.start : robot.stop]
+        free &= ~np.isin(idx, list(stress_set))
+        parts.append(idx[free])
+    point = np.concatenate([np.zeros(0, dtype=np.int64), *parts]).astype(np.int64)
+    starts = np.array([r.start for r in state.robots], dtype=np.int64)
+    stops = np.array([r.stop for r in state.robots], dtype=np.int64)
+    owner = np.searchsorted(starts, point, side="right") - 1
+    has_left = point > starts[owner] if len(point) else np.zeros(0, dtype=bool)
+    has_right = point + 1 < stops[owner] if len(point) else np.zeros(0, dtype=bool)
+    left = np.where(has_left, point - 1, -1).astype(np.int64)
+    right = np.where(has_right, point + 1, -1).astype(np.int64)
+    # Spring (i, i + 1) has rest length rest_um[i].
+    rest_left = np.where(has_left, state.rest_um[np.maximum(point - 1, 0)], 0.0).astype(np.float64)
+    rest_right = np.where(has_right, state.rest_um[point], 0.0).astype(np.float64)
+    plan = NetPlan(
+        point=point,
+        left=left,
+        right=right,
+        rest_left=rest_left,
+        rest_right=rest_right,
+        limit_left=threshold * rest_left,
+        limit_right=threshold * rest_right,
+    )
+    return plan, tuple(involved)
+
+
+def relax_net_plain(
+    positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int, two_sided: bool = False
+) -> None:
+    """Run ``substeps`` Jacobi sub-steps of ``plan``, updating ``positions`` (P, 2, um) in place.
+
+    The reference implementation every faster net kernel is tested against.
+    Since every point of a sub-step reads the same starting positions, it is
+    written with NumPy arrays, one operation for all points at a time; per
+    point these are exactly the operations, in the order, of one scalar
+    visit (see :func:`_pull`), so the compiled kernel's scalar loop gives the
+    same bits. ``two_sided`` is ignored (it is there so that every kernel has
+    the signature :data:`sim_core.model.readings.sweeps.RelaxFn`).
+    """
+    if len(plan) == 0:
+        return
+    point = plan.point
+    has_left = plan.left >= 0
+    has_right = plan.right >= 0
+    # A missing neighbour reads the point itself (distance 0); its pull is masked off.
+    left = np.where(has_left, plan.left, point)
+    right = np.where(has_right, plan.right, point)
+    x = positions[:, 0].copy()
+    y = positions[:, 1].copy()
+    for _ in range(substeps):
+        px = x[point]
+        py = y[point]
+        lx, ly = _pull(x, y, px, py, left, has_left, plan.rest_left, plan.limit_left)
+        rx, ry = _pull(x, y, px, py, right, has_right, plan.rest_right, plan.limit_right)
+        # The scalar visit starts from fx = 0.0 and adds each pull that acts: 0.0 + l then + r.
+        # 0.0 + l is never -0.0, so adding a masked-off +0.0 for r leaves it as the scalar
+        # code leaves it; the first 0.0 + turns a -0.0 pull into +0.0 as the scalar code does.
+        fx = (0.0 + lx) + rx
+        fy = (0.0 + ly) + ry
+        x[point] = px + alpha * fx
+        y[point] = py + alpha * fy
+    positions[:, 0] = x
+    positions[:, 1] = y
+
+
+def _pull(
+    x: np.ndarray,
+    y: np.ndarray,
+    px: np.ndarray,
+    py: np.ndarray,
+    other: np.ndarray,
+    has: np.ndarray,
+    rest: np.ndarray,
+    limit: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each point's pull toward neighbour ``other`` (um), 0 where it has none or the spring is
+    within its deadband: ``(d - l) / d * (r_other - r)`` where ``d - l > limit``."""
+    dx = x[other] - px
+    dy = y[other] - py
+    d = np.sqrt(dx * dx + dy * dy)
+    s = d - rest
+    acts = has & (s > limit)
+    f = np.divide(s, d, out=np.zeros_like(s), where=acts)  # d > l > 0 wherever it acts
+    return np.where(acts, f * dx, 0.0), np.where(acts, f * dy, 0.0)

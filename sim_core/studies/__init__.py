@@ -1,0 +1,53 @@
+"""Studies on top of the model: shape distances, planning, fitting, sweeps of
+variants, reading-against-rod comparisons, the work budget and the engine choice.
+
+The face of the room: front ends import from here.
+"""
+
+from __future__ import annotations
+
+from .batch import param_variants, run_variant, run_variants
+from .budget import check_budget, max_work, refuse_over_budget, scene_work
+from .compare import Comparison, compare, parse_readings, rod_for
+from .engine_choice import (
+    COMPILED_FROM_VISITS,
+    KNOWN_ENGINES,
+    choose_engine,
+    estimated_plan_visits,
+    estimated_visits,
+)
+from .fit import fit
+from .metrics import ShapeDistance, combine, point_to_polyline, shape_distance
+from .plan import PlanOptions, PlanResult, default_driven, live_distance, plan
+from .plan_setup import parse_driven, plan_starts
+
+__all__ = [
+    "COMPILED_FROM_VISITS",
+    "KNOWN_ENGINES",
+    "Comparison",
+    "PlanOptions",
+    "PlanResult",
+    "ShapeDistance",
+    "check_budget",
+    "choose_engine",
+    "combine",
+    "compare",
+    "default_driven",
+    "estimated_plan_visits",
+    "estimated_visits",
+    "fit",
+    "live_distance",
+    "max_work",
+    "param_variants",
+    "parse_driven",
+    "parse_readings",
+    "plan",
+    "plan_starts",
+    "point_to_polyline",
+    "refuse_over_budget",
+    "rod_for",
+    "run_variant",
+    "run_variants",
+    "scene_work",
+    "shape_distance",
+]

@@ -1,0 +1,445 @@
+"""Calibrate the model: fit reading, alpha, threshold (and rest length) to observed shapes.
+
+The scene's pushes are run with candidate parameters and the predicted shape
+after each push is compared with the observed one by the shape distance
+(:mod:`sim_core.studies.metrics`). One observed shape is compared with the shape
+after the last push; several are one per push, in order, and are fitted
+together (the objective is the mean over the pushes of the robots' combined
+mean distance, in um).
+
+Search, for each reading: the scene's own parameters (under its reading),
+a coarse grid over alpha and the threshold (and the rest length when asked),
+a finer grid around its best point, then
+Nelder-Mead from there with a fixed initial simplex and a fixed budget,
+values kept in their bounds. It is deterministic. Under the scene's reading
+the fit is never worse than the scene's own parameters (when they lie in the
+search bounds): if the search ends worse, they are returned.
+
+Identifiability. A shape does not always pin a parameter down: under the
+follow reading, for example, a chain dragged until its springs are within the
+deadband ends in nearly the same place whatever alpha is. So for every fitted
+parameter the distance is profiled over its whole range with the others at
+their fitted values, and the range of values that fit within a tolerance of
+the best is reported. A parameter whose consistent range covers most of its
+bounds is reported as not identifiable from these shapes, and its value
+should not be quoted.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sim_core.errors import InputError
+from sim_core.execution.executors import Executor
+from sim_core.model.params import NET_ALPHA_MAX, READINGS, ModelParams
+from sim_core.model.runner import run_scene
+from sim_core.model.specs import Scene
+
+from .metrics import ShapeDistance, scene_distance
+
+BOUNDS = {"alpha": (0.05, 1.0), "threshold": (0.0, 0.4)}
+"""Search bounds of the fitted parameters (rest length: half to twice the scene's)."""
+
+ALPHA_GRID = (0.15, 0.3, 0.45, 0.6, 0.8, 1.0)
+THRESHOLD_GRID = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3)
+REST_GRID_FACTORS = (0.6, 0.8, 1.0, 1.25, 1.6)
+PROFILE_POINTS = 11
+PROFILE_LOCAL_POINTS = 9
+PROFILE_LOCAL_SHARE = 0.15
+"""Profiles re-fit each other parameter over this many values within +- this
+share of its range around its fitted value."""
+FINE_POINTS = 5
+PROFILE_NEAR = (0.005, 0.015, 0.04, 0.1)
+"""Profile offsets beside the fitted value, as shares of the range, so the
+consistent range is resolved finely where it is narrow."""
+
+SEARCH_MAX_STEPS = 1500
+"""Time-step limit per push while searching. Under the two-sided reading a
+small alpha with a small threshold creeps toward its fixed point for tens of
+thousands of steps. Measured on the scene of ``tests/test_fit.py``: for
+alpha >= 0.15 the shape after 1500 steps is within 0.001 um of the fixed
+point; for alpha = 0.05..0.1 with threshold 0.02 it is still 0.1..1.4 um
+away, so there the search compares a not yet stationary shape (such runs fit
+badly anyway). The fits reported are run again with the scene's own limit."""
+
+IDENTIFIABLE_SHARE = 0.2
+"""A parameter is called identifiable when the values that fit within the
+tolerance span less than this share of its search range."""
+
+Shapes = Mapping[str, np.ndarray]
+ProgressFn = Callable[[int, float], None]
+
+
+def tolerance_um(best_um: float) -> float:
+    """How much worse than the best a fit may be and still count as consistent, um.
+
+    A small absolute floor (0.05 um, far below any microscope's resolution)
+    plus 10 % of the best distance, so a noisy observation widens the range.
+    """
+    return 0.05 + 0.1 * best_um
+
+
+@dataclass
+class ParamProfile:
+    """How well each value of one parameter fits, the others held at their fitted values."""
+
+    name: str
+    values: list[float]
+    distances_um: list[float]
+    consistent: tuple[float, float]
+    identifiable: bool
+
+
+@dataclass
+class ReadingFit:
+    """The best parameters found under one reading."""
+
+    reading: str
+    params: dict[str, float]
+    distance_um: float
+    per_push: list[ShapeDistance]
+    profiles: list[ParamProfile]
+    evaluations: int
+
+
+@dataclass
+class FitResult:
+    """Fits under every reading tried, the best one, and the scene's own parameters' distance."""
+
+    fits: list[ReadingFit]
+    best: ReadingFit
+    before_um: float
+    before_per_push: list[ShapeDistance]
+    seconds: float
+    predicted_before: list[dict[str, np.ndarray]] = field(repr=False)
+    predicted_after: list[dict[str, np.ndarray]] = field(repr=False)
+
+
+def shapes_after_pushes(scene: Scene, engine: str = "auto") -> list[dict[str, np.ndarray]]:
+    """Predicted shape (robot name -> (n, 2) um) after each push of the scene."""
+    result = run_scene(scene, engine=engine)
+    robots = result.state.robots
+    return [{r.name: p.final[r.start : r.stop].copy() for r in robots} for p in result.pushes]
+
+
+def evaluate(
+    scene: Scene, observed: Sequence[Shapes], engine: str, params: ModelParams, search: bool
+) -> tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]:
+    """Distance (um) of the predictions with ``params`` to ``observed``, per push, and the predictions.
+
+    While searching (``search``) the step limit is :data:`SEARCH_MAX_STEPS`.
+    A parameter set the model cannot run (a rest length that moves a stress
+    index off the robot) is not a candidate: distance infinity.
+    """
+    if search:
+        params = params.with_changes(max_steps=min(params.max_steps, SEARCH_MAX_STEPS))
+    scene = scene.with_params(params)
+    try:
+        predicted = shapes_after_pushes(scene, engine)
+    except (InputError, ValueError, IndexError):
+        return math.inf, [], []
+    lengths = scene.initial_state().robot_lengths_um()
+    compared = predicted[-1:] if len(observed) == 1 else predicted
+    per = [scene_distance(pred, obs, lengths)[0] for pred, obs in zip(compared, observed)]
+    return float(np.mean([d.mean_um for d in per])), per, predicted
+
+
+def evaluate_batch(
+    scene: Scene, observed: Sequence[Shapes], engine: str, batch: Sequence[ModelParams]
+) -> list[tuple[float, list[ShapeDistance]]]:
+    """:func:`evaluate` (searching) for each parameter set of ``batch``, in order (a worker's task)."""
+    return [evaluate(scene, observed, engine, p, True)[:2] for p in batch]
+
+
+BATCHES_PER_WORKER = 2
+"""Independent candidates go out in this many batches per worker (fewer: less overhead per task)."""
+
+
+class _Model:
+    """Distance of the scene's predictions to the observations, per parameter set.
+
+    Candidates that do not depend on each other's results (grids, profiles)
+    go through :meth:`run_many`, which spreads them over the executor's
+    workers when there is one; results come back in input order, so the fit
+    is the same wherever it ran.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        observed: Sequence[Shapes],
+        engine: str,
+        executor: Executor | None = None,
+        progress: ProgressFn | None = None,
+    ) -> None:
+        self.scene = scene
+        self.observed = observed
+        self.engine = engine
+        self.executor = executor
+        self.progress = progress
+        self.count = 0
+        self.lengths = scene.initial_state().robot_lengths_um()
+        # Every run: (reading, parameter values, mean distance um), for the consistent ranges.
+        self.log: list[tuple[str, dict[str, float], float]] = []
+
+    def pushes_compared(self, predicted: list[dict[str, np.ndarray]]) -> list[dict[str, np.ndarray]]:
+        return predicted[-1:] if len(self.observed) == 1 else predicted
+
+    def _note(self, params: ModelParams, value: float) -> None:
+        self.count += 1
+        values = {
+            "alpha": params.alpha,
+            "threshold": params.threshold,
+            "rest_length_um": params.rest_length_um,
+        }
+        self.log.append((params.reading, values, value))
+
+    def run(
+        self, params: ModelParams, search: bool = True
+    ) -> tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]:
+        value, per, predicted = evaluate(self.scene, self.observed, self.engine, params, search)
+        self._note(params, value)
+        return value, per, predicted
+
+    def run_many(self, batch: Sequence[ModelParams]) -> list[float]:
+        """Searching distances of independent candidates, in order; progress after each."""
+        ex = self.executor
+        if ex is None or len(batch) < 2:
+            values = [evaluate(self.scene, self.observed, self.engine, p, True)[0] for p in batch]
+        else:
+            size = max(1, math.ceil(len(batch) / (ex.parallel_workers() * BATCHES_PER_WORKER)))
+            tasks = [
+                (self.scene, self.observed, self.engine, tuple(batch[i : i + size]))
+                for i in range(0, len(batch), size)
+            ]
+            values = [v for part in ex.run_ordered(evaluate_batch, tasks) for v, _ in part]
+        for p, v in zip(batch, values):
+            self._note(p, v)
+            if self.progress is not None:
+                self.progress(self.count, v)
+        return values
+
+
+def fit(
+    scene: Scene,
+    observed: Sequence[Shapes],
+    *,
+    fit_rest_length: bool = False,
+    readings: Sequence[str] = READINGS,
+    evaluations: int = 120,
+    engine: str = "auto",
+    progress: ProgressFn | None = None,
+    executor: Executor | None = None,
+) -> FitResult:
+    """Fit the model to ``observed`` shapes (see the module docstring).
+
+    ``observed`` holds one shape (after the last push) or one per push; each
+    maps robot names of the scene to (n, 2) polylines in um. ``evaluations``
+    is the Nelder-Mead budget per reading (the grid and profiles come on top).
+    With an ``executor`` the grids and profiles run on its workers (the
+    result is the same to the last bit; the simplex runs here).
+    """
+    if len(observed) != 1 and len(observed) != len(scene.pushes):
+        raise ValueError(
+            f"expected 1 observed shape or one per push ({len(scene.pushes)}), got {len(observed)}"
+        )
+    from scipy.optimize import minimize  # heavy (about 0.4 s): imported by the fit only
+
+    t0 = time.perf_counter()
+    model = _Model(scene, observed, engine, executor, progress)
+    before_um, before_per, predicted_before = model.run(scene.params, search=False)
+    names = ["alpha", "threshold"] + (["rest_length_um"] if fit_rest_length else [])
+    rest0 = scene.params.rest_length_um
+    bounds = dict(BOUNDS)
+    bounds["rest_length_um"] = (0.5 * rest0, 2.0 * rest0)
+    lo = np.array([bounds[n][0] for n in names])
+    hi_all = np.array([bounds[n][1] for n in names])
+    hi = hi_all
+
+    def params_of(x: np.ndarray, reading: str) -> ModelParams:
+        x = np.clip(x, lo, hi)
+        values = dict(zip(names, (float(v) for v in x)))
+        return scene.params.with_changes(reading=reading, **values)
+
+    fits = []
+    for reading in readings:
+        start_count = model.count
+        # The net reading is unstable for alpha > NET_ALPHA_MAX (sim_core.model.readings.net), so its search
+        # stops there; params_of and everything below read this reading's ``hi``.
+        hi = hi_all.copy()
+        if reading == "net":
+            hi[0] = min(hi[0], NET_ALPHA_MAX)
+
+        def objective(x: np.ndarray, reading: str = reading) -> float:
+            value = model.run(params_of(np.asarray(x), reading))[0]
+            if progress is not None:
+                progress(model.count, value)
+            return value
+
+        grids = [tuple(a for a in ALPHA_GRID if a <= hi[0]), THRESHOLD_GRID] + (
+            [tuple(f * rest0 for f in REST_GRID_FACTORS)] if fit_rest_length else []
+        )
+        best_x, best_v = None, math.inf
+        own_x = np.array([getattr(scene.params, n) for n in names], dtype=np.float64)
+        start_x = np.clip(own_x, lo, hi)
+        own = reading == scene.params.reading and np.array_equal(start_x, own_x)
+        # The scene's own parameters are a candidate (first), so the fit never
+        # starts from, or ends at, a point worse than them.
+        candidates = ([tuple(start_x)] if own else []) + _product(grids)
+        coarse = model.run_many([params_of(np.array(p), reading) for p in candidates])
+        for point, v in zip(candidates, coarse):
+            if v < best_v:
+                best_x, best_v = np.array(point, dtype=np.float64), v
+        assert best_x is not None
+        # The shape often changes in steps (how many points a push moved), so a
+        # finer grid around the best coarse point goes before the simplex.
+        spacing = [max(np.diff(g)) for g in grids]
+        fine = [
+            tuple(np.clip(np.linspace(c - h, c + h, FINE_POINTS), lo[i], hi[i]))
+            for i, (c, h) in enumerate(zip(best_x, spacing))
+        ]
+        fine_points = _product(fine)
+        fine_values = model.run_many([params_of(np.array(p), reading) for p in fine_points])
+        for point, v in zip(fine_points, fine_values):
+            if v < best_v:
+                best_x, best_v = np.array(point, dtype=np.float64), v
+        step = 0.08 * (hi - lo)
+        simplex = np.vstack(
+            [best_x] + [best_x + np.where(np.arange(len(names)) == i, step, 0.0) for i in range(len(names))]
+        )
+        # Keep the simplex inside the bounds (move a vertex the other way if needed).
+        for i in range(1, len(simplex)):
+            over = simplex[i] > hi
+            simplex[i][over] = best_x[over] - step[over]
+        res = minimize(
+            objective,
+            best_x,
+            method="Nelder-Mead",
+            bounds=list(zip(lo, hi)),
+            options={"initial_simplex": simplex, "maxfev": evaluations, "xatol": 1e-4, "fatol": 1e-5},
+        )
+        x = np.clip(res.x, lo, hi) if res.fun <= best_v else best_x
+        value, per, _ = model.run(params_of(x, reading), search=False)
+        if own and before_um <= value and not np.array_equal(x, start_x):
+            # The search compares shortened runs (SEARCH_MAX_STEPS), so a point
+            # it preferred can be worse than the scene's own parameters in the
+            # full run: then the scene's parameters are the fit.
+            x = start_x
+            value, per, _ = model.run(params_of(x, reading), search=False)
+        profiles = [_profile(model, params_of, x, i, names[i], lo, hi, reading) for i in range(len(names))]
+        _consistent_ranges(model, profiles, x, value, reading, lo, hi)
+        fits.append(
+            ReadingFit(
+                reading=reading,
+                params=dict(zip(names, (float(v) for v in x))),
+                distance_um=value,
+                per_push=per,
+                profiles=profiles,
+                evaluations=model.count - start_count,
+            )
+        )
+    best = min(fits, key=lambda f: f.distance_um)
+    after_params = scene.params.with_changes(reading=best.reading, **best.params)
+    _, _, predicted_after = model.run(after_params, search=False)
+    return FitResult(
+        fits=fits,
+        best=best,
+        before_um=before_um,
+        before_per_push=before_per,
+        seconds=time.perf_counter() - t0,
+        predicted_before=model.pushes_compared(predicted_before),
+        predicted_after=model.pushes_compared(predicted_after),
+    )
+
+
+def _product(grids: Sequence[Sequence[float]]) -> list[tuple[float, ...]]:
+    out: list[tuple[float, ...]] = [()]
+    for grid in grids:
+        out = [(*p, v) for p in out for v in grid]
+    return out
+
+
+def _profile(
+    model: _Model,
+    params_of: Callable[[np.ndarray, str], ModelParams],
+    x: np.ndarray,
+    i: int,
+    name: str,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    reading: str,
+) -> ParamProfile:
+    """Best distance over the whole range of parameter ``i``.
+
+    At each value the other parameters are re-fitted, one at a time, over a
+    local grid around their fitted values (parameters that trade off, such as
+    alpha and the threshold under the two-sided reading, show up as a long
+    flat profile instead of a false sharp one).
+    """
+    width = hi[i] - lo[i]
+    near = [float(x[i]) + sign * f * width for f in PROFILE_NEAR for sign in (-1, 1)]
+    values = sorted(
+        {*np.linspace(lo[i], hi[i], PROFILE_POINTS).tolist(), float(x[i])}
+        | {v for v in near if lo[i] <= v <= hi[i]}
+    )
+    # Every trial is independent of the others: one batch, reduced in the same order.
+    groups: list[int] = []
+    trials: list[ModelParams] = []
+    for v in values:
+        trial = x.copy()
+        trial[i] = v
+        group = [params_of(trial, reading)]
+        for j in range(len(x)):
+            if j == i:
+                continue
+            half = PROFILE_LOCAL_SHARE * (hi[j] - lo[j])
+            for w in np.linspace(x[j] - half, x[j] + half, PROFILE_LOCAL_POINTS):
+                if lo[j] <= w <= hi[j] and w != x[j]:
+                    other = trial.copy()
+                    other[j] = w
+                    group.append(params_of(other, reading))
+        groups.append(len(group))
+        trials += group
+    results = model.run_many(trials)
+    distances = []
+    at = 0
+    for n in groups:
+        distances.append(min(results[at : at + n]))
+        at += n
+    return ParamProfile(
+        name=name,
+        values=[float(v) for v in values],
+        distances_um=[float(d) for d in distances],
+        consistent=(float(x[i]), float(x[i])),
+        identifiable=True,
+    )
+
+
+def _consistent_ranges(
+    model: _Model,
+    profiles: Sequence[ParamProfile],
+    x: np.ndarray,
+    best_um: float,
+    reading: str,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> None:
+    """Set each profile's consistent range and identifiability from every run of ``reading``.
+
+    The range spans the values of all runs made (grids, simplex, profiles)
+    that fit within :func:`tolerance_um` of the best, so parameters that
+    trade off against each other widen each other's ranges. It is a sampled
+    range: the true one is at least this wide.
+    """
+    tol = tolerance_um(best_um)
+    good = [values for r, values, d in model.log if r == reading and d <= best_um + tol]
+    for i, profile in enumerate(profiles):
+        seen = [v[profile.name] for v in good] + [float(x[i])]
+        profile.consistent = (float(min(seen)), float(max(seen)))
+        span = (profile.consistent[1] - profile.consistent[0]) / (hi[i] - lo[i])
+        profile.identifiable = bool(span < IDENTIFIABLE_SHARE)
