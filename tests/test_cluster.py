@@ -76,7 +76,8 @@ def test_sweep_bytes_are_the_same_everywhere(tmp_path: Path, cluster1: str, clus
     for name, extra in runs.items():
         assert sweep(tmp_path / name, *extra) == 0
         files[name] = folder_bytes(tmp_path / name)
-    assert set(files["pool"]) == {"results.csv", "shapes.csv", "sweep.json", "overlay.png", "summary.png"}
+    names = {"results.csv", "shapes.csv", "sweep.json", "overlay.png", "summary.png", ".mfcr-outputs.json"}
+    assert set(files["pool"]) == names
     for name in runs:
         assert files[name] == files["pool"], name
     rows = files["pool"]["results.csv"].decode().splitlines()

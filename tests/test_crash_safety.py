@@ -221,7 +221,7 @@ def test_sweep_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str
 def test_a_live_runs_work_folder_is_never_removed(tmp_path: Path) -> None:
     # Another run still writing (its work folder locked) must not lose its folder.
     out = tmp_path / "out"
-    swap = folder_swap.FolderSwap(out)
+    swap = folder_swap.FolderSwap(out, owner="replay")
     build = swap.begin()
     (build / "a.txt").write_text("new")
     assert folder_swap.recover(out) == []
@@ -267,7 +267,8 @@ def test_an_out_that_is_a_link_to_a_folder_stays_a_link(tmp_path: Path) -> None:
     (real / "old.txt").write_text("old")
     link = tmp_path / "link"
     link.symlink_to(real)
-    swap = folder_swap.FolderSwap(link)
+    swap = folder_swap.FolderSwap(link, owner="replay")
     (swap.begin() / "new.txt").write_text("new")
     swap.commit()
-    assert link.is_symlink() and sorted(p.name for p in link.iterdir()) == ["new.txt", "old.txt"]
+    assert link.is_symlink()
+    assert sorted(p.name for p in link.iterdir()) == [folder_swap.MANIFEST, "new.txt", "old.txt"]

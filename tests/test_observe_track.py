@@ -100,7 +100,7 @@ def test_shapes_every_k_for_fit(video: tuple[Path, Path, np.ndarray]) -> None:
     args = ["track", str(tmp / "v.tif"), "--scene", str(scene), "--point", end_um(scene), "--out", str(out)]
     assert main.main([*args, "--shapes-every", "10"]) == 0
     files = sorted(p.name for p in (tmp / "t-shapes").iterdir())
-    assert files == ["frame-00000.csv", "frame-00010.csv", "frame-00020.csv"]
+    assert files == [".mfcr-outputs.json", "frame-00000.csv", "frame-00010.csv", "frame-00020.csv"]
     lines, _ = synth.bending_filament(30)
     shape = read_shapes(tmp / "t-shapes" / "frame-00020.csv")["robot"]
     truth = np.column_stack((lines[20][:, 0] * S, (SHAPE[0] - 1 - lines[20][:, 1]) * S))

@@ -105,7 +105,7 @@ def test_replay_fig2a_writes_results_pngs_and_figure(tmp_path):
     assert got["pushes"][0]["reason"] == "within_threshold"
     expected = ["result.json", "final.csv", "push-01.csv", "push-01.png", "final.png"]
     figures = ["figure.png", "figure.svg", "figure.pdf", "profile.png", "profile.svg", "profile.pdf"]
-    assert sorted(tree(out)) == sorted([*expected, *figures])
+    assert sorted(tree(out)) == sorted([*expected, *figures, ".mfcr-outputs.json"])
     for name in ("push-01.png", "final.png"):
         check_png(out / name)
     figure = pygame.image.load(str(out / "figure.png"))
@@ -123,7 +123,7 @@ def test_replay_several_scenes_one_folder_each(tmp_path):
     scenes = [SCENES / "fig3b.json", SCENES / "fig4b-K.json"]
     proc = replay(*scenes, "--out", out)
     assert proc.returncode == 0, proc.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["fig3b", "fig4b-K"]
+    assert sorted(p.name for p in out.iterdir()) == [".mfcr-outputs.json", "fig3b", "fig4b-K"]
     got = check_matches_sim_core(out / "fig3b", scenes[0])
     assert len(got["pushes"]) == 3
     for k in (1, 2, 3):

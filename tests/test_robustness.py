@@ -174,7 +174,7 @@ def test_scene_names_over_255_bytes_make_short_folders(tmp_path: Path) -> None:
     out = tmp_path / "out"
     assert main.main(["replay", str(path), str(FIG3B), "--out", str(out), "--engine", "plain"]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["fig3b", "é" * 60]  # 120 bytes, cut at a character boundary
+    assert names == [".mfcr-outputs.json", "fig3b", "é" * 60]  # 120 bytes, cut at a character boundary
     assert (out / ("é" * 60) / "result.json").exists()
 
 

@@ -126,7 +126,7 @@ def test_no_shapes_writes_the_table_and_json_without_points(tmp_path: Path) -> N
         == 0
     )
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["overlay.png", "results.csv", "summary.png", "sweep.json"]
+    assert names == [".mfcr-outputs.json", "overlay.png", "results.csv", "summary.png", "sweep.json"]
     doc = json.loads((out / "sweep.json").read_text())
     assert all("final_um" not in v for v in doc["variants"])
 
