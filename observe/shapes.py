@@ -32,7 +32,7 @@ def observed_shapes(
             f"{len(fil)} filaments where {need} {'is' if need == 1 else 'are'} needed "
             f"(the scene's robots): {listing(fil, pixel_map)}",
         )
-    lines = [pixel_map.to_um(c.centreline_px) for c in fil]
+    lines = [pixel_map.to_um(_refined(c.centreline_px)) for c in fil]
     centres = np.array([ln.mean(axis=0) for ln in lines])
     robots = [np.asarray(r.polyline_um).mean(axis=0) for r in scene.robots]
     d = np.linalg.norm(np.asarray(robots)[:, None, :] - centres[None, :, :], axis=2)
@@ -43,3 +43,9 @@ def observed_shapes(
         d[i, :] = np.inf
         d[:, j] = np.inf
     return {r.name: out[r.name] for r in scene.robots}
+
+
+def _refined(line: np.ndarray | None) -> np.ndarray:
+    """An accepted filament's centreline (px); every accepted filament has one."""
+    assert line is not None
+    return line

@@ -179,7 +179,9 @@ def refine_end(img: np.ndarray, guess: np.ndarray) -> np.ndarray:
     # an end further than END_SEARCH_PX from it is not the one matched.
     best, best_d = guess, END_SEARCH_PX
     for f in found.filaments:
-        for e in (f.centreline_px[0], f.centreline_px[-1]):
+        line = f.centreline_px
+        assert line is not None  # accepted filaments are refined
+        for e in (line[0], line[-1]):
             p = e + np.array([left, top])
             d = float(np.hypot(*(p - guess)))
             if d < best_d:

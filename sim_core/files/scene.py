@@ -270,7 +270,7 @@ def scene_from_dict(data: Any, where: str = "<scene>") -> Scene:
     pushes = tuple(
         _push(c, p, f"pushes[{i}]", counts, pinned_now, len(robots)) for i, p in enumerate(raw_pushes)
     )
-    view = None
+    view: dict[str, Any] | None = None
     if "view" in top:
         v = c.obj(top["view"], "view", VIEW_FIELDS)
         view = {}
@@ -317,7 +317,7 @@ def _image(c: _Checker, raw: Any) -> dict[str, Any]:
     return image
 
 
-def _model(c: _Checker, raw: Any) -> tuple[ModelParams, dict[str, float] | None]:
+def _model(c: _Checker, raw: Any) -> tuple[ModelParams, Material | None]:
     m = c.obj(raw, "model", MODEL_FIELDS)
     values: dict[str, Any] = {}
     defaults = ModelParams()

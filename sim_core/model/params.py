@@ -216,7 +216,7 @@ class Material(Mapping[str, float]):
     def __getitem__(self, key: str) -> float:
         if key not in MATERIAL_FIELDS:
             raise KeyError(key)
-        return getattr(self, key)  # type: ignore[no-any-return]
+        return float(getattr(self, key))
 
     def __iter__(self) -> Iterator[str]:
         return iter(MATERIAL_FIELDS)

@@ -166,6 +166,7 @@ def newton_direction(
         step = _solve_banded(ab, rhs)
         if step is not None and (float(step @ grad) < 0 or not grad.any()):
             return step
+    assert ab is not None  # the loop above ran at least once
     scale = float(np.abs(ab[0]).max()) or 1.0
     shift = 1e-10 * scale
     while True:

@@ -131,7 +131,7 @@ class _Segments:
         self.half = 0.5 * np.sqrt(ab2)
 
 
-def _pair_d2(p: np.ndarray, segs: _Segments, index: object) -> np.ndarray:
+def _pair_d2(p: np.ndarray, segs: _Segments, index: np.ndarray | slice) -> np.ndarray:
     """Squared distance of points ``p`` (broadcast against ``index``) to segments ``index``."""
     a, ab, inv = segs.a[index], segs.ab[index], segs.inv[index]
     ap_x = p[..., 0] - a[..., 0]
