@@ -407,7 +407,7 @@ def test_compile_message_is_on_screen_before_the_kernel_compiles(
 ) -> None:
     import types
 
-    import sim_core
+    import sim_core.model.readings
 
     seen: list[int] = []
 
@@ -417,7 +417,7 @@ def test_compile_message_is_on_screen_before_the_kernel_compiles(
         seen.append(int((ink.sum(axis=1) < 200).sum()))  # dark text pixels
 
     fake = types.SimpleNamespace(compile_status=lambda: "needs-compile", warm_up=warm_up)
-    monkeypatch.setattr(sim_core, "kernel", fake, raising=False)
+    monkeypatch.setattr(sim_core.model.readings, "kernel", fake, raising=False)
     monkeypatch.setitem(__import__("sys").modules, "sim_core.model.readings.kernel", fake)
     make_app(tmp_path, engine="auto")  # the plain engine never loads the kernel
     assert len(seen) == 1 and seen[0] > 100
