@@ -105,17 +105,22 @@ def phi_hessian(e: np.ndarray) -> np.ndarray:
     return h
 
 
-def energy(
-    x: np.ndarray, x0: np.ndarray, lay: RodLayout, order: int = 0, convex: bool = False
-) -> tuple[float, np.ndarray | None, np.ndarray | None]:
-    """``Pi`` at positions ``x`` (m, 2); with ``order >= 1`` its gradient (2m,), with
-    ``order == 2`` the banded Hessian (6, 2m).
+@dataclass
+class _Terms:
+    """The quantities of one evaluation that the gradient and the Hessian reuse."""
 
-    ``convex=True`` drops the parts of the element Hessians that can make them
-    indefinite (compressed springs, the curvature of the turning angle), the
-    usual fallback when the full Hessian is not positive definite.
-    """
-    m = lay.size
+    e: np.ndarray  # spring vectors (ns, 2), um
+    d: np.ndarray  # spring lengths (ns,), um
+    s: np.ndarray  # stretch d - rest (ns,), um
+    e1: np.ndarray  # first edge of each joint (nj, 2), um
+    e2: np.ndarray  # second edge of each joint (nj, 2), um
+    dth: np.ndarray  # turning angle minus its rest value (nj,), rad
+    u: np.ndarray  # displacement over the step (m, 2), um
+    slip: np.ndarray  # regularised slip length (m,), um
+
+
+def _value(x: np.ndarray, x0: np.ndarray, lay: RodLayout) -> tuple[float, _Terms]:
+    """``Pi`` (stretching + bending + friction work) and the terms it was made of."""
     # Stretching.
     e = x[lay.s0 + 1] - x[lay.s0]
     d = np.sqrt(e[:, 0] * e[:, 0] + e[:, 1] * e[:, 1])
@@ -132,33 +137,40 @@ def energy(
     u = x - x0
     slip = np.sqrt(u[:, 0] * u[:, 0] + u[:, 1] * u[:, 1] + lay.eps_um * lay.eps_um)
     value += float((lay.friction_force * (slip - lay.eps_um)).sum())
-    if order == 0:
-        return value, None, None
+    return value, _Terms(e, d, s, e1, e2, dth, u, slip)
 
-    grad = np.zeros((m, 2))
-    n = e / d[:, None]
-    ge = (lay.k_stretch * s)[:, None] * n
-    # s0 (and j0) hold distinct points, so plain fancy-index addition accumulates (no
-    # np.add.at, which is several times slower).
-    grad[lay.s0] -= ge
-    grad[lay.s0 + 1] += ge
+
+def _angle_gradient(t: _Terms) -> np.ndarray:
+    """d theta / d (a, b, c) per joint, (nj, 6)."""
+    e1, e2 = t.e1, t.e2
     r1 = e1[:, 0] ** 2 + e1[:, 1] ** 2
     r2 = e2[:, 0] ** 2 + e2[:, 1] ** 2
     g1 = np.column_stack((e1[:, 1] / r1, -e1[:, 0] / r1))  # d theta / d e1
     g2 = np.column_stack((-e2[:, 1] / r2, e2[:, 0] / r2))  # d theta / d e2
-    gth = np.hstack((-g1, g1 - g2, g2))  # d theta / d (a, b, c), (nj, 6)
-    mom = lay.k_bend * dth
-    gb = mom[:, None] * gth
+    return np.hstack((-g1, g1 - g2, g2))
+
+
+def _gradient(t: _Terms, lay: RodLayout, n: np.ndarray, gth: np.ndarray) -> np.ndarray:
+    """The gradient of ``Pi`` as (m, 2)."""
+    grad = np.zeros((lay.size, 2))
+    ge = (lay.k_stretch * t.s)[:, None] * n
+    # s0 (and j0) hold distinct points, so plain fancy-index addition accumulates (no
+    # np.add.at, which is several times slower).
+    grad[lay.s0] -= ge
+    grad[lay.s0 + 1] += ge
+    gb = (lay.k_bend * t.dth)[:, None] * gth
     grad[lay.j0] += gb[:, 0:2]
     grad[lay.j0 + 1] += gb[:, 2:4]
     grad[lay.j0 + 2] += gb[:, 4:6]
-    grad += (lay.friction_force / slip)[:, None] * u
-    if order == 1:
-        return value, grad.reshape(-1), None
+    grad += (lay.friction_force / t.slip)[:, None] * t.u
+    return grad
 
-    ab = np.zeros((BANDS, 2 * m))
+
+def _hessian(t: _Terms, lay: RodLayout, n: np.ndarray, gth: np.ndarray, convex: bool) -> np.ndarray:
+    """The banded Hessian of ``Pi`` (6, 2m)."""
+    ab = np.zeros((BANDS, 2 * lay.size))
     # Stretching: k (n n^T + (s / d) (I - n n^T)) on e, mapped to the spring's two points.
-    coef = s / d
+    coef = t.s / t.d
     if convex:
         coef = np.maximum(coef, 0.0)
     nn = n[:, :, None] * n[:, None, :]
@@ -172,8 +184,8 @@ def energy(
     # Bending: k (g g^T + dtheta * d2theta).
     hb = lay.k_bend[:, None, None] * (gth[:, :, None] * gth[:, None, :])
     if not convex:
-        h1, h2 = phi_hessian(e1), phi_hessian(e2)
-        w = mom[:, None, None]
+        h1, h2 = phi_hessian(t.e1), phi_hessian(t.e2)
+        w = (lay.k_bend * t.dth)[:, None, None]
         hb[:, 0:2, 0:2] += w * -h1
         hb[:, 0:2, 2:4] += w * h1
         hb[:, 2:4, 0:2] += w * h1
@@ -183,9 +195,30 @@ def energy(
         hb[:, 4:6, 4:6] += w * h2
     _add_band(ab, hb, 2 * lay.j0)
     # Friction: f / s (I - u u^T / s^2) per point.
-    fs = lay.friction_force / slip
-    uu = u / slip[:, None]
+    fs = lay.friction_force / t.slip
+    uu = t.u / t.slip[:, None]
     ab[0, 0::2] += fs * (1.0 - uu[:, 0] * uu[:, 0])
     ab[0, 1::2] += fs * (1.0 - uu[:, 1] * uu[:, 1])
     ab[1, 0::2] += -fs * uu[:, 0] * uu[:, 1]
-    return value, grad.reshape(-1), ab
+    return ab
+
+
+def energy(
+    x: np.ndarray, x0: np.ndarray, lay: RodLayout, order: int = 0, convex: bool = False
+) -> tuple[float, np.ndarray | None, np.ndarray | None]:
+    """``Pi`` at positions ``x`` (m, 2); with ``order >= 1`` its gradient (2m,), with
+    ``order == 2`` the banded Hessian (6, 2m).
+
+    ``convex=True`` drops the parts of the element Hessians that can make them
+    indefinite (compressed springs, the curvature of the turning angle), the
+    usual fallback when the full Hessian is not positive definite.
+    """
+    value, t = _value(x, x0, lay)
+    if order == 0:
+        return value, None, None
+    n = t.e / t.d[:, None]
+    gth = _angle_gradient(t)
+    grad = _gradient(t, lay, n, gth)
+    if order == 1:
+        return value, grad.reshape(-1), None
+    return value, grad.reshape(-1), _hessian(t, lay, n, gth, convex)

@@ -181,7 +181,10 @@ def _cross_section(raw: Any) -> tuple[float, float]:
 
 
 def rod_from_dict(raw: Any) -> RodParams:
-    """Validate a ``model.rod`` block; raise :class:`RodInputError` naming the field."""
+    """Validate a ``model.rod`` block; raise :class:`RodInputError` naming the field.
+
+    Fields are checked in a fixed order (cross section, stiffness, friction, solver
+    settings), so a block with several faults always names the same one first."""
     if not isinstance(raw, dict):
         raise RodInputError("", f"expected an object, got {type(raw).__name__}")
     for key in raw:
@@ -194,6 +197,25 @@ def rod_from_dict(raw: Any) -> RodParams:
         except RodInputError as err:
             name = err.field if err.field.startswith("cross_section") else f"cross_section.{err.field}"
             raise RodInputError(name, err.expected) from None
+    ei, stretch = _stiffness(raw, area, inertia)
+    law, mu, load = _friction(raw, area)
+    eps, tol, iterations = _solver_settings(raw)
+    spec = tuple((k, tuple(v.items()) if isinstance(v, dict) else v) for k, v in raw.items())
+    return RodParams(
+        bending_stiffness=ei,
+        stretch_stiffness=stretch,
+        friction_law=law,
+        mu=mu,
+        normal_load=load,
+        regularisation_um=eps,
+        max_iterations=iterations,
+        tolerance_um=tol,
+        spec=spec,
+    )
+
+
+def _stiffness(raw: dict[str, Any], area: float | None, inertia: float | None) -> tuple[float, float | None]:
+    """Bending stiffness EI (nN um^2) and stretch stiffness EA (nN, None: the default)."""
     if ("bending_stiffness_nN_um2" in raw) == ("youngs_modulus_pa" in raw):
         raise RodInputError(
             "bending_stiffness_nN_um2",
@@ -217,6 +239,11 @@ def rod_from_dict(raw: Any) -> RodParams:
         stretch = e * area * 1e-3
     if "stretch_stiffness_nN" in raw:
         stretch = _number(raw, "stretch_stiffness_nN", positive=True)
+    return ei, stretch
+
+
+def _friction(raw: dict[str, Any], area: float | None) -> tuple[str, float, float]:
+    """The friction law, its coefficient mu and the normal load per length (nN/um)."""
     law = raw.get("friction_law", "coulomb")
     if law not in FRICTION_LAWS:
         raise RodInputError("friction_law", f"expected one of {', '.join(FRICTION_LAWS)}, got {law!r}")
@@ -242,6 +269,11 @@ def rod_from_dict(raw: Any) -> RodParams:
         load = rho * GRAVITY_M_PER_S2 * area * 1e-9
     elif mu > 0:
         raise RodInputError("normal_load_nN_per_um", "required with mu > 0 (or density_kg_per_m3)")
+    return law, mu, load
+
+
+def _solver_settings(raw: dict[str, Any]) -> tuple[float, float, int]:
+    """The slip regularisation (um), the tolerance (um) and the iteration limit."""
     eps = (
         _number(raw, "regularisation_um", positive=True)
         if "regularisation_um" in raw
@@ -259,15 +291,4 @@ def rod_from_dict(raw: Any) -> RodParams:
         raise RodInputError(
             "max_iterations", f"expected an integer 1..{MAX_ITERATIONS_LIMIT}, got {iterations!r}"
         )
-    spec = tuple((k, tuple(v.items()) if isinstance(v, dict) else v) for k, v in raw.items())
-    return RodParams(
-        bending_stiffness=ei,
-        stretch_stiffness=stretch,
-        friction_law=law,
-        mu=mu,
-        normal_load=load,
-        regularisation_um=eps,
-        max_iterations=iterations,
-        tolerance_um=tol,
-        spec=spec,
-    )
+    return eps, tol, iterations

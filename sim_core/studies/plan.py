@@ -320,38 +320,10 @@ def plan(
     budget = options.evaluations + len(GUESS_NAMES) + 2 * (len(GUESS_NAMES) - 1) * len(guesses)
     objective = _Objective(scene, targets, options, region, progress, budget)
 
-    def vector(choice: Sequence[str]) -> np.ndarray:
-        return objective.paths(np.stack([g[c] for g, c in zip(guesses, choice)])).ravel()
-
-    # The same kind of guess for every driven point first, then each point's own
-    # best kind in turn (the parts of a chain dragged by different points meet
-    # only at their ends, so choosing point by point comes close to trying all
-    # combinations, at a fraction of the model runs).
-    scored = [(objective(vector([name] * len(guesses))), name) for name in GUESS_NAMES]
-    value0, name0 = min(scored)
-    choice = [name0] * len(guesses)
-    for j in range(len(guesses)):
-        for name in GUESS_NAMES:
-            if name == choice[j]:
-                continue
-            trial = [*choice[:j], name, *choice[j + 1 :]]
-            value = objective(vector(trial))
-            if value < value0:
-                value0, choice = value, trial
-    x0 = vector(choice)
-    guess_name = name0 if len(set(choice)) == 1 else "+".join(choice)
+    x0, guess_name = _best_first_guess(objective, guesses)
     guess_distance = objective.evaluate(x0)[1]
     if options.evaluations > 0:
-        from scipy.optimize import minimize  # heavy (about 0.4 s): only when refining
-
-        bounds = [(lo, hi) for _ in range(len(x0) // 2) for lo, hi in zip(objective.lo, objective.hi)]
-        minimize(
-            objective,
-            x0,
-            method="Powell",
-            bounds=bounds,
-            options={"maxfev": options.evaluations, "xtol": 1e-3, "ftol": 1e-6},
-        )
+        _refine(objective, x0, options.evaluations)
     assert objective.best_x is not None
     best_paths = objective.paths(objective.best_x)
     planned = scene.with_pushes(pushes_from_paths(options.driven, best_paths, options.pushes))
@@ -365,4 +337,46 @@ def plan(
         seconds=time.perf_counter() - t0,
         region=region,
         final_points=final,
+    )
+
+
+def _best_first_guess(
+    objective: _Objective, guesses: Sequence[Mapping[str, np.ndarray]]
+) -> tuple[np.ndarray, str]:
+    """The start vector of the refinement and the name of its kind of guess.
+
+    The same kind of guess for every driven point first, then each point's own
+    best kind in turn (the parts of a chain dragged by different points meet
+    only at their ends, so choosing point by point comes close to trying all
+    combinations, at a fraction of the model runs)."""
+
+    def vector(choice: Sequence[str]) -> np.ndarray:
+        return objective.paths(np.stack([g[c] for g, c in zip(guesses, choice)])).ravel()
+
+    scored = [(objective(vector([name] * len(guesses))), name) for name in GUESS_NAMES]
+    value0, name0 = min(scored)
+    choice = [name0] * len(guesses)
+    for j in range(len(guesses)):
+        for name in GUESS_NAMES:
+            if name == choice[j]:
+                continue
+            trial = [*choice[:j], name, *choice[j + 1 :]]
+            value = objective(vector(trial))
+            if value < value0:
+                value0, choice = value, trial
+    return vector(choice), name0 if len(set(choice)) == 1 else "+".join(choice)
+
+
+def _refine(objective: _Objective, x0: np.ndarray, evaluations: int) -> None:
+    """Powell's method from ``x0`` within the region, at most ``evaluations`` model runs
+    (the objective keeps the best point it saw)."""
+    from scipy.optimize import minimize  # heavy (about 0.4 s): only when refining
+
+    bounds = [(lo, hi) for _ in range(len(x0) // 2) for lo, hi in zip(objective.lo, objective.hi)]
+    minimize(
+        objective,
+        x0,
+        method="Powell",
+        bounds=bounds,
+        options={"maxfev": evaluations, "xtol": 1e-3, "ftol": 1e-6},
     )
