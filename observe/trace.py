@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -318,18 +319,11 @@ def find_filaments(
     resolution (2 x 2 means), which smooths as the 1 px Gaussian would at a quarter of the
     work; the refinement (6.) always runs on the full-resolution signal.
     """
-    from scipy.ndimage import gaussian_filter
     from skimage.measure import label, regionprops
-    from skimage.morphology import skeletonize
 
     signal, polarity = corrected_signal(grey, polarity)
     f = 2 if grey.size > FULL_RES_DETECT_PX else 1
-    if f == 1:
-        smooth = gaussian_filter(signal, 1.0, truncate=3.0)
-    else:
-        r2, c2 = signal.shape[0] // 2, signal.shape[1] // 2
-        smooth = signal[: 2 * r2, : 2 * c2].reshape(r2, 2, c2, 2).mean(axis=(1, 3))
-        smooth = gaussian_filter(smooth, 0.5, truncate=3.0)
+    smooth = _detection_image(signal, f)
     noise = robust_sigma(smooth)
     labels = label(smooth > THRESHOLD_SIGMAS * max(noise, 1e-6), connectivity=2)
     saturated = grey >= SATURATED if polarity == "bright" else grey <= 1 - SATURATED
@@ -338,37 +332,60 @@ def find_filaments(
     for region in regionprops(labels):
         if region.area * f * f < MIN_AREA_PX:
             continue  # small objects: specks of noise, not even listed
-        r0, c0, _, _ = region.bbox
-        skel = skeletonize(region.image)
-        if skel.sum() * math.sqrt(2) * f < min_length_px:
-            path_rc = np.argwhere(skel)[:1]  # too few skeleton pixels for the length rule: no search
-        else:
-            path_rc = longest_path(skel)
-        # a detection pixel i covers full-resolution pixels f i .. f i + f - 1: centre f i + (f - 1) / 2
-        path = (np.column_stack((path_rc[:, 1] + c0, path_rc[:, 0] + r0)) * f + (f - 1) / 2).astype(
-            np.float64
-        )
-        length = arc_length(path)
-        width = region.area * f * f / max(length, 1.0)
-        cy, cx = region.centroid
-        centroid = (float(cx) * f + (f - 1) / 2, float(cy) * f + (f - 1) / 2)
-        cand = Candidate(path, length, width, centroid, int(region.area * f * f))
-        on = np.round(path).astype(np.intp)
+        cand = _candidate(region, f, min_length_px)
+        on = np.round(cand.path_px).astype(np.intp)
         sat_share = float(saturated[on[:, 1], on[:, 0]].mean()) if len(on) else 0.0
-        if length < min_length_px:
-            cand.reason = f"shorter than {min_length_px:g} px"
-        elif length / width < min_aspect:
-            cand.reason = f"aspect ratio {length / width:.2g} below {min_aspect:g} (round: debris)"
-        elif sat_share >= SATURATED_SHARE:
-            cand.reason = "drawn at full scale (scale bar or text)"
+        cand.reason = _rejection(cand, sat_share, min_length_px, min_aspect)
         if cand.accepted:
-            cand.centreline_px = refine(signal, path, width)
+            cand.centreline_px = refine(signal, cand.path_px, cand.width_px)
             cand.length_px = arc_length(cand.centreline_px)
             filaments.append(cand)
         else:
             rejected.append(cand)
     filaments.sort(key=lambda c: (round(c.centroid_px[0]), c.centroid_px[1]))
     return TraceResult(filaments, rejected, polarity, noise)
+
+
+def _detection_image(signal: np.ndarray, f: int) -> np.ndarray:
+    """The smoothed signal that detection thresholds: full resolution with a 1 px Gaussian
+    (``f == 1``), or 2 x 2 means smoothed by 0.5 px (``f == 2``)."""
+    from scipy.ndimage import gaussian_filter
+
+    if f == 1:
+        return gaussian_filter(signal, 1.0, truncate=3.0)
+    r2, c2 = signal.shape[0] // 2, signal.shape[1] // 2
+    smooth = signal[: 2 * r2, : 2 * c2].reshape(r2, 2, c2, 2).mean(axis=(1, 3))
+    return gaussian_filter(smooth, 0.5, truncate=3.0)
+
+
+def _candidate(region: Any, f: int, min_length_px: float) -> Candidate:
+    """One detected region as a candidate: its skeleton's longest path in full-resolution
+    pixels, length, mean width, centroid and area (px)."""
+    from skimage.morphology import skeletonize
+
+    r0, c0, _, _ = region.bbox
+    skel = skeletonize(region.image)
+    # Too few skeleton pixels for the length rule: no search for the longest path.
+    too_short = skel.sum() * math.sqrt(2) * f < min_length_px
+    path_rc = np.argwhere(skel)[:1] if too_short else longest_path(skel)
+    # a detection pixel i covers full-resolution pixels f i .. f i + f - 1: centre f i + (f - 1) / 2
+    path = (np.column_stack((path_rc[:, 1] + c0, path_rc[:, 0] + r0)) * f + (f - 1) / 2).astype(np.float64)
+    length = arc_length(path)
+    width = region.area * f * f / max(length, 1.0)
+    cy, cx = region.centroid
+    centroid = (float(cx) * f + (f - 1) / 2, float(cy) * f + (f - 1) / 2)
+    return Candidate(path, length, width, centroid, int(region.area * f * f))
+
+
+def _rejection(cand: Candidate, sat_share: float, min_length_px: float, min_aspect: float) -> str:
+    """Why ``cand`` is not a filament ('' when it is one)."""
+    if cand.length_px < min_length_px:
+        return f"shorter than {min_length_px:g} px"
+    if cand.length_px / cand.width_px < min_aspect:
+        return f"aspect ratio {cand.length_px / cand.width_px:.2g} below {min_aspect:g} (round: debris)"
+    if sat_share >= SATURATED_SHARE:
+        return "drawn at full scale (scale bar or text)"
+    return ""
 
 
 def position_names(count: int) -> list[str]:
