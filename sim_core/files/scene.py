@@ -447,10 +447,26 @@ def _push(
 ) -> PushSpec:
     p = c.obj(raw, f, PUSH_FIELDS, required=("stress",))
     label = c.string(p.get("label", ""), f"{f}.label")
-    pins: list[tuple[str, tuple[int, ...]]] = []
-    raw_pins = p.get("pins", [])
+    pins = _pins(c, p.get("pins", []), f, counts, pinned_now)
+    stress_raw = p["stress"]
+    if not isinstance(stress_raw, list) or not stress_raw:
+        raise c.fail(f"{f}.stress", f"expected a non-empty list of stress points, got {_kind(stress_raw)}")
+    chosen: set[tuple[str, int]] = set()
+    stress = [
+        _stress(c, entry, f"{f}.stress[{k}]", counts, pinned_now, n_robots, chosen)
+        for k, entry in enumerate(stress_raw)
+    ]
+    release = c.integer(p.get("release_step", 0), f"{f}.release_step")
+    return PushSpec(stress=tuple(stress), release_step=release, pins=tuple(pins), label=label)
+
+
+def _pins(
+    c: _Checker, raw_pins: Any, f: str, counts: dict[str, int], pinned_now: dict[str, set[int]]
+) -> list[tuple[str, tuple[int, ...]]]:
+    """A push's pin changes; updates ``pinned_now`` (robot -> pinned indices from now on)."""
     if not isinstance(raw_pins, list):
         raise c.fail(f"{f}.pins", f"expected a list of {{robot, pinned}} objects, got {_kind(raw_pins)}")
+    pins: list[tuple[str, tuple[int, ...]]] = []
     for k, entry in enumerate(raw_pins):
         fe = f"{f}.pins[{k}]"
         e = c.obj(entry, fe, ("robot", "pinned"), required=("robot", "pinned"))
@@ -458,63 +474,66 @@ def _push(
         idx = _indices(c, e["pinned"], f"{fe}.pinned", counts[robot])
         pins.append((robot, idx))
         pinned_now[robot] = set(idx)
-    stress_raw = p["stress"]
-    if not isinstance(stress_raw, list) or not stress_raw:
-        raise c.fail(f"{f}.stress", f"expected a non-empty list of stress points, got {_kind(stress_raw)}")
-    stress = []
-    chosen: set[tuple[str, int]] = set()
-    for k, entry in enumerate(stress_raw):
-        fs = f"{f}.stress[{k}]"
-        s = c.obj(entry, fs, STRESS_FIELDS, required=("path_um",))
-        if "robot" in s:
-            robot = _robot_name(c, s["robot"], f"{fs}.robot", counts)
-        elif n_robots == 1:
-            robot = next(iter(counts))
-        else:
-            raise c.fail(f"{fs}.robot", "required field is missing (the scene has several robots)")
-        if ("index" in s) == ("near_um" in s):
-            raise c.fail(fs, "expected exactly one of index or near_um")
-        index = near = None
-        if "index" in s:
-            index = c.integer(s["index"], f"{fs}.index")
-            if index >= counts[robot]:
-                raise c.fail(
-                    f"{fs}.index",
-                    f"expected an index 0..{counts[robot] - 1} "
-                    f"(robot {robot!r} has {counts[robot]} points), got {index}",
-                )
-            if index in pinned_now[robot]:
-                raise c.fail(
-                    f"{fs}.index", f"point {index} of robot {robot!r} is pinned; a stress point must be free"
-                )
-            if (robot, index) in chosen:
-                raise c.fail(
-                    f"{fs}.index", f"point {index} of robot {robot!r} is already a stress point of this push"
-                )
-            chosen.add((robot, index))
-        else:
-            near = c.xy(s["near_um"], f"{fs}.near_um")
-            if len(pinned_now[robot]) >= counts[robot]:
-                raise c.fail(
-                    f"{fs}.near_um", f"every point of robot {robot!r} is pinned; no free point to push"
-                )
-        path = c.xy_list(s["path_um"], f"{fs}.path_um", minimum=1)
-        steps = None
-        if "path_steps" in s:
-            ps = s["path_steps"]
-            if not isinstance(ps, list) or len(ps) != len(path):
-                raise c.fail(
-                    f"{fs}.path_steps", f"expected a list of {len(path)} step numbers, one per waypoint"
-                )
-            if all(type(v) is int for v in ps) and min(ps) >= 0 and max(ps).bit_length() <= 62:
-                steps = tuple(ps)  # the common case in one pass (a tracked push of 10^6 rows)
-            else:
-                steps = tuple(c.integer(v, f"{fs}.path_steps[{j}]") for j, v in enumerate(ps))
-            if any(b < a for a, b in itertools.pairwise(steps)):
-                raise c.fail(f"{fs}.path_steps", "expected non-decreasing step numbers")
-        stress.append(StressSpec(robot=robot, path_um=path, index=index, near_um=near, path_steps=steps))
-    release = c.integer(p.get("release_step", 0), f"{f}.release_step")
-    return PushSpec(stress=tuple(stress), release_step=release, pins=tuple(pins), label=label)
+    return pins
+
+
+def _stress(
+    c: _Checker,
+    entry: Any,
+    fs: str,
+    counts: dict[str, int],
+    pinned_now: dict[str, set[int]],
+    n_robots: int,
+    chosen: set[tuple[str, int]],
+) -> StressSpec:
+    """One stress point of a push; ``chosen`` holds the push's indexed points so far."""
+    s = c.obj(entry, fs, STRESS_FIELDS, required=("path_um",))
+    if "robot" in s:
+        robot = _robot_name(c, s["robot"], f"{fs}.robot", counts)
+    elif n_robots == 1:
+        robot = next(iter(counts))
+    else:
+        raise c.fail(f"{fs}.robot", "required field is missing (the scene has several robots)")
+    if ("index" in s) == ("near_um" in s):
+        raise c.fail(fs, "expected exactly one of index or near_um")
+    index = near = None
+    if "index" in s:
+        index = c.integer(s["index"], f"{fs}.index")
+        if index >= counts[robot]:
+            raise c.fail(
+                f"{fs}.index",
+                f"expected an index 0..{counts[robot] - 1} "
+                f"(robot {robot!r} has {counts[robot]} points), got {index}",
+            )
+        if index in pinned_now[robot]:
+            raise c.fail(
+                f"{fs}.index", f"point {index} of robot {robot!r} is pinned; a stress point must be free"
+            )
+        if (robot, index) in chosen:
+            raise c.fail(
+                f"{fs}.index", f"point {index} of robot {robot!r} is already a stress point of this push"
+            )
+        chosen.add((robot, index))
+    else:
+        near = c.xy(s["near_um"], f"{fs}.near_um")
+        if len(pinned_now[robot]) >= counts[robot]:
+            raise c.fail(f"{fs}.near_um", f"every point of robot {robot!r} is pinned; no free point to push")
+    path = c.xy_list(s["path_um"], f"{fs}.path_um", minimum=1)
+    steps = _path_steps(c, s["path_steps"], fs, len(path)) if "path_steps" in s else None
+    return StressSpec(robot=robot, path_um=path, index=index, near_um=near, path_steps=steps)
+
+
+def _path_steps(c: _Checker, ps: Any, fs: str, count: int) -> tuple[int, ...]:
+    """The time steps at which each of ``count`` waypoints became known (non-decreasing)."""
+    if not isinstance(ps, list) or len(ps) != count:
+        raise c.fail(f"{fs}.path_steps", f"expected a list of {count} step numbers, one per waypoint")
+    if all(type(v) is int for v in ps) and min(ps) >= 0 and max(ps).bit_length() <= 62:
+        steps = tuple(ps)  # the common case in one pass (a tracked push of 10^6 rows)
+    else:
+        steps = tuple(c.integer(v, f"{fs}.path_steps[{j}]") for j, v in enumerate(ps))
+    if any(b < a for a, b in itertools.pairwise(steps)):
+        raise c.fail(f"{fs}.path_steps", "expected non-decreasing step numbers")
+    return steps
 
 
 def _robot_name(c: _Checker, value: Any, f: str, counts: dict[str, int]) -> str:
