@@ -265,6 +265,34 @@ def run(work: Path, group: str, sample: float | None, seed: int, children: int) 
     return subprocess.run(cmd, cwd=group_dir, env=env).returncode
 
 
+def _run_forked(name: str, args: list[str], limit_s: float) -> str:
+    """Run pytest with ``args`` in a forked child under mutant ``name`` ("" for none); its exit
+    code as text, or ``"timeout"`` after ``limit_s`` seconds."""
+    import pytest
+    from mutmut.mutation import trampoline
+
+    pid = os.fork()
+    if pid == 0:
+        trampoline.set_mutant_under_test(name)
+        # Silence the child at the descriptors: tests that fork pool workers need real files.
+        quiet = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(quiet, 1)
+        os.dup2(quiet, 2)
+        # A job started in the background inherits SIGINT ignored; the tests expect Python's default.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        os._exit(int(pytest.main(args)))
+    start = time.monotonic()
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return str(os.waitstatus_to_exitcode(status))
+        if time.monotonic() - start > limit_s:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            return "timeout"
+        time.sleep(0.02)
+
+
 def verify(
     work: Path,
     group: str,
@@ -286,34 +314,13 @@ def verify(
     os.chdir(mutants)
     sys.path.insert(0, str(mutants))
     os.environ["SDL_VIDEODRIVER"] = "dummy"
-    import pytest
-    from mutmut.mutation import trampoline
 
     # A test of a fix made after the run fails on the run's code: deselect it (say so).
     args = ["-x", "-q", "-p", "no:cacheprovider", "-W", "ignore", *tests]
     args += [f"--deselect={node}" for node in deselect or ()]
 
     def one(name: str) -> str:
-        pid = os.fork()
-        if pid == 0:
-            trampoline.set_mutant_under_test(name)
-            # Silence the child at the descriptors: tests that fork pool workers need real files.
-            quiet = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(quiet, 1)
-            os.dup2(quiet, 2)
-            # A job started in the background inherits SIGINT ignored; the tests expect Python's default.
-            signal.signal(signal.SIGINT, signal.default_int_handler)
-            os._exit(int(pytest.main(args)))
-        start = time.monotonic()
-        while True:
-            done, status = os.waitpid(pid, os.WNOHANG)
-            if done:
-                return str(os.waitstatus_to_exitcode(status))
-            if time.monotonic() - start > limit_s:
-                os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
-                return "timeout"
-            time.sleep(0.02)
+        return _run_forked(name, args, limit_s)
 
     if one("") != "0":
         sys.exit(f"error: {group}: the new tests fail with no mutant; fix them first")
