@@ -3,9 +3,9 @@
 Built as :class:`matplotlib.figure.Figure` objects (no pyplot, no GUI
 backend), in the look of :mod:`headless.figure`, whose helpers they reuse.
 ``python -m headless.shape_figures DIR`` plans the letters P, K and U
-(``assets/targets``) for the paper's Fig. 4B scenes and writes DIR/pku.png
-and DIR/pku.svg, and the README's report figures (DIR/figure.png,
-DIR/sweep-summary.png: :mod:`headless.readme_figures`).
+(``assets/targets``) for the paper's Fig. 4B scenes under the scenes' own
+reading and writes DIR/pku.png and DIR/pku.svg. The README's pictures, all
+under the default reading, come from ``python -m headless.readme_figures``.
 """
 
 from __future__ import annotations
@@ -136,8 +136,11 @@ LETTERS += (("U", "fig4b-U", ("robot:0", "robot:-1")),)
 """The README's letters: target name, scene, driven points."""
 
 
-def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
-    """Plan P, K and U for the Fig. 4B scenes and write ``out_dir``/pku.png/.svg."""
+def pku_figure(out_dir: str, evaluations: int = 400, reading: str | None = None) -> list[str]:
+    """Plan P, K and U for the Fig. 4B scenes and write ``out_dir``/pku.png/.svg.
+
+    ``reading`` replaces the scenes' own reading (None keeps it).
+    """
     from sim_core.files import SCENES_DIR, load_scene, load_targets
     from sim_core.studies import PlanOptions, parse_driven, plan_starts
     from sim_core.studies import plan as run_plan
@@ -146,6 +149,8 @@ def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
     axes = fig.subplots(1, 3)
     for ax, (letter, scene_name, driven) in zip(axes, LETTERS):
         scene = load_scene(SCENES_DIR / f"{scene_name}.json")
+        if reading is not None:
+            scene = scene.with_params(scene.params.with_changes(reading=reading))
         targets = load_targets(letter, scene)
         options = PlanOptions(driven=parse_driven(list(driven), scene), evaluations=evaluations)
         result = run_plan(scene, targets, options)
@@ -163,22 +168,21 @@ def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
     driven = "driven point: path and end (a colour each)"
     labels = [driven if t.startswith("driven point") else t for t in labels]
     fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8)
-    fig.suptitle("Letters PKU: planned pushes and predicted shapes (follow reading)", fontsize=11)
+    shown = reading or scene.params.reading
+    fig.suptitle(f"Letters PKU: planned pushes and predicted shapes ({shown} reading)", fontsize=11)
     return save_figure(fig, Path(out_dir) / "pku", formats=("png", "svg"))
 
 
 def main(argv: Sequence[str]) -> int:
-    """``python -m headless.shape_figures [DIR]``: make DIR (default docs/img) and write the figures."""
+    """``python -m headless.shape_figures [DIR]``: make DIR (default docs/img) and write the letters."""
     out = Path(argv[0] if argv else "docs/img")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         print(f"error: {out}: cannot make the folder: {err.strerror or err}", file=sys.stderr)
         return 2
-    from .readme_figures import readme_figures
-
     try:
-        print(", ".join([*pku_figure(str(out)), *readme_figures(out)]))
+        print(", ".join(pku_figure(str(out))))
     except OSError as err:
         print(f"error: {out}: cannot write the figures: {err.strerror or err}", file=sys.stderr)
         return 2
