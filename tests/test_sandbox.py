@@ -265,10 +265,10 @@ def test_every_bound_key_dispatches_its_own_action() -> None:
     assert controls.action_for_key(pygame.K_q, 0) is None
 
 
-def test_readme_key_table_matches_the_code() -> None:
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    m = re.search(r"<!-- sandbox-keys -->\n(.*?)<!-- /sandbox-keys -->", readme, re.S)
-    assert m, "README needs the generated key table between sandbox-keys markers"
+def test_docs_key_table_matches_the_code() -> None:
+    page = (ROOT / "docs" / "sandbox.md").read_text(encoding="utf-8")
+    m = re.search(r"<!-- sandbox-keys -->\n(.*?)<!-- /sandbox-keys -->", page, re.S)
+    assert m, "docs/sandbox.md needs the generated key table between sandbox-keys markers"
     assert m.group(1) == controls.markdown_table()
 
 
