@@ -98,6 +98,10 @@ def main(argv: list[str]) -> int:
     out = Path(argv[0] if argv else ROOT / "docs" / "img")
     try:
         out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        print(f"error: {out}: cannot make the folder: {err.strerror or err}", file=sys.stderr)
+        return 2
+    try:
         names = [*readme_figures(out), *pku_figure(str(out), reading=README_READING)]
         names += [*compare_figures(out), *sandbox_picture(out)]
     except OSError as err:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from headless.figure import shape_figure, units_in_words
 from headless.push_profile import curvature_per_um, profile_figure
@@ -62,3 +63,48 @@ def test_shape_figures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) ->
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert done.stderr.count("\n") == 1 and done.stderr.startswith(f"error: {a_file / 'img'}: cannot make")
+
+
+def test_readme_pictures_replace_the_shipped_reading_by_the_default() -> None:
+    """The shipped scenes name follow; every README picture must show net, and nothing else change."""
+    from headless.readme_figures import README_READING, under_reading
+    from sim_core.files import SCENES_DIR, load_scene
+    from sim_core.model import ModelParams
+
+    shipped = load_scene(SCENES_DIR / "fig2a.json")
+    assert shipped.params.reading == "follow"  # else the override is no longer needed: drop it
+    assert README_READING == ModelParams().reading == "net"
+    shown = under_reading(shipped)
+    assert shown.params == shipped.params.with_changes(reading="net") and shown.robots == shipped.robots
+
+
+def test_sandbox_picture_opens_fig2a_under_the_default_reading(tmp_path: Path) -> None:
+    from sandbox.readme_image import README_READING, scene_under
+    from sim_core.files import DEFAULT_SCENE, load_scene
+
+    path = scene_under(README_READING, tmp_path)
+    assert path.name == DEFAULT_SCENE.name  # the window's title names fig2a
+    copy, shipped = load_scene(path), load_scene(DEFAULT_SCENE)
+    assert copy.params.reading == "net" and copy.robots == shipped.robots and copy.pushes == shipped.pushes
+
+
+def test_readme_pictures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) -> None:
+    from headless import readme_figures
+
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    assert readme_figures.main([str(a_file / "img")]) == 2
+
+
+def test_readme_pictures_a_failing_step_is_one_line_and_exit_2(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from headless import readme_figures, shape_figures
+
+    monkeypatch.setattr(readme_figures, "readme_figures", lambda out: [])
+    monkeypatch.setattr(shape_figures, "pku_figure", lambda out, reading=None: [])
+    bad = (("trace", "missing.mp4", "--um-per-px", "0.5", "--out", "traced.json"),)
+    monkeypatch.setattr(readme_figures, "WORKED_EXAMPLE", bad)
+    assert readme_figures.main([str(tmp_path / "img")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "trace missing.mp4" in err and "failed with exit 2" in err, err
