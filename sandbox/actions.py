@@ -1,124 +1,171 @@
 """The handlers of the sandbox's actions: what each row of :data:`sandbox.controls.TABLE` does.
 
-:meth:`Actions.do` looks the action up in the table and calls the method the
-row names (with the row's ``args``); a key press and a panel button of the
-same action therefore do the same thing. Actions that change the pushes or
+:meth:`Actions.do` looks the action up in the table and calls the handler the
+row names (with the row's ``args``) from :attr:`Actions.handlers`: the methods
+of :class:`Actions` and the image tools' handlers
+(:meth:`sandbox.image_tools.ImageTools.handlers`). A key press and a panel
+button of the same action therefore do the same thing. Actions that change the pushes or
 take time steps are refused while a plan is being made; the ones that change
 the pushes first stop a plan playing back.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 from sim_core.model import ModelParams
 
 from . import controls
 from .dialogs import Dialogs
+from .image_tools import ImageTools
+from .options import AppOptions
 from .plan_control import PlanController
-from .state import MAX_STEPS_PER_FRAME, AppState
+from .saving import Saver
+from .state import (
+    MAX_STEPS_PER_FRAME,
+    FileState,
+    PlaybackState,
+    SessionState,
+    ToolState,
+    ViewState,
+    Window,
+)
+from .status_line import StatusLine
 from .storage import Storage
 from .tool_actions import ToolActions
 
 PLANNING_REFUSAL = "planning: wait for the plan, or press Esc (or L) to cancel it"
 
 
-class Actions(ToolActions):
-    """Carries out the actions of the table on one :class:`AppState` (the inspecting tools'
-    handlers are those of :class:`sandbox.tool_actions.ToolActions`)."""
+@dataclass(frozen=True)
+class ActionParts:
+    """The parts the handlers call."""
 
-    def __init__(self, state: AppState, dialogs: Dialogs, plans: PlanController, storage: Storage) -> None:
-        self.state = state
-        self.dialogs = dialogs
-        self.plans = plans
-        self.storage = storage
+    dialogs: Dialogs
+    plans: PlanController
+    storage: Storage
+    saver: Saver
+    image_tools: ImageTools
+
+
+class Actions(ToolActions):
+    """Carries out the actions of the table on the sandbox's state pieces (the inspecting
+    tools' handlers are those of :class:`sandbox.tool_actions.ToolActions`)."""
+
+    def __init__(
+        self,
+        window: Window,
+        view: ViewState,
+        tools: ToolState,
+        play: PlaybackState,
+        live: SessionState,
+        paths: FileState,
+        status: StatusLine,
+        options: AppOptions,
+        parts: ActionParts,
+    ) -> None:
+        self.window, self.view, self.tools, self.play = window, view, tools, play
+        self.live, self.paths, self.status, self.options = live, paths, status, options
+        self.dialogs = parts.dialogs
+        self.plans = parts.plans
+        self.storage = parts.storage
+        self.saver = parts.saver
+        image = parts.image_tools.handlers()
+        # Every handler a row names, found once by its name (a row naming none fails here, at start).
+        self.handlers: dict[str, Callable[..., None]] = {
+            row.handler: image[row.handler] if row.handler in image else getattr(self, row.handler)
+            for row in controls.TABLE
+            if row.handler
+        }
 
     def do(self, action: str) -> None:
         """Carry out one action of :data:`sandbox.controls.TABLE` (a key or a panel button)."""
         row = controls.control(action)
-        if row.blocked_while_planning and self.state.planner is not None:
-            self.state.message = PLANNING_REFUSAL
+        if row.blocked_while_planning and self.play.planner is not None:
+            self.status.say(PLANNING_REFUSAL)
             return
-        getattr(self, row.handler)(*row.args)
+        self.handlers[row.handler](*row.args)
 
     # ------------------------------------------------------------ time steps
     def pause(self) -> None:
-        st = self.state
-        st.paused = not st.paused
-        st.message = "paused" if st.paused else "stepping"
+        play = self.play
+        play.paused = not play.paused
+        self.status.say("paused" if play.paused else "stepping")
 
     def step(self) -> None:
-        st = self.state
-        st.paused = True
-        if st.playback is not None:
-            st.playback.step(1)
+        play = self.play
+        play.paused = True
+        if play.playback is not None:
+            play.playback.step(1)
         else:
-            st.session.step(1)
+            self.live.session.step(1)
 
     def run(self) -> None:
-        st = self.state
-        if st.session.running and st.dragging:
-            st.message = "release the mouse first: the drag is still feeding the path"
+        live = self.live
+        if live.session.running and live.dragging:
+            self.status.say("release the mouse first: the drag is still feeding the path")
         else:
-            st.running_to_end = st.session.running or st.playback is not None
+            self.play.running_to_end = live.session.running or self.play.playback is not None
 
     def faster(self) -> None:
-        self._set_steps_per_frame(min(MAX_STEPS_PER_FRAME, self.state.steps_per_frame * 2))
+        self._set_steps_per_frame(min(MAX_STEPS_PER_FRAME, self.play.steps_per_frame * 2))
 
     def slower(self) -> None:
-        self._set_steps_per_frame(max(1, self.state.steps_per_frame // 2))
+        self._set_steps_per_frame(max(1, self.play.steps_per_frame // 2))
 
     def _set_steps_per_frame(self, n: int) -> None:
-        self.state.steps_per_frame = n
-        self.state.panel.set_steps_per_frame(n)
+        self.play.steps_per_frame = n
+        self.window.panel.set_steps_per_frame(n)
 
     # ------------------------------------------------------------ pushes
     def undo(self) -> None:
-        st = self.state
-        if st.playback is not None and st.playback.run is not None:
+        playback = self.play.playback
+        if playback is not None and playback.run is not None:
             # As for a drag, undo first takes back the push in progress (it stays on redo).
             self.plans.stop_playback()
-            st.message = "undone: playback stopped (Ctrl+Y makes the planned push)"
+            self.status.say("undone: playback stopped (Ctrl+Y makes the planned push)")
             return
         self.plans.stop_playback()
-        st.dragging = False
-        st.message = "undone" if st.session.undo() else "nothing to undo"
-        self.storage.write_recovery(st.session)
+        self.live.dragging = False
+        s = self.live.session
+        self.status.say("undone" if s.undo() else "nothing to undo")
+        self.saver.write_recovery(s)
 
     def redo(self) -> None:
-        st = self.state
         self.plans.stop_playback()
-        st.dragging = False
-        st.message = "redone" if st.session.redo() else "nothing to redo"
-        self.storage.write_recovery(st.session)
+        self.live.dragging = False
+        s = self.live.session
+        self.status.say("redone" if s.redo() else "nothing to redo")
+        self.saver.write_recovery(s)
 
     def reset(self) -> None:
-        st = self.state
         self.plans.stop_playback()
-        st.dragging = False
-        s = st.session
+        self.live.dragging = False
+        s = self.live.session
         s.reset()
-        st.message = f"reset to the initial state ({len(s.redo_stack)} push(es) to redo with Ctrl+Y)"
-        self.storage.write_recovery(s)
+        self.status.say(f"reset to the initial state ({len(s.redo_stack)} push(es) to redo with Ctrl+Y)")
+        self.saver.write_recovery(s)
 
     def plan(self) -> None:
         self.plans.request()
 
     def quit(self) -> None:
-        st = self.state
-        if st.planner is not None:
-            st.planner.cancel()
-            st.message = "cancelling the plan..."
+        planner = self.play.planner
+        if planner is not None:
+            planner.cancel()
+            self.status.say("cancelling the plan...")
         else:
-            st.alive = False
+            self.window.alive = False
 
     # ------------------------------------------------------------ parameters
     def apply_params(self) -> None:
         """The panel's Apply button: the parameters typed in, or a message naming the bad field."""
-        st = self.state
         self.plans.stop_playback()
         try:
-            params = st.panel.read_params(st.session.params)
+            params = self.window.panel.read_params(self.live.session.params)
         except ValueError as err:
-            st.message = f"not applied: {err}"
+            self.status.say(f"not applied: {err}")
             return
         self.request_params(params)
 
@@ -127,8 +174,7 @@ class Actions(ToolActions):
 
         Returns ``"applied"``, ``"unchanged"`` or ``"asked"`` (a dialog is open).
         """
-        st = self.state
-        s = st.session
+        s = self.live.session
         if params == s.params:
             return "unchanged"
         n = len(s.history) + (1 if s.running else 0)
@@ -136,10 +182,10 @@ class Actions(ToolActions):
         def apply() -> None:
             self.plans.stop_playback()
             s.set_params(params)
-            self.storage.write_recovery(s)
-            st.dragging = False
-            st.panel.show_params(s.params)
-            st.message = "parameters applied"
+            self.saver.write_recovery(s)
+            self.live.dragging = False
+            self.window.panel.show_params(s.params)
+            self.status.say("parameters applied")
 
         if params.rest_length_um != s.params.rest_length_um and (n or s.redo_stack):
             self.dialogs.ask(
@@ -164,48 +210,42 @@ class Actions(ToolActions):
         self.storage.next_scene(direction)
 
     def save(self) -> None:
-        self.storage.save()
+        self.saver.save()
 
     def screenshot(self) -> None:
         self.storage.screenshot()
 
     # ------------------------------------------------------------ the view
     def frame(self) -> None:
-        self.state.frame_view()
+        self.view.frame(self.live.session.state.positions, self.live.targets, None)
 
     def zoom(self, factor: float) -> None:
         """Zoom by ``factor`` at the view's centre."""
-        w, h = self.state.view.size_px
-        self.state.view.zoom_at((w / 2, h / 2), factor)
+        w, h = self.view.view.size_px
+        self.view.view.zoom_at((w / 2, h / 2), factor)
 
     def pan(self, dx_px: float, dy_px: float) -> None:
-        self.state.view.pan_px(dx_px, dy_px)
+        self.view.view.pan_px(dx_px, dy_px)
 
     def toggle_help(self) -> None:
-        self.state.help_visible = not self.state.help_visible
+        self.view.help_visible = not self.view.help_visible
 
     def toggle_path(self) -> None:
-        self.state.show_path = not self.state.show_path
+        self.view.show_path = not self.view.show_path
 
     def toggle_ghosts(self) -> None:
-        self.state.show_ghosts = not self.state.show_ghosts
+        self.view.show_ghosts = not self.view.show_ghosts
 
     def toggle_rod(self) -> None:
-        self.state.message = self.state.rod_ghost.toggle()
+        self.status.say(self.live.rod_ghost.toggle())
 
     def toggle_target(self) -> None:
-        st = self.state
-        st.show_target = not st.show_target
-        if st.targets is None:
-            st.message = "no target: start with --target CSV (or a name from assets/targets/)"
-
-    def image_tool(self, which: float) -> None:
-        """The background, calibration and hand-trace keys (``sandbox.image_tools.ACTIONS``, by number)."""
-        if self.state.image_tools is not None:
-            self.state.image_tools.do(int(which))
+        self.view.show_target = not self.view.show_target
+        if self.live.targets is None:
+            self.status.say("no target: start with --target CSV (or a name from assets/targets/)")
 
     def toggle_ui(self) -> None:
-        st = self.state
-        st.show_ui = not st.show_ui
-        st.panel.set_visible(st.show_ui)
-        st.view.size_px = st.view_size()
+        view = self.view
+        view.show_ui = not view.show_ui
+        self.window.panel.set_visible(view.show_ui)
+        view.view.size_px = view.view_size()

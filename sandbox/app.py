@@ -5,11 +5,15 @@ number of time steps, draw), so a test can post pygame events and run N
 frames under the SDL dummy driver without a clock. Wall-clock time is only
 measured for the HUD (FPS, engine milliseconds); it never drives the model.
 
-The app is its :class:`sandbox.state.AppState` plus the parts that act on
-it, each with one job: :class:`sandbox.events.Input` (events),
-:class:`sandbox.actions.Actions` (the handlers of the key/button table),
-:class:`sandbox.plan_control.PlanController` (planning and playback),
-:class:`sandbox.storage.Storage` (scenes, saves, recovery, screenshots) and
+The app composes the state's pieces (:mod:`sandbox.state`: window, view,
+tools, playback, session, files; the message line
+:class:`sandbox.status_line.StatusLine`) and the parts that act on them, each
+with one job and given only the pieces it uses: :class:`sandbox.events.Input`
+(events), :class:`sandbox.actions.Actions` (the handlers of the key/button
+table), :class:`sandbox.plan_control.PlanController` (planning and playback),
+:class:`sandbox.storage.Storage` (scenes, recovery, screenshots),
+:class:`sandbox.saving.Saver` (saves, the recovery file),
+:class:`sandbox.image_tools.ImageTools` (background, calibration, tracing) and
 :class:`sandbox.hud.Hud` (drawing the window).
 """
 
@@ -24,20 +28,33 @@ import pygame
 import pygame_gui
 
 from draw.render import RenderFrame, font
+from draw.view import View
 from sim_core.model import ModelParams
 
 from . import files
-from .actions import Actions
+from .actions import ActionParts, Actions
 from .dialogs import Dialogs
-from .events import Input
+from .events import Input, InputParts
 from .hud import Hud
+from .image_tools import ImageTools
 from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .plan_control import PlanController
 from .recorder import draw_indicator
-from .state import AppState
-from .storage import Storage, scene_paths
-from .tool_actions import model_steps
+from .saving import Saver
+from .session import Session
+from .state import (
+    MAX_STEPS_PER_FRAME,
+    FileState,
+    PlaybackState,
+    SessionState,
+    ToolState,
+    ViewState,
+    Window,
+    model_steps,
+)
+from .status_line import StatusLine
+from .storage import Storage, StorageParts, scene_paths
 
 __all__ = ["AppOptions", "SandboxApp"]
 
@@ -48,11 +65,12 @@ PLANNER_SHARE_S = 0.004
 model's steps never depend on it, only how soon the plan arrives."""
 
 
-class SandboxApp(AppState):
+class SandboxApp:
     """The interactive sandbox on one scene at a time."""
 
     def __init__(self, scene_path: Path, options: AppOptions | None = None) -> None:
         options = options or AppOptions()
+        self.options = options
         # Only what the sandbox uses: initialising audio would probe sound cards for nothing.
         pygame.display.init()
         pygame.font.init()
@@ -62,13 +80,8 @@ class SandboxApp(AppState):
         w, h = options.size
         scenes = scene_paths()
         panel = Panel(manager, pygame.Rect(w - PANEL_WIDTH, 0, PANEL_WIDTH, h), [p.stem for p in scenes])
-        super().__init__(options, screen, manager, panel)
-        self.dialogs = Dialogs(self)
-        self.plans = PlanController(self, self.dialogs)
-        self.hud = Hud(self)
-        self.storage = Storage(self, self.dialogs, self.plans, self.hud.render_frame, scenes)
-        self.actions = Actions(self, self.dialogs, self.plans, self.storage)
-        self.input = Input(self, self.actions, self.dialogs, self.plans, self.storage)
+        self._make_pieces(screen, manager, panel)
+        self._make_parts(scenes)
         self._warm_kernel()
         self._first_start_help()
         self.storage.open_scene(Path(scene_path), save_path=options.save_path, startup=True)
@@ -76,6 +89,60 @@ class SandboxApp(AppState):
         # collector's sight: full collections then stay short and do not stall frames.
         gc.collect()
         gc.freeze()
+
+    def _make_pieces(self, screen: pygame.Surface, manager: pygame_gui.UIManager, panel: Panel) -> None:
+        """The state's pieces, each owned by the parts given it."""
+        options = self.options
+        self.window = Window(screen, manager, panel, options.size)
+        self.view_state = ViewState(options.size)
+        self.tool_state = ToolState()
+        steps = max(1, min(MAX_STEPS_PER_FRAME, options.steps_per_frame))
+        self.play_state = PlaybackState(steps_per_frame=steps)
+        self.session_state = SessionState()
+        self.file_state = FileState()
+        self.status = StatusLine()
+
+    def _make_parts(self, scenes: list[Path]) -> None:
+        """The parts, each given only the pieces (and parts) it uses; a part comes after those it calls."""
+        window, view, tools, play = self.window, self.view_state, self.tool_state, self.play_state
+        live, paths, status, options = self.session_state, self.file_state, self.status, self.options
+        self.dialogs = Dialogs(window, live)
+        self.plans = PlanController(play, live, window.panel, status, options, self.dialogs)
+        self.saver = Saver(live, play, paths, status)
+        self.image_tools = ImageTools(view, live, play, paths, status, options, self.saver)
+        self.hud = Hud(window, view, tools, play, live, status, self.image_tools)
+        self.storage = Storage(
+            window,
+            view,
+            play,
+            live,
+            paths,
+            status,
+            options,
+            StorageParts(
+                self.dialogs, self.plans, self.saver, self.image_tools, self.hud.render_frame, scenes
+            ),
+        )
+        self.actions = Actions(
+            window,
+            view,
+            tools,
+            play,
+            live,
+            paths,
+            status,
+            options,
+            ActionParts(self.dialogs, self.plans, self.storage, self.saver, self.image_tools),
+        )
+        self.input = Input(
+            window,
+            view,
+            tools,
+            play,
+            live,
+            status,
+            InputParts(self.actions, self.dialogs, self.plans, self.storage, self.image_tools),
+        )
 
     # ------------------------------------------------------------ start-up
     def _warm_kernel(self) -> None:
@@ -89,26 +156,27 @@ class SandboxApp(AppState):
         try:
             status = kernel.compile_status()
             if status == "needs-compile":
-                self.screen.fill((250, 250, 247))
+                screen = self.window.screen
+                screen.fill((250, 250, 247))
                 text = font(28).render(
                     "Compiling the relaxation kernel (first start only)...", True, (30, 30, 30)
                 )
                 rect = text.get_rect(center=(self.options.size[0] // 2, self.options.size[1] // 2))
-                self.screen.blit(text, rect)
+                screen.blit(text, rect)
                 pygame.display.flip()
                 pygame.event.pump()
             if status != "unavailable":
                 kernel.warm_up()
         except Exception as err:  # a broken kernel must not stop the sandbox: plain engine
             self.options.engine = "plain"
-            self.message = f"compiled kernel unavailable ({err}); using the plain engine"
+            self.status.say(f"compiled kernel unavailable ({err}); using the plain engine")
 
     def _first_start_help(self) -> None:
         """Open the help on the very first start (remembered in the state file) unless told."""
         state_file = self.options.state_file or files.default_state_file()
         prefs = files.read_state(state_file)
         shown = self.options.show_help
-        self.help_visible = shown if shown is not None else not prefs.get("help_seen")
+        self.view_state.help_visible = shown if shown is not None else not prefs.get("help_seen")
         if not prefs.get("help_seen"):
             files.write_state(state_file, {**prefs, "help_seen": True})
 
@@ -121,71 +189,96 @@ class SandboxApp(AppState):
         """
         clock = pygame.time.Clock()
         dt = 1 / 60
-        while self.alive and (frames is None or frames > 0):
+        while self.window.alive and (frames is None or frames > 0):
             self.frame(dt)
             dt = clock.tick(60) / 1000.0
             frames = None if frames is None else frames - 1
         self.plans.drop()
-        if self.recorder is not None:  # quitting while recording keeps the video
+        if self.tool_state.recorder is not None:  # quitting while recording keeps the video
             self.actions.toggle_recording()
         status = 0
-        if save and self.storage.save() is None:
+        if save and self.saver.save() is None:
             status = 2
         if shot is not None and self.storage.window_shot(shot) is None:
             status = 2
         if status:
             import sys
 
-            print(f"error: {self.message}", file=sys.stderr)
+            print(f"error: {self.status.text}", file=sys.stderr)
         pygame.quit()
         return status
 
     def frame(self, dt_s: float = 1 / 60) -> bool:
         """One frame: handle queued events, take this frame's time steps, draw. False once quit."""
+        play, tools, window = self.play_state, self.tool_state, self.window
         if dt_s > 0:  # smoothed frames per second for the HUD
-            self.fps = 1.0 / dt_s if self.fps == 0 else 0.9 * self.fps + 0.1 / dt_s
+            play.fps = 1.0 / dt_s if play.fps == 0 else 0.9 * play.fps + 0.1 / dt_s
         for event in pygame.event.get():
             self.input.handle(event)
         self.plans.poll()
         t0 = time.perf_counter()
         self._take_steps()
-        self.engine_ms = (time.perf_counter() - t0) * 1000.0
-        self.rod_ghost.update(self.session)
-        self.manager.update(dt_s)
+        play.engine_ms = (time.perf_counter() - t0) * 1000.0
+        self.session_state.rod_ghost.update(self.session)
+        window.manager.update(dt_s)
         self.hud.draw()
-        if self.recorder is not None:  # captured before the indicator: it is not in the video
-            steps = model_steps(self)
-            self.recorder.add(self.screen, max(0, steps - self.recorded_steps))
-            self.recorded_steps = steps
-            draw_indicator(self.screen, self.recorder, self.session.params.dt_s)
+        if tools.recorder is not None:  # captured before the indicator: it is not in the video
+            steps = model_steps(self.session_state, play)
+            tools.recorder.add(window.screen, max(0, steps - tools.recorded_steps))
+            tools.recorded_steps = steps
+            draw_indicator(window.screen, tools.recorder, self.session.params.dt_s)
         pygame.display.flip()
-        if self.planner is not None:
+        if play.planner is not None:
             # Hand the planner's thread the interpreter for a moment each frame: frames
             # drawn back to back (no clock wait, as in tests or a busy loop) otherwise keep
             # the GIL at every NumPy call the planner makes, and a 1 s plan takes a minute.
-            self.planner.thread.join(timeout=PLANNER_SHARE_S)
-        return self.alive
+            play.planner.thread.join(timeout=PLANNER_SHARE_S)
+        return window.alive
 
     def _take_steps(self) -> None:
         """This frame's time steps: of the planned push playing, else of the session's push."""
-        playback = self.playback
+        play, session = self.play_state, self.session
+        playback = play.playback
         if playback is not None and playback.active:
-            if self.running_to_end:  # Enter: the push playing runs to its end, faster
+            if play.running_to_end:  # Enter: the push playing runs to its end, faster
                 playback.finish_current(limit=RUN_STEPS_PER_FRAME)
-                self.running_to_end = playback.run is not None
-            elif not self.paused:
-                playback.step(self.steps_per_frame)
-        elif self.running_to_end:
-            self.session.finish(limit=RUN_STEPS_PER_FRAME)
-            self.running_to_end = self.session.running
-        elif not self.paused:
-            self.session.step(self.steps_per_frame)
+                play.running_to_end = playback.run is not None
+            elif not play.paused:
+                playback.step(play.steps_per_frame)
+        elif play.running_to_end:
+            session.finish(limit=RUN_STEPS_PER_FRAME)
+            play.running_to_end = session.running
+        elif not play.paused:
+            session.step(play.steps_per_frame)
         if playback is not None and not playback.active:  # the last planned push has ended
-            self.playback = None
-            self.running_to_end = False
-            self.message = f"plan played back: {len(self.session.history)} push(es); Ctrl+S saves it"
+            play.playback = None
+            play.running_to_end = False
+            self.status.say(f"plan played back: {len(session.history)} push(es); Ctrl+S saves it")
 
     # ------------------------------------------------------------ what scripts and tests call
+    @property
+    def session(self) -> Session:
+        """The live session (replaced when a scene opens)."""
+        return self.session_state.session
+
+    @property
+    def view(self) -> View:
+        """The view (um <-> px) of the window."""
+        return self.view_state.view
+
+    @property
+    def message(self) -> str:
+        """The status line's message."""
+        return self.status.text
+
+    @property
+    def screen(self) -> pygame.Surface:
+        return self.window.screen
+
+    @property
+    def panel(self) -> Panel:
+        return self.window.panel
+
     def do(self, action: str) -> None:
         """Carry out one action of :data:`sandbox.controls.TABLE` (as its key or button does)."""
         self.actions.do(action)
@@ -201,7 +294,7 @@ class SandboxApp(AppState):
 
     def save(self) -> Path | None:
         """Ctrl+S: write the session; the path, or None if it could not be written."""
-        return self.storage.save()
+        return self.saver.save()
 
     def render_frame(self, roles: np.ndarray | None = None) -> RenderFrame:
         """What the view draws now."""

@@ -66,8 +66,10 @@ class Control:
     """A row of the table: an action, what triggers it, what it does and who carries it out.
 
     ``keys`` are dispatched by :func:`action_for_key`, ``button`` labels the
-    panel's button for the action (:mod:`sandbox.panel`); both run the method
-    ``handler`` of :class:`sandbox.actions.Actions` with ``args``. ``mouse``
+    panel's button for the action (:mod:`sandbox.panel`), placed at
+    ``panel_cell`` (row, column) of the panel's grid of buttons; both run the
+    handler named ``handler`` (:attr:`sandbox.actions.Actions.handlers`) with
+    ``args``. ``mouse``
     describes a mouse gesture, which :mod:`sandbox.events` handles itself
     (listed here so that the help and the README name it; no handler).
     ``blocked_while_planning``: the action changes the pushes or takes time
@@ -81,6 +83,7 @@ class Control:
     handler: str = ""
     args: tuple[float, ...] = ()
     button: str = ""
+    panel_cell: tuple[int, int] | None = None
     blocked_while_planning: bool = False
 
     @property
@@ -101,15 +104,28 @@ TABLE: tuple[Control, ...] = (
     Control("pan_drag", "pan the view", mouse="right-drag"),
     Control("zoom_wheel", "zoom at the cursor", mouse="wheel"),
     Control(
-        "help", "show or hide this help", (Key(K.K_h), Key(K.K_F1)), handler="toggle_help", button="Help"
+        "help",
+        "show or hide this help",
+        (Key(K.K_h), Key(K.K_F1)),
+        handler="toggle_help",
+        button="Help",
+        panel_cell=(2, 2),
     ),
-    Control("pause", "pause or resume stepping", (Key(K.K_SPACE),), handler="pause", button="Pause"),
+    Control(
+        "pause",
+        "pause or resume stepping",
+        (Key(K.K_SPACE),),
+        handler="pause",
+        button="Pause",
+        panel_cell=(0, 0),
+    ),
     Control(
         "step",
         "one time step (while paused)",
         (Key(K.K_o),),
         handler="step",
         button="Step",
+        panel_cell=(0, 1),
         blocked_while_planning=True,
     ),
     Control(
@@ -118,6 +134,7 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_RETURN),),
         handler="run",
         button="Run",
+        panel_cell=(0, 2),
         blocked_while_planning=True,
     ),
     Control(
@@ -134,6 +151,7 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_z, CTRL),),
         handler="undo",
         button="Undo",
+        panel_cell=(1, 0),
         blocked_while_planning=True,
     ),
     Control(
@@ -142,6 +160,7 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_y, CTRL), Key(K.K_z, CTRL | SHIFT)),
         handler="redo",
         button="Redo",
+        panel_cell=(1, 1),
         blocked_while_planning=True,
     ),
     Control(
@@ -150,6 +169,7 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_r),),
         handler="reset",
         button="Reset",
+        panel_cell=(1, 2),
         blocked_while_planning=True,
     ),
     Control(
@@ -166,13 +186,21 @@ TABLE: tuple[Control, ...] = (
         handler="next_scene",
         args=(1,),
     ),
-    Control("save", "save the scene with its pushes", (Key(K.K_s, CTRL),), handler="save", button="Save"),
+    Control(
+        "save",
+        "save the scene with its pushes",
+        (Key(K.K_s, CTRL),),
+        handler="save",
+        button="Save",
+        panel_cell=(2, 0),
+    ),
     Control(
         "save_as",
         "save the scene with its pushes where you choose (file dialog)",
         (Key(K.K_s, CTRL | SHIFT),),
         handler="save_as",
         button="Save as...",
+        panel_cell=(5, 1),
     ),
     Control(
         "open_file",
@@ -180,6 +208,7 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_o, CTRL),),
         handler="open_file",
         button="Open...",
+        panel_cell=(5, 0),
     ),
     Control(
         "screenshot",
@@ -187,6 +216,7 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_p),),
         handler="screenshot",
         button="Screenshot",
+        panel_cell=(2, 1),
     ),
     Control(
         "record",
@@ -195,12 +225,20 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_v),),
         handler="toggle_recording",
         button="Record",
+        panel_cell=(4, 0),
     ),
     Control(
         "ruler", "measure a distance (\u00b5m) and an angle; it stays until Backspace", mouse="Ctrl+left-drag"
     ),
     Control("clear_ruler", "remove the ruler", (Key(K.K_BACKSPACE),), handler="clear_ruler"),
-    Control("frame", "frame the whole scene", (Key(K.K_HOME), Key(K.K_f)), handler="frame", button="Frame"),
+    Control(
+        "frame",
+        "frame the whole scene",
+        (Key(K.K_HOME), Key(K.K_f)),
+        handler="frame",
+        button="Frame",
+        panel_cell=(3, 2),
+    ),
     Control("zoom_in", "zoom in at the view's centre", (Key(K.K_PAGEUP),), handler="zoom", args=(1.25,)),
     Control("zoom_out", "zoom out at the view's centre", (Key(K.K_PAGEDOWN),), handler="zoom", args=(0.8,)),
     Control("pan_left", "pan left", (Key(K.K_LEFT),), handler="pan", args=(PAN_PX, 0)),
@@ -213,6 +251,7 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_t),),
         handler="toggle_path",
         button="Path",
+        panel_cell=(3, 0),
     ),
     Control(
         "toggle_ghosts",
@@ -220,6 +259,7 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_g),),
         handler="toggle_ghosts",
         button="Ghosts",
+        panel_cell=(3, 1),
     ),
     Control(
         "toggle_target",
@@ -240,38 +280,36 @@ TABLE: tuple[Control, ...] = (
         (Key(K.K_l),),
         handler="plan",
         button="Plan to target",
+        panel_cell=(6, 0),
     ),
     Control(
         "toggle_background",
         "show or hide the background image (with --background)",
         (Key(K.K_b),),
-        handler="image_tool",
-        args=(0,),
+        handler="toggle_background",
     ),
     Control(
-        "background_fainter", "background image fainter", (Key(K.K_COMMA),), handler="image_tool", args=(1,)
+        "background_fainter", "background image fainter", (Key(K.K_COMMA),), handler="background_fainter"
     ),
     Control(
         "background_stronger",
         "background image stronger",
         (Key(K.K_PERIOD),),
-        handler="image_tool",
-        args=(2,),
+        handler="background_stronger",
     ),
     Control(
         "calibrate",
         "calibrate: click the scale bar's ends, type its length in um, Enter",
         (Key(K.K_c),),
-        handler="image_tool",
-        args=(3,),
+        handler="start_calibration",
     ),
     Control(
         "trace_by_hand",
         "add a robot: click along the filament, Enter adds it",
         (Key(K.K_a),),
-        handler="image_tool",
-        args=(4,),
+        handler="start_trace",
         button="Draw robot",
+        panel_cell=(4, 1),
     ),
     Control("toggle_ui", "show or hide the panel", (Key(K.K_TAB),), handler="toggle_ui"),
     Control(
@@ -300,6 +338,15 @@ _BY_ACTION = {c.action: c for c in TABLE}
 def control(action: str) -> Control:
     """The row of ``action`` (KeyError if there is none)."""
     return _BY_ACTION[action]
+
+
+def button_rows() -> tuple[tuple[str, ...], ...]:
+    """The actions of the panel's grid of buttons, row by row (from each row's ``panel_cell``)."""
+    placed = sorted((c.panel_cell, c.action) for c in TABLE if c.panel_cell is not None)
+    rows: dict[int, list[str]] = {}
+    for (row, _), action in placed:
+        rows.setdefault(row, []).append(action)
+    return tuple(tuple(rows[r]) for r in sorted(rows))
 
 
 def action_for_key(key: int, mods: int) -> str | None:

@@ -16,7 +16,7 @@ import pygame_gui
 from pygame_gui.windows import UIFileDialog
 
 from . import files
-from .state import AppState
+from .state import FileState, Window
 
 MAX_RECENT = 8
 
@@ -38,24 +38,24 @@ def remember(state_file: Path, path: Path) -> list[str]:
 class FileDialogs:
     """At most one file dialog at a time; ``on_pick(kind, path)`` gets the chosen file."""
 
-    def __init__(self, state: AppState, on_pick: Callable[[str, Path], None]) -> None:
-        self.state = state
+    def __init__(self, window: Window, paths: FileState, on_pick: Callable[[str, Path], None]) -> None:
+        self.window = window
+        self.paths = paths
         self.on_pick = on_pick
         self.dialog: UIFileDialog | None = None
         self.kind = ""
 
     def ask(self, kind: str) -> None:
         """Open the dialog for ``"open"`` (an existing .json) or ``"save_as"``."""
-        st = self.state
         if self.dialog is not None:
             self.dialog.kill()
-        w, h = st.options.size
+        w, h = self.window.size
         rect = pygame.Rect(0, 0, min(560, w - 40), min(460, h - 40))
         rect.center = (w // 2, h // 2)
-        start = st.save_path if kind == "save_as" else st.scene_path
+        start = self.paths.save_path if kind == "save_as" else self.paths.scene_path
         self.dialog = UIFileDialog(
             rect,
-            st.manager,
+            self.window.manager,
             window_title="Open a scene or session" if kind == "open" else "Save the session as",
             initial_file_path=str(start.resolve()),
             allow_existing_files_only=kind == "open",

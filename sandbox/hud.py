@@ -16,34 +16,52 @@ from draw.render import TARGET, RenderFrame, draw_frame, draw_polyline, font
 from sim_core.model import ACTIVE
 
 from . import controls
+from .image_tools import ImageTools
 from .readout import cursor_text, hover_readout
-from .state import STATUS_HEIGHT, AppState
+from .state import STATUS_HEIGHT, PlaybackState, SessionState, ToolState, ViewState, Window
+from .status_line import StatusLine
 from .tools import draw_tools
 
 
 class Hud:
-    """Draws one :class:`AppState` into its window."""
+    """Draws the sandbox's state into its window (it only reads the pieces it is given)."""
 
-    def __init__(self, state: AppState) -> None:
-        self.state = state
+    def __init__(
+        self,
+        window: Window,
+        view: ViewState,
+        tools: ToolState,
+        play: PlaybackState,
+        live: SessionState,
+        status: StatusLine,
+        image_tools: ImageTools,
+    ) -> None:
+        self.window = window
+        self.view = view
+        self.tools = tools
+        self.play = play
+        self.live = live
+        self.status = status
+        self.image_tools = image_tools
 
     def shown_roles(self) -> np.ndarray:
         """Role codes shown now: the planned push playing, else the session's (live push or last)."""
-        st = self.state
-        if st.playback is not None and st.playback.run is not None:
-            return st.playback.roles()  # type: ignore[return-value]
-        return st.session.roles()
+        playback = self.play.playback
+        if playback is not None and playback.run is not None:
+            return playback.roles()  # type: ignore[return-value]
+        return self.live.session.roles()
 
     def render_frame(self, roles: np.ndarray | None = None) -> RenderFrame:
         """What the view draws; ``roles`` if already classified this frame (it costs a pass)."""
-        st = self.state
-        s = st.session
-        play = st.playback if st.playback is not None and st.playback.run is not None else None
-        paths = [p for p in s.current_paths() if len(p) >= 2] if st.show_path else []
+        look = self.view
+        s = self.live.session
+        playback = self.play.playback
+        play = playback if playback is not None and playback.run is not None else None
+        paths = [p for p in s.current_paths() if len(p) >= 2] if look.show_path else []
         roles = self.shown_roles() if roles is None else roles
         ghosts = s.ghosts()
         if play is not None:  # the planned push playing: its paths, the shape before it
-            paths = play.paths() if st.show_path else []
+            paths = play.paths() if look.show_path else []
             ghosts = [*ghosts, play.before.positions]  # type: ignore[union-attr]
         return RenderFrame(
             positions=s.state.positions,
@@ -51,88 +69,87 @@ class Hud:
             roles=roles,
             pinned=s.state.pinned,
             paths=paths,
-            ghosts=ghosts if st.show_ghosts else [],
-            target=self._first_target() if st.show_target else None,
-            hover=st.hover,
+            ghosts=ghosts if look.show_ghosts else [],
+            target=self._first_target() if look.show_target else None,
+            hover=look.hover,
             title=f"{s.scene.name}  ({s.params.reading}, \u03b1 = {s.params.alpha:g})",
         )
 
     def _first_target(self) -> np.ndarray | None:
-        if self.state.targets is None:
+        if self.live.targets is None:
             return None
-        return next(iter(self.state.targets.targets.values()))
+        return next(iter(self.live.targets.targets.values()))
 
     def draw(self) -> None:
         """The whole window: view, extra targets, status bar, help overlay, panel."""
-        st = self.state
-        st.screen.fill((255, 255, 255))
-        area = st.screen.subsurface(pygame.Rect((0, 0), st.view.size_px))
+        screen, look, view = self.window.screen, self.view, self.view.view
+        screen.fill((255, 255, 255))
+        area = screen.subsurface(pygame.Rect((0, 0), view.size_px))
         roles = self.shown_roles()  # once per frame: the view and the HUD both show it
-        tools = st.image_tools
-        draw_frame(area, st.view, self.render_frame(roles), underlay=tools.underlay if tools else None)
-        if tools is not None:
-            tools.draw_overlay(area)
-        st.rod_ghost.draw(area, st.view)
-        draw_tools(area, st.view, st)
-        if st.targets is not None and st.show_target:
+        draw_frame(area, view, self.render_frame(roles), underlay=self.image_tools.underlay)
+        self.image_tools.draw_overlay(area)
+        self.live.rod_ghost.draw(area, view)
+        draw_tools(area, view, self.tools)
+        targets = self.live.targets
+        if targets is not None and look.show_target:
             # RenderFrame holds one target; the other robots' targets are drawn the same way here.
-            for extra in list(st.targets.targets.values())[1:]:
-                draw_polyline(area, st.view, extra, TARGET, 3)
+            for extra in list(targets.targets.values())[1:]:
+                draw_polyline(area, view, extra, TARGET, 3)
         self._draw_status(roles)
-        if st.help_visible:
+        if look.help_visible:
             self._draw_help(area)
         else:
-            st.help_rows = []
-        if st.show_ui:
-            st.manager.draw_ui(st.screen)
+            look.help_rows = []
+        if look.show_ui:
+            self.window.manager.draw_ui(screen)
 
     def status_lines(self, roles: np.ndarray | None = None) -> tuple[str, str]:
         """The status line and the HUD line shown under the view (``roles`` as in render_frame)."""
-        st = self.state
-        s = st.session
+        play = self.play
+        s = self.live.session
         roles = self.shown_roles() if roles is None else roles
         state = s.status()
         push_steps = s.push_steps()
-        if st.planner is not None:
-            state = f"{st.planner.progress_text()} (from the initial state; Esc cancels)"
-        elif st.playback is not None:
-            state = st.playback.status()
-            if st.playback.run is not None:
-                push_steps = st.playback.run.steps
+        if play.planner is not None:
+            state = f"{play.planner.progress_text()} (from the initial state; Esc cancels)"
+        elif play.playback is not None:
+            state = play.playback.status()
+            if play.playback.run is not None:
+                push_steps = play.playback.run.steps
         active = int(np.count_nonzero(roles == ACTIVE))
-        if st.paused:
+        if play.paused:
             state = f"PAUSED - {state}"
         hud = (
-            f"FPS {st.fps:.0f} | points {len(s.state.positions)} | active {active} | "
-            f"push steps {push_steps} | engine {st.engine_ms:.1f} ms/frame | "
-            f"{st.steps_per_frame} step/frame | pushes {len(s.history)}"
+            f"FPS {play.fps:.0f} | points {len(s.state.positions)} | active {active} | "
+            f"push steps {push_steps} | engine {play.engine_ms:.1f} ms/frame | "
+            f"{play.steps_per_frame} step/frame | pushes {len(s.history)}"
         )
-        if st.targets is not None:
-            d = st.targets.distance(s.state)
+        if self.live.targets is not None:
+            d = self.live.targets.distance(s.state)
             hud += f" | target: mean {d.mean_um:.2f} \u00b5m ({d.mean_pct:.1f} %), max {d.max_um:.1f} \u00b5m"
-        return state + (f"  -  {st.message}" if st.message else ""), hud
+        message = self.status.text
+        return state + (f"  -  {message}" if message else ""), hud
 
     def _draw_status(self, roles: np.ndarray) -> None:
-        st = self.state
-        h = st.options.size[1]
-        bar = pygame.Rect(0, h - STATUS_HEIGHT, st.view.size_px[0], STATUS_HEIGHT)
-        st.screen.fill((235, 235, 232), bar)
+        screen = self.window.screen
+        h = self.window.size[1]
+        bar = pygame.Rect(0, h - STATUS_HEIGHT, self.view.view.size_px[0], STATUS_HEIGHT)
+        screen.fill((235, 235, 232), bar)
         line, hud = self.status_lines(roles)
         f = font(19)
-        st.screen.blit(f.render(line[:200], True, (20, 20, 20)), (8, bar.top + 4))
-        st.screen.blit(f.render(hud, True, (70, 70, 70)), (8, bar.top + 24))
-        st.screen.blit(f.render(self.inspect_line(roles), True, (20, 40, 90)), (8, bar.top + 44))
+        screen.blit(f.render(line[:200], True, (20, 20, 20)), (8, bar.top + 4))
+        screen.blit(f.render(hud, True, (70, 70, 70)), (8, bar.top + 24))
+        screen.blit(f.render(self.inspect_line(roles), True, (20, 40, 90)), (8, bar.top + 44))
 
     def inspect_line(self, roles: np.ndarray | None = None) -> str:
         """The third line: the cursor's position (µm) and the readout of the point under it."""
-        st = self.state
         roles = self.shown_roles() if roles is None else roles
-        parts = [cursor_text(st)]
-        point = hover_readout(st, roles)
+        parts = [cursor_text(self.view)]
+        point = hover_readout(self.view.hover, self.live.session, roles)
         if point is not None:
             parts.append(point.text())
-        if st.ruler is not None:
-            parts.append(f"ruler {st.ruler.text()} (Backspace removes)")
+        if self.tools.ruler is not None:
+            parts.append(f"ruler {self.tools.ruler.text()} (Backspace removes)")
         return "  |  ".join(p for p in parts if p)
 
     def _draw_help(self, area: pygame.Surface) -> None:
@@ -155,4 +172,4 @@ class Hud:
             area.blit(f.render(trigger, True, (150, 30, 30)), (box.left + 12, y))
             area.blit(f.render(description, True, (30, 30, 30)), (box.left + 12 + key_w, y))
             y += line_h
-        self.state.help_rows = rows
+        self.view.help_rows = rows

@@ -1,8 +1,8 @@
 """The sandbox's micrograph tools: the background image, scale calibration, tracing by hand.
 
-Keys (rows of :data:`sandbox.controls.TABLE` whose handler,
-``Actions.image_tool``, calls :meth:`ImageTools.do`; while a tool is in use it
-takes every key and left click first):
+Keys (rows of :data:`sandbox.controls.TABLE` whose handlers are this module's,
+listed by :meth:`ImageTools.handlers`; while a tool is in use it takes every
+key and left click first):
 
 - ``B``: show or hide the background image; ``,`` / ``.``: its opacity down / up.
 - ``C``: calibrate: click both ends of the image's scale bar, type its length
@@ -21,8 +21,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pygame
@@ -36,61 +34,74 @@ from sim_core.files import scene_from_dict
 from sim_core.model import RobotSpec, Scene
 
 from .background import OPACITY_STEP, Background
+from .options import AppOptions
+from .saving import Saver
+from .session import Session
+from .state import FileState, PlaybackState, SessionState, ViewState, model_steps
+from .status_line import StatusLine
 
-ACTIONS = ("toggle_background", "background_fainter", "background_stronger", "calibrate", "trace_by_hand")
-"""This module's actions, numbered as the ``args`` of their rows in :data:`sandbox.controls.TABLE`."""
 MARK = (255, 200, 0)
 
 
 class ImageTools:
-    """Background, calibration and hand tracing for one sandbox (:class:`sandbox.state.AppState`).
+    """Background, calibration and hand tracing for the sandbox's open scene.
 
-    ``app`` is used for its ``view``, ``session``, ``message``, ``save_path``,
-    ``options.engine`` and ``playback`` (duck-typed: the state imports this
-    module); ``save`` and ``write_recovery`` are :class:`sandbox.storage.Storage`'s.
+    The background changes with each scene (:meth:`load`); ``saver`` writes
+    the session when a calibration is set, and the recovery file after each push
+    of a session the trace tool makes.
     """
 
     def __init__(
         self,
-        app: Any,
-        background: Background | None,
-        save: Callable[[], Path | None],
-        write_recovery: Callable[[Any], None],
+        view: ViewState,
+        live: SessionState,
+        play: PlaybackState,
+        paths: FileState,
+        status: StatusLine,
+        options: AppOptions,
+        saver: Saver,
     ) -> None:
-        self.app = app
-        self.background = background
-        self.save = save
-        self.write_recovery = write_recovery
+        self.view = view
+        self.live = live
+        self.play = play
+        self.paths = paths
+        self.status = status
+        self.options = options
+        self.saver = saver
+        self.background: Background | None = None
         self.mode: str | None = None
         self.clicks_px: list[tuple[float, float]] = []  # screen positions of this tool's clicks
         self.text = ""
 
-    @classmethod
-    def for_scene(
-        cls,
-        app: Any,
-        scene: Scene,
-        path: str | None,
-        um_per_px: float | None,
-        save: Callable[[], Path | None],
-        write_recovery: Callable[[Any], None],
-    ) -> ImageTools:
-        """Tools with the background from ``path`` (``--background``) or the scene's recorded image.
+    def load(self, scene: Scene) -> None:
+        """The background for a scene just opened: ``--background`` or the scene's recorded image.
 
-        A bad ``path`` raises :class:`InputError`; a recorded image that is missing is
-        only reported on the status line (the scene still opens).
+        A bad ``--background`` raises :class:`InputError`; a recorded image that is
+        missing is only reported on the status line (the scene still opens). A tool
+        in use is put away.
         """
-        background = None
+        self.mode, self.clicks_px, self.text = None, [], ""
+        path, um_per_px = self.options.background, self.options.um_per_px
+        self.background = None
         if path is not None:
-            background = Background.load(path, scene, um_per_px)
-        else:
-            recorded = recorded_image_path(scene)
-            if recorded is not None:
-                try:
-                    background = Background.load(recorded, scene, um_per_px)
-                except InputError as err:
-                    app.message = f"background not shown: {err}"
-        return cls(app, background, save, write_recovery)
+            self.background = Background.load(path, scene, um_per_px)
+            return
+        recorded = recorded_image_path(scene)
+        if recorded is not None:
+            try:
+                self.background = Background.load(recorded, scene, um_per_px)
+            except InputError as err:
+                self.status.say(f"background not shown: {err}")
+
+    def handlers(self) -> dict[str, Callable[[], None]]:
+        """The handlers of this module's rows of :data:`sandbox.controls.TABLE`, by name."""
+        return {
+            "toggle_background": self.toggle_background,
+            "background_fainter": self.background_fainter,
+            "background_stronger": self.background_stronger,
+            "start_calibration": self.start_calibration,
+            "start_trace": self.start_trace,
+        }
 
     # -------------------------------------------------------------- drawing
     def underlay(self, surface: pygame.Surface, view: View) -> None:
@@ -101,14 +112,7 @@ class ImageTools:
 
     def model_time_s(self) -> float:
         """Time steps taken since the scene's start (finished pushes and the one running) times dt_s."""
-        session = self.app.session
-        steps = sum(e.steps for e in session.history)
-        if session.drag is not None:
-            steps += session.drag.run.steps
-        playback = getattr(self.app, "playback", None)
-        if playback is not None and getattr(playback, "run", None) is not None:
-            steps += playback.run.steps
-        return steps * session.params.dt_s
+        return model_steps(self.live, self.play) * self.live.session.params.dt_s
 
     def draw_overlay(self, surface: pygame.Surface) -> None:
         """The clicks of the tool in use and its prompt."""
@@ -137,41 +141,52 @@ class ImageTools:
         if event.type == pygame.KEYDOWN:
             return self._tool_key(event)
         if event.type == pygame.MOUSEBUTTONDOWN and event.button == 1:
-            w, h = self.app.view.size_px
             x, y = event.pos
-            if 0 <= x < w and 0 <= y < h and not (self.mode == "calibrate" and len(self.clicks_px) >= 2):
+            if self.view.in_view((x, y)) and not (self.mode == "calibrate" and len(self.clicks_px) >= 2):
                 self.clicks_px.append((float(x), float(y)))
             return True
         return False
 
-    def do(self, which: int) -> None:
-        """Carry out action number ``which`` of :data:`ACTIONS` (a key of the table)."""
-        action = ACTIONS[which]
-        if action == "trace_by_hand":
-            self._start("trace")
-            return
-        if self.background is None:
-            self.app.message = "no background image: give --background IMAGE (or a scene with one)"
-            return
-        bg = self.background
-        if action == "toggle_background":
-            bg.visible = not bg.visible
-            self.app.message = f"background {'shown' if bg.visible else 'hidden'}"
-        elif action == "background_fainter":
-            self.app.message = f"background opacity {bg.change_opacity(-OPACITY_STEP):.0%}"
-        elif action == "background_stronger":
-            self.app.message = f"background opacity {bg.change_opacity(OPACITY_STEP):.0%}"
-        elif action == "calibrate":
+    # -------------------------------------------------------------- the table's handlers
+    def start_trace(self) -> None:
+        """``A``: click along the filament, Enter adds a robot there."""
+        self._start("trace")
+
+    def start_calibration(self) -> None:
+        """``C``: click the scale bar's ends, type its length in um, Enter."""
+        if self._need_background() is not None:
             self._start("calibrate")
+
+    def toggle_background(self) -> None:
+        bg = self._need_background()
+        if bg is not None:
+            bg.visible = not bg.visible
+            self.status.say(f"background {'shown' if bg.visible else 'hidden'}")
+
+    def background_fainter(self) -> None:
+        bg = self._need_background()
+        if bg is not None:
+            self.status.say(f"background opacity {bg.change_opacity(-OPACITY_STEP):.0%}")
+
+    def background_stronger(self) -> None:
+        bg = self._need_background()
+        if bg is not None:
+            self.status.say(f"background opacity {bg.change_opacity(OPACITY_STEP):.0%}")
+
+    def _need_background(self) -> Background | None:
+        """The background, or None after saying on the status line that there is none."""
+        if self.background is None:
+            self.status.say("no background image: give --background IMAGE (or a scene with one)")
+        return self.background
 
     def _start(self, mode: str) -> None:
         self.mode, self.clicks_px, self.text = mode, [], ""
-        self.app.message = self.prompt()
+        self.status.say(self.prompt())
 
     def _tool_key(self, event: pygame.event.Event) -> bool:
         if event.key == pygame.K_ESCAPE:
             self.mode = None
-            self.app.message = "cancelled"
+            self.status.say("cancelled")
         elif event.key in (pygame.K_RETURN, pygame.K_KP_ENTER):
             self._finish()
         elif event.key == pygame.K_BACKSPACE:
@@ -188,16 +203,16 @@ class ImageTools:
     def _finish(self) -> None:
         try:
             if self.mode == "calibrate":
-                self.calibrate()
+                self.finish_calibration()
             else:
                 self.add_robot()
         except InputError as err:
-            self.app.message = f"error: {err}"
+            self.status.say(f"error: {err}")
             return
         self.mode = None
 
     # -------------------------------------------------------------- results
-    def calibrate(self) -> float:
+    def finish_calibration(self) -> float:
         """Set um per px from the two clicks and the typed length; save it in the scene."""
         bg = self.background
         assert bg is not None
@@ -207,7 +222,7 @@ class ImageTools:
             length_um = float(self.text)
         except ValueError:
             raise InputError("calibration", "length", f"expected a length in um, got {self.text!r}") from None
-        a, b = (bg.image_px(self.app.view, p) for p in self.clicks_px[:2])
+        a, b = (bg.image_px(self.view.view, p) for p in self.clicks_px[:2])
         dist_px = float(np.hypot(*(a - b)))
         if not (length_um > 0 and dist_px >= 2):
             raise InputError(
@@ -216,19 +231,17 @@ class ImageTools:
         s = length_um / dist_px
         bg.set_pixel_map(PixelMap(s, bg.grey.shape[0], bg.pixel_map.origin_um), "the sandbox's calibration")
         self._record_image()
-        saved = self.save()
+        saved = self.saver.save()
         where = f"; saved in {saved}" if saved is not None else ""
-        self.app.message = f"calibrated: {s:.6g} um per px ({length_um:g} um over {dist_px:.1f} px){where}"
+        self.status.say(f"calibrated: {s:.6g} um per px ({length_um:g} um over {dist_px:.1f} px){where}")
         return s
 
     def add_robot(self) -> RobotSpec:
         """A robot along the clicked points, added to the scene (its pushes replayed)."""
-        from .session import Session
-
-        pts = [self.app.view.to_um(p) for p in self.clicks_px]
+        pts = [self.view.view.to_um(p) for p in self.clicks_px]
         if len(pts) < 2:
             raise InputError("trace tool", "", "click at least 2 points along the filament")
-        scene: Scene = self.app.session.recorded_scene()
+        scene: Scene = self.live.session.recorded_scene()
         names = {r.name for r in scene.robots}
         name, n = "traced", 2
         while name in names:
@@ -236,11 +249,12 @@ class ImageTools:
         robot = RobotSpec(name, tuple((float(x), float(y)) for x, y in pts))
         new = scene_from_dict(replace(scene, robots=(*scene.robots, robot)).to_dict(), "trace tool")
         new = replace(new, source=scene.source)
-        app = self.app
-        app.session = Session(new, engine=app.options.engine, apply_pushes=True, on_push=self.write_recovery)
+        self.live.session = Session(
+            new, engine=self.options.engine, apply_pushes=True, on_push=self.saver.write_recovery
+        )
         self._record_image()
         length = float(np.hypot(*np.diff(np.asarray(pts), axis=0).T).sum())
-        app.message = f"added robot {name!r}: {len(pts)} points, {length:.4g} um (Ctrl+S saves it)"
+        self.status.say(f"added robot {name!r}: {len(pts)} points, {length:.4g} um (Ctrl+S saves it)")
         return robot
 
     def _record_image(self) -> None:
@@ -248,8 +262,7 @@ class ImageTools:
         bg = self.background
         if bg is None:
             return
-        session = self.app.session
-        save_path = Path(self.app.save_path)
+        session = self.live.session
         session.scene = replace(
-            session.scene, image=image_record(bg.path, save_path, bg.pixel_map, bg.size_px)
+            session.scene, image=image_record(bg.path, self.paths.save_path, bg.pixel_map, bg.size_px)
         )

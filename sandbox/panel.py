@@ -20,16 +20,8 @@ from .sliders import ParamSliders
 
 PANEL_WIDTH = 300
 
-# Rows of buttons by action; the labels and handlers are those of sandbox.controls.TABLE.
-BUTTON_ROWS: tuple[tuple[str, ...], ...] = (
-    ("pause", "step", "run"),
-    ("undo", "redo", "reset"),
-    ("save", "screenshot", "help"),
-    ("toggle_path", "toggle_ghosts", "frame"),
-    ("record", "trace_by_hand"),
-    ("open_file", "save_as"),
-    ("plan",),
-)
+BUTTON_ROWS: tuple[tuple[str, ...], ...] = controls.button_rows()
+"""Rows of buttons by action; their places, labels and handlers are those of sandbox.controls.TABLE."""
 RECENT_PREFIX = "recent: "
 """How the scene picker lists a recently opened or saved file (its whole path follows)."""
 STEP_BUTTONS = ("slower", "faster")

@@ -13,7 +13,8 @@ import numpy as np
 
 from draw.palette import ROLE_LABELS
 
-from .state import AppState
+from .session import Session
+from .state import ViewState
 
 UM = "\u00b5m"
 
@@ -37,22 +38,19 @@ class PointReadout:
         )
 
 
-def cursor_text(state: AppState) -> str:
+def cursor_text(view: ViewState) -> str:
     """``cursor (x, y) µm`` of the mouse over the view, or "" when it is elsewhere."""
-    w, h = state.view.size_px
-    x, y = state.mouse_pos
-    if not (0 <= x < w and 0 <= y < h):
+    if not view.in_view(view.mouse_pos):
         return ""
-    ux, uy = state.view.to_um((x, y))
+    ux, uy = view.view.to_um(view.mouse_pos)
     return f"cursor ({ux:.1f}, {uy:.1f}) {UM}"
 
 
-def hover_readout(state: AppState, roles: np.ndarray) -> PointReadout | None:
-    """The readout of the hovered point (``state.hover``), or None."""
-    k = state.hover
+def hover_readout(hover: int | None, s: Session, roles: np.ndarray) -> PointReadout | None:
+    """The readout of the hovered point (flat index ``hover``) of session ``s``, or None."""
+    k = hover
     if k is None:
         return None
-    s = state.session
     chain = s.state
     robot = next(r for r in chain.robots if r.start <= k < r.stop)
     before = s.drag.before.positions if s.drag is not None else (

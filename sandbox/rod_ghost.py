@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import time
-from typing import Any
 
 import numpy as np
 import pygame
@@ -23,8 +22,10 @@ import pygame
 from draw.render import draw_polyline, font
 from draw.view import View
 from sim_core.files import REFERENCE_ROD
-from sim_core.model import READINGS, ROD_READING, ModelParams, PushSpec, Scene, StressSpec
+from sim_core.model import READINGS, ROD_READING, ChainState, ModelParams, PushSpec, Scene, StressSpec
 from sim_core.rod import RodModel, RodParams, RodPushRun, rod_from_dict
+
+from .session import LiveDrag, Session
 
 BUDGET_S = 0.006
 """Wall time per frame the ghost may spend on rod steps (its result does not depend on it)."""
@@ -46,12 +47,12 @@ class RodGhost:
     def __init__(self, rod: RodParams | None = None) -> None:
         self.rod = rod or default_rod()
         self.visible = False
-        self._session: Any = None
+        self._session: Session | None = None
         self._done: list[PushSpec] = []
         self._run: RodPushRun | None = None
-        self._live: Any = None
+        self._live: LiveDrag | None = None
         self._fed = 0
-        self.state: Any = None
+        self.state: ChainState | None = None
         self.model: RodModel | None = None
 
     def toggle(self) -> str:
@@ -78,13 +79,13 @@ class RodGhost:
                 continue
         raise AssertionError("every geometric reading accepts alpha <= 0.5")  # pragma: no cover
 
-    def _restart(self, session: Any) -> None:
+    def _restart(self, session: Session) -> None:
         self._session = session
         self.state = session.scene.initial_state()
         self.model = RodModel(session.scene.initial_state(), self.rod)
         self._done, self._run, self._live, self._fed = [], None, None, 0
 
-    def update(self, session: Any, budget_s: float = BUDGET_S) -> None:
+    def update(self, session: Session, budget_s: float = BUDGET_S) -> None:
         """Advance the ghost toward the session's pushes within ``budget_s`` of wall time."""
         if not self.visible:
             return
@@ -96,9 +97,9 @@ class RodGhost:
             if not self._advance(session, finished):
                 return
 
-    def _advance(self, session: Any, finished: list[PushSpec]) -> bool:
+    def _advance(self, session: Session, finished: list[PushSpec]) -> bool:
         """One rod step (starting the next push if needed); False when nothing is left to do."""
-        assert self.model is not None
+        assert self.model is not None and self.state is not None
         if self._run is None:
             k = len(self._done)
             if k < len(finished):

@@ -1,28 +1,36 @@
-"""What the parts of the sandbox share: the window's widgets, the session, the flags.
+"""The sandbox's state in owned pieces, each given only to the parts that use it.
 
-Each part acts on one :class:`AppState`: :mod:`sandbox.dialogs` (the
-confirmation dialog), :mod:`sandbox.hud` (drawing the window),
-:mod:`sandbox.plan_control` (planning and playback), :mod:`sandbox.storage`
-(files), :mod:`sandbox.actions` (the handlers of the key/button table) and
-:mod:`sandbox.events` (input). A part calls only the parts before it in that
-list, so their imports never run in a circle; the loop (:mod:`sandbox.app`)
-wires them.
+- :class:`Window`: the pygame window, the pygame_gui manager and the side panel.
+- :class:`ViewState`: what the view shows and where (the um <-> px view, the
+  display toggles, the mouse over the view, the help overlay).
+- :class:`ToolState`: the inspecting tools (the ruler, recording the window).
+- :class:`PlaybackState`: how time runs (pause, steps per frame, running to the
+  end) and the plan being made or played back.
+- :class:`SessionState`: the live :class:`sandbox.session.Session` (replaced
+  when a scene opens), its target shapes, the rod ghost, the mouse's drag.
+- :class:`FileState`: the files of the open scene (its path, where it saves,
+  the recovery file, the last files written).
+
+The message line is :class:`sandbox.status_line.StatusLine`. The parts that
+act on the pieces (:mod:`sandbox.dialogs`, :mod:`sandbox.hud`,
+:mod:`sandbox.plan_control`, :mod:`sandbox.image_tools`, :mod:`sandbox.storage`,
+:mod:`sandbox.actions`, :mod:`sandbox.events`) call only the parts before them
+in that list, so their imports never run in a circle; :mod:`sandbox.app`
+makes the pieces and wires the parts.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pygame
 import pygame_gui
-from pygame_gui.windows import UIConfirmationDialog
 
 from draw.view import View
 from sim_core.model import Scene
 
-from .image_tools import ImageTools
-from .options import AppOptions
 from .panel import PANEL_WIDTH, Panel
 from .planning import PlanJob, Playback
 from .recorder import Recorder
@@ -36,76 +44,120 @@ STATUS_HEIGHT = 64
 MAX_STEPS_PER_FRAME = 200
 
 
-class AppState:
-    """The sandbox's shared state; :class:`sandbox.app.SandboxApp` is one.
+@dataclass
+class Window:
+    """The window (``size`` in px), its widget manager and the side panel; ``alive`` until quit."""
 
-    ``session``, ``scene_path``, ``save_path`` and ``recovery`` are set when
-    the first scene opens (:meth:`sandbox.storage.Storage.open_scene`).
-    """
+    screen: pygame.Surface
+    manager: pygame_gui.UIManager
+    panel: Panel
+    size: tuple[int, int]
+    alive: bool = True
 
-    session: Session
-    scene_path: Path
-    save_path: Path
-    recovery: Path
-    """The recovery file of unsaved pushes beside ``save_path``."""
 
-    def __init__(
-        self, options: AppOptions, screen: pygame.Surface, manager: pygame_gui.UIManager, panel: Panel
-    ) -> None:
-        self.options = options
-        self.screen = screen
-        self.manager = manager
-        self.panel = panel
+class ViewState:
+    """What the view shows and where, in a window of ``size`` px."""
+
+    def __init__(self, size: tuple[int, int]) -> None:
+        self.size = size
         self.show_ui = True
+        """The side panel is shown (the view is then narrower)."""
         self.view = View(size_px=self.view_size())
-        self.paused = False
-        self.running_to_end = False
-        self.steps_per_frame = max(1, min(MAX_STEPS_PER_FRAME, options.steps_per_frame))
         self.show_path = True
         self.show_ghosts = True
         self.show_target = True
-        self.rod_ghost = RodGhost()
-        self.targets: TargetDistance | None = None
         self.hover: int | None = None
-        self.dragging = False
+        """The flat index of the point under the cursor."""
         self.panning_from: tuple[int, int] | None = None
-        w, h = options.size
+        w, h = size
         self.mouse_pos: tuple[int, int] = (w // 2, h // 2)
-        self.message = ""
-        self.engine_ms = 0.0
-        self.fps = 0.0
-        self.alive = True
-        self.dialog: UIConfirmationDialog | None = None
-        self.help_visible = False
-        self.help_rows: list[tuple[str, str]] = []  # what the help overlay drew last frame
-        self.last_screenshot: Path | None = None
-        self.last_save: Path | None = None
-        self.planner: PlanJob | None = None
-        self.playback: Playback | None = None
-        # The inspecting tools (sandbox.tool_actions): the ruler, recording the window.
-        self.ruler: Ruler | None = None
-        self.ruler_dragging = False
-        self.recorder: Recorder | None = None
-        self.recorded_steps = 0
-        self.last_recording: Path | None = None
         self.mouse_held = False
         """The left button is down (a slider being dragged applies on release)."""
-        self.image_tools: ImageTools | None = None  # set with each scene (sandbox.storage)
+        self.help_visible = False
+        self.help_rows: list[tuple[str, str]] = []  # what the help overlay drew last frame
 
     def view_size(self) -> tuple[int, int]:
         """The view's size (px): the window without the panel (if shown) and the status bar."""
-        w, h = self.options.size
+        w, h = self.size
         return (w - (PANEL_WIDTH if self.show_ui else 0), h - STATUS_HEIGHT)
 
-    def frame_view(self, scene: Scene | None = None) -> None:
-        """Fit the whole scene in the view (the scene's own view box if it has one)."""
+    def in_view(self, pos: tuple[int, int]) -> bool:
+        """``pos`` (px) is inside the view."""
+        w, h = self.view.size_px
+        return 0 <= pos[0] < w and 0 <= pos[1] < h
+
+    def frame(self, positions: np.ndarray, targets: TargetDistance | None, scene: Scene | None) -> None:
+        """Fit ``positions`` and the targets (um) in the view (the scene's own view box if it has one)."""
         self.view.size_px = self.view_size()
-        pts = self.session.state.positions
-        if self.targets is not None:
-            pts = np.concatenate([pts, *self.targets.targets.values()])
+        pts = positions
+        if targets is not None:
+            pts = np.concatenate([pts, *targets.targets.values()])
         self.view.frame(pts)
         v = (scene.view if scene is not None else None) or {}
         if "center_um" in v:
-            self.view.center_um = tuple(v["center_um"])  # type: ignore[assignment]
+            self.view.center_um = tuple(v["center_um"])
         if "span_um" in v:
             self.view.px_per_um = min(self.view.size_px) / float(v["span_um"])
+
+
+@dataclass
+class ToolState:
+    """The inspecting tools: the ruler (until removed) and the window's recording."""
+
+    ruler: Ruler | None = None
+    ruler_dragging: bool = False
+    recorder: Recorder | None = None
+    recorded_steps: int = 0
+    """Model time steps already written to the recording."""
+    last_recording: Path | None = None
+
+
+@dataclass
+class PlaybackState:
+    """How the model's time runs, and the plan being made (``planner``) or played (``playback``)."""
+
+    steps_per_frame: int = 1
+    paused: bool = False
+    running_to_end: bool = False
+    planner: PlanJob | None = None
+    playback: Playback | None = None
+    engine_ms: float = 0.0
+    """Wall time the last frame's steps took (ms; for the HUD only)."""
+    fps: float = 0.0
+
+
+@dataclass
+class SessionState:
+    """The live session and what goes with its scene.
+
+    ``session`` is set when the first scene opens
+    (:meth:`sandbox.storage.Storage.open_scene`) and replaced with each scene.
+    """
+
+    rod_ghost: RodGhost = field(default_factory=RodGhost)
+    targets: TargetDistance | None = None
+    dragging: bool = False
+    """The mouse is feeding the live push its path."""
+    session: Session = field(init=False)
+
+
+@dataclass
+class FileState:
+    """The files of the open scene; set when the first scene opens."""
+
+    scene_path: Path = field(init=False)
+    save_path: Path = field(init=False)
+    recovery: Path = field(init=False)
+    """The recovery file of unsaved pushes beside ``save_path``."""
+    last_screenshot: Path | None = None
+    last_save: Path | None = None
+
+
+def model_steps(live: SessionState, play: PlaybackState) -> int:
+    """Time steps the model has taken in the session so far (pushes recorded, in progress, playing)."""
+    s = live.session
+    total = sum(e.steps for e in s.history) + (s.drag.run.steps if s.drag is not None else 0)
+    playback = play.playback
+    if playback is not None and playback.run is not None:
+        total += playback.run.steps
+    return total

@@ -1,7 +1,7 @@
 """The handlers of the inspecting tools' rows of :data:`sandbox.controls.TABLE`.
 
-A mixin of :class:`sandbox.actions.Actions` (so every handler a row names is
-a method of ``Actions``): the ruler, recording the window, and opening or
+A mixin of :class:`sandbox.actions.Actions` (whose :attr:`~sandbox.actions.Actions.handlers`
+finds these by the names the rows give): the ruler, recording the window, and opening or
 saving files through a file dialog. (Drawing a new robot is the trace tool,
 ``A``, of :mod:`sandbox.image_tools`.)
 """
@@ -9,49 +9,57 @@ saving files through a file dialog. (Drawing a new robot is the trace tool,
 from __future__ import annotations
 
 import datetime as _dt
-from typing import TYPE_CHECKING
 
+from .options import AppOptions
 from .recorder import Recorder
-
-if TYPE_CHECKING:
-    from .state import AppState
-    from .storage import Storage
+from .state import FileState, PlaybackState, SessionState, ToolState, Window, model_steps
+from .status_line import StatusLine
+from .storage import Storage
 
 
 class ToolActions:
-    """Handlers for the ruler, the recorder and the file dialogs."""
+    """Handlers for the ruler, the recorder and the file dialogs (the pieces are
+    :class:`sandbox.actions.Actions`')."""
 
-    state: AppState
+    window: Window
+    tools: ToolState
+    play: PlaybackState
+    live: SessionState
+    paths: FileState
+    status: StatusLine
+    options: AppOptions
     storage: Storage
 
     # ------------------------------------------------------------ ruler
     def clear_ruler(self) -> None:
-        self.state.ruler = None
-        self.state.ruler_dragging = False
+        self.tools.ruler = None
+        self.tools.ruler_dragging = False
 
     # ------------------------------------------------------------ recording
     def toggle_recording(self) -> None:
         """Start recording the window (MP4, or GIF with ``--record-format gif``), or stop."""
-        st = self.state
-        if st.recorder is not None:
-            frames = st.recorder.close()
-            seconds = frames * st.session.params.dt_s
-            st.message = f"recorded {frames} frame(s) ({seconds:g} s of model time) to {st.recorder.path}"
-            st.last_recording = st.recorder.path
-            st.recorder = None
+        tools, params = self.tools, self.live.session.params
+        if tools.recorder is not None:
+            frames = tools.recorder.close()
+            seconds = frames * params.dt_s
+            path = tools.recorder.path
+            self.status.say(f"recorded {frames} frame(s) ({seconds:g} s of model time) to {path}")
+            tools.last_recording = tools.recorder.path
+            tools.recorder = None
             return
-        folder = st.options.screenshots
+        folder = self.options.screenshots
         stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-        path = folder / f"{st.scene_path.stem.removesuffix('.session')}-{stamp}.{st.options.record_format}"
+        stem = self.paths.scene_path.stem.removesuffix(".session")
+        path = folder / f"{stem}-{stamp}.{self.options.record_format}"
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            st.recorder = Recorder(path, st.session.params.dt_s)
+            tools.recorder = Recorder(path, params.dt_s)
         except (OSError, ImportError, RuntimeError, ValueError) as err:
-            st.message = f"cannot record to {path}: {err}"
+            self.status.say(f"cannot record to {path}: {err}")
             return
-        st.recorder.add(st.screen)  # the window as recording starts
-        st.recorded_steps = model_steps(st)
-        st.message = f"recording to {path} (V stops)"
+        tools.recorder.add(self.window.screen)  # the window as recording starts
+        tools.recorded_steps = model_steps(self.live, self.play)
+        self.status.say(f"recording to {path} (V stops)")
 
     # ------------------------------------------------------------ files
     def open_file(self) -> None:
@@ -61,13 +69,3 @@ class ToolActions:
     def save_as(self) -> None:
         """Ctrl+Shift+S: a file dialog for where to save the session."""
         self.storage.file_dialogs.ask("save_as")
-
-
-def model_steps(state: AppState) -> int:
-    """Time steps the model has taken in the session so far (pushes recorded, in progress, playing)."""
-    s = state.session
-    total = sum(e.steps for e in s.history) + (s.drag.run.steps if s.drag is not None else 0)
-    play = state.playback
-    if play is not None and play.run is not None:
-        total += play.run.steps
-    return total

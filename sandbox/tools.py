@@ -11,27 +11,28 @@ import pygame
 from draw.view import View
 
 from .ruler import Ruler, draw_ruler
-from .state import AppState
+from .state import ToolState
+from .status_line import StatusLine
 
 
-def press(state: AppState, pos: tuple[int, int], mods: int) -> bool:
+def press(tools: ToolState, view: View, pos: tuple[int, int], mods: int) -> bool:
     """A left press at ``pos`` (px): start the ruler (with Ctrl). True if it took the press."""
     if mods & pygame.KMOD_CTRL:
-        here = state.view.to_um(pos)
-        state.ruler = Ruler(here, here)
-        state.ruler_dragging = True
+        here = view.to_um(pos)
+        tools.ruler = Ruler(here, here)
+        tools.ruler_dragging = True
         return True
     return False
 
 
-def drag_ruler(state: AppState, pos: tuple[int, int]) -> None:
+def drag_ruler(tools: ToolState, view: View, status: StatusLine, pos: tuple[int, int]) -> None:
     """Move the ruler's end to ``pos`` (px)."""
-    if state.ruler is not None:
-        state.ruler.end_um = state.view.to_um(pos)
-        state.message = f"ruler: {state.ruler.text()}"
+    if tools.ruler is not None:
+        tools.ruler.end_um = view.to_um(pos)
+        status.say(f"ruler: {tools.ruler.text()}")
 
 
-def draw_tools(surface: pygame.Surface, view: View, state: AppState) -> None:
+def draw_tools(surface: pygame.Surface, view: View, tools: ToolState) -> None:
     """The ruler, until dismissed."""
-    if state.ruler is not None:
-        draw_ruler(surface, view, state.ruler)
+    if tools.ruler is not None:
+        draw_ruler(surface, view, tools.ruler)

@@ -115,7 +115,7 @@ def test_pause_single_step_and_run_to_stationary(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     n = len(app.session.state.positions)
     key(app, pygame.K_SPACE)
-    assert app.paused
+    assert app.play_state.paused
     x, y = point_px(app, n - 1)
     drag(app, (x, y), [(x, y - 150)])
     run = app.session.drag.run  # type: ignore[union-attr]
@@ -208,7 +208,7 @@ def test_recovery_file_is_restored_on_the_next_start(tmp_path: Path) -> None:
     crashed = app.session.state.positions.copy()
     # No save: the next start offers the recovery file; confirming restores the pushes.
     asked = make_app(tmp_path, recover=None)
-    assert asked.dialog is not None
+    assert asked.dialogs.dialog is not None
     asked.confirm()
     assert np.array_equal(asked.session.state.positions, crashed)
     restored = make_app(tmp_path, recover=True)
@@ -220,7 +220,7 @@ def test_screenshot_is_written_not_blank_and_scaled(tmp_path: Path) -> None:
     app = make_app(tmp_path, screenshot_scale=2.0)
     key(app, pygame.K_p)
     shots = list((tmp_path / "shots").glob("fig2a-*.png"))
-    assert len(shots) == 1 and app.last_screenshot == shots[0]
+    assert len(shots) == 1 and app.file_state.last_screenshot == shots[0]
     assert str(shots[0]) in app.status_lines()[0]  # the path is shown on screen
     img = pygame.image.load(str(shots[0]))
     w, h = app.view.size_px
@@ -238,18 +238,18 @@ def test_screenshot_is_written_not_blank_and_scaled(tmp_path: Path) -> None:
 def test_help_overlay_lists_every_control_and_opens_on_first_start(tmp_path: Path) -> None:
     state = tmp_path / "first" / "state.json"
     app = make_app(tmp_path, state_file=state, show_help=None)
-    assert app.help_visible and state.exists()
-    drawn = dict(app.help_rows)
+    assert app.view_state.help_visible and state.exists()
+    drawn = dict(app.view_state.help_rows)
     for control in controls.CONTROLS:
         assert drawn[control.trigger] == control.description
         for k in control.keys:
             assert k.label in control.trigger
     key(app, pygame.K_F1)
-    assert not app.help_visible and app.help_rows == []
+    assert not app.view_state.help_visible and app.view_state.help_rows == []
     key(app, pygame.K_h)
-    assert app.help_visible
+    assert app.view_state.help_visible
     second = make_app(tmp_path, state_file=state, show_help=None)
-    assert not second.help_visible  # only the first start opens it
+    assert not second.view_state.help_visible  # only the first start opens it
 
 
 def test_every_bound_key_dispatches_its_own_action() -> None:
@@ -282,7 +282,7 @@ def test_parameter_change_with_pushes_reruns_them_and_replays_exactly(tmp_path: 
     settle(app)
     shape = app.session.state.positions.copy()
     stiffer = app.session.params.with_changes(alpha=0.9)
-    assert app.request_params(stiffer) == "asked" and app.dialog is not None
+    assert app.request_params(stiffer) == "asked" and app.dialogs.dialog is not None
     assert np.array_equal(app.session.state.positions, shape)  # nothing changes before the answer
     app.confirm()
     assert app.session.params == stiffer
@@ -310,9 +310,9 @@ def test_scene_picker_keys_cycle_through_assets(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     names = sorted(p.stem for p in SCENES.glob("*.json"))
     key(app, pygame.K_RIGHTBRACKET)
-    assert app.scene_path.stem == names[(names.index("fig2a") + 1) % len(names)]
+    assert app.file_state.scene_path.stem == names[(names.index("fig2a") + 1) % len(names)]
     key(app, pygame.K_LEFTBRACKET)
-    assert app.scene_path.stem == "fig2a"
+    assert app.file_state.scene_path.stem == "fig2a"
 
 
 def test_zoom_at_cursor_keeps_the_point_under_it(tmp_path: Path) -> None:
@@ -323,7 +323,7 @@ def test_zoom_at_cursor_keeps_the_point_under_it(tmp_path: Path) -> None:
     post(pygame.MOUSEMOTION, pos=pos, rel=(0, 0), buttons=(0, 0, 0))
     post(pygame.MOUSEWHEEL, x=0, y=3, precise_x=0.0, precise_y=3.0, flipped=False)
     app.frame()
-    assert app.view.px_per_um > 4.0 * 1.0 and app.hover == n // 2
+    assert app.view.px_per_um > 4.0 * 1.0 and app.view_state.hover == n // 2
     assert np.allclose(app.view.to_um(pos), under)
 
 
@@ -353,14 +353,14 @@ def test_bad_scene_content_is_one_line_naming_the_field(
 
 def test_target_is_drawn_with_a_live_shape_distance(tmp_path: Path) -> None:
     app = make_app(tmp_path, scene=SCENES / "fig4b-U.json", target="U")
-    assert app.targets is not None and app.render_frame().target is not None
-    before = app.targets.distance(app.session.state)
+    assert app.session_state.targets is not None and app.render_frame().target is not None
+    before = app.session_state.targets.distance(app.session.state)
     assert f"{before.mean_um:.2f} µm" in app.status_lines()[1]
     n = len(app.session.state.positions)
     x, y = point_px(app, n // 2)
     drag(app, (x, y), [(x, y + 60)])
     settle(app)
-    after = app.targets.distance(app.session.state)
+    after = app.session_state.targets.distance(app.session.state)
     assert after.mean_um != before.mean_um
     assert f"{after.mean_um:.2f} µm" in app.status_lines()[1]
     key(app, pygame.K_k)
@@ -379,7 +379,7 @@ def test_steps_per_frame_control_and_right_drag_pan(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     key(app, pygame.K_EQUALS)
     key(app, pygame.K_EQUALS)
-    assert app.steps_per_frame == 4
+    assert app.play_state.steps_per_frame == 4
     n = len(app.session.state.positions)
     x, y = point_px(app, n - 1)
     post(pygame.MOUSEBUTTONDOWN, pos=(x, y), button=1)
@@ -389,7 +389,7 @@ def test_steps_per_frame_control_and_right_drag_pan(tmp_path: Path) -> None:
     app.frame()
     assert app.session.push_steps() == 12  # 4 time steps in each frame from the press on (3 frames)
     key(app, pygame.K_MINUS)
-    assert app.steps_per_frame == 2
+    assert app.play_state.steps_per_frame == 2
     post(pygame.MOUSEBUTTONUP, pos=(x, y - 200), button=1)
     settle(app)
     centre = app.view.center_um
@@ -441,15 +441,15 @@ def test_panel_apply_and_dialog_buttons_work_through_mouse_clicks(tmp_path: Path
     settle(app)
     app.panel.entries["alpha"].set_text("0.8")
     click(app, app.panel.apply_button.rect.center)
-    assert app.dialog is not None and app.session.params.alpha == 0.5
-    cancel = app.dialog.cancel_button.rect.center
+    assert app.dialogs.dialog is not None and app.session.params.alpha == 0.5
+    cancel = app.dialogs.dialog.cancel_button.rect.center
     click(app, cancel)
-    assert app.dialog is None and app.session.params.alpha == 0.5
+    assert app.dialogs.dialog is None and app.session.params.alpha == 0.5
     assert app.panel.entries["alpha"].get_text() == "0.5"  # the panel shows what is in force again
     app.panel.entries["alpha"].set_text("0.8")
     click(app, app.panel.apply_button.rect.center)
-    click(app, app.dialog.confirm_button.rect.center)  # type: ignore[union-attr]
-    assert app.dialog is None and app.session.params.alpha == 0.8
+    click(app, app.dialogs.dialog.confirm_button.rect.center)  # type: ignore[union-attr]
+    assert app.dialogs.dialog is None and app.session.params.alpha == 0.8
     assert len(app.session.history) == 1
     replay = run_scene(app.session.recorded_scene(), engine="plain")
     assert np.array_equal(replay.state.positions, app.session.state.positions)
@@ -481,7 +481,7 @@ def test_scene_picker_opens_the_clicked_scene(tmp_path: Path) -> None:
     items = menu.current_state.options_selection_list.item_list  # type: ignore[union-attr]
     pick = next(i for i in items if i["text"] == "fig3b")
     click(app, pick["button_element"].rect.center, frames=6)
-    assert app.scene_path == SCENES / "fig3b.json"
+    assert app.file_state.scene_path == SCENES / "fig3b.json"
     assert app.session.scene.name == load_scene(SCENES / "fig3b.json").name
 
 

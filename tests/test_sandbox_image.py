@@ -47,7 +47,7 @@ def make_app(tmp: Path, **changes: object) -> SandboxApp:
     }
     app = SandboxApp(scene_file(tmp), AppOptions(**opts))  # type: ignore[arg-type]
     pygame.event.clear()
-    app.paused = True
+    app.play_state.paused = True
     app.frame()
     return app
 
@@ -84,7 +84,7 @@ def test_background_aligned_in_um_with_opacity_and_toggle(tmp_path: Path) -> Non
     key(app, pygame.K_b)
     assert not app.image_tools.background.visible
     assert brightness(app, (80.0, 70.0)) > off + 300  # the sandbox's pale ground again
-    app.alive = False
+    app.window.alive = False
 
 
 def test_calibration_sets_and_saves_um_per_px(tmp_path: Path) -> None:
@@ -107,7 +107,7 @@ def test_calibration_sets_and_saves_um_per_px(tmp_path: Path) -> None:
 
     s, source = resolve_um_per_px("bg.png", None, None, "none", saved)
     assert s == saved.image["um_per_px"] and "image record" in source
-    app.alive = False
+    app.window.alive = False
 
 
 def test_trace_tool_places_a_robot_along_clicks(tmp_path: Path) -> None:
@@ -125,7 +125,7 @@ def test_trace_tool_places_a_robot_along_clicks(tmp_path: Path) -> None:
     tol = 1.0 / app.view.px_per_um  # a click lands on a whole screen pixel
     assert np.allclose(poly, clicks, atol=tol)
     assert app.session.state.robot("traced").count > 2
-    app.alive = False
+    app.window.alive = False
 
 
 def test_escape_cancels_and_keys_pass_through_without_a_tool(tmp_path: Path) -> None:
@@ -136,7 +136,7 @@ def test_escape_cancels_and_keys_pass_through_without_a_tool(tmp_path: Path) -> 
     click(app, (100, 100))
     key(app, pygame.K_ESCAPE)
     assert app.image_tools.mode is None and len(app.session.scene.robots) == 1
-    app.alive = False
+    app.window.alive = False
 
 
 def test_scene_recorded_image_is_the_default_background(tmp_path: Path) -> None:
@@ -149,7 +149,7 @@ def test_scene_recorded_image_is_the_default_background(tmp_path: Path) -> None:
     app = SandboxApp(traced, AppOptions(recover=False, engine="plain", **opts))  # type: ignore[arg-type]
     bg = app.image_tools.background
     assert bg is not None and bg.pixel_map.um_per_px == S and bg.scale_source == "the scene's image record"
-    app.alive = False
+    app.window.alive = False
 
 
 def test_bad_background_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -168,7 +168,7 @@ def test_video_background_follows_the_model_time(tmp_path: Path) -> None:
     app = make_app(tmp_path, background=str(tmp_path / "v.tif"))
     bg = app.image_tools.background
     assert bg.frames is not None and bg.frame_index == 0
-    app.paused = False
+    app.play_state.paused = False
     end = app.view.to_px(app.session.state.positions[-1])
     pygame.event.post(
         pygame.event.Event(pygame.MOUSEBUTTONDOWN, pos=(round(end[0]), round(end[1])), button=1)
@@ -179,4 +179,4 @@ def test_video_background_follows_the_model_time(tmp_path: Path) -> None:
         app.frame()
     steps = app.session.drag.run.steps
     assert steps >= 2 and bg.frame_index == min(5, steps)
-    app.alive = False
+    app.window.alive = False

@@ -34,7 +34,7 @@ def plan_frames(app: SandboxApp, timeout_s: float = 60.0) -> list[str]:
     """Run frames until the worker's plan has arrived; return the status lines drawn meanwhile."""
     lines = []
     t0 = time.perf_counter()
-    while app.planner is not None:
+    while app.play_state.planner is not None:
         assert time.perf_counter() - t0 < timeout_s, "the plan did not finish"
         app.frame()
         lines.append(app.status_lines()[0])
@@ -46,9 +46,9 @@ def test_plan_key_plans_in_the_background_then_plays_the_cli_plan_back_visibly(t
     initial = app.session.state.positions.copy()
     assert len(app.session.redo_stack) == 1  # the scene file's own push
     key(app, pygame.K_l)
-    assert app.dialog is not None and app.planner is None, "replacing pushes asks first"
+    assert app.dialogs.dialog is not None and app.play_state.planner is None, "replacing pushes asks first"
     app.confirm()
-    assert app.planner is not None
+    assert app.play_state.planner is not None
     lines = plan_frames(app)
     # The window kept drawing while the planner worked, and said how far it was.
     progress = [m for m in map(PROGRESS.search, lines) if m]
@@ -65,16 +65,17 @@ def test_plan_key_plans_in_the_background_then_plays_the_cli_plan_back_visibly(t
     s = app.session
     assert list(reversed(s.redo_stack)) == list(direct.scene.pushes)  # the same plan, to the last bit
     # It starts from the initial state; the frame the plan arrived in took its first time step.
-    assert app.playback is not None and app.playback.run is not None and app.playback.run.steps == 1
-    assert np.array_equal(app.playback.before.positions, initial) and not s.history  # type: ignore[union-attr]
+    playback = app.play_state.playback
+    assert playback is not None and playback.run is not None and playback.run.steps == 1
+    assert np.array_equal(playback.before.positions, initial) and not s.history  # type: ignore[union-attr]
 
     # Played back step by step, not jumped to the end.
     frames = 0
     midway = False
-    while app.playback is not None:
+    while app.play_state.playback is not None:
         app.frame()
         frames += 1
-        run = app.playback.run if app.playback is not None else None
+        run = app.play_state.playback.run if app.play_state.playback is not None else None
         if run is not None and run.steps > 1:
             midway = True
             assert app.status_lines()[0].startswith("playing the plan: push 1/1")
@@ -95,7 +96,7 @@ def test_plan_key_plans_in_the_background_then_plays_the_cli_plan_back_visibly(t
 
     # Saved, the plan replays headless to the same positions; undo and redo step through it.
     key(app, pygame.K_s, pygame.KMOD_CTRL)
-    saved = load_scene(app.save_path)
+    saved = load_scene(app.file_state.save_path)
     assert saved.pushes == direct.scene.pushes
     assert np.array_equal(run_scene(saved, engine="plain").state.positions, final)
     key(app, pygame.K_z, pygame.KMOD_CTRL)
@@ -108,23 +109,23 @@ def test_esc_cancels_the_plan_and_keeps_the_pushes(tmp_path: Path) -> None:
     app = make_app(tmp_path, scene=U_SCENE, target="U", plan_evaluations=400)
     pushes = list(app.session.redo_stack)
     click(app, next(b for b, a in app.panel.buttons.items() if a == "plan").rect.center, frames=2)
-    assert app.dialog is not None
-    click(app, app.dialog.confirm_button.rect.center)
-    assert app.planner is not None, "the panel's Plan to target button starts the plan"
-    job = app.planner
+    assert app.dialogs.dialog is not None
+    click(app, app.dialogs.dialog.confirm_button.rect.center)
+    assert app.play_state.planner is not None, "the panel's Plan to target button starts the plan"
+    job = app.play_state.planner
     assert app.panel.plan_button.text == "Cancel plan"
     key(app, pygame.K_ESCAPE)
-    assert app.alive, "Esc while planning cancels the plan, not the sandbox"
+    assert app.window.alive, "Esc while planning cancels the plan, not the sandbox"
     plan_frames(app)
     assert job.cancelled and job.count < 400
-    assert app.playback is None and app.session.redo_stack == pushes and "cancelled" in app.message
+    assert app.play_state.playback is None and app.session.redo_stack == pushes and "cancelled" in app.message
     assert app.panel.plan_button.text == "Plan to target"
 
 
 def test_no_target_is_refused_pushes_wait_while_planning_playback_steps_and_undoes(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     key(app, pygame.K_l)
-    assert app.planner is None and "--target" in app.message
+    assert app.play_state.planner is None and "--target" in app.message
 
     app = make_app(tmp_path, scene=U_SCENE, target="U", plan_evaluations=EVALUATIONS)
     key(app, pygame.K_l)
@@ -132,7 +133,7 @@ def test_no_target_is_refused_pushes_wait_while_planning_playback_steps_and_undo
     key(app, pygame.K_y, pygame.KMOD_CTRL)  # redo while planning: refused, said on screen
     assert not app.session.history and "planning" in app.message
     plan_frames(app)
-    playback = app.playback
+    playback = app.play_state.playback
     assert playback is not None and playback.run is not None
     initial = playback.before.positions.copy()  # type: ignore[union-attr]
     key(app, pygame.K_SPACE)  # pause and single steps work on the playback as on a drag
@@ -140,7 +141,7 @@ def test_no_target_is_refused_pushes_wait_while_planning_playback_steps_and_undo
     key(app, pygame.K_o)
     assert playback.run.steps == steps + 1
     key(app, pygame.K_z, pygame.KMOD_CTRL)  # undo takes back the planned push in progress
-    assert app.playback is None and not app.session.history
+    assert app.play_state.playback is None and not app.session.history
     assert np.array_equal(app.session.state.positions, initial)
     planned = app.session.recorded_scene().with_pushes(list(reversed(app.session.redo_stack)))
     key(app, pygame.K_y, pygame.KMOD_CTRL)

@@ -18,7 +18,7 @@ from tests.test_sandbox import drag, key, make_app, point_px, settle
 
 
 def catch_up(app, frames: int = 500) -> None:
-    ghost = app.rod_ghost
+    ghost = app.session_state.rod_ghost
     for _ in range(frames):
         app.frame()
         if ghost._run is None and len(ghost._done) == len(app.session.history):
@@ -35,23 +35,23 @@ def orange_pixels(app) -> int:
 
 def test_ghost_is_off_at_start_and_shows_the_rods_shape_of_the_pushes(tmp_path: Path) -> None:
     app = make_app(tmp_path)
-    assert not app.rod_ghost.visible and orange_pixels(app) == 0
+    assert not app.session_state.rod_ghost.visible and orange_pixels(app) == 0
     n = len(app.session.state.positions)
     x, y = point_px(app, n - 1)
     drag(app, (x, y), [(x, y - 30 * k) for k in range(1, 5)])
     settle(app)
     key(app, pygame.K_m)
-    assert app.rod_ghost.visible and "rod ghost" in app.message
+    assert app.session_state.rod_ghost.visible and "rod ghost" in app.message
     catch_up(app)
     expected = run_scene(
         app.session.recorded_scene().with_rod(rod_from_dict(json.loads(REFERENCE_ROD.read_text())))
     )
-    assert np.array_equal(app.rod_ghost.state.positions, expected.state.positions)
+    assert np.array_equal(app.session_state.rod_ghost.state.positions, expected.state.positions)
     # Mechanics and the geometric prediction differ: the ghost is not the live shape.
-    assert np.abs(app.rod_ghost.state.positions - app.session.state.positions).max() > 1.0
+    assert np.abs(app.session_state.rod_ghost.state.positions - app.session.state.positions).max() > 1.0
     assert orange_pixels(app) > 50
     key(app, pygame.K_m)
-    assert not app.rod_ghost.visible and orange_pixels(app) == 0
+    assert not app.session_state.rod_ghost.visible and orange_pixels(app) == 0
 
 
 def test_ghost_follows_a_live_drag_and_restarts_on_undo(tmp_path: Path) -> None:
@@ -62,12 +62,12 @@ def test_ghost_follows_a_live_drag_and_restarts_on_undo(tmp_path: Path) -> None:
     drag(app, (x, y), [(x, y - 40 * k) for k in range(1, 4)])
     settle(app)
     catch_up(app)
-    lifted = app.rod_ghost.state.positions[n - 1]
+    lifted = app.session_state.rod_ghost.state.positions[n - 1]
     assert np.array_equal(lifted, app.session.state.positions[n - 1])  # its stress point ended there too
     key(app, pygame.K_z, pygame.KMOD_CTRL)
     app.frame()
-    assert app.rod_ghost._done == [] and np.array_equal(
-        app.rod_ghost.state.positions, app.session.state.positions
+    assert app.session_state.rod_ghost._done == [] and np.array_equal(
+        app.session_state.rod_ghost.state.positions, app.session.state.positions
     )
 
 
@@ -79,4 +79,4 @@ def test_a_rod_scene_runs_live_under_follow_with_its_rod_as_the_ghost(tmp_path: 
     path.write_text(json.dumps(data))
     app = make_app(tmp_path, path)
     assert app.session.params.reading == ModelParams().reading  # the default geometric reading
-    assert app.rod_ghost.visible and app.rod_ghost.rod.bending_stiffness == 50.0
+    assert app.session_state.rod_ghost.visible and app.session_state.rod_ghost.rod.bending_stiffness == 50.0

@@ -16,7 +16,7 @@ import pygame_gui
 import pytest
 
 from sandbox import controls
-from sandbox.actions import Actions
+from sandbox.controls import Control, Key
 from tests.conftest import ROOT
 from tests.test_sandbox import key, make_app
 
@@ -98,15 +98,51 @@ def test_sandbox_modules_import_each_other_without_circles() -> None:
         visit(name, ())
 
 
-def test_every_row_names_a_handler_that_takes_its_arguments_or_is_a_mouse_gesture() -> None:
+def test_every_row_names_a_handler_that_takes_its_arguments_or_is_a_mouse_gesture(tmp_path: Path) -> None:
+    handlers = make_app(tmp_path).actions.handlers
     for row in controls.TABLE:
         if row.mouse:
             assert not (row.handler or row.keys or row.button), row.action
             continue
         assert row.keys or row.button, f"{row.action}: neither a key nor a button"
-        handler = getattr(Actions, row.handler)
-        inspect.signature(handler).bind(None, *row.args)  # TypeError if the arguments do not fit
+        inspect.signature(handlers[row.handler]).bind(*row.args)  # TypeError if the arguments do not fit
     assert len({c.action for c in controls.TABLE}) == len(controls.TABLE)
+
+
+def test_a_row_naming_no_handler_stops_the_sandbox_at_start(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    typo = Control("typo", "a row whose handler is misspelt", (Key(pygame.K_F12),), handler="tgogle_ui")
+    monkeypatch.setattr(controls, "TABLE", (*controls.TABLE, typo))
+    with pytest.raises(AttributeError, match="tgogle_ui"):
+        make_app(tmp_path)
+
+
+def test_the_image_tools_rows_are_dispatched_by_name_to_the_image_tools(tmp_path: Path) -> None:
+    app = make_app(tmp_path)
+    image = app.image_tools.handlers()
+    rows = [c.action for c in controls.TABLE if c.handler in image]
+    assert rows == [
+        "toggle_background",
+        "background_fainter",
+        "background_stronger",
+        "calibrate",
+        "trace_by_hand",
+    ]
+    for row in controls.TABLE:
+        if row.handler in image:  # the bound method of this app's image tools, not a copy by number
+            assert app.actions.handlers[row.handler] == image[row.handler] and not row.args, row.action
+
+
+def test_the_panel_grid_comes_from_the_table_cells() -> None:
+    from sandbox.panel import BUTTON_ROWS
+
+    cells = {c.panel_cell: c.action for c in controls.TABLE if c.panel_cell is not None}
+    assert len(cells) == sum(c.panel_cell is not None for c in controls.TABLE), "two buttons in one cell"
+    assert all(c.button for c in controls.TABLE if c.panel_cell is not None), "a cell with no label"
+    assert BUTTON_ROWS[0] == ("pause", "step", "run") and BUTTON_ROWS[-1] == ("plan",)
+    for r, row in enumerate(BUTTON_ROWS):
+        assert row == tuple(cells[(r, k)] for k in range(len(row))), f"row {r} has a gap or is out of order"
 
 
 def test_every_key_and_button_runs_the_handler_its_row_names(
@@ -116,7 +152,9 @@ def test_every_key_and_button_runs_the_handler_its_row_names(
     calls: list[tuple[str, tuple[float, ...]]] = []
     for row in controls.TABLE:
         if row.handler:
-            monkeypatch.setattr(app.actions, row.handler, lambda *a, h=row.handler: calls.append((h, a)))
+            monkeypatch.setitem(
+                app.actions.handlers, row.handler, lambda *a, h=row.handler: calls.append((h, a))
+            )
     keyed = 0
     for row in controls.CONTROLS:
         for k in row.keys:
@@ -142,16 +180,16 @@ def test_actions_that_change_pushes_or_step_are_refused_while_planning(tmp_path:
     )
     key(app, pygame.K_l)
     app.confirm()
-    assert app.planner is not None
+    assert app.play_state.planner is not None
     blocked = [c for c in controls.TABLE if c.blocked_while_planning]
     expected = {"step", "run", "undo", "redo", "reset", "apply_params"}
     assert {c.action for c in blocked} == expected
     before = app.session.state.positions.copy()
     for row in blocked:
-        app.message = ""
+        app.status.clear()
         app.do(row.action)
         assert "planning: wait for the plan" in app.message, row.action
-    assert app.planner is not None and (app.session.state.positions == before).all()
+    assert app.play_state.planner is not None and (app.session.state.positions == before).all()
     key(app, pygame.K_ESCAPE)  # cancel, and wait for the worker to stop
-    while app.planner is not None:
+    while app.play_state.planner is not None:
         app.frame()

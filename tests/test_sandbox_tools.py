@@ -28,7 +28,7 @@ def test_cursor_position_and_hover_readout(tmp_path: Path) -> None:
     px = point_px(app, k)
     post(pygame.MOUSEMOTION, pos=px, rel=(0, 0), buttons=(0, 0, 0))
     app.frame()
-    assert app.hover == k
+    assert app.view_state.hover == k
     line = app.hud.inspect_line()
     ux, uy = app.view.to_um(px)
     assert f"cursor ({ux:.1f}, {uy:.1f}) {UM}" in line
@@ -58,15 +58,15 @@ def test_ruler_measures_distance_and_angle_until_dismissed(tmp_path: Path) -> No
     post(pygame.MOUSEBUTTONUP, pos=end, button=1, mod=pygame.KMOD_CTRL)
     for _ in range(3):
         app.frame()
-    assert app.ruler is not None and not app.session.running  # a ruler, not a push
+    assert app.tool_state.ruler is not None and not app.session.running  # a ruler, not a push
     assert np.array_equal(app.session.state.positions, positions)
-    assert math.isclose(app.ruler.distance_um, 150.0 / app.view.px_per_um, rel_tol=1e-9)
-    assert math.isclose(app.ruler.angle_deg, math.degrees(math.atan2(4, 3)), rel_tol=1e-9)
-    assert f"{app.ruler.distance_um:.2f} {UM}, 53.1°" in app.hud.inspect_line()
+    assert math.isclose(app.tool_state.ruler.distance_um, 150.0 / app.view.px_per_um, rel_tol=1e-9)
+    assert math.isclose(app.tool_state.ruler.angle_deg, math.degrees(math.atan2(4, 3)), rel_tol=1e-9)
+    assert f"{app.tool_state.ruler.distance_um:.2f} {UM}, 53.1°" in app.hud.inspect_line()
     mid = app.screen.get_at((245, 240))[:3]  # on the segment, halfway
     assert tuple(mid) == RULER
     key(app, pygame.K_BACKSPACE)
-    assert app.ruler is None and tuple(app.screen.get_at((245, 240))[:3]) != RULER
+    assert app.tool_state.ruler is None and tuple(app.screen.get_at((245, 240))[:3]) != RULER
 
 
 def test_slider_moves_the_value_and_applies_it(tmp_path: Path) -> None:
@@ -84,7 +84,7 @@ def test_slider_moves_the_value_and_applies_it(tmp_path: Path) -> None:
 def test_slider_drag_applies_on_release(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     slider = next(s for s, name in app.panel.sliders.sliders.items() if name == "threshold")
-    app.mouse_held = True  # the mouse is down on the slider while it moves
+    app.view_state.mouse_held = True  # the mouse is down on the slider while it moves
     slider.set_current_value(0.2)
     post(pygame_gui.UI_HORIZONTAL_SLIDER_MOVED, ui_element=slider, value=0.2)
     app.frame()
@@ -117,10 +117,10 @@ def test_save_as_and_open_round_trip_with_recent_files(tmp_path: Path) -> None:
     assert mine.exists() and len(load_scene(mine).pushes) == 1
     shape = app.session.state.positions.copy()
     key(app, pygame.K_RIGHTBRACKET, frames=2)  # another scene
-    assert app.scene_path != mine
+    assert app.file_state.scene_path != mine
     key(app, pygame.K_o, pygame.KMOD_CTRL)
     _pick_in_dialog(app, mine)
-    assert app.scene_path == mine
+    assert app.file_state.scene_path == mine
     key(app, pygame.K_y, pygame.KMOD_CTRL, frames=2)  # its push waits on redo
     assert np.array_equal(app.session.state.positions, shape)
     options = [o[0] if isinstance(o, tuple) else o for o in app.panel.scene_menu.options_list]
@@ -166,18 +166,18 @@ def test_recording_writes_one_frame_per_time_step(tmp_path: Path) -> None:
     for fmt in ("mp4", "gif"):
         app = make_app(tmp_path, record_format=fmt, size=(800, 600))
         key(app, pygame.K_v)
-        assert app.recorder is not None
+        assert app.tool_state.recorder is not None
         n = len(app.session.state.positions)
         x, y = point_px(app, n - 1)
         drag(app, (x, y), [(x, y - 30)], frames_per_move=2)
         settle(app)
         steps = app.session.history[-1].steps
-        app.paused = True
+        app.play_state.paused = True
         for _ in range(3):
             app.frame()  # paused: no time passes in the video
         key(app, pygame.K_v)
-        assert app.recorder is None and app.last_recording is not None
-        path = app.last_recording
+        assert app.tool_state.recorder is None and app.tool_state.last_recording is not None
+        path = app.tool_state.last_recording
         assert path.suffix == f".{fmt}" and path.stat().st_size > 1000
         assert _count_frames(path) == 1 + steps  # the first frame, then one per time step
         first = iio.imread(path, index=0)
