@@ -95,7 +95,7 @@ def bench_one(path: Path, frames: int, steps_per_frame: int, engine: str, tmp: P
         t0 = time.perf_counter()
         app.frame()
         times.append((time.perf_counter() - t0) * 1000.0)
-        engine_ms.append(app.engine_ms)
+        engine_ms.append(app.play_state.engine_ms)
     assert app.session.running and app.session.push_steps() >= frames * steps_per_frame
     pygame.event.post(pygame.event.Event(pygame.MOUSEBUTTONUP, pos=pos, button=1))
     app.frame()

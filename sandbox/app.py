@@ -273,10 +273,12 @@ class SandboxApp:
 
     @property
     def screen(self) -> pygame.Surface:
+        """The window's surface, as last drawn."""
         return self.window.screen
 
     @property
     def panel(self) -> Panel:
+        """The side panel's widgets."""
         return self.window.panel
 
     def do(self, action: str) -> None:

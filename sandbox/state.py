@@ -12,11 +12,12 @@
   the recovery file, the last files written).
 
 The message line is :class:`sandbox.status_line.StatusLine`. The parts that
-act on the pieces (:mod:`sandbox.dialogs`, :mod:`sandbox.hud`,
-:mod:`sandbox.plan_control`, :mod:`sandbox.image_tools`, :mod:`sandbox.storage`,
-:mod:`sandbox.actions`, :mod:`sandbox.events`) call only the parts before them
-in that list, so their imports never run in a circle; :mod:`sandbox.app`
-makes the pieces and wires the parts.
+act on the pieces (:mod:`sandbox.dialogs`, :mod:`sandbox.plan_control`,
+:mod:`sandbox.saving`, :mod:`sandbox.image_tools`, :mod:`sandbox.hud`,
+:mod:`sandbox.storage`, :mod:`sandbox.actions`, :mod:`sandbox.events`) call
+only the parts before them in that list, so their imports never run in a
+circle; :mod:`sandbox.app` makes the pieces and wires the parts, each given
+only the pieces it uses.
 """
 
 from __future__ import annotations
