@@ -332,12 +332,13 @@ CONTROLS: tuple[Control, ...] = tuple(c for c in TABLE if c.keys or c.mouse)
 """The rows with a key or a mouse gesture: what the help overlay and the README list
 (a button-only row is labelled on its button)."""
 
-_BY_ACTION = {c.action: c for c in TABLE}
-
 
 def control(action: str) -> Control:
     """The row of ``action`` (KeyError if there is none)."""
-    return _BY_ACTION[action]
+    for row in TABLE:  # a few dozen rows, looked up once per key press or button
+        if row.action == action:
+            return row
+    raise KeyError(action)
 
 
 def button_rows() -> tuple[tuple[str, ...], ...]:

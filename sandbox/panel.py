@@ -20,8 +20,6 @@ from .sliders import ParamSliders
 
 PANEL_WIDTH = 300
 
-BUTTON_ROWS: tuple[tuple[str, ...], ...] = controls.button_rows()
-"""Rows of buttons by action; their places, labels and handlers are those of sandbox.controls.TABLE."""
 RECENT_PREFIX = "recent: "
 """How the scene picker lists a recently opened or saved file (its whole path follows)."""
 STEP_BUTTONS = ("slower", "faster")
@@ -73,7 +71,7 @@ class Panel:
         )
         y += 40
         self.buttons: dict[pygame_gui.core.UIElement, str] = {}
-        for row in BUTTON_ROWS:
+        for row in controls.button_rows():  # places, labels and handlers: sandbox.controls.TABLE
             bw = (w - 5 * (len(row) - 1)) // len(row)
             for k, action in enumerate(row):
                 rect = pygame.Rect(10 + k * (bw + 5), y, bw, 30)

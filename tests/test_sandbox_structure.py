@@ -16,6 +16,7 @@ import pygame_gui
 import pytest
 
 from sandbox import controls
+from sandbox.actions import Actions
 from sandbox.controls import Control, Key
 from tests.conftest import ROOT
 from tests.test_sandbox import key, make_app
@@ -135,13 +136,12 @@ def test_the_image_tools_rows_are_dispatched_by_name_to_the_image_tools(tmp_path
 
 
 def test_the_panel_grid_comes_from_the_table_cells() -> None:
-    from sandbox.panel import BUTTON_ROWS
-
+    rows = controls.button_rows()
     cells = {c.panel_cell: c.action for c in controls.TABLE if c.panel_cell is not None}
     assert len(cells) == sum(c.panel_cell is not None for c in controls.TABLE), "two buttons in one cell"
     assert all(c.button for c in controls.TABLE if c.panel_cell is not None), "a cell with no label"
-    assert BUTTON_ROWS[0] == ("pause", "step", "run") and BUTTON_ROWS[-1] == ("plan",)
-    for r, row in enumerate(BUTTON_ROWS):
+    assert rows[0] == ("pause", "step", "run") and rows[-1] == ("plan",)
+    for r, row in enumerate(rows):
         assert row == tuple(cells[(r, k)] for k in range(len(row))), f"row {r} has a gap or is out of order"
 
 
@@ -172,6 +172,20 @@ def test_every_key_and_button_runs_the_handler_its_row_names(
         pygame.event.post(pygame.event.Event(pygame_gui.UI_BUTTON_PRESSED, {"ui_element": button}))
         app.frame()
         assert calls == [(row.handler, row.args)], row.button
+
+
+def test_a_new_button_is_one_table_row_plus_one_handler(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    row = Control("hello", "say hello", handler="say_hello", button="Hello", panel_cell=(7, 0))
+    monkeypatch.setattr(controls, "TABLE", (*controls.TABLE, row))
+    monkeypatch.setattr(Actions, "say_hello", lambda self: self.status.say("hello"), raising=False)
+    app = make_app(tmp_path)
+    button = next(b for b, action in app.panel.buttons.items() if action == "hello")
+    assert button.text == "Hello"
+    pygame.event.post(pygame.event.Event(pygame_gui.UI_BUTTON_PRESSED, {"ui_element": button}))
+    app.frame()
+    assert app.message == "hello"
 
 
 def test_actions_that_change_pushes_or_step_are_refused_while_planning(tmp_path: Path) -> None:
