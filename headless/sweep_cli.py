@@ -33,7 +33,7 @@ import numpy as np
 
 from sim_core import InputError, ParamError
 from sim_core.files import load_scene, scene_from_dict
-from sim_core.model import PARAM_NAMES, READINGS, Scene
+from sim_core.model import PARAM_NAMES, Scene, reading_names
 from sim_core.studies import param_variants
 
 from .progress import ProgressBar
@@ -62,7 +62,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=START:STOP:COUNT",
         help=f"a model parameter and COUNT evenly spaced values, ends included; repeat for a grid. "
         f"NAME is one of {', '.join(SWEEPABLE)}; the reading takes names: reading=NAME,NAME (e.g. "
-        f"reading={','.join(READINGS)})",
+        f"reading={','.join(reading_names())})",
     )
     parser.add_argument(
         "--out", required=True, metavar="DIR", help="folder for results.csv, shapes.csv, sweep.json, ..."
@@ -126,9 +126,10 @@ def parse_param(text: str) -> ParamRange:
 def _parse_readings(text: str, where: str, spec: str) -> ParamRange:
     """``reading=NAME,NAME,...``: distinct reading names, in the order given."""
     names = [n.strip() for n in spec.split(",")]
+    known = reading_names()  # asked now: a reading registered at run time is offered too
     for n in names:
-        if n not in READINGS:
-            raise InputError(where, "reading", f"expected names from {', '.join(READINGS)}, got {n!r}")
+        if n not in known:
+            raise InputError(where, "reading", f"expected names from {', '.join(known)}, got {n!r}")
     if len(set(names)) != len(names):
         raise InputError(where, "reading", "expected each reading once")
     return ParamRange(text=text, name="reading", values=tuple(names))

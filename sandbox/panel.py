@@ -13,7 +13,7 @@ import pygame
 import pygame_gui
 from pygame_gui.elements import UIButton, UIDropDownMenu, UILabel, UIPanel, UITextEntryLine
 
-from sim_core.model import READINGS, ModelParams
+from sim_core.model import ModelParams, get_reading, reading_names
 
 from . import controls
 from .sliders import ParamSliders
@@ -101,14 +101,17 @@ class Panel:
         UILabel(pygame.Rect(10, y, w, 22), "Model parameters", manager, container=self.panel)
         y += 26
         UILabel(pygame.Rect(10, y, 110, 30), "reading", manager, container=self.panel)
+        names = list(reading_names())  # asked of the registry: a registered plug-in is offered too
         self.reading_menu = UIDropDownMenu(
-            list(READINGS), READINGS[0], pygame.Rect(125, y, w - 115, 30), manager, container=self.panel
+            names, names[0], pygame.Rect(125, y, w - 115, 30), manager, container=self.panel
         )
         y += 34
         self.entries: dict[str, UITextEntryLine] = {}
         self.sliders = ParamSliders(self.entries, {f.name for f in PARAM_FIELDS if f.integer})
         for f in PARAM_FIELDS:  # label | slider | entry (the slider's value, or type an exact one)
-            UILabel(pygame.Rect(4, y, 104, 28), f.label, manager, container=self.panel)
+            label = UILabel(pygame.Rect(4, y, 104, 28), f.label, manager, container=self.panel)
+            if f.name == "alpha":
+                self.alpha_label = label
             self.sliders.add(f.name, pygame.Rect(108, y + 2, w - 178, 26), 1.0, manager, self.panel)
             entry = UITextEntryLine(pygame.Rect(w - 66, y, 76, 28), manager, container=self.panel)
             self.entries[f.name] = entry
@@ -123,13 +126,17 @@ class Panel:
         for f in PARAM_FIELDS:
             value = getattr(params, f.name)
             self.entries[f.name].set_text(str(value) if f.integer else f"{value:.6g}")
+        # The alpha slider covers what the reading accepts (net: up to 0.5), not always 0-1.
+        alpha_max = get_reading(params.reading).alpha_max
+        self.sliders.limit("alpha", alpha_max)
+        self.alpha_label.set_text(f"\u03b1 (0-{alpha_max:g}]")
         self.sliders.show({f.name: getattr(params, f.name) for f in PARAM_FIELDS})
         if self.reading_menu.selected_option[0] != params.reading:
             rect = self.reading_menu.relative_rect
             container = self.reading_menu.ui_container
             self.reading_menu.kill()
             self.reading_menu = UIDropDownMenu(
-                list(READINGS), params.reading, rect, self.manager, container=container
+                list(reading_names()), params.reading, rect, self.manager, container=container
             )
 
     def read_params(self, current: ModelParams) -> ModelParams:

@@ -24,7 +24,7 @@ class SliderRange:
 
 
 RANGES: dict[str, SliderRange] = {
-    "alpha": SliderRange(0.01, 1.0, 0.01),
+    "alpha": SliderRange(0.01, 1.0, 0.01),  # the top is the reading's own limit (see limit())
     "threshold": SliderRange(0.0, 0.5, 0.01),
     "rest_length_um": SliderRange(1.0, 20.0, 0.5),
     "substeps": SliderRange(1, 50, 1),
@@ -56,11 +56,18 @@ class ParamSliders:
         )
         self.sliders[slider] = name
 
+    def limit(self, name: str, high: float) -> None:
+        """Let the slider ``name`` reach at most ``high`` (model units), e.g. alpha to the
+        reading's limit; at most its :data:`RANGES` top."""
+        for slider, n in self.sliders.items():
+            if n == name:
+                slider.value_range = (RANGES[name].low, min(high, RANGES[name].high))
+
     def show(self, values: dict[str, float]) -> None:
         """Set every slider to ``values`` (clamped to its range), sending no event."""
         for slider, name in self.sliders.items():
-            r = RANGES[name]
-            slider.set_current_value(min(max(values[name], r.low), r.high), warn=False)
+            low, high = slider.value_range
+            slider.set_current_value(min(max(values[name], low), high), warn=False)
 
     def handle(self, event: pygame.event.Event, mouse_held: bool) -> bool:
         """A slider moved: its value goes into the entry. True if the parameters are to be

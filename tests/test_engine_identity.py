@@ -98,23 +98,31 @@ def test_random_cases_cover_the_kernel_paths() -> None:
     assert all(abs(np.log2(p.alpha) - round(np.log2(p.alpha))) > 1e-6 for _, p, _, _ in cases)
 
 
-def test_engines_by_name(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_engines_by_name() -> None:
     """"auto" is the compiled kernel where numba is, "plain" the reference; an unknown name
-    is refused naming the known ones; the registry fills itself again from empty."""
+    is refused naming the known ones; the registry loads the compiled kernel again once forgotten."""
     compiled_engine_or_skip()
-    from sim_core.model.readings import kernel
+    from sim_core.model.readings import kernel, net_kernel, sweep_kernel
     from sim_core.model.readings import registry as engines
+    from sim_core.model.readings.net import relax_net_plain
     from sim_core.model.readings.sweeps import relax_plain
 
-    monkeypatch.setattr(engines, "_ENGINES", {"plain": relax_plain})
-    assert engines.get_engine("plain") is relax_plain
-    assert engines.get_engine("compiled") is kernel.relax_compiled
-    assert engines.get_engine("auto") is kernel.relax_compiled
-    assert engines.get_engine() is kernel.relax_compiled
-    monkeypatch.setattr(engines, "_ENGINES", {"plain": relax_plain})
-    assert engines.get_engine("auto") is kernel.relax_compiled  # auto loads it too
-    with pytest.raises(ValueError, match=r"unknown engine 'fast'; known: compiled, plain"):
-        engines.get_engine("fast")
+    expected = {
+        "follow": (relax_plain, sweep_kernel.relax_compiled),
+        "two-sided": (relax_plain, sweep_kernel.relax_compiled),
+        "net": (relax_net_plain, net_kernel.relax_net_compiled),
+    }
+    for name, (plain, compiled) in expected.items():
+        reading = engines.get_chain(name)
+        reading.forget_compiled()
+        assert reading.kernel("plain") is plain
+        assert reading.kernel("compiled") is compiled
+        assert reading.kernel("auto") is compiled
+        assert reading.kernel() is compiled
+        reading.forget_compiled()
+        assert reading.kernel("auto") is compiled  # auto loads it too
+        with pytest.raises(ValueError, match=r"unknown engine 'fast'; known: compiled, plain"):
+            reading.kernel("fast")
     assert engines.compile_status() == kernel.compile_status()
     assert engines.compile_status() in ("cached", "needs-compile")
     engines.warm_up()

@@ -1,12 +1,12 @@
-"""Which engine a caller gets by name, with numba, without it and without the kernel module.
+"""Which engine a caller gets by name, with numba, without it and without the kernel modules.
 
-Without numba (or when ``sim_core.model.readings.kernel`` cannot be imported at all) ``"auto"`` must give the
-plain NumPy engines, ``"compiled"`` must be refused by name, the status must read
+Without numba (or when a compiled kernel module cannot be imported at all) ``"auto"`` must give
+every reading's plain kernel, ``"compiled"`` must be refused by name, the status must read
 ``"unavailable"`` (the sandbox shows no "compiling" screen then) and ``warm_up`` must do
-nothing. With numba an emptied registry fills itself again, net engines included; asking for
-"plain" never imports the kernel. Each case
-empties the registries first: the module fills them once per process, so a test that ran
-earlier would otherwise decide what these tests see.
+nothing. With numba a reading whose compiled kernel was forgotten loads it again; asking for
+"plain" never imports a compiled kernel. Each case forgets the loaded kernels first: a reading
+keeps its compiled kernel once loaded, so a test that ran earlier would otherwise decide what
+these tests see.
 """
 
 from __future__ import annotations
@@ -20,69 +20,86 @@ from sim_core.model.readings.net import relax_net_plain
 from sim_core.model.readings.sweeps import relax_plain
 from tests.readings import compiled_engine_or_skip
 
+PLAIN = {"follow": relax_plain, "two-sided": relax_plain, "net": relax_net_plain}
+KERNEL_MODULES = (
+    "sim_core.model.readings.kernel",
+    "sim_core.model.readings.sweep_kernel",
+    "sim_core.model.readings.net_kernel",
+)
 
-def _empty_registries(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The registries as a fresh process has them: the plain engines only."""
-    monkeypatch.setattr(engines, "_ENGINES", {"plain": relax_plain})
-    monkeypatch.setattr(engines, "_NET_ENGINES", {"plain": relax_net_plain})
+
+def _forget_compiled() -> None:
+    """The readings as a fresh process has them: no compiled kernel loaded yet."""
+    for reading in engines.readings():
+        if isinstance(reading, engines.ChainReading):
+            reading.forget_compiled()
 
 
 def _check_plain_only() -> None:
     """What a caller sees when there is no compiled kernel."""
-    assert engines.get_engine("auto") is relax_plain
-    assert engines.get_engine() is relax_plain
-    assert engines.get_net_engine("auto") is relax_net_plain
-    assert engines.get_net_engine() is relax_net_plain
-    assert engines.get_net_engine("plain") is relax_net_plain
-    with pytest.raises(ValueError, match=r"^unknown engine 'compiled'; known: plain$"):
-        engines.get_engine("compiled")
-    with pytest.raises(ValueError, match=r"^unknown engine 'compiled'; known: plain$"):
-        engines.get_net_engine("compiled")
+    for name, plain in PLAIN.items():
+        reading = engines.get_chain(name)
+        assert reading.kernel("auto") is plain
+        assert reading.kernel() is plain
+        assert reading.kernel("plain") is plain
+        with pytest.raises(ValueError, match=r"^unknown engine 'compiled'; known: plain$"):
+            reading.kernel("compiled")
     assert engines.compile_status() == "unavailable"
     assert engines.warm_up() is None  # nothing to compile, and no error
 
 
+def test_every_shipped_reading_has_a_plain_and_a_compiled_kernel() -> None:
+    """The three spring readings name their compiled kernels; the rod runs its own push."""
+    assert engines.chain_names() == ("follow", "two-sided", "net")
+    assert engines.names() == ("follow", "two-sided", "net", "rod")
+    for name in PLAIN:
+        assert engines.get_chain(name).compiled is not None
+    assert isinstance(engines.get("rod"), engines.PushReading)
+
+
 def test_without_numba_auto_is_plain(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The kernel module imports but numba is missing: its plain-Python functions (thousands
+    """The kernel modules import but numba is missing: their plain-Python functions (thousands
     of times slower than either engine) must never be offered as the compiled engine."""
     from sim_core.model.readings import kernel
 
     monkeypatch.setattr(kernel, "numba", None)
-    _empty_registries(monkeypatch)
+    _forget_compiled()
     _check_plain_only()
-    assert "compiled" not in engines._ENGINES and "compiled" not in engines._NET_ENGINES
+    _forget_compiled()  # what was (not) loaded without numba must not outlive the test
 
 
 def test_without_kernel_module_auto_is_plain(monkeypatch: pytest.MonkeyPatch) -> None:
-    """``sim_core.model.readings.kernel`` itself fails to import (injected): the plain engines, no error."""
+    """The compiled kernel modules fail to import (injected): the plain engines, no error."""
     import sim_core.model.readings
 
-    # None in sys.modules makes the import raise ImportError.
-    monkeypatch.setitem(sys.modules, "sim_core.model.readings.kernel", None)
-    monkeypatch.delattr(sim_core.model.readings, "kernel", raising=False)
-    _empty_registries(monkeypatch)
+    for module in KERNEL_MODULES:
+        # None in sys.modules makes the import raise ImportError.
+        monkeypatch.setitem(sys.modules, module, None)
+        monkeypatch.delattr(sim_core.model.readings, module.rpartition(".")[2], raising=False)
+    _forget_compiled()
     with pytest.raises(ImportError):
-        from sim_core.model.readings import kernel  # noqa: F401  (the injection works)
+        from sim_core.model.readings import sweep_kernel  # noqa: F401  (the injection works)
     _check_plain_only()
+    _forget_compiled()
 
 
-def test_registry_refills_net_engines(monkeypatch: pytest.MonkeyPatch) -> None:
-    """With numba, "auto", "compiled" and the default name all give the compiled net kernel
-    again after the registries were emptied (asking for a net engine loads the kernel)."""
+def test_a_forgotten_compiled_kernel_is_loaded_again() -> None:
+    """With numba, "auto", "compiled" and the default name all give the compiled kernel again
+    after it was forgotten (asking for it loads its module)."""
     compiled_engine_or_skip()
-    from sim_core.model.readings import kernel
+    from sim_core.model.readings import net_kernel, sweep_kernel
 
-    _empty_registries(monkeypatch)
-    assert engines.get_net_engine() is kernel.relax_net_compiled
-    _empty_registries(monkeypatch)
-    assert engines.get_net_engine("compiled") is kernel.relax_net_compiled
-    assert engines.get_engine("compiled") is kernel.relax_compiled
-    _empty_registries(monkeypatch)
-    assert engines.get_net_engine("auto") is kernel.relax_net_compiled
-    assert engines.get_net_engine("plain") is relax_net_plain
-    assert sorted(engines._NET_ENGINES) == ["compiled", "plain"]
+    net = engines.get_chain("net")
+    _forget_compiled()
+    assert net.kernel() is net_kernel.relax_net_compiled
+    _forget_compiled()
+    assert net.kernel("compiled") is net_kernel.relax_net_compiled
+    assert engines.get_chain("follow").kernel("compiled") is sweep_kernel.relax_compiled
+    _forget_compiled()
+    assert net.kernel("auto") is net_kernel.relax_net_compiled
+    assert net.kernel("plain") is relax_net_plain
     with pytest.raises(ValueError, match=r"^unknown engine 'fast'; known: compiled, plain$"):
-        engines.get_net_engine("fast")
+        net.kernel("fast")
 
 
 def test_warm_up_hands_over_to_the_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -96,16 +113,29 @@ def test_warm_up_hands_over_to_the_kernel(monkeypatch: pytest.MonkeyPatch) -> No
     assert calls == ["warm_up"]
 
 
+def test_warm_up_runs_every_compiled_kernel_module(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The shared warm-up compiles the kernel of every registered reading (each module once)."""
+    compiled_engine_or_skip()
+    from sim_core.model.readings import net_kernel, sweep_kernel
+
+    calls: list[str] = []
+    monkeypatch.setattr(sweep_kernel, "warm_up", lambda: calls.append("sweep"))
+    monkeypatch.setattr(net_kernel, "warm_up", lambda: calls.append("net"))
+    engines.warm_up()
+    assert calls == ["sweep", "net"]
+
+
 def test_plain_engine_never_imports_the_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Asking for "plain" (small scenes, or the user's choice) must not load the compiled kernel
-    module: with numba that import costs seconds. The kernel is taken out of this process's
+    """Asking for "plain" (small scenes, or the user's choice) must not load a compiled kernel
+    module: with numba that import costs seconds. The kernels are taken out of this process's
     modules first (and put back afterwards) so that an import would show."""
     import sim_core.model.readings
 
-    monkeypatch.delitem(sys.modules, "sim_core.model.readings.kernel", raising=False)
-    monkeypatch.delattr(sim_core, "kernel", raising=False)
-    _empty_registries(monkeypatch)
-    assert engines.get_engine("plain") is relax_plain
-    assert engines.get_net_engine("plain") is relax_net_plain
-    assert "sim_core.model.readings.kernel" not in sys.modules
-    assert sorted(engines._ENGINES) == ["plain"] and sorted(engines._NET_ENGINES) == ["plain"]
+    for module in KERNEL_MODULES:
+        monkeypatch.delitem(sys.modules, module, raising=False)
+        monkeypatch.delattr(sim_core.model.readings, module.rpartition(".")[2], raising=False)
+    _forget_compiled()
+    for name, plain in PLAIN.items():
+        assert engines.get_chain(name).kernel("plain") is plain
+    assert not set(KERNEL_MODULES) & set(sys.modules)
+    _forget_compiled()

@@ -31,6 +31,7 @@ from tests.conftest import ROOT, SCENES, copy_state, examples
 kernel = pytest.importorskip("sim_core.model.readings.kernel")
 if kernel.compile_status() == "unavailable":
     pytest.skip("numba is not installed", allow_module_level=True)
+from sim_core.model.readings import sweep_kernel  # noqa: E402  (only where numba is)
 
 TOL_UM = 1e-9
 HYP = settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -175,9 +176,10 @@ def assert_close(a: np.ndarray, b: np.ndarray) -> None:
 
 
 def test_auto_engine_is_the_compiled_kernel() -> None:
-    assert get_engine("auto") is kernel.relax_compiled
-    assert get_engine("compiled") is kernel.relax_compiled
-    assert get_engine("plain") is relax_plain
+    for reading in ("follow", "two-sided"):
+        assert get_engine("auto", reading) is sweep_kernel.relax_compiled
+        assert get_engine("compiled", reading) is sweep_kernel.relax_compiled
+        assert get_engine("plain", reading) is relax_plain
 
 
 @pytest.mark.parametrize("scene_file", sorted(p.name for p in SCENES.glob("*.json")))
@@ -216,8 +218,9 @@ def test_kernel_matches_plain_on_generated_chains(
     for k, s in enumerate(stress):  # move the stress points, as a time step does
         pos[s] += (kick, 0.5 * kick * (-1) ** k)
     a, b = pos.copy(), pos.copy()
-    relax_plain(a, plan, alpha, substeps, reading == "two-sided")
-    kernel.relax_compiled(b, plan, alpha, substeps, reading == "two-sided")
+    assert plan.two_sided == (reading == "two-sided")
+    relax_plain(a, plan, alpha, substeps)
+    sweep_kernel.relax_compiled(b, plan, alpha, substeps)
     assert_close(a, b)
 
 
@@ -260,23 +263,24 @@ def test_wavefront_order_is_used_only_where_it_reads_the_same_values(
     two_sided = reading == "two-sided"
     plan, _ = build_plan(state, stress, 0.05, two_sided=two_sided)
     assert (
-        kernel._wavefront_ok(len(state.positions), plan.point, plan.inner, plan.outer, two_sided) is wavefront
+        sweep_kernel._wavefront_ok(len(state.positions), plan.point, plan.inner, plan.outer, two_sided)
+        is wavefront
     )
     pos = state.positions.copy()
     for k, s in enumerate(stress):
         pos[s] += (3.0, 40.0 * (-1) ** k)
     a, b = pos.copy(), pos.copy()
-    relax_plain(a, plan, 0.5, 10, two_sided)
-    kernel.relax_compiled(b, plan, 0.5, 10, two_sided)
+    relax_plain(a, plan, 0.5, 10)
+    sweep_kernel.relax_compiled(b, plan, 0.5, 10)
     assert np.array_equal(a, b)  # bit-identical, not just within 1e-9 um
     assert np.abs(a - pos).max() > 1.0  # the sweep moved the chain
 
 
 def test_a_plan_pointing_outside_the_positions_is_refused() -> None:
-    positions, plan = kernel._tiny_plan()
-    bad = SweepPlan(**{**plan.__dict__, "inner": np.array([0, 7], dtype=np.int64)})
+    positions, plan = sweep_kernel._tiny_plan()
+    bad = SweepPlan(**{**plan.__dict__, "inner": np.array([0, 7], dtype=np.int64), "two_sided": False})
     with pytest.raises(IndexError):
-        kernel.relax_compiled(positions, bad, 0.5, 3, False)
+        sweep_kernel.relax_compiled(positions, bad, 0.5, 3)
 
 
 def test_non_contiguous_positions_are_updated_in_place() -> None:
@@ -288,9 +292,9 @@ def test_non_contiguous_positions_are_updated_in_place() -> None:
     pos_f[s] += (0.0, 10.0)
     kicked = pos_f.copy()
     ref = np.ascontiguousarray(pos_f).copy()
-    relax_plain(ref, plan, 0.3, 10, False)
+    relax_plain(ref, plan, 0.3, 10)
     same_array = pos_f
-    kernel.relax_compiled(pos_f, plan, 0.3, 10, False)
+    sweep_kernel.relax_compiled(pos_f, plan, 0.3, 10)
     assert pos_f is same_array and pos_f.flags.f_contiguous  # the caller's array, updated
     assert np.array_equal(pos_f, ref)
     # The kick was relaxed (the neighbour of the kicked end followed it), not left as it was.

@@ -18,7 +18,7 @@ from sim_core.model.chain import ChainState, RobotSlice
 from sim_core.model.params import ModelParams
 from sim_core.model.push import PushRun
 from sim_core.model.readings.net import NET_ALPHA_MAX, build_net_plan, relax_net_plain
-from sim_core.model.readings.registry import get_net_engine
+from sim_core.model.readings.registry import get_engine
 from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
 from tests.test_properties import Case, cases
@@ -40,7 +40,7 @@ def line_state(xs: list[float], rest: float, pinned: tuple[int, ...] = ()) -> Ch
 
 def relax_once(state: ChainState, stress: list[int], alpha: float, threshold: float, engine: str) -> None:
     plan, _ = build_net_plan(state, stress, threshold)
-    get_net_engine(engine)(state.positions, plan, alpha, 1, False)
+    get_engine(engine, "net")(state.positions, plan, alpha, 1)
 
 
 ENGINES = ["plain", "compiled"]
@@ -153,9 +153,9 @@ def test_zigzag_mode_grows_by_one_minus_four_alpha():
         assert (axial.positions[10, 0] - xs[10]) / zig[10] == pytest.approx(1 - 4 * alpha, abs=1e-6)
 
 
-def unstable_net_engine(positions, plan, alpha, substeps, two_sided):
+def unstable_net_engine(positions, plan, alpha, substeps):
     """The real net kernel at alpha 0.9, which the parameters refuse: injects a true divergence."""
-    relax_net_plain(positions, plan, 0.9, substeps, two_sided)
+    relax_net_plain(positions, plan, 0.9, substeps)
 
 
 def test_divergence_is_a_stop_reason_and_never_nan():
@@ -185,7 +185,7 @@ def test_divergence_is_a_stop_reason_and_never_nan():
 def test_nan_from_an_engine_is_reported_as_divergence():
     scene = load_scene(SCENES / "fig2a.json").with_params(ModelParams(reading="net"))
 
-    def nan_engine(positions, plan, alpha, substeps, two_sided):
+    def nan_engine(positions, plan, alpha, substeps):
         positions[5, 1] = math.nan
 
     result = run_scene(scene, engine=nan_engine)
@@ -207,7 +207,7 @@ def test_equivalence_n_substeps_vs_2n_at_half_alpha():
 
 # ---- compiled equals plain, bit for bit
 
-kernel = pytest.importorskip("sim_core.model.readings.kernel")
+kernel = pytest.importorskip("sim_core.model.readings.kernel")  # numba, for every compiled kernel
 needs_numba = pytest.mark.skipif(kernel.compile_status() == "unavailable", reason="numba not installed")
 
 

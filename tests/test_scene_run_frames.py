@@ -67,9 +67,9 @@ def test_kernel_passed_as_a_function_is_used() -> None:
     """A caller's own kernel (here the plain one, counted) runs every step, with the same result."""
     calls: list[int] = []
 
-    def counted(positions: np.ndarray, plan: Any, alpha: float, substeps: int, two_sided: bool) -> None:
+    def counted(positions: np.ndarray, plan: Any, alpha: float, substeps: int) -> None:
         calls.append(substeps)
-        relax_plain(positions, plan, alpha, substeps, two_sided)
+        relax_plain(positions, plan, alpha, substeps)
 
     scene = load_scene(SCENES / "fig2a.json")
     mine = PushRun.from_spec(scene.initial_state(), scene.params, scene.pushes[0], engine=counted).run()
@@ -80,6 +80,6 @@ def test_kernel_passed_as_a_function_is_used() -> None:
 
 def test_push_run_refuses_the_rod_reading() -> None:
     scene = small_scene("rod")
-    refused = r"^the rod reading runs as sim_core\.rod_push\.RodPushRun, not PushRun$"
+    refused = r"^the rod reading runs its own push, not PushRun$"
     with pytest.raises(ValueError, match=refused):
         PushRun.from_spec(scene.initial_state(), scene.params, scene.pushes[0])

@@ -13,23 +13,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 from sim_core.errors import ParamError
-
-READINGS = ("follow", "two-sided", "net")
-"""The three readings of the paper's update rule (see docs/model.md):
-
-- ``follow``: each free point is pulled toward its inner neighbour only
-  (the neighbour on the side of the stress point), as the paper's pseudocode
-  does for point 1.
-- ``two-sided``: the literal equations ``jia``/``rRequation``: pulled toward
-  the inner neighbour, then back toward the outer neighbour.
-- ``net``: the paper's resultant force ``F_i = F_(i-1,i) + F_(i+1,i)``: every
-  free point moves by alpha times the sum of its two springs' pulls, all
-  points at once from the sub-step's starting positions (Jacobi;
-  :mod:`sim_core.model.readings.net`). Stable only for alpha <= 0.5.
-"""
-
-NET_ALPHA_MAX = 0.5
-"""Largest alpha of the net reading (see :mod:`sim_core.model.readings.net`)."""
+from sim_core.model.readings import registry
 
 DEFAULT_SPEED_UM_PER_S = 25.0
 """Default stress-point speed. At dt = 0.1 s it moves the stress point
@@ -60,12 +44,19 @@ UPPER_LIMITS: dict[str, float] = {
 mistyped number from turning a run into an endless or overflowing one."""
 
 ROD_READING = "rod"
-"""The mechanical reference (:mod:`sim_core.rod.push`): an elastic rod with
-friction, selected like a reading and configured by the scene's ``model.rod``
-block. It is not one of the geometric :data:`READINGS`."""
+"""The name of the mechanical reference (:mod:`sim_core.rod.reading` registers it): the scene
+format ties the ``model.rod`` block to it and the comparison study holds the readings against it.
+It is no spring-chain reading."""
 
-MODEL_READINGS = (*READINGS, ROD_READING)
-"""Every value ``model.reading`` accepts."""
+
+def __getattr__(name: str) -> tuple[str, ...]:
+    # READINGS and MODEL_READINGS are asked of the registry each time (a reading registered
+    # at run time is included); "from sim_core.model.params import READINGS" still works.
+    if name == "READINGS":
+        return registry.chain_names()
+    if name == "MODEL_READINGS":
+        return registry.names()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True)
@@ -73,10 +64,11 @@ class ModelParams:
     """Parameters of one prediction run.
 
     Attributes:
-        reading: ``"follow"``, ``"two-sided"`` or ``"net"``.
+        reading: the name of a registered reading (:mod:`sim_core.model.readings.registry`;
+            the shipped ones are described in docs/model.md).
         rest_length_um: spacing of the mass points, um (paper: 5).
         alpha: relaxation factor per sub-step, dimensionless, 0 < alpha <= 1
-            (<= 0.5 under ``net``);
+            (and at most the reading's own ``alpha_max``, 0.5 under ``net``);
             the fraction of a spring's excess length removed by one pull.
         threshold: deadband as a fraction of the rest length (paper: 0.05);
             a spring stretched by at most ``threshold * l`` exerts no pull.
@@ -107,23 +99,19 @@ class ModelParams:
 
     def problem(self) -> tuple[str, str] | None:
         """Return ``(field, expected)`` for the first invalid value, else None."""
-        if self.reading not in MODEL_READINGS:
-            return "reading", f"expected one of {', '.join(MODEL_READINGS)}, got {self.reading!r}"
+        try:
+            reading = registry.get(self.reading)
+        except ValueError as err:
+            return "reading", str(err)
         for name in ("rest_length_um", "dt_s", "speed_um_per_s"):
             value = getattr(self, name)
             if not _finite_number(value) or value <= 0:
                 return name, f"expected a finite number > 0, got {value!r}"
         if not _finite_number(self.alpha) or not 0 < self.alpha <= 1:
             return "alpha", f"expected 0 < alpha <= 1, got {self.alpha!r}"
-        if self.reading == "net" and self.alpha > NET_ALPHA_MAX:
-            return "alpha", (
-                f"expected alpha <= {NET_ALPHA_MAX:g} under reading net, got {self.alpha!r}: the net update "
-                f"amplifies the zig-zag mode by 1 - 4*alpha = {1 - 4 * self.alpha:.3g} per sub-step "
-                f"(|.| > 1: it overshoots, and a taut chain's kinks grow without bound); "
-                f"lower alpha, or use 2N "
-                f"substeps at alpha/2 instead of N at alpha (the same shape to within the deadband "
-                f"on Fig. 2A, docs/model.md)"
-            )
+        too_large = reading.alpha_problem(self.alpha)
+        if too_large is not None:
+            return "alpha", too_large
         if not _finite_number(self.threshold) or self.threshold < 0:
             return "threshold", f"expected a finite number >= 0, got {self.threshold!r}"
         for name in ("substeps", "max_steps"):
@@ -142,11 +130,6 @@ class ModelParams:
     def step_length_um(self) -> float:
         """How far a stress point advances along its path per time step, um."""
         return self.speed_um_per_s * self.dt_s
-
-    @property
-    def two_sided(self) -> bool:
-        """True under the literal two-sided reading."""
-        return self.reading == "two-sided"
 
     def with_changes(self, **changes: Any) -> ModelParams:
         """A copy with some fields changed (validated again)."""

@@ -6,8 +6,8 @@ the end; both go through exactly this code, which is what makes a live drag
 and its replay bit-identical.
 
 Per time step: each stress point advances at most ``speed * dt`` along its
-path, then the chain is relaxed with ``N`` sub-steps of the sweep plan
-(:mod:`sim_core.model.readings.sweeps`). Once every path
+path, then the chain is relaxed with ``N`` sub-steps of the reading's plan and kernel
+(asked of :mod:`sim_core.model.readings.registry`; this module names no reading). Once every path
 is finished (and, for a live drag, the mouse released) the push ends at the
 first time step after which
 
@@ -34,12 +34,10 @@ from typing import Any, Generic, TypeVar
 
 import numpy as np
 
-from sim_core.model.readings.net import build_net_plan
-from sim_core.model.readings.registry import get_engine, get_net_engine
-from sim_core.model.readings.sweeps import RelaxFn, build_plan
+from sim_core.model.readings.registry import RelaxFn, get_chain
 
 from .chain import ChainState
-from .params import ROD_READING, ModelParams
+from .params import ModelParams
 from .path import StressPath
 from .roles import ROLE_NAMES, classify
 from .specs import PushSpec, StressSpec
@@ -107,6 +105,11 @@ class DrivenPush(Generic[ResultT]):
     Subclasses (:class:`PushRun`, :class:`sim_core.rod.push.RodPushRun`) set
     :attr:`reason` when they end and implement ``step``.
     """
+
+    start: np.ndarray
+    """(P, 2) positions when the push started, um (set by the subclass's ``__init__``)."""
+    frames: list[np.ndarray] | None
+    """Positions after each time step if kept, else None."""
 
     def _drive(
         self, state: ChainState, params: ModelParams, stress: Sequence[int], released: bool, release_step: int
@@ -210,16 +213,11 @@ class PushRun(DrivenPush[PushResult]):
         on_frame: FrameCallback | None = None,
         engine: str | RelaxFn = "auto",
     ) -> None:
-        if params.reading == ROD_READING:
-            raise ValueError("the rod reading runs as sim_core.rod.push.RodPushRun, not PushRun")
+        reading = get_chain(params.reading)  # ValueError for a reading that runs its own push (the rod)
         self._drive(state, params, stress, released, release_step)
-        if params.reading == "net":
-            self.plan, self.robots = build_net_plan(state, self.stress, params.threshold)
-            self.relax = get_net_engine(engine) if isinstance(engine, str) else engine
-        else:
-            two = params.two_sided
-            self.plan, self.robots = build_plan(state, self.stress, params.threshold, two_sided=two)
-            self.relax = get_engine(engine) if isinstance(engine, str) else engine
+        # The reading's own plan and kernel (plan types differ per reading; the kernel matches it).
+        self.plan, self.robots = reading.plan(state, self.stress, params.threshold)
+        self.relax: RelaxFn = reading.kernel(engine) if isinstance(engine, str) else engine
         self.start = state.positions.copy()
         self.keep_frames = keep_frames
         self.frames: list[np.ndarray] | None = [] if keep_frames else None
@@ -250,7 +248,7 @@ class PushRun(DrivenPush[PushResult]):
         before = pos.copy()
         for s, path in zip(self.stress, self.paths):
             pos[s] = path.advance(n)
-        self.relax(pos, self.plan, self.params.alpha, self.params.substeps, self.params.two_sided)
+        self.relax(pos, self.plan, self.params.alpha, self.params.substeps)
         self.steps = n
         d = pos - before
         dx, dy = d[:, 0], d[:, 1]

@@ -1,30 +1,41 @@
-"""Run a scene's pushes in sequence: the one path live and headless runs share."""
+"""Run a scene's pushes in sequence: the one path live and headless runs share.
+
+The scene's reading (asked of :mod:`sim_core.model.readings.registry`) decides how each push
+runs; this module names none, and never imports the rod room (the rod registers itself).
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from sim_core.errors import InputError
-from sim_core.model.readings.sweeps import RelaxFn
-from sim_core.rod.push import RodPushRun
-from sim_core.rod.solver import RodModel
+from sim_core.model.readings.registry import PushReading, PushStarter, RelaxFn, get
 
 from .chain import ChainState
-from .params import ROD_READING
-from .push import FrameCallback, PushResult, PushRun
-from .specs import Scene
+from .push import DrivenPush, FrameCallback, PushResult, PushRun
+from .specs import PushSpec, Scene
 
 
-def rod_model(scene: Scene, initial: ChainState) -> RodModel | None:
-    """The scene's rod (natural shape = ``initial``) under the rod reading, else None."""
-    if scene.params.reading != ROD_READING:
-        return None
-    if scene.rod is None:
-        raise InputError(scene.source or scene.name, "model.rod", 'required with model.reading "rod"')
-    return RodModel(initial, scene.rod)
+def push_starter(scene: Scene, state: ChainState, *, engine: str | RelaxFn = "auto") -> PushStarter:
+    """What starts each push of ``scene`` on ``state`` under the scene's reading (asked of the registry).
+
+    A spring-chain reading runs :class:`PushRun` with the ``engine`` asked for; a reading with its
+    own push (the rod) builds what it needs from ``state`` now, before the first push moves it.
+    """
+    reading = get(scene.params.reading)
+    if isinstance(reading, PushReading):
+        return reading.start(scene, state)
+
+    def start(spec: PushSpec, *, keep_frames: bool, on_frame: FrameCallback | None) -> DrivenPush[Any]:
+        return PushRun.from_spec(
+            state, scene.params, spec, keep_frames=keep_frames, on_frame=on_frame, engine=engine
+        )
+
+    return start
 
 
 @dataclass
@@ -64,7 +75,7 @@ def run_scene(
     state = scene.initial_state()
     initial = state.positions.copy()
     results: list[PushResult] = []
-    rod = rod_model(scene, state)
+    start = push_starter(scene, state, engine=engine)
     for i, spec in enumerate(scene.pushes):
         callback: FrameCallback | None = None
         if on_frame is not None:
@@ -73,14 +84,7 @@ def run_scene(
                 on_frame(_i, step, pos)
 
         try:
-            if rod is not None:
-                run: PushRun | RodPushRun = RodPushRun.from_spec(
-                    state, scene.params, rod, spec, keep_frames=keep_frames, on_frame=callback
-                )
-            else:
-                run = PushRun.from_spec(
-                    state, scene.params, spec, keep_frames=keep_frames, on_frame=callback, engine=engine
-                )
+            run = start(spec, keep_frames=keep_frames, on_frame=callback)
         except ValueError as err:
             raise InputError(scene.source or scene.name, f"pushes[{i}].stress", str(err)) from None
         result = run.run()

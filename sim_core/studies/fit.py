@@ -36,7 +36,8 @@ import numpy as np
 
 from sim_core.errors import InputError
 from sim_core.execution.executors import Executor
-from sim_core.model.params import NET_ALPHA_MAX, READINGS, ModelParams
+from sim_core.model.params import ModelParams
+from sim_core.model.readings import registry
 from sim_core.model.runner import run_scene
 from sim_core.model.specs import Scene
 
@@ -230,7 +231,7 @@ def fit(
     observed: Sequence[Shapes],
     *,
     fit_rest_length: bool = False,
-    readings: Sequence[str] = READINGS,
+    readings: Sequence[str] | None = None,
     evaluations: int = 120,
     engine: str = "auto",
     progress: ProgressFn | None = None,
@@ -267,13 +268,12 @@ def fit(
         return scene.params.with_changes(reading=reading, **values)
 
     fits = []
-    for reading in readings:
+    for reading in registry.chain_names() if readings is None else readings:
         start_count = model.count
-        # The net reading is unstable for alpha > NET_ALPHA_MAX (sim_core.model.readings.net), so its search
+        # A reading may limit alpha below 1 (net: unstable above 0.5), so its search
         # stops there; params_of and everything below read this reading's ``hi``.
         hi = hi_all.copy()
-        if reading == "net":
-            hi[0] = min(hi[0], NET_ALPHA_MAX)
+        hi[0] = min(hi[0], registry.get(reading).alpha_max)
 
         def objective(x: np.ndarray, reading: str = reading) -> float:
             value = model.run(params_of(np.asarray(x), reading))[0]

@@ -21,16 +21,16 @@ the tension-only deadband caps that growth (a spring that goes slack stops
 pulling: the paper's scenes still end within the deadband at alpha 0.9);
 across a taut chain (``d > 2.25 l`` at alpha 0.9) nothing caps it and the
 coordinates run off to infinity (``tests/test_net.py``).
-:class:`sim_core.model.params.ModelParams` refuses ``net`` with ``alpha > 0.5``
-(:data:`NET_ALPHA_MAX`); ``N`` sub-steps at ``alpha`` are close to ``2N`` at
-``alpha / 2`` (docs/model.md gives the measured distance), which is the way
-to get the effect of a larger alpha.
+The reading's limit :data:`NET_ALPHA_MAX` makes
+:class:`sim_core.model.params.ModelParams` refuse ``net`` with ``alpha > 0.5``; ``N`` sub-steps
+at ``alpha`` are close to ``2N`` at ``alpha / 2`` (docs/model.md gives the measured
+distance), which is the way to get the effect of a larger alpha.
 
 A :class:`NetPlan` lists one row per free point with its two neighbours
 (-1 where the robot ends). :func:`relax_net_plain` is the reference
-implementation; the compiled kernel (:mod:`sim_core.model.readings.kernel`) does the same
-floating-point operations in the same order. :func:`sim_core.model.readings.registry.get_net_engine`
-picks one by name.
+implementation; the compiled kernel (:mod:`.net_kernel`, imported only when asked for) does
+the same floating-point operations in the same order. The reading registers itself
+(:data:`NET`) in :mod:`.registry`, which picks a kernel by engine name.
 """
 
 from __future__ import annotations
@@ -41,9 +41,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim_core.model.chain import ChainState, RobotSlice
-from sim_core.model.params import NET_ALPHA_MAX
 
-__all__ = ["NET_ALPHA_MAX", "NetPlan", "build_net_plan", "relax_net_plain"]
+from .registry import ChainReading, register
+
+__all__ = ["NET", "NET_ALPHA_MAX", "NetPlan", "build_net_plan", "relax_net_plain"]
+
+NET_ALPHA_MAX = 0.5
+"""Largest alpha of the net reading (see the module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -113,9 +117,7 @@ def build_net_plan(
     return plan, tuple(involved)
 
 
-def relax_net_plain(
-    positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int, two_sided: bool = False
-) -> None:
+def relax_net_plain(positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int) -> None:
     """Run ``substeps`` Jacobi sub-steps of ``plan``, updating ``positions`` (P, 2, um) in place.
 
     The reference implementation every faster net kernel is tested against.
@@ -123,8 +125,7 @@ def relax_net_plain(
     written with NumPy arrays, one operation for all points at a time; per
     point these are exactly the operations, in the order, of one scalar
     visit (see :func:`_pull`), so the compiled kernel's scalar loop gives the
-    same bits. ``two_sided`` is ignored (it is there so that every kernel has
-    the signature :data:`sim_core.model.readings.sweeps.RelaxFn`).
+    same bits.
     """
     if len(plan) == 0:
         return
@@ -171,3 +172,25 @@ def _pull(
     acts = has & (s > limit)
     f = np.divide(s, d, out=np.zeros_like(s), where=acts)  # d > l > 0 wherever it acts
     return np.where(acts, f * dx, 0.0), np.where(acts, f * dy, 0.0)
+
+
+def _alpha_note(alpha: float) -> str:
+    """Why the net reading refuses ``alpha > NET_ALPHA_MAX`` (the tail of the error line)."""
+    return (
+        f"the net update amplifies the zig-zag mode by 1 - 4*alpha = {1 - 4 * alpha:.3g} per sub-step "
+        f"(|.| > 1: it overshoots, and a taut chain's kinks grow without bound); lower alpha, or use 2N "
+        f"substeps at alpha/2 instead of N at alpha (the same shape to within the deadband "
+        f"on Fig. 2A, docs/model.md)"
+    )
+
+
+NET: ChainReading[NetPlan] = ChainReading(
+    name="net",
+    description="every point moved by the sum of its two springs' pulls, all at once (stable to alpha 0.5)",
+    alpha_max=NET_ALPHA_MAX,
+    alpha_note=_alpha_note,
+    plan=build_net_plan,
+    plain=relax_net_plain,
+    compiled="sim_core.model.readings.net_kernel:relax_net_compiled",
+)
+register(NET)

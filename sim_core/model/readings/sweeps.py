@@ -1,4 +1,5 @@
-"""The relaxation sweep: the plain-Python reference implementation.
+"""The relaxation sweep shared by the ``follow`` and ``two-sided`` readings (:mod:`.follow`,
+:mod:`.two_sided`): their plan and its plain-Python reference kernel.
 
 A sweep plan lists, in update order, every free point with the neighbour it
 is pulled toward (its *inner* neighbour, on the side of its stress point) and,
@@ -24,7 +25,7 @@ compressed spring never pushes).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,6 +52,8 @@ class SweepPlan:
         rest_outer: rest length of spring (point, outer), um (0 where none).
         limit_inner: ``threshold * rest_inner``, um: the deadband.
         limit_outer: ``threshold * rest_outer``, um.
+        two_sided: True for the two-sided reading: every outward row is also pulled
+            back toward its ``outer`` neighbour; False (follow): ``outer`` is not read.
     """
 
     point: np.ndarray
@@ -60,14 +63,10 @@ class SweepPlan:
     rest_outer: np.ndarray
     limit_inner: np.ndarray
     limit_outer: np.ndarray
+    two_sided: bool = False
 
     def __len__(self) -> int:
         return len(self.point)
-
-
-RelaxFn = Callable[[np.ndarray, SweepPlan, float, int, bool], None]
-"""Signature of a relaxation kernel: ``(positions, plan, alpha, substeps,
-two_sided)``; it updates ``positions`` (P, 2) in place."""
 
 
 def stress_regions(start: int, stop: int, stress: Sequence[int]) -> list[tuple[int, int, int]]:
@@ -145,6 +144,7 @@ def build_plan(
         rest_outer=rest_outer,
         limit_inner=threshold * rest_inner,
         limit_outer=threshold * rest_outer,
+        two_sided=two_sided,
     )
     return plan, tuple(involved)
 
@@ -176,8 +176,9 @@ def _return_sweeps(
     return sweeps
 
 
-def relax_plain(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, two_sided: bool) -> None:
-    """Run ``substeps`` sub-steps of ``plan`` (every row in order), updating ``positions`` in place.
+def relax_plain(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int) -> None:
+    """Run ``substeps`` sub-steps of ``plan`` (every row in order), updating ``positions`` (P, 2, um)
+    in place; a two-sided plan (``plan.two_sided``) also pulls each row toward its outer neighbour.
 
     This is the reference implementation every faster kernel is tested
     against. It works on Python floats (faster than indexing NumPy scalars)
@@ -199,6 +200,7 @@ def relax_plain(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: 
         )
     )
     sqrt = math.sqrt
+    two_sided = bool(plan.two_sided)
     for _ in range(substeps):
         for p, q, o, lq, limq, lo, limo in rows:
             px = x[p]

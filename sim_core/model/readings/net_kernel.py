@@ -1,0 +1,137 @@
+"""The compiled kernel (numba) of the ``net`` reading: the same Jacobi sub-steps as
+:func:`sim_core.model.readings.net.relax_net_plain`, fast and bit-identical.
+
+Imported only when the net reading's compiled engine is asked for, so importing
+sim_core never needs numba. Caching on disk: see :mod:`sim_core.model.readings.kernel`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .kernel import _jit, numba
+from .net import NetPlan
+
+
+@_jit
+def _net_sweep(
+    positions: np.ndarray,
+    point: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    rest_left: np.ndarray,
+    limit_left: np.ndarray,
+    rest_right: np.ndarray,
+    limit_right: np.ndarray,
+    alpha: float,
+    substeps: int,
+) -> None:
+    # Statement for statement the loop body of sim_core.model.readings.net.relax_net_plain: every pull
+    # reads the sub-step's starting positions, the moves are written after all pulls.
+    n = point.shape[0]
+    n_points = positions.shape[0]
+    for k in range(n):
+        if not (0 <= point[k] < n_points and -1 <= left[k] < n_points and -1 <= right[k] < n_points):
+            raise IndexError("net plan refers to a point outside the positions array")
+    new_x = np.empty(n)
+    new_y = np.empty(n)
+    for _ in range(substeps):
+        for k in range(n):
+            # Unsigned: indices were checked, so no negative-index wrap-around per access.
+            p = np.uint64(point[k])
+            px = positions[p, 0]
+            py = positions[p, 1]
+            fx = 0.0
+            fy = 0.0
+            a = left[k]
+            if a >= 0:
+                dx = positions[np.uint64(a), 0] - px
+                dy = positions[np.uint64(a), 1] - py
+                d = math.sqrt(dx * dx + dy * dy)
+                s = d - rest_left[k]
+                if s > limit_left[k]:
+                    f = s / d
+                    fx = fx + f * dx
+                    fy = fy + f * dy
+            b = right[k]
+            if b >= 0:
+                dx = positions[np.uint64(b), 0] - px
+                dy = positions[np.uint64(b), 1] - py
+                d = math.sqrt(dx * dx + dy * dy)
+                s = d - rest_right[k]
+                if s > limit_right[k]:
+                    f = s / d
+                    fx = fx + f * dx
+                    fy = fy + f * dy
+            new_x[k] = px + alpha * fx
+            new_y[k] = py + alpha * fy
+        for k in range(n):
+            p = np.uint64(point[k])
+            positions[p, 0] = new_x[k]
+            positions[p, 1] = new_y[k]
+
+
+def relax_net_compiled(positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int) -> None:
+    """Run ``substeps`` net sub-steps of ``plan``, updating ``positions`` (P, 2, um) in place.
+
+    Same contract and bit-identical results as :func:`sim_core.model.readings.net.relax_net_plain`.
+    Arguments are normalised to one type signature (C-contiguous float64 positions, int64 /
+    float64 plan arrays, Python scalars) so a single compiled specialisation serves every
+    call and the on-disk cache always matches.
+    """
+    if len(plan) == 0:
+        return
+    work = positions
+    if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
+        work = np.ascontiguousarray(positions, dtype=np.float64).copy()
+    _net_sweep(*_net_args(work, plan, alpha, substeps))
+    if work is not positions:
+        positions[...] = work
+
+
+def _net_args(positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int) -> tuple[Any, ...]:
+    """The arguments of ``_net_sweep``, in its one type signature (the on-disk cache key)."""
+    return (
+        positions,
+        plan.point,
+        plan.left,
+        plan.right,
+        plan.rest_left,
+        plan.limit_left,
+        plan.rest_right,
+        plan.limit_right,
+        float(alpha),
+        int(substeps),
+    )
+
+
+def _tiny_plan() -> tuple[np.ndarray, NetPlan]:
+    """A three-point chain, stress point 0, in the canonical argument types."""
+    positions = np.array([[0.0, 1.0], [5.0, 0.0], [10.0, 0.0]])
+    i64 = np.int64
+    f64 = np.float64
+    plan = NetPlan(
+        point=np.array([1, 2], dtype=i64),
+        left=np.array([0, 1], dtype=i64),
+        right=np.array([2, -1], dtype=i64),
+        rest_left=np.array([5.0, 5.0], dtype=f64),
+        rest_right=np.array([5.0, 0.0], dtype=f64),
+        limit_left=np.array([0.25, 0.25], dtype=f64),
+        limit_right=np.array([0.25, 0.0], dtype=f64),
+    )
+    return positions, plan
+
+
+def signatures() -> list[tuple[Any, tuple[object, ...]]]:
+    """Each compiled function of this module with its one argument signature (the cache key)."""
+    positions, plan = _tiny_plan()
+    return [(_net_sweep, tuple(numba.typeof(a) for a in _net_args(positions, plan, 0.5, 1)))]
+
+
+def warm_up() -> None:
+    """Compile the net kernel, or load it from the disk cache, by running it on a tiny chain."""
+    positions, plan = _tiny_plan()
+    relax_net_compiled(positions, plan, 0.5, 1)
