@@ -24,12 +24,13 @@ import time
 import tracemalloc
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from machine import describe
 
 from sim_core.files import load_scene, scene_from_dict
-from sim_core.model import Scene, SweepPlan, relax_plain, run_scene
+from sim_core.model import Scene, compile_status, get_engine, relax_plain, run_scene, warm_up
 
 MODEL = {"reading": "follow", "rest_length_um": 5.0, "alpha": 0.5, "threshold": 0.05, "substeps": 10}
 
@@ -68,9 +69,9 @@ class Timing:
 
 
 def timed(fn: Callable[..., None], t: Timing) -> Callable[..., None]:
-    def relax(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, two_sided: bool) -> None:
+    def relax(positions: np.ndarray, plan: Any, alpha: float, substeps: int) -> None:
         t0 = time.perf_counter()
-        fn(positions, plan, alpha, substeps, two_sided)
+        fn(positions, plan, alpha, substeps)
         t.kernel_s += time.perf_counter() - t0
         t.visits += len(plan) * substeps
         t.calls += 1
@@ -104,14 +105,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="skip the 10 mm robot's plain run")
     args = parser.parse_args()
-    from sim_core.model.readings import kernel
-
     print(describe())
     t0 = time.perf_counter()
-    status = kernel.compile_status()
-    kernel.warm_up()
+    status = compile_status()
+    warm_up()
     print(f"kernel:  {status} before start; ready in {time.perf_counter() - t0:.2f} s")
-    compiled = kernel.relax_compiled
+    compiled = get_engine("compiled", MODEL["reading"])
 
     scenes = [
         ("Fig. 3C (285 um)", load_scene("assets/scenes/fig3c.json")),
@@ -146,7 +145,7 @@ def main() -> None:
             f"{fast.visits / fast.kernel_s / 1e6:>15.0f} {slow.visits / slow.kernel_s / 1e6:>9.2f} "
             f"{peak:>7.1f} {diff:>11.1e}"
         )
-    net_rows(kernel)
+    net_rows()
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
     print(f"\npeak resident size of this process: {rss_mb:.0f} MB (Python, NumPy, numba, LLVM included)")
 
@@ -155,7 +154,7 @@ def as_net(scene: Scene) -> Scene:
     return scene.with_params(scene.params.with_changes(reading="net"))
 
 
-def net_rows(kernel: object) -> None:
+def net_rows() -> None:
     """The net reading (sim_core/model/readings/net.py): time steps to stationary and visits per second.
 
     Its plain kernel is NumPy (one array operation for all points), so it is run on every scene."""
@@ -172,7 +171,7 @@ def net_rows(kernel: object) -> None:
         f"{'comp M visits/s':>15} {'plain M/s':>9} {'kern x':>7} {'max diff um':>11}"
     )
     for label, scene in scenes:
-        fast, _, fast_pos = measure(scene, kernel.relax_net_compiled, repeats=5)
+        fast, _, fast_pos = measure(scene, get_engine("compiled", "net"), repeats=5)
         result = run_scene(scene)
         steps = ",".join(str(p.steps) for p in result.pushes)
         reasons = ",".join(sorted({p.reason for p in result.pushes}))

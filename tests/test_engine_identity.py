@@ -123,7 +123,7 @@ def test_engines_by_name() -> None:
         assert reading.kernel("auto") is compiled  # auto loads it too
         with pytest.raises(ValueError, match=r"unknown engine 'fast'; known: compiled, plain"):
             reading.kernel("fast")
-    assert engines.compile_status() == kernel.compile_status()
+    assert engines.compile_status() == kernel.compile_status(engines.compiled_modules())
     assert engines.compile_status() in ("cached", "needs-compile")
     engines.warm_up()
     assert engines.compile_status() == "cached"

@@ -108,7 +108,7 @@ def test_warm_up_hands_over_to_the_kernel(monkeypatch: pytest.MonkeyPatch) -> No
     from sim_core.model.readings import kernel
 
     calls: list[str] = []
-    monkeypatch.setattr(kernel, "warm_up", lambda: calls.append("warm_up"))
+    monkeypatch.setattr(kernel, "warm_up", lambda modules: calls.append("warm_up"))
     engines.warm_up()
     assert calls == ["warm_up"]
 

@@ -357,7 +357,7 @@ def test_classify_on_fig2a_names_a_threshold_point() -> None:
 # --- the on-disk cache ----------------------------------------------------------------
 
 _STATUS = (
-    "import sim_core.model.readings.kernel as k; a = k.compile_status(); k.warm_up(); "
+    "import sim_core.model.readings.registry as k; a = k.compile_status(); k.warm_up(); "
     "b = k.compile_status(); print(a, b)"
 )
 

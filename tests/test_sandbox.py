@@ -405,9 +405,7 @@ def test_steps_per_frame_control_and_right_drag_pan(tmp_path: Path) -> None:
 def test_compile_message_is_on_screen_before_the_kernel_compiles(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import types
-
-    import sim_core.model.readings
+    import sim_core.model
 
     seen: list[int] = []
 
@@ -416,9 +414,9 @@ def test_compile_message_is_on_screen_before_the_kernel_compiles(
         ink = pygame.surfarray.array3d(shot).reshape(-1, 3).astype(int)
         seen.append(int((ink.sum(axis=1) < 200).sum()))  # dark text pixels
 
-    fake = types.SimpleNamespace(compile_status=lambda: "needs-compile", warm_up=warm_up)
-    monkeypatch.setattr(sim_core.model.readings, "kernel", fake, raising=False)
-    monkeypatch.setitem(__import__("sys").modules, "sim_core.model.readings.kernel", fake)
+    # The sandbox asks the model's face; faked there, the test needs no numba.
+    monkeypatch.setattr(sim_core.model, "compile_status", lambda: "needs-compile")
+    monkeypatch.setattr(sim_core.model, "warm_up", warm_up)
     make_app(tmp_path, engine="auto")  # the plain engine never loads the kernel
     assert len(seen) == 1 and seen[0] > 100
 

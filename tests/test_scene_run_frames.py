@@ -80,6 +80,6 @@ def test_kernel_passed_as_a_function_is_used() -> None:
 
 def test_push_run_refuses_the_rod_reading() -> None:
     scene = small_scene("rod")
-    refused = r"^the rod reading runs its own push, not PushRun$"
+    refused = r"^the rod reading runs as sim_core\.rod\.push\.RodPushRun, not PushRun$"
     with pytest.raises(ValueError, match=refused):
         PushRun.from_spec(scene.initial_state(), scene.params, scene.pushes[0])

@@ -26,7 +26,7 @@ def one_step(start_x: float, end_x: float, params: ModelParams | None = None) ->
     rest_um = np.array([10.0, math.nan])
     state = ChainState(positions, rest_um, np.zeros(2, dtype=bool), [RobotSlice("r", 0, 2)])
 
-    def jump(pos: np.ndarray, plan: object, alpha: float, substeps: int, two_sided: bool) -> None:
+    def jump(pos: np.ndarray, plan: object, alpha: float, substeps: int) -> None:
         pos[1, 0] = end_x
 
     before = state.positions.copy()

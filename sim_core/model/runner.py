@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -16,7 +15,7 @@ from sim_core.errors import InputError
 from sim_core.model.readings.registry import PushReading, PushStarter, RelaxFn, get
 
 from .chain import ChainState
-from .push import DrivenPush, FrameCallback, PushResult, PushRun
+from .push import FrameCallback, PushResult, PushRun
 from .specs import PushSpec, Scene
 
 
@@ -30,7 +29,7 @@ def push_starter(scene: Scene, state: ChainState, *, engine: str | RelaxFn = "au
     if isinstance(reading, PushReading):
         return reading.start(scene, state)
 
-    def start(spec: PushSpec, *, keep_frames: bool, on_frame: FrameCallback | None) -> DrivenPush[Any]:
+    def start(spec: PushSpec, *, keep_frames: bool, on_frame: FrameCallback | None) -> PushRun:
         return PushRun.from_spec(
             state, scene.params, spec, keep_frames=keep_frames, on_frame=on_frame, engine=engine
         )

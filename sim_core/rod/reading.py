@@ -45,6 +45,7 @@ ROD: PushReading = PushReading(
     name=ROD_NAME,
     description="the mechanical reference: an inextensible elastic rod with friction (needs model.rod)",
     start=start_rod_pushes,
+    runs_as="sim_core.rod.push.RodPushRun",
 )
 register(ROD)
 

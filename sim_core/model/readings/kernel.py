@@ -14,7 +14,9 @@ when set, else numba's own user cache directory). A cache entry is only used
 by the same numba version on the same CPU model; otherwise the first call
 compiles again (a few seconds). :func:`compile_status` tells which case
 applies so a front end can say "compiling" instead of looking frozen, and
-:func:`warm_up` does the compile (or the load) up front.
+:func:`warm_up` does the compile (or the load) up front. Both take the kernel modules to
+look at (:func:`sim_core.model.readings.registry.compile_status` passes every registered
+reading's); this module imports nothing of the readings.
 
 Without numba this module still imports: :func:`compile_status` says
 ``"unavailable"``, :func:`warm_up` does nothing, the registry offers no
@@ -23,7 +25,8 @@ compiled engine and ``"auto"`` gives the plain kernels.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from types import ModuleType
 from typing import Any
 
 numba: Any
@@ -46,26 +49,17 @@ def _jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         return numba.njit(cache=False, fastmath=False, nogil=True)(fn)
 
 
-def _modules() -> list[Any]:
-    """The compiled kernel modules of every registered chain reading."""
-    from .registry import compiled_modules
-
-    return compiled_modules()
-
-
-def compile_status() -> str:
-    """Whether the compiled kernels of the registered readings can run now without a compile pause.
+def compile_status(modules: Sequence[ModuleType] = ()) -> str:
+    """Whether the compiled kernel ``modules`` (each with ``signatures()``; the registry passes
+    those of every registered reading) can run now without a compile pause.
 
     ``"cached"``: already compiled in this process, or the on-disk cache holds
     an entry for this source, this numba version and this CPU (loading it
     takes well under a second). ``"needs-compile"``: the first call compiles
     (a few seconds). ``"unavailable"``: numba is not installed; the plain
-    path is used.
+    path is used. With no modules: ``"cached"`` where numba is (nothing to compile).
     """
     if numba is None:
-        return "unavailable"
-    modules = _modules()
-    if not modules:
         return "unavailable"
     try:
         for module in modules:
@@ -83,10 +77,10 @@ def compile_status() -> str:
     return "cached"
 
 
-def warm_up() -> None:
-    """Compile every registered reading's kernel, or load it from the disk cache, by running it
-    on a tiny chain. Does nothing when numba is unavailable."""
+def warm_up(modules: Sequence[ModuleType] = ()) -> None:
+    """Compile the kernel ``modules`` (each with ``warm_up()``), or load them from the disk cache,
+    by running each on a tiny chain. Does nothing when numba is unavailable."""
     if numba is None:
         return
-    for module in _modules():
+    for module in modules:
         module.warm_up()

@@ -38,10 +38,8 @@ from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar
 
 import numpy as np
 
-if TYPE_CHECKING:  # types only: the push and the scene import this registry
+if TYPE_CHECKING:  # types only (the chain imports nothing of the model)
     from sim_core.model.chain import ChainState, RobotSlice
-    from sim_core.model.push import DrivenPush, FrameCallback
-    from sim_core.model.specs import PushSpec, Scene
 
 PlanT = TypeVar("PlanT")
 PlanT_contra = TypeVar("PlanT_contra", contravariant=True)
@@ -74,12 +72,25 @@ class PlanBuilder(Protocol[PlanT_co]):
     ) -> tuple[PlanT_co, tuple[RobotSlice, ...]]: ...
 
 
+class RunningPush(Protocol):
+    """What the scene runner needs of a started push (:class:`sim_core.model.push.DrivenPush` has it)."""
+
+    def run(self) -> Any:
+        """Step until done; the push's result (a :class:`sim_core.model.push.PushResult`)."""
+        ...
+
+
 class PushStarter(Protocol):
-    """Start one push of a scene (pins applied, stress points resolved) under a :class:`PushReading`."""
+    """Start one push of a scene (pins applied, stress points resolved): called with the push's
+    :class:`sim_core.model.specs.PushSpec`, and ``on_frame(step, positions)`` or None.
+
+    The specs and the push are named in words, not imported: they import this registry
+    (through the parameters), and imports run one way.
+    """
 
     def __call__(
-        self, spec: PushSpec, *, keep_frames: bool, on_frame: FrameCallback | None
-    ) -> DrivenPush[Any]: ...
+        self, spec: Any, *, keep_frames: bool, on_frame: Callable[[int, np.ndarray], None] | None
+    ) -> RunningPush: ...
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -166,12 +177,15 @@ class PushReading(Reading):
     """A model selected like a reading that runs its own push (the rod reference).
 
     Attributes:
-        start: ``start(scene, state)`` is called once per scene run, before the first push,
-            with the scene's initial state; it returns the function that starts each push.
-            It raises :class:`sim_core.errors.InputError` when the scene lacks what it needs.
+        start: ``start(scene, state)`` is called once per scene run (``scene`` a
+            :class:`sim_core.model.specs.Scene`), before the first push, with the scene's
+            initial state; it returns the function that starts each push. It raises
+            :class:`sim_core.errors.InputError` when the scene lacks what it needs.
+        runs_as: the class that runs its push, for messages (``"sim_core.rod.push.RodPushRun"``).
     """
 
-    start: Callable[[Scene, ChainState], PushStarter]
+    start: Callable[[Any, ChainState], PushStarter]
+    runs_as: str
 
 
 _READINGS: dict[str, Reading] = {}
@@ -253,7 +267,8 @@ def get_chain(name: str) -> ChainReading[Any]:
     """The spring-chain reading called ``name``; ValueError if it is unknown or runs its own push."""
     reading = get(name)
     if not isinstance(reading, ChainReading):
-        raise ValueError(f"the {name} reading runs its own push, not PushRun")
+        assert isinstance(reading, PushReading)
+        raise ValueError(f"the {name} reading runs as {reading.runs_as}, not PushRun")
     return reading
 
 
@@ -275,14 +290,16 @@ def compile_status() -> str:
     """``"cached"``, ``"needs-compile"`` or ``"unavailable"`` for the compiled kernels of every
     registered reading (see :func:`sim_core.model.readings.kernel.compile_status`)."""
     kernel = _kernel()
-    return "unavailable" if kernel is None else str(kernel.compile_status())
+    modules = [] if kernel is None else compiled_modules()
+    # No compiled kernel to be had (numba or the kernel modules missing): the plain path.
+    return str(kernel.compile_status(modules)) if kernel is not None and modules else "unavailable"
 
 
 def warm_up() -> None:
     """Compile the compiled kernels, or load them from the disk cache, up front (no-op without numba)."""
     kernel = _kernel()
     if kernel is not None:
-        kernel.warm_up()
+        kernel.warm_up(compiled_modules())
 
 
 def compiled_modules() -> list[ModuleType]:
