@@ -101,9 +101,9 @@ class Panel:
         UILabel(pygame.Rect(10, y, w, 22), "Model parameters", manager, container=self.panel)
         y += 26
         UILabel(pygame.Rect(10, y, 110, 30), "reading", manager, container=self.panel)
-        names = list(reading_names())  # asked of the registry: a registered plug-in is offered too
+        names = reading_names()  # asked of the registry: a registered plug-in is offered too
         self.reading_menu = UIDropDownMenu(
-            names, names[0], pygame.Rect(125, y, w - 115, 30), manager, container=self.panel
+            _options(names), names[0], pygame.Rect(125, y, w - 115, 30), manager, container=self.panel
         )
         y += 34
         self.entries: dict[str, UITextEntryLine] = {}
@@ -136,7 +136,7 @@ class Panel:
             container = self.reading_menu.ui_container
             self.reading_menu.kill()
             self.reading_menu = UIDropDownMenu(
-                list(reading_names()), params.reading, rect, self.manager, container=container
+                _options(reading_names()), params.reading, rect, self.manager, container=container
             )
 
     def read_params(self, current: ModelParams) -> ModelParams:
@@ -197,3 +197,8 @@ class Panel:
             self.panel.show()
         else:
             self.panel.hide()
+
+
+def _options(names: tuple[str, ...]) -> list[str | tuple[str, str]]:
+    """A drop-down menu's options: each name as it is."""
+    return list(names)

@@ -1,8 +1,8 @@
 """Which readings the tests run over: every one the code registers, so new ones join.
 
-Tests parametrised over :data:`SPRING_READINGS` run for every reading in
-``sim_core.model.params.READINGS`` (a new reading is tested without editing the
-tests). A test whose answer depends on the reading keeps a table of answers
+Tests parametrised over :data:`SPRING_READINGS` run for every spring-chain reading the
+registry holds (``sim_core.model.readings.registry.chain_names``: a new reading is
+tested without editing the tests). A test whose answer depends on the reading keeps a table of answers
 worked out by hand per reading and fails, naming the reading, when the table
 has no entry: whoever adds a reading then works its answers out too.
 """
@@ -14,14 +14,11 @@ from typing import TypeVar
 
 import pytest
 
-from sim_core.model.params import READINGS
+from sim_core.model.readings import registry
 
-NON_SPRING_MODELS = frozenset({"rod"})
-"""Models selectable like a reading that are not the spring chain with a deadband
-(issue 15's elastic rod): the pull and deadband rules do not apply to them; their
-own validation tests cover them."""
-
-SPRING_READINGS: tuple[str, ...] = tuple(r for r in READINGS if r not in NON_SPRING_MODELS)
+SPRING_READINGS: tuple[str, ...] = registry.chain_names()
+"""Models selectable like a reading that run their own push (issue 15's elastic rod) are
+left out: the pull and deadband rules do not apply to them; their own tests cover them."""
 
 T = TypeVar("T")
 
