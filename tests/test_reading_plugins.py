@@ -207,3 +207,15 @@ def test_the_rod_runs_through_the_registry_and_the_model_room_never_imports_it()
                 assert not node.module.startswith("sim_core.rod"), source
             if isinstance(node, ast.Import):
                 assert not any(a.name.startswith("sim_core.rod") for a in node.names), source
+
+
+@pytest.mark.parametrize("name", ["follow", "two-sided", "net", "frozen"])
+def test_alpha_is_accepted_up_to_the_readings_limit_exactly(
+    name: str, frozen: registry.ChainReading[FrozenPlan]
+) -> None:
+    """The limit each reading registers (1, 1, 0.5, 0.25) is the edge ModelParams applies."""
+    limit = {"follow": 1.0, "two-sided": 1.0, "net": 0.5, "frozen": FROZEN_ALPHA_MAX}[name]
+    assert registry.get(name).alpha_max == limit
+    assert ModelParams(reading=name, alpha=limit).alpha == limit
+    with pytest.raises(ValueError, match=r"^alpha: expected"):
+        ModelParams(reading=name, alpha=float(np.nextafter(limit, 2.0)))
