@@ -45,9 +45,6 @@ PlanT = TypeVar("PlanT")
 PlanT_contra = TypeVar("PlanT_contra", contravariant=True)
 PlanT_co = TypeVar("PlanT_co", covariant=True)
 
-ENGINES = ("plain", "compiled")
-"""The engine names a chain reading may offer (``"auto"`` picks among them)."""
-
 _BUILT_IN = (
     "sim_core.model.readings.follow",
     "sim_core.model.readings.two_sided",
@@ -62,6 +59,10 @@ class Kernel(Protocol[PlanT_contra]):
     ((P, 2) float64, um) in place. ``alpha`` is dimensionless."""
 
     def __call__(self, positions: np.ndarray, plan: PlanT_contra, alpha: float, substeps: int, /) -> None: ...
+
+
+RelaxFn = Kernel[Any]
+"""A kernel of any plan type: what a caller may pass as ``engine`` instead of a name."""
 
 
 class PlanBuilder(Protocol[PlanT_co]):
@@ -318,10 +319,6 @@ def _kernel() -> ModuleType | None:
     except ImportError:
         return None
     return kernel
-
-
-RelaxFn = Kernel[Any]
-"""A kernel of any plan type: what a caller may pass as ``engine`` instead of a name."""
 
 
 def get_engine(name: str = "auto", reading: str | None = None) -> RelaxFn:
