@@ -10,16 +10,23 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 from .chain import ChainState
 from .params import ROD_READING, Material, ModelParams
 
-if TYPE_CHECKING:
-    from sim_core.rod.params import RodParams
-
 FORMAT = "mfcr-scene"
 VERSION = 1
+
+
+class ReadingBlock(Protocol):
+    """A reading's own parameters as a scene carries them (the rod's ``model.rod`` block,
+    :class:`sim_core.rod.params.RodParams`). The model only keeps and writes it back; the
+    reading that owns it reads it, so the model room needs no import of that reading."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The block as the scene file writes it."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -79,7 +86,7 @@ class Scene:
     view: dict[str, Any] | None = None
     image: dict[str, Any] | None = None
     """The micrograph the robots were traced from (see docs/scene-format.md, ``image``)."""
-    rod: RodParams | None = None
+    rod: ReadingBlock | None = None
     source: str | None = field(default=None, compare=False)
 
     def initial_state(self) -> ChainState:
@@ -98,7 +105,7 @@ class Scene:
         rod = self.rod if params.reading == ROD_READING else None
         return _replace(self, params=params, material=None, rod=rod)
 
-    def with_rod(self, rod: RodParams) -> Scene:
+    def with_rod(self, rod: ReadingBlock) -> Scene:
         """The same scene under the rod reference with the rod parameters ``rod``."""
         return _replace(self, params=self.params.with_changes(reading=ROD_READING), material=None, rod=rod)
 

@@ -16,6 +16,7 @@ from sim_core.model.push import FrameCallback
 from sim_core.model.readings.registry import PushReading, PushStarter, register
 from sim_core.model.specs import PushSpec, Scene
 
+from .params import RodParams
 from .push import RodPushResult, RodPushRun
 from .solver import RodModel
 
@@ -24,7 +25,7 @@ ROD_NAME = "rod"
 
 def rod_model(scene: Scene, initial: ChainState) -> RodModel:
     """The scene's rod (natural shape = ``initial``); InputError when the scene has no ``model.rod``."""
-    if scene.rod is None:
+    if not isinstance(scene.rod, RodParams):  # files.scene builds the block as RodParams
         raise InputError(scene.source or scene.name, "model.rod", f'required with model.reading "{ROD_NAME}"')
     return RodModel(initial, scene.rod)
 

@@ -72,7 +72,7 @@ def rod_for(scene: Scene, rod: RodParams | None, where: str = "command line") ->
     """The rod parameters to compare with: ``rod`` if given, else the scene's own block."""
     if rod is not None:
         return rod
-    if scene.rod is not None:
+    if isinstance(scene.rod, RodParams):
         return scene.rod
     raise InputError(
         scene.source or where,
