@@ -249,8 +249,6 @@ def fit(
         raise ValueError(
             f"expected 1 observed shape or one per push ({len(scene.pushes)}), got {len(observed)}"
         )
-    from scipy.optimize import minimize  # heavy (about 0.4 s): imported by the fit only
-
     t0 = time.perf_counter()
     model = _Model(scene, observed, engine, executor, progress)
     before_um, before_per, predicted_before = model.run(scene.params, search=False)
@@ -260,89 +258,13 @@ def fit(
     bounds["rest_length_um"] = (0.5 * rest0, 2.0 * rest0)
     lo = np.array([bounds[n][0] for n in names])
     hi_all = np.array([bounds[n][1] for n in names])
-    hi = hi_all
-
-    def params_of(x: np.ndarray, reading: str) -> ModelParams:
-        x = np.clip(x, lo, hi)
-        values = dict(zip(names, (float(v) for v in x)))
-        return scene.params.with_changes(reading=reading, **values)
-
     fits = []
     for reading in registry.chain_names() if readings is None else readings:
-        start_count = model.count
-        # A reading may limit alpha below 1 (net: unstable above 0.5), so its search
-        # stops there; params_of and everything below read this reading's ``hi``.
+        # A reading may limit alpha below 1 (net: unstable above 0.5), so its search stops there.
         hi = hi_all.copy()
         hi[0] = min(hi[0], registry.get(reading).alpha_max)
-
-        def objective(x: np.ndarray, reading: str = reading) -> float:
-            value = model.run(params_of(np.asarray(x), reading))[0]
-            if progress is not None:
-                progress(model.count, value)
-            return value
-
-        grids = [tuple(a for a in ALPHA_GRID if a <= hi[0]), THRESHOLD_GRID] + (
-            [tuple(f * rest0 for f in REST_GRID_FACTORS)] if fit_rest_length else []
-        )
-        best_x, best_v = None, math.inf
-        own_x = np.array([getattr(scene.params, n) for n in names], dtype=np.float64)
-        start_x = np.clip(own_x, lo, hi)
-        own = reading == scene.params.reading and np.array_equal(start_x, own_x)
-        # The scene's own parameters are a candidate (first), so the fit never
-        # starts from, or ends at, a point worse than them.
-        candidates = ([tuple(start_x)] if own else []) + _product(grids)
-        coarse = model.run_many([params_of(np.array(p), reading) for p in candidates])
-        for point, v in zip(candidates, coarse):
-            if v < best_v:
-                best_x, best_v = np.array(point, dtype=np.float64), v
-        assert best_x is not None
-        # The shape often changes in steps (how many points a push moved), so a
-        # finer grid around the best coarse point goes before the simplex.
-        spacing = [max(np.diff(g)) for g in grids]
-        fine = [
-            tuple(np.clip(np.linspace(c - h, c + h, FINE_POINTS), lo[i], hi[i]))
-            for i, (c, h) in enumerate(zip(best_x, spacing))
-        ]
-        fine_points = _product(fine)
-        fine_values = model.run_many([params_of(np.array(p), reading) for p in fine_points])
-        for point, v in zip(fine_points, fine_values):
-            if v < best_v:
-                best_x, best_v = np.array(point, dtype=np.float64), v
-        step = 0.08 * (hi - lo)
-        simplex = np.vstack(
-            [best_x] + [best_x + np.where(np.arange(len(names)) == i, step, 0.0) for i in range(len(names))]
-        )
-        # Keep the simplex inside the bounds (move a vertex the other way if needed).
-        for i in range(1, len(simplex)):
-            over = simplex[i] > hi
-            simplex[i][over] = best_x[over] - step[over]
-        res = minimize(
-            objective,
-            best_x,
-            method="Nelder-Mead",
-            bounds=list(zip(lo, hi)),
-            options={"initial_simplex": simplex, "maxfev": evaluations, "xatol": 1e-4, "fatol": 1e-5},
-        )
-        x = np.clip(res.x, lo, hi) if res.fun <= best_v else best_x
-        value, per, _ = model.run(params_of(x, reading), search=False)
-        if own and before_um <= value and not np.array_equal(x, start_x):
-            # The search compares shortened runs (SEARCH_MAX_STEPS), so a point
-            # it preferred can be worse than the scene's own parameters in the
-            # full run: then the scene's parameters are the fit.
-            x = start_x
-            value, per, _ = model.run(params_of(x, reading), search=False)
-        profiles = [_profile(model, params_of, x, i, names[i], lo, hi, reading) for i in range(len(names))]
-        _consistent_ranges(model, profiles, x, value, reading, lo, hi)
-        fits.append(
-            ReadingFit(
-                reading=reading,
-                params=dict(zip(names, (float(v) for v in x))),
-                distance_um=value,
-                per_push=per,
-                profiles=profiles,
-                evaluations=model.count - start_count,
-            )
-        )
+        space = _Space(scene.params, names, lo, hi)
+        fits.append(_fit_reading(model, space, reading, before_um, evaluations, progress))
     best = min(fits, key=lambda f: f.distance_um)
     after_params = scene.params.with_changes(reading=best.reading, **best.params)
     _, _, predicted_after = model.run(after_params, search=False)
@@ -355,6 +277,130 @@ def fit(
         predicted_before=model.pushes_compared(predicted_before),
         predicted_after=model.pushes_compared(predicted_after),
     )
+
+
+@dataclass
+class _Space:
+    """The parameters searched for one reading: their names, the scene's own values and the
+    box ``lo`` .. ``hi`` (alpha, threshold as a fraction, rest length in um)."""
+
+    base: ModelParams
+    names: list[str]
+    lo: np.ndarray
+    hi: np.ndarray
+
+    def params_of(self, x: np.ndarray, reading: str) -> ModelParams:
+        """The scene's parameters with ``x`` (clipped to the box) under ``reading``."""
+        x = np.clip(x, self.lo, self.hi)
+        values = dict(zip(self.names, (float(v) for v in x)))
+        return self.base.with_changes(reading=reading, **values)
+
+    def own_point(self) -> np.ndarray:
+        """The scene's own values of the searched parameters."""
+        return np.array([getattr(self.base, n) for n in self.names], dtype=np.float64)
+
+
+def _fit_reading(
+    model: _Model,
+    space: _Space,
+    reading: str,
+    before_um: float,
+    evaluations: int,
+    progress: ProgressFn | None,
+) -> ReadingFit:
+    """The best parameters of one reading: grids, then the simplex, then the profiles."""
+    start_count = model.count
+    own_x = space.own_point()
+    start_x = np.clip(own_x, space.lo, space.hi)
+    own = reading == space.base.reading and np.array_equal(start_x, own_x)
+    best_x, best_v = _grid_search(model, space, reading, start_x if own else None)
+
+    def objective(x: np.ndarray, reading: str = reading) -> float:
+        value = model.run(space.params_of(np.asarray(x), reading))[0]
+        if progress is not None:
+            progress(model.count, value)
+        return value
+
+    x = _simplex(objective, best_x, best_v, space, evaluations)
+    value, per, _ = model.run(space.params_of(x, reading), search=False)
+    if own and before_um <= value and not np.array_equal(x, start_x):
+        # The search compares shortened runs (SEARCH_MAX_STEPS), so a point
+        # it preferred can be worse than the scene's own parameters in the
+        # full run: then the scene's parameters are the fit.
+        x = start_x
+        value, per, _ = model.run(space.params_of(x, reading), search=False)
+    names, lo, hi = space.names, space.lo, space.hi
+    profiles = [_profile(model, space.params_of, x, i, names[i], lo, hi, reading) for i in range(len(names))]
+    _consistent_ranges(model, profiles, x, value, reading, lo, hi)
+    return ReadingFit(
+        reading=reading,
+        params=dict(zip(names, (float(v) for v in x))),
+        distance_um=value,
+        per_push=per,
+        profiles=profiles,
+        evaluations=model.count - start_count,
+    )
+
+
+def _grid_search(
+    model: _Model, space: _Space, reading: str, own: np.ndarray | None
+) -> tuple[np.ndarray, float]:
+    """The best point of a coarse grid (and of the scene's own parameters ``own``, tried
+    first, so the fit never starts from a point worse than them), then of a finer grid
+    around it, and its searching distance (um)."""
+    rest0 = space.base.rest_length_um
+    grids = [tuple(a for a in ALPHA_GRID if a <= space.hi[0]), THRESHOLD_GRID] + (
+        [tuple(f * rest0 for f in REST_GRID_FACTORS)] if "rest_length_um" in space.names else []
+    )
+    best_x, best_v = None, math.inf
+    candidates = ([tuple(own)] if own is not None else []) + _product(grids)
+    coarse = model.run_many([space.params_of(np.array(p), reading) for p in candidates])
+    for point, v in zip(candidates, coarse):
+        if v < best_v:
+            best_x, best_v = np.array(point, dtype=np.float64), v
+    assert best_x is not None
+    # The shape often changes in steps (how many points a push moved), so a
+    # finer grid around the best coarse point goes before the simplex.
+    spacing = [max(np.diff(g)) for g in grids]
+    fine = [
+        tuple(np.clip(np.linspace(c - h, c + h, FINE_POINTS), space.lo[i], space.hi[i]))
+        for i, (c, h) in enumerate(zip(best_x, spacing))
+    ]
+    fine_points = _product(fine)
+    fine_values = model.run_many([space.params_of(np.array(p), reading) for p in fine_points])
+    for point, v in zip(fine_points, fine_values):
+        if v < best_v:
+            best_x, best_v = np.array(point, dtype=np.float64), v
+    return best_x, best_v
+
+
+def _simplex(
+    objective: Callable[[np.ndarray], float],
+    best_x: np.ndarray,
+    best_v: float,
+    space: _Space,
+    evaluations: int,
+) -> np.ndarray:
+    """Nelder-Mead from the grid's best point, inside the box; the grid's point if the
+    simplex found nothing better."""
+    from scipy.optimize import minimize  # heavy (about 0.4 s): imported by the fit only
+
+    lo, hi = space.lo, space.hi
+    step = 0.08 * (hi - lo)
+    n = len(space.names)
+    simplex = np.vstack([best_x] + [best_x + np.where(np.arange(n) == i, step, 0.0) for i in range(n)])
+    # Keep the simplex inside the bounds (move a vertex the other way if needed).
+    for i in range(1, len(simplex)):
+        over = simplex[i] > hi
+        simplex[i][over] = best_x[over] - step[over]
+    res = minimize(
+        objective,
+        best_x,
+        method="Nelder-Mead",
+        bounds=list(zip(lo, hi)),
+        options={"initial_simplex": simplex, "maxfev": evaluations, "xatol": 1e-4, "fatol": 1e-5},
+    )
+    return np.clip(res.x, lo, hi) if res.fun <= best_v else best_x
 
 
 def _product(grids: Sequence[Sequence[float]]) -> list[tuple[float, ...]]:
