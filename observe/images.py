@@ -6,17 +6,26 @@ the same for 8- and 16-bit files. Colour is turned to grey with the
 ITU-R BT.709 luma weights (an alpha channel is dropped). Every problem (no
 file, empty, truncated, not an image, several pages where one is needed) is
 one :class:`~sim_core.errors.InputError` naming the file.
+
+Bounded before decoding: a path that is not a regular file (a FIFO, a
+device) is refused before it is opened, a file over the input cap
+(``--max-input-mb``) before it is read, and an image whose header declares
+more than :data:`MAX_FRAME_PX` pixels before its pixels are decoded (a small
+compressed file can declare billions).
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from sim_core import InputError
+from sim_core.files import check_user_file
 
 from .tiff_scale import TiffScale, scale_from_tags
 
@@ -24,6 +33,9 @@ STILL_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
 TIFF_SUFFIXES = (".tif", ".tiff")
 MIN_SIZE_PX = 8
 """An image smaller than this on either side holds no filament to trace."""
+MAX_FRAME_PX = 2**26
+"""Most pixels in one image or video frame (67,108,864, e.g. 8192 x 8192): its grey copy is
+256 MB of float32, and decoding a 16-bit colour frame of this size peaks near 1.5 GB."""
 
 LUMA = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 
@@ -48,22 +60,31 @@ class Still:
 
 
 def check_file(path: str | os.PathLike[str], kind: str) -> str:
-    """Raise :class:`InputError` unless ``path`` is a non-empty readable file; return its name."""
+    """Raise :class:`InputError` unless ``path`` is a non-empty regular file within the input
+    cap (never opened here, so a FIFO cannot block); return its name."""
     where = str(path)
-    p = Path(path)
-    if not p.exists():
-        raise InputError(where, "", "file not found")
-    if p.is_dir():
-        raise InputError(where, "", f"expected {kind}, found a folder")
-    try:
-        size = p.stat().st_size
-        with open(p, "rb"):
-            pass
-    except OSError as err:
-        raise InputError(where, "", f"cannot read: {err.strerror}") from None
+    size = check_user_file(path, kind)
     if size == 0:
         raise InputError(where, "", f"empty file (0 bytes); expected {kind}")
     return where
+
+
+def check_frame_size(where: str, cols: int, rows: int, field: str = "") -> None:
+    """Raise :class:`InputError` if a ``cols`` x ``rows`` frame is over :data:`MAX_FRAME_PX`."""
+    if cols * rows > MAX_FRAME_PX:
+        raise InputError(
+            where,
+            field,
+            f"the image declares {cols} x {rows} px ({cols * rows:,} pixels); expected at most "
+            f"{MAX_FRAME_PX:,} pixels per frame (8192 x 8192)",
+        )
+
+
+def check_tiff_page(where: str, page: Any, field: str = "") -> None:
+    """The pixel budget for one TIFF page, from its tags (nothing decoded)."""
+    key = getattr(page, "keyframe", None) or page
+    depth = max(1, int(getattr(key, "imagedepth", 1) or 1))
+    check_frame_size(where, int(key.imagewidth), int(key.imagelength) * depth, field)
 
 
 def to_grey(raw: np.ndarray, where: str) -> tuple[np.ndarray, int]:
@@ -110,6 +131,7 @@ def read_still(path: str | os.PathLike[str], page: int = 0) -> Still:
     where = check_file(path, "an image (PNG, JPEG or TIFF)")
     if Path(where).suffix.lower() in TIFF_SUFFIXES:
         return _read_tiff_page(where, page)
+    _check_pillow_header(where)
     import imageio.v3 as iio
 
     try:
@@ -135,6 +157,7 @@ def _read_tiff_page(where: str, page: int) -> Still:
             if page >= len(pages):
                 raise InputError(where, "--frame", f"expected a frame 0..{len(pages) - 1}, got {page}")
             p = pages[page]
+            check_tiff_page(where, p)
             raw = p.asarray()
             scale = scale_from_tags(pages[0], tif.imagej_metadata, where)
     except InputError:
@@ -145,6 +168,29 @@ def _read_tiff_page(where: str, page: int) -> Still:
         ) from None
     grey, depth = to_grey(raw, where)
     return Still(grey, where, depth, scale.um_per_px, scale.source)
+
+
+def _check_pillow_header(where: str) -> None:
+    """The pixel budget from a PNG/JPEG/BMP header, before its pixels are decoded.
+
+    Pillow's own bomb check would print a warning above 89 million pixels and
+    raise above twice that; ours is lower and one line, so its warning is muted.
+    """
+    from PIL import Image
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(where) as im:
+                cols, rows = im.size
+    except Image.DecompressionBombError:
+        raise InputError(
+            where, "", f"the image declares over {2 * Image.MAX_IMAGE_PIXELS:,} pixels; expected at most "
+            f"{MAX_FRAME_PX:,} pixels per frame (8192 x 8192)",
+        ) from None
+    except Exception:  # not an image Pillow can open: the decoder below says so
+        return
+    check_frame_size(where, cols, rows)
 
 
 def tiff_info(where: str) -> tuple[int, TiffScale]:

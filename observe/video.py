@@ -24,7 +24,18 @@ import numpy as np
 
 from sim_core import InputError
 
-from .images import STILL_SUFFIXES, TIFF_SUFFIXES, Still, _short, check_file, read_still, tiff_info, to_grey
+from .images import (
+    STILL_SUFFIXES,
+    TIFF_SUFFIXES,
+    Still,
+    _short,
+    check_file,
+    check_frame_size,
+    check_tiff_page,
+    read_still,
+    tiff_info,
+    to_grey,
+)
 
 FFMPEG_SUFFIXES = (".mp4", ".avi", ".mov", ".mkv", ".m4v", ".webm")
 MAX_FPS = 1e7
@@ -108,6 +119,7 @@ class Video:
         try:
             with tifffile.TiffFile(self.path) as tif:
                 for k in range(start, self.n_frames):
+                    check_tiff_page(self.path, tif.pages[k], f"page {k}")
                     raw = tif.pages[k].asarray()
                     grey, _ = to_grey(raw, self.path)
                     yield k, self._checked(grey, f"{self.path} page {k}")
@@ -151,12 +163,13 @@ def _open_ffmpeg(where: str) -> Video:
         gen = imageio_ffmpeg.read_frames(where, pix_fmt="gray", bpp=1)
         meta = next(gen)
         gen.close()
+        cols, rows = meta.get("size", (0, 0))
+        check_frame_size(where, int(cols), int(rows))  # before counting, which decodes every frame
         n, _ = imageio_ffmpeg.count_frames_and_secs(where)
     except (RuntimeError, OSError, StopIteration) as err:
         raise InputError(
             where, "", f"cannot decode the video (truncated or not a video?): {_short(err)}"
         ) from None
-    cols, rows = meta.get("size", (0, 0))
     if n <= 0 or rows <= 0:
         raise InputError(where, "", "the video holds no frames")
     fps = meta.get("fps")

@@ -388,10 +388,24 @@ CASES = [
         "(a millionth of the rest length)",
     ),
     (
-        # 10_000_010 um / 5 um = 2_000_002 points
+        # 1e7 um / 5 um = 2,000,000 springs: 2,000,001 points, one over the limit
+        "polyline-2e6-and-1-points",
+        build(ONE, robots__0__polyline_um=[[0, 0], [10_000_000, 0]]),
+        "s.json: robots[0].polyline_um: a 1e+07 um robot at rest length 5 um would have 2,000,001 points; "
+        "expected at most 2,000,000 (give a larger model.rest_length_um)",
+    ),
+    (
+        # half a rest length over the edge: the end point makes 2,000,001
+        "polyline-2e6-points-and-a-half-spring",
+        build(ONE, robots__0__polyline_um=[[0, 0], [9_999_997.5, 0]]),
+        "s.json: robots[0].polyline_um: a 1e+07 um robot at rest length 5 um would have 2,000,001 points; "
+        "expected at most 2,000,000 (give a larger model.rest_length_um)",
+    ),
+    (
+        # 10_000_010 um / 5 um = 2_000_002 rest lengths: 2_000_003 points
         "polyline-too-many-points",
         build(ONE, robots__0__polyline_um=[[0, 0], [10_000_010, 0]]),
-        "s.json: robots[0].polyline_um: a 1e+07 um robot at rest length 5 um would have 2e+06 points; "
+        "s.json: robots[0].polyline_um: a 1e+07 um robot at rest length 5 um would have 2,000,003 points; "
         "expected at most 2,000,000 (give a larger model.rest_length_um)",
     ),
     (
@@ -681,7 +695,8 @@ ACCEPTED = [
         "coordinate-1e9",
         build(ONE, robots__0__polyline_um=[[-1e9, 0], [1e9, 1e9]], model={"rest_length_um": 1e6}),
     ),
-    ("polyline-2e6-points", build(ONE, robots__0__polyline_um=[[0, 0], [10_000_000, 0]])),  # 1e7 / 5 um
+    # 1e7 - 5 um at 5 um: 1,999,999 springs, 2,000,000 points (one more spring is refused below)
+    ("polyline-2e6-points", build(ONE, robots__0__polyline_um=[[0, 0], [9_999_995, 0]])),
     ("pinned-last-point", build(ONE, robots__0__pinned=[4])),
     ("stress-last-point", build(ONE, pushes=[push(index=4)])),
     ("near-one-point-free", build(ONE, robots__0__pinned=[0, 1, 2, 3], pushes=[push(near_um=[1, 1])])),
@@ -935,11 +950,11 @@ def test_a_folder_given_as_a_scene_says_a_scene_file_was_expected(tmp_path) -> N
 
 
 def test_the_too_many_points_message_states_the_robots_length() -> None:
-    # from x = 1000 to 13,000,000 um: 12,999,000 um, at 5 um 2,599,800 points
+    # from x = 1000 to 13,000,000 um: 12,999,000 um, at 5 um 2,599,800 springs, 2,599,801 points
     for poly in ([[1000, 0], [13_000_000, 0]], [[0, 1000], [0, 13_000_000]]):
         assert rejection(build(ONE, robots__0__polyline_um=poly)) == (
-            "s.json: robots[0].polyline_um: a 1.2999e+07 um robot at rest length 5 um would have 2.6e+06 "
-            "points; expected at most 2,000,000 (give a larger model.rest_length_um)"
+            "s.json: robots[0].polyline_um: a 1.2999e+07 um robot at rest length 5 um would have "
+            "2,599,801 points; expected at most 2,000,000 (give a larger model.rest_length_um)"
         )
 
 

@@ -5,7 +5,7 @@ study report records per failing variant."""
 from __future__ import annotations
 
 import errno
-from pathlib import Path
+import os
 
 import pytest
 
@@ -75,10 +75,14 @@ def test_each_whole_file_fault_has_no_field(tmp_path, monkeypatch) -> None:
             read_user_text(path, KIND)
         assert (info.value.where, info.value.field, info.value.expected) == (str(path), "", expected)
 
-    def refuse(self: Path) -> bytes:
-        raise PermissionError(errno.EACCES, "Permission denied")
+    real_open = os.open
 
-    monkeypatch.setattr(Path, "read_bytes", refuse)
+    def refuse(path, flags, *args):  # as root a chmod would not stop the read: inject it
+        if str(path) == str(locked):
+            raise PermissionError(errno.EACCES, "Permission denied")
+        return real_open(path, flags, *args)
+
+    monkeypatch.setattr(os, "open", refuse)
     with pytest.raises(InputError) as info:
         read_user_text(locked, KIND)
     assert (info.value.field, info.value.expected) == ("", "cannot read: Permission denied")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import errno
+import os
 from pathlib import Path
 
 import pytest
@@ -49,8 +50,12 @@ def test_every_fault_is_one_line_naming_the_file(tmp_path: Path, monkeypatch: py
     locked = tmp_path / "locked.json"
     locked.write_text("{}")
 
-    def refuse(self: Path) -> bytes:
-        raise PermissionError(errno.EACCES, "Permission denied")
+    real_open = os.open
 
-    monkeypatch.setattr(Path, "read_bytes", refuse)
+    def refuse(path, flags, *args):  # as root a chmod would not stop the read: inject it
+        if str(path) == str(locked):
+            raise PermissionError(errno.EACCES, "Permission denied")
+        return real_open(path, flags, *args)
+
+    monkeypatch.setattr(os, "open", refuse)
     assert message(locked) == f"{locked}: cannot read: Permission denied"

@@ -7,11 +7,18 @@ The face of the room: front ends import from here.
 from __future__ import annotations
 
 from .assets import DEFAULT_SCENE, REFERENCE_ROD, RODS_DIR, ROOT, SCENES_DIR
-from .atomic import UMASK, atomic_write_bytes, atomic_write_text, atomic_write_with
+from .atomic import (
+    UMASK,
+    NotARegularFileError,
+    atomic_write_bytes,
+    atomic_write_text,
+    atomic_write_with,
+    check_out_file,
+)
 from .scene import load_scene, parse_json, save_scene, scene_from_dict, scene_to_json
 from .targets import load_targets, resolve_target_path
 from .track_csv import Track, read_track
-from .userfile import read_user_text
+from .userfile import check_user_file, file_kind, max_input_bytes, read_user_bytes, read_user_text
 
 __all__ = [
     "DEFAULT_SCENE",
@@ -20,14 +27,20 @@ __all__ = [
     "ROOT",
     "SCENES_DIR",
     "UMASK",
+    "NotARegularFileError",
     "Track",
     "atomic_write_bytes",
     "atomic_write_text",
     "atomic_write_with",
+    "check_out_file",
+    "check_user_file",
+    "file_kind",
     "load_scene",
     "load_targets",
+    "max_input_bytes",
     "parse_json",
     "read_track",
+    "read_user_bytes",
     "read_user_text",
     "resolve_target_path",
     "save_scene",

@@ -4,6 +4,10 @@ Everything the project writes for a user (scenes, results, CSVs, images)
 goes through here: the data is written to a temporary file in the target's
 own folder, flushed to disk, and then renamed over the target, which is
 atomic on POSIX and Windows file systems.
+
+A target that exists must be a regular file: a rename would replace a
+symbolic link (not the file it names), a FIFO or a device node (``/dev/null``
+would become a regular file), so those are refused, as is a folder.
 """
 
 from __future__ import annotations
@@ -11,10 +15,15 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+import stat
 import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
+
+from sim_core.errors import InputError
+
+from .userfile import file_kind
 
 try:
     import fcntl
@@ -45,6 +54,40 @@ UMASK = _read_umask()
 """The umask at import time: new files get ``0o666 & ~UMASK``, folders ``0o777 & ~UMASK``."""
 
 
+class NotARegularFileError(InputError, OSError):
+    """A single-file output whose path holds a link, FIFO, device, socket or folder.
+
+    An :class:`InputError` (exit 2, one line) that is also an ``OSError``, so
+    callers that report a failed write (the sandbox's saves) report this one too.
+    """
+
+    def __init__(self, where: str, field: str, expected: str) -> None:
+        super().__init__(where, field, expected)
+        self.filename = where
+        self.strerror = expected
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+def check_out_file(path: str | os.PathLike[str], option: str = "--out") -> None:
+    """Raise :class:`NotARegularFileError` unless ``path`` names a regular file or nothing.
+
+    Not followed: a symbolic link at ``path`` is refused even when it names a
+    regular file, since writing would replace the link, not that file.
+    """
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    except (OSError, ValueError):
+        return  # the write itself reports an unreachable path (or a NUL in the name)
+    if not stat.S_ISREG(mode):
+        raise NotARegularFileError(
+            str(path), option, f"expected a regular file or a new name, found {file_kind(mode)}"
+        )
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     atomic_write_with(path, lambda tmp: Path(tmp).write_bytes(data))
@@ -61,8 +104,11 @@ def atomic_write_with(path: str | os.PathLike[str], writer: Callable[[str], obje
     ``writer`` receives the temporary file's name (it keeps the target's
     suffix, so libraries that pick a format by extension still work). If the
     writer raises, the temporary file is removed and ``path`` is untouched.
+    Anything but a regular file at ``path`` raises :class:`NotARegularFileError`
+    before anything is written.
     """
     target = Path(path)
+    check_out_file(target, "")
     _remove_dead_temps(target)
     fd, tmp = tempfile.mkstemp(
         prefix=f".{target.stem}.", suffix=f".tmp{target.suffix}", dir=target.parent or "."

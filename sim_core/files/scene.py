@@ -403,24 +403,43 @@ def _robots(c: _Checker, raw: Any, params: ModelParams) -> tuple[RobotSpec, ...]
         names.add(name)
         poly = c.xy_list(r["polyline_um"], f"{f}.polyline_um", minimum=2)
         length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in itertools.pairwise(poly))
-        if length / params.rest_length_um > MAX_POINTS_PER_ROBOT:
-            raise c.fail(
-                f"{f}.polyline_um",
-                f"a {length:.6g} um robot at rest length {params.rest_length_um:g} um would have "
-                f"{length / params.rest_length_um:.3g} points; expected at most {MAX_POINTS_PER_ROBOT:,} "
-                "(give a larger model.rest_length_um)",
-            )
+        rest = params.rest_length_um
+        # A cheap count first, so a robot of 10^12 points is refused before any is made; near
+        # the limit the resampled points themselves are counted (the end adds one, see
+        # resample_polyline), so the limit holds at its exact edge.
+        if _point_count(length / rest) > MAX_POINTS_PER_ROBOT + 1:
+            raise _too_many_points(c, f, length, rest, _point_count(length / rest))
         try:
-            pts, _ = resample_polyline(poly, params.rest_length_um)
+            pts, _ = resample_polyline(poly, rest)
         except ValueError:
             raise c.fail(
                 f"{f}.polyline_um",
-                f"expected a polyline at least {MIN_LENGTH_FRACTION * params.rest_length_um:g} um long "
+                f"expected a polyline at least {MIN_LENGTH_FRACTION * rest:g} um long "
                 "(a millionth of the rest length)",
             ) from None
+        if len(pts) > MAX_POINTS_PER_ROBOT:
+            raise _too_many_points(c, f, length, rest, len(pts))
         pinned = _indices(c, r.get("pinned", []), f"{f}.pinned", len(pts))
         robots.append(RobotSpec(name, poly, pinned))
     return tuple(robots)
+
+
+def _point_count(ratio: float) -> float:
+    """About how many points :func:`resample_polyline` makes of a robot ``ratio`` rest lengths
+    long: one per rest length, the start, and the end when it falls between two."""
+    if not ratio < 1e15:
+        return ratio
+    whole = math.floor(ratio + 1e-9)
+    return whole + 1 + (1 if ratio - whole > MIN_LENGTH_FRACTION else 0)
+
+
+def _too_many_points(c: _Checker, f: str, length: float, rest: float, count: float) -> InputError:
+    shown_count = f"{int(count):,}" if count < 1e15 else f"{count:.3g}"
+    return c.fail(
+        f"{f}.polyline_um",
+        f"a {length:.6g} um robot at rest length {rest:g} um would have {shown_count} points; "
+        f"expected at most {MAX_POINTS_PER_ROBOT:,} (give a larger model.rest_length_um)",
+    )
 
 
 def _indices(c: _Checker, raw: Any, name: str, count: int) -> tuple[int, ...]:

@@ -1,9 +1,17 @@
-"""Reading a file a user gave us, with the one-line errors every command shares."""
+"""Reading a file a user gave us, with the one-line errors every command shares.
+
+Every reader of user input (scene files, CSVs, tracks, targets, and through
+:func:`check_user_file` the images and videos of ``observe/``) first checks
+that the path names a regular file (a symbolic link to one is fine) of at most
+the input cap. A FIFO, a device, a socket or a folder is refused before it
+is opened, so a reader never blocks on a pipe nobody writes, nor reads a
+device without end.
+"""
 
 from __future__ import annotations
 
 import os
-from pathlib import Path
+import stat
 
 from sim_core.errors import InputError
 
@@ -21,34 +29,92 @@ def max_input_bytes() -> float:
     return mb * 1e6 if mb > 0 else MAX_INPUT_MB * 1e6
 
 
+def file_kind(mode: int) -> str:
+    """What a file of this ``st_mode`` is, for an error line ("a FIFO", "a folder", ...)."""
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISLNK(mode):
+        return "a symbolic link"
+    if stat.S_ISREG(mode):
+        return "a regular file"
+    return "a special file"
+
+
+def check_user_file(path: str | os.PathLike[str], kind: str, field: str = "") -> int:
+    """Check, without opening it, that ``path`` is a regular file within the input cap.
+
+    Returns its size in bytes. Raises :class:`InputError` naming the file for a
+    missing path, anything but a regular file (a link is followed), a file
+    that cannot be read, or one over :func:`max_input_bytes`.
+    """
+    where = str(path)
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise InputError(where, field, "file not found") from None
+    except (OSError, ValueError) as err:  # ValueError: a NUL in the name
+        raise InputError(where, field, f"cannot read: {getattr(err, 'strerror', None) or err}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(where, field, f"expected {kind}, found {file_kind(st.st_mode)}")
+    limit = max_input_bytes()
+    if st.st_size > limit:
+        raise InputError(
+            where,
+            field,
+            f"a file of {st.st_size / 1e6:.1f} MB; expected {kind} of at most {limit / 1e6:g} MB "
+            f"(raise the cap with main.py --max-input-mb N or ${MAX_INPUT_ENV})",
+        )
+    return st.st_size
+
+
+def read_user_bytes(path: str | os.PathLike[str], kind: str, field: str = "") -> bytes:
+    """The bytes of the regular file ``path`` (checked by :func:`check_user_file`).
+
+    The file is opened without blocking and checked again once open, so a
+    FIFO put in its place between the check and the open is refused too.
+    """
+    where = str(path)
+    limit = max_input_bytes()
+    check_user_file(path, kind, field)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        raise InputError(where, field, "file not found") from None
+    except IsADirectoryError:
+        raise InputError(where, field, f"expected {kind}, found a folder") from None
+    except OSError as err:
+        raise InputError(where, field, f"cannot read: {err.strerror}") from None
+    with os.fdopen(fd, "rb") as fh:
+        st = os.fstat(fh.fileno())
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(where, field, f"expected {kind}, found {file_kind(st.st_mode)}")
+        try:
+            # One byte past the cap: a file that grew since the check is refused, not read whole.
+            raw = fh.read(int(limit) + 1)
+        except OSError as err:
+            raise InputError(where, field, f"cannot read: {err.strerror}") from None
+    if len(raw) > limit:
+        raise InputError(where, field, f"the file grew past the cap of {limit / 1e6:g} MB while it was read")
+    return raw
+
+
 def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
     """The UTF-8 text of ``path`` (a leading byte-order mark removed).
 
     ``kind`` says what was expected, for the messages (e.g. ``"a scene file
-    (JSON)"``). A missing file, a folder, unreadable or binary data each raise
-    :class:`InputError` naming the file.
+    (JSON)"``). A missing file, a folder, a FIFO or device, unreadable or
+    binary data each raise :class:`InputError` naming the file.
     """
     where = str(path)
-    limit = max_input_bytes()
-    try:
-        size = os.stat(path).st_size
-    except OSError:
-        size = 0  # the read below reports the problem
-    if size > limit:
-        raise InputError(
-            where,
-            "",
-            f"a file of {size / 1e6:.1f} MB; expected {kind} of at most {limit / 1e6:g} MB "
-            f"(raise the cap with main.py --max-input-mb N or ${MAX_INPUT_ENV})",
-        )
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError(where, "", "file not found") from None
-    except IsADirectoryError:
-        raise InputError(where, "", f"expected {kind}, found a folder") from None
-    except OSError as err:
-        raise InputError(where, "", f"cannot read: {err.strerror}") from None
+    raw = read_user_bytes(path, kind)
     if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise InputError(where, "", f"expected {kind} as UTF-8 text, found UTF-16: save it as UTF-8")
     # A NUL byte never occurs in the text formats we read; it means an image or archive.
