@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     from observe.pixels import PixelMap
     from observe.scale import resolve_um_per_px, scene_pixel_map
     from observe.video import frame_rate, open_video
-    from sim_core.files import load_scene
+    from sim_core.files import load_scene, resolve_scene_path
     from sim_core.model import run_scene
 
     from .headless_env import init_headless_display, use_headless_sdl
@@ -114,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("command line", "--trace-every", f"expected an integer >= 1, got {args.trace_every}")
     if not math.isfinite(args.start_s) or args.start_s < 0:
         raise InputError("command line", "--start-s", f"expected a time >= 0 s, got {args.start_s!r}")
+    args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene)
     video = open_video(args.video)
     s, source = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)

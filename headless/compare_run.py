@@ -30,11 +30,9 @@ class CompareSetup:
 def load_rod_file(path: str) -> RodParams:
     """Read ``--rod ROD.json`` (an object like ``model.rod``), or a name of
     ``assets/rods/`` such as ``reference``; raise :class:`InputError`."""
-    from sim_core.files import RODS_DIR
+    from sim_core.files import resolve_rod_path
 
-    named = RODS_DIR / f"{path}.json"
-    if not Path(path).exists() and "/" not in path and named.is_file():
-        path = str(named)
+    path = str(resolve_rod_path(path))  # a name of assets/rods/, or the list of them
     data = parse_json(read_user_text(path, "a rod parameter file (JSON)"), path)
     try:
         return rod_from_dict(data)

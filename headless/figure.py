@@ -196,6 +196,19 @@ def _default_title(result: SceneResult) -> str:
     )
 
 
+def reproducible_metadata(fmt: str) -> dict[str, object]:
+    """``savefig(metadata=...)`` for a file that is byte-identical from run to run.
+
+    PDF and SVG carry a creation date (``CreationDate`` in PDF, ``Date`` in SVG):
+    dropped, unless ``$SOURCE_DATE_EPOCH`` is set, whose date matplotlib then
+    writes (the reproducible-builds convention). PNG holds no date. SVG's
+    element ids come from ``svg.hashsalt``, fixed by :func:`save_figure`.
+    """
+    if os.environ.get("SOURCE_DATE_EPOCH"):
+        return {}
+    return {"pdf": {"CreationDate": None}, "svg": {"Date": None}}.get(fmt, {})
+
+
 def save_figure(
     fig: Figure, base: str | os.PathLike[str], formats: Sequence[str] = FIGURE_FORMATS
 ) -> list[str]:
@@ -203,12 +216,10 @@ def save_figure(
     names = []
     for fmt in formats:
         path = f"{os.fspath(base)}.{fmt}"
-        # metadata without a date, and a fixed salt for SVG's element ids (random by
-        # default), keep SVG/PDF output the same from run to run.
-        meta = {"Date": None} if fmt in ("svg", "pdf") else {}
         with matplotlib.rc_context({"svg.hashsalt": "mfcr-shape"}):
             atomic_write_with(
-                path, lambda tmp, fmt=fmt, meta=meta: fig.savefig(tmp, format=fmt, metadata=meta)
+                path,
+                lambda tmp, fmt=fmt: fig.savefig(tmp, format=fmt, metadata=reproducible_metadata(fmt)),
             )
         names.append(os.path.basename(path))
     return names

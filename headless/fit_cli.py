@@ -85,7 +85,7 @@ def _mean_pct(distances: list[ShapeDistance]) -> float:
 def run(args: argparse.Namespace) -> int:
     """Fit, write the files, print a summary; return the exit status."""
     from sim_core.execution import Executor
-    from sim_core.files import atomic_write_text, load_scene, load_targets, save_scene
+    from sim_core.files import atomic_write_text, load_scene, load_targets, resolve_scene_path, save_scene
     from sim_core.model import READINGS
     from sim_core.studies import choose_engine, estimated_visits, fit
 
@@ -101,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
     check_engine(args.engine)
     where = where_from_args(args)
     check_writable_dir(Path(args.out))
+    args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene)
     if not scene.pushes:
         raise InputError(str(args.scene), "pushes", "expected at least one push to fit to")

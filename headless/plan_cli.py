@@ -119,7 +119,7 @@ def _positive(value: int, option: str, minimum: int = 1) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the files, print a summary; return the exit status."""
-    from sim_core.files import atomic_write_text, load_scene, save_scene
+    from sim_core.files import atomic_write_text, load_scene, resolve_scene_path, save_scene
     from sim_core.studies import PlanOptions, choose_engine, default_driven, estimated_plan_visits, plan
 
     from .figure import UM_LABEL
@@ -135,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
     region = parse_region(args.region)
     check_engine(args.engine)
     check_writable_dir(Path(args.out))
+    args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene)
     if args.reading:
         scene = scene.with_params(scene.params.with_changes(reading=args.reading))

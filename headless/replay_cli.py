@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from sim_core import InputError
-from sim_core.files import load_scene
+from sim_core.files import load_scene, resolve_scene_path
 from sim_core.model import PushResult, Scene, run_scene
 from sim_core.studies import choose_engine, estimated_visits
 
@@ -149,6 +149,7 @@ def run(args: argparse.Namespace) -> int:
     if not (args.exaggerate > 0 and args.exaggerate <= 100):
         got = f"got {args.exaggerate:g}"
         raise InputError("--exaggerate", "", f"expected a number above 0 and at most 100, {got}")
+    args.scenes = [str(resolve_scene_path(p)) for p in args.scenes]  # shipped scenes by name
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
     from sim_core.studies import check_budget
 

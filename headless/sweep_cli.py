@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from sim_core import InputError, ParamError
-from sim_core.files import load_scene, scene_from_dict
+from sim_core.files import load_scene, resolve_scene_path, scene_from_dict
 from sim_core.model import PARAM_NAMES, READINGS, Scene
 from sim_core.studies import param_variants
 
@@ -199,6 +199,7 @@ def run(args: argparse.Namespace) -> int:
     check_out_given(args.out)
     check_engine(args.engine)
     where = where_from_args(args)
+    args.scene = str(resolve_scene_path(args.scene))  # a shipped scene by name
     scene = load_scene(args.scene)
     ranges = [parse_param(t) for t in args.param]
     check_values(scene, ranges)

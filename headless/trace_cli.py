@@ -72,12 +72,13 @@ def run(args: argparse.Namespace) -> int:
     from observe.scale import image_record, resolve_um_per_px
     from observe.trace import find_filaments
     from observe.video import open_video
-    from sim_core.files import save_scene, scene_from_dict
+    from sim_core.files import check_out_file, save_scene, scene_from_dict
     from sim_core.model import ModelParams, RobotSpec, Scene
 
     from .staging import check_out_given
 
     check_out_given(args.out, what="a scene file path")
+    check_out_file(args.out)  # a link, FIFO, device or folder there is refused before any work
     origin = parse_xy(args.origin_um, "--origin-um") if args.origin_um else (0.0, 0.0)
     if args.min_length_px is not None and not args.min_length_px > 0:
         raise InputError(

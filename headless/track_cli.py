@@ -147,12 +147,21 @@ def catch_up_step(
 
 def run(args: argparse.Namespace) -> int:
     """Append the tracked push to the scene and write the new scene; return the exit status."""
-    from sim_core.files import load_scene, read_track, save_scene, scene_from_dict
+    from sim_core.files import (
+        check_out_file,
+        load_scene,
+        read_track,
+        resolve_scene_path,
+        save_scene,
+        scene_from_dict,
+    )
     from sim_core.model import PushSpec, StressSpec, run_scene
 
     from .staging import check_out_given
 
     check_out_given(args.out, what="a scene file path")
+    check_out_file(args.out)  # a link, FIFO, device or folder there is refused before any work
+    args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene)
     track = read_track(args.track)
     names = [r.name for r in scene.robots]

@@ -80,11 +80,12 @@ def run(args: argparse.Namespace) -> int:
     from observe.scale import resolve_um_per_px, scene_pixel_map
     from observe.track import track_point
     from observe.video import frame_rate, open_video
-    from sim_core.files import load_scene
+    from sim_core.files import check_out_file, load_scene, resolve_scene_path
 
     from .staging import check_out_given
 
     check_out_given(args.out, what="a CSV file path")
+    check_out_file(args.out)  # a link, FIFO, device or folder there is refused before any work
     point = parse_xy(args.point, "--point")
     if args.shapes_every is not None and args.shapes_every < 1:
         raise InputError(
@@ -92,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
         )
     if not -1 <= args.min_quality <= 1:
         raise InputError("command line", "--min-quality", f"expected -1 .. 1, got {args.min_quality}")
+    args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene)
     video = open_video(args.video)
     s, _ = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)

@@ -187,8 +187,9 @@ def options_from_args(args: argparse.Namespace, scene: Scene | None = None) -> A
 
 def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-    from sim_core.files import load_scene
+    from sim_core.files import load_scene, resolve_scene_path
 
+    args.scene = resolve_scene_path(args.scene)  # a shipped scene by name
     scene = load_scene(args.scene)  # bad input is a one-line error before any window opens
     if args.target is not None:
         from .target import load_target

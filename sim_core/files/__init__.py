@@ -15,6 +15,7 @@ from .atomic import (
     atomic_write_with,
     check_out_file,
 )
+from .named import resolve_rod_path, resolve_scene_path
 from .scene import load_scene, parse_json, save_scene, scene_from_dict, scene_to_json
 from .targets import load_targets, resolve_target_path
 from .track_csv import Track, read_track
@@ -42,6 +43,8 @@ __all__ = [
     "read_track",
     "read_user_bytes",
     "read_user_text",
+    "resolve_rod_path",
+    "resolve_scene_path",
     "resolve_target_path",
     "save_scene",
     "scene_from_dict",

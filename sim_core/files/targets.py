@@ -15,18 +15,12 @@ from sim_core.errors import InputError
 from sim_core.model.specs import Scene
 
 from .assets import TARGETS_DIR
+from .named import resolve_named
 
 
 def resolve_target_path(value: str) -> Path:
     """The target file: ``value`` itself, or ``assets/targets/<value>.csv``."""
-    path = Path(value)
-    if path.exists():
-        return path
-    named = TARGETS_DIR / f"{value}.csv"
-    if "/" not in value and "\\" not in value and named.is_file():
-        return named
-    known = ", ".join(sorted(p.stem for p in TARGETS_DIR.glob("*.csv")))
-    raise InputError(value, "--target", f"file not found; expected a CSV file or one of {known}")
+    return resolve_named(value, TARGETS_DIR, ".csv", "--target", "a CSV file")
 
 
 def load_targets(value: str, scene: Scene) -> dict[str, np.ndarray]:

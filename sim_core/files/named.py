@@ -1,0 +1,49 @@
+"""Shipped files by name: ``fig2a`` for ``assets/scenes/fig2a.json``, ``reference`` for a rod,
+``P`` for a target.
+
+A value that names an existing path is that path, whatever the assets hold,
+so a user's own ``fig2a.json`` in the working folder wins. Otherwise a bare
+name (no folder in it) is looked up in the asset folder, with or without its
+suffix. A value that is neither is one line listing the names there are.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sim_core.errors import InputError
+
+from .assets import RODS_DIR, SCENES_DIR
+
+
+def shipped_names(folder: Path, suffix: str) -> list[str]:
+    """The names (file stems) of ``folder``'s ``*suffix`` files, sorted."""
+    return sorted(p.stem for p in folder.glob(f"*{suffix}") if p.is_file())
+
+
+def resolve_named(value: str | Path, folder: Path, suffix: str, option: str, kind: str) -> Path:
+    """``value`` as a path, else ``folder / value`` (``suffix`` added when missing).
+
+    Raises :class:`InputError` (``value``, ``option``: "file not found; expected
+    ``kind`` or one of ...") when neither exists.
+    """
+    text = str(value)
+    path = Path(text)
+    if path.exists() or path.is_symlink():  # a dangling link is the user's: its reader says so
+        return path
+    if text and "/" not in text and "\\" not in text and text not in (".", ".."):
+        named = folder / (text if text.endswith(suffix) else text + suffix)
+        if named.is_file():
+            return named
+    known = ", ".join(shipped_names(folder, suffix)) or f"none: {folder} holds no {suffix} file"
+    raise InputError(text, option, f"file not found; expected {kind} or one of {known}")
+
+
+def resolve_scene_path(value: str | Path, option: str = "") -> Path:
+    """A scene file: ``value`` itself or a shipped scene's name (``fig2a``, ``fig3c.json``)."""
+    return resolve_named(value, SCENES_DIR, ".json", option, "a scene file (JSON)")
+
+
+def resolve_rod_path(value: str | Path, option: str = "--rod") -> Path:
+    """A rod parameter file: ``value`` itself or a name of ``assets/rods/`` (``reference``)."""
+    return resolve_named(value, RODS_DIR, ".json", option, "a rod parameter file (JSON)")
