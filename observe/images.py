@@ -16,8 +16,11 @@ compressed file can declare billions).
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import os
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -87,6 +90,23 @@ def check_tiff_page(where: str, page: Any, field: str = "") -> None:
     check_frame_size(where, int(key.imagewidth), int(key.imagelength) * depth, field)
 
 
+@contextlib.contextmanager
+def quiet_tifffile() -> Iterator[None]:
+    """Mute tifffile's log lines ("incorrect StripByteCounts count") while a TIFF is read.
+
+    What they say about a damaged file reaches the user as the one-line
+    :class:`InputError` of the read that fails, or not at all when the data read
+    is whole; a log line on stderr beside it would only be noise.
+    """
+    logger = logging.getLogger("tifffile")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
 def to_grey(raw: np.ndarray, where: str) -> tuple[np.ndarray, int]:
     """A decoded image array (rows, cols[, channels]) as grey 0..1 float32 and its bit depth."""
     a = np.asarray(raw)
@@ -150,7 +170,7 @@ def _read_tiff_page(where: str, page: int) -> Still:
     import tifffile
 
     try:
-        with tifffile.TiffFile(where) as tif:
+        with quiet_tifffile(), tifffile.TiffFile(where) as tif:
             pages = tif.pages
             if len(pages) == 0:
                 raise InputError(where, "", "the TIFF file holds no image")
@@ -173,23 +193,23 @@ def _read_tiff_page(where: str, page: int) -> Still:
 def _check_pillow_header(where: str) -> None:
     """The pixel budget from a PNG/JPEG/BMP header, before its pixels are decoded.
 
-    Pillow's own bomb check would print a warning above 89 million pixels and
-    raise above twice that; ours is lower and one line, so its warning is muted.
+    Pillow's own bomb check (a warning above 89 million pixels, an error above
+    twice that) is off while the header is read: ours is lower, and one line
+    that says what the file declares.
     """
     from PIL import Image
 
+    limit = Image.MAX_IMAGE_PIXELS
     try:
+        Image.MAX_IMAGE_PIXELS = None
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             with Image.open(where) as im:
                 cols, rows = im.size
-    except Image.DecompressionBombError:
-        raise InputError(
-            where, "", f"the image declares over {2 * Image.MAX_IMAGE_PIXELS:,} pixels; expected at most "
-            f"{MAX_FRAME_PX:,} pixels per frame (8192 x 8192)",
-        ) from None
     except Exception:  # not an image Pillow can open: the decoder below says so
         return
+    finally:
+        Image.MAX_IMAGE_PIXELS = limit
     check_frame_size(where, cols, rows)
 
 
@@ -198,7 +218,7 @@ def tiff_info(where: str) -> tuple[int, TiffScale]:
     import tifffile
 
     try:
-        with tifffile.TiffFile(where) as tif:
+        with quiet_tifffile(), tifffile.TiffFile(where) as tif:
             n = len(tif.pages)
             if n == 0:
                 raise InputError(where, "", "the TIFF file holds no image")

@@ -32,6 +32,7 @@ from .images import (
     check_file,
     check_frame_size,
     check_tiff_page,
+    quiet_tifffile,
     read_still,
     tiff_info,
     to_grey,
@@ -117,7 +118,7 @@ class Video:
         import tifffile
 
         try:
-            with tifffile.TiffFile(self.path) as tif:
+            with quiet_tifffile(), tifffile.TiffFile(self.path) as tif:
                 for k in range(start, self.n_frames):
                     check_tiff_page(self.path, tif.pages[k], f"page {k}")
                     raw = tif.pages[k].asarray()

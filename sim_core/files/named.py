@@ -29,14 +29,16 @@ def resolve_named(value: str | Path, folder: Path, suffix: str, option: str, kin
     """
     text = str(value)
     path = Path(text)
-    if path.exists() or path.is_symlink():  # a dangling link is the user's: its reader says so
+    # An empty value is no path ("" would be the working folder); a dangling link is the
+    # user's own file, and its reader says what is wrong with it.
+    if text and (path.exists() or path.is_symlink()):
         return path
     if text and "/" not in text and "\\" not in text and text not in (".", ".."):
         named = folder / (text if text.endswith(suffix) else text + suffix)
         if named.is_file():
             return named
     known = ", ".join(shipped_names(folder, suffix)) or f"none: {folder} holds no {suffix} file"
-    raise InputError(text, option, f"file not found; expected {kind} or one of {known}")
+    raise InputError(text or "command line", option, f"file not found; expected {kind} or one of {known}")
 
 
 def resolve_scene_path(value: str | Path, option: str = "") -> Path:
