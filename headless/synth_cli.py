@@ -79,12 +79,14 @@ def run(args: argparse.Namespace) -> int:
     from observe.compare import step_at, timeline
     from observe.pixels import PixelMap
     from observe.scale import check_um_per_px
-    from sim_core.files import load_scene, resolve_scene_path, scene_from_dict
+    from sim_core.files import check_out_file, load_scene, resolve_scene_path, scene_from_dict
     from sim_core.model import run_scene
 
     from .staging import check_out_given
 
     check_out_given(args.out, what="a video path")
+    if Path(args.out).suffix:  # a video file (a name without a suffix is a folder of PNGs)
+        check_out_file(args.out)
     check_um_per_px(args.um_per_px)
     args.scene = str(resolve_scene_path(args.scene))  # a shipped scene by name
     scene = load_scene(args.scene)

@@ -123,17 +123,17 @@ def test_import_track_out_is_refused_in_one_line_before_any_work(tmp_path, capsy
     assert _snapshot(out) == before
 
 
-@pytest.mark.parametrize("command", ["trace", "track"])
-def test_trace_and_track_refuse_a_fifo_out_before_reading_their_input(tmp_path, capsys, command) -> None:
-    out = tmp_path / "out"
+@pytest.mark.parametrize("command", ["trace", "track", "synth"])
+def test_trace_track_and_synth_refuse_a_fifo_out_before_reading_anything(tmp_path, capsys, command) -> None:
+    out = tmp_path / "out.mp4"
     os.mkfifo(out)
     missing = tmp_path / "no-such-image.png"  # never read: the --out check comes first
-    argv = ["trace", missing] if command == "trace" else ["track", missing, "--scene", "fig2a"]
-    status, err = (
-        main(capsys, *argv, "--point", "150,10", "--out", out)
-        if command == "track"
-        else main(capsys, *argv, "--out", out)
-    )
+    argv = {
+        "trace": ["trace", missing, "--out", out],
+        "track": ["track", missing, "--scene", "nosuch", "--point", "150,10", "--out", out],
+        "synth": ["synth", "nosuch", "--out", out],
+    }[command]
+    status, err = main(capsys, *argv)
     assert (status, err) == (2, f"error: {out}: --out: expected a regular file or a new name, found a FIFO\n")
     assert stat.S_ISFIFO(os.lstat(out).st_mode)
 
@@ -377,10 +377,9 @@ def test_a_wrong_scene_name_lists_the_shipped_ones(tmp_path, monkeypatch, value)
     monkeypatch.chdir(tmp_path)
     with pytest.raises(InputError) as info:
         resolve_scene_path(value, "--scene")
-    assert (
-        str(info.value)
-        == f"{value or 'command line'}: --scene: file not found; expected a scene file (JSON) or one of {SHIPPED}"
-    )
+    where = value or "command line"  # an empty value is no path
+    expected = f"file not found; expected a scene file (JSON) or one of {SHIPPED}"
+    assert str(info.value) == f"{where}: --scene: {expected}"
 
 
 def _argv(command: str, scene: str, tmp_path: Path) -> list[str | Path]:

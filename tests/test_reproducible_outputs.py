@@ -1,0 +1,89 @@
+"""Every file a command writes is byte-identical when it runs again on the same input and
+machine: figures (PNG/SVG/PDF), frames and GIFs, videos (MP4, TIFF stacks, PNG folders), CSV and
+JSON. Each command runs twice, in separate processes (another hash seed each) at least a second
+apart (so a creation date to the second would differ), and the two outputs are compared."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+
+# name -> (argv with OUT for the output path and IN for the round's folder, output path); the
+# round's own videos are read, so that a scene's relative image.path is the same in both rounds
+RUNS: dict[str, tuple[list[str], str]] = {
+    "replay": (["replay", "fig2a", "--figure", "--frames", "--out", "OUT"], "replay"),
+    "replay-compare": (
+        ["replay", "fig2a", "--compare", "rod", "--rod", "reference", "--out", "OUT"],
+        "rodcmp",
+    ),
+    "sweep": (["sweep", "fig2a", "--param", "alpha=0.2:0.8:3", "--out", "OUT"], "sweep"),
+    "synth-mp4": (["synth", "fig2a", "--um-per-px", "1", "--out", "OUT"], "video.mp4"),
+    "synth-tiff": (["synth", "fig2a", "--out", "OUT"], "stack.tif"),  # 0.5 um/px: fine enough to track
+    "synth-pngs": (["synth", "fig2a", "--um-per-px", "1", "--out", "OUT"], "pngs"),
+    "compare": (
+        ["compare", "IN/video.mp4", "--scene", "fig2a", "--um-per-px", "1", "--out", "OUT"],
+        "compare",
+    ),
+    "trace": (["trace", "IN/stack.tif", "--out", "OUT"], "traced.json"),
+    "track": (
+        ["track", "IN/stack.tif", "--scene", "fig2a", "--point", "150,10", "--out", "OUT"],
+        "track.csv",
+    ),
+}
+ORDER = list(RUNS)  # compare, trace and track read their round's synth outputs (IN)
+
+
+def files_of(path: Path) -> dict[str, bytes]:
+    """Every file under ``path`` (hidden ones too, such as the manifest), or ``path`` itself."""
+    if path.is_file():
+        return {path.name: path.read_bytes()}
+    return {str(p.relative_to(path)): p.read_bytes() for p in sorted(path.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def rounds(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
+    """Two rounds of every run, each round in its own folder."""
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
+    env.pop("SOURCE_DATE_EPOCH", None)  # the test is of the default: no date at all
+    env.pop("PYTHONHASHSEED", None)
+    base = tmp_path_factory.mktemp("rounds")
+    folders = [base / "one", base / "two"]
+    for folder in folders:
+        folder.mkdir()
+        for name in ORDER:
+            argv, out = RUNS[name]
+            argv = [str(folder / out) if a == "OUT" else a.replace("IN", str(folder)) for a in argv]
+            proc = subprocess.run(
+                [sys.executable, str(ROOT / "main.py"), *argv],
+                capture_output=True,
+                text=True,
+                env=env,
+                cwd=folder,
+                timeout=600,
+            )
+            assert proc.returncode == 0, (name, proc.stderr)
+        time.sleep(1.1)  # the second round's files are written in another second
+    return folders
+
+
+@pytest.mark.parametrize("name", ORDER)
+def test_a_second_run_writes_every_file_byte_for_byte_the_same(rounds: list[Path], name: str) -> None:
+    out = RUNS[name][1]
+    first, second = (files_of(folder / out) for folder in rounds)
+    assert first, f"{name} wrote nothing"
+    assert sorted(first) == sorted(second)
+    differing = [f for f in first if first[f] != second[f]]
+    assert differing == []
+
+
+def test_every_output_kind_is_covered(rounds: list[Path]) -> None:
+    # A check of the test itself: each kind of file the commands write is among those compared.
+    suffixes = {Path(f).suffix for name in ORDER for f in files_of(rounds[0] / RUNS[name][1])}
+    assert {".png", ".svg", ".pdf", ".gif", ".mp4", ".tif", ".csv", ".json"} <= suffixes
