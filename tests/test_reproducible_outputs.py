@@ -15,8 +15,9 @@ import pytest
 
 from tests.conftest import ROOT
 
-# name -> (argv with OUT for the output path and IN for the round's folder, output path); the
-# round's own videos are read, so that a scene's relative image.path is the same in both rounds
+# name -> (argv with OUT for the output path and IN/ for the round's folder, output path). Each
+# round runs in its own folder on its own videos with relative paths, so the paths recorded in
+# the outputs (a traced scene's image.path, compare.json's video) are the same in both rounds.
 RUNS: dict[str, tuple[list[str], str]] = {
     "replay": (["replay", "fig2a", "--figure", "--frames", "--out", "OUT"], "replay"),
     "replay-compare": (
@@ -59,7 +60,7 @@ def rounds(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
         folder.mkdir()
         for name in ORDER:
             argv, out = RUNS[name]
-            argv = [str(folder / out) if a == "OUT" else a.replace("IN", str(folder)) for a in argv]
+            argv = [out if a == "OUT" else a.removeprefix("IN/") for a in argv]  # relative to cwd
             proc = subprocess.run(
                 [sys.executable, str(ROOT / "main.py"), *argv],
                 capture_output=True,
