@@ -38,7 +38,8 @@ MIN_SIZE_PX = 8
 """An image smaller than this on either side holds no filament to trace."""
 MAX_FRAME_PX = 2**26
 """Most pixels in one image or video frame (67,108,864, e.g. 8192 x 8192): its grey copy is
-256 MB of float32, and decoding a 16-bit colour frame of this size peaks near 1.5 GB."""
+256 MB of float32; a 16-bit colour frame of this size holds about 1.5 GB while it is read
+(400 MB decoded, 800 MB as float32 colour, the grey copy)."""
 
 LUMA = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 
