@@ -216,6 +216,27 @@ def test_a_fifo_put_in_place_after_the_check_is_refused_once_open(tmp_path, monk
     assert str(err) == f"{fifo}: expected a scene file (JSON), found a FIFO"
 
 
+def test_a_file_that_grows_past_the_cap_while_it_is_read_is_refused(tmp_path, monkeypatch) -> None:
+    # stat and fstat see the 10 bytes it had; by the read it holds 30, over a cap of 20.
+    from sim_core.files import userfile
+
+    path = tmp_path / "s.json"
+    path.write_text("[" + "0," * 14 + "0]")  # 31 bytes
+    monkeypatch.setenv(MAX_INPUT_ENV, "2e-5")
+    real_stat, real_fstat = os.stat, os.fstat
+
+    def small(st: os.stat_result) -> os.stat_result:
+        return os.stat_result((st.st_mode, *tuple(st)[1:6], 10, *tuple(st)[7:]))
+
+    monkeypatch.setattr(userfile.os, "stat", lambda p, *a: small(real_stat(p)) if p == path else real_stat(p))
+    monkeypatch.setattr(userfile.os, "fstat", lambda fd: small(real_fstat(fd)))
+    with pytest.raises(InputError) as info:
+        read_user_text(path, "a scene file (JSON)")
+    assert str(info.value) == f"{path}: the file grew past the cap of 2e-05 MB while it was read"
+    monkeypatch.setenv(MAX_INPUT_ENV, "1")  # under a cap it fits: read whole, not cut at 10 bytes
+    assert read_user_text(path, "a scene file (JSON)") == "[" + "0," * 14 + "0]"
+
+
 def test_the_sandbox_does_not_block_on_a_scene_whose_image_is_a_fifo(tmp_path) -> None:
     import json
 

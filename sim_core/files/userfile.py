@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import stat
+from typing import BinaryIO
 
 from sim_core.errors import InputError
 
@@ -97,13 +98,24 @@ def read_user_bytes(path: str | os.PathLike[str], kind: str, field: str = "") ->
         if not stat.S_ISREG(st.st_mode):
             raise InputError(where, field, f"expected {kind}, found {file_kind(st.st_mode)}")
         try:
-            # One byte past the cap: a file that grew since the check is refused, not read whole.
-            raw = fh.read(int(limit) + 1)
+            raw = _read_at_most(fh, st.st_size, int(limit) + 1)
         except OSError as err:
             raise InputError(where, field, f"cannot read: {err.strerror}") from None
     if len(raw) > limit:
         raise InputError(where, field, f"the file grew past the cap of {limit / 1e6:g} MB while it was read")
     return raw
+
+
+def _read_at_most(fh: BinaryIO, size: int, most: int) -> bytes:
+    """The file's bytes, at most ``most`` of them: read in one call of its stated ``size``
+    (plus one byte, to see a file that grew), then in pieces if it did grow, so a file that
+    grows while it is read is cut at ``most`` (and refused) instead of read without end."""
+    parts = [fh.read(min(size + 1, most))]
+    total = len(parts[0])
+    while total < most and len(parts[-1]) > 0 and total > size:
+        parts.append(fh.read(min(1 << 20, most - total)))
+        total += len(parts[-1])
+    return b"".join(parts)
 
 
 def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
