@@ -207,11 +207,14 @@ def _check_pillow_header(where: str) -> None:
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             with Image.open(where) as im:
                 cols, rows = im.size
+                animated = bool(getattr(im, "is_animated", False))
     except Exception:  # not an image Pillow can open: the decoder below says so
         return
     finally:
         Image.MAX_IMAGE_PIXELS = limit
     check_frame_size(where, cols, rows)
+    if animated:  # refused before its frames are decoded, all of which the reader would hold
+        raise InputError(where, "", "expected one image, found an animation; use it as a video")
 
 
 def tiff_info(where: str) -> tuple[int, TiffScale]:

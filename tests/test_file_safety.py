@@ -344,6 +344,21 @@ def test_a_tiff_whose_strips_do_not_match_its_size_reads_without_log_lines(tmp_p
     assert capfd.readouterr().err == ""  # its "incorrect StripByteCounts count" lines are muted
 
 
+def test_an_animated_png_is_refused_before_its_frames_are_decoded(tmp_path, monkeypatch) -> None:
+    import imageio.v3 as iio
+    from PIL import Image
+
+    from observe.images import read_still
+
+    path = tmp_path / "anim.png"
+    frames = [Image.fromarray(np.full((16, 16), v, np.uint8)) for v in (0, 255)]
+    frames[0].save(path, save_all=True, append_images=frames[1:])
+    monkeypatch.setattr(iio, "imread", lambda *a, **k: pytest.fail("decoded"))
+    with pytest.raises(InputError) as info:
+        read_still(path)
+    assert str(info.value) == f"{path}: expected one image, found an animation; use it as a video"
+
+
 def test_images_obey_the_input_cap(tmp_path, monkeypatch) -> None:
     from observe.images import read_still
 
