@@ -113,7 +113,8 @@ class Page:
         log.close()
 
     def log_tails(self) -> str:
-        return "\n".join(f"--- {p.name}\n{p.read_text(errors='replace')[-1500:]}" for p in self.logs.glob("*.log"))
+        logs = sorted(self.logs.glob("*.log"))
+        return "\n".join(f"--- {p.name}\n{p.read_text(errors='replace')[-1500:]}" for p in logs)
 
     def stop_all(self) -> None:
         for proc in self.procs:
