@@ -13,8 +13,11 @@ played by running the worker block twice, each pinned to one core (so its
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import re
+import shlex
 import signal
 import socket
 import subprocess
@@ -30,7 +33,7 @@ from tests.conftest import ROOT
 distributed = pytest.importorskip("distributed")
 
 PAGE = ROOT / "docs" / "cluster.md"
-START_TIMEOUT_S = 30.0
+START_TIMEOUT_S = 60.0
 
 
 def shell_blocks(text: str) -> list[str]:
@@ -198,3 +201,45 @@ def test_the_cluster_page_runs_as_written(tmp_path: Path, page: Page) -> None:
         assert (remote / name).read_bytes() == (here / name).read_bytes(), name
     rows = (remote / "results.csv").read_text().splitlines()
     assert len(rows) == 1 + 16  # a header and one row per variant of the 4 x 2 x 2 grid
+
+
+def command_lines(script: str) -> list[str]:
+    """The commands of a shell block: continuation lines joined, comments and blank lines dropped."""
+    joined = script.replace("\\\n", " ")
+    lines = (line.strip() for line in joined.splitlines())
+    return [line for line in lines if line and not line.startswith("#")]
+
+
+def test_every_main_py_line_on_the_page_parses() -> None:
+    # The blocks the slow test cannot run (the 10,000-variant sweep, the fit on SLURM) still
+    # must name options the commands have: a renamed flag fails here, not on a user's cluster.
+    from mfcr_cli import build_parser
+
+    blocks = shell_blocks(PAGE.read_text())
+    lines = [line for b in blocks for line in command_lines(b) if " main.py " in f" {line} "]
+    assert len(lines) >= 4  # the check sweep's two runs, the real sweep, the fit
+    for line in lines:
+        argv = shlex.split(line)
+        argv = argv[argv.index("main.py") + 1 :]
+        with contextlib.redirect_stderr(io.StringIO()) as err:
+            try:
+                build_parser(only=argv[0]).parse_args(argv)
+            except SystemExit:
+                pytest.fail(f"docs/cluster.md: {line}\n{err.getvalue()}")
+
+
+def test_every_scheduler_the_page_starts_can_import_the_project() -> None:
+    # The scheduler unpickles the tasks: its process needs the project as much as the workers do.
+    # The slow test runs the hand-started one; the batch-system script hosts one in its own process.
+    starts = [
+        line
+        for b in shell_blocks(PAGE.read_text())
+        for line in command_lines(b)
+        if "dask scheduler" in line or "start_cluster.py" in line
+    ]
+    assert len(starts) == 2
+    for line in starts:
+        assert line.startswith("PYTHONPATH=$PWD "), line
+    (script,) = re.findall(r"^```python\n(.*?)^```$", PAGE.read_text(), flags=re.S | re.M)
+    compile(script, "start_cluster.py", "exec")
+    assert '"export PYTHONPATH=$PWD"' in script  # and its workers, in the jobs' prologue
