@@ -38,6 +38,11 @@ from .tool_actions import ToolActions
 PLANNING_REFUSAL = "planning: wait for the plan, or press Esc (or L) to cancel it"
 
 
+def shown_or_hidden(what: str, shown: bool, key: str) -> str:
+    """The status line after a display toggle, e.g. ``stress path hidden (T to show)``."""
+    return f"{what} shown" if shown else f"{what} hidden ({key} to show)"
+
+
 @dataclass(frozen=True)
 class ActionParts:
     """The parts the handlers call."""
@@ -217,7 +222,7 @@ class Actions(ToolActions):
 
     # ------------------------------------------------------------ the view
     def frame(self) -> None:
-        self.view.frame(self.live.session.state.positions, self.live.targets, None)
+        self.view.frame_drawn(self.storage.render(), self.live.targets)
 
     def zoom(self, factor: float) -> None:
         """Zoom by ``factor`` at the view's centre."""
@@ -232,9 +237,11 @@ class Actions(ToolActions):
 
     def toggle_path(self) -> None:
         self.view.show_path = not self.view.show_path
+        self.status.say(shown_or_hidden("stress path", self.view.show_path, "T"))
 
     def toggle_ghosts(self) -> None:
         self.view.show_ghosts = not self.view.show_ghosts
+        self.status.say(shown_or_hidden("before-push outlines", self.view.show_ghosts, "G"))
 
     def toggle_rod(self) -> None:
         self.status.say(self.live.rod_ghost.toggle())
@@ -243,6 +250,8 @@ class Actions(ToolActions):
         self.view.show_target = not self.view.show_target
         if self.live.targets is None:
             self.status.say("no target: start with --target CSV (or a name from assets/targets/)")
+        else:
+            self.status.say(shown_or_hidden("target", self.view.show_target, "K"))
 
     def toggle_ui(self) -> None:
         view = self.view

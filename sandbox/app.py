@@ -177,7 +177,8 @@ class SandboxApp:
         prefs = files.read_state(state_file)
         shown = self.options.show_help
         self.view_state.help_visible = shown if shown is not None else not prefs.get("help_seen")
-        if not prefs.get("help_seen"):
+        # Seen once it has been on screen: a run told not to show it (--frames) leaves it for the next start.
+        if self.view_state.help_visible and not prefs.get("help_seen"):
             files.write_state(state_file, {**prefs, "help_seen": True})
 
     # ------------------------------------------------------------ the loop
@@ -189,15 +190,17 @@ class SandboxApp:
         """
         clock = pygame.time.Clock()
         dt = 1 / 60
-        while self.window.alive and (frames is None or frames > 0):
+        drawn = 0
+        while self.window.alive and (frames is None or drawn < frames):
             self.frame(dt)
             dt = clock.tick(60) / 1000.0
-            frames = None if frames is None else frames - 1
+            drawn += 1
         self.plans.drop()
         if self.tool_state.recorder is not None:  # quitting while recording keeps the video
             self.actions.toggle_recording()
         status = 0
-        if save and self.saver.save() is None:
+        saved = self.saver.save() if save else None
+        if save and saved is None:
             status = 2
         if shot is not None and self.storage.window_shot(shot) is None:
             status = 2
@@ -205,8 +208,23 @@ class SandboxApp:
             import sys
 
             print(f"error: {self.status.text}", file=sys.stderr)
+        elif frames is not None:
+            print(self._written_line(drawn, shot, saved))
         pygame.quit()
         return status
+
+    def _written_line(self, frames: int, shot: Path | None, session: Path | None) -> str:
+        """The one line a run of ``frames`` frames prints on success: what it wrote."""
+        written = []
+        if shot is not None:
+            w, h = self.window.screen.get_size()
+            written.append(f"{shot} ({w} x {h} px)")
+        if session is not None:
+            written.append(f"{session} ({len(self.session.history)} push(es))")
+        after = f"{frames} frame" if frames == 1 else f"{frames} frames"
+        if not written:
+            return f"ran {after}; nothing written (--shot PNG, --save SESSION)"
+        return f"wrote {' and '.join(written)} after {after}"
 
     def frame(self, dt_s: float = 1 / 60) -> bool:
         """One frame: handle queued events, take this frame's time steps, draw. False once quit."""

@@ -201,6 +201,8 @@ def run(args: argparse.Namespace) -> int:
         check_um_per_px(args.um_per_px)
         open_video(args.background)  # a bad image is a one-line error before any window opens
     options = options_from_args(args, scene)
+    if args.frames is not None:  # a smoke run's shot shows the scene; the first start's help waits
+        options.show_help = False
     if args.frames is not None and args.frames < 1:
         raise InputError("--frames", "", f"expected an integer >= 1, got {args.frames}")
     if args.frames is None and not has_screen():

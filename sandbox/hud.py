@@ -23,6 +23,11 @@ from .status_line import StatusLine
 from .tools import draw_tools
 
 
+def steps_per_frame_text(n: int) -> str:
+    """How the HUD says the time steps taken per frame: ``1 step per frame``, ``8 steps per frame``."""
+    return f"{n} step per frame" if n == 1 else f"{n} steps per frame"
+
+
 class Hud:
     """Draws the sandbox's state into its window (it only reads the pieces it is given)."""
 
@@ -122,7 +127,7 @@ class Hud:
         hud = (
             f"FPS {play.fps:.0f} | points {len(s.state.positions)} | active {active} | "
             f"push steps {push_steps} | engine {play.engine_ms:.1f} ms/frame | "
-            f"{play.steps_per_frame} step/frame | pushes {len(s.history)}"
+            f"{steps_per_frame_text(play.steps_per_frame)} | pushes {len(s.history)}"
         )
         if self.live.targets is not None:
             d = self.live.targets.distance(s.state)

@@ -29,6 +29,7 @@ import numpy as np
 import pygame
 import pygame_gui
 
+from draw.render import RenderFrame
 from draw.view import View
 from sim_core.model import Scene
 
@@ -99,6 +100,15 @@ class ViewState:
             self.view.center_um = tuple(v["center_um"])
         if "span_um" in v:
             self.view.px_per_um = min(self.view.size_px) / float(v["span_um"])
+
+    def frame_drawn(self, shown: RenderFrame, targets: TargetDistance | None) -> None:
+        """Fit everything the view draws (um): the robots, the stress paths and before-push
+        outlines ``shown`` holds, and every target shape while targets are shown (Home / F)."""
+        self.view.size_px = self.view_size()
+        pts = [shown.positions, *shown.paths, *shown.ghosts]
+        if targets is not None and self.show_target:
+            pts.extend(targets.targets.values())
+        self.view.frame(np.concatenate([np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in pts]))
 
 
 @dataclass

@@ -11,7 +11,7 @@ status 2.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pygame
@@ -202,7 +202,8 @@ class Storage:
             size_px=(max(1, round(w * scale)), max(1, round(h * scale))),
         )
         surface = pygame.Surface(view.size_px)
-        draw_frame(surface, view, self.render())
+        # The scene, not the cursor: the hover ring marks where the mouse is, not the model.
+        draw_frame(surface, view, replace(self.render(), hover=None))
         folder = self.options.screenshots
         path = files.screenshot_path(folder, self.paths.scene_path.stem.removesuffix(".session"))
         try:
