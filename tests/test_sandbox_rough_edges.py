@@ -54,6 +54,11 @@ def _hud_active(app: SandboxApp) -> int:
 
 
 def test_the_hud_counts_the_running_pushs_active_points_during_and_after_the_drag(tmp_path: Path) -> None:
+    """The HUD's ``active N`` is the count of the roles drawn for the push running, at every frame.
+
+    (Issue 24 saw ``active 0`` while a push ran; on this branch every scene's drag counts its
+    points, so this pins the rule down: a HUD fed stale or last-push roles fails here.)
+    """
     app = make_app(tmp_path)
     n = len(app.session.state.positions)
     x, y = point_px(app, n - 1)
