@@ -222,7 +222,8 @@ class Actions(ToolActions):
 
     # ------------------------------------------------------------ the view
     def frame(self) -> None:
-        self.view.frame_drawn(self.storage.render(), self.live.targets)
+        rod = self.live.rod_ghost.shown()
+        self.view.frame_drawn(self.storage.render(), self.live.targets, [] if rod is None else [rod])
 
     def zoom(self, factor: float) -> None:
         """Zoom by ``factor`` at the view's centre."""

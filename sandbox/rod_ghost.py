@@ -134,6 +134,10 @@ class RodGhost:
             self._run, self._live = None, None
         return True
 
+    def shown(self) -> np.ndarray | None:
+        """The ghost's positions (um) while it is drawn, else None (what Home frames with the rest)."""
+        return self.state.positions if self.visible and self.state is not None else None
+
     def draw(self, surface: pygame.Surface, view: View) -> None:
         """Draw the ghost's robots (when shown and started)."""
         if not self.visible or self.state is None:

@@ -22,6 +22,7 @@ only the pieces it uses.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -101,11 +102,14 @@ class ViewState:
         if "span_um" in v:
             self.view.px_per_um = min(self.view.size_px) / float(v["span_um"])
 
-    def frame_drawn(self, shown: RenderFrame, targets: TargetDistance | None) -> None:
+    def frame_drawn(
+        self, shown: RenderFrame, targets: TargetDistance | None, extra: Sequence[np.ndarray] = ()
+    ) -> None:
         """Fit everything the view draws (um): the robots, the stress paths and before-push
-        outlines ``shown`` holds, and every target shape while targets are shown (Home / F)."""
+        outlines ``shown`` holds, every target shape while targets are shown, and ``extra``
+        (the rod ghost while drawn). What Home / F does."""
         self.view.size_px = self.view_size()
-        pts = [shown.positions, *shown.paths, *shown.ghosts]
+        pts = [shown.positions, *shown.paths, *shown.ghosts, *extra]
         if targets is not None and self.show_target:
             pts.extend(targets.targets.values())
         self.view.frame(np.concatenate([np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in pts]))

@@ -256,3 +256,30 @@ def test_a_frames_run_that_cannot_write_prints_no_success_line(
     assert _sandbox([str(FIG2A), "--frames", "1", *state, "--shot", str(shot)]) == 2
     out, err = capsys.readouterr()
     assert out == "" and err.startswith("error: no screenshot: cannot write")
+
+
+def test_home_frames_the_rod_ghost_while_it_is_drawn(tmp_path: Path) -> None:
+    from draw.view import View
+    from tests.test_sandbox_rod_ghost import catch_up
+
+    app = make_app(tmp_path)
+    n = len(app.session.state.positions)
+    x, y = point_px(app, n - 1)
+    drag(app, (x, y), [(x, y - 30 * k) for k in range(1, 5)])
+    settle(app)
+    key(app, pygame.K_m)
+    catch_up(app)
+    rod = app.session_state.rod_ghost.state.positions  # type: ignore[union-attr]
+    shown = app.render_frame()
+    drawn = np.concatenate([app.session.state.positions, *shown.paths, *shown.ghosts])
+    with_rod, without = View(size_px=app.view.size_px), View(size_px=app.view.size_px)
+    with_rod.frame(np.concatenate([drawn, rod]))
+    without.frame(drawn)
+    assert (with_rod.center_um, with_rod.px_per_um) != (without.center_um, without.px_per_um)
+    key(app, pygame.K_PAGEUP)
+    key(app, pygame.K_HOME)
+    assert (app.view.center_um, app.view.px_per_um) == (with_rod.center_um, with_rod.px_per_um)
+    assert _inside(app, rod)
+    key(app, pygame.K_m)  # hidden: no longer framed
+    key(app, pygame.K_HOME)
+    assert (app.view.center_um, app.view.px_per_um) == (without.center_um, without.px_per_um)
