@@ -22,6 +22,7 @@ only the pieces it uses.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,6 +30,7 @@ import numpy as np
 import pygame
 import pygame_gui
 
+from draw.render import RenderFrame
 from draw.view import View
 from sim_core.model import Scene
 
@@ -99,6 +101,18 @@ class ViewState:
             self.view.center_um = tuple(v["center_um"])
         if "span_um" in v:
             self.view.px_per_um = min(self.view.size_px) / float(v["span_um"])
+
+    def frame_drawn(
+        self, shown: RenderFrame, targets: TargetDistance | None, extra: Sequence[np.ndarray] = ()
+    ) -> None:
+        """Fit everything the view draws (um): the robots, the stress paths and before-push
+        outlines ``shown`` holds, every target shape while targets are shown, and ``extra``
+        (the rod ghost while drawn). What Home / F does."""
+        self.view.size_px = self.view_size()
+        pts = [shown.positions, *shown.paths, *shown.ghosts, *extra]
+        if targets is not None and self.show_target:
+            pts.extend(targets.targets.values())
+        self.view.frame(np.concatenate([np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in pts]))
 
 
 @dataclass
