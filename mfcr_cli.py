@@ -18,21 +18,24 @@ import threading
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 from draw.screen import has_screen
-from sim_core import VERSION
+from sim_core import VERSION, add_number
 from sim_core.files import DEFAULT_SCENE
 
 # command -> (module with add_arguments(parser) and run(args) -> int, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "sandbox": ("sandbox.cli", "open the interactive sandbox on a scene"),
-    "replay": ("headless.replay_cli", "replay scenes without a screen; write results, PNGs, figures"),
-    "import-track": ("headless.track_cli", "turn a tracked stress point (CSV) into a push in a scene"),
-    "sweep": ("headless.sweep_cli", "run many variants of a scene over parameter ranges"),
-    "plan": ("headless.plan_cli", "plan pushes that shape a robot into a target"),
-    "fit": ("headless.fit_cli", "fit model parameters to an observed shape"),
-    "trace": ("headless.trace_cli", "trace the filaments of a micrograph into a scene's robots"),
-    "track": ("headless.track_point_cli", "follow the stress point through a video into a track CSV"),
-    "synth": ("headless.synth_cli", "film a scene's run as a generated microscope video (test data)"),
-    "compare": ("headless.compare_cli", "draw a scene's prediction over its video; distance per frame"),
+    "replay": ("headless.commands.replay", "replay scenes without a screen; write results, PNGs, figures"),
+    "import-track": (
+        "headless.commands.import_track",
+        "turn a tracked stress point (CSV) into a push in a scene",
+    ),
+    "sweep": ("headless.commands.sweep", "run many variants of a scene over parameter ranges"),
+    "plan": ("headless.commands.plan", "plan pushes that shape a robot into a target"),
+    "fit": ("headless.commands.fit", "fit model parameters to an observed shape"),
+    "trace": ("headless.commands.trace", "trace the filaments of a micrograph into a scene's robots"),
+    "track": ("headless.commands.track", "follow the stress point through a video into a track CSV"),
+    "synth": ("headless.commands.synth", "film a scene's run as a generated microscope video (test data)"),
+    "compare": ("headless.commands.compare", "draw a scene's prediction over its video; distance per frame"),
 }
 
 
@@ -49,15 +52,7 @@ def build_parser(prog: str = "main.py", only: str | None = None) -> argparse.Arg
         description="Predict and explore the shape of micro-fabricated continuum robots (units: um).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {VERSION}")
-    parser.add_argument(
-        "--max-work",
-        type=float,
-        metavar="N",
-        help="refuse runs estimated above N visits (steps x points x substeps; default 2e10, about a minute)",
-    )
-    parser.add_argument(
-        "--max-input-mb", type=float, metavar="MB", help="largest input file read (default 100 MB)"
-    )
+    _add_limits(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -73,6 +68,29 @@ def build_parser(prog: str = "main.py", only: str | None = None) -> argparse.Arg
     return parser
 
 
+def _add_limits(parser: argparse.ArgumentParser) -> None:
+    """--max-work and --max-input-mb: every command receives them as ``args.max_work`` and
+    ``args.max_input_mb`` and passes them to the library calls that check them."""
+    from sim_core.files import MAX_INPUT_MB
+    from sim_core.studies import DEFAULT_MAX_WORK
+
+    add_number(
+        parser,
+        "--max-work",
+        default=DEFAULT_MAX_WORK,
+        metavar="N",
+        help=f"refuse runs estimated above N visits (steps x points x substeps; default "
+        f"{DEFAULT_MAX_WORK:g}, about a minute)",
+    )
+    add_number(
+        parser,
+        "--max-input-mb",
+        default=MAX_INPUT_MB,
+        metavar="MB",
+        help=f"largest input file read (default {MAX_INPUT_MB:g} MB)",
+    )
+
+
 def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
     """Run one command (``argv`` without the program name); return the exit status.
 
@@ -80,7 +98,7 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
     (a full disk), 3 a bug (traceback in a log file), 130 / 143 SIGINT / SIGTERM.
     """
     argv = sys.argv[1:] if argv is None else argv
-    from headless import guard
+    from headless.cli import guard
     from sim_core import InputError
 
     if threading.current_thread() is threading.main_thread():
@@ -103,8 +121,6 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
 
 
 def _dispatch(argv: list[str], prog: str) -> int:
-    from sim_core import InputError
-
     if not argv:
         if has_screen():
             argv = ["sandbox", str(DEFAULT_SCENE)]
@@ -119,25 +135,7 @@ def _dispatch(argv: list[str], prog: str) -> int:
     if getattr(args, "_missing", False):
         print(f"{prog}: the {args.command!r} command is not available in this build", file=sys.stderr)
         return 2
-    # Global limits reach the library code through the environment (pool workers inherit
-    # it too), for this run only: an in-process caller's environment is restored after.
-    saved = {name: os.environ.get(name) for name in ("MFCR_MAX_WORK", "MFCR_MAX_INPUT_MB")}
-    try:
-        for value, name, option in (
-            (args.max_work, "MFCR_MAX_WORK", "--max-work"),
-            (args.max_input_mb, "MFCR_MAX_INPUT_MB", "--max-input-mb"),
-        ):
-            if value is not None:
-                if not 0 < value < float("inf"):
-                    raise InputError("command line", option, f"expected a number > 0, got {value!r}")
-                os.environ[name] = repr(value)
-        return int(importlib.import_module(args._module).run(args))
-    finally:
-        for name, old in saved.items():
-            if old is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = old
+    return int(importlib.import_module(args._module).run(args))
 
 
 def console() -> None:

@@ -98,10 +98,10 @@ def bench_compare_video(n: int) -> tuple[float, float, float]:
     """Frames per second of compare's drawing + MP4 encoding (wall clock, and per CPU second
     of this process and ffmpeg, which does not depend on what else the machine runs), and
     frames per second of its per-frame tracing."""
-    from headless.headless_env import init_headless_display
+    from headless.cli.headless_env import init_headless_display
 
     init_headless_display()
-    from headless.compare_video import Mp4Writer, draw_overlay, frame_surface, image_view, zoom_for
+    from headless.reports.compare_video import Mp4Writer, draw_overlay, frame_surface, image_view, zoom_for
     from observe.pixels import PixelMap
     from sim_core.model import RobotSlice
 

@@ -87,8 +87,8 @@ GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
             "assets",
             "budget",
             "engine_choice",
-            "headless/export.py",
-            "headless/staging.py",
+            "headless/reports/export.py",
+            "headless/output/staging.py",
             "sandbox/files.py",
         ),
         (

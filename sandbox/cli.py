@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from draw.screen import has_screen
-from sim_core import InputError
+from sim_core import InputError, add_number, parse_size
 from sim_core.files import DEFAULT_SCENE as ASSETS_DEFAULT_SCENE
 from sim_core.model import Scene
 
@@ -29,9 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="folder for screenshots (P key); default screenshots/",
     )
-    parser.add_argument(
-        "--scale", type=float, default=1.0, metavar="S", help="screenshot scale, 0.25 to 8 (default 1)"
-    )
+    add_number(parser, "--scale", default=1.0, metavar="S", help="screenshot scale (default 1)")
     parser.add_argument(
         "--save",
         type=Path,
@@ -57,7 +55,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="ignore any recovery file (it stays until the next finished push)",
     )
     parser.add_argument(
-        "--size", default="1280x780", metavar="WxH", help="window size in px (default 1280x780)"
+        "--size",
+        default="1280x780",
+        type=_size,
+        metavar="WxH",
+        help="window size in px, from 640x480 to 16384x16384 (default 1280x780)",
     )
     parser.add_argument(
         "--state-file",
@@ -73,9 +75,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="a target shape (x_um,y_um CSV, or a name of assets/targets/) drawn under the robot, "
         "with the live shape distance; K toggles it, L plans pushes to it",
     )
-    parser.add_argument(
+    add_number(
+        parser,
         "--plan-evaluations",
-        type=int,
         default=400,
         metavar="N",
         help="model runs for the planner's optimiser when L plans to the target (default 400, "
@@ -88,8 +90,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="an image (or a video's first frame) drawn beneath the chain, aligned in um "
         "(default: the scene's recorded image); B toggles it, , and . change its opacity",
     )
-    parser.add_argument(
-        "--um-per-px", type=float, default=None, metavar="S", help="the background's scale (default: tags)"
+    add_number(
+        parser, "--um-per-px", default=None, metavar="S", help="the background's scale (default: tags)"
     )
     _add_run_arguments(parser)
 
@@ -103,9 +105,9 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
         default="mp4",
         help="what V records the window to, into the --screenshots folder (default mp4)",
     )
-    parser.add_argument(
+    add_number(
+        parser,
         "--frames",
-        type=int,
         default=None,
         metavar="N",
         help="run N frames and exit (a smoke test; runs without a screen, on SDL's dummy driver)",
@@ -120,13 +122,8 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise InputError("--size", "", f"expected WIDTHxHEIGHT in px, e.g. 1280x780, got {text!r}") from None
-    if w < 640 or h < 480:
-        raise InputError("--size", "", f"expected at least 640x480, got {text!r}")
-    return (w, h)
+    """``--size WxH``, checked while parsing like every numeric option (:func:`sim_core.parse_size`)."""
+    return parse_size(text, "--size")
 
 
 def _check_screenshots(folder: Path) -> None:
@@ -158,19 +155,15 @@ def sandbox_engine(name: str, scene: Scene) -> str:
 
 def options_from_args(args: argparse.Namespace, scene: Scene | None = None) -> AppOptions:
     """The :class:`sandbox.app.AppOptions` for parsed arguments (InputError if bad)."""
-    from .app import AppOptions
-
-    if not 0.25 <= args.scale <= 8:
-        raise InputError("--scale", "", f"expected a number from 0.25 to 8, got {args.scale:g}")
     from sim_core.studies import KNOWN_ENGINES
+
+    from .app import AppOptions
 
     if args.engine not in KNOWN_ENGINES:
         raise InputError("--engine", "", f"expected one of {', '.join(KNOWN_ENGINES)}, got {args.engine!r}")
-    if args.plan_evaluations < 0:
-        raise InputError("--plan-evaluations", "", f"expected an integer >= 0, got {args.plan_evaluations}")
     _check_screenshots(args.screenshots)
     return AppOptions(
-        size=_size(args.size),
+        size=args.size,
         screenshots=args.screenshots,
         screenshot_scale=args.scale,
         save_path=args.save,
@@ -189,20 +182,16 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     from sim_core.files import load_scene
 
-    scene = load_scene(args.scene)  # bad input is a one-line error before any window opens
+    scene = load_scene(args.scene, args.max_input_mb)  # bad input is a one-line error before any window opens
     if args.target is not None:
         from .target import load_target
 
         load_target(args.target, scene)
     if args.background is not None:
-        from observe.scale import check_um_per_px
         from observe.video import open_video
 
-        check_um_per_px(args.um_per_px)
         open_video(args.background)  # a bad image is a one-line error before any window opens
     options = options_from_args(args, scene)
-    if args.frames is not None and args.frames < 1:
-        raise InputError("--frames", "", f"expected an integer >= 1, got {args.frames}")
     if args.frames is None and not has_screen():
         # SDL would fall back to an invisible window nobody can close: refuse instead of hanging.
         raise InputError(

@@ -14,10 +14,8 @@ from sim_core.errors import InputError
 from sim_core.files.scene import scene_from_dict
 from sim_core.studies.budget import (
     DEFAULT_MAX_WORK,
-    MAX_WORK_ENV,
     STEP_OVERHEAD,
     check_budget,
-    max_work,
     push_steps,
     refuse_over_budget,
     scene_work,
@@ -82,21 +80,16 @@ def test_scene_work_by_hand() -> None:
     assert scene_work(scene([])) == 0.0
 
 
-def test_the_budget_adds_the_scenes_and_refuses_one_visit_over(monkeypatch) -> None:
-    monkeypatch.delenv(MAX_WORK_ENV, raising=False)
+def test_the_budget_adds_the_scenes_and_refuses_one_visit_over() -> None:
     one = scene(PUSHES[:1])  # 4 steps x 3080 = 12320 visits
     assert check_budget([one, one], "s.json", budget=24640) == 24640
     with pytest.raises(InputError) as info:
         check_budget([one, one], "s.json", budget=24639)
     assert str(info.value) == (
         "s.json: the estimated work is over 2.46e+04 visits (steps x points x substeps), beyond the budget "
-        "of 2.46e+04 (about a minute); expected a smaller run, or raise the budget with main.py --max-work N "
-        "(or $MFCR_MAX_WORK)"
+        "of 2.46e+04 (about a minute); expected a smaller run, or raise the budget with main.py --max-work N"
     )
-    monkeypatch.setenv(MAX_WORK_ENV, "12320")
-    assert check_budget([one], "s.json") == 12320
-    with pytest.raises(InputError, match=r"^s\.json: the estimated work is over 2\.46e"):
-        check_budget([one, one], "s.json")
+    assert check_budget([one], "s.json", 12320) == 12320
 
 
 def test_refuse_over_budget_at_its_edge() -> None:
@@ -105,24 +98,16 @@ def test_refuse_over_budget_at_its_edge() -> None:
         refuse_over_budget(10.0, 9.99, "x")
 
 
-@pytest.mark.parametrize(
-    ("value", "expected"),
-    [
-        (None, DEFAULT_MAX_WORK),
-        ("5e3", 5000.0),
-        ("1", 1.0),
-        ("abc", DEFAULT_MAX_WORK),
-        ("0", DEFAULT_MAX_WORK),
-        ("-4", DEFAULT_MAX_WORK),
-    ],
-)
-def test_the_budget_from_the_environment(monkeypatch, value, expected) -> None:
-    if value is None:
-        monkeypatch.delenv(MAX_WORK_ENV, raising=False)
-    else:
-        monkeypatch.setenv(MAX_WORK_ENV, value)
-    assert max_work() == expected
+def test_the_default_budget_is_used_when_none_is_passed() -> None:
+    # 2e10 visits / 3080 per step: a push of 6,493,506 steps is within it, one more is not.
     assert DEFAULT_MAX_WORK == 2e10
+    def released_at(step: int) -> list:
+        push = {"stress": [{"robot": "a", "index": 4, "path_um": [[20, 0]]}], "release_step": step}
+        return [scene([push], substeps=10, max_steps=10_000_000)]
+
+    assert check_budget(released_at(6_493_506), "x") == 6_493_506 * 3080
+    with pytest.raises(InputError, match=r"budget of 2e\+10 "):
+        check_budget(released_at(6_493_507), "x")
 
 
 def test_a_stress_point_by_index_on_the_second_robot_starts_at_its_own_point() -> None:

@@ -17,8 +17,8 @@ from pathlib import Path
 import pytest
 
 import main
-from headless.sweep_cli import parse_param
-from headless.sweep_study import run_study
+from headless.commands.sweep import parse_param
+from headless.runs.sweep_study import run_study
 from sim_core.execution.executors import Executor, Where
 from sim_core.files.csv_shapes import NO_ROBOT
 from sim_core.files.scene import load_scene, scene_from_dict

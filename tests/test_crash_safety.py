@@ -30,7 +30,7 @@ from pathlib import Path
 
 import pytest
 
-from headless import folder_swap
+from headless.output import folder_swap
 from tests.conftest import SCENES
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")

@@ -17,7 +17,7 @@ import math
 
 import pytest
 
-from headless.export import (
+from headless.reports.export import (
     final_csv_text,
     push_csv_text,
     push_file_stem,

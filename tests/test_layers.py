@@ -87,7 +87,7 @@ def layer_problems(graph: dict[str, set[str]]) -> list[str]:
         for target in sorted(targets):
             if target.split(".")[0] not in ALLOWED[layer]:
                 problems.append(f"{name} imports {target}: {layer} may import only {sorted(ALLOWED[layer])}")
-            if target.endswith("_cli") and name != "main":
+            if target.startswith("headless.commands.") and name != "main":
                 problems.append(f"{name} imports the command module {target}: only main.py may")
     return problems
 
@@ -185,10 +185,10 @@ BASE = {
     "draw/__init__.py": "",
     "draw/render.py": "from sim_core.a import x\n",
     "headless/__init__.py": "",
-    "headless/replay_cli.py": "from draw import render\n",
+    "headless/commands/replay.py": "from draw import render\n",
     "sandbox/__init__.py": "",
     "sandbox/app.py": "import draw.render\n",
-    "mfcr_cli.py": "COMMANDS = {'replay': 'headless.replay_cli'}\n",
+    "mfcr_cli.py": "COMMANDS = {'replay': 'headless.commands.replay'}\n",
     "main.py": "from mfcr_cli import COMMANDS\n",
 }
 
@@ -196,7 +196,7 @@ BASE = {
 def test_checker_passes_a_clean_tree(tmp_path: Path) -> None:
     graph = import_graph(plant(tmp_path, BASE))
     assert graph["draw.render"] == {"sim_core.a"}
-    assert graph["headless.replay_cli"] == {"draw.render"}  # ``from pkg import sub`` is the submodule
+    assert graph["headless.commands.replay"] == {"draw.render"}  # ``from pkg import sub`` is the submodule
     assert layer_problems(graph) == [] and cycles(graph) == []
 
 
@@ -204,10 +204,26 @@ def test_checker_passes_a_clean_tree(tmp_path: Path) -> None:
     ("rel", "text", "expected"),
     [
         ("sim_core/b.py", "def f():\n    from draw.render import x\n", "sim_core.b imports draw.render"),
-        ("draw/render.py", "import headless.replay_cli\n", "draw.render imports headless.replay_cli"),
-        ("headless/figure.py", "from sandbox.app import x\n", "headless.figure imports sandbox.app"),
-        ("sandbox/app.py", "from headless import replay_cli\n", "sandbox.app imports headless.replay_cli"),
-        ("headless/figure.py", "from .replay_cli import x\n", "the command module headless.replay_cli"),
+        (
+            "draw/render.py",
+            "import headless.commands.replay\n",
+            "draw.render imports headless.commands.replay",
+        ),
+        (
+            "headless/reports/figure.py",
+            "from sandbox.app import x\n",
+            "headless.reports.figure imports sandbox.app",
+        ),
+        (
+            "sandbox/app.py",
+            "from headless.commands import replay\n",
+            "sandbox.app imports headless.commands.replay",
+        ),
+        (
+            "headless/reports/figure.py",
+            "from ..commands.replay import x\n",
+            "the command module headless.commands.replay",
+        ),
         ("gui/__init__.py", "", "package 'gui' is not in the layer table"),
     ],
 )
@@ -223,7 +239,7 @@ def test_checker_catches_a_circle_through_a_lazy_import(tmp_path: Path) -> None:
 
 def test_checker_catches_a_module_missing_from_the_layout(tmp_path: Path) -> None:
     tree = plant(tmp_path, BASE)
-    listed = "`sim_core/` `sim_core/a.py` `draw/` `draw/render.py` `headless/` `headless/replay_cli.py`"
+    listed = "`sim_core/` `sim_core/a.py` `draw/` `draw/render.py` `headless/` `headless/commands/replay.py`"
     listed += " `sandbox/` `sandbox/app.py` `mfcr_cli.py` `main.py`"
     assert missing_from_layout(tree, listed) == ["sim_core/b.py"]
     assert stale_in_layout(tree, listed + " `sim_core/gone.py`") == ["sim_core/gone.py"]

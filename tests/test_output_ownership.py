@@ -17,9 +17,9 @@ from pathlib import Path
 import pytest
 
 import main
-from headless import folder_swap
-from headless.folder_swap import MANIFEST, read_manifest, safe_relative
-from headless.staging import staged_dir
+from headless.output import folder_swap
+from headless.output.folder_swap import MANIFEST, read_manifest, safe_relative
+from headless.output.staging import staged_dir
 from tests.conftest import SCENES
 
 

@@ -21,7 +21,7 @@ from skimage.color import deltaE_ciede2000, rgb2lab
 
 from draw import palette, render
 from draw.view import View
-from headless import figure, shape_figures
+from headless.reports import figure, shape_figures
 from sim_core.files.scene import load_scene
 from sim_core.model.roles import ACTIVE, PASSIVE, STRESS, THRESHOLD
 from sim_core.model.runner import run_scene

@@ -330,7 +330,7 @@ def test_empty_out_is_refused_by_every_command(command, tmp_path, monkeypatch, c
 def test_scene_folder_names_keep_unicode_letters_and_stay_safe():
     from dataclasses import replace
 
-    from headless.replay_cli import folder_names
+    from headless.commands.replay import folder_names
 
     scene = load_scene(SCENES / "fig3b.json")
     names = ["my scène ü", "../../etc", "..", ".hidden", "a/b\\c", "名前 3", "my scène ü"]

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from headless.figure import shape_figure, units_in_words
-from headless.push_profile import curvature_per_um, profile_figure
+from headless.reports.figure import shape_figure, units_in_words
+from headless.reports.push_profile import curvature_per_um, profile_figure
 from sim_core.files.scene import load_scene
 from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
@@ -58,7 +58,7 @@ def test_shape_figures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) ->
 
     a_file = tmp_path / "file"
     a_file.write_text("x")
-    cmd = [sys.executable, "-m", "headless.shape_figures", str(a_file / "img")]
+    cmd = [sys.executable, "-m", "headless.reports.shape_figures", str(a_file / "img")]
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert done.stderr.count("\n") == 1 and done.stderr.startswith(f"error: {a_file / 'img'}: cannot make")

@@ -19,7 +19,8 @@ from pathlib import Path
 import pytest
 
 import main
-from headless import folder_swap, guard
+from headless.cli import guard
+from headless.output import folder_swap
 from sim_core.errors import InputError
 from sim_core.files.scene import load_scene, scene_from_text
 from tests.conftest import ROOT, SCENES
@@ -292,13 +293,13 @@ def _disk_fills_after(monkeypatch: pytest.MonkeyPatch, module: object, calls: in
 def test_a_disk_filling_during_replay_frames_says_so_and_leaves_the_folder(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import headless.frames
+    import headless.reports.frames
 
     out = tmp_path / "out"
     assert main.main(["replay", str(FIG3B), "--out", str(out), "--engine", "plain"]) == 0
     before = files(out)
     capsys.readouterr()
-    _disk_fills_after(monkeypatch, headless.frames, 5)
+    _disk_fills_after(monkeypatch, headless.reports.frames, 5)
     assert main.main(["replay", str(FIG2A), "--out", str(out), "--frames", "--engine", "plain"]) == 2
     line = one_error_line(capsys)
     assert line.startswith(f"error: {out}: --out: cannot write the results frames/frame-00004.png")
@@ -334,12 +335,12 @@ def test_a_disk_filling_during_a_sweep_says_so_and_leaves_the_folder(
 def test_an_internal_error_exits_3_with_one_line_and_a_log(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import headless.replay_cli
+    import headless.commands.replay
 
     def broken(*_args: object, **_kw: object) -> None:
         raise ZeroDivisionError("a bug planted by the test")
 
-    monkeypatch.setattr(headless.replay_cli, "replay_scene", broken)
+    monkeypatch.setattr(headless.commands.replay, "replay_scene", broken)
     monkeypatch.setenv("MFCR_CRASH_DIR", str(tmp_path / "logs"))
     out = tmp_path / "out"
     assert main.main(["replay", str(FIG3B), "--out", str(out)]) == 3
@@ -410,7 +411,7 @@ def test_a_dead_writers_temporary_file_is_removed_by_the_next_write(tmp_path: Pa
 DROPPED_SIGNAL = """
 import sys, time
 sys.path.insert(0, sys.argv[1])
-from headless import guard
+from headless.cli import guard
 
 guard.install_signal_handlers()
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from headless.export import result_to_dict, rod_push_summary
+from headless.reports.export import result_to_dict, rod_push_summary
 from sim_core.files.scene import scene_from_dict
 from sim_core.model.chain import ChainState
 from sim_core.model.runner import run_scene

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import main
-from headless.track_cli import catch_up_step
+from headless.commands.import_track import catch_up_step
 from sim_core.errors import InputError
 from sim_core.files.scene import load_scene
 from sim_core.files.track_csv import Track

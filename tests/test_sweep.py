@@ -17,7 +17,7 @@ import pytest
 from matplotlib import image
 
 import main
-from headless.progress import ProgressBar
+from headless.cli.progress import ProgressBar
 from sim_core.errors import InputError
 from sim_core.files.scene import load_scene
 from sim_core.model.runner import run_scene
@@ -256,7 +256,7 @@ def test_one_variant_is_singular(tmp_path: Path, capsys: pytest.CaptureFixture[s
 
 
 def _overlay(scene_path: Path, ranges: dict[str, list[float]]):
-    from headless.sweep_figure import overlay_figure
+    from headless.reports.sweep_figure import overlay_figure
 
     scene = load_scene(scene_path)
     names = list(ranges)
@@ -274,7 +274,7 @@ def _overlay(scene_path: Path, ranges: dict[str, list[float]]):
 def test_multi_parameter_overlay_is_a_grid_of_panels_with_a_legend_inside_the_figure() -> None:
     import matplotlib.pyplot as plt
 
-    from headless.figure import UM_LABEL
+    from headless.reports.figure import UM_LABEL
 
     ranges = {"alpha": [0.2, 0.55, 0.9], "threshold": [0.05, 0.175, 0.3], "rest_length_um": [5.0, 15.0]}
     fig = _overlay(FIG2A, ranges)

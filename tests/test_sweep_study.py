@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import main
-from headless import sweep_study
-from headless.sweep_cli import parse_param
-from headless.sweep_study import MEASURES, Grid, chunk_bounds, run_study
+from headless.commands.sweep import parse_param
+from headless.runs import sweep_study
+from headless.runs.sweep_study import MEASURES, Grid, chunk_bounds, run_study
 from sim_core.execution.executors import Where
 from sim_core.files.scene import load_scene
 from sim_core.model.runner import run_scene

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from headless.sweep_figure import MAX_LINES, representative
-from headless.sweep_summary import param_axis_label, param_value_text, variant_numbers
+from headless.reports.sweep_figure import MAX_LINES, representative
+from headless.reports.sweep_summary import param_axis_label, param_value_text, variant_numbers
 from sim_core.files.scene import load_scene
 from sim_core.model.roles import ACTIVE
 from sim_core.model.runner import run_scene
@@ -84,6 +84,6 @@ def test_unknown_param_name_gets_a_suggestion(
 
 
 def test_no_suggestion_for_a_name_like_nothing() -> None:
-    from headless.suggest import did_you_mean
+    from headless.cli.suggest import did_you_mean
 
     assert did_you_mean("zzzz", ("alpha", "threshold")) == ""

@@ -1,4 +1,4 @@
-"""The size cap on a user's file (``$MFCR_MAX_INPUT_MB``) at its exact edge, and the typed
+"""The size cap on a user's file (``max_mb``, from ``--max-input-mb``) at its exact edge, and the typed
 parts of each whole-file fault: ``field`` is "" (the whole file, no line), which the sweep's
 study report records per failing variant."""
 
@@ -10,54 +10,51 @@ from pathlib import Path
 import pytest
 
 from sim_core.errors import InputError
-from sim_core.files.userfile import MAX_INPUT_ENV, max_input_bytes, read_user_text
+from sim_core.files.userfile import MAX_INPUT_MB, read_user_text
 
 KIND = "a scene file (JSON)"
 
 
-@pytest.mark.parametrize(
-    ("value", "expected"),
-    [(None, 1e8), ("1", 1e6), ("0.5", 5e5), ("2e-5", 20.0), ("0", 1e8), ("-3", 1e8), ("lots", 1e8)],
-)
-def test_the_cap_in_bytes_from_the_environment(monkeypatch, value, expected) -> None:
-    if value is None:
-        monkeypatch.delenv(MAX_INPUT_ENV, raising=False)
-    else:
-        monkeypatch.setenv(MAX_INPUT_ENV, value)
-    assert max_input_bytes() == expected
+def test_the_default_cap_is_100_mb(tmp_path) -> None:
+    path = tmp_path / "s.json"
+    path.write_bytes(b" " * 1000)
+    with open(path, "r+b") as fh:
+        fh.truncate(100_000_001)  # sparse: one byte over 100 MB
+    with pytest.raises(InputError, match=r"a file of 100\.0 MB; expected .* of at most 100 MB"):
+        read_user_text(path, KIND)
+    assert MAX_INPUT_MB == 100.0
 
 
-def test_a_file_of_exactly_the_cap_is_read_and_one_byte_more_is_refused(tmp_path, monkeypatch) -> None:
-    monkeypatch.setenv(MAX_INPUT_ENV, "1e-5")  # 10 bytes
+def test_a_file_of_exactly_the_cap_is_read_and_one_byte_more_is_refused(tmp_path) -> None:
+    cap = 1e-5  # 10 bytes
     path = tmp_path / "s.json"
     path.write_text("0123456789")
-    assert read_user_text(path, KIND) == "0123456789"
+    assert read_user_text(path, KIND, cap) == "0123456789"
     path.write_text("0123456789a")
     with pytest.raises(InputError) as info:
-        read_user_text(path, KIND)
+        read_user_text(path, KIND, cap)
     assert str(info.value) == (
         f"{path}: a file of 0.0 MB; expected {KIND} of at most 1e-05 MB "
-        "(raise the cap with main.py --max-input-mb N or $MFCR_MAX_INPUT_MB)"
+        "(raise the cap with main.py --max-input-mb N)"
     )
     assert (info.value.where, info.value.field) == (str(path), "")
 
 
-def test_the_refusal_states_the_size_and_the_cap_in_mb(tmp_path, monkeypatch) -> None:
-    monkeypatch.setenv(MAX_INPUT_ENV, "1")
+def test_the_refusal_states_the_size_and_the_cap_in_mb(tmp_path) -> None:
     path = tmp_path / "big.json"
     path.write_bytes(b" " * 1_050_000)  # 1.05 MB: "1.1" to one decimal
     with pytest.raises(InputError) as info:
-        read_user_text(path, KIND)
+        read_user_text(path, KIND, 1.0)
     assert str(info.value).startswith(f"{path}: a file of 1.1 MB; expected {KIND} of at most 1 MB (")
 
 
-def test_a_missing_file_is_missing_whatever_the_cap(tmp_path, monkeypatch) -> None:
-    monkeypatch.setenv(MAX_INPUT_ENV, "5e-7")  # half a byte: even an empty file is not over it
+def test_a_missing_file_is_missing_whatever_the_cap(tmp_path) -> None:
+    cap = 5e-7  # half a byte: even an empty file is not over it
     with pytest.raises(InputError) as info:
-        read_user_text(tmp_path / "none.json", KIND)
+        read_user_text(tmp_path / "none.json", KIND, cap)
     assert str(info.value) == f"{tmp_path / 'none.json'}: file not found"
     (tmp_path / "empty.json").write_bytes(b"")
-    assert read_user_text(tmp_path / "empty.json", KIND) == ""
+    assert read_user_text(tmp_path / "empty.json", KIND, cap) == ""
 
 
 def test_each_whole_file_fault_has_no_field(tmp_path, monkeypatch) -> None:

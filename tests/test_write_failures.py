@@ -132,34 +132,34 @@ def _scene(path: Path, result: SceneResult) -> None:
 
 
 def _json(path: Path, result: SceneResult) -> None:
-    from headless.export import write_result_json
+    from headless.reports.export import write_result_json
 
     write_result_json(path, result)
 
 
 def _final_csv(path: Path, result: SceneResult) -> None:
-    from headless.export import write_final_csv
+    from headless.reports.export import write_final_csv
 
     write_final_csv(path, result)
 
 
 def _push_csv(path: Path, result: SceneResult) -> None:
-    from headless.export import write_push_csv
+    from headless.reports.export import write_push_csv
 
     write_push_csv(path, result, 1)
 
 
 def _png(path: Path, result: SceneResult) -> None:
-    from headless.headless_env import init_headless_display
+    from headless.cli.headless_env import init_headless_display
 
     init_headless_display()
-    from headless.snapshots import final_frame, framed_view, render, save_png
+    from headless.reports.snapshots import final_frame, framed_view, render, save_png
 
     save_png(path, render(framed_view(result), final_frame(result)))
 
 
 def _figure(path: Path, result: SceneResult) -> None:
-    from headless.figure import save_figure, shape_figure
+    from headless.reports.figure import save_figure, shape_figure
 
     save_figure(shape_figure(result), path.with_suffix(""), formats=("pdf",))
 
@@ -167,7 +167,7 @@ def _figure(path: Path, result: SceneResult) -> None:
 def _gif(path: Path, result: SceneResult) -> None:
     import pygame
 
-    from headless.frames import write_gif
+    from headless.reports.frames import write_gif
 
     surfaces = [pygame.Surface((8, 8)) for _ in range(3)]
     for k, s in enumerate(surfaces):
@@ -363,14 +363,14 @@ def test_a_failing_first_replay_creates_no_folder(tmp_path: Path, monkeypatch: p
 
 def _results(folder: Path) -> dict[str, bytes] | None:
     """``tree`` without the folder's manifest (which the manifest tests read themselves)."""
-    from headless.folder_swap import MANIFEST
+    from headless.output.folder_swap import MANIFEST
 
     found = tree(folder)
     return None if found is None else {k: v for k, v in found.items() if k != MANIFEST}
 
 
 def test_staged_folder_publishes_only_after_a_clean_exit(tmp_path: Path) -> None:
-    from headless.staging import staged_dir
+    from headless.output.staging import staged_dir
 
     out = tmp_path / "out"
     with staged_dir(out, owner="replay") as tmp:
@@ -403,7 +403,7 @@ def test_staged_folder_publishes_only_after_a_clean_exit(tmp_path: Path) -> None
 def test_staged_folder_replaces_a_file_by_a_folder_and_back_and_cleans_stale_files_below(
     tmp_path: Path,
 ) -> None:
-    from headless.staging import staged_dir
+    from headless.output.staging import staged_dir
 
     out = tmp_path / "out"
     with staged_dir(out, owner="replay") as tmp:
@@ -471,7 +471,7 @@ def test_a_failing_recovery_write_loses_no_push(tmp_path: Path, monkeypatch: pyt
 
 
 def test_the_output_folder_checks_name_the_problem(tmp_path: Path) -> None:
-    from headless.staging import check_out_given, check_writable_dir
+    from headless.output.staging import check_out_given, check_writable_dir
     from sim_core.errors import InputError
     from tests.readonly import unwritable_here
 
@@ -518,7 +518,7 @@ def test_an_unwritable_folder_is_refused_before_anything_runs(tmp_path: Path) ->
     ro = tmp_path / "ro"
     ro.mkdir()
     code = (
-        "import sys; from pathlib import Path; from headless.staging import check_writable_dir\n"
+        "import sys; from pathlib import Path; from headless.output.staging import check_writable_dir\n"
         "from sim_core.errors import InputError\n"
         "for p in (Path(sys.argv[1]), Path(sys.argv[1]) / 'new'):\n"
         "    try: check_writable_dir(p)\n"

@@ -11,10 +11,11 @@ from .atomic import UMASK, atomic_write_bytes, atomic_write_text, atomic_write_w
 from .scene import load_scene, parse_json, save_scene, scene_from_dict, scene_to_json
 from .targets import load_targets, resolve_target_path
 from .track_csv import Track, read_track
-from .userfile import read_user_text
+from .userfile import MAX_INPUT_MB, read_user_text
 
 __all__ = [
     "DEFAULT_SCENE",
+    "MAX_INPUT_MB",
     "REFERENCE_ROD",
     "RODS_DIR",
     "ROOT",

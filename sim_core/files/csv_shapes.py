@@ -22,18 +22,18 @@ import numpy as np
 from sim_core.errors import InputError
 
 from .csv_rows import column_index, data_rows, number
-from .userfile import read_user_text
+from .userfile import MAX_INPUT_MB, read_user_text
 
 NO_ROBOT = ""
 """Key of the one shape of a file without a ``robot`` column."""
 
 
-def read_shapes(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
-    """Shapes of a CSV file: robot name -> (n, 2) polyline in um.
+def read_shapes(path: str | os.PathLike[str], max_mb: float = MAX_INPUT_MB) -> dict[str, np.ndarray]:
+    """Shapes of a CSV file (at most ``max_mb`` MB): robot name -> (n, 2) polyline in um.
 
     A file without a ``robot`` column gives one shape under :data:`NO_ROBOT`.
     """
-    return shapes_from_text(read_user_text(path, "a CSV file (header x_um,y_um)"), str(path))
+    return shapes_from_text(read_user_text(path, "a CSV file (header x_um,y_um)", max_mb), str(path))
 
 
 def shapes_from_text(text: str, where: str = "<csv>") -> dict[str, np.ndarray]:

@@ -33,7 +33,7 @@ from sim_core.rod.params import RodInputError, RodParams, rod_from_dict
 
 from .atomic import atomic_write_text
 from .json_errors import describe as describe_json_error
-from .userfile import read_user_text
+from .userfile import MAX_INPUT_MB, read_user_text
 
 VIEW_FIELDS = ("center_um", "span_um")
 MAX_NAME_CHARS = 200
@@ -63,10 +63,10 @@ def save_scene(scene: Scene, path: str | os.PathLike[str]) -> None:
     atomic_write_text(path, scene_to_json(scene))
 
 
-def load_scene(path: str | os.PathLike[str]) -> Scene:
-    """Read and validate a scene file; raise :class:`InputError` on any problem."""
+def load_scene(path: str | os.PathLike[str], max_mb: float = MAX_INPUT_MB) -> Scene:
+    """Read and validate a scene file (at most ``max_mb`` MB); raise :class:`InputError` on any problem."""
     where = str(path)
-    text = read_user_text(path, "a scene file (JSON)")
+    text = read_user_text(path, "a scene file (JSON)", max_mb)
     return scene_from_text(text, where)
 
 

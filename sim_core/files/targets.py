@@ -15,6 +15,7 @@ from sim_core.errors import InputError
 from sim_core.model.specs import Scene
 
 from .assets import TARGETS_DIR
+from .userfile import MAX_INPUT_MB
 
 
 def resolve_target_path(value: str) -> Path:
@@ -29,12 +30,13 @@ def resolve_target_path(value: str) -> Path:
     raise InputError(value, "--target", f"file not found; expected a CSV file or one of {known}")
 
 
-def load_targets(value: str, scene: Scene) -> dict[str, np.ndarray]:
-    """Read the target and match its shapes to the scene's robots (robot name -> (n, 2) um)."""
+def load_targets(value: str, scene: Scene, max_mb: float = MAX_INPUT_MB) -> dict[str, np.ndarray]:
+    """Read the target (at most ``max_mb`` MB) and match its shapes to the scene's robots
+    (robot name -> (n, 2) um)."""
     from .csv_shapes import read_shapes
 
     path = resolve_target_path(value)
-    return match_targets(read_shapes(path), scene, str(path))
+    return match_targets(read_shapes(path, max_mb), scene, str(path))
 
 
 def match_targets(shapes: Mapping[str, np.ndarray], scene: Scene, where: str) -> dict[str, np.ndarray]:

@@ -21,7 +21,7 @@ from sim_core.errors import InputError
 from sim_core.model.params import MAX_COORDINATE_UM, MAX_TIME_S
 
 from .csv_rows import PLAIN_NUMBER, column_index, data_rows, number
-from .userfile import read_user_text
+from .userfile import MAX_INPUT_MB, read_user_text
 
 TRACK_COLUMNS = ("time_s", "x_um", "y_um")
 PLAIN_NUMBER_LINES = re.compile(rf"(?:(?:{PLAIN_NUMBER.pattern})\n)*(?:{PLAIN_NUMBER.pattern})")
@@ -37,9 +37,9 @@ class Track:
     """The file line of each row (1 = the header), for messages."""
 
 
-def read_track(path: str | os.PathLike[str]) -> Track:
-    """Read and validate a track CSV; raise :class:`InputError` on any problem."""
-    return parse_track(read_user_text(path, "a CSV file"), str(path))
+def read_track(path: str | os.PathLike[str], max_mb: float = MAX_INPUT_MB) -> Track:
+    """Read and validate a track CSV (at most ``max_mb`` MB); raise :class:`InputError` on any problem."""
+    return parse_track(read_user_text(path, "a CSV file", max_mb), str(path))
 
 
 def parse_track(text: str, where: str = "<track>") -> Track:

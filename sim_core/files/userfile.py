@@ -8,28 +8,20 @@ from pathlib import Path
 from sim_core.errors import InputError
 
 MAX_INPUT_MB = 100.0
-"""Largest user file read by default, MB: a scene file is parsed at about 25 times its size."""
-MAX_INPUT_ENV = "MFCR_MAX_INPUT_MB"
+"""Largest user file read by default, MB: a scene file is parsed at about 25 times its size.
+A command passes its ``--max-input-mb`` down as ``max_mb`` to every reader."""
 
 
-def max_input_bytes() -> float:
-    """The cap on a user file's size, bytes (``$MFCR_MAX_INPUT_MB`` or :data:`MAX_INPUT_MB`)."""
-    try:
-        mb = float(os.environ.get(MAX_INPUT_ENV, MAX_INPUT_MB))
-    except ValueError:
-        mb = MAX_INPUT_MB
-    return mb * 1e6 if mb > 0 else MAX_INPUT_MB * 1e6
-
-
-def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
+def read_user_text(path: str | os.PathLike[str], kind: str, max_mb: float = MAX_INPUT_MB) -> str:
     """The UTF-8 text of ``path`` (a leading byte-order mark removed).
 
     ``kind`` says what was expected, for the messages (e.g. ``"a scene file
-    (JSON)"``). A missing file, a folder, unreadable or binary data each raise
+    (JSON)"``); a file over ``max_mb`` megabytes (1e6 bytes) is refused before
+    it is read. A missing file, a folder, unreadable or binary data each raise
     :class:`InputError` naming the file.
     """
     where = str(path)
-    limit = max_input_bytes()
+    limit = max_mb * 1e6
     try:
         size = os.stat(path).st_size
     except OSError:
@@ -39,7 +31,7 @@ def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
             where,
             "",
             f"a file of {size / 1e6:.1f} MB; expected {kind} of at most {limit / 1e6:g} MB "
-            f"(raise the cap with main.py --max-input-mb N or ${MAX_INPUT_ENV})",
+            "(raise the cap with main.py --max-input-mb N)",
         )
     try:
         raw = Path(path).read_bytes()

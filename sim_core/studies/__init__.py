@@ -7,7 +7,7 @@ The face of the room: front ends import from here.
 from __future__ import annotations
 
 from .batch import param_variants, run_variant, run_variants
-from .budget import check_budget, max_work, refuse_over_budget, scene_work
+from .budget import DEFAULT_MAX_WORK, check_budget, refuse_over_budget, scene_work
 from .compare import Comparison, compare, parse_readings, rod_for
 from .engine_choice import (
     COMPILED_FROM_VISITS,
@@ -16,17 +16,21 @@ from .engine_choice import (
     estimated_plan_visits,
     estimated_visits,
 )
-from .fit import fit
+from .fit import FitResult, ReadingFit, fit
 from .metrics import ShapeDistance, combine, point_to_polyline, shape_distance
-from .plan import PlanOptions, PlanResult, default_driven, live_distance, plan
+from .plan import Driven, PlanOptions, PlanResult, default_driven, live_distance, plan
 from .plan_setup import parse_driven, plan_starts
 
 __all__ = [
     "COMPILED_FROM_VISITS",
+    "DEFAULT_MAX_WORK",
     "KNOWN_ENGINES",
     "Comparison",
+    "Driven",
+    "FitResult",
     "PlanOptions",
     "PlanResult",
+    "ReadingFit",
     "ShapeDistance",
     "check_budget",
     "choose_engine",
@@ -37,7 +41,6 @@ __all__ = [
     "estimated_visits",
     "fit",
     "live_distance",
-    "max_work",
     "param_variants",
     "parse_driven",
     "parse_readings",

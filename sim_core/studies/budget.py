@@ -12,14 +12,14 @@ its last waypoint's step, the path length over the step length; at most
 ``max_steps``) and *points* the robots' points together; STEP_OVERHEAD is the
 per-step Python cost expressed in visits. Work above the budget (default
 :data:`DEFAULT_MAX_WORK`, about a minute with the compiled kernel; raise it
-with ``main.py --max-work N`` or ``$MFCR_MAX_WORK``) is refused with one line.
+with ``main.py --max-work N``, which the command passes down as ``budget``) is
+refused with one line.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-import os
 from collections.abc import Iterable
 
 from sim_core.errors import InputError
@@ -29,18 +29,8 @@ from sim_core.model.specs import Scene
 DEFAULT_MAX_WORK = 2e10
 """Default budget, in visits (a point relaxed once in one sub-step). Measured rates:
 about 3e8 visits/s with the compiled kernel, 7e6 with the plain one (README, Speed)."""
-MAX_WORK_ENV = "MFCR_MAX_WORK"
 STEP_OVERHEAD = 3000
 """The Python work of one time step (path, stationarity, roles: about 10 us) in visits."""
-
-
-def max_work() -> float:
-    """The budget: ``$MFCR_MAX_WORK`` if set to a positive number, else the default."""
-    try:
-        value = float(os.environ.get(MAX_WORK_ENV, DEFAULT_MAX_WORK))
-    except ValueError:
-        return DEFAULT_MAX_WORK
-    return value if value > 0 else DEFAULT_MAX_WORK
 
 
 def push_steps(scene: Scene, k: int, state: ChainState | None = None) -> int:
@@ -74,9 +64,9 @@ def scene_work(scene: Scene) -> float:
     return float(sum(push_steps(scene, k, state) for k in range(len(scene.pushes))) * per_step)
 
 
-def check_budget(scenes: Iterable[Scene], what: str, budget: float | None = None) -> float:
-    """Raise :class:`InputError` when the scenes' work together exceeds the budget; return it."""
-    limit = max_work() if budget is None else budget
+def check_budget(scenes: Iterable[Scene], what: str, budget: float = DEFAULT_MAX_WORK) -> float:
+    """Raise :class:`InputError` when the scenes' work together exceeds ``budget`` visits; return it."""
+    limit = budget
     total = 0.0
     for scene in scenes:
         total += scene_work(scene)
@@ -92,5 +82,5 @@ def refuse_over_budget(total: float, limit: float, what: str) -> None:
             "",
             f"the estimated work is over {total:.3g} visits (steps x points x substeps), "
             f"beyond the budget of {limit:.3g} (about a minute); expected a smaller run, "
-            f"or raise the budget with main.py --max-work N (or ${MAX_WORK_ENV})",
+            "or raise the budget with main.py --max-work N",
         )

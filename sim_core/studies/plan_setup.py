@@ -1,7 +1,7 @@
 """The planner's inputs named by a user: driven points (``ROBOT:INDEX``), push starts.
 
 Shared by ``main.py plan`` and the README's letters figure
-(:mod:`headless.shape_figures`), so a ``--driven`` value means the same
+(:mod:`headless.reports.shape_figures`), so a ``--driven`` value means the same
 point in both.
 """
 

@@ -1,0 +1,125 @@
+"""``python main.py trace IMAGE --out SCENE.json``: a scene whose robots are the filaments of an image.
+
+Thin: reads the arguments, calls :mod:`observe` and writes the scene. See
+:mod:`observe.trace` for the method and the rule that decides what is a
+filament.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from headless.cli.options import add_scale_arguments, parse_xy
+from headless.cli.skeleton import begin, describe
+from sim_core import InputError, add_number
+
+if TYPE_CHECKING:
+    from sim_core.model import ModelParams
+
+EPILOG = """\
+what becomes a robot:
+  a connected region whose longest skeleton path is at least --min-length-px
+  long (default 40), at least 5 times longer than it is wide, and not drawn at
+  the image's full-scale value (burned-in scale bars and text are). Several
+  filaments: one robot each, named by position left to right (left, right;
+  left, middle, right; f1, f2, ...), or --pick N for one of them.
+
+scale: --um-per-px, else the TIFF's resolution tags (ImageJ or standard);
+  pixel (col, row) is at x = origin_x + col * s, y = origin_y + (rows - 1 - row) * s
+  (y up; --origin-um is the bottom-left pixel's centre, default 0,0).
+
+exit status: 0 written, 2 bad input (one-line error; nothing written)
+"""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The trace command's options."""
+    describe(parser, EPILOG)
+    parser.add_argument("image", metavar="IMAGE", help="image (PNG, JPEG, TIFF) or video (with --frame)")
+    parser.add_argument("--out", required=True, metavar="SCENE.json", help="scene file to write (atomic)")
+    add_scale_arguments(parser)
+    add_number(parser, "--frame", default=0, metavar="K", help="frame of a video to trace (default 0)")
+    add_number(parser, "--pick", metavar="N", help="only the N-th filament, left to right (1-based)")
+    parser.add_argument("--one", action="store_true", help="expect exactly one filament (error if several)")
+    parser.add_argument(
+        "--polarity",
+        choices=("auto", "bright", "dark"),
+        default="auto",
+        help="bright filament on dark ground, or dark on bright (default: auto)",
+    )
+    add_number(
+        parser, "--min-length-px", default=40.0, metavar="PX", help="shortest filament, px (default 40)"
+    )
+    add_number(
+        parser,
+        "--rest-length-um",
+        metavar="UM",
+        help="the scene's model.rest_length_um (default: the model's 5 um)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Trace the image and write the scene; return the exit status."""
+    from observe.candidates import pick, robot_names
+    from observe.pixels import PixelMap
+    from observe.scale import image_record, resolve_um_per_px
+    from observe.trace import find_filaments
+    from observe.video import open_video
+    from sim_core.files import save_scene, scene_from_dict
+    from sim_core.model import ModelParams, RobotSpec, Scene
+
+    begin(args, out_what="a scene file path")
+    origin = parse_xy(args.origin_um, "--origin-um") if args.origin_um else (0.0, 0.0)
+    video = open_video(args.image)
+    s, source = resolve_um_per_px(args.image, args.um_per_px, video.um_per_px, video.scale_source)
+    grey = video.frame(args.frame)
+    rows, cols = grey.shape
+    pixel_map = PixelMap(s, rows, origin)
+    result = find_filaments(grey, args.polarity, args.min_length_px)
+    chosen = pick(result, args.image, args.pick, args.one, pixel_map)
+    params = ModelParams() if args.rest_length_um is None else _params(args.rest_length_um)
+    names = robot_names(len(chosen))
+    robots = tuple(
+        RobotSpec(
+            name, tuple((round(float(x), 4), round(float(y), 4)) for x, y in pixel_map.to_um(c.centreline_px))
+        )
+        for name, c in zip(names, chosen)
+    )
+    where = f"{Path(args.image).name}" + (f" frame {args.frame}" if video.n_frames > 1 else "")
+    scene = Scene(
+        params=params,
+        robots=robots,
+        name=Path(args.image).stem,
+        description=f"traced from {where} at {s:g} um/px ({source})",
+        image=image_record(args.image, args.out, pixel_map, (cols, rows)),
+    )
+    scene = scene_from_dict(scene.to_dict(), args.out)  # what we write must load back
+    try:
+        save_scene(scene, args.out)
+    except OSError as err:
+        raise InputError(args.out, "--out", f"cannot write the scene: {err.strerror}") from None
+    print(f"{args.image}: {cols} x {rows} px, {s:g} um/px ({source}), {result.polarity} filament(s)")
+    for name, c in zip(names, chosen):
+        x, y = pixel_map.to_um(c.centreline_px).mean(axis=0)
+        print(f"  robot {name!r}: {c.length_px * s:.4g} um long, centre ({x:.4g}, {y:.4g}) um")
+    if result.rejected:
+        reasons: dict[str, int] = {}
+        for c in result.rejected:
+            key = c.reason.split(" (")[0] if "aspect" not in c.reason else "round (debris)"
+            reasons[key] = reasons.get(key, 0) + 1
+        print("  ignored: " + ", ".join(f"{n} {r}" for r, n in reasons.items()))
+    print(f"wrote {args.out}: {len(robots)} robot(s)")
+    return 0
+
+
+def _params(rest_length_um: float) -> ModelParams:
+    from sim_core.model import ModelParams
+
+    try:
+        return ModelParams(rest_length_um=rest_length_um)
+    except ValueError as err:
+        raise InputError(
+            "command line", "--rest-length-um", str(err).partition(": ")[2] or str(err)
+        ) from None

@@ -1,0 +1,193 @@
+"""Files of a comparison with the rod reference (``replay --compare``).
+
+Into one folder: a subfolder per reading with the usual replay files
+(result.json, CSVs, PNGs), and
+
+- ``compare.csv``: push, label, reading, mean_um, hausdorff_um, mean_pct,
+  hausdorff_pct (percentages of the robot's length), one row per push and
+  geometric reading, distances to the rod's shape after that push;
+- ``compare.json``: the same table, the rod's parameters and whether every
+  run converged;
+- ``compare.png`` / ``compare.svg``: one panel per push, the rod's shape
+  (wide orange band) overlaid with each geometric reading's.
+
+Imports pygame through the replay writers: call
+:func:`headless.cli.headless_env.init_headless_display` first.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from headless.reports.export import _csv_text
+from headless.reports.outputs import not_converged_messages, write_scene_outputs
+from sim_core.files import atomic_write_text
+from sim_core.model import ROD_READING
+from sim_core.studies import Comparison
+
+COMPARE_COLUMNS = ("push", "label", "reading", "mean_um", "hausdorff_um", "mean_pct", "hausdorff_pct")
+READING_COLOURS = ("#1f4e9c", "#2c8c3c", "#8236c8", "#d72828")
+ROD_STYLE = {"color": "#f2a33a", "linewidth": 7.0, "alpha": 0.6, "solid_capstyle": "round"}
+
+
+def table_rows(comparison: Comparison) -> list[tuple[Any, ...]]:
+    """The rows of ``compare.csv`` (push numbered from 1)."""
+    return [
+        (
+            r.push + 1,
+            r.label,
+            r.reading,
+            r.distance.mean_um,
+            r.distance.max_um,
+            r.distance.mean_pct,
+            r.distance.max_pct,
+        )
+        for r in comparison.rows
+    ]
+
+
+def comparison_dict(comparison: Comparison) -> dict[str, Any]:
+    """The content of ``compare.json``."""
+    rod = comparison.results[ROD_READING].scene.rod
+    assert rod is not None
+    return {
+        "scene": comparison.scene.name,
+        "reference": ROD_READING,
+        "rod": rod.to_dict(),
+        "rod_resolved": rod.summary(),
+        "readings": comparison.readings,
+        "converged": {name: r.converged for name, r in comparison.results.items()},
+        "distances": [dict(zip(COMPARE_COLUMNS, row)) for row in table_rows(comparison)],
+    }
+
+
+def comparison_figure(comparison: Comparison) -> Any:
+    """One panel per push: the rod's shape and each geometric reading's, axes in um."""
+    from matplotlib.figure import Figure
+
+    from headless.reports.figure import INITIAL_STYLE, style_axes
+
+    rod_result = comparison.results[ROD_READING]
+    robots = rod_result.state.robots
+    n = max(1, len(comparison.scene.pushes))
+    cols = min(n, 3)
+    rows = (n + cols - 1) // cols
+    every = [rod_result.initial] + [p.final for res in comparison.results.values() for p in res.pushes]
+    span = np.ptp(np.vstack(every), axis=0)
+    # Panels as tall as the shapes need (equal aspect), so flat scenes do not float in white.
+    panel_h = float(np.clip(4.6 * span[1] / max(span[0], 1e-9), 1.4, 4.6)) + 1.0
+    fig = Figure(figsize=(max(6.4, 4.6 * cols), panel_h * rows + 0.9), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
+    by_key = {(r.push, r.reading): r.distance for r in comparison.rows}
+    for k in range(n):
+        ax = axes[k // cols][k % cols]
+        start = rod_result.pushes[k].start if rod_result.pushes else rod_result.initial
+        for j, r in enumerate(robots):
+            pts = start[r.start : r.stop]
+            ax.plot(pts[:, 0], pts[:, 1], label="before the push" if j == 0 else None, **INITIAL_STYLE)
+        if rod_result.pushes:
+            final = rod_result.pushes[k].final
+            for j, r in enumerate(robots):
+                pts = final[r.start : r.stop]
+                ax.plot(pts[:, 0], pts[:, 1], label="rod (mechanics)" if j == 0 else None, **ROD_STYLE)
+        _draw_paths(ax, comparison, k)
+        lines = []
+        for c, reading in enumerate(comparison.readings):
+            pushes = comparison.results[reading].pushes
+            if k >= len(pushes):
+                continue
+            final = pushes[k].final
+            d = by_key[(k, reading)]
+            lines.append(f"{reading}: mean {d.mean_pct:.2f} %, max {d.max_pct:.2f} %")
+            for j, r in enumerate(robots):
+                pts = final[r.start : r.stop]
+                ax.plot(
+                    pts[:, 0],
+                    pts[:, 1],
+                    color=READING_COLOURS[c % len(READING_COLOURS)],
+                    linewidth=1.4,
+                    marker="o",
+                    markersize=2.0,
+                    label=reading if j == 0 else None,
+                )
+        label = comparison.scene.pushes[k].label if comparison.scene.pushes else ""
+        ax.set_title(f"push {k + 1}{': ' + label if label else ''}\n" + "\n".join(lines), fontsize=8)
+        style_axes(ax)
+        # Shared axes (one scale for every push) need the box, not the data limits, to
+        # keep the aspect equal.
+        ax.set_aspect("equal", adjustable="box")
+    for k in range(n, rows * cols):
+        axes[k // cols][k % cols].set_visible(False)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(5, len(labels)), fontsize=8)
+    fig.suptitle(
+        f"{comparison.scene.name}: geometric readings against the rod\n(distance as % of the robot's length)",
+        fontsize=10,
+    )
+    return fig
+
+
+def _draw_paths(ax: Any, comparison: Comparison, k: int) -> None:
+    """The stress points' paths of push ``k``, from where the rod's push found them."""
+    from headless.reports.figure import PATH_COLOUR
+
+    rod_result = comparison.results[ROD_READING]
+    if k >= len(rod_result.pushes):
+        return
+    push = rod_result.pushes[k]
+    for n, (s, spec) in enumerate(zip(push.stress, comparison.scene.pushes[k].stress)):
+        path = np.vstack([push.start[s], np.asarray(spec.path_um, dtype=np.float64)])
+        ax.plot(
+            path[:, 0],
+            path[:, 1],
+            color=PATH_COLOUR,
+            linestyle=":",
+            linewidth=1.2,
+            marker="x",
+            markersize=4,
+            label="stress-point path" if n == 0 else None,
+        )
+
+
+def write_comparison(
+    folder: Path, comparison: Comparison, *, figure: bool = False, frames: bool = False
+) -> list[str]:
+    """Write every reading's replay files into ``folder/<reading>/`` and the comparison
+    files into ``folder``; return the names written."""
+    from headless.reports.figure import save_figure
+
+    files = []
+    for name, result in comparison.results.items():
+        sub = folder / name
+        sub.mkdir(exist_ok=True)
+        write_scene_outputs(sub, result, figure=figure, frames=frames)
+        files.append(f"{name}/")
+    atomic_write_text(folder / "compare.csv", _csv_text(COMPARE_COLUMNS, table_rows(comparison)))
+    atomic_write_text(
+        folder / "compare.json", json.dumps(comparison_dict(comparison), indent=2, allow_nan=False) + "\n"
+    )
+    files += ["compare.csv", "compare.json"]
+    files += save_figure(comparison_figure(comparison), folder / "compare", formats=("png", "svg"))
+    return files
+
+
+def comparison_problems(comparison: Comparison) -> list[str]:
+    """One line per push, under any reading, that did not end stationary."""
+    out = []
+    for name, result in comparison.results.items():
+        out += [f"{name}: {m}" for m in not_converged_messages(result)]
+    return out
+
+
+def summary_lines(comparison: Comparison) -> list[str]:
+    """The table as text lines for the terminal."""
+    lines = ["push  reading     mean % of length   Hausdorff % of length"]
+    for r in comparison.rows:
+        lines.append(
+            f"{r.push + 1:>4}  {r.reading:<10}  {r.distance.mean_pct:>16.2f}   {r.distance.max_pct:>20.2f}"
+        )
+    return lines

@@ -1,0 +1,188 @@
+"""Figures for planning and calibration: target, planned paths, predicted shape.
+
+Built as :class:`matplotlib.figure.Figure` objects (no pyplot, no GUI
+backend), in the look of :mod:`headless.reports.figure`, whose helpers they reuse.
+``python -m headless.reports.shape_figures DIR`` plans the letters P, K and U
+(``assets/targets``) for the paper's Fig. 4B scenes and writes DIR/pku.png
+and DIR/pku.svg, and the README's report figures (DIR/figure.png,
+DIR/sweep-summary.png: :mod:`headless.reports.readme_figures`).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # run as a script: no banner on stdout
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from draw.palette import DRIVEN_COLOURS, PREDICTED, TARGET, VERMILLION, hex_colour
+from headless.reports.figure import INITIAL_STYLE, UM_LABEL, plot_points, save_figure, style_axes
+from sim_core.model import Scene
+
+TARGET_STYLE = {"color": hex_colour(TARGET), "linewidth": 7.0, "alpha": 0.5, "solid_capstyle": "round"}
+PREDICTED_STYLE = {"color": hex_colour(PREDICTED), "linewidth": 1.6, "marker": "o", "markersize": 2.2}
+OBSERVED_STYLE = TARGET_STYLE
+"""An observed shape is what the model should reach, as a target is: drawn alike."""
+BEFORE_FIT_STYLE = {"color": hex_colour(VERMILLION), "linewidth": 1.4, "linestyle": "-.", "marker": "^",
+                    "markersize": 2.5, "markevery": 4}  # fmt: skip
+"""The prediction with the scene's own parameters: a colour, line and marker the initial
+shape (grey dashes) does not have."""
+DRIVEN_MARKERS = ("*", "^", "s", "v", "P", "X")
+
+
+def draw_shapes(ax: Axes, shapes: Mapping[str, np.ndarray], label: str, **style: object) -> None:
+    """Draw robot-name -> (n, 2) um polylines, one legend entry for all."""
+    for n, pts in enumerate(shapes.values()):
+        p = np.asarray(pts, dtype=np.float64)
+        ax.plot(p[:, 0], p[:, 1], label=label if n == 0 else None, **style)
+
+
+def draw_paths(ax: Axes, scene: Scene, starts: Sequence[np.ndarray]) -> None:
+    """Draw every push's stress-point paths from where each push found its point.
+
+    ``starts[k]`` is the state (P, 2) at the start of push ``k``. Each driven
+    point (robot and index) has its own colour and end marker, in every push.
+    """
+    state = scene.initial_state()
+    keys: list[tuple[str, int]] = []
+    for k, push in enumerate(scene.pushes):
+        for s in push.stress:
+            r = state.robot(s.robot)
+            assert s.index is not None
+            key = (s.robot, s.index)
+            new = key not in keys
+            if new:
+                keys.append(key)
+            j = keys.index(key)
+            colour = hex_colour(DRIVEN_COLOURS[j % len(DRIVEN_COLOURS)])
+            start = starts[k][r.start + s.index]
+            path = np.vstack([start, np.asarray(s.path_um)])
+            ax.plot(path[:, 0], path[:, 1], color=colour, linestyle=":", linewidth=1.3, zorder=3)
+            plot_points(ax, start[None, :], None, marker="o", facecolors="none", edgecolors=colour, s=30)
+            label = f"driven point {s.robot}:{s.index} (path, end)" if new else None
+            plot_points(ax, path[-1:], label, marker=DRIVEN_MARKERS[j % len(DRIVEN_MARKERS)], color=colour,
+                        s=60, edgecolors="0.2", linewidths=0.4)  # fmt: skip
+
+
+def plan_axes(
+    ax: Axes,
+    scene: Scene,
+    targets: Mapping[str, np.ndarray],
+    starts: Sequence[np.ndarray],
+    final: Mapping[str, np.ndarray],
+    title: str,
+    *,
+    legend: bool = True,
+) -> None:
+    """One panel: initial shape, target, planned paths and predicted final shape."""
+    initial = scene.initial_state()
+    draw_shapes(
+        ax, {r.name: initial.points(r.name) for r in initial.robots}, "initial shape", **INITIAL_STYLE
+    )
+    draw_shapes(ax, targets, "target", **TARGET_STYLE)
+    draw_paths(ax, scene, starts)
+    draw_shapes(ax, final, "predicted final shape", **PREDICTED_STYLE)
+    style_axes(ax, title)
+    if legend:
+        ax.legend(loc="best", fontsize=7, framealpha=0.9)
+
+
+def plan_figure(
+    scene: Scene,
+    targets: Mapping[str, np.ndarray],
+    starts: Sequence[np.ndarray],
+    final: Mapping[str, np.ndarray],
+    title: str,
+) -> Figure:
+    """The plan command's figure (one panel)."""
+    fig = Figure(figsize=(6.5, 5.5), dpi=150, layout="constrained")
+    plan_axes(fig.add_subplot(), scene, targets, starts, final, title)
+    return fig
+
+
+def fit_figure(
+    observed: Sequence[Mapping[str, np.ndarray]],
+    before: Sequence[Mapping[str, np.ndarray]],
+    after: Sequence[Mapping[str, np.ndarray]],
+    initial: Mapping[str, np.ndarray],
+    titles: Sequence[str],
+    suptitle: str,
+) -> Figure:
+    """The fit command's figure: per observed shape, the observation and the
+    predictions before and after fitting."""
+    n = len(observed)
+    fig = Figure(figsize=(5.0 * n, 4.8), dpi=150, layout="constrained")
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    for k, ax in enumerate(axes):
+        draw_shapes(ax, initial, "initial shape", **INITIAL_STYLE)
+        draw_shapes(ax, observed[k], "observed", **OBSERVED_STYLE)
+        draw_shapes(ax, before[k], "predicted with the scene's parameters", **BEFORE_FIT_STYLE)
+        draw_shapes(ax, after[k], "predicted, fitted parameters", **PREDICTED_STYLE)
+        style_axes(ax, titles[k])
+        ax.legend(loc="best", fontsize=7, framealpha=0.9)
+    fig.suptitle(suptitle, fontsize=10)
+    return fig
+
+
+LETTERS = (("P", "fig4b-P", ("robot:-1",)), ("K", "fig4b-K", ("right:0", "right:14", "right:16", "right:30")))
+LETTERS += (("U", "fig4b-U", ("robot:0", "robot:-1")),)
+"""The README's letters: target name, scene, driven points."""
+
+
+def pku_figure(out_dir: str, evaluations: int = 400) -> list[str]:
+    """Plan P, K and U for the Fig. 4B scenes and write ``out_dir``/pku.png/.svg."""
+    from sim_core.files import SCENES_DIR, load_scene, load_targets
+    from sim_core.studies import PlanOptions, parse_driven, plan_starts
+    from sim_core.studies import plan as run_plan
+
+    fig = Figure(figsize=(12.0, 4.6), dpi=150, layout="constrained")
+    axes = fig.subplots(1, 3)
+    for ax, (letter, scene_name, driven) in zip(axes, LETTERS):
+        scene = load_scene(SCENES_DIR / f"{scene_name}.json")
+        targets = load_targets(letter, scene)
+        options = PlanOptions(driven=parse_driven(list(driven), scene), evaluations=evaluations)
+        result = run_plan(scene, targets, options)
+        d = result.distance
+        title = (
+            f"{letter}: mean {d.mean_um:.1f} {UM_LABEL} ({d.mean_pct:.1f} %), max {d.max_um:.1f} {UM_LABEL}"
+        )
+        if len(result.per_robot) > 1:
+            title += "\n" + ", ".join(f"{n} robot: {r.mean_pct:.1f} %" for n, r in result.per_robot.items())
+        plan_axes(
+            ax, result.scene, targets, plan_starts(result.scene), result.final_points, title, legend=False
+        )
+    handles, labels = axes[0].get_legend_handles_labels()
+    # One panel's driven points stand for all: each panel colours its own points.
+    driven = "driven point: path and end (a colour each)"
+    labels = [driven if t.startswith("driven point") else t for t in labels]
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8)
+    fig.suptitle("Letters PKU: planned pushes and predicted shapes (follow reading)", fontsize=11)
+    return save_figure(fig, Path(out_dir) / "pku", formats=("png", "svg"))
+
+
+def main(argv: Sequence[str]) -> int:
+    """``python -m headless.reports.shape_figures [DIR]``: make DIR (default docs/img), write the figures."""
+    out = Path(argv[0] if argv else "docs/img")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        print(f"error: {out}: cannot make the folder: {err.strerror or err}", file=sys.stderr)
+        return 2
+    from headless.reports.readme_figures import readme_figures
+
+    try:
+        print(", ".join([*pku_figure(str(out)), *readme_figures(out)]))
+    except OSError as err:
+        print(f"error: {out}: cannot write the figures: {err.strerror or err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,152 @@
+"""PNG screenshots of a replay, drawn by the sandbox's own renderer.
+
+Every picture goes through :func:`draw.render.draw_frame`, so a replay
+PNG looks like the sandbox showing the same state. One :class:`View` framed
+on the whole scene run (every shape and path) is used for all pictures of a
+scene, so consecutive PNGs line up when flipped through.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+
+import numpy as np
+import pygame
+
+from draw.render import RenderFrame, draw_frame
+from draw.view import View
+from headless.reports.export import push_file_stem
+from sim_core.files import atomic_write_bytes
+from sim_core.model import SceneResult, apply_pins, classify
+
+SIZE_PX = (960, 640)
+
+
+def stress_paths(result: SceneResult, k: int) -> list[np.ndarray]:
+    """Push ``k``'s stress-point paths, each (n, 2) um from the start position through the waypoints."""
+    spec = result.scene.pushes[k]
+    push = result.pushes[k]
+    paths = []
+    for flat, s in zip(push.stress, spec.stress):
+        start = push.start[flat][None, :]
+        paths.append(np.concatenate([start, np.asarray(s.path_um, dtype=np.float64).reshape(-1, 2)]))
+    return paths
+
+
+def pinned_per_push(result: SceneResult) -> list[np.ndarray]:
+    """The (P,) pinned flags in force during each push (pins change between pushes)."""
+    state = result.scene.initial_state()
+    out = []
+    for spec in result.scene.pushes:
+        apply_pins(state, spec)
+        out.append(state.pinned.copy())
+    return out
+
+
+def scene_points(result: SceneResult) -> np.ndarray:
+    """Every position the pictures of this run must show (shapes, paths), (N, 2) um."""
+    parts = [result.initial, result.state.positions]
+    for k, push in enumerate(result.pushes):
+        parts.append(push.final)
+        parts.extend(stress_paths(result, k))
+        if push.frames:
+            parts.extend(push.frames)
+    return np.concatenate(parts)
+
+
+def framed_view(result: SceneResult, size_px: tuple[int, int] = SIZE_PX) -> View:
+    """A view that shows the whole run with a margin (the scene's own ``view`` is for the sandbox)."""
+    view = View(size_px=size_px)
+    view.frame(scene_points(result))
+    return view
+
+
+def push_frame(result: SceneResult, k: int, pinned: np.ndarray | None = None) -> RenderFrame:
+    """The state at the end of push ``k`` (0-based) with its path and a ghost of the shape before it."""
+    push = result.pushes[k]
+    n = len(result.pushes)
+    status = "" if push.stationary else "  NOT CONVERGED (step limit)"
+    return RenderFrame(
+        positions=push.final,
+        robots=result.state.robots,
+        roles=push.roles,
+        pinned=pinned,
+        paths=stress_paths(result, k),
+        ghosts=[push.start],
+        title=f"{result.scene.name}: after push {k + 1}/{n}, {push.steps} steps{status}",
+    )
+
+
+def final_frame(result: SceneResult) -> RenderFrame:
+    """The final state, with every push's path and a ghost of the initial shape."""
+    paths = [p for k in range(len(result.pushes)) for p in stress_paths(result, k)]
+    roles = result.pushes[-1].roles if result.pushes else None
+    state = "converged" if result.converged else "NOT CONVERGED"
+    return RenderFrame(
+        positions=result.state.positions,
+        robots=result.state.robots,
+        roles=roles,
+        pinned=result.state.pinned,
+        paths=paths,
+        ghosts=[result.initial],
+        title=f"{result.scene.name}: final state ({_count(len(result.pushes), 'push')}, {state})",
+    )
+
+
+def step_frame(
+    result: SceneResult, k: int, step: int, positions: np.ndarray, pinned: np.ndarray | None
+) -> RenderFrame:
+    """The state after time step ``step`` of push ``k``, roles as they stand then."""
+    push = result.pushes[k]
+    roles, _ = classify(result.state, push.start, positions, push.stress, result.scene.params.threshold)
+    t = step * result.scene.params.dt_s
+    return RenderFrame(
+        positions=positions,
+        robots=result.state.robots,
+        roles=roles,
+        pinned=pinned,
+        paths=stress_paths(result, k),
+        ghosts=[push.start],
+        title=f"{result.scene.name}: push {k + 1}/{len(result.pushes)}, step {step}, t = {t:.2f} s",
+    )
+
+
+def render(view: View, frame: RenderFrame) -> pygame.Surface:
+    """Draw ``frame`` on a new surface of the view's size and return the surface."""
+    surface = pygame.Surface(view.size_px)
+    draw_frame(surface, view, frame)
+    return surface
+
+
+def png_bytes(surface: pygame.Surface) -> bytes:
+    """``surface`` encoded as PNG, in memory: the file is then written by Python, so a
+    full disk is an ``OSError`` naming the file (SDL's own writer gives a bare pygame.error)."""
+    buf = io.BytesIO()
+    pygame.image.save(surface, buf, "image.png")
+    return buf.getvalue()
+
+
+def save_png(path: str | os.PathLike[str], surface: pygame.Surface) -> None:
+    """Write a pygame surface as PNG, atomically."""
+    atomic_write_bytes(path, png_bytes(surface))
+
+
+def write_snapshots(
+    folder: str | os.PathLike[str], result: SceneResult, view: View | None = None
+) -> list[str]:
+    """Write ``push-NN.png`` after every push and ``final.png``; return the file names."""
+    view = view or framed_view(result)
+    pins = pinned_per_push(result)
+    names = []
+    for k in range(len(result.pushes)):
+        name = f"{push_file_stem(k)}.png"
+        save_png(os.path.join(folder, name), render(view, push_frame(result, k, pins[k])))
+        names.append(name)
+    save_png(os.path.join(folder, "final.png"), render(view, final_frame(result)))
+    names.append("final.png")
+    return names
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}es" if noun.endswith("sh") else f"{n} {noun}s"

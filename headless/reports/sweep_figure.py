@@ -1,0 +1,255 @@
+"""The overlay figure of a parameter sweep, in the style of the paper's Fig. 2B-D.
+
+One line per variant (its final shape), coloured by the value of the first
+swept parameter: a legend for a few values, a colour bar for many. With more
+than one swept parameter, one panel per combination of the others (up to
+:data:`MAX_PANELS`; beyond that all variants share one panel), laid out as a
+grid with shared axes: with exactly two other parameters their values are the
+rows and columns. The initial shape is drawn dashed grey underneath and has
+its own legend entry. Axes in µm (as :mod:`headless.reports.figure`), equal aspect.
+Drawn with matplotlib's Agg backend (no screen needed).
+
+So that overlapping lines all stay visible, the colour map stops short of
+viridis's pale yellow, and with a legend the lines are drawn widest first:
+each later value sits as a thinner line on top of the earlier ones.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection
+from matplotlib.colors import ListedColormap, Normalize
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from headless.reports.figure import UM_LABEL
+from headless.reports.sweep_summary import param_axis_label, param_value_text
+from sim_core.files import atomic_write_with
+
+MAX_PANELS = 12
+MAX_LINES = 12
+"""At most this many variants (representative, evenly spread) are drawn in one panel."""
+MAX_LEGEND = 6
+"""Up to this many values of the first parameter get a legend, more a colour bar."""
+MAX_COLUMNS = 4
+FIGURE_WIDTH_IN = 11.0
+"""Width of the whole figure (a grid's panels share it), inches."""
+INITIAL = {"color": "0.45", "ls": "--", "lw": 1.1}
+LINE_WIDTHS = (3.6, 1.2)
+"""Widest (first value) and thinnest (last value) line with a legend, points."""
+CMAP = ListedColormap(plt.get_cmap("viridis")(np.linspace(0.0, 0.82, 256)), name="viridis_dark")
+"""Viridis without its palest quarter of yellow, which vanishes on white."""
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.6g}"
+
+
+def _labels(values: Sequence[float]) -> dict[float, str]:
+    """Each value with the fewest significant digits (3 or more) that keep them all distinct."""
+    for digits in range(3, 13):
+        text = {v: f"{v:.{digits}g}" for v in values}
+        if len(set(text.values())) == len(values):
+            return text
+    return {v: repr(v) for v in values}
+
+
+def _layout(rest: Sequence[str], combos: list[tuple[float, ...]], aspect: float) -> tuple[int, int, list]:
+    """Rows, columns and the panel (combo or None) of each cell, row by row."""
+    if not rest or len(combos) > MAX_PANELS:
+        return 1, 1, [None]
+    if len(rest) == 2:
+        row_values = sorted({c[0] for c in combos})
+        col_values = sorted({c[1] for c in combos})
+        if len(col_values) <= MAX_COLUMNS:
+            cells = [(r, c) if (r, c) in combos else None for r in row_values for c in col_values]
+            return len(row_values), len(col_values), cells
+    # Long flat robots (Fig. 3C) read best as wide panels, so fewer columns.
+    most = 1 if aspect < 0.2 else 2 if aspect < 0.45 else 3
+    cols = min(len(combos), most)
+    return math.ceil(len(combos) / cols), cols, list(combos)
+
+
+def overlay_figure(
+    initial: Mapping[str, np.ndarray],
+    finals: Sequence[Mapping[str, np.ndarray]],
+    grid: Sequence[Mapping[str, float | str]],
+    names: Sequence[str],
+    title: str,
+) -> Figure:
+    """Build the figure.
+
+    ``initial``: (n, 2) points per robot before the pushes, um; ``finals``: the
+    same per variant; ``grid``: each variant's swept values (numbers, or reading
+    names); ``names``: the swept parameters in order (the first one colours
+    the lines).
+    """
+    first, rest = names[0], list(names[1:])
+    # A swept reading takes names, not numbers: it is coloured and ordered by its position
+    # in the sweep, and labelled by name.
+    categories = {n: _categories(grid, n) for n in names}
+    grid = [{n: categories[n].index(g[n]) if categories[n] else g[n] for n in names} for g in grid]
+
+    def show(name: str, value: float) -> str:
+        return categories[name][int(value)] if categories[name] else _fmt(value)
+
+    def words(name: str, value: float, text: str | None = None) -> str:
+        """``threshold = 10 %``, ``reading = net``: a value in words with its unit."""
+        if categories[name]:
+            return param_value_text(name, show(name, value))
+        return _value_label(name, value, text if text is not None else _fmt(value))
+
+    values = sorted({float(g[first]) for g in grid})
+    combos = sorted({tuple(float(g[n]) for n in rest) for g in grid})
+    every = np.concatenate([*initial.values(), *(p for f in finals for p in f.values())])
+    lo_xy, hi_xy = every.min(axis=0), every.max(axis=0)
+    pad = 0.05 * (float((hi_xy - lo_xy).max()) or 1.0)
+    lo_xy, hi_xy = lo_xy - pad, hi_xy + pad
+    extent = hi_xy - lo_xy
+    aspect = float(np.clip(extent[1] / extent[0], 0.12, 1.3)) if extent[0] > 0 else 1.0
+    rows, cols, cells = _layout(rest, combos, aspect)
+    panel_w = min(FIGURE_WIDTH_IN / cols, 9.0)
+    header = 0.4 if rows * cols > 1 else 0.0  # a panel's title and the x tick labels
+    fig = plt.figure(
+        figsize=(panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2), layout="constrained"
+    )
+    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
+    lo, hi = values[0], values[-1]
+    norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
+    legend = len(values) <= MAX_LEGEND
+    widths = _widths(values) if legend else dict.fromkeys(values, 1.3)
+    font = 10 if cols <= 2 else 9
+    for n, (ax, combo) in enumerate(zip(axes.flat, cells)):
+        if combo is None and len(cells) > 1:
+            ax.set_visible(False)  # a combination the grid does not have
+            continue
+        members = representative([
+            i for i, g in enumerate(grid) if combo is None or tuple(float(g[k]) for k in rest) == combo
+        ], [float(g[first]) for g in grid])  # fmt: skip
+        _draw_panel(
+            ax, initial, [finals[i] for i in members], [float(grid[i][first]) for i in members], widths, norm
+        )
+        ax.set_xlim(lo_xy[0], hi_xy[0])
+        ax.set_ylim(lo_xy[1], hi_xy[1])
+        sub = "" if combo is None else ", ".join(words(k, v) for k, v in zip(rest, combo))
+        if combo is None and rest:
+            sub = f"all values of {', '.join(param_axis_label(k) for k in rest)} overlaid"
+        ax.set_title(sub, fontsize=font)
+        ax.tick_params(labelsize=font - 1)
+        if n % cols == 0:
+            ax.set_ylabel(f"y ({UM_LABEL})", fontsize=font)
+    for ax in list(axes.flat)[len(cells) :]:
+        ax.set_visible(False)
+    for n, ax in enumerate(axes.flat):
+        below = axes.flat[n + cols] if n + cols < rows * cols else None
+        if ax.get_visible() and (below is None or not below.get_visible()):
+            # The lowest panel of its column: x tick labels and the x label (shared axes hide them).
+            ax.xaxis.set_tick_params(labelbottom=True)
+            ax.set_xlabel(f"x ({UM_LABEL})", fontsize=font)
+    initial_handle = Line2D([], [], **INITIAL, label="initial shape")
+    if legend:
+        text = {v: show(first, v) for v in values} if categories[first] else _labels(values)
+        handles = [
+            Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=words(first, v, text[v])) for v in values
+        ]
+        handles.append(initial_handle)
+    else:
+        sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
+        bar = fig.colorbar(sm, ax=axes.ravel().tolist(), location="bottom", shrink=0.6, aspect=40)
+        bar.set_label(_bar_label(first), fontsize=font + 1)
+        handles = [initial_handle]
+    # Below the panels, outside the axes: never hides a shape, never clipped.
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        ncols=len(handles) if len(handles) <= 5 else math.ceil(len(handles) / 2),
+        fontsize=font,
+        frameon=False,
+    )
+    fig.suptitle(title, fontsize=12)
+    return fig
+
+
+def _value_label(name: str, value: float, text: str) -> str:
+    """A legend entry in words (``threshold = 10 %``), keeping the distinct digits of ``text``."""
+    return param_value_text(name, value) if name != "threshold" else f"threshold = {float(text) * 100:.4g} %"
+
+
+def _bar_label(name: str) -> str:
+    """The colour bar's title: it shows the model's own value (the threshold as a fraction)."""
+    return "threshold (fraction of the rest length)" if name == "threshold" else param_axis_label(name)
+
+
+def representative(members: Sequence[int], colour_values: Sequence[float]) -> list[int]:
+    """At most :data:`MAX_LINES` of ``members``, evenly spread over their sorted values
+    (both ends kept), so a thousand-variant panel stays readable."""
+    order = sorted(members, key=lambda i: colour_values[i])
+    if len(order) <= MAX_LINES:
+        return order
+    picks = np.unique(np.round(np.linspace(0, len(order) - 1, MAX_LINES)).astype(int))
+    return [order[k] for k in picks]
+
+
+def _categories(grid: Sequence[Mapping[str, object]], name: str) -> list[str] | None:
+    """The names a non-numeric parameter takes, in sweep order; None for a number."""
+    seen: list[str] = []
+    for g in grid:
+        v = g[name]
+        if not isinstance(v, str):
+            return None
+        if v not in seen:
+            seen.append(v)
+    return seen
+
+
+def _widths(values: Sequence[float]) -> dict[float, float]:
+    """Line width per value: the first widest, so later (narrower) lines on top leave it visible."""
+    wide, thin = LINE_WIDTHS
+    if len(values) == 1:
+        return {values[0]: 1.6}
+    return {v: wide + (thin - wide) * k / (len(values) - 1) for k, v in enumerate(values)}
+
+
+def _draw_panel(
+    ax: Axes,
+    initial: Mapping[str, np.ndarray],
+    finals: Sequence[Mapping[str, np.ndarray]],
+    colour: list[float],
+    widths: Mapping[float, float],
+    norm: Normalize,
+) -> None:
+    for pts in initial.values():
+        ax.plot(pts[:, 0], pts[:, 1], zorder=1, **INITIAL)
+    order = sorted(range(len(finals)), key=lambda i: colour[i])  # first value drawn first (widest)
+    segments, values = [], []
+    for i in order:
+        for pts in finals[i].values():
+            segments.append(pts)
+            values.append(colour[i])
+    # One collection for all lines: a thousand variants draw in a fraction of a second.
+    lines = LineCollection(
+        segments, linewidths=[widths[v] for v in values], zorder=2, cmap=CMAP, norm=norm, capstyle="round"
+    )
+    lines.set_array(np.asarray(values, dtype=np.float64))
+    ax.add_collection(lines)
+    ax.set_aspect("equal", adjustable="box")
+    ax.grid(True, color="0.9", lw=0.6)
+    ax.set_axisbelow(True)
+
+
+def save_overlay(path: str | os.PathLike[str], fig: Figure, dpi: int = 150) -> None:
+    """Write the figure atomically (format from the suffix) and close it."""
+    try:
+        atomic_write_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi))
+    finally:
+        plt.close(fig)

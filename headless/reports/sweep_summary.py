@@ -1,0 +1,154 @@
+"""The summary figure of a sweep (``summary.png``) and the words for a swept parameter.
+
+A thousand overlaid shapes show only the top line; the summary shows what
+changed, one number per variant against the first swept parameter (one line
+per value of the others, up to :data:`MAX_SERIES`):
+
+- the far end's displacement (µm): the end of the first push's robot
+  farther from its stress point, from the initial shape to the end of the run;
+- the number of active points (the roles of :func:`sim_core.model.roles.classify`
+  between the initial and the final shape, as if the run were one push:
+  exactly the last push's roles for a one-push scene such as Fig. 2A);
+- the peak curvature (1/µm) of the final shape
+  (:func:`headless.reports.push_profile.curvature_per_um`).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from draw.palette import push_colour
+from headless.reports.figure import UM_LABEL
+from headless.reports.push_profile import curvature_per_um
+from sim_core.model import ACTIVE, Scene, classify
+
+MAX_SERIES = 6
+"""Up to this many combinations of the other parameters get a line each; more share one scatter."""
+
+WORDS: dict[str, tuple[str, str, float]] = {
+    "reading": ("reading", "", 1.0),
+    "rest_length_um": ("rest length", UM_LABEL, 1.0),
+    "alpha": ("\u03b1", "", 1.0),
+    "threshold": ("threshold", "%", 100.0),
+    "substeps": ("sub-steps per time step", "", 1.0),
+    "dt_s": ("time step", "s", 1.0),
+    "speed_um_per_s": ("stress-point speed", f"{UM_LABEL}/s", 1.0),
+    "max_steps": ("step limit", "steps", 1.0),
+}
+"""Parameter name -> (words, unit, factor from the model's value to the shown one)."""
+
+
+def param_axis_label(name: str) -> str:
+    """``threshold (%)``, ``rest length (µm)``: an axis title for a swept parameter."""
+    words, unit, _ = WORDS.get(name, (name, "", 1.0))
+    return f"{words} ({unit})" if unit else words
+
+
+def param_value_text(name: str, value: float | str) -> str:
+    """``threshold = 10 %``, ``rest length = 5 µm``, ``α = 0.5``: a value in words with its unit."""
+    words, unit, factor = WORDS.get(name, (name, "", 1.0))
+    if isinstance(value, str):
+        return f"{words} = {value}"
+    shown = f"{float(value) * factor:.4g}"
+    return f"{words} = {shown} {unit}".rstrip()
+
+
+def variant_numbers(scene: Scene, final: Mapping[str, np.ndarray]) -> tuple[float, int, float]:
+    """(far-end displacement µm, active points, peak |curvature| 1/µm) of one variant's run,
+    from its final points per robot name (µm)."""
+    state = scene.initial_state()
+    start = state.positions.copy()
+    end_pos = start.copy()
+    for r in state.robots:
+        end_pos[r.start : r.stop] = final[r.name]
+    stress = _stress_points(scene)
+    far = np.nan
+    if stress:
+        robot = next(r for r in state.robots if r.start <= stress[0] < r.stop)
+        ends = (robot.start, robot.stop - 1)
+        end = max(ends, key=lambda e: float(np.hypot(*(start[e] - start[stress[0]]))))
+        far = float(np.hypot(*(end_pos[end] - start[end])))
+    roles, _ = classify(state, start, end_pos, stress, scene.params.threshold)
+    peak = max((float(np.abs(curvature_per_um(p)).max()) for p in final.values()), default=0.0)
+    return far, int((roles == ACTIVE).sum()), peak
+
+
+def _stress_points(scene: Scene) -> list[int]:
+    """Flat indices (in the initial state) of the first push's stress points."""
+    if not scene.pushes:
+        return []
+    state = scene.initial_state()
+    out = []
+    for s in scene.pushes[0].stress:
+        r = state.robot(s.robot)
+        if s.index is not None:
+            out.append(r.start + s.index)
+        else:
+            pts = state.positions[r.start : r.stop]
+            out.append(r.start + int(np.argmin(np.hypot(*(pts - np.asarray(s.near_um)).T))))
+    return out
+
+
+def summary_figure(
+    variants: Sequence[Scene],
+    finals: Sequence[Mapping[str, np.ndarray]],
+    grid: Sequence[Mapping[str, float | int]],
+    names: Sequence[str],
+    title: str,
+) -> Figure:
+    """Three panels against the first swept parameter: far end, active points, peak curvature."""
+    first, rest = names[0], list(names[1:])
+    numbers = np.array([variant_numbers(v, f) for v, f in zip(variants, finals)], dtype=np.float64)
+    factor = WORDS.get(first, (first, "", 1.0))[2]
+    names_taken = list(dict.fromkeys(str(g[first]) for g in grid))
+    categorical = isinstance(grid[0][first], str)  # a reading: names, drawn at positions 0, 1, ...
+    x = np.array(
+        [names_taken.index(str(g[first])) if categorical else float(g[first]) * factor for g in grid]
+    )
+    combos = sorted({tuple(g[n] for n in rest) for g in grid})
+    fig = Figure(figsize=(7.0, 7.2), dpi=150, layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
+    ylabels = (f"far end's displacement ({UM_LABEL})", "active points", f"peak curvature (1/{UM_LABEL})")
+    for j, combo in enumerate(combos if len(combos) <= MAX_SERIES else [None]):
+        members = [i for i, g in enumerate(grid) if combo is None or tuple(g[n] for n in rest) == combo]
+        members.sort(key=lambda i: x[i])
+        label = ", ".join(param_value_text(n, v) for n, v in zip(rest, combo)) if combo else None
+        for ax, col in zip(axes, range(3)):
+            style = {"color": push_colour(j), "marker": "o", "markersize": 2.5 if len(members) < 60 else 0}
+            if combo is None and rest:
+                ax.scatter(x[members], numbers[members, col], s=4, color=push_colour(0))
+            else:
+                ax.plot(x[members], numbers[members, col], linewidth=1.4, label=label, **style)
+    for ax, ylabel in zip(axes, ylabels):
+        ax.set_ylabel(ylabel)
+        ax.grid(True, color="0.9", linewidth=0.6)
+        ax.set_axisbelow(True)
+    axes[-1].set_xlabel(param_axis_label(first))
+    if categorical:
+        axes[-1].set_xticks(range(len(names_taken)), names_taken)
+    if rest and len(combos) <= MAX_SERIES:
+        axes[0].legend(loc="best", fontsize=7, framealpha=0.9)
+    elif rest:
+        axes[0].set_title(f"all values of {', '.join(param_axis_label(n) for n in rest)}", fontsize=8)
+    fig.suptitle(title, fontsize=11)
+    return fig
+
+
+def write_summary(
+    path: str | os.PathLike[str],
+    variants: Sequence[Scene],
+    finals: Sequence[Mapping[str, np.ndarray]],
+    grid: Sequence[Mapping[str, float | int]],
+    names: Sequence[str],
+) -> str:
+    """Build the summary figure and write it atomically to ``path`` (a PNG); return its name."""
+    from sim_core.files import atomic_write_with
+
+    title = f"{variants[0].name}: sweep of {', '.join(param_axis_label(n) for n in names)}"
+    fig = summary_figure(variants, finals, grid, names, title)
+    atomic_write_with(path, lambda tmp: fig.savefig(tmp, format="png"))
+    return os.path.basename(os.fspath(path))
