@@ -45,7 +45,8 @@ def world(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("world")
     scene = root / "s.json"
     save_scene(scene_from_dict(SCENE, str(scene)), scene)
-    assert main.main(["synth", str(scene), "--out", str(root / "v.tif"), "--hold-s", "0.2"]) == 0
+    film = ["synth", str(scene), "--out", str(root / "v.tif"), "--hold-s", "0.2", "--margin-um", "20"]
+    assert main.main(film) == 0  # the wide margin keeps the scale bar clear of the filament
     (root / "track.csv").write_text("time_s,x_um,y_um\n0,80,20\n0.2,80,25\n0.4,80,30\n")
     (root / "target.csv").write_text("x_um,y_um\n20,20\n50,22\n80,28\n")
     return root
@@ -180,3 +181,15 @@ def test_hostile_numbers_give_exit_0_or_2_never_a_bug(
     option = data.draw(st.sampled_from([*numeric_options(command), *LIMITS]), label="option")
     value = data.draw(st.sampled_from(HOSTILE), label="value")
     check_run(command, option, value, world, capsys)
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_the_small_run_each_property_starts_from_succeeds(
+    command: str, world: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Without this the property could pass on commands that fail whatever the option.
+    run = world / f"run-{next(_runs)}"
+    run.mkdir()
+    out = run / OUT_NAMES.get(command, "out")
+    assert main.main(base(command, world, out)) == 0, capsys.readouterr().err
+    assert complete(command, out)
