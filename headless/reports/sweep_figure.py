@@ -111,19 +111,11 @@ def overlay_figure(
 
     values = sorted({float(g[first]) for g in grid})
     combos = sorted({tuple(float(g[n]) for n in rest) for g in grid})
-    every = np.concatenate([*initial.values(), *(p for f in finals for p in f.values())])
-    lo_xy, hi_xy = every.min(axis=0), every.max(axis=0)
-    pad = 0.05 * (float((hi_xy - lo_xy).max()) or 1.0)
-    lo_xy, hi_xy = lo_xy - pad, hi_xy + pad
+    lo_xy, hi_xy = _extent(initial, finals)
     extent = hi_xy - lo_xy
     aspect = float(np.clip(extent[1] / extent[0], 0.12, 1.3)) if extent[0] > 0 else 1.0
     rows, cols, cells = _layout(rest, combos, aspect)
-    panel_w = min(FIGURE_WIDTH_IN / cols, 9.0)
-    header = 0.4 if rows * cols > 1 else 0.0  # a panel's title and the x tick labels
-    fig = plt.figure(
-        figsize=(panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2), layout="constrained"
-    )
-    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
+    fig, axes = _figure(rows, cols, aspect)
     lo, hi = values[0], values[-1]
     norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
     legend = len(values) <= MAX_LEGEND
@@ -141,21 +133,17 @@ def overlay_figure(
         )
         ax.set_xlim(lo_xy[0], hi_xy[0])
         ax.set_ylim(lo_xy[1], hi_xy[1])
-        sub = "" if combo is None else ", ".join(words(k, v) for k, v in zip(rest, combo))
-        if combo is None and rest:
-            sub = f"all values of {', '.join(param_axis_label(k) for k in rest)} overlaid"
+        if combo is None:
+            sub = f"all values of {', '.join(param_axis_label(k) for k in rest)} overlaid" if rest else ""
+        else:
+            sub = ", ".join(words(k, v) for k, v in zip(rest, combo))
         ax.set_title(sub, fontsize=font)
         ax.tick_params(labelsize=font - 1)
         if n % cols == 0:
             ax.set_ylabel(f"y ({UM_LABEL})", fontsize=font)
     for ax in list(axes.flat)[len(cells) :]:
         ax.set_visible(False)
-    for n, ax in enumerate(axes.flat):
-        below = axes.flat[n + cols] if n + cols < rows * cols else None
-        if ax.get_visible() and (below is None or not below.get_visible()):
-            # The lowest panel of its column: x tick labels and the x label (shared axes hide them).
-            ax.xaxis.set_tick_params(labelbottom=True)
-            ax.set_xlabel(f"x ({UM_LABEL})", fontsize=font)
+    _label_lowest(axes, rows, cols, font)
     initial_handle = Line2D([], [], **INITIAL, label="initial shape")
     if legend:
         text = {v: show(first, v) for v in values} if categories[first] else _labels(values)
@@ -164,9 +152,7 @@ def overlay_figure(
         ]
         handles.append(initial_handle)
     else:
-        sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
-        bar = fig.colorbar(sm, ax=axes.ravel().tolist(), location="bottom", shrink=0.6, aspect=40)
-        bar.set_label(_bar_label(first), fontsize=font + 1)
+        _colour_bar(fig, axes, norm, first, font)
         handles = [initial_handle]
     # Below the panels, outside the axes: never hides a shape, never clipped.
     fig.legend(
@@ -178,6 +164,42 @@ def overlay_figure(
     )
     fig.suptitle(title, fontsize=12)
     return fig
+
+
+def _figure(rows: int, cols: int, aspect: float) -> tuple[Figure, np.ndarray]:
+    """A figure of ``rows`` x ``cols`` panels sharing their axes, each ``aspect`` high per width."""
+    panel_w = min(FIGURE_WIDTH_IN / cols, 9.0)
+    header = 0.4 if rows * cols > 1 else 0.0  # a panel's title and the x tick labels
+    fig = plt.figure(
+        figsize=(panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2), layout="constrained"
+    )
+    return fig, fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
+
+
+def _extent(
+    initial: Mapping[str, np.ndarray], finals: Sequence[Mapping[str, np.ndarray]]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lower-left and upper-right corners (um) of every shape drawn, padded by 5 %."""
+    every = np.concatenate([*initial.values(), *(p for f in finals for p in f.values())])
+    lo_xy, hi_xy = every.min(axis=0), every.max(axis=0)
+    pad = 0.05 * (float((hi_xy - lo_xy).max()) or 1.0)
+    return lo_xy - pad, hi_xy + pad
+
+
+def _label_lowest(axes: np.ndarray, rows: int, cols: int, font: int) -> None:
+    for n, ax in enumerate(axes.flat):
+        below = axes.flat[n + cols] if n + cols < rows * cols else None
+        if ax.get_visible() and (below is None or not below.get_visible()):
+            # The lowest panel of its column: x tick labels and the x label (shared axes hide them).
+            ax.xaxis.set_tick_params(labelbottom=True)
+            ax.set_xlabel(f"x ({UM_LABEL})", fontsize=font)
+
+
+def _colour_bar(fig: Figure, axes: np.ndarray, norm: Normalize, first: str, font: int) -> None:
+    """Too many values for a legend: a colour bar for the first swept parameter."""
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
+    bar = fig.colorbar(sm, ax=axes.ravel().tolist(), location="bottom", shrink=0.6, aspect=40)
+    bar.set_label(_bar_label(first), fontsize=font + 1)
 
 
 def _value_label(name: str, value: float, text: str) -> str:

@@ -33,14 +33,17 @@ import shutil
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
 from sim_core import InputError
 from sim_core.execution import Executor, Where
 from sim_core.files import atomic_write_with
-from sim_core.model import Scene
+from sim_core.model import ChainState, Scene
+
+if TYPE_CHECKING:
+    from sim_core.studies import VariantResult
 
 MEASURES = ("tip_x_um", "tip_y_um", "tip_moved_um", "max_moved_um", "mean_moved_um")
 """Per robot: its last point's final position, how far that point moved, and
@@ -158,33 +161,11 @@ def run_chunk(
             errors.append((index, f"variant {index} ({_values_text(values)})", field_name, expected))
             continue
         stuck += not res.converged
-        head = [str(index), *(num(values[n]) for n in names)]
         start_pts = initial if not any(n == "rest_length_um" for n in names) else variant.initial_state()
-        measures: list[str] = []
-        for robot, pts in res.final.items():
-            moved = np.sqrt(((pts - start_pts.points(robot)) ** 2).sum(axis=1))
-            measures += [
-                repr(float(pts[-1, 0])),
-                repr(float(pts[-1, 1])),
-                repr(float(moved[-1])),
-                repr(float(moved.max())),
-                repr(float(moved.mean())),
-            ]
-            if shapes:
-                for i, (x, y) in enumerate(pts.tolist()):
-                    shape_rows.append(",".join([*head, csv_cell(robot), str(i), repr(x), repr(y)]))
-        reasons = ";".join(res.reasons)
-        table.append(",".join([*head, str(res.converged), str(sum(res.steps)), reasons, *measures]))
-        entry: dict[str, Any] = {
-            "index": index,
-            "values": values,
-            "converged": res.converged,
-            "steps": list(res.steps),
-            "reasons": list(res.reasons),
-        }
-        if shapes:
-            entry["final_um"] = {name: pts.tolist() for name, pts in res.final.items()}
-        entries.append(json.dumps(entry, separators=(",", ":")))
+        row, rows_of_shapes, entry = _variant_rows(index, values, names, res, start_pts, shapes)
+        table.append(row)
+        shape_rows += rows_of_shapes
+        entries.append(entry)
         if index % keep_every == 0:
             kept[index] = res.final
     return ChunkOut(
@@ -197,6 +178,44 @@ def run_chunk(
         errors=errors,
         kept=kept,
     )
+
+
+def _variant_rows(
+    index: int,
+    values: dict[str, float | int | str],
+    names: Sequence[str],
+    res: VariantResult,
+    start_pts: ChainState,
+    shapes: bool,
+) -> tuple[str, list[str], str]:
+    """One variant's results.csv row, its shapes.csv rows (with ``shapes``) and its sweep.json entry."""
+    head = [str(index), *(num(values[n]) for n in names)]
+    measures: list[str] = []
+    shape_rows: list[str] = []
+    for robot, pts in res.final.items():
+        moved = np.sqrt(((pts - start_pts.points(robot)) ** 2).sum(axis=1))
+        measures += [
+            repr(float(pts[-1, 0])),
+            repr(float(pts[-1, 1])),
+            repr(float(moved[-1])),
+            repr(float(moved.max())),
+            repr(float(moved.mean())),
+        ]
+        if shapes:
+            for i, (x, y) in enumerate(pts.tolist()):
+                shape_rows.append(",".join([*head, csv_cell(robot), str(i), repr(x), repr(y)]))
+    reasons = ";".join(res.reasons)
+    row = ",".join([*head, str(res.converged), str(sum(res.steps)), reasons, *measures])
+    entry: dict[str, Any] = {
+        "index": index,
+        "values": values,
+        "converged": res.converged,
+        "steps": list(res.steps),
+        "reasons": list(res.reasons),
+    }
+    if shapes:
+        entry["final_um"] = {name: pts.tolist() for name, pts in res.final.items()}
+    return row, shape_rows, json.dumps(entry, separators=(",", ":"))
 
 
 def _values_text(values: dict[str, float | int | str]) -> str:
@@ -265,11 +284,7 @@ def run_study(
             ex.__enter__()
         bounds += chunk_bounds(total, ex.parallel_workers())
         for k, out in ex.run(run_chunk, tasks(), on_started):
-            # One part file per chunk, named by its place: the merge below is in grid order.
-            (parts / f"{k:08d}.table").write_text(out.table, encoding="utf-8")
-            (parts / f"{k:08d}.json").write_text(out.entries, encoding="utf-8")
-            if shapes:
-                (parts / f"{k:08d}.shapes").write_text(out.shapes, encoding="utf-8")
+            _write_parts(parts, k, out, shapes)
             done += out.count
             stuck += out.stuck
             errors += out.errors
@@ -286,21 +301,38 @@ def run_study(
     if errors:
         _, where_text, field_name, expected = min(errors)
         raise InputError(where_text, field_name, expected)
+    files = _merge_parts(folder, scene, ranges, grid, len(bounds), shapes)
+    return StudyResult(total=total, stuck=stuck, kept=kept, files=files, keep_every=keep_every)
+
+
+def _write_parts(parts: Path, k: int, out: ChunkOut, shapes: bool) -> None:
+    # One part file per chunk, named by its place: the merge is in grid order.
+    (parts / f"{k:08d}.table").write_text(out.table, encoding="utf-8")
+    (parts / f"{k:08d}.json").write_text(out.entries, encoding="utf-8")
+    if shapes:
+        (parts / f"{k:08d}.shapes").write_text(out.shapes, encoding="utf-8")
+
+
+def _merge_parts(
+    folder: Path, scene: Scene, ranges: Sequence[ParamRange], grid: Grid, n_chunks: int, shapes: bool
+) -> list[str]:
+    """Merge the chunks' part files into the study's files (then remove them); their names."""
+    parts = folder / ".parts"
     robots = [r.name for r in scene.initial_state().robots]
     # Each merged file is written atomically (temp file, fsync, rename), in the order the
     # sweep always wrote them, the new table last; a full disk names the file.
     files = []
     if shapes:
-        _merge(folder / "shapes.csv", shapes_header(grid.names), parts, "shapes", len(bounds))
+        _merge(folder / "shapes.csv", shapes_header(grid.names), parts, "shapes", n_chunks)
         files.append("shapes.csv")
-    _merge_json(folder / "sweep.json", scene, ranges, parts, len(bounds))
+    _merge_json(folder / "sweep.json", scene, ranges, parts, n_chunks)
     files.append("sweep.json")
-    _merge(folder / "results.csv", table_header(grid.names, robots), parts, "table", len(bounds))
+    _merge(folder / "results.csv", table_header(grid.names, robots), parts, "table", n_chunks)
     files.insert(0, "results.csv")
     shutil.rmtree(parts)
     if write_parquet(folder / "results.csv", folder / "results.parquet"):
         files.insert(1, "results.parquet")
-    return StudyResult(total=total, stuck=stuck, kept=kept, files=files, keep_every=keep_every)
+    return files
 
 
 def _write_json_head(out: TextIO, scene: Scene, ranges: Sequence[ParamRange]) -> None:

@@ -6,7 +6,7 @@ The face of the room: front ends import from here.
 
 from __future__ import annotations
 
-from .batch import param_variants, run_variant, run_variants
+from .batch import VariantResult, param_variants, run_variant, run_variants
 from .budget import DEFAULT_MAX_WORK, check_budget, refuse_over_budget, scene_work
 from .compare import Comparison, compare, parse_readings, rod_for
 from .engine_choice import (
@@ -32,6 +32,7 @@ __all__ = [
     "PlanResult",
     "ReadingFit",
     "ShapeDistance",
+    "VariantResult",
     "check_budget",
     "choose_engine",
     "combine",
