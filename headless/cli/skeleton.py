@@ -9,8 +9,9 @@ the work on the parsed options. What every command shares is here, once:
 - ``--out`` and ``--engine`` (:func:`add_out`, :func:`add_engine`) and their
   checks before anything is read (:func:`begin`), including SDL's dummy
   drivers for commands that draw,
-- the limits every command receives from the command line (:func:`limits`),
-  passed down to the readers and budget checks that enforce them.
+- the limits: :mod:`mfcr_cli` parses ``--max-work`` and ``--max-input-mb``
+  for every command into ``args.max_work`` and ``args.max_input_mb``, and a
+  command passes them down to the readers and budget checks that enforce them.
 
 Numeric options are declared through :func:`sim_core.add_number` (their type
 and range sit in one table, :data:`sim_core.NUMBERS`), so a bad value is
@@ -23,7 +24,6 @@ output folder swap is :func:`headless.output.staging.staged_dir`.
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
 
 from headless.cli.headless_env import use_headless_sdl
 from headless.cli.options import check_engine
@@ -59,15 +59,3 @@ def begin(
     if engine:
         check_engine(args.engine)
 
-
-@dataclass(frozen=True)
-class Limits:
-    """What the command line allows this run: ``max_work`` visits, files of ``max_input_mb`` MB."""
-
-    max_work: float
-    max_input_mb: float
-
-
-def limits(args: argparse.Namespace) -> Limits:
-    """The limits parsed by :mod:`mfcr_cli` (``--max-work``, ``--max-input-mb``)."""
-    return Limits(max_work=float(args.max_work), max_input_mb=float(args.max_input_mb))
