@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from sim_core import InputError
-from sim_core.files import check_user_file
+from sim_core.files import MAX_INPUT_MB, check_user_file
 
 from .tiff_scale import TiffScale, scale_from_tags
 
@@ -63,11 +63,11 @@ class Still:
     scale_source: str = "none"
 
 
-def check_file(path: str | os.PathLike[str], kind: str) -> str:
-    """Raise :class:`InputError` unless ``path`` is a non-empty regular file within the input
-    cap (never opened here, so a FIFO cannot block); return its name."""
+def check_file(path: str | os.PathLike[str], kind: str, max_mb: float = MAX_INPUT_MB) -> str:
+    """Raise :class:`InputError` unless ``path`` is a non-empty regular file of at most
+    ``max_mb`` MB (never opened here, so a FIFO cannot block); return its name."""
     where = str(path)
-    size = check_user_file(path, kind)
+    size = check_user_file(path, kind, "", max_mb)
     if size == 0:
         raise InputError(where, "", f"empty file (0 bytes); expected {kind}")
     return where
@@ -147,9 +147,9 @@ def to_grey(raw: np.ndarray, where: str) -> tuple[np.ndarray, int]:
     return np.ascontiguousarray(grey, dtype=np.float32), depth
 
 
-def read_still(path: str | os.PathLike[str], page: int = 0) -> Still:
+def read_still(path: str | os.PathLike[str], page: int = 0, max_mb: float = MAX_INPUT_MB) -> Still:
     """Read one image (page ``page`` of a TIFF); raise :class:`InputError` on any problem."""
-    where = check_file(path, "an image (PNG, JPEG or TIFF)")
+    where = check_file(path, "an image (PNG, JPEG or TIFF)", max_mb)
     if Path(where).suffix.lower() in TIFF_SUFFIXES:
         return _read_tiff_page(where, page)
     _check_pillow_header(where)

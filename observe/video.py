@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from sim_core import InputError
+from sim_core.files import MAX_INPUT_MB
 
 from .images import (
     STILL_SUFFIXES,
@@ -64,6 +65,8 @@ class Video:
     um_per_px: float | None = None
     scale_source: str = "none"
     files: list[str] = field(default_factory=list)
+    max_mb: float = MAX_INPUT_MB
+    """The input cap (MB) each file of a folder is read under (``--max-input-mb``)."""
 
     def frames(self, start: int = 0) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(k, grey)`` for frames ``start``, ``start + 1``, ... in order."""
@@ -73,7 +76,7 @@ class Video:
             yield from self._tiff_frames(start)
         elif self.kind == "folder":
             for k in range(start, self.n_frames):
-                yield k, self._checked(read_still(self.files[k]).grey, self.files[k])
+                yield k, self._checked(read_still(self.files[k], 0, self.max_mb).grey, self.files[k])
         else:
             if start == 0:
                 yield 0, read_still(self.path).grey
@@ -130,24 +133,26 @@ class Video:
             raise InputError(self.path, "", f"cannot decode the TIFF stack: {_short(err)}") from None
 
 
-def open_video(path: str | os.PathLike[str]) -> Video:
-    """Open a video (file or folder) and read its size and metadata; :class:`InputError` if unusable."""
+def open_video(path: str | os.PathLike[str], max_mb: float = MAX_INPUT_MB) -> Video:
+    """Open a video (file or folder) and read its size and metadata; :class:`InputError` if unusable.
+
+    Every file read is at most ``max_mb`` MB (``--max-input-mb``)."""
     where = str(path)
     p = Path(path)
     if p.is_dir():
-        return _open_folder(where)
-    check_file(path, "a video (MP4/AVI, TIFF stack, folder of images) or an image")
+        return _open_folder(where, max_mb)
+    check_file(path, "a video (MP4/AVI, TIFF stack, folder of images) or an image", max_mb)
     suffix = p.suffix.lower()
     if suffix in FFMPEG_SUFFIXES:
         return _open_ffmpeg(where)
     if suffix in TIFF_SUFFIXES:
         n, scale = tiff_info(where)
-        first = read_still(where, 0)
+        first = read_still(where, 0, max_mb)
         fps = 1.0 / scale.frame_interval_s if scale.frame_interval_s else None
         kind = "tiff" if n > 1 else "still"
         return Video(where, kind, n, first.grey.shape, fps, scale.um_per_px, scale.source)
     if suffix in STILL_SUFFIXES:
-        first = read_still(where)
+        first = read_still(where, 0, max_mb)
         return Video(where, "still", 1, first.grey.shape)
     raise InputError(
         where,
@@ -183,7 +188,7 @@ def _frame_number(name: str) -> int | None:
     return int(found[-1]) if found else None
 
 
-def _open_folder(where: str) -> Video:
+def _open_folder(where: str, max_mb: float) -> Video:
     files = [f for f in Path(where).iterdir() if f.is_file() and f.suffix.lower() in STILL_SUFFIXES]
     if not files:
         raise InputError(where, "", "the folder holds no images (PNG, JPEG, TIFF)")
@@ -196,9 +201,17 @@ def _open_folder(where: str) -> Video:
         if a == b:
             raise InputError(where, "", f"{fa.name} and {fb.name} have the same frame number {a}")
     names = [str(f) for _, f in numbered]
-    first: Still = read_still(names[0])
+    first: Still = read_still(names[0], 0, max_mb)
     return Video(
-        where, "folder", len(names), first.grey.shape, None, first.um_per_px, first.scale_source, names
+        where,
+        "folder",
+        len(names),
+        first.grey.shape,
+        None,
+        first.um_per_px,
+        first.scale_source,
+        names,
+        max_mb,
     )
 
 

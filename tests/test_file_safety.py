@@ -25,7 +25,7 @@ from sim_core.files.atomic import NotARegularFileError, atomic_write_text
 from sim_core.files.named import resolve_rod_path, resolve_scene_path
 from sim_core.files.scene import load_scene
 from sim_core.files.track_csv import read_track
-from sim_core.files.userfile import MAX_INPUT_ENV, read_user_text
+from sim_core.files.userfile import read_user_text
 from tests.conftest import ROOT
 
 SHIPPED = ", ".join(sorted(p.stem for p in SCENES_DIR.glob("*.json")))
@@ -222,7 +222,6 @@ def test_a_file_that_grows_past_the_cap_while_it_is_read_is_refused(tmp_path, mo
 
     path = tmp_path / "s.json"
     path.write_text("[" + "0," * 14 + "0]")  # 31 bytes
-    monkeypatch.setenv(MAX_INPUT_ENV, "2e-5")
     real_stat, real_fstat = os.stat, os.fstat
 
     def small(st: os.stat_result) -> os.stat_result:
@@ -231,10 +230,10 @@ def test_a_file_that_grows_past_the_cap_while_it_is_read_is_refused(tmp_path, mo
     monkeypatch.setattr(userfile.os, "stat", lambda p, *a: small(real_stat(p)) if p == path else real_stat(p))
     monkeypatch.setattr(userfile.os, "fstat", lambda fd: small(real_fstat(fd)))
     with pytest.raises(InputError) as info:
-        read_user_text(path, "a scene file (JSON)")
+        read_user_text(path, "a scene file (JSON)", max_mb=2e-5)
     assert str(info.value) == f"{path}: the file grew past the cap of 2e-05 MB while it was read"
-    monkeypatch.setenv(MAX_INPUT_ENV, "1")  # under a cap it fits: read whole, not cut at 10 bytes
-    assert read_user_text(path, "a scene file (JSON)") == "[" + "0," * 14 + "0]"
+    # Under a cap it fits: read whole, not cut at 10 bytes.
+    assert read_user_text(path, "a scene file (JSON)", max_mb=1) == "[" + "0," * 14 + "0]"
 
 
 def test_the_sandbox_does_not_block_on_a_scene_whose_image_is_a_fifo(tmp_path) -> None:
@@ -364,12 +363,11 @@ def test_images_obey_the_input_cap(tmp_path, monkeypatch) -> None:
 
     path = tmp_path / "big.png"
     path.write_bytes(png_declaring(16, 16) + b"\0" * 200)
-    monkeypatch.setenv(MAX_INPUT_ENV, "1e-4")  # 100 bytes
     with pytest.raises(InputError) as info:
-        read_still(path)
+        read_still(path, max_mb=1e-4)  # 100 bytes
     assert str(info.value) == (
         f"{path}: a file of 0.0 MB; expected an image (PNG, JPEG or TIFF) of at most 0.0001 MB "
-        "(raise the cap with main.py --max-input-mb N or $MFCR_MAX_INPUT_MB)"
+        "(raise the cap with main.py --max-input-mb N)"
     )
 
 

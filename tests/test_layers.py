@@ -37,6 +37,7 @@ TOP_MODULES = ("main", "mfcr_cli")
 ROOMS: dict[str, set[str]] = {
     "sim_core.errors": set(),
     "sim_core.version": set(),
+    "sim_core.options": {"sim_core.errors"},
     "sim_core.model": {"sim_core.errors"},
     "sim_core.rod": {"sim_core.model", "sim_core.errors"},
     "sim_core.files": {"sim_core.model", "sim_core.rod", "sim_core.errors"},
@@ -149,7 +150,7 @@ def layer_problems(graph: dict[str, set[str]]) -> list[str]:
         for target in sorted(targets):
             if target.split(".")[0] not in ALLOWED[layer]:
                 problems.append(f"{name} imports {target}: {layer} may import only {sorted(ALLOWED[layer])}")
-            if target.endswith("_cli") and name != "main":
+            if target.startswith("headless.commands.") and name != "main":
                 problems.append(f"{name} imports the command module {target}: only main.py may")
     return problems
 
@@ -308,12 +309,13 @@ BASE = {
     "draw/__init__.py": "",
     "draw/render.py": "from sim_core.model import PushRun\n",
     "headless/__init__.py": "",
-    "headless/replay_cli.py": "from draw import render\nfrom sim_core import InputError\n",
+    "headless/commands/__init__.py": "",
+    "headless/commands/replay.py": "from draw import render\nfrom sim_core import InputError\n",
     "sandbox/__init__.py": "",
     "sandbox/app.py": "import draw.render\nimport sim_core.files\n",
     "observe/__init__.py": "",
     "observe/trace.py": "from sim_core import model\nfrom sim_core.execution import run\n",
-    "mfcr_cli.py": "COMMANDS = {'replay': 'headless.replay_cli'}\n",
+    "mfcr_cli.py": "COMMANDS = {'replay': 'headless.commands.replay'}\n",
     "main.py": "from mfcr_cli import COMMANDS\n",
     "bench/bench_x.py": "from sim_core.studies import fit\n",
 }
@@ -324,7 +326,7 @@ def test_checker_passes_a_clean_tree(tmp_path: Path) -> None:
     tree = plant(tmp_path, BASE)
     graph = import_graph(tree)
     assert graph["draw.render"] == {"sim_core.model"}
-    assert graph["headless.replay_cli"] == {"draw.render", "sim_core"}  # ``from pkg import sub``: submodule
+    assert graph["headless.commands.replay"] == {"draw.render", "sim_core"}  # ``from pkg import sub``
     assert graph["sim_core.files.scene"] == {"sim_core.model", "sim_core.rod.push"}
     front = front_end_graph(tree)
     # ``fit`` is a module of studies and a name its face binds: Python gives the face's name.
@@ -338,10 +340,14 @@ def test_checker_passes_a_clean_tree(tmp_path: Path) -> None:
     [
         ("sim_core/model/chain.py", "def f():\n    from draw.render import x\n",
          "sim_core.model.chain imports draw.render"),
-        ("draw/render.py", "import headless.replay_cli\n", "draw.render imports headless.replay_cli"),
-        ("headless/figure.py", "from sandbox.app import x\n", "headless.figure imports sandbox.app"),
-        ("sandbox/app.py", "from headless import replay_cli\n", "sandbox.app imports headless.replay_cli"),
-        ("headless/figure.py", "from .replay_cli import x\n", "the command module headless.replay_cli"),
+        ("draw/render.py", "import headless.commands.replay\n",
+         "draw.render imports headless.commands.replay"),
+        ("headless/reports/figure.py", "from sandbox.app import x\n",
+         "headless.reports.figure imports sandbox.app"),
+        ("sandbox/app.py", "from headless.commands import replay\n",
+         "sandbox.app imports headless.commands.replay"),
+        ("headless/reports/figure.py", "from ..commands.replay import x\n",
+         "the command module headless.commands.replay"),
         ("gui/__init__.py", "", "package 'gui' is not in the layer table"),
     ],
 )  # fmt: skip
@@ -396,8 +402,8 @@ def test_room_checker_lets_studies_use_every_room_and_a_room_itself(tmp_path: Pa
     [
         ("observe/trace.py", "from sim_core.model.push import PushRun\n",
          "observe.trace imports sim_core.model.push: a front end imports the face sim_core.model"),
-        ("headless/replay_cli.py", "def f():\n    import sim_core.files.scene\n",
-         "headless.replay_cli imports sim_core.files.scene: a front end imports the face sim_core.files"),
+        ("headless/commands/replay.py", "def f():\n    import sim_core.files.scene\n",
+         "headless.commands.replay imports sim_core.files.scene: a front end imports the face sim_core.files"),
         ("sandbox/app.py", "from sim_core.model import readings\n",
          "sandbox.app imports sim_core.model.readings: a front end imports the face sim_core.model"),
         ("draw/render.py", "from sim_core.errors import InputError\n",

@@ -19,10 +19,11 @@ from .named import resolve_rod_path, resolve_scene_path
 from .scene import load_scene, parse_json, save_scene, scene_from_dict, scene_to_json
 from .targets import load_targets, resolve_target_path
 from .track_csv import Track, read_track
-from .userfile import check_user_file, file_kind, max_input_bytes, read_user_bytes, read_user_text
+from .userfile import MAX_INPUT_MB, check_user_file, file_kind, read_user_bytes, read_user_text
 
 __all__ = [
     "DEFAULT_SCENE",
+    "MAX_INPUT_MB",
     "REFERENCE_ROD",
     "RODS_DIR",
     "ROOT",
@@ -38,7 +39,6 @@ __all__ = [
     "file_kind",
     "load_scene",
     "load_targets",
-    "max_input_bytes",
     "parse_json",
     "read_track",
     "read_user_bytes",

@@ -17,17 +17,8 @@ from typing import BinaryIO
 from sim_core.errors import InputError
 
 MAX_INPUT_MB = 100.0
-"""Largest user file read by default, MB: a scene file is parsed at about 25 times its size."""
-MAX_INPUT_ENV = "MFCR_MAX_INPUT_MB"
-
-
-def max_input_bytes() -> float:
-    """The cap on a user file's size, bytes (``$MFCR_MAX_INPUT_MB`` or :data:`MAX_INPUT_MB`)."""
-    try:
-        mb = float(os.environ.get(MAX_INPUT_ENV, MAX_INPUT_MB))
-    except ValueError:
-        mb = MAX_INPUT_MB
-    return mb * 1e6 if mb > 0 else MAX_INPUT_MB * 1e6
+"""Largest user file read by default, MB: a scene file is parsed at about 25 times its size.
+A command passes its ``--max-input-mb`` down as ``max_mb`` to every reader."""
 
 
 def file_kind(mode: int) -> str:
@@ -49,12 +40,15 @@ def file_kind(mode: int) -> str:
     return "a special file"
 
 
-def check_user_file(path: str | os.PathLike[str], kind: str, field: str = "") -> int:
-    """Check, without opening it, that ``path`` is a regular file within the input cap.
+def check_user_file(
+    path: str | os.PathLike[str], kind: str, field: str = "", max_mb: float = MAX_INPUT_MB
+) -> int:
+    """Check, without opening it, that ``path`` is a regular file of at most ``max_mb`` MB
+    (1e6 bytes).
 
     Returns its size in bytes. Raises :class:`InputError` naming the file for a
     missing path, anything but a regular file (a link is followed), a file
-    that cannot be read, or one over :func:`max_input_bytes`.
+    that cannot be read, or one over the cap.
     """
     where = str(path)
     try:
@@ -65,26 +59,28 @@ def check_user_file(path: str | os.PathLike[str], kind: str, field: str = "") ->
         raise InputError(where, field, f"cannot read: {getattr(err, 'strerror', None) or err}") from None
     if not stat.S_ISREG(st.st_mode):
         raise InputError(where, field, f"expected {kind}, found {file_kind(st.st_mode)}")
-    limit = max_input_bytes()
+    limit = max_mb * 1e6
     if st.st_size > limit:
         raise InputError(
             where,
             field,
             f"a file of {st.st_size / 1e6:.1f} MB; expected {kind} of at most {limit / 1e6:g} MB "
-            f"(raise the cap with main.py --max-input-mb N or ${MAX_INPUT_ENV})",
+            "(raise the cap with main.py --max-input-mb N)",
         )
     return st.st_size
 
 
-def read_user_bytes(path: str | os.PathLike[str], kind: str, field: str = "") -> bytes:
+def read_user_bytes(
+    path: str | os.PathLike[str], kind: str, field: str = "", max_mb: float = MAX_INPUT_MB
+) -> bytes:
     """The bytes of the regular file ``path`` (checked by :func:`check_user_file`).
 
     The file is opened without blocking and checked again once open, so a
     FIFO put in its place between the check and the open is refused too.
     """
     where = str(path)
-    limit = max_input_bytes()
-    check_user_file(path, kind, field)
+    limit = max_mb * 1e6
+    check_user_file(path, kind, field, max_mb)
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
@@ -118,15 +114,16 @@ def _read_at_most(fh: BinaryIO, size: int, most: int) -> bytes:
     return b"".join(parts)
 
 
-def read_user_text(path: str | os.PathLike[str], kind: str) -> str:
+def read_user_text(path: str | os.PathLike[str], kind: str, max_mb: float = MAX_INPUT_MB) -> str:
     """The UTF-8 text of ``path`` (a leading byte-order mark removed).
 
     ``kind`` says what was expected, for the messages (e.g. ``"a scene file
-    (JSON)"``). A missing file, a folder, a FIFO or device, unreadable or
-    binary data each raise :class:`InputError` naming the file.
+    (JSON)"``); a file over ``max_mb`` megabytes (1e6 bytes) is refused before it
+    is read. A missing file, a folder, a FIFO or device, unreadable or binary
+    data each raise :class:`InputError` naming the file.
     """
     where = str(path)
-    raw = read_user_bytes(path, kind)
+    raw = read_user_bytes(path, kind, "", max_mb)
     if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise InputError(where, "", f"expected {kind} as UTF-8 text, found UTF-16: save it as UTF-8")
     # A NUL byte never occurs in the text formats we read; it means an image or archive.
