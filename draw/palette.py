@@ -7,7 +7,7 @@ shape as well as colour (:data:`ROLE_MARKERS`), so a reader who cannot tell
 two colours apart still can tell the roles. No pygame import: the figure
 writers use this module without a display.
 
-``tests/test_palette.py`` checks that the role colours stay apart under
+``tests/draw/test_palette_colours_stay_apart.py`` checks that the role colours stay apart under
 simulated deuteranopia, protanopia and tritanopia (Machado et al. 2009,
 severity 1) by at least :data:`MIN_ROLE_DELTA_E` (CIEDE2000).
 """

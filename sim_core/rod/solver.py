@@ -86,7 +86,7 @@ class RodModel:
         ei = self.rod.bending_stiffness
         # A spring between two pins is held (glued), not elastic: it adds nothing to
         # the bending length of its joints, so a clamp made of two pins bends from
-        # the second pin on (second-order accurate, see tests/test_rod_mechanics.py).
+        # the second pin on (second-order accurate, see tests/rod/test_rod_against_beam_mechanics.py).
         elastic = np.where(held[s0] & held[s0 + 1], 0.0, rest)
         # Joint at j0 + 1 joins springs j0 and j0 + 1 (local spring index = local point index
         # minus the robot's number, so look springs up by their first point).

@@ -61,7 +61,7 @@ consistent range is resolved finely where it is narrow."""
 SEARCH_MAX_STEPS = 1500
 """Time-step limit per push while searching. Under the two-sided reading a
 small alpha with a small threshold creeps toward its fixed point for tens of
-thousands of steps. Measured on the scene of ``tests/test_fit.py``: for
+thousands of steps. Measured on the scene of ``tests/studies/test_fit_recovers_parameters.py``: for
 alpha >= 0.15 the shape after 1500 steps is within 0.001 um of the fixed
 point; for alpha = 0.05..0.1 with threshold 0.02 it is still 0.1..1.4 um
 away, so there the search compares a not yet stationary shape (such runs fit

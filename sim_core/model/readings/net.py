@@ -20,7 +20,7 @@ update overshoots and kinks grow from sub-step to sub-step. Along the chain
 the tension-only deadband caps that growth (a spring that goes slack stops
 pulling: the paper's scenes still end within the deadband at alpha 0.9);
 across a taut chain (``d > 2.25 l`` at alpha 0.9) nothing caps it and the
-coordinates run off to infinity (``tests/test_net.py``).
+coordinates run off to infinity (``tests/model/readings/test_net_reading_update_and_deadband.py``).
 :class:`sim_core.model.params.ModelParams` refuses ``net`` with ``alpha > 0.5``
 (:data:`NET_ALPHA_MAX`); ``N`` sub-steps at ``alpha`` are close to ``2N`` at
 ``alpha / 2`` (docs/model.md gives the measured distance), which is the way

@@ -12,7 +12,16 @@ import pygame_gui
 from draw.palette import RULER
 from sim_core.files.scene import load_scene
 from sim_core.model.chain import resample_polyline
-from tests.test_sandbox import FIG2A, click, drag, key, make_app, point_px, post, settle
+from tests.sandbox.test_sandbox_driven_by_posted_events import (
+    FIG2A,
+    click,
+    drag,
+    key,
+    make_app,
+    point_px,
+    post,
+    settle,
+)
 
 UM = "µm"
 

@@ -45,7 +45,8 @@ def model_params(draw, reading=None, threshold=None) -> ModelParams:
     return ModelParams(
         reading=reading,
         rest_length_um=draw(st.floats(2.0, 15.0)),
-        # net refuses alpha > 0.5 (its zig-zag mode grows; tests/test_net.py)
+        # net refuses alpha > 0.5 (its zig-zag mode grows;
+        # tests/model/readings/test_net_reading_update_and_deadband.py)
         alpha=draw(st.floats(0.05, 0.5 if reading == "net" else 1.0)),
         threshold=draw(st.sampled_from([0.0, 0.01, 0.05, 0.3])) if threshold is None else threshold,
         substeps=draw(st.integers(1, 12)),
@@ -211,7 +212,8 @@ def test_recorded_live_drag_replays_bit_identically(params, schedule, release_at
     ``path_steps``/``release_step`` replays to the same frames, bit for bit.
 
     Both sides run through PushRun: this checks the recording (waypoint times, release
-    step), not the model, which tests/test_hand_answers.py checks against hand answers."""
+    step), not the model, which tests/model/test_model_rules_against_hand_answers.py checks
+    against hand answers."""
     assume(any(w is not None for w in schedule))
     polyline = [(0.0, 0.0), (40.0, 0.0), (40.0, 25.0)]
     live_state = ChainState.from_polylines([("r", polyline, [0])], params.rest_length_um)

@@ -14,7 +14,7 @@ from sim_core.model.params import ModelParams
 from sim_core.model.runner import run_scene
 from sim_core.rod.params import rod_from_dict
 from tests.conftest import SCENES
-from tests.test_sandbox import drag, key, make_app, point_px, settle
+from tests.sandbox.test_sandbox_driven_by_posted_events import drag, key, make_app, point_px, settle
 
 
 def catch_up(app, frames: int = 500) -> None:

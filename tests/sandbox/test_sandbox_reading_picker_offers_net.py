@@ -8,7 +8,7 @@ import numpy as np
 
 from sim_core.files.scene import load_scene
 from sim_core.model.runner import run_scene
-from tests.test_sandbox import drag, make_app, point_px, settle
+from tests.sandbox.test_sandbox_driven_by_posted_events import drag, make_app, point_px, settle
 
 
 def test_picker_offers_net_and_a_net_drag_replays_exactly(tmp_path: Path) -> None:

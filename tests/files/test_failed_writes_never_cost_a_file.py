@@ -434,7 +434,7 @@ def test_staged_folder_replaces_a_file_by_a_folder_and_back_and_cleans_stale_fil
 
 
 def test_a_failing_recovery_write_loses_no_push(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from tests.test_sandbox import drag, make_app, point_px, settle
+    from tests.sandbox.test_sandbox_driven_by_posted_events import drag, make_app, point_px, settle
 
     app = make_app(tmp_path)
     recovery = tmp_path / "mine.recovery.json"

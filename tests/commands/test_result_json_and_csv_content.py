@@ -2,7 +2,7 @@
 
 Two straight robots under follow with alpha = 1 and one sub-step per time
 step: every pull restores a spring's rest length exactly, so a robot dragged
-along its own axis translates rigidly (tests/test_hand_answers.py derives
+along its own axis translates rigidly (tests/model/test_model_rules_against_hand_answers.py derives
 it). Push 1 drags robot a (x = 0, 5, 10, 12) by its end from 12 to 15: a ends
 at 3, 8, 13, 15. Push 2 drags robot b (x = 0, 5, 10 at y = 50) by its first
 point to -3: b ends at -3, 2, 7. Rigid motion moves no spring relative to

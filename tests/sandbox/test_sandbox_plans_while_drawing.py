@@ -22,7 +22,7 @@ from sim_core.files.scene import load_scene
 from sim_core.model.runner import run_scene
 from sim_core.studies.plan import PlanOptions, default_driven, live_distance, plan
 from tests.conftest import SCENES
-from tests.test_sandbox import click, key, make_app
+from tests.sandbox.test_sandbox_driven_by_posted_events import click, key, make_app
 
 U_SCENE = SCENES / "fig4b-U.json"
 EVALUATIONS = 12

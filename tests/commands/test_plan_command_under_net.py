@@ -10,8 +10,8 @@ import pytest
 
 import main
 from sim_core.files.scene import load_scene
+from tests.commands.test_plan_command_reaches_letters import TARGETS, replayed_distance
 from tests.conftest import SCENES
-from tests.test_plan import TARGETS, replayed_distance
 
 LETTERS = {
     "P": ("fig4b-P", ["robot:-1"], 2.64),

@@ -35,7 +35,7 @@ def test_filmed_run_traces_back_to_the_scene(tmp_path: Path, capsys: pytest.Capt
 
 
 def test_bad_set(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    scene = Path(__file__).resolve().parents[1] / "assets" / "scenes" / "fig2a.json"
+    scene = Path(__file__).resolve().parents[2] / "assets" / "scenes" / "fig2a.json"
     out = tmp_path / "v.mp4"
     assert main.main(["synth", str(scene), "--out", str(out), "--set", "nope=1"]) == 2
     assert main.main(["synth", str(scene), "--out", str(out), "--set", "alpha=x"]) == 2

@@ -1,14 +1,15 @@
 """Calibration under the net reading: its search stays at alpha <= 0.5 (beyond it net is refused).
 
-Shapes made under net at alpha 0.35, threshold 0.08 (tests/test_fit.py's scene) pin the
-threshold down but not alpha: a chain within the deadband holds no force, so alpha only shapes
-the path the relaxation took (docs/model.md, "What no reading can do"); measured, every alpha
-from 0.14 to 0.5 fits within the tolerance."""
+Shapes made under net at alpha 0.35, threshold 0.08 (the scene of
+tests/studies/test_fit_recovers_parameters.py) pin the threshold down but not alpha: a chain
+within the deadband holds no force, so alpha only shapes the path the relaxation took
+(docs/model.md, "What no reading can do"); measured, every alpha from 0.14 to 0.5 fits within the
+tolerance."""
 
 from __future__ import annotations
 
 from sim_core.studies.fit import fit
-from tests.test_fit import TRUE_THRESHOLD, observed_with
+from tests.studies.test_fit_recovers_parameters import TRUE_THRESHOLD, observed_with
 
 
 def test_net_fit_recovers_the_threshold_and_never_tries_an_unstable_alpha() -> None:

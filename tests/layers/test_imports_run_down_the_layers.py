@@ -82,7 +82,10 @@ def layer_problems(graph: dict[str, set[str]]) -> list[str]:
     for name, targets in sorted(graph.items()):
         layer = name.split(".")[0]
         if layer not in ALLOWED:
-            problems.append(f"{name}: package {layer!r} is not in the layer table of tests/test_layers.py")
+            problems.append(
+                f"{name}: package {layer!r} is not in the layer table of "
+                "tests/layers/test_imports_run_down_the_layers.py"
+            )
             continue
         for target in sorted(targets):
             if target.split(".")[0] not in ALLOWED[layer]:

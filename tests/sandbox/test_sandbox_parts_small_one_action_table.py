@@ -18,7 +18,7 @@ import pytest
 from sandbox import controls
 from sandbox.actions import Actions
 from tests.conftest import ROOT
-from tests.test_sandbox import key, make_app
+from tests.sandbox.test_sandbox_driven_by_posted_events import key, make_app
 
 SANDBOX = ROOT / "sandbox"
 MAX_CLASS_LINES = 300

@@ -72,7 +72,7 @@ def test_a_live_drag_gives_the_hand_worked_shape() -> None:
     """The replay tests above check the recording (both sides run PushRun); this checks the
     model through a live drag: the straight chain x = 0, 5, 10, 12 dragged by its end along
     its axis to x = 15 under follow with alpha = 1 ends at 3, 8, 13, 15 (every pull restores
-    a spring's own rest length exactly; tests/test_hand_answers.py derives it)."""
+    a spring's own rest length exactly; tests/model/test_model_rules_against_hand_answers.py derives it)."""
     scene = scene_from_text(
         '{"format": "mfcr-scene", "version": 1, "name": "straight",'
         ' "model": {"reading": "follow", "alpha": 1.0, "substeps": 1, "speed_um_per_s": 30.0},'

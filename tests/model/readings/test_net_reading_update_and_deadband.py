@@ -21,7 +21,7 @@ from sim_core.model.readings.net import NET_ALPHA_MAX, build_net_plan, relax_net
 from sim_core.model.readings.registry import get_net_engine
 from sim_core.model.runner import run_scene
 from tests.conftest import SCENES
-from tests.test_properties import Case, cases
+from tests.model.test_engine_invariants_on_random_pushes import Case, cases
 
 NET_SETTINGS = settings(
     max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]

@@ -32,7 +32,7 @@ defined here and, in the same words, in ``docs/model.md``:
 The exact numbers asserted here were measured from the code when the claims
 table was written: they are regression guards that keep ``docs/model.md``
 true, not independent truth. The model's rules themselves are checked
-against answers worked out by hand in ``tests/test_hand_answers.py``.
+against answers worked out by hand in ``tests/model/test_model_rules_against_hand_answers.py``.
 """
 
 from __future__ import annotations

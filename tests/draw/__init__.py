@@ -1,0 +1,1 @@
+"""Tests of draw/: the renderer and the palette."""

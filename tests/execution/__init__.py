@@ -1,0 +1,1 @@
+"""Tests of sim_core/execution: the local pool, Dask and their workers."""

@@ -1,0 +1,1 @@
+"""Whole-project checks: import layers, lazy imports, packaging."""

@@ -1,0 +1,1 @@
+"""Tests of sim_core/model: chain, path, roles, params, specs, push, runner."""

@@ -1,0 +1,1 @@
+"""Tests of sim_core/model/readings: the engine registry, plans and kernels of each reading."""

@@ -1,0 +1,1 @@
+"""Tests of observe/: micrographs and videos (read, trace, track, compare, synth)."""

@@ -1,0 +1,1 @@
+"""Tests of sandbox/: the live app under the SDL dummy driver."""

@@ -1,0 +1,1 @@
+"""Tests of sim_core/studies: metrics, planning, fitting, sweeps, comparison, budget, engine choice."""
