@@ -27,21 +27,20 @@ from headless.export import (
 from sim_core.files.scene import scene_from_dict
 from sim_core.model.chain import ChainState
 from sim_core.model.runner import SceneResult, run_scene
+from tests.builders import scene_dict
 
-SCENE = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "name": "export",
-    "model": {"reading": "follow", "alpha": 1.0, "substeps": 1, "speed_um_per_s": 30.0},
-    "robots": [
+SCENE = scene_dict(
+    [
         {"name": "a", "polyline_um": [[0, 0], [12, 0]]},
         {"name": "b", "polyline_um": [[0, 50], [10, 50]]},
     ],
-    "pushes": [
+    [
         {"label": "first", "stress": [{"robot": "a", "index": 3, "path_um": [[15, 0]]}]},
         {"stress": [{"robot": "b", "index": 0, "path_um": [[-3, 50]]}]},
     ],
-}
+    name="export",
+    model={"reading": "follow", "alpha": 1.0, "substeps": 1, "speed_um_per_s": 30.0},
+)
 MODEL = {
     "reading": "follow",
     "rest_length_um": 5.0,

@@ -18,6 +18,7 @@ from sim_core.execution.executors import Executor, Where
 from sim_core.files.scene import scene_from_dict
 from sim_core.model.runner import run_scene
 from sim_core.studies.batch import run_variant
+from tests.builders import scene_dict
 
 _PR_GET_PDEATHSIG = 2
 
@@ -45,14 +46,12 @@ def test_pool_workers_ignore_ctrl_c_and_are_killed_with_the_parent() -> None:
 
 def test_one_variant_run_here_is_the_direct_run() -> None:
     scene = scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "name": "one",
-            "model": {"reading": "follow"},
-            "robots": [{"name": "r", "polyline_um": [[0, 0], [20, 0]]}],
-            "pushes": [{"stress": [{"robot": "r", "index": 4, "path_um": [[26, 0]]}]}],
-        }
+        scene_dict(
+            [{"name": "r", "polyline_um": [[0, 0], [20, 0]]}],
+            [{"stress": [{"robot": "r", "index": 4, "path_um": [[26, 0]]}]}],
+            name="one",
+            model={"reading": "follow"},
+        )
     )
     result = run_variant(scene, engine="plain")
     direct = run_scene(scene, engine="plain")

@@ -23,6 +23,7 @@ from sim_core.execution.executors import Executor, Where
 from sim_core.files.csv_shapes import NO_ROBOT
 from sim_core.files.scene import load_scene, scene_from_dict
 from sim_core.studies.fit import shapes_after_pushes
+from tests.builders import scene_dict
 from tests.conftest import SCENES, shapes_to_csv
 
 distributed = pytest.importorskip("distributed")
@@ -91,17 +92,15 @@ def test_a_local_cluster_started_by_the_command_gives_the_same_bytes(tmp_path: P
     assert folder_bytes(tmp_path / "local") == folder_bytes(tmp_path / "pool")
 
 
-FIT_SCENE = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "name": "two-pushes",
-    "model": {"reading": "follow", "alpha": 0.5, "threshold": 0.05},
-    "robots": [{"name": "robot", "polyline_um": [[0, 0], [100, 0]]}],
-    "pushes": [
+FIT_SCENE = scene_dict(
+    [{"name": "robot", "polyline_um": [[0, 0], [100, 0]]}],
+    [
         {"stress": [{"index": 20, "path_um": [[100, 30]]}]},
         {"stress": [{"index": 5, "path_um": [[25, -15]]}]},
     ],
-}
+    name="two-pushes",
+    model={"reading": "follow", "alpha": 0.5, "threshold": 0.05},
+)
 
 
 def test_fit_bytes_are_the_same_everywhere(tmp_path: Path, cluster1: str, cluster2: str) -> None:
@@ -177,18 +176,16 @@ def test_an_unreachable_scheduler_is_one_line_and_exit_2_within_the_timeout(
     assert elapsed < 8
 
 
-BAD_SCENE = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "name": "two-near-points",
-    "model": {"reading": "follow"},
-    "robots": [{"name": "robot", "polyline_um": [[0, 0], [100, 0]]}],
+BAD_SCENE = scene_dict(
+    [{"name": "robot", "polyline_um": [[0, 0], [100, 0]]}],
     # At 5 um the two stress points are the points at 50 and 55 um; at 10 um both are
     # the point at 50 um (53 is 3 um from it, 7 um from 60), so that push cannot start.
-    "pushes": [
+    [
         {"stress": [{"near_um": [50, 0], "path_um": [[50, 20]]}, {"near_um": [53, 0], "path_um": [[60, 20]]}]}
     ],
-}
+    name="two-near-points",
+    model={"reading": "follow"},
+)
 
 
 @pytest.mark.parametrize("on_dask", [False, True])

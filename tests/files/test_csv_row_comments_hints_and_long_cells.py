@@ -7,12 +7,11 @@ import pytest
 from sim_core.errors import InputError
 from sim_core.files.csv_rows import column_index, data_rows, number
 from sim_core.files.csv_shapes import shapes_from_text
+from tests.builders import message as refusal
 
 
 def message(text: str) -> str:
-    with pytest.raises(InputError) as info:
-        shapes_from_text(text, "t.csv")
-    return str(info.value)
+    return refusal(shapes_from_text, text, "t.csv")
 
 
 def test_comment_lines_may_be_indented_and_text_without_a_name_is_csv() -> None:

@@ -8,14 +8,13 @@ import pytest
 from sim_core.errors import InputError
 from sim_core.files.csv_rows import column_index, data_rows, number
 from sim_core.files.csv_shapes import NO_ROBOT, read_shapes, shapes_from_text
+from tests.builders import message as refusal
 
 HINT = " (ASCII decimal or exponent notation: 12.5, 1.25e1)"
 
 
 def message(text: str) -> str:
-    with pytest.raises(InputError) as info:
-        shapes_from_text(text, "t.csv")
-    return str(info.value)
+    return refusal(shapes_from_text, text, "t.csv")
 
 
 def test_shapes_with_and_without_a_robot_column() -> None:

@@ -24,18 +24,17 @@ import main
 from sim_core.files.atomic import atomic_write_bytes, atomic_write_text, atomic_write_with
 from sim_core.files.scene import load_scene, save_scene, scene_from_dict
 from sim_core.model.runner import SceneResult, run_scene
+from tests.builders import scene_dict
 from tests.conftest import SCENES
 
-SMALL = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "name": "small",
-    "robots": [{"name": "robot", "polyline_um": [[0, 0], [30, 0]]}],
-    "pushes": [
+SMALL = scene_dict(
+    [{"name": "robot", "polyline_um": [[0, 0], [30, 0]]}],
+    [
         {"stress": [{"index": 6, "path_um": [[30, 8]]}]},
         {"stress": [{"index": 0, "path_um": [[0, -5]]}]},
     ],
-}
+    name="small",
+)
 OLD = b"the user's earlier file\n"
 
 

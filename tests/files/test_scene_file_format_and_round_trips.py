@@ -16,6 +16,7 @@ from sim_core.model.chain import ChainState, resample_polyline
 from sim_core.model.params import ModelParams, material_alpha
 from sim_core.model.push import PushRun
 from sim_core.model.runner import run_scene
+from tests.builders import scene_dict
 from tests.conftest import ROOT, SCENES
 
 # Copied from issue 2 exactly as written there.
@@ -264,12 +265,27 @@ def test_material_route_in_range_gives_the_papers_alpha(tmp_path):
 
 def _rich_scene_dict():
     """A scene using every optional field: material, view, pins, labels, recorded drag."""
-    return {
-        "format": "mfcr-scene",
-        "version": 1,
-        "name": "rich",
-        "description": "every optional field",
-        "model": {
+    return scene_dict(
+        [
+            {"name": "a", "polyline_um": [[0, 0], [30, 0], [30, 21.5]], "pinned": [0]},
+            {"name": "b", "polyline_um": [[0, 40], [50, 40]]},
+        ],
+        [
+            {
+                "label": "recorded drag",
+                "pins": [{"robot": "a", "pinned": [0, 1]}],
+                "stress": [{"robot": "a", "index": 5, "path_um": [[35, 5], [40, 10]], "path_steps": [0, 3]}],
+                "release_step": 6,
+            },
+            {
+                "stress": [
+                    {"robot": "b", "near_um": [50, 40], "path_um": [[55, 45]]},
+                    {"robot": "a", "index": 3, "path_um": [[10, -5]]},
+                ]
+            },
+        ],
+        name="rich",
+        model={
             "reading": "two-sided",
             "rest_length_um": 4.0,
             "threshold": 0.1,
@@ -285,26 +301,9 @@ def _rich_scene_dict():
                 "area_um2": 100.0,
             },
         },
-        "robots": [
-            {"name": "a", "polyline_um": [[0, 0], [30, 0], [30, 21.5]], "pinned": [0]},
-            {"name": "b", "polyline_um": [[0, 40], [50, 40]]},
-        ],
-        "pushes": [
-            {
-                "label": "recorded drag",
-                "pins": [{"robot": "a", "pinned": [0, 1]}],
-                "stress": [{"robot": "a", "index": 5, "path_um": [[35, 5], [40, 10]], "path_steps": [0, 3]}],
-                "release_step": 6,
-            },
-            {
-                "stress": [
-                    {"robot": "b", "near_um": [50, 40], "path_um": [[55, 45]]},
-                    {"robot": "a", "index": 3, "path_um": [[10, -5]]},
-                ]
-            },
-        ],
-        "view": {"center_um": [25, 20], "span_um": 120},
-    }
+        description="every optional field",
+        view={"center_um": [25, 20], "span_um": 120},
+    )
 
 
 @pytest.mark.parametrize(

@@ -7,28 +7,24 @@ import json
 
 import pytest
 
-from sim_core.errors import InputError
 from sim_core.files.scene import scene_from_dict, scene_to_json
+from tests.builders import message as refusal
+from tests.builders import scene_dict
 
-BASE = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "name": "k",
-    "model": {},
-    "robots": [
+BASE = scene_dict(
+    [
         {"name": "r", "polyline_um": [[0, 0], [10, 0]]},
         {"name": "s", "polyline_um": [[0, 9], [10, 9]]},
     ],
-    "pushes": [],
-}
+    name="k",
+    model={},
+)
 
 
 def message(change) -> str:
     data = copy.deepcopy(BASE)
     change(data)
-    with pytest.raises(InputError) as info:
-        scene_from_dict(data)
-    return str(info.value)
+    return refusal(scene_from_dict, data)
 
 
 @pytest.mark.parametrize(

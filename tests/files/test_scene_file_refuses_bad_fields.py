@@ -15,20 +15,16 @@ import pytest
 
 from sim_core.errors import InputError
 from sim_core.files.scene import scene_from_dict, scene_from_text
+from tests.builders import scene_dict
 
-ONE = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "robots": [{"name": "r", "polyline_um": [[0, 0], [20, 0]]}],
-}
-TWO = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "robots": [
+ONE = scene_dict([{"name": "r", "polyline_um": [[0, 0], [20, 0]]}], pushes=None)
+TWO = scene_dict(
+    [
         {"name": "r", "polyline_um": [[0, 0], [20, 0]]},
         {"name": "s", "polyline_um": [[0, 9], [10, 9]]},
     ],
-}
+    pushes=None,
+)
 MATERIAL = {"youngs_modulus_pa": 1e-10, "poisson_ratio": 0.3, "density_kg_per_m3": 1000.0, "area_um2": 100.0}
 
 

@@ -13,6 +13,7 @@ from sim_core.files.scene import save_scene, scene_from_dict, scene_to_json
 from sim_core.model.params import ModelParams
 from sim_core.model.specs import PushSpec, RobotSpec, Scene, StressSpec
 from sim_core.rod.params import rod_from_dict
+from tests.builders import scene_dict
 
 DEFAULT_MODEL = {
     "reading": "net",
@@ -116,12 +117,7 @@ def test_a_material_scene_writes_the_material_instead_of_alpha() -> None:
         "density_kg_per_m3": 1000.0,
         "area_um2": 100.0,
     }
-    data = {
-        "format": "mfcr-scene",
-        "version": 1,
-        "model": {"material": material},
-        "robots": [{"polyline_um": [[0, 0], [20, 0]]}],
-    }
+    data = scene_dict([{"polyline_um": [[0, 0], [20, 0]]}], pushes=None, model={"material": material})
     model = scene_from_dict(data).to_dict()["model"]
     assert "alpha" not in model and model["material"] == material
     assert set(model) == (set(DEFAULT_MODEL) - {"alpha"}) | {"material"}
@@ -129,12 +125,11 @@ def test_a_material_scene_writes_the_material_instead_of_alpha() -> None:
 
 def test_a_rod_scene_writes_its_rod_block_and_keeps_it_only_under_the_rod_reading() -> None:
     block = {"bending_stiffness_nN_um2": 2.0}
-    data = {
-        "format": "mfcr-scene",
-        "version": 1,
-        "model": {"reading": "rod", "rod": block},
-        "robots": [{"polyline_um": [[0, 0], [20, 0]]}],
-    }
+    data = scene_dict(
+        [{"polyline_um": [[0, 0], [20, 0]]}],
+        pushes=None,
+        model={"reading": "rod", "rod": block},
+    )
     scene = scene_from_dict(data)
     saved = json.loads(scene_to_json(scene))
     assert saved["model"]["reading"] == "rod" and saved["model"]["rod"] == scene.rod.to_dict()
@@ -152,12 +147,11 @@ def test_with_rod_switches_to_the_rod_reading_and_drops_the_material() -> None:
         "area_um2": 100.0,
     }
     scene = scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {"material": material, "threshold": 0.1},
-            "robots": [{"polyline_um": [[0, 0], [20, 0]]}],
-        }
+        scene_dict(
+            [{"polyline_um": [[0, 0], [20, 0]]}],
+            pushes=None,
+            model={"material": material, "threshold": 0.1},
+        )
     )
     rod = rod_from_dict({"bending_stiffness_nN_um2": 3.0})
     changed = scene.with_rod(rod)

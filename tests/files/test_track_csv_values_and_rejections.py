@@ -12,14 +12,13 @@ import pytest
 
 from sim_core.errors import InputError
 from sim_core.files.track_csv import Track, parse_track, read_track
+from tests.builders import message as refusal
 
 HINT = " (ASCII decimal or exponent notation: 12.5, 1.25e1)"
 
 
 def message(text: str) -> str:
-    with pytest.raises(InputError) as info:
-        parse_track(text, "t.csv")
-    return str(info.value)
+    return refusal(parse_track, text, "t.csv")
 
 
 def test_a_tracker_export_with_extra_columns_in_any_order() -> None:

@@ -7,16 +7,14 @@ from pathlib import Path
 
 import pytest
 
-from sim_core.errors import InputError
 from sim_core.files.userfile import read_user_text
+from tests.builders import message as refusal
 
 KIND = "a scene file (JSON)"
 
 
 def message(path: Path) -> str:
-    with pytest.raises(InputError) as info:
-        read_user_text(path, KIND)
-    return str(info.value)
+    return refusal(read_user_text, path, KIND)
 
 
 def test_text_is_read_as_utf8_without_a_byte_order_mark(tmp_path: Path) -> None:

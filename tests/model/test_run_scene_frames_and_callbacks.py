@@ -15,6 +15,7 @@ from sim_core.model.push import PushRun
 from sim_core.model.readings.sweeps import relax_plain
 from sim_core.model.runner import run_scene
 from sim_core.model.specs import Scene
+from tests.builders import scene_dict
 from tests.conftest import SCENES
 
 
@@ -24,14 +25,12 @@ def small_scene(reading: str) -> Scene:
     if reading == "rod":
         model["rod"] = {"bending_stiffness_nN_um2": 1000.0}
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "name": f"small-{reading}",
-            "model": model,
-            "robots": [{"name": "r", "polyline_um": [[0.0, 0.0], [20.0, 0.0]], "pinned": [0]}],
-            "pushes": [{"stress": [{"robot": "r", "index": 2, "path_um": [[20.0, 5.0]]}]}],
-        }
+        scene_dict(
+            [{"name": "r", "polyline_um": [[0.0, 0.0], [20.0, 0.0]], "pinned": [0]}],
+            [{"stress": [{"robot": "r", "index": 2, "path_um": [[20.0, 5.0]]}]}],
+            name=f"small-{reading}",
+            model=model,
+        )
     )
 
 
@@ -80,6 +79,6 @@ def test_kernel_passed_as_a_function_is_used() -> None:
 
 def test_push_run_refuses_the_rod_reading() -> None:
     scene = small_scene("rod")
-    refused = r"^the rod reading runs as sim_core\.rod_push\.RodPushRun, not PushRun$"
+    refused = r"^the rod reading runs as sim_core\.rod\.push\.RodPushRun, not PushRun$"
     with pytest.raises(ValueError, match=refused):
         PushRun.from_spec(scene.initial_state(), scene.params, scene.pushes[0])

@@ -11,6 +11,7 @@ import main
 from observe import synth
 from observe.pixels import PixelMap
 from sim_core.files.scene import save_scene, scene_from_dict
+from tests.builders import scene_dict
 
 S = 0.5
 SHAPE = (128, 192)
@@ -19,13 +20,11 @@ LINE_UM = [[20.0, 30.0], [70.0, 30.0]]
 
 @pytest.fixture
 def scene(tmp_path: Path) -> Path:
-    data = {
-        "format": "mfcr-scene",
-        "version": 1,
-        "robots": [{"polyline_um": LINE_UM}],
-        "pushes": [{"stress": [{"index": 10, "path_um": [[70, 35]]}]}],
-        "image": {"path": "x.png", "um_per_px": S},
-    }
+    data = scene_dict(
+        [{"polyline_um": LINE_UM}],
+        [{"stress": [{"index": 10, "path_um": [[70, 35]]}]}],
+        image={"path": "x.png", "um_per_px": S},
+    )
     path = tmp_path / "scene.json"
     save_scene(scene_from_dict(data, str(path)), path)
     return path

@@ -13,6 +13,7 @@ from observe import synth
 from observe.pixels import PixelMap
 from sim_core.files.scene import load_scene, save_scene, scene_from_dict
 from sim_core.model.runner import run_scene
+from tests.builders import scene_dict
 
 S = 0.5
 SHAPE = (160, 240)  # rows, cols
@@ -22,15 +23,13 @@ LOOK = synth.Look(debris=3, scale_bar_um=20)
 
 def scene_file(tmp: Path) -> Path:
     """A straight 80 um robot along y = 40 um whose right end is pushed 20 um up (0.8 s)."""
-    data = {
-        "format": "mfcr-scene",
-        "version": 1,
-        "name": "push",
-        "model": {"reading": "follow"},  # the step counts worked out below are follow's
-        "robots": [{"name": "robot", "polyline_um": [[20, 40], [100, 40]]}],
-        "pushes": [{"stress": [{"index": 16, "path_um": [[100, 60]]}]}],
-        "image": {"path": "v.tif", "um_per_px": S, "origin_um": [0, 0], "size_px": [SHAPE[1], SHAPE[0]]},
-    }
+    data = scene_dict(
+        [{"name": "robot", "polyline_um": [[20, 40], [100, 40]]}],
+        [{"stress": [{"index": 16, "path_um": [[100, 60]]}]}],
+        name="push",
+        model={"reading": "follow"},  # the step counts worked out below are follow's
+        image={"path": "v.tif", "um_per_px": S, "origin_um": [0, 0], "size_px": [SHAPE[1], SHAPE[0]]},
+    )
     path = tmp / "scene.json"
     save_scene(scene_from_dict(data, str(path)), path)
     return path

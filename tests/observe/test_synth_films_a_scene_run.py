@@ -11,16 +11,15 @@ import main
 from observe.video import open_video
 from sim_core.files.scene import load_scene, save_scene, scene_from_dict
 from sim_core.studies.metrics import shape_distance
+from tests.builders import scene_dict
 
 
 def test_filmed_run_traces_back_to_the_scene(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    data = {
-        "format": "mfcr-scene",
-        "version": 1,
-        "model": {"reading": "follow"},  # the frame count worked out below is follow's
-        "robots": [{"polyline_um": [[20, 20], [80, 20]]}],
-        "pushes": [{"stress": [{"index": 12, "path_um": [[80, 30]]}]}],
-    }
+    data = scene_dict(
+        [{"polyline_um": [[20, 20], [80, 20]]}],
+        [{"stress": [{"index": 12, "path_um": [[80, 30]]}]}],
+        model={"reading": "follow"},  # the frame count worked out below is follow's
+    )
     scene = tmp_path / "s.json"
     save_scene(scene_from_dict(data, str(scene)), scene)
     video = tmp_path / "v.tif"

@@ -31,6 +31,7 @@ from scipy.optimize import brentq
 
 from sim_core.files.scene import scene_from_dict
 from sim_core.model.runner import SceneResult, run_scene
+from tests.builders import scene_dict
 from tests.conftest import SCENES
 
 EI = 1000.0
@@ -53,22 +54,20 @@ def rod_scene(
     polyline, rest, stress_index, path, *, pinned=(), rod=None, speed=25.0, dt=0.1, name="rod-test"
 ):
     block = {"bending_stiffness_nN_um2": EI} if rod is None else rod
-    data = {
-        "format": "mfcr-scene",
-        "version": 1,
-        "name": name,
-        "model": {
+    data = scene_dict(
+        [{"name": "robot", "polyline_um": [list(p) for p in polyline], "pinned": list(pinned)}],
+        [
+            {"stress": [{"robot": "robot", "index": stress_index, "path_um": [list(p) for p in path]}]}
+        ],
+        name=name,
+        model={
             "reading": "rod",
             "rest_length_um": rest,
             "speed_um_per_s": speed,
             "dt_s": dt,
             "rod": block,
         },
-        "robots": [{"name": "robot", "polyline_um": [list(p) for p in polyline], "pinned": list(pinned)}],
-        "pushes": [
-            {"stress": [{"robot": "robot", "index": stress_index, "path_um": [list(p) for p in path]}]}
-        ],
-    }
+    )
     data["model"]["rod"] = block
     return scene_from_dict(data)
 

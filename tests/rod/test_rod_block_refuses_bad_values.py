@@ -23,6 +23,7 @@ from sim_core.rod.params import (
     RodParams,
     rod_from_dict,
 )
+from tests.builders import scene_dict
 
 EI = {"bending_stiffness_nN_um2": 1000.0}
 FIELDS = (
@@ -36,13 +37,11 @@ EIF = "model.rod.bending_stiffness_nN_um2"
 def scene_text(rod: object) -> str:
     """A one-robot scene under the rod reading with the block ``rod``."""
     return json.dumps(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {"reading": "rod", "rod": rod},
-            "robots": [{"polyline_um": [[0, 0], [20, 0]]}],
-            "pushes": [{"stress": [{"index": 0, "path_um": [[0, 5]]}]}],
-        }
+        scene_dict(
+            [{"polyline_um": [[0, 0], [20, 0]]}],
+            [{"stress": [{"index": 0, "path_um": [[0, 5]]}]}],
+            model={"reading": "rod", "rod": rod},
+        )
     )
 
 

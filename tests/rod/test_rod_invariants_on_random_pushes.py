@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from sim_core.files.scene import scene_from_dict
 from sim_core.model.runner import run_scene
 from sim_core.rod.params import GRAVITY_M_PER_S2, rod_from_dict
+from tests.builders import scene_dict
 
 SETTINGS = settings(
     max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
@@ -20,13 +21,11 @@ SETTINGS = settings(
 
 def scene(points, stress, path, rod):
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {"reading": "rod", "rod": rod},
-            "robots": [{"polyline_um": points}],
-            "pushes": [{"stress": [{"index": stress, "path_um": path}]}],
-        }
+        scene_dict(
+            [{"polyline_um": points}],
+            [{"stress": [{"index": stress, "path_um": path}]}],
+            model={"reading": "rod", "rod": rod},
+        )
     )
 
 

@@ -19,22 +19,21 @@ import pytest
 
 from sim_core.files.scene import scene_from_dict
 from sim_core.rod.solver import RodModel
+from tests.builders import scene_dict
 
 ROD = {"bending_stiffness_nN_um2": 1000.0, "mu": 0.5, "normal_load_nN_per_um": 2.0}
 
 
 def two_robots():
     scene = scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {"reading": "rod", "rest_length_um": 5.0, "rod": ROD},
-            "robots": [
+        scene_dict(
+            [
                 {"name": "a", "polyline_um": [[0, 0], [15, 0]], "pinned": [0, 1]},
                 {"name": "b", "polyline_um": [[0, 10], [10, 10], [10, 20]]},
             ],
-            "pushes": [{"stress": [{"robot": "a", "index": 3, "path_um": [[15, 5]]}]}],
-        }
+            [{"stress": [{"robot": "a", "index": 3, "path_um": [[15, 5]]}]}],
+            model={"reading": "rod", "rest_length_um": 5.0, "rod": ROD},
+        )
     )
     state = scene.initial_state()
     return RodModel(state, scene.rod), state
@@ -81,13 +80,11 @@ def test_two_pushed_robots_are_solved_together_without_a_spring_between_them():
 def test_a_robot_held_whole_by_pins_has_no_bending_stiffness():
     """All three springs of a held between pins: no elastic length at any joint, k_bend 0."""
     scene = scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {"reading": "rod", "rest_length_um": 5.0, "rod": ROD},
-            "robots": [{"polyline_um": [[0, 0], [20, 0]], "pinned": [0, 1, 2, 3]}],
-            "pushes": [{"stress": [{"index": 4, "path_um": [[20, 5]]}]}],
-        }
+        scene_dict(
+            [{"polyline_um": [[0, 0], [20, 0]], "pinned": [0, 1, 2, 3]}],
+            [{"stress": [{"index": 4, "path_um": [[20, 5]]}]}],
+            model={"reading": "rod", "rest_length_um": 5.0, "rod": ROD},
+        )
     )
     state = scene.initial_state()
     lay, _ = RodModel(state, scene.rod).layout(state, [4])
@@ -100,16 +97,14 @@ def test_longest_robot_counts_only_its_own_springs():
     """A 15 um robot followed by a 10 um one: the longest is 15 um (not 15 + the next
     robot's first spring), so EA = 1e5 * max(1 * 15, 1000 / 225) = 1.5e6 nN."""
     scene = scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {"reading": "rod", "rest_length_um": 5.0, "rod": ROD},
-            "robots": [
+        scene_dict(
+            [
                 {"name": "a", "polyline_um": [[0, 0], [15, 0]]},
                 {"name": "b", "polyline_um": [[0, 10], [10, 10]]},
             ],
-            "pushes": [{"stress": [{"robot": "a", "index": 3, "path_um": [[15, 5]]}]}],
-        }
+            [{"stress": [{"robot": "a", "index": 3, "path_um": [[15, 5]]}]}],
+            model={"reading": "rod", "rest_length_um": 5.0, "rod": ROD},
+        )
     )
     model = RodModel(scene.initial_state(), scene.rod)
     assert model.longest_um == 15.0
@@ -131,13 +126,11 @@ def test_a_robot_shorter_than_a_micrometre_keeps_its_own_length():
     """A 0.5 um robot at 0.1 um spacing, EI = 1e-3 nN um^2, no friction: EA = 1e5 EI / L^2 =
     1e5 * 1e-3 / 0.25 = 400 nN (the length is floored only against zero, at 1e-12 um)."""
     scene = scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {"reading": "rod", "rest_length_um": 0.1, "rod": {"bending_stiffness_nN_um2": 1e-3}},
-            "robots": [{"polyline_um": [[0, 0], [0.5, 0]]}],
-            "pushes": [{"stress": [{"index": 5, "path_um": [[0.5, 0.1]]}]}],
-        }
+        scene_dict(
+            [{"polyline_um": [[0, 0], [0.5, 0]]}],
+            [{"stress": [{"index": 5, "path_um": [[0.5, 0.1]]}]}],
+            model={"reading": "rod", "rest_length_um": 0.1, "rod": {"bending_stiffness_nN_um2": 1e-3}},
+        )
     )
     model = RodModel(scene.initial_state(), scene.rod)
     assert model.longest_um == pytest.approx(0.5, rel=1e-12)

@@ -26,6 +26,7 @@ from sim_core.rod.solver import (
     solve_step,
     tensions,
 )
+from tests.builders import scene_dict
 
 
 def chain(points, fixed, rest, k, friction=None, eps: float = 1e-3) -> tuple[np.ndarray, RodLayout]:
@@ -176,13 +177,7 @@ def rod_push_scene(release_step: int = 0, max_steps: int | None = None):
     return scene_from_dict(
         json.loads(
             json.dumps(
-                {
-                    "format": "mfcr-scene",
-                    "version": 1,
-                    "model": model,
-                    "robots": [{"polyline_um": [[0, 0], [20, 0]]}],
-                    "pushes": [push],
-                }
+                scene_dict([{"polyline_um": [[0, 0], [20, 0]]}], [push], model=model)
             )
         )
     )
@@ -237,19 +232,17 @@ def straight_rod_scene(rod: dict, stress: list, end: tuple[float, float] = (100.
     """A 100 um straight rod from the origin to ``end`` at 5 um spacing (21 points), 2.5 um
     per time step."""
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {
+        scene_dict(
+            [{"polyline_um": [[0, 0], list(end)]}],
+            [{"stress": stress}],
+            model={
                 "reading": "rod",
                 "rest_length_um": 5.0,
                 "speed_um_per_s": 25.0,
                 "dt_s": 0.1,
                 "rod": rod,
             },
-            "robots": [{"polyline_um": [[0, 0], list(end)]}],
-            "pushes": [{"stress": stress}],
-        }
+        )
     )
 
 

@@ -10,6 +10,7 @@ from sim_core.files.scene import scene_from_dict
 from sim_core.model.chain import ChainState
 from sim_core.model.runner import run_scene
 from sim_core.rod.push import RodPushResult
+from tests.builders import scene_dict
 
 ROD = {"bending_stiffness_nN_um2": 2.0}
 
@@ -17,16 +18,14 @@ ROD = {"bending_stiffness_nN_um2": 2.0}
 def two_robot_rod_scene():
     # robot "s" comes second: its point 2 is flat index 5 + 2 = 7 of the state
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": {"reading": "rod", "rod": ROD},
-            "robots": [
+        scene_dict(
+            [
                 {"name": "r", "polyline_um": [[0, 0], [20, 0]], "pinned": [0]},
                 {"name": "s", "polyline_um": [[0, 30], [10, 30]], "pinned": [0]},
             ],
-            "pushes": [{"stress": [{"robot": "s", "index": 2, "path_um": [[10, 33]]}], "label": "lift"}],
-        }
+            [{"stress": [{"robot": "s", "index": 2, "path_um": [[10, 33]]}], "label": "lift"}],
+            model={"reading": "rod", "rod": ROD},
+        )
     )
 
 
@@ -49,12 +48,10 @@ def test_a_rod_push_reports_its_solver_and_the_probe_force() -> None:
 
 
 def test_a_geometric_reading_has_no_rod_entries() -> None:
-    data = {
-        "format": "mfcr-scene",
-        "version": 1,
-        "robots": [{"polyline_um": [[0, 0], [20, 0]]}],
-        "pushes": [{"stress": [{"index": 4, "path_um": [[20, 5]]}]}],
-    }
+    data = scene_dict(
+        [{"polyline_um": [[0, 0], [20, 0]]}],
+        [{"stress": [{"index": 4, "path_um": [[20, 5]]}]}],
+    )
     out = result_to_dict(run_scene(scene_from_dict(data)))
     assert "rod" not in out["model"] and "rod" not in out["pushes"][0]
 

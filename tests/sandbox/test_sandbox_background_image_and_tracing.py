@@ -12,13 +12,14 @@ from observe import synth
 from observe.pixels import PixelMap
 from sandbox.app import AppOptions, SandboxApp
 from sim_core.files.scene import load_scene, save_scene, scene_from_dict
+from tests.builders import scene_dict
 
 S = 0.5
 ROWS, COLS = 200, 320
 
 
 def scene_file(tmp: Path) -> Path:
-    data = {"format": "mfcr-scene", "version": 1, "robots": [{"polyline_um": [[20, 20], [140, 20]]}]}
+    data = scene_dict([{"polyline_um": [[20, 20], [140, 20]]}], pushes=None)
     path = tmp / "s.json"
     save_scene(scene_from_dict(data, str(path)), path)
     return path

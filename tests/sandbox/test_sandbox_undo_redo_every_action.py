@@ -28,15 +28,13 @@ from sim_core.files.scene import scene_from_dict
 from sim_core.model.push import PushRun, apply_pins
 from sim_core.model.runner import run_scene
 from sim_core.model.specs import PushSpec, Scene, StressSpec
+from tests.builders import scene_dict
 
-BASE = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "name": "undo",
-    "model": {"reading": "follow", "alpha": 0.45, "substeps": 4},
-    "robots": [{"name": "robot", "polyline_um": [[0, 0], [40, 0]]}],
-    "pushes": [],
-}
+BASE = scene_dict(
+    [{"name": "robot", "polyline_um": [[0, 0], [40, 0]]}],
+    name="undo",
+    model={"reading": "follow", "alpha": 0.45, "substeps": 4},
+)
 ACTIONS = ("push", "pin", "params", "plan", "undo", "redo")
 
 

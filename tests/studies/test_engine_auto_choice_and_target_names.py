@@ -26,20 +26,16 @@ from sim_core.studies.engine_choice import (
     estimated_visits,
     kernel_loaded,
 )
+from tests.builders import scene_dict
+from tests.builders import two_robots as robots_a_and_b
 
 
 def two_robots(**model):
     # a: 20 um, points 0..4 at x = 0, 5, .., 20; b: 10 um, 3 points
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": model,
-            "robots": [
-                {"name": "a", "polyline_um": [[0, 0], [20, 0]]},
-                {"name": "b", "polyline_um": [[0, 10], [10, 10]]},
-            ],
-            "pushes": [
+        scene_dict(
+            robots_a_and_b(),
+            [
                 # 10 um from (20, 0): 4 + 1 = 5 steps x 5 points x 10 = 250
                 {"stress": [{"robot": "a", "index": 4, "path_um": [[20, 10]]}]},
                 # b: 5 um from (0, 10); a: 7.5 + 5 um from point 0 (0, 0): 5 + 1 = 6 steps x 8 x 10 = 480
@@ -52,7 +48,8 @@ def two_robots(**model):
                 # no path length (1 step), released at step 9: 10 steps x 5 x 10 = 500
                 {"stress": [{"robot": "a", "index": 2, "path_um": [[10, 0]]}], "release_step": 9},
             ],
-        }
+            model=model,
+        )
     )
 
 
@@ -120,7 +117,7 @@ def test_an_unknown_target_lists_the_names(value: str) -> None:
 
 def test_load_targets_gives_the_shape_to_the_scenes_robot(tmp_path) -> None:
     one = scene_from_dict(
-        {"format": "mfcr-scene", "version": 1, "robots": [{"polyline_um": [[0, 0], [9, 0]]}]}
+        scene_dict([{"polyline_um": [[0, 0], [9, 0]]}], pushes=None)
     )
     path = tmp_path / "t.csv"
     path.write_text("x_um,y_um\n0,0\n3,4\n")

@@ -23,22 +23,21 @@ import main
 from sim_core.files.csv_shapes import NO_ROBOT
 from sim_core.files.scene import scene_from_dict
 from sim_core.studies.fit import fit, shapes_after_pushes
+from tests.builders import scene_dict
 from tests.conftest import SCENES, shapes_to_csv
 
 TRUE_ALPHA, TRUE_THRESHOLD = 0.35, 0.08
 
-SCENE = {
-    "format": "mfcr-scene",
-    "version": 1,
-    "name": "three-pushes",
-    "model": {"reading": "follow", "alpha": 0.5, "threshold": 0.05},
-    "robots": [{"name": "robot", "polyline_um": [[0, 0], [100, 0]]}],
-    "pushes": [
+SCENE = scene_dict(
+    [{"name": "robot", "polyline_um": [[0, 0], [100, 0]]}],
+    [
         {"stress": [{"index": 20, "path_um": [[100, 30]]}]},
         {"stress": [{"index": 5, "path_um": [[25, -15]]}]},
         {"stress": [{"index": 12, "path_um": [[60, 20], [70, 25]]}]},
     ],
-}
+    name="three-pushes",
+    model={"reading": "follow", "alpha": 0.5, "threshold": 0.05},
+)
 
 
 def observed_with(reading: str):

@@ -11,18 +11,17 @@ import pytest
 
 from sim_core.files.scene import scene_from_dict
 from sim_core.studies.fit import fit, shapes_after_pushes
+from tests.builders import scene_dict
 
 
 def test_rest_length_is_fitted_over_half_to_twice_the_scenes() -> None:
     scene = scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "name": "rest",
-            "model": {"reading": "follow", "rest_length_um": 5.0, "alpha": 0.5, "threshold": 0.05},
-            "robots": [{"name": "r", "polyline_um": [[0, 0], [20, 0]]}],
-            "pushes": [{"stress": [{"robot": "r", "near_um": [20, 0], "path_um": [[20, 8]]}]}],
-        }
+        scene_dict(
+            [{"name": "r", "polyline_um": [[0, 0], [20, 0]]}],
+            [{"stress": [{"robot": "r", "near_um": [20, 0], "path_um": [[20, 8]]}]}],
+            name="rest",
+            model={"reading": "follow", "rest_length_um": 5.0, "alpha": 0.5, "threshold": 0.05},
+        )
     )
     observed = shapes_after_pushes(scene)
     seen: list[int] = []

@@ -26,6 +26,7 @@ import pytest
 from sim_core.files.scene import scene_from_dict
 from sim_core.studies.fit import fit
 from sim_core.studies.plan import MAX_WEIGHT, Driven, PlanOptions, plan
+from tests.builders import scene_dict
 
 L = 50.0
 
@@ -37,18 +38,15 @@ def rotated_mean(length: float) -> float:
 
 def planning_scene() -> dict:
     """Robot 'driven' (no target) and two robots 'a' (50 um) and 'b' (100 um) with targets."""
-    return {
-        "format": "mfcr-scene",
-        "version": 1,
-        "name": "objective",
-        "model": {"reading": "follow"},
-        "robots": [
+    return scene_dict(
+        [
             {"name": "driven", "polyline_um": [[0, -200], [50, -200]]},
             {"name": "a", "polyline_um": [[0, 0], [L, 0]]},
             {"name": "b", "polyline_um": [[0, 100], [2 * L, 100]]},
         ],
-        "pushes": [],
-    }
+        name="objective",
+        model={"reading": "follow"},
+    )
 
 
 def planned_objective(targets: dict[str, np.ndarray]) -> tuple[float, object]:
@@ -109,17 +107,14 @@ def test_planner_ignores_robots_without_a_target() -> None:
 
 def fitting_scene(pushes: list[float]) -> dict:
     """Robots a (50 um) and b (100 um), each end dragged along its axis by ``pushes`` um in turn."""
-    scene = {
-        "format": "mfcr-scene",
-        "version": 1,
-        "name": "fit-objective",
-        "model": {"reading": "follow", "alpha": 1.0, "threshold": 0.05},
-        "robots": [
+    scene = scene_dict(
+        [
             {"name": "a", "polyline_um": [[0, 0], [L, 0]]},
             {"name": "b", "polyline_um": [[0, 100], [2 * L, 100]]},
         ],
-        "pushes": [],
-    }
+        name="fit-objective",
+        model={"reading": "follow", "alpha": 1.0, "threshold": 0.05},
+    )
     x_a, x_b = L, 2 * L
     for d in pushes:
         x_a, x_b = x_a + d, x_b + d

@@ -18,13 +18,14 @@ from sim_core.errors import InputError
 from sim_core.files.scene import scene_from_dict
 from sim_core.studies.plan import Driven, default_driven
 from sim_core.studies.plan_setup import parse_driven
+from tests.builders import scene_dict
 
 L = 50.0
 
 
 def scene(robots: list[dict]):
     return scene_from_dict(
-        {"format": "mfcr-scene", "version": 1, "name": "driven", "robots": robots, "pushes": []}
+        scene_dict(robots, name="driven")
     )
 
 

@@ -33,6 +33,7 @@ from sim_core.studies.plan import (
     plan,
     pushes_from_paths,
 )
+from tests.builders import scene_dict
 
 L = 50.0
 TARGET = {"arm": np.array([[0.0, 0.0], [0.0, L]])}
@@ -40,14 +41,11 @@ TARGET = {"arm": np.array([[0.0, 0.0], [0.0, L]])}
 
 def scene(robots: list[dict] | None = None):
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "name": "guesses",
-            "model": {"reading": "follow"},
-            "robots": robots or [{"name": "arm", "polyline_um": [[0, 0], [L, 0]]}],
-            "pushes": [],
-        }
+        scene_dict(
+            robots or [{"name": "arm", "polyline_um": [[0, 0], [L, 0]]}],
+            name="guesses",
+            model={"reading": "follow"},
+        )
     )
 
 

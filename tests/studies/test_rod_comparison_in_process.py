@@ -14,6 +14,7 @@ from sim_core.model.params import READINGS
 from sim_core.model.readings.registry import get_engine
 from sim_core.rod.params import rod_from_dict
 from sim_core.studies.compare import compare, parse_readings, rod_for
+from tests.builders import scene_dict
 
 ROD = {"bending_stiffness_nN_um2": 1000.0, "mu": 0.5, "normal_load_nN_per_um": 2.0}
 
@@ -24,17 +25,15 @@ def tiny(alpha: float = 0.5, rod: dict | None = None, where: str = "tiny.json"):
     if rod is not None:
         model.update(reading="rod", rod=rod)
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "name": "tiny",
-            "model": model,
-            "robots": [{"name": "r", "polyline_um": [[0, 0], [40, 0]]}],
-            "pushes": [
+        scene_dict(
+            [{"name": "r", "polyline_um": [[0, 0], [40, 0]]}],
+            [
                 {"label": "up", "stress": [{"index": 8, "path_um": [[40, 5]]}]},
                 {"label": "back", "stress": [{"index": 8, "path_um": [[40, 0]]}]},
             ],
-        },
+            name="tiny",
+            model=model,
+        ),
         where,
     )
 

@@ -17,6 +17,7 @@ from sim_core.execution import executors
 from sim_core.files.scene import scene_from_dict
 from sim_core.studies import batch
 from sim_core.studies.batch import SERIAL_BELOW, param_variants, run_variants
+from tests.builders import scene_dict
 
 DT = 1e-3
 # nu = 0 so k = E / 2; with A = 1 um^2, rho = 1 kg/m^3, L = 5 um, alpha = E * 5e10 (about 0.2).
@@ -30,14 +31,12 @@ def scene(material: bool = True):
     else:
         model["alpha"] = 0.5
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "name": "variants",
-            "model": model,
-            "robots": [{"name": "r", "polyline_um": [[0, 0], [20, 0]]}],
-            "pushes": [{"stress": [{"robot": "r", "index": 4, "path_um": [[22, 0]]}]}],
-        }
+        scene_dict(
+            [{"name": "r", "polyline_um": [[0, 0], [20, 0]]}],
+            [{"stress": [{"robot": "r", "index": 4, "path_um": [[22, 0]]}]}],
+            name="variants",
+            model=model,
+        )
     )
 
 

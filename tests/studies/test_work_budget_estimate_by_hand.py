@@ -22,21 +22,18 @@ from sim_core.studies.budget import (
     refuse_over_budget,
     scene_work,
 )
+from tests.builders import scene_dict
+from tests.builders import two_robots as robots_a_and_b
 
 
 def scene(pushes, **model):
     # a: 20 um, points 0..4 at x = 0, 5, .., 20; b: 10 um, 3 points
     return scene_from_dict(
-        {
-            "format": "mfcr-scene",
-            "version": 1,
-            "model": model,
-            "robots": [
-                {"name": "a", "polyline_um": [[0, 0], [20, 0]]},
-                {"name": "b", "polyline_um": [[0, 10], [10, 10]]},
-            ],
-            "pushes": pushes,
-        }
+        scene_dict(
+            robots_a_and_b(),
+            pushes,
+            model=model,
+        )
     )
 
 

@@ -1,0 +1,96 @@
+"""Scenes, robots and error lines for the tests: one set of builders instead of one per file.
+
+A scene file is a JSON object; :func:`scene_dict` writes its header (``format``,
+``version``) and only the parts a test gives, in the order a saved file has them
+(name, model, robots, pushes), so a test that leaves a part out still exercises
+the loader's default for it. :func:`scene` loads that dict the way a scene file
+is loaded; :func:`scene_text` and :func:`write_scene` give it as text or as a file.
+
+Lengths are micrometres (``polyline_um``, ``path_um``), as in the file format.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import pytest
+
+from sim_core.errors import InputError
+
+if TYPE_CHECKING:
+    from sim_core.model.specs import Scene
+
+HEADER: dict[str, Any] = {"format": "mfcr-scene", "version": 1}
+"""The two fields every scene file starts with (docs/scene-format.md)."""
+
+_UNSET: Any = object()
+
+
+def robot(polyline_um: Sequence[Sequence[float]], name: str | None = None, **fields: Any) -> dict[str, Any]:
+    """A robot entry: its name (when given), its polyline in um, then ``fields`` (``pinned``, ...)."""
+    entry: dict[str, Any] = {} if name is None else {"name": name}
+    entry["polyline_um"] = [list(p) for p in polyline_um]
+    entry.update(fields)
+    return entry
+
+
+def two_robots() -> list[dict[str, Any]]:
+    """Robot ``a``, 20 um along y = 0 (points 0..4 at x = 0, 5, .., 20 at the default 5 um
+    rest length), and robot ``b``, 10 um along y = 10 (3 points)."""
+    return [robot([[0, 0], [20, 0]], "a"), robot([[0, 10], [10, 10]], "b")]
+
+
+def scene_dict(
+    robots: Sequence[Mapping[str, Any]] | None = None,
+    pushes: Sequence[Mapping[str, Any]] | None = _UNSET,
+    *,
+    name: str | None = None,
+    model: Mapping[str, Any] | None = None,
+    **fields: Any,
+) -> dict[str, Any]:
+    """A scene file's object: the header, then ``name`` and ``model`` when given, the robots
+    (default: one straight 20 um robot), the pushes (default none; ``None`` leaves the field
+    out) and any further top-level ``fields``."""
+    data: dict[str, Any] = dict(HEADER)
+    if name is not None:
+        data["name"] = name
+    if model is not None:
+        data["model"] = model
+    data["robots"] = [dict(r) for r in robots] if robots is not None else [robot([[0, 0], [20, 0]])]
+    if pushes is _UNSET:
+        data["pushes"] = []
+    elif pushes is not None:
+        data["pushes"] = [dict(p) for p in pushes]
+    data.update(fields)
+    return data
+
+
+def scene(*args: Any, where: str | None = None, **kwargs: Any) -> Scene:
+    """The scene loaded from :func:`scene_dict` (``where`` names it in error lines)."""
+    from sim_core.files.scene import scene_from_dict
+
+    data = scene_dict(*args, **kwargs)
+    return scene_from_dict(data) if where is None else scene_from_dict(data, where)
+
+
+def scene_text(*args: Any, **kwargs: Any) -> str:
+    """:func:`scene_dict` as the JSON text of a scene file."""
+    return json.dumps(scene_dict(*args, **kwargs))
+
+
+def write_scene(path: Path, data: Mapping[str, Any]) -> Path:
+    """``data`` written to ``path`` as a scene file (JSON); the path, for chaining."""
+    path.write_text(json.dumps(data))
+    return path
+
+
+def message(call: Callable[..., object], *args: Any, **kwargs: Any) -> str:
+    """The one line a user reads when ``call(*args, **kwargs)`` refuses its input.
+
+    Fails the test when the call returns, or raises anything but an ``InputError``."""
+    with pytest.raises(InputError) as info:
+        call(*args, **kwargs)
+    return str(info.value)
