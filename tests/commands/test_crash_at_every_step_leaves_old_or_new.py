@@ -201,6 +201,7 @@ def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
             signal.signal(sig, handler)
 
 
+@pytest.mark.slow  # one forked run per file-system step: minutes
 @pytest.mark.parametrize("mode", MODES)
 def test_replay_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str) -> None:
     out = str(tmp_path / "out")
@@ -210,6 +211,7 @@ def test_replay_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: st
     assert steps > 20  # every file, its fsync and rename, the journal and the swap
 
 
+@pytest.mark.slow  # one forked run per file-system step: minutes
 @pytest.mark.parametrize("mode", MODES[:2])
 def test_sweep_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str) -> None:
     out = str(tmp_path / "out")

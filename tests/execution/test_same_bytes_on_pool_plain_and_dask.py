@@ -66,6 +66,7 @@ def sweep(out: Path, *extra: str) -> int:
     return main.main(["sweep", str(FIG2A), *GRID, "--out", str(out), *extra])
 
 
+@pytest.mark.slow  # starts Dask worker processes
 def test_sweep_bytes_are_the_same_everywhere(tmp_path: Path, cluster1: str, cluster2: str) -> None:
     runs = {
         "pool": ["--workers", "2"],
@@ -86,6 +87,7 @@ def test_sweep_bytes_are_the_same_everywhere(tmp_path: Path, cluster1: str, clus
     assert rows[0].startswith("variant,threshold,alpha,rest_length_um,converged,steps,reasons,tip_x_um")
 
 
+@pytest.mark.slow  # starts Dask worker processes
 def test_a_local_cluster_started_by_the_command_gives_the_same_bytes(tmp_path: Path) -> None:
     assert sweep(tmp_path / "pool", "--workers", "2") == 0
     assert sweep(tmp_path / "local", "--scheduler", "local", "--workers", "1") == 0
@@ -103,6 +105,7 @@ FIT_SCENE = scene_dict(
 )
 
 
+@pytest.mark.slow  # starts Dask worker processes
 def test_fit_bytes_are_the_same_everywhere(tmp_path: Path, cluster1: str, cluster2: str) -> None:
     scene = scene_from_dict(FIT_SCENE)
     truth = scene.with_params(scene.params.with_changes(alpha=0.35, threshold=0.08))
@@ -129,6 +132,7 @@ def test_fit_bytes_are_the_same_everywhere(tmp_path: Path, cluster1: str, cluste
         assert files[name] == files["pool"], name
 
 
+@pytest.mark.slow  # starts Dask worker processes
 def test_a_worker_killed_mid_sweep_still_gives_the_same_bytes(tmp_path: Path, cluster2: str) -> None:
     scene = load_scene(FIG2A)
     ranges = [parse_param("threshold=0.05:0.3:160")]
@@ -188,6 +192,7 @@ BAD_SCENE = scene_dict(
 )
 
 
+@pytest.mark.slow  # starts Dask worker processes
 @pytest.mark.parametrize("on_dask", [False, True])
 def test_bad_input_found_on_a_worker_is_that_variants_one_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], cluster2: str, on_dask: bool

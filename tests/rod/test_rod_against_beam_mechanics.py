@@ -139,6 +139,7 @@ def test_bisshopp_drucker_table_agrees_with_the_elastica_ode(load):
     assert 1.0 - x == pytest.approx(tx, abs=6e-5)
 
 
+@pytest.mark.slow  # fine rods solved over many steps
 @pytest.mark.parametrize("load", [1.0, 2.0, 5.0, 10.0])
 def test_large_deflection_matches_the_elastica(load):
     """Tip moved to the elastica's tip for P L^2 / EI = load (Bisshopp & Drucker's values,
@@ -165,6 +166,7 @@ def _elastica_error(points: int, load: float = 2.0) -> float:
     return float(math.hypot(force[0], force[1] - p) / p)
 
 
+@pytest.mark.slow  # fine rods solved over many steps
 def test_convergence_with_the_number_of_points_is_second_order():
     """Error of the tip reaction against the elastica (P L^2 / EI = 2) for 10, 20, 40, 80
     springs: 22.5, 5.0, 1.27, 0.33 %, falling by about 4 each time the spacing halves
@@ -235,6 +237,7 @@ def _fig2a_rod(**model):
     )
 
 
+@pytest.mark.slow  # fine rods solved over many steps
 def test_time_step_enters_only_through_the_path_sampling():
     """dt = 0.1 s at 25 um/s and dt = 0.05 s at 50 um/s sample the path alike: bit-identical.
     Halving the step length (2.5 -> 1.25 um) moves no point by more than 0.15 um (measured
@@ -246,6 +249,7 @@ def test_time_step_enters_only_through_the_path_sampling():
     assert np.abs(a - c).max() < 0.15
 
 
+@pytest.mark.slow  # fine rods solved over many steps
 def test_holding_still_creeps_only_by_the_regularisation():
     """The regularised friction lets a loaded point slip about eps (1e-3 um) per step: a
     live drag that holds Fig. 2A's stress point still for 200 steps after the push moves

@@ -58,6 +58,7 @@ SNAP = (
 )  # fmt: skip
 
 
+@pytest.mark.slow  # Newton solves of stiff random rods
 @SETTINGS
 @given(pushes())
 @example(SNAP)

@@ -19,6 +19,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 import main
 from sim_core.files.csv_shapes import NO_ROBOT
 from sim_core.files.scene import scene_from_dict
@@ -48,6 +50,7 @@ def observed_with(reading: str):
     return scene, shapes_after_pushes(truth, engine="plain")
 
 
+@pytest.mark.slow  # a whole calibration search
 def test_two_sided_fit_recovers_alpha_and_threshold() -> None:
     scene, observed = observed_with("two-sided")
     result = fit(scene, observed, readings=("follow", "two-sided"), evaluations=40)
@@ -58,6 +61,7 @@ def test_two_sided_fit_recovers_alpha_and_threshold() -> None:
     assert all(p.identifiable for p in result.best.profiles)
 
 
+@pytest.mark.slow  # a whole calibration search
 def test_follow_fit_recovers_the_threshold_and_says_alpha_is_not_identifiable() -> None:
     scene, observed = observed_with("follow")
     result = fit(scene, observed, readings=("follow",), evaluations=40)
@@ -69,6 +73,7 @@ def test_follow_fit_recovers_the_threshold_and_says_alpha_is_not_identifiable() 
     assert lo <= TRUE_ALPHA <= hi
 
 
+@pytest.mark.slow  # a whole calibration search
 def test_fit_command_writes_its_report(tmp_path: Path, capsys) -> None:
     _, observed = observed_with("follow")
     paths = []
@@ -112,6 +117,7 @@ def test_fit_rejects_a_wrong_number_of_observed_shapes(tmp_path: Path, capsys) -
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow  # a whole calibration search
 def test_fit_is_never_worse_than_the_scenes_own_parameters() -> None:
     # Observed shapes made by the scene itself: its parameters fit exactly, and a
     # search over shortened runs once preferred alpha 0.556, 0.002 um worse.

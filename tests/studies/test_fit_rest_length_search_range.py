@@ -14,6 +14,7 @@ from sim_core.studies.fit import fit, shapes_after_pushes
 from tests.builders import scene_dict
 
 
+@pytest.mark.slow  # a whole calibration search
 def test_rest_length_is_fitted_over_half_to_twice_the_scenes() -> None:
     scene = scene_from_dict(
         scene_dict(
