@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import pytest
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
@@ -24,6 +25,29 @@ from sim_core.model.chain import ChainState  # noqa: E402  (after the path set-u
 
 if TYPE_CHECKING:
     from sim_core.model.specs import PushSpec, Scene
+
+
+PROCESS_FOLDERS = {"MFCR_SANDBOX_STATE": "sandbox-state.json", "MFCR_CRASH_DIR": "crash-logs"}
+"""Where the code writes outside a command's own output, by environment variable: each test
+process (each pytest-xdist worker) points them into its own temporary folder."""
+
+
+@pytest.fixture(scope="session", autouse=True)
+def own_state_file_and_crash_logs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """The sandbox's state file and the crash logs of this test process go to a folder of its
+    own, so tests running in parallel (``-n 2``) never share one in the user's home or in
+    /tmp, and a run leaves nothing there. Subprocesses inherit the variables. A test of the
+    default places sets or clears them itself (``monkeypatch``)."""
+    base = tmp_path_factory.mktemp("process-folders")
+    before = {name: os.environ.get(name) for name in PROCESS_FOLDERS}
+    for name, leaf in PROCESS_FOLDERS.items():
+        os.environ[name] = str(base / leaf)
+    yield
+    for name, value in before.items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
 
 
 # Helpers only the tests use (kept here, not in the library).
