@@ -1,6 +1,6 @@
 """A tracker's CSV export read in process: the values, and every rejection's whole line.
 
-The command-line tests (test_track_import) run ``main.py import-track`` in a
+The command-line tests (tests/commands/test_import_track_command.py) run ``main.py import-track`` in a
 subprocess; these call :func:`parse_track` itself. A valid file is read by a
 vectorised pass and a file with a problem by the row-by-row reader, which names
 the first bad cell: each case below must give the same answer whichever path reads it.
