@@ -45,6 +45,7 @@ def slow_track(path: Path) -> list[tuple[float, float]]:
     return points
 
 
+@pytest.mark.slow  # import and replay in subprocesses
 def test_import_track_appends_a_timed_push_that_replays(tmp_path):
     track = tmp_path / "track.csv"
     points = slow_track(track)
@@ -73,6 +74,7 @@ def test_import_track_appends_a_timed_push_that_replays(tmp_path):
     assert result["pushes"][1]["stress"] == [{"robot": "robot", "index": 28}]
 
 
+@pytest.mark.slow  # import and replay in subprocesses
 def test_geometry_timing_runs_at_model_speed(tmp_path):
     track = tmp_path / "track.csv"
     points = slow_track(track)
@@ -88,6 +90,7 @@ def test_geometry_timing_runs_at_model_speed(tmp_path):
     assert run_scene(load_scene(new)).pushes[-1].steps < STEPS[-1]
 
 
+@pytest.mark.slow  # import and replay in subprocesses
 def test_robot_option_picks_the_point_on_that_robot(tmp_path):
     track = tmp_path / "track.csv"
     track.write_text("time_s,x_um,y_um\n0,0,100\n0.5,-5,100\n")
@@ -144,6 +147,7 @@ def test_bad_track_exits_2_and_leaves_the_output_alone(tmp_path, kind):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new.json", "track.csv"]
 
 
+@pytest.mark.slow  # import and replay in subprocesses
 def test_bad_scene_and_unwritable_output(tmp_path):
     track = tmp_path / "track.csv"
     slow_track(track)

@@ -79,6 +79,7 @@ def test_the_manifest_names_what_the_run_wrote_and_not_itself(tmp_path: Path) ->
     assert data["format"] == "mfcr-outputs" and data["version"] == 1
 
 
+@pytest.mark.slow  # runs every command into one folder
 def test_another_commands_files_stay_and_each_command_removes_only_its_own(tmp_path: Path) -> None:
     out = tmp_path / "out"
     sweep = ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.5:2", "--out", str(out)]

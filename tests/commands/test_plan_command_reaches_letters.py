@@ -20,6 +20,9 @@ from sim_core.studies.metrics import scene_distance
 from sim_core.studies.plan import Driven, PlanOptions, live_distance, plan, robot_lengths
 from tests.conftest import ROOT, SCENES
 
+# every test plans a letter from the command line
+pytestmark = pytest.mark.slow
+
 TARGETS = ROOT / "assets" / "targets"
 BUDGET = "150"
 

@@ -13,6 +13,9 @@ from sim_core.files.scene import load_scene
 from tests.commands.test_plan_command_reaches_letters import TARGETS, replayed_distance
 from tests.conftest import SCENES
 
+# every test plans a letter from the command line
+pytestmark = pytest.mark.slow
+
 LETTERS = {
     "P": ("fig4b-P", ["robot:-1"], 2.64),
     "U": ("fig4b-U", [], 0.32),

@@ -96,6 +96,7 @@ def check_png(path: Path) -> pygame.Surface:
     return image
 
 
+@pytest.mark.slow  # whole replays with figures in subprocesses
 def test_replay_fig2a_writes_results_pngs_and_figure(tmp_path):
     out = tmp_path / "out"
     proc = replay(SCENES / "fig2a.json", "--out", out, "--figure")
@@ -119,6 +120,7 @@ def test_replay_fig2a_writes_results_pngs_and_figure(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
+@pytest.mark.slow  # whole replays with figures in subprocesses
 def test_replay_several_scenes_one_folder_each(tmp_path):
     out = tmp_path / "many"
     scenes = [SCENES / "fig3b.json", SCENES / "fig4b-K.json"]
@@ -134,6 +136,7 @@ def test_replay_several_scenes_one_folder_each(tmp_path):
     check_png(out / "fig4b-K" / "final.png")
 
 
+@pytest.mark.slow  # whole replays with figures in subprocesses
 def test_replay_frames_and_gif(tmp_path):
     from PIL import Image
 
@@ -153,6 +156,7 @@ def test_replay_frames_and_gif(tmp_path):
         assert gif.n_frames == steps + 2
 
 
+@pytest.mark.slow  # whole replays with figures in subprocesses
 def test_rerun_replaces_old_outputs_and_keeps_other_files(tmp_path):
     out = tmp_path / "out"
     assert replay(SCENES / "fig3b.json", "--out", out).returncode == 0
@@ -252,6 +256,7 @@ def test_output_folder_that_cannot_be_written(tmp_path):
     assert blocker.read_text() == "not a folder"
 
 
+@pytest.mark.slow  # whole replays with figures in subprocesses
 def test_read_only_output_folder(tmp_path, earlier_replay):
     out = _populated_out(tmp_path, earlier_replay)
     before = tree(out)
@@ -287,6 +292,7 @@ def test_progress_line_only_on_a_terminal(tmp_path):
     assert b"push(es) done" in seen and b"\r" in seen
 
 
+@pytest.mark.slow  # whole replays with figures in subprocesses
 def test_no_arguments_without_a_screen_replays_fig2a_into_out(tmp_path):
     proc = subprocess.run(
         [sys.executable, str(ROOT / "main.py")],

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from headless.figure import shape_figure, units_in_words
 from headless.push_profile import curvature_per_um, profile_figure
@@ -50,6 +51,7 @@ def test_scene_labels_say_micrometres() -> None:
     assert units_in_words("10um, drum, um") == "10µm, drum, µm"
 
 
+@pytest.mark.slow  # a fresh interpreter loading matplotlib
 def test_shape_figures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) -> None:
     import subprocess
     import sys

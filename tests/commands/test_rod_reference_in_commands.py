@@ -51,6 +51,7 @@ def test_replay_under_rod_writes_the_usual_files(tmp_path, capsys):
     assert {"push-01.png", "final.png", "push-01.csv"} <= {p.name for p in out.iterdir()}
 
 
+@pytest.mark.slow  # rod runs and fits from the command line
 def test_compare_table_matches_the_metric_on_each_readings_shapes(tmp_path, capsys):
     """compare.csv: per push and geometric reading, the shape distance to the rod's shape,
     checked against the reading's and the rod's own final.csv."""
@@ -81,6 +82,7 @@ def test_compare_table_matches_the_metric_on_each_readings_shapes(tmp_path, caps
     assert (out / "compare.png").stat().st_size > 0 and (out / "compare.svg").stat().st_size > 0
 
 
+@pytest.mark.slow  # rod runs and fits from the command line
 def test_compare_list_and_the_scenes_own_rod_block(tmp_path, capsys):
     out = tmp_path / "cmp"
     scene = rod_scene_file(tmp_path, "fig3b")
@@ -107,6 +109,7 @@ def test_compare_bad_options_are_one_line_errors(tmp_path, capsys, args, message
     assert not out.exists()
 
 
+@pytest.mark.slow  # rod runs and fits from the command line
 def test_fit_a_geometric_reading_to_the_rods_shapes(tmp_path, capsys):
     """observed = the rod's output: fit follow's alpha and threshold to it; the fit is never
     worse than the scene's own parameters."""

@@ -178,6 +178,7 @@ def test_scene_names_over_255_bytes_make_short_folders(tmp_path: Path) -> None:
     assert (out / ("é" * 60) / "result.json").exists()
 
 
+@pytest.mark.slow  # a long subprocess run
 def test_import_track_with_a_tiny_dt_is_a_one_line_error(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -254,6 +255,7 @@ def test_corrupted_session_and_recovery_files_load_or_fail_with_one_line(tmp_pat
     assert outcomes["refused"] >= 25  # nearly all damage is noticed
 
 
+@pytest.mark.slow  # a long subprocess run
 def test_the_sandbox_starts_beside_a_corrupted_recovery_file(tmp_path: Path) -> None:
     scene = tmp_path / "fig3b.json"
     scene.write_text(FIG3B.read_text())

@@ -28,6 +28,7 @@ from tests.conftest import ROOT, SCENES, push_variants
 FIG2A = SCENES / "fig2a.json"
 
 
+@pytest.mark.slow  # a whole sweep in a subprocess
 def test_sweep_command_writes_shapes_json_and_figure(tmp_path: Path) -> None:
     out = tmp_path / "sweep"
     proc = subprocess.run(
@@ -195,6 +196,7 @@ def test_a_variant_that_cannot_start_is_reported_from_a_worker() -> None:
         run_variants(push_variants(scene, pushes), workers=2)
 
 
+@pytest.mark.slow  # a whole sweep in a subprocess
 @pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs a pseudo-terminal")
 def test_the_real_command_shows_a_progress_bar_on_a_terminal(tmp_path: Path) -> None:
     master, slave = os.openpty()

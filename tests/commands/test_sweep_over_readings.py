@@ -16,6 +16,7 @@ from tests.conftest import SCENES
 FIG2A = SCENES / "fig2a.json"
 
 
+@pytest.mark.slow  # a whole sweep
 def test_reading_swept_with_alpha(tmp_path: Path) -> None:
     out = tmp_path / "sweep"
     args = ["sweep", str(FIG2A), "--param", "reading=net,follow", "--param", "alpha=0.2:0.5:2"]

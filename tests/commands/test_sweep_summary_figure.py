@@ -42,6 +42,7 @@ def test_overlay_draws_at_most_a_dozen_spread_over_the_range() -> None:
     assert representative([4, 2, 3], values) == [2, 3, 4]  # few: all, in value order
 
 
+@pytest.mark.slow  # a whole sweep with its figures
 def test_sweep_writes_the_summary(tmp_path: Path) -> None:
     import main
 
@@ -58,6 +59,7 @@ def test_parameters_in_words_with_units() -> None:
     assert param_axis_label("speed_um_per_s") == "stress-point speed (µm/s)"
 
 
+@pytest.mark.slow  # a whole sweep with its figures
 def test_summary_with_a_swept_reading(tmp_path: Path) -> None:
     import main
 

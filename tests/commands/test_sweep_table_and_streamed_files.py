@@ -48,6 +48,7 @@ def test_chunks_cover_every_variant_once_and_stay_bounded() -> None:
     assert len(chunk_bounds(8, 2)) == 8  # at least 4 chunks per worker when there are enough variants
 
 
+@pytest.mark.slow  # a whole sweep
 def test_results_table_has_one_row_per_variant_with_params_and_measures(tmp_path: Path) -> None:
     out = tmp_path / "sweep"
     grid_args = [

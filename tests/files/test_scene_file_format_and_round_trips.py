@@ -350,6 +350,7 @@ def test_resampling_keeps_a_shorter_last_spring():
     assert points[-1].tolist() == [10 + 1e-9, 0.0]  # the robot's end stays exactly where it was given
 
 
+@pytest.mark.slow  # a long relaxation
 def test_shorter_last_spring_relaxes_to_its_own_rest_length():
     state = ChainState.from_polylines([("r", [(0, 0), (12, 0)], [])], 5.0)
     assert state.rest_um[2] == 2.0

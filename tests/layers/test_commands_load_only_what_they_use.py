@@ -54,12 +54,14 @@ def test_small_replay_without_figure_loads_no_heavy_library(tmp_path: Path) -> N
     assert loaded == []
 
 
+@pytest.mark.slow  # a fresh interpreter loading matplotlib or numba
 def test_replay_with_figure_loads_matplotlib_only(tmp_path: Path) -> None:
     rc, loaded = heavy_modules_after("replay", FIG2A, "--out", str(tmp_path / "out"), "--figure")
     assert rc == 0
     assert loaded == ["matplotlib"]
 
 
+@pytest.mark.slow  # a fresh interpreter loading matplotlib or numba
 def test_compiled_engine_asked_for_loads_numba(tmp_path: Path) -> None:
     rc, loaded = heavy_modules_after("replay", FIG2A, "--out", str(tmp_path / "out"), "--engine", "compiled")
     assert rc == 0

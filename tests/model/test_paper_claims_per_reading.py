@@ -624,6 +624,7 @@ def rod_drags_um(s: Scene, push: int, points: tuple[int, ...]) -> list[np.ndarra
     return [state.positions[p] - held.positions[p] for p in points]
 
 
+@pytest.mark.slow  # the rod solved on the paper's scenes
 def test_rod_no_point_farther_than_the_stress_point():
     """Holds at the end of every push of every scene and in every frame except fig4b-K's,
     where a point leads the turning stress point by 2.0 um (under follow, 0.50 um)."""
@@ -702,6 +703,7 @@ def test_rod_fig2d_fewer_active_points_only_through_the_classification():
         assert np.array_equal(a, rod_run(f"fig2d-threshold-{t}").state.positions)
 
 
+@pytest.mark.slow  # the rod solved on the paper's scenes
 def test_rod_fig3b_waves_independent_does_not_hold():
     """Does not hold: b's push drags a by 3.6 um, c's drags a by 1.4 um and b by 4.7 um: an
     inextensible rod draws the length of a new bump from its neighbours."""

@@ -25,6 +25,7 @@ def rms(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(((a - b) ** 2).sum(axis=1).mean()))
 
 
+@pytest.mark.slow  # tracks a whole generated video
 def test_robot_end_followed_within_0_3_px() -> None:
     lines, ends = synth.bending_filament(40)
     frames = [

@@ -41,6 +41,7 @@ def plan_frames(app: SandboxApp, timeout_s: float = 60.0) -> list[str]:
     return lines
 
 
+@pytest.mark.slow  # plans to a letter
 def test_plan_key_plans_in_the_background_then_plays_the_cli_plan_back_visibly(tmp_path: Path) -> None:
     app = make_app(tmp_path, scene=U_SCENE, target="U", plan_evaluations=EVALUATIONS)
     initial = app.session.state.positions.copy()
@@ -121,6 +122,7 @@ def test_esc_cancels_the_plan_and_keeps_the_pushes(tmp_path: Path) -> None:
     assert app.panel.plan_button.text == "Plan to target"
 
 
+@pytest.mark.slow  # plans to a letter
 def test_no_target_is_refused_pushes_wait_while_planning_playback_steps_and_undoes(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     key(app, pygame.K_l)

@@ -366,6 +366,7 @@ def _python(code: str, env: dict[str, str]) -> str:
     return out.stdout.strip()
 
 
+@pytest.mark.slow  # compiles the kernel twice in subprocesses
 def test_cache_is_written_once_and_then_reported_as_cached(tmp_path: os.PathLike[str]) -> None:
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
     assert _python(_STATUS, env) == "needs-compile cached"
