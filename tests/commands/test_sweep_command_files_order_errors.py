@@ -273,6 +273,7 @@ def _overlay(scene_path: Path, ranges: dict[str, list[float]]):
     return fig
 
 
+@pytest.mark.slow  # a whole sweep with its figure
 def test_multi_parameter_overlay_is_a_grid_of_panels_with_a_legend_inside_the_figure() -> None:
     import matplotlib.pyplot as plt
 

@@ -120,6 +120,7 @@ def test_many_small_chunks_give_the_same_bytes_as_one(
     assert [v["index"] for v in doc["variants"]] == list(range(23))
 
 
+@pytest.mark.slow  # a whole sweep
 def test_no_shapes_writes_the_table_and_json_without_points(tmp_path: Path) -> None:
     out = tmp_path / "sweep"
     assert (

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -94,6 +95,7 @@ def outcome(data: Any) -> str:
     return "loaded"
 
 
+@pytest.mark.slow  # hundreds of generated documents
 @SETTINGS
 @given(st.sampled_from(PLACES), st.one_of(nasty, nasty, values, deep))
 def test_any_value_anywhere_in_a_scene_loads_or_is_an_input_error(path: tuple[Any, ...], value: Any) -> None:
@@ -110,6 +112,7 @@ def test_any_value_anywhere_in_a_scene_loads_or_is_an_input_error(path: tuple[An
         assert "\n" not in str(err)
 
 
+@pytest.mark.slow  # hundreds of generated documents
 @SETTINGS
 @given(values)
 def test_any_json_document_loads_or_is_an_input_error(value: Any) -> None:

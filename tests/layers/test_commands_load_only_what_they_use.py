@@ -69,6 +69,7 @@ def test_compiled_engine_asked_for_loads_numba(tmp_path: Path) -> None:
     assert "matplotlib" not in loaded
 
 
+@pytest.mark.slow  # a fresh interpreter running the sandbox
 def test_small_sandbox_frame_loads_neither_numba_nor_scipy(tmp_path: Path) -> None:
     rc, loaded = heavy_modules_after(
         "sandbox", FIG2A, "--frames", "1", "--state-file", str(tmp_path / "s.json")

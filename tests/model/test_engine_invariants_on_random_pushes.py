@@ -113,6 +113,7 @@ def cases(draw, *, reading=None, threshold=None, n_robots=(1, 2), n_stress=(1, 3
     return Case(params, [tuple(r) for r in robots], stress, paths)
 
 
+@pytest.mark.slow  # many random pushes run to rest
 @SETTINGS
 @given(cases())
 def test_results_are_finite_pins_hold_and_runs_end(case):
@@ -127,6 +128,7 @@ def test_results_are_finite_pins_hold_and_runs_end(case):
     assert set(result.roles.tolist()) <= {0, 1, 2, 3}
 
 
+@pytest.mark.slow  # many random pushes run to rest
 @SETTINGS
 @given(cases(n_robots=(1, 1)), polylines())
 def test_a_robot_the_push_does_not_touch_changes_nothing(case, other):
@@ -201,6 +203,7 @@ def test_coincident_robot_points_do_not_divide_by_zero(reading):
     assert math.hypot(*(result.final[4] - result.final[3])) == pytest.approx(5.0, abs=1e-8)
 
 
+@pytest.mark.slow  # many random pushes run to rest
 @SETTINGS
 @given(
     model_params(),

@@ -658,6 +658,7 @@ def test_rod_displacement_falls_with_distance_but_not_exponentially():
     assert r2 == pytest.approx(0.915, abs=0.005)
 
 
+@pytest.mark.slow  # the rod solved on the paper's scenes
 def test_rod_fig2a_active_points_and_passive_displacement_grow_with_travel():
     """Holds: 8, 13, 17, 20, 23 active points for 10..50 um; mean passive displacement
     1.3, 3.6, 6.7, 10.4, 14.6 um (the tail slides toward the stress point)."""
@@ -673,6 +674,7 @@ def test_rod_fig2a_active_points_and_passive_displacement_grow_with_travel():
     assert passive == pytest.approx([1.27, 3.65, 6.74, 10.42, 14.63], abs=0.01)
 
 
+@pytest.mark.slow  # the rod solved on the paper's scenes
 def test_rod_fig2b_softer_rod_more_curvature_does_not_hold():
     """Does not hold: with EI scaled like alpha (400, 1000, 1800 nN um^2: bending lengths
     7.4, 10, 12.2 um) peak curvature is 0.00789, 0.00788, 0.00785 /um, flat within 0.5 %:
@@ -715,6 +717,7 @@ def test_rod_fig3b_waves_independent_does_not_hold():
     assert drags == pytest.approx([3.60, 1.36, 4.66], abs=0.05)
 
 
+@pytest.mark.slow  # the rod solved on the paper's scenes
 @pytest.mark.parametrize("c_end_y", [5.0, 2.7], ids=["scene-c-to-5", "paper-c-to-2.7"])
 def test_rod_fig3c_push_at_c_drags_peaks(c_end_y):
     """Holds: c's push drags a by 8.0 um and b by 10.5 um downward (9.5, 12.0 to 2.7)."""
@@ -729,6 +732,7 @@ def test_rod_fig3c_push_at_c_drags_peaks(c_end_y):
     assert [float(np.hypot(*a)), float(np.hypot(*b))] == pytest.approx(expected, abs=0.05)
 
 
+@pytest.mark.slow  # the rod solved on the paper's scenes
 def test_rod_fig4b_letters():
     """P: the foot stays (moves 0.004 um) and the path makes a small closed bowl; U: whole,
     every spring within 1e-5 of its length; K: the right robot is dragged as a whole toward
@@ -918,6 +922,7 @@ def test_rod_fig2a_passive_points_drift_together_toward_the_stress_point():
     assert float((u * toward).sum(axis=1).min()) == pytest.approx(13.67, abs=0.01)
 
 
+@pytest.mark.slow  # the rod solved on the paper's scenes
 def test_rod_fig2d_smaller_threshold_smoother_does_not_hold():
     """Does not hold: the threshold does not enter the rod, so the largest joint angle is the
     same 2.26 degrees for 10, 20 and 30 %."""

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pygame
 import pygame_gui
+import pytest
 
 from draw.palette import RULER
 from sim_core.files.scene import load_scene
@@ -169,6 +170,7 @@ def _count_frames(path: Path) -> int:
     return sum(1 for _ in iio.imiter(path))
 
 
+@pytest.mark.slow  # draws and writes every frame of a push
 def test_recording_writes_one_frame_per_time_step(tmp_path: Path) -> None:
     import imageio.v3 as iio
 

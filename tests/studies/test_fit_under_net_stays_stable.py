@@ -8,10 +8,13 @@ tolerance."""
 
 from __future__ import annotations
 
+import pytest
+
 from sim_core.studies.fit import fit
 from tests.studies.test_fit_recovers_parameters import TRUE_THRESHOLD, observed_with
 
 
+@pytest.mark.slow  # a whole calibration search
 def test_net_fit_recovers_the_threshold_and_never_tries_an_unstable_alpha() -> None:
     scene, observed = observed_with("net")
     scene = scene.with_params(scene.params.with_changes(alpha=0.9))  # a follow scene's own alpha

@@ -142,6 +142,7 @@ def before_fit(scene: dict, observed: list[dict[str, np.ndarray]]):
     return fit(scene_from_dict(scene), observed, readings=("follow",), evaluations=1, engine="plain")
 
 
+@pytest.mark.slow  # a whole calibration search
 def test_fit_objective_compares_each_push_with_its_own_observation() -> None:
     # Two pushes: 3 um then 2 um along the axes (rigid translations by hand). Observed after
     # push 1: 1 um above the prediction; after push 2: 3 um above. The objective is the mean

@@ -40,6 +40,7 @@ def walk(start: tuple[float, float], track: Track, steps: tuple[int, ...] | None
 points = st.tuples(st.floats(-30, 30), st.floats(-30, 30))
 
 
+@pytest.mark.slow  # walks generated tracks step by step
 @settings(max_examples=300, derandomize=True, deadline=None)
 @given(
     st.lists(points, min_size=1, max_size=8),

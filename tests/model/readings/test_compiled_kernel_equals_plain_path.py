@@ -180,6 +180,7 @@ def test_auto_engine_is_the_compiled_kernel() -> None:
     assert get_engine("plain") is relax_plain
 
 
+@pytest.mark.slow  # every paper scene on both engines
 @pytest.mark.parametrize("scene_file", sorted(p.name for p in SCENES.glob("*.json")))
 @pytest.mark.parametrize("reading", ["follow", "two-sided"])
 def test_kernel_matches_plain_on_the_paper_scenes(scene_file: str, reading: str) -> None:
@@ -221,6 +222,7 @@ def test_kernel_matches_plain_on_generated_chains(
     assert_close(a, b)
 
 
+@pytest.mark.slow  # every paper scene on both engines
 @settings(max_examples=examples(25), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(chain=chains(), reading=readings, alpha=alphas, threshold=thresholds, dx=st.floats(-20, 20))
 def test_whole_push_matches_plain(

@@ -225,6 +225,7 @@ def test_compiled_equals_plain_on_the_paper_scenes(name, alpha):
         assert all(a.tobytes() == b.tobytes() for a, b in zip(p.frames, f.frames))
 
 
+@pytest.mark.slow  # many random pushes run to rest
 @needs_numba
 @NET_SETTINGS
 @given(case=cases(reading="net", n_robots=(1, 3), n_stress=(1, 4)), alpha=st.sampled_from([0.2, 0.37, 0.45]))
@@ -256,6 +257,7 @@ def test_net_results_finite_and_pins_hold(case):
         assert np.array_equal(frame[pinned], result.start[pinned])
 
 
+@pytest.mark.slow  # many random pushes run to rest
 @NET_SETTINGS
 @given(cases(reading="net", n_stress=(1, 3)))
 def test_net_stationary_end_has_every_spring_within_the_deadband(case):
