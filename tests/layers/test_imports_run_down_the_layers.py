@@ -21,6 +21,8 @@ import pytest
 
 from tests.conftest import ROOT
 
+THIS_FILE = "tests/layers/test_imports_run_down_the_layers.py"
+
 ALLOWED: dict[str, set[str]] = {
     "sim_core": {"sim_core"},
     "draw": {"sim_core", "draw"},
@@ -171,7 +173,7 @@ def room_problems(graph: dict[str, set[str]]) -> list[str]:
             continue
         room = room_of(name)
         if room not in ROOMS:
-            problems.append(f"{name}: room {room!r} is not in the room table (ROOMS) of tests/layers/test_imports_run_down_the_layers.py")
+            problems.append(f"{name}: room {room!r} is not in the room table (ROOMS) of {THIS_FILE}")
             continue
         for target in sorted(targets):
             other = room_of(target)
@@ -406,7 +408,8 @@ def test_room_checker_lets_studies_use_every_room_and_a_room_itself(tmp_path: Pa
         ("observe/trace.py", "from sim_core.model.push import PushRun\n",
          "observe.trace imports sim_core.model.push: a front end imports the face sim_core.model"),
         ("headless/commands/replay.py", "def f():\n    import sim_core.files.scene\n",
-         "headless.commands.replay imports sim_core.files.scene: a front end imports the face sim_core.files"),
+         "headless.commands.replay imports sim_core.files.scene: a front end imports the face "
+         "sim_core.files"),
         ("sandbox/app.py", "from sim_core.model import readings\n",
          "sandbox.app imports sim_core.model.readings: a front end imports the face sim_core.model"),
         ("draw/render.py", "from sim_core.errors import InputError\n",
