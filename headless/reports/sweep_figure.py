@@ -80,6 +80,26 @@ def _layout(rest: Sequence[str], combos: list[tuple[float, ...]], aspect: float)
     return math.ceil(len(combos) / cols), cols, list(combos)
 
 
+class _Swept:
+    """The swept parameters' values as the figure shows them. A swept reading takes names,
+    not numbers: it is coloured and ordered by its position in the sweep, and labelled by name."""
+
+    def __init__(self, grid: Sequence[Mapping[str, float | str]], names: Sequence[str]) -> None:
+        self.categories = {n: _categories(grid, n) for n in names}
+        cats = self.categories
+        self.grid = [{n: cats[n].index(g[n]) if cats[n] else g[n] for n in names} for g in grid]
+
+    def show(self, name: str, value: float) -> str:
+        """The value as text (a reading's name, or the number)."""
+        return self.categories[name][int(value)] if self.categories[name] else _fmt(value)
+
+    def words(self, name: str, value: float, text: str | None = None) -> str:
+        """``threshold = 10 %``, ``reading = net``: a value in words with its unit."""
+        if self.categories[name]:
+            return param_value_text(name, self.show(name, value))
+        return _value_label(name, value, text if text is not None else _fmt(value))
+
+
 def overlay_figure(
     initial: Mapping[str, np.ndarray],
     finals: Sequence[Mapping[str, np.ndarray]],
@@ -95,22 +115,9 @@ def overlay_figure(
     the lines).
     """
     first, rest = names[0], list(names[1:])
-    # A swept reading takes names, not numbers: it is coloured and ordered by its position
-    # in the sweep, and labelled by name.
-    categories = {n: _categories(grid, n) for n in names}
-    grid = [{n: categories[n].index(g[n]) if categories[n] else g[n] for n in names} for g in grid]
-
-    def show(name: str, value: float) -> str:
-        return categories[name][int(value)] if categories[name] else _fmt(value)
-
-    def words(name: str, value: float, text: str | None = None) -> str:
-        """``threshold = 10 %``, ``reading = net``: a value in words with its unit."""
-        if categories[name]:
-            return param_value_text(name, show(name, value))
-        return _value_label(name, value, text if text is not None else _fmt(value))
-
-    values = sorted({float(g[first]) for g in grid})
-    combos = sorted({tuple(float(g[n]) for n in rest) for g in grid})
+    swept = _Swept(grid, names)
+    values = sorted({float(g[first]) for g in swept.grid})
+    combos = sorted({tuple(float(g[n]) for n in rest) for g in swept.grid})
     lo_xy, hi_xy = _extent(initial, finals)
     extent = hi_xy - lo_xy
     aspect = float(np.clip(extent[1] / extent[0], 0.12, 1.3)) if extent[0] > 0 else 1.0
@@ -125,18 +132,18 @@ def overlay_figure(
         if combo is None and len(cells) > 1:
             ax.set_visible(False)  # a combination the grid does not have
             continue
+        g = swept.grid
         members = representative([
-            i for i, g in enumerate(grid) if combo is None or tuple(float(g[k]) for k in rest) == combo
-        ], [float(g[first]) for g in grid])  # fmt: skip
-        _draw_panel(
-            ax, initial, [finals[i] for i in members], [float(grid[i][first]) for i in members], widths, norm
-        )
+            i for i, v in enumerate(g) if combo is None or tuple(float(v[k]) for k in rest) == combo
+        ], [float(v[first]) for v in g])  # fmt: skip
+        shown = [float(g[i][first]) for i in members]
+        _draw_panel(ax, initial, [finals[i] for i in members], shown, widths, norm)
         ax.set_xlim(lo_xy[0], hi_xy[0])
         ax.set_ylim(lo_xy[1], hi_xy[1])
         if combo is None:
             sub = f"all values of {', '.join(param_axis_label(k) for k in rest)} overlaid" if rest else ""
         else:
-            sub = ", ".join(words(k, v) for k, v in zip(rest, combo))
+            sub = ", ".join(swept.words(k, v) for k, v in zip(rest, combo))
         ax.set_title(sub, fontsize=font)
         ax.tick_params(labelsize=font - 1)
         if n % cols == 0:
@@ -144,11 +151,29 @@ def overlay_figure(
     for ax in list(axes.flat)[len(cells) :]:
         ax.set_visible(False)
     _label_lowest(axes, rows, cols, font)
+    _legend(fig, axes, swept, first, values, norm, widths if legend else None, font)
+    fig.suptitle(title, fontsize=12)
+    return fig
+
+
+def _legend(
+    fig: Figure,
+    axes: np.ndarray,
+    swept: _Swept,
+    first: str,
+    values: list[float],
+    norm: Normalize,
+    widths: Mapping[float, float] | None,
+    font: int,
+) -> None:
+    """A line per value of ``first`` (or a colour bar when there are too many, ``widths``
+    None) and the initial shape, below the panels."""
     initial_handle = Line2D([], [], **INITIAL, label="initial shape")
-    if legend:
-        text = {v: show(first, v) for v in values} if categories[first] else _labels(values)
+    if widths is not None:
+        text = {v: swept.show(first, v) for v in values} if swept.categories[first] else _labels(values)
         handles = [
-            Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=words(first, v, text[v])) for v in values
+            Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=swept.words(first, v, text[v]))
+            for v in values
         ]
         handles.append(initial_handle)
     else:
@@ -162,8 +187,6 @@ def overlay_figure(
         fontsize=font,
         frameon=False,
     )
-    fig.suptitle(title, fontsize=12)
-    return fig
 
 
 def _figure(rows: int, cols: int, aspect: float) -> tuple[Figure, np.ndarray]:

@@ -90,7 +90,7 @@ def test_sandbox_picture_opens_fig2a_under_the_default_reading(tmp_path: Path) -
 
 
 def test_readme_pictures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) -> None:
-    from headless import readme_figures
+    from headless.reports import readme_figures
 
     a_file = tmp_path / "file"
     a_file.write_text("x")
@@ -100,7 +100,7 @@ def test_readme_pictures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) 
 def test_readme_pictures_a_failing_step_is_one_line_and_exit_2(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from headless import readme_figures, shape_figures
+    from headless.reports import readme_figures, shape_figures
 
     monkeypatch.setattr(readme_figures, "readme_figures", lambda out: [])
     monkeypatch.setattr(shape_figures, "pku_figure", lambda out, reading=None: [])
