@@ -6,19 +6,18 @@ installed ``mfcr`` command runs too, so both accept the same subcommands.
 
 from __future__ import annotations
 
-import os
-import sys
+from headless import guard
+
+if __name__ == "__main__":
+    # First of all: a signal during the imports below ends the process with its status and
+    # one line (nothing is written yet), never with a traceback or by the signal itself.
+    guard.install_early()
 
 from mfcr_cli import main
 
 __all__ = ["main"]
 
 if __name__ == "__main__":
-    status = main()
-    if status in (130, 143):
-        # Stopped by a signal: every cleanup has run; skip the interpreter's teardown
-        # (seconds with numba and pygame loaded) so the process ends within the second.
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(status)
-    sys.exit(status)
+    # Ends the process itself: exit handlers run with signals noted, never their default
+    # action, and the interpreter's teardown (seconds with numba and pygame) is skipped.
+    guard.finish(main())

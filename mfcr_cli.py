@@ -92,7 +92,7 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
         return 2
     except KeyboardInterrupt as err:
         guard.signal_handled()
-        print(f"interrupted ({err or 'SIGINT'}); the output was left as it was", file=sys.stderr)
+        print(guard.interrupted_line(err), file=sys.stderr)
         return guard.exit_status_of(err)
     except OSError as err:
         print(guard.os_error_line(err), file=sys.stderr)
@@ -141,8 +141,10 @@ def _dispatch(argv: list[str], prog: str) -> int:
 
 
 def console() -> None:
-    """The installed ``mfcr`` command."""
-    sys.exit(main(prog="mfcr"))
+    """The installed ``mfcr`` command (ends through :func:`headless.guard.finish`)."""
+    from headless import guard
+
+    guard.finish(main(prog="mfcr"))
 
 
 if __name__ == "__main__":

@@ -43,16 +43,17 @@ import contextlib
 import ctypes
 import ctypes.util
 import errno
+import functools
 import json
 import os
 import re
 import shutil
-import signal
 import tempfile
-from collections.abc import Iterator
 from pathlib import Path
 
 from sim_core.files import UMASK, atomic_write_text
+
+from . import guard
 
 try:
     import fcntl
@@ -141,20 +142,6 @@ def _try_lock(folder: Path) -> int | None:
             os.close(fd)
             return None
     return fd
-
-
-@contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
-    """Hold SIGINT/SIGTERM for the few renames of a swap, so a signal never lands between them."""
-    held = {signal.SIGINT, signal.SIGTERM}
-    if hasattr(signal, "pthread_sigmask"):
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-        try:
-            yield
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
-    else:
-        yield
 
 
 # --- the manifest: which command wrote which file ---------------------------------------
@@ -345,6 +332,7 @@ class FolderSwap:
         self.in_place = _needs_in_place(self.dest) if in_place is None else in_place
         self.work: Path | None = None
         self._fd: int | None = None
+        self._hard_exit: int | None = None
 
     @property
     def build(self) -> Path:
@@ -353,12 +341,20 @@ class FolderSwap:
         return self.work / NEW
 
     def begin(self) -> Path:
-        """Recover interrupted runs, make and lock the work folder; return :attr:`build`."""
+        """Recover interrupted runs, make and lock the work folder; return :attr:`build`.
+
+        Shielded (:func:`headless.guard.shielded`): a signal during it is raised after
+        it, when :attr:`work` is known, so the caller's :meth:`abort` removes it."""
+        with guard.shielded():
+            return self._begin()
+
+    def _begin(self) -> Path:
         recover(self.dest)
         anchor = self.dest if self.in_place else self.dest.parent
         anchor.mkdir(parents=True, exist_ok=True)
         prefix = IN_PLACE_PREFIX if self.in_place else f".{self.dest.name}."
         self.work = Path(tempfile.mkdtemp(prefix=prefix, suffix=".tmp", dir=anchor))
+        self._hard_exit = guard.on_hard_exit(functools.partial(guard.remove_tree_quietly, self.work))
         self._fd = _try_lock(self.work)
         os.mkdir(self.build)
         # mkdtemp makes a private folder (0700); the result gets the old folder's mode, or a mkdir's.
@@ -367,7 +363,14 @@ class FolderSwap:
         return self.build
 
     def commit(self) -> None:
-        """Put the built result in place (whole), then remove the work folder."""
+        """Put the built result in place (whole), then remove the work folder.
+
+        Shielded: a signal during it waits until the result is in place and the work
+        folder gone (the time of linking the old files in and one rename)."""
+        with guard.shielded():
+            self._commit()
+
+    def _commit(self) -> None:
         assert self.work is not None
         written = [n for n in _relative_files(self.build) if n != MANIFEST]
         old = read_manifest(self.dest) if self.dest.is_dir() else {}
@@ -377,8 +380,7 @@ class FolderSwap:
             journal = {"version": 2, "names": [*written, MANIFEST], "remove": sorted(stale)}
             atomic_write_text(self.work / JOURNAL, json.dumps(journal) + "\n")
             fsync_dir(self.work)
-            with _signals_held():
-                _merge_by_journal(self.build, self.dest, journal)
+            _merge_by_journal(self.build, self.dest, journal)
         else:
             if self.dest.is_dir():
                 _carry_over(self.dest, self.build, stale)
@@ -386,23 +388,30 @@ class FolderSwap:
             journal_text = json.dumps({"version": 1, "new": list(new_id or ())}) + "\n"
             atomic_write_text(self.work / JOURNAL, journal_text)
             fsync_dir(self.work)
-            with _signals_held():
-                if not self.dest.exists():
-                    os.rename(self.build, self.dest)
-                elif not exchange(self.build, self.dest):
-                    os.rename(self.dest, self.work / OLD)
-                    os.rename(self.build, self.dest)
-                fsync_dir(self.dest.parent)
+            if not self.dest.exists():
+                os.rename(self.build, self.dest)
+            elif not exchange(self.build, self.dest):
+                os.rename(self.dest, self.work / OLD)
+                os.rename(self.build, self.dest)
+            fsync_dir(self.dest.parent)
+        guard.output_finished()
         self.abort()
 
     def abort(self) -> None:
-        """Remove the work folder (the old result, if swapped out, goes with it) and unlock."""
-        if self.work is not None:
-            shutil.rmtree(self.work, ignore_errors=True)
-            self.work = None
-        if self._fd is not None:
-            os.close(self._fd)
-            self._fd = None
+        """Remove the work folder (the old result, if swapped out, goes with it) and unlock.
+
+        Shielded: a second signal never cuts the removal short (10,000 frames take
+        seconds on a loaded machine)."""
+        with guard.shielded():
+            if self.work is not None:
+                shutil.rmtree(self.work, ignore_errors=True)
+                self.work = None
+            if self._hard_exit is not None:
+                guard.drop_hard_exit(self._hard_exit)
+                self._hard_exit = None
+            if self._fd is not None:
+                os.close(self._fd)
+                self._fd = None
 
 
 def _needs_in_place(dest: Path) -> bool:

@@ -93,12 +93,13 @@ def staged_dir(
     dest = Path(target)
     check_writable_dir(dest, option)
     swap = FolderSwap(dest, owner=owner, in_place=in_place)
+    # One try from before begin() to the end: a signal at any instant in between still
+    # reaches the abort (begin and commit are shielded; a signal in them is raised after).
     try:
-        tmp = swap.begin()
-    except OSError as err:
-        swap.abort()
-        raise InputError(str(dest), option, f"expected a writable folder: {err.strerror}") from None
-    try:
+        try:
+            tmp = swap.begin()
+        except OSError as err:
+            raise InputError(str(dest), option, f"expected a writable folder: {err.strerror}") from None
         try:
             yield tmp
             swap.commit()
