@@ -225,8 +225,10 @@ def write_all(
                 name = f"at-{at_frames[k]:g}s.png"
                 save_png(tmp / name, surface)
                 files.append(name)
-    finally:
-        mp4.close()
+    except BaseException:
+        mp4.abandon()
+        raise
+    mp4.close()
     write_gif(tmp / "compare.gif", gif, stride / fps)
     (tmp / "distance.csv").write_text(_distance_csv(rows))
     _plot(tmp / "distance.png", rows)

@@ -148,28 +148,31 @@ def _label_box(
 
 
 class Mp4Writer:
-    """Streams RGB surfaces into an H.264 MP4 (imageio-ffmpeg's own ffmpeg)."""
+    """Streams RGB surfaces into an H.264 MP4 (imageio-ffmpeg's own ffmpeg), read back at
+    :meth:`close` (:class:`observe.video_out.CheckedMp4`)."""
 
     def __init__(self, path: str | os.PathLike[str], size: tuple[int, int], fps: float) -> None:
-        import imageio_ffmpeg
+        from observe.video_out import CheckedMp4
 
-        self._gen = imageio_ffmpeg.write_frames(
-            str(path),
+        self._mp4 = CheckedMp4(
+            path,
             size,
-            fps=fps,
+            fps,
             pix_fmt_in="rgb24",
-            codec="libx264",
             quality=7,
-            macro_block_size=2,
             # "veryfast": several times the speed of the default preset, for a slightly larger file.
             output_params=["-f", "mp4", "-preset", "veryfast"],
+            name=os.path.basename(path),
         )
-        self._gen.send(None)
 
     def add(self, surface: pygame.Surface) -> None:
         """Append one frame."""
-        self._gen.send(pygame.image.tobytes(surface, "RGB"))
+        self._mp4.add(pygame.image.tobytes(surface, "RGB"))
 
     def close(self) -> None:
-        """Finish the file."""
-        self._gen.close()
+        """Finish the file; :class:`InputError` unless it holds every frame added."""
+        self._mp4.close()
+
+    def abandon(self) -> None:
+        """Stop without checking (the run is failing anyway)."""
+        self._mp4.abandon()

@@ -296,30 +296,36 @@ def write_tiff_stack(
     write_tiff(path, np.asarray(frames), um_per_px, "imagej", 1.0 / fps)
 
 
-def write_mp4(path: str | os.PathLike[str], frames: Sequence[np.ndarray], fps: float) -> None:
-    """An H.264 MP4 of 8-bit grey frames (even sizes; higher bit depths are scaled to 8)."""
-    import imageio_ffmpeg
+def write_mp4(
+    path: str | os.PathLike[str], frames: Sequence[np.ndarray], fps: float, name: str | None = None
+) -> None:
+    """An H.264 MP4 of 8-bit grey frames (even sizes; higher bit depths are scaled to 8),
+    atomically; read back and refused (:class:`InputError` naming ``name``, default
+    ``path``) unless it holds every frame (:mod:`observe.video_out`)."""
+    from .video_out import CheckedMp4
 
     first = np.asarray(frames[0])
     rows, cols = first.shape
 
     def write(tmp: str) -> None:
-        w = imageio_ffmpeg.write_frames(
+        w = CheckedMp4(
             tmp,
             (cols, rows),
-            fps=fps,
+            fps,
             pix_fmt_in="gray",
-            codec="libx264",
             quality=9,
-            macro_block_size=2,
             output_params=["-f", "mp4"],
+            name=name or os.fspath(path),
         )
-        w.send(None)
-        for f in frames:
-            a = np.asarray(f)
-            if a.dtype != np.uint8:
-                a = (a.astype(np.float64) / np.iinfo(a.dtype).max * 255).round().astype(np.uint8)
-            w.send(np.ascontiguousarray(a))
+        try:
+            for f in frames:
+                a = np.asarray(f)
+                if a.dtype != np.uint8:
+                    a = (a.astype(np.float64) / np.iinfo(a.dtype).max * 255).round().astype(np.uint8)
+                w.add(np.ascontiguousarray(a))
+        except BaseException:
+            w.abandon()
+            raise
         w.close()
 
     atomic_write_with(path, write)

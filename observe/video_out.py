@@ -1,0 +1,114 @@
+"""Writing an MP4 through imageio-ffmpeg's own ffmpeg, quietly and checked.
+
+imageio-ffmpeg lets ffmpeg write its messages straight onto the user's
+terminal (seven lines on a full disk) and never looks at how ffmpeg ended,
+so a broken file (no ``moov`` atom, or 0 bytes at an absurd frame rate)
+passed for a video. Here ffmpeg's messages go to a temporary log, and when
+the file is finished it is opened again and its frames counted: fewer (or
+more) than were sent, or a file ffmpeg cannot read, is refused with one line
+naming the file and ffmpeg's last message, so a command that exits 0 has
+written the video it reports.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from typing import IO, NoReturn
+
+from sim_core import InputError
+
+
+@contextlib.contextmanager
+def _stderr_into(log: IO[bytes]) -> Iterator[None]:
+    """Point file descriptor 2 at ``log`` for the block (a child process started in it keeps
+    writing there); restore it after."""
+    saved = os.dup(2)
+    try:
+        os.dup2(log.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+def last_line(log: IO[bytes]) -> str:
+    """The last non-empty line of ffmpeg's log (at most 160 characters), or ''."""
+    log.flush()
+    log.seek(0)
+    lines = [ln.strip() for ln in log.read().decode("utf-8", "replace").splitlines() if ln.strip()]
+    return lines[-1][:160] if lines else ""
+
+
+class CheckedMp4:
+    """An H.264 MP4 being written frame by frame: :meth:`add` each frame (bytes or a
+    C-contiguous array), then :meth:`close`, which raises :class:`InputError` unless the
+    file holds every frame sent. ``name`` is the file as the user knows it (``--out``)."""
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        size: tuple[int, int],
+        fps: float,
+        *,
+        pix_fmt_in: str,
+        quality: float,
+        output_params: list[str],
+        name: str | None = None,
+    ) -> None:
+        import imageio_ffmpeg
+
+        self.path = os.fspath(path)
+        self.name = name or self.path
+        self.sent = 0
+        self._log = tempfile.TemporaryFile()  # noqa: SIM115 (closed by close or abandon)
+        self._gen = imageio_ffmpeg.write_frames(
+            self.path,
+            size,
+            fps=fps,
+            pix_fmt_in=pix_fmt_in,
+            codec="libx264",
+            quality=quality,
+            macro_block_size=2,
+            ffmpeg_log_level="error",
+            output_params=output_params,
+        )
+        with _stderr_into(self._log):
+            self._gen.send(None)  # starts ffmpeg, which inherits the log as its stderr
+
+    def add(self, frame: object) -> None:
+        """Append one frame."""
+        try:
+            self._gen.send(frame)
+        except OSError:
+            self._fail("ffmpeg stopped while the frames were written")
+        self.sent += 1
+
+    def close(self) -> None:
+        """Finish the file and count its frames again; refuse a file short of any."""
+        import imageio_ffmpeg
+
+        try:
+            self._gen.close()
+        except OSError:
+            self._fail("ffmpeg stopped while finishing the file")
+        try:
+            n, _ = imageio_ffmpeg.count_frames_and_secs(self.path)
+        except (RuntimeError, OSError):
+            self._fail("the file written cannot be read back as a video")
+        if n != self.sent:
+            self._fail(f"the file written holds {n} of the {self.sent} frames sent")
+        self._log.close()
+
+    def abandon(self) -> None:
+        """Stop ffmpeg without checking (the caller is failing anyway)."""
+        with contextlib.suppress(Exception):
+            self._gen.close()
+        self._log.close()
+
+    def _fail(self, what: str) -> NoReturn:
+        told = last_line(self._log)
+        self.abandon()
+        raise InputError(self.name, "--out", f"{what}{f' (ffmpeg: {told})' if told else ''}; nothing kept")

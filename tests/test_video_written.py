@@ -1,0 +1,89 @@
+"""A command that exits 0 has written the video it reports (issue 20).
+
+``synth`` printed ``wrote ...: 26 frames`` and exited 0 over a video with no
+``moov`` atom on a full disk (ffmpeg's seven error lines on the terminal), and
+wrote a 0-byte file at ``--fps=1e-308``. Each video is now read back and its
+frames counted; ffmpeg's messages never reach the terminal.
+"""
+
+from __future__ import annotations
+
+import stat
+import sys
+from pathlib import Path
+
+import imageio_ffmpeg
+import numpy as np
+import pytest
+
+import main
+from observe import synth
+from tests.conftest import SCENES
+
+FIG3B = SCENES / "fig3b.json"
+
+# A stand-in for ffmpeg on a disk that fills up: it swallows the frames, writes half a
+# header and seven lines of complaint, and exits 1, as ffmpeg did. Reading (a counting
+# run, "-f null") goes to the real ffmpeg.
+FULL_DISK_FFMPEG = """#!{python}
+import subprocess, sys
+args = sys.argv[1:]
+if "null" in args:
+    sys.exit(subprocess.call([{real!r}, *args]))
+sys.stdin.buffer.read()
+with open(args[-1], "wb") as fh:
+    fh.write(b"\\x00\\x00\\x00\\x20ftypisom")
+for k in range(6):
+    sys.stderr.write(f"[mp4 @ 0x55] write error {{k}}\\n")
+sys.stderr.write("av_interleaved_write_frame(): No space left on device\\n")
+sys.exit(1)
+"""
+
+
+@pytest.fixture
+def full_disk_ffmpeg(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    fake = tmp_path / "ffmpeg"
+    real = imageio_ffmpeg.get_ffmpeg_exe()
+    fake.write_text(FULL_DISK_FFMPEG.format(python=sys.executable, real=real))
+    fake.chmod(fake.stat().st_mode | stat.S_IXUSR)
+    monkeypatch.setattr(imageio_ffmpeg._io, "get_ffmpeg_exe", lambda: str(fake))
+
+
+def test_synth_on_a_full_disk_refuses_in_one_line_and_keeps_the_old_video(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str], full_disk_ffmpeg: None
+) -> None:
+    out = tmp_path / "v.mp4"
+    out.write_bytes(b"the earlier video")
+    assert main.main(["synth", str(FIG3B), "--out", str(out)]) == 2
+    err = capfd.readouterr().err  # ffmpeg's own lines would land on the file descriptor
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"error: {out}: --out: "), lines[0]
+    assert "No space left on device" in lines[0] and "wrote" not in err
+    assert out.read_bytes() == b"the earlier video"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ffmpeg", "v.mp4"]
+
+
+def test_synth_at_a_frame_rate_ffmpeg_cannot_write_is_refused(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "v.mp4"
+    assert main.main(["synth", str(FIG3B), "--out", str(out), "--fps=1e-308"]) == 2
+    lines = capfd.readouterr().err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {out}: --out: "), lines
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_a_video_short_of_one_frame_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # The edge: the count read back is one less than the frames sent.
+    from sim_core import InputError
+
+    real = imageio_ffmpeg.count_frames_and_secs
+    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", lambda p: (real(p)[0] - 1, 0.0))
+    frames = [np.full((16, 16), 40 * k, np.uint8) for k in range(4)]
+    with pytest.raises(InputError, match=r"holds 3 of the 4 frames sent; nothing kept"):
+        synth.write_mp4(tmp_path / "v.mp4", frames, 10.0)
+    assert list(tmp_path.iterdir()) == []
+    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", real)
+    synth.write_mp4(tmp_path / "v.mp4", frames, 10.0)
+    assert imageio_ffmpeg.count_frames_and_secs(str(tmp_path / "v.mp4"))[0] == 4
