@@ -131,7 +131,10 @@ def _dispatch(argv: list[str], prog: str) -> int:
                 if not 0 < value < float("inf"):
                     raise InputError("command line", option, f"expected a number > 0, got {value!r}")
                 os.environ[name] = repr(value)
-        return int(importlib.import_module(args._module).run(args))
+        from headless import guard
+
+        with guard.command_policy():
+            return int(importlib.import_module(args._module).run(args))
     finally:
         for name, old in saved.items():
             if old is None:

@@ -36,7 +36,7 @@ import threading
 
 TYPE_CHECKING = False  # not typing's: main.py imports this module first thing, so it stays light
 if TYPE_CHECKING:  # the rest is imported where used
-    from collections.abc import Callable
+    from collections.abc import Callable, Iterator
     from pathlib import Path
     from types import TracebackType
     from typing import NoReturn
@@ -301,6 +301,61 @@ def _write_line(text: str) -> None:
             os.write(2, (text + "\n").encode("utf-8", "backslashreplace"))
 
 
+LOG_KEPT = 200
+"""Log records and warnings of libraries kept in memory per command (the last ones)."""
+_held: list[str] = []
+
+
+@contextlib.contextmanager
+def command_policy() -> Iterator[None]:
+    """Silence by design, around a command's run:
+
+    - a ``RuntimeWarning`` (NumPy's floating-point warnings: overflow, invalid value,
+      division by zero) is an error: a result computed through one is not trusted, and
+      the command ends with one line (exit 3, the traceback in the log) instead of
+      printing warning lines beside a wrong answer;
+    - other warnings and every log record of a library (tifffile on a truncated stack,
+      dask.distributed losing its scheduler, imageio) are kept in memory, never printed:
+      the command's own line says what went wrong, and a bug's log file holds them.
+
+    A root handler is what keeps dask.distributed from adding its own terminal handler
+    when it is imported (it adds one only while the root logger has none).
+    """
+    import logging
+    import warnings
+
+    class Held(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            _keep(f"log {record.name} {record.levelname}: {record.getMessage()}")
+
+    def show(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: object = None,
+        line: str | None = None,
+    ) -> None:
+        _keep(f"warning {category.__name__} at {filename}:{lineno}: {message}")
+
+    _held.clear()
+    root = logging.getLogger()
+    handler = Held(logging.INFO)
+    root.addHandler(handler)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            warnings.showwarning = show  # restored by catch_warnings
+            yield
+    finally:
+        root.removeHandler(handler)
+
+
+def _keep(line: str) -> None:
+    _held.append(" ".join(line.split())[:500])
+    del _held[:-LOG_KEPT]
+
+
 def os_error_text(err: OSError) -> str:
     """What went wrong, in words (a full disk or quota said so plainly)."""
     if err.errno in _DISK_FULL:
@@ -329,7 +384,10 @@ def report_bug(err: BaseException, argv: list[str]) -> str:
         folder.mkdir(parents=True, exist_ok=True)
         fd, name = tempfile.mkstemp(prefix=f"mfcr-shape-bug-{stamp}-", suffix=".log", dir=folder)
         with os.fdopen(fd, "w", encoding="utf-8", errors="backslashreplace") as fh:
+            held = "".join(f"{line}\n" for line in _held)
             fh.write(f"argv: {argv!r}\npython: {sys.version}\n\n{text}")
+            if held:
+                fh.write(f"\nwarnings and log records of the run (last {LOG_KEPT}):\n{held}")
         where = name
     except OSError:
         pass
