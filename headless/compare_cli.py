@@ -123,6 +123,9 @@ def run(args: argparse.Namespace) -> int:
     if args.origin_um:
         pixel_map = PixelMap(s, rows, parse_xy(args.origin_um, "--origin-um"))
     at = parse_times(args.at, (video.n_frames - 1) / fps)
+    from sim_core.studies import check_cost, video_cost
+
+    check_cost(video_cost(video.n_frames, scene, files=5 + len(at)), args.video)
     result = run_scene(scene, keep_frames=True, engine=args.engine)
     steps = timeline(result)
     dt = scene.params.dt_s

@@ -116,6 +116,9 @@ def run(args: argparse.Namespace) -> int:
     observed = [load_targets(path, scene) for path in args.observed]
     readings = (args.reading,) if args.reading else READINGS
     runs = len(readings) * (args.evaluations + GRID_AND_PROFILE_RUNS)
+    from sim_core.studies import check_cost, fit_cost
+
+    check_cost(fit_cost(scene, runs, sum(len(t) for o in observed for t in o.values())), args.scene)
     engine = choose_engine(args.engine, estimated_visits(scene) * runs // where.parallel_workers())
     progress = Progress()
     try:

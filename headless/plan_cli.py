@@ -143,6 +143,9 @@ def run(args: argparse.Namespace) -> int:
     if not driven:
         raise InputError(args.target, "", "the target is the robots' present shape already; nothing to plan")
     runs = evaluations + PLAN_GUESS_RUNS
+    from sim_core.studies import check_cost, plan_cost
+
+    check_cost(plan_cost(scene, pushes, runs, sum(len(t) for t in targets.values())), args.scene)
     options = PlanOptions(
         driven=driven,
         pushes=pushes,

@@ -152,7 +152,8 @@ def run(args: argparse.Namespace) -> int:
     scenes = [load_scene(p) for p in args.scenes]  # all validated before anything runs
     from sim_core.studies import check_budget
 
-    check_budget(scenes, ", ".join(args.scenes) if len(scenes) < 4 else f"{len(scenes)} scenes")
+    what = ", ".join(args.scenes) if len(scenes) < 4 else f"{len(scenes)} scenes"
+    check_budget(scenes, what, frames=bool(args.frames))  # the files written count too
     compare_setup = None
     if getattr(args, "compare", None) or getattr(args, "rod", None):
         from .compare_run import check_compare

@@ -259,6 +259,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+SWEEP_FILES = 6
+"""summary.csv, sweep.json, shapes.csv, overlay.png, summary.png, the manifest."""
+
+
 def check_sweep_budget(scene: Scene, ranges: list[ParamRange], variants: int, what: str) -> None:
     """Refuse a sweep whose estimated work is beyond the budget (:mod:`sim_core.studies.budget`).
 
@@ -266,12 +270,13 @@ def check_sweep_budget(scene: Scene, ranges: list[ParamRange], variants: int, wh
     that of its heaviest corner (every range at one of its ends: the work
     grows or falls along each parameter) times the number of variants.
     """
-    from sim_core.studies import max_work, refuse_over_budget, scene_work
+    from sim_core.studies import Cost, check_cost, run_cost
 
     ends = [(r.values[0], r.values[-1]) for r in ranges]
     corners = [dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*ends)]
-    heaviest = max(scene_work(v) for v in param_variants(scene, corners))
-    refuse_over_budget(heaviest * variants, max_work(), what)
+    heaviest = max((run_cost(v) for v in param_variants(scene, corners)), key=lambda c: c.work())
+    # Each variant is a model run and a row of the summary; the study's files are a handful.
+    check_cost(heaviest.times(variants) + Cost(files=SWEEP_FILES), what)
 
 
 def _load_figure_modules() -> None:

@@ -90,6 +90,10 @@ def run(args: argparse.Namespace) -> int:
     data = scene.to_dict()
     data["model"].update(overrides(args.set))
     filmed = scene_from_dict(data, f"{args.scene} (with --set)")
+    from sim_core.studies import check_budget, check_cost, video_cost
+    from sim_core.studies.budget import SYNTH_FRAME_COST
+
+    check_budget([filmed], args.scene)
     result = run_scene(filmed, keep_frames=True)
     steps = timeline(result)
     dt = filmed.params.dt_s
@@ -102,6 +106,9 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(
             "command line", "--fps", f"the video would have {n_frames} frames; expected at most 100000"
         )
+    folder = Path(args.out).suffix == ""
+    cost = video_cost(n_frames, filmed, files=n_frames if folder else 1, frame_cost=SYNTH_FRAME_COST)
+    check_cost(cost, args.scene)
     allpts = np.concatenate([st.positions for st in steps])
     s, margin = args.um_per_px, args.margin_um
     lo = np.minimum(allpts.min(axis=0) - margin, 0.0)

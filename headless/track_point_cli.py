@@ -94,6 +94,10 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("command line", "--min-quality", f"expected -1 .. 1, got {args.min_quality}")
     scene = load_scene(args.scene)
     video = open_video(args.video)
+    from sim_core.studies import check_cost, video_cost
+
+    shape_files = (video.n_frames // args.shapes_every + 1) if args.shapes_every else 0
+    check_cost(video_cost(video.n_frames, files=1 + shape_files), args.video)
     s, _ = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)
     fps = frame_rate(video, args.fps)
     rows, cols = video.shape

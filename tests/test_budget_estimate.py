@@ -2,8 +2,9 @@
 
 Rule (sim_core/studies/budget.py): a push takes at least max(1, release step), its last
 recorded waypoint step + 1, and ceil(path length / step length) time steps, at
-most max_steps; each step costs points x substeps + STEP_OVERHEAD visits.
-Defaults: 10 sub-steps, 25 um/s x 0.1 s = 2.5 um per step.
+most max_steps; each step costs points x substeps + STEP_OVERHEAD visits, each model run
+RUN_OVERHEAD; a replay adds FILE_COST per file written (4 per scene, 2 per push) and a
+command COMMAND_OVERHEAD. Defaults: 10 sub-steps, 25 um/s x 0.1 s = 2.5 um per step.
 """
 
 from __future__ import annotations
@@ -13,8 +14,11 @@ import pytest
 from sim_core.errors import InputError
 from sim_core.files.scene import scene_from_dict
 from sim_core.studies.budget import (
+    COMMAND_OVERHEAD,
     DEFAULT_MAX_WORK,
+    FILE_COST,
     MAX_WORK_ENV,
+    RUN_OVERHEAD,
     STEP_OVERHEAD,
     check_budget,
     max_work,
@@ -76,32 +80,41 @@ def test_a_path_too_long_for_the_step_length_counts_max_steps() -> None:
 
 
 def test_scene_work_by_hand() -> None:
-    # 8 points x 10 sub-steps + overhead per step; 4 + 5 + 9 + 31 + 1 = 50 steps
-    assert scene_work(scene(PUSHES)) == 50 * (8 * 10 + STEP_OVERHEAD)
-    assert scene_work(scene(PUSHES, substeps=3)) == 50 * (8 * 3 + STEP_OVERHEAD)
-    assert scene_work(scene([])) == 0.0
+    # 8 points x 10 sub-steps + overhead per step; 4 + 5 + 9 + 31 + 1 = 50 steps; one run
+    assert scene_work(scene(PUSHES)) == 50 * (8 * 10 + STEP_OVERHEAD) + RUN_OVERHEAD
+    assert scene_work(scene(PUSHES, substeps=3)) == 50 * (8 * 3 + STEP_OVERHEAD) + RUN_OVERHEAD
+    assert scene_work(scene([])) == RUN_OVERHEAD
 
 
-def test_the_budget_adds_the_scenes_and_refuses_one_visit_over(monkeypatch) -> None:
+def test_the_budget_adds_the_scenes_and_their_files_and_refuses_one_visit_over(monkeypatch) -> None:
     monkeypatch.delenv(MAX_WORK_ENV, raising=False)
-    one = scene(PUSHES[:1])  # 4 steps x 3080 = 12320 visits
-    assert check_budget([one, one], "s.json", budget=24640) == 24640
+    one = scene(PUSHES[:1])  # 4 steps x 3080 visits, one run, 4 + 2 files
+    replay = 4 * 3080 + RUN_OVERHEAD + 6 * FILE_COST
+    two = COMMAND_OVERHEAD + 2 * replay
+    assert check_budget([one, one], "s.json", budget=two) == two
     with pytest.raises(InputError) as info:
-        check_budget([one, one], "s.json", budget=24639)
+        check_budget([one, one], "s.json", budget=two - 1)
     assert str(info.value) == (
-        "s.json: the estimated work is over 2.46e+04 visits (steps x points x substeps), beyond the budget "
-        "of 2.46e+04 (about a minute); expected a smaller run, or raise the budget with main.py --max-work N "
-        "(or $MFCR_MAX_WORK)"
+        f"s.json: the estimated work is over {two:.3g} visits (steps x points x substeps, runs, files "
+        f"and frames; about {two / 3e8:.3g} s), beyond the budget of {two - 1:.3g}; expected a smaller "
+        "run, or raise the budget with --max-work N (or $MFCR_MAX_WORK)"
     )
-    monkeypatch.setenv(MAX_WORK_ENV, "12320")
-    assert check_budget([one], "s.json") == 12320
-    with pytest.raises(InputError, match=r"^s\.json: the estimated work is over 2\.46e"):
+    monkeypatch.setenv(MAX_WORK_ENV, str(COMMAND_OVERHEAD + replay))
+    assert check_budget([one], "s.json") == COMMAND_OVERHEAD + replay
+    with pytest.raises(InputError, match=r"^s\.json: the estimated work is over "):
         check_budget([one, one], "s.json")
+
+
+def test_frames_cost_two_files_per_time_step() -> None:
+    one = scene(PUSHES[:1])
+    assert check_budget([one], "s", budget=1e30, frames=True) - check_budget([one], "s", budget=1e30) == (
+        4 * 2 * FILE_COST
+    )
 
 
 def test_refuse_over_budget_at_its_edge() -> None:
     refuse_over_budget(10.0, 10.0, "x")
-    with pytest.raises(InputError, match=r"^x: the estimated work is over 10 visits .* budget of 9\.99 "):
+    with pytest.raises(InputError, match=r"^x: the estimated work is over 10 visits .* budget of 9\.99;"):
         refuse_over_budget(10.0, 9.99, "x")
 
 

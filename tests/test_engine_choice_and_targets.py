@@ -40,16 +40,16 @@ def two_robots(**model):
                 {"name": "b", "polyline_um": [[0, 10], [10, 10]]},
             ],
             "pushes": [
-                # 10 um from (20, 0): 4 + 1 = 5 steps x 5 points x 10 = 250
+                # 10 um from (20, 0)
                 {"stress": [{"robot": "a", "index": 4, "path_um": [[20, 10]]}]},
-                # b: 5 um from (0, 10); a: 7.5 + 5 um from point 0 (0, 0): 5 + 1 = 6 steps x 8 x 10 = 480
+                # b: 5 um from (0, 10); a: 7.5 + 5 um from point 0 (0, 0)
                 {
                     "stress": [
                         {"robot": "b", "near_um": [0, 10], "path_um": [[3, 14]]},
                         {"robot": "a", "index": 0, "path_um": [[0, -7.5], [0, -12.5]]},
                     ]
                 },
-                # no path length (1 step), released at step 9: 10 steps x 5 x 10 = 500
+                # no path length, released at step 9
                 {"stress": [{"robot": "a", "index": 2, "path_um": [[10, 0]]}], "release_step": 9},
             ],
         }
@@ -57,26 +57,27 @@ def two_robots(**model):
 
 
 def test_estimated_visits_by_hand() -> None:
-    assert estimated_visits(two_robots()) == 250 + 480 + 500
+    # The budget's count (one estimate for both): all 8 points x 10 sub-steps x the fewest
+    # steps of each push, 4 (10 um at 2.5 um per step), 5 (12.5 um), 9 (released at step 9).
+    assert estimated_visits(two_robots()) == (4 + 5 + 9) * 8 * 10
 
 
 def test_estimated_visits_stop_at_max_steps() -> None:
-    # 4 steps each at most: 4 x 5 x 10 + 4 x 8 x 10 + 4 x 5 x 10
-    assert estimated_visits(two_robots(max_steps=4)) == 200 + 320 + 200
-    # at 6 steps the cap only cuts the released push (10 steps): 250 + 480 + 6 x 5 x 10
-    assert estimated_visits(two_robots(max_steps=6)) == 250 + 480 + 300
+    assert estimated_visits(two_robots(max_steps=4)) == (4 + 4 + 4) * 8 * 10
+    # at 6 steps the cap only cuts the released push
+    assert estimated_visits(two_robots(max_steps=6)) == (4 + 5 + 6) * 8 * 10
 
 
 def test_estimated_visits_use_the_step_length() -> None:
-    # 5 um per step: push 1 ceil(2) + 1 = 3 steps, push 2 ceil(2.5) + 1 = 4 steps, push 3 still 10
-    assert estimated_visits(two_robots(speed_um_per_s=50.0)) == 3 * 50 + 4 * 80 + 500
-    assert estimated_visits(two_robots(substeps=3)) == (250 + 480 + 500) * 3 // 10
+    # 5 um per step: 2 steps, 3 steps (12.5 um), still 9
+    assert estimated_visits(two_robots(speed_um_per_s=50.0)) == (2 + 3 + 9) * 8 * 10
+    assert estimated_visits(two_robots(substeps=3)) == (4 + 5 + 9) * 8 * 3
 
 
 def test_a_stress_point_without_index_or_near_is_measured_from_its_first_waypoint() -> None:
     scene = two_robots()
-    spec = PushSpec(stress=(StressSpec("b", ((1.0, 1.0), (4.0, 5.0))),))  # 5 um: 3 steps x 3 points x 10
-    assert estimated_visits(scene.with_pushes([spec])) == 90
+    spec = PushSpec(stress=(StressSpec("b", ((1.0, 1.0), (4.0, 5.0))),))  # 5 um: 2 steps x 8 points x 10
+    assert estimated_visits(scene.with_pushes([spec])) == 160
     assert estimated_visits(scene.with_pushes([])) == 0
 
 
@@ -157,17 +158,17 @@ def test_an_installed_package_without_scenes_is_not_taken(tmp_path, monkeypatch)
 
 def test_estimated_visits_of_pushes_built_in_code() -> None:
     scene = two_robots()
-    # b's point 0 (0, 10) to (-10, 10): 10 um along x, 4 + 1 = 5 steps x 3 points x 10
+    # b's point 0 (0, 10) to (-10, 10): 10 um along x, 4 steps x 8 points x 10
     along_x = PushSpec(stress=(StressSpec("b", ((-10.0, 10.0),), index=0),))
-    # a stress point standing still (its only waypoint where it is): 1 step x 5 points x 10
+    # a stress point standing still (its only waypoint where it is): 1 step x 8 points x 10
     still = PushSpec(stress=(StressSpec("a", ((20.0, 0.0),), index=4),))
     # an index past the robot's end (not validated): measured from the first waypoint, 5 um
     past = PushSpec(stress=(StressSpec("b", ((0.0, 0.0), (3.0, 4.0)), index=3),))
     # no waypoint at all: nothing to walk, 1 step
     empty = PushSpec(stress=(StressSpec("a", ()),))
     assert [estimated_visits(scene.with_pushes([p])) for p in (along_x, still, past, empty)] == [
-        150,
-        50,
-        90,
-        50,
+        320,
+        80,
+        160,
+        80,
     ]

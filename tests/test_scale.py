@@ -17,7 +17,15 @@ from sim_core.files.scene import load_scene
 from sim_core.files.track_csv import Track
 from sim_core.model.path import StressPath
 from sim_core.studies import metrics
-from sim_core.studies.budget import DEFAULT_MAX_WORK, STEP_OVERHEAD, check_budget, scene_work
+from sim_core.studies.budget import (
+    COMMAND_OVERHEAD,
+    DEFAULT_MAX_WORK,
+    FILE_COST,
+    RUN_OVERHEAD,
+    STEP_OVERHEAD,
+    check_budget,
+    scene_work,
+)
 from tests.conftest import SCENES
 
 FIG2A = SCENES / "fig2a.json"
@@ -93,12 +101,12 @@ def test_the_kd_tree_path_gives_the_brute_force_distances_bit_for_bit(
 def test_fig2a_work_is_worked_out_by_hand() -> None:
     # 140 um at rest length 5 um: 29 points; substeps 10; the stress end travels 50 um at
     # 25 um/s x 0.1 s = 2.5 um per step: 20 steps.
-    assert scene_work(load_scene(FIG2A)) == 20 * (29 * 10 + STEP_OVERHEAD)
+    assert scene_work(load_scene(FIG2A)) == 20 * (29 * 10 + STEP_OVERHEAD) + RUN_OVERHEAD
 
 
 def test_the_budget_refuses_just_above_its_value_and_accepts_it() -> None:
     scene = load_scene(FIG2A)
-    work = scene_work(scene)
+    work = COMMAND_OVERHEAD + scene_work(scene) + (4 + 2 * len(scene.pushes)) * FILE_COST
     assert check_budget([scene], "s.json", budget=work) == work
     with pytest.raises(InputError, match="beyond the budget"):
         check_budget([scene], "s.json", budget=work - 1)
@@ -109,9 +117,12 @@ def test_max_work_flag_raises_and_lowers_the_budget(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = str(tmp_path / "out")
-    assert main.main(["--max-work", "65799", "replay", str(FIG2A), "--out", out]) == 2
-    assert "beyond the budget of 6.58e+04" in capsys.readouterr().err
-    assert main.main(["--max-work", "65800", "replay", str(FIG2A), "--out", out, "--engine", "plain"]) == 0
+    # Fig. 2A's replay: the command, 20 steps x 3290 visits, one run, 4 + 2 files.
+    work = COMMAND_OVERHEAD + 65800 + RUN_OVERHEAD + 6 * FILE_COST
+    assert main.main(["--max-work", str(work - 1), "replay", str(FIG2A), "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert f"beyond the budget of {work - 1:.3g}" in err and "--max-work" in err
+    assert main.main(["--max-work", str(work), "replay", str(FIG2A), "--out", out, "--engine", "plain"]) == 0
 
 
 @pytest.mark.parametrize(

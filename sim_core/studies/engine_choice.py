@@ -15,20 +15,20 @@ else ``"auto"`` (the compiled kernel where numba is installed). A process that
 has already loaded the kernel (the sandbox after its warm-up, a test run) uses
 it whatever the size: its start-up is paid.
 
-The estimate is cheap and deliberately rough (no model run): per push, the
-rows of the sweep (points of the robots that push touches) times the
-sub-steps times the time steps needed to walk the longest path at the
-model's speed, plus one. Relaxing after the path is usually a few steps under
-the follow reading; under the two-sided reading it can be much longer, which
-only makes a "plain" choice slower, never wrong.
+The estimate is the budget's (:mod:`sim_core.studies.budget`, one count of
+the same quantity): per push, the robots' points times the sub-steps times
+the fewest time steps the push takes. Relaxing after the path is usually a
+few steps under the follow reading; under the two-sided reading it can be
+much longer, which only makes a "plain" choice slower, never wrong.
 """
 
 from __future__ import annotations
 
-import math
 import sys
 
 from sim_core.model.specs import Scene
+
+from .budget import plan_cost, run_cost
 
 COMPILED_FROM_VISITS = 3_000_000
 """Estimated point visits from which ``auto`` uses the compiled kernel
@@ -38,41 +38,14 @@ KNOWN_ENGINES = ("auto", "plain", "compiled")
 
 
 def estimated_visits(scene: Scene) -> int:
-    """Rough number of point visits (plan rows x sub-steps x time steps) of one run of ``scene``."""
-    state = scene.initial_state()
-    params = scene.params
-    total = 0
-    for spec in scene.pushes:
-        names = {s.robot for s in spec.stress}
-        rows = sum(r.count for r in state.robots if r.name in names)
-        longest = 0.0
-        for s in spec.stress:
-            pts = state.points(s.robot)
-            if s.index is not None and 0 <= s.index < len(pts):
-                x, y = (float(v) for v in pts[s.index])
-            elif s.near_um is not None:
-                x, y = s.near_um
-            else:
-                x, y = s.path_um[0] if s.path_um else (0.0, 0.0)
-            length = 0.0
-            for nx, ny in s.path_um:
-                length += math.hypot(nx - x, ny - y)
-                x, y = nx, ny
-            longest = max(longest, length)
-        steps = min(params.max_steps, math.ceil(longest / params.step_length_um) + 1)
-        if spec.release_step:
-            steps = min(params.max_steps, max(steps, spec.release_step + 1))
-        total += rows * params.substeps * steps
-    return total
+    """Point visits of one run of ``scene``: the budget's own estimate
+    (:func:`sim_core.studies.budget.run_cost`), so the two never disagree."""
+    return int(run_cost(scene).visits)
 
 
 def estimated_plan_visits(scene: Scene, pushes: int) -> int:
-    """Rough point visits of one planner run: ``pushes`` pushes of every robot point, each
-    as long as walking the longest robot's length (a planned path runs along the target)."""
-    state = scene.initial_state()
-    longest = max(state.robot_lengths_um().values(), default=0.0)
-    steps = min(scene.params.max_steps, math.ceil(longest / scene.params.step_length_um) + 1)
-    return len(state.positions) * scene.params.substeps * steps * pushes
+    """Point visits of one planner run of ``pushes`` pushes (:func:`budget.plan_cost`)."""
+    return int(plan_cost(scene, pushes, 1, 0).visits)
 
 
 def kernel_loaded() -> bool:
