@@ -21,6 +21,7 @@ import hashlib
 import os
 import shutil
 import signal
+import subprocess
 import sys
 import tempfile
 from collections.abc import Callable
@@ -30,7 +31,7 @@ import numpy as np
 import pytest
 
 from headless import folder_swap, guard
-from tests.conftest import SCENES
+from tests.conftest import ROOT, SCENES
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
 
@@ -227,3 +228,54 @@ def test_track_signalled_at_every_step(tmp_path: Path, video: tuple[Path, Path])
     out = tmp_path / "track.csv"
     base = ["track", str(clip), "--scene", str(scene), "--point", point, "--out", str(out)]
     signal_everywhere(tmp_path, [*base, "--fps", "5"], [*base, "--fps", "20"], out, signal.SIGTERM, True)
+
+
+# --- before the command starts and after it returned ---------------------------------------
+
+EARLY = """
+import os, signal, sys, time
+sys.path.insert(0, sys.argv[1])
+from headless import guard
+
+guard.install_early()
+os.kill(os.getpid(), signal.SIGTERM)  # as if during main.py's imports
+time.sleep(5)
+"""
+
+LATE = """
+import atexit, os, signal, sys, time
+sys.path.insert(0, sys.argv[1])
+from headless import guard
+
+guard.install_signal_handlers()
+
+
+def slow_exit_handler():  # a pool or cluster shutting down at exit, hit by a signal
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.2)
+    print("exit handler finished", flush=True)
+
+
+atexit.register(slow_exit_handler)
+guard.finish(0)
+"""
+
+
+def run_script(text: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", text, str(ROOT)], capture_output=True, text=True, timeout=30)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="signals as on Linux")
+def test_a_signal_before_the_command_starts_ends_it_with_its_status_and_one_line() -> None:
+    done = run_script(EARLY)
+    assert done.returncode == 143
+    assert done.stderr == "interrupted (SIGTERM) while starting; nothing was written\n"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="signals as on Linux")
+def test_a_signal_during_the_exit_handlers_never_cuts_them_short() -> None:
+    # Python would reset the handlers early in its teardown and die by the signal (rc -2).
+    done = run_script(LATE)
+    assert done.stdout == "exit handler finished\n"
+    assert done.returncode == 130
+    assert done.stderr == "interrupted (SIGINT) as the command ended; what it wrote is complete\n"
