@@ -124,8 +124,10 @@ def run(args: argparse.Namespace) -> int:
         pixel_map = PixelMap(s, rows, parse_xy(args.origin_um, "--origin-um"))
     at = parse_times(args.at, (video.n_frames - 1) / fps)
     from sim_core.studies import check_cost, video_cost
+    from sim_core.studies.budget import COMPARE_FRAME_COST
 
-    check_cost(video_cost(video.n_frames, scene, files=5 + len(at)), args.video)
+    cost = video_cost(video.n_frames, scene, files=5 + len(at), frame_cost=COMPARE_FRAME_COST)
+    check_cost(cost, args.video)
     result = run_scene(scene, keep_frames=True, engine=args.engine)
     steps = timeline(result)
     dt = scene.params.dt_s

@@ -145,7 +145,8 @@ def run(args: argparse.Namespace) -> int:
     runs = evaluations + PLAN_GUESS_RUNS
     from sim_core.studies import check_cost, plan_cost
 
-    check_cost(plan_cost(scene, pushes, runs, sum(len(t) for t in targets.values())), args.scene)
+    rows = sum(len(t) for t in targets.values())
+    check_cost(plan_cost(scene, pushes, runs, rows, guesses=PLAN_GUESS_RUNS), args.scene)
     options = PlanOptions(
         driven=driven,
         pushes=pushes,

@@ -90,10 +90,21 @@ def run(args: argparse.Namespace) -> int:
     data = scene.to_dict()
     data["model"].update(overrides(args.set))
     filmed = scene_from_dict(data, f"{args.scene} (with --set)")
-    from sim_core.studies import check_budget, check_cost, video_cost
+    from sim_core.studies import check_budget, check_cost, run_cost, video_cost
     from sim_core.studies.budget import SYNTH_FRAME_COST
 
     check_budget([filmed], args.scene)
+    # Priced before the run, on the budget's own steps (the run then gives the exact count).
+    hold = max(0.0, args.hold_s) if math.isfinite(args.hold_s) else 0.0
+    fps_guess = args.fps if args.fps is not None else 1.0 / filmed.params.dt_s
+    if math.isfinite(fps_guess) and 0 < fps_guess <= 1e4:
+        steps_est = run_cost(filmed).steps
+        frames_est = math.floor((steps_est * filmed.params.dt_s + hold) * fps_guess + 1e-9) + 1
+        folder_est = Path(args.out).suffix == ""
+        guess = video_cost(
+            frames_est, filmed, files=frames_est if folder_est else 1, frame_cost=SYNTH_FRAME_COST
+        )
+        check_cost(guess, args.scene)
     result = run_scene(filmed, keep_frames=True)
     steps = timeline(result)
     dt = filmed.params.dt_s
