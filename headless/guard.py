@@ -149,6 +149,12 @@ def _dropped(unraisable: object) -> None:
         if _state.phase == RUNNING and not _state.shield and not _handled.is_set():
             os.kill(os.getpid(), err.signum)
         return
+    if _policy_depth:
+        # Inside a command an error a finalizer dropped (a file closed on a full disk: a
+        # 10-line "Exception ignored" traceback) goes to the bug log, not the terminal.
+        where = getattr(unraisable, "object", None)
+        _keep(f"dropped in a finalizer ({where!r}): {type(err).__name__}: {err}")
+        return
     _previous_hook(unraisable)
 
 
@@ -304,6 +310,7 @@ def _write_line(text: str) -> None:
 LOG_KEPT = 200
 """Log records and warnings of libraries kept in memory per command (the last ones)."""
 _held: list[str] = []
+_policy_depth = 0
 
 
 @contextlib.contextmanager
@@ -314,9 +321,10 @@ def command_policy() -> Iterator[None]:
       division by zero) is an error: a result computed through one is not trusted, and
       the command ends with one line (exit 3, the traceback in the log) instead of
       printing warning lines beside a wrong answer;
-    - other warnings and every log record of a library (tifffile on a truncated stack,
-      dask.distributed losing its scheduler, imageio) are kept in memory, never printed:
-      the command's own line says what went wrong, and a bug's log file holds them.
+    - other warnings, every log record of a library (tifffile on a truncated stack,
+      dask.distributed losing its scheduler, imageio) and errors dropped in finalizers
+      (with this module's handlers installed) are kept in memory, never printed: the
+      command's own line says what went wrong, and a bug's log file holds them.
 
     A root handler is what keeps dask.distributed from adding its own terminal handler
     when it is imported (it adds one only while the root logger has none).
@@ -338,16 +346,19 @@ def command_policy() -> Iterator[None]:
     ) -> None:
         _keep(f"warning {category.__name__} at {filename}:{lineno}: {message}")
 
+    global _policy_depth
     _held.clear()
     root = logging.getLogger()
     handler = Held(logging.INFO)
     root.addHandler(handler)
+    _policy_depth += 1
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", RuntimeWarning)
             warnings.showwarning = show  # restored by catch_warnings
             yield
     finally:
+        _policy_depth -= 1
         root.removeHandler(handler)
 
 

@@ -10,6 +10,7 @@ errors, and library warnings and log records are kept for the bug log.
 from __future__ import annotations
 
 import logging
+import sys
 import warnings
 from pathlib import Path
 
@@ -84,3 +85,26 @@ def test_outside_a_command_the_policy_is_gone() -> None:
     assert not any(
         isinstance(h, logging.Handler) and type(h).__name__ == "Held" for h in logging.getLogger().handlers
     )
+
+
+def test_an_error_dropped_in_a_finalizer_stays_off_the_terminal(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A full-disk synth to a folder printed a 10-line "Exception ignored" traceback: a file
+    # object's finalizer failing to flush. Python hands such errors to sys.unraisablehook.
+    import gc
+
+    class Closes:
+        def __del__(self) -> None:
+            raise OSError(28, "No space left on device")
+
+    def drop() -> None:
+        Closes()
+        gc.collect()
+
+    guard.install_signal_handlers()  # as main.py does: the commands' hook is installed
+    monkeypatch.setattr(sys, "unraisablehook", guard._dropped)
+    monkeypatch.setattr(guard, "_previous_hook", sys.__unraisablehook__)  # Python's: prints
+    replay_with(monkeypatch, drop)
+    assert main.main(["replay", str(FIG3B), "--out", str(tmp_path / "out")]) == 0
+    assert capsys.readouterr().err == ""
