@@ -6,18 +6,14 @@ installed ``mfcr`` command runs too, so both accept the same subcommands.
 
 from __future__ import annotations
 
-from headless import guard
-
-if __name__ == "__main__":
-    # First of all: a signal during the imports below ends the process with its status and
-    # one line (nothing is written yet), never with a traceback or by the signal itself.
-    guard.install_early()
-
-from mfcr_cli import main
+from mfcr_cli import finish, install_early, main
 
 __all__ = ["main"]
 
 if __name__ == "__main__":
-    # Ends the process itself: exit handlers run with signals noted, never their default
-    # action, and the interpreter's teardown (seconds with numba and pygame) is skipped.
-    guard.finish(main())
+    # mfcr_cli imports little: from here on a signal ends the process with its status and
+    # one line, never a traceback or death by the signal (headless/guard.py).
+    install_early()
+    # finish ends the process itself: exit handlers run with signals noted, and the
+    # interpreter's teardown (seconds with numba and pygame) is skipped.
+    finish(main())

@@ -17,9 +17,11 @@ import threading
 # pygame's banner on stdout would mix into every command's output.
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
-from draw.screen import has_screen
-from sim_core import VERSION
-from sim_core.files import DEFAULT_SCENE
+# Light on purpose (the rest is imported where used): main.py imports this module before
+# anything else, and a signal during the imports is handled from the first line on.
+from headless.guard import finish, install_early
+
+__all__ = ["COMMANDS", "build_parser", "console", "finish", "install_early", "main"]
 
 # command -> (module with add_arguments(parser) and run(args) -> int, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -48,6 +50,8 @@ def build_parser(prog: str = "main.py", only: str | None = None) -> argparse.Arg
         prog=prog,
         description="Predict and explore the shape of micro-fabricated continuum robots (units: um).",
     )
+    from sim_core import VERSION
+
     parser.add_argument("--version", action="version", version=f"%(prog)s {VERSION}")
     parser.add_argument(
         "--max-work",
@@ -103,7 +107,9 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
 
 
 def _dispatch(argv: list[str], prog: str) -> int:
+    from draw.screen import has_screen
     from sim_core import InputError
+    from sim_core.files import DEFAULT_SCENE
 
     if not argv:
         if has_screen():
@@ -145,9 +151,8 @@ def _dispatch(argv: list[str], prog: str) -> int:
 
 def console() -> None:
     """The installed ``mfcr`` command (ends through :func:`headless.guard.finish`)."""
-    from headless import guard
-
-    guard.finish(main(prog="mfcr"))
+    install_early()
+    finish(main(prog="mfcr"))
 
 
 if __name__ == "__main__":

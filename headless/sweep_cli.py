@@ -271,12 +271,13 @@ def check_sweep_budget(scene: Scene, ranges: list[ParamRange], variants: int, wh
     grows or falls along each parameter) times the number of variants.
     """
     from sim_core.studies import Cost, check_cost, run_cost
+    from sim_core.studies.budget import POOL_OVERHEAD
 
     ends = [(r.values[0], r.values[-1]) for r in ranges]
     corners = [dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*ends)]
     heaviest = max((run_cost(v) for v in param_variants(scene, corners)), key=lambda c: c.work())
     # Each variant is a model run and a row of the summary; the study's files are a handful.
-    check_cost(heaviest.times(variants) + Cost(files=SWEEP_FILES), what)
+    check_cost(heaviest.times(variants) + Cost(files=SWEEP_FILES, overhead=POOL_OVERHEAD), what)
 
 
 def _load_figure_modules() -> None:

@@ -77,9 +77,9 @@ def test_small_sandbox_frame_loads_neither_numba_nor_scipy(tmp_path: Path) -> No
 
 def test_estimated_visits_of_fig2a_by_hand() -> None:
     # 29 points (140 um at 5 um), 10 sub-steps; the stress end walks 50 um at
-    # 25 um/s x 0.1 s = 2.5 um per step: 20 steps, plus one.
+    # 25 um/s x 0.1 s = 2.5 um per step: 20 steps (the budget's count, one estimate for both).
     scene = load_scene(FIG2A)
-    assert estimated_visits(scene) == 29 * 10 * (math.ceil(50 / 2.5) + 1)
+    assert estimated_visits(scene) == 29 * 10 * math.ceil(50 / 2.5)
 
 
 def test_auto_rule_switches_exactly_at_the_crossover(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -80,7 +80,8 @@ def test_a_signal_stops_a_replay_within_a_second_and_leaves_the_folder(
     out = tmp_path / "out"
     assert main.main(["replay", str(FIG3B), "--out", str(out)]) == 0
     before = files(out)
-    cmd = [sys.executable, str(ROOT / "main.py"), "replay", str(long_scene(tmp_path)), "--out", str(out)]
+    cmd = [sys.executable, str(ROOT / "main.py"), "--max-work", "1e12", "replay", str(long_scene(tmp_path))]
+    cmd += ["--out", str(out)]  # 2,000 frames: over the default budget, and meant to be stopped
     proc = subprocess.Popen([*cmd, "--frames"], env=env(), stderr=subprocess.PIPE, text=True)
     time.sleep(4.0)  # well into the run (start-up is about 1 s; the run with frames about 20 s)
     assert proc.poll() is None

@@ -44,13 +44,15 @@ STEP_OVERHEAD = 3000
 """The Python work of one time step (path, stationarity, roles: about 10 us) in visits."""
 COMMAND_OVERHEAD = 240_000_000
 """A command's fixed cost (its libraries, the display, the figures: about 0.8 s)."""
-RUN_OVERHEAD = 3_600_000
+RUN_OVERHEAD = 300_000
 """One model run's set-up and result (a sweep's variant: scene, chain, result, its row;
-about 12 ms) in visits."""
-FIT_RUN_OVERHEAD = 6_000_000
+about 1 ms: 60,000 variants of Fig. 2A take about a minute on two workers) in visits."""
+POOL_OVERHEAD = 900_000_000
+"""Starting a sweep's pool of workers (processes, their imports: about 3 s)."""
+FIT_RUN_OVERHEAD = 9_000_000
 """What a fit's model run costs beyond that (the distance to the observed shape, the
-optimiser: about 20 ms; a default fit of Fig. 2A, 1,860 runs, measured 139 s on the loaded
-test machine against 56 s estimated: the weight is kept low so that a default fit of a
+optimiser: about 30 ms; a default fit of Fig. 2A, 1,860 runs, measured 139 s on the loaded
+test machine against 59 s estimated: the weight is kept low so that a default fit of a
 small scene stays inside the default budget)."""
 PLAN_GUESS_OVERHEAD = 165_000_000
 """One first guess of the planner (a full search of driven paths: about 0.55 s measured on
