@@ -162,7 +162,7 @@ def main() -> None:
         tmp = Path(name)
         for label, argv in cases(tmp, args.quick):
             est = estimate_s(argv, tmp)
-            status, seconds, line = child(argv, tmp)
+            status, seconds, line = child(["--max-work", "1e30", *argv], tmp)
             ratio = est / seconds if seconds > 0 else float("nan")
             note = "" if status in (0, 1) else f"  ({line})"
             print(f"{label:38} {est:11.3g} {seconds:11.3g} {ratio:7.2f}  {status}{note}", flush=True)

@@ -93,7 +93,6 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.studies import check_budget, check_cost, run_cost, video_cost
     from sim_core.studies.budget import SYNTH_FRAME_COST
 
-    check_budget([filmed], args.scene)
     # Priced before the run, on the budget's own steps (the run then gives the exact count).
     hold = max(0.0, args.hold_s) if math.isfinite(args.hold_s) else 0.0
     fps_guess = args.fps if args.fps is not None else 1.0 / filmed.params.dt_s
@@ -105,6 +104,8 @@ def run(args: argparse.Namespace) -> int:
             frames_est, filmed, files=frames_est if folder_est else 1, frame_cost=SYNTH_FRAME_COST
         )
         check_cost(guess, args.scene)
+    else:
+        check_budget([filmed], args.scene)  # the frame rate is refused below, after the run
     result = run_scene(filmed, keep_frames=True)
     steps = timeline(result)
     dt = filmed.params.dt_s

@@ -42,8 +42,8 @@ VISITS_PER_S = 3e8
 7e6, used by ``--engine auto`` only for runs under a few million visits)."""
 STEP_OVERHEAD = 3000
 """The Python work of one time step (path, stationarity, roles: about 10 us) in visits."""
-COMMAND_OVERHEAD = 240_000_000
-"""A command's fixed cost (its libraries, the display, the figures: about 0.8 s)."""
+COMMAND_OVERHEAD = 150_000_000
+"""A command's fixed cost (its libraries, the display, the figures: about 0.5 s)."""
 RUN_OVERHEAD = 300_000
 """One model run's set-up and result (a sweep's variant: scene, chain, result, its row;
 about 1 ms: 60,000 variants of Fig. 2A take about a minute on two workers) in visits."""
@@ -61,12 +61,12 @@ FILE_COST = 20_000_000
 """One output file written (a push's CSV or PNG; rendering included: about 65 ms)."""
 REPLAY_FRAME_FILES = 2
 """A ``--frames`` PNG of a replay, drawn at full size, costs about two files."""
-FRAME_COST = 60_000_000
-"""One video frame read and matched by ``track`` (about 0.2 s at the test videos' sizes)."""
-COMPARE_FRAME_COST = 300_000_000
-"""One frame of ``compare``: read, traced, measured, drawn, encoded twice (about 1 s)."""
-SYNTH_FRAME_COST = 120_000_000
-"""One frame rendered by ``synth`` (optics, noise, debris, encoding: about 0.4 s)."""
+FRAME_COST = 30_000_000
+"""One video frame read and matched by ``track`` (about 0.1 s at the test videos' sizes)."""
+COMPARE_FRAME_COST = 150_000_000
+"""One frame of ``compare``: read, traced, measured, drawn, encoded twice (about 0.5 s)."""
+SYNTH_FRAME_COST = 45_000_000
+"""One frame rendered by ``synth`` (optics, noise, debris, encoding: about 0.15 s)."""
 ROW_COST = 600
 """One row of a target or observed shape measured against a model shape (about 2 us)."""
 
