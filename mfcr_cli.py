@@ -139,7 +139,8 @@ def _dispatch(argv: list[str], prog: str) -> int:
                 os.environ[name] = repr(value)
         from headless import guard
 
-        with guard.command_policy():
+        # The sandbox is interactive: a warning there must not end the user's session.
+        with guard.command_policy(strict=args.command != "sandbox"):
             return int(importlib.import_module(args._module).run(args))
     finally:
         for name, old in saved.items():

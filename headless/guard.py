@@ -314,7 +314,7 @@ _policy_depth = 0
 
 
 @contextlib.contextmanager
-def command_policy() -> Iterator[None]:
+def command_policy(strict: bool = True) -> Iterator[None]:
     """Silence by design, around a command's run:
 
     - a ``RuntimeWarning`` (NumPy's floating-point warnings: overflow, invalid value,
@@ -327,7 +327,8 @@ def command_policy() -> Iterator[None]:
       command's own line says what went wrong, and a bug's log file holds them.
 
     A root handler is what keeps dask.distributed from adding its own terminal handler
-    when it is imported (it adds one only while the root logger has none).
+    when it is imported (it adds one only while the root logger has none). ``strict``
+    False (the interactive sandbox) keeps the warnings off the terminal but not errors.
     """
     import logging
     import warnings
@@ -354,7 +355,8 @@ def command_policy() -> Iterator[None]:
     _policy_depth += 1
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("error", RuntimeWarning)
+            if strict:
+                warnings.simplefilter("error", RuntimeWarning)
             warnings.showwarning = show  # restored by catch_warnings
             yield
     finally:
