@@ -6,19 +6,14 @@ installed ``mfcr`` command runs too, so both accept the same subcommands.
 
 from __future__ import annotations
 
-import os
-import sys
-
-from mfcr_cli import main
+from mfcr_cli import finish, install_early, main
 
 __all__ = ["main"]
 
 if __name__ == "__main__":
-    status = main()
-    if status in (130, 143):
-        # Stopped by a signal: every cleanup has run; skip the interpreter's teardown
-        # (seconds with numba and pygame loaded) so the process ends within the second.
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(status)
-    sys.exit(status)
+    # mfcr_cli imports little: from here on a signal ends the process with its status and
+    # one line, never a traceback or death by the signal (headless/cli/guard.py).
+    install_early()
+    # finish ends the process itself: exit handlers run with signals noted, and the
+    # interpreter's teardown (seconds with numba and pygame) is skipped.
+    finish(main())

@@ -17,9 +17,11 @@ import threading
 # pygame's banner on stdout would mix into every command's output.
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
-from draw.screen import has_screen
-from sim_core import VERSION, add_number
-from sim_core.files import DEFAULT_SCENE
+# Light on purpose (the rest is imported where used): main.py imports this module before
+# anything else, and a signal during the imports is handled from the first line on.
+from headless.cli.guard import finish, install_early
+
+__all__ = ["COMMANDS", "build_parser", "console", "finish", "install_early", "main"]
 
 # command -> (module with add_arguments(parser) and run(args) -> int, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -51,6 +53,8 @@ def build_parser(prog: str = "main.py", only: str | None = None) -> argparse.Arg
         prog=prog,
         description="Predict and explore the shape of micro-fabricated continuum robots (units: um).",
     )
+    from sim_core import VERSION
+
     parser.add_argument("--version", action="version", version=f"%(prog)s {VERSION}")
     _add_limits(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -71,6 +75,7 @@ def build_parser(prog: str = "main.py", only: str | None = None) -> argparse.Arg
 def _add_limits(parser: argparse.ArgumentParser) -> None:
     """--max-work and --max-input-mb: every command receives them as ``args.max_work`` and
     ``args.max_input_mb`` and passes them to the library calls that check them."""
+    from sim_core import add_number
     from sim_core.files import MAX_INPUT_MB
     from sim_core.studies import DEFAULT_MAX_WORK
 
@@ -110,7 +115,7 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
         return 2
     except KeyboardInterrupt as err:
         guard.signal_handled()
-        print(f"interrupted ({err or 'SIGINT'}); the output was left as it was", file=sys.stderr)
+        print(guard.interrupted_line(err), file=sys.stderr)
         return guard.exit_status_of(err)
     except OSError as err:
         print(guard.os_error_line(err), file=sys.stderr)
@@ -121,6 +126,9 @@ def main(argv: list[str] | None = None, prog: str = "main.py") -> int:
 
 
 def _dispatch(argv: list[str], prog: str) -> int:
+    from draw.screen import has_screen
+    from sim_core.files import DEFAULT_SCENE
+
     if not argv:
         if has_screen():
             argv = ["sandbox", str(DEFAULT_SCENE)]
@@ -135,12 +143,17 @@ def _dispatch(argv: list[str], prog: str) -> int:
     if getattr(args, "_missing", False):
         print(f"{prog}: the {args.command!r} command is not available in this build", file=sys.stderr)
         return 2
-    return int(importlib.import_module(args._module).run(args))
+    from headless.cli import guard
+
+    # The sandbox is interactive: a warning there must not end the user's session.
+    with guard.command_policy(strict=args.command != "sandbox"):
+        return int(importlib.import_module(args._module).run(args))
 
 
 def console() -> None:
-    """The installed ``mfcr`` command."""
-    sys.exit(main(prog="mfcr"))
+    """The installed ``mfcr`` command (ends through :func:`headless.cli.guard.finish`)."""
+    install_early()
+    finish(main(prog="mfcr"))
 
 
 if __name__ == "__main__":

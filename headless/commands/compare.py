@@ -117,6 +117,10 @@ def run(args: argparse.Namespace) -> int:
     if args.origin_um:
         pixel_map = PixelMap(s, rows, parse_xy(args.origin_um, "--origin-um"))
     at = parse_times(args.at, (video.n_frames - 1) / fps)
+    from sim_core.studies import COMPARE_FRAME_COST, check_cost, video_cost
+
+    cost = video_cost(video.n_frames, scene, files=5 + len(at), frame_cost=COMPARE_FRAME_COST)
+    check_cost(cost, args.video)
     result = run_scene(scene, keep_frames=True, engine=args.engine)
     steps = timeline(result)
     dt = scene.params.dt_s
@@ -182,8 +186,10 @@ def write_all(
                 name = f"at-{at_frames[k]:g}s.png"
                 save_png(tmp / name, surface)
                 files.append(name)
-    finally:
-        mp4.close()
+    except BaseException:
+        mp4.abandon()
+        raise
+    mp4.close()
     write_gif(tmp / "compare.gif", gif, stride / fps)
     (tmp / "distance.csv").write_text(_distance_csv(rows))
     _plot(tmp / "distance.png", rows)

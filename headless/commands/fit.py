@@ -144,6 +144,9 @@ def _fit(
 
     readings = (args.reading,) if args.reading else READINGS
     runs = len(readings) * (args.evaluations + GRID_AND_PROFILE_RUNS)
+    from sim_core.studies import check_cost, fit_cost
+
+    check_cost(fit_cost(scene, runs, sum(len(t) for o in observed for t in o.values())), args.scene)
     engine = choose_engine(args.engine, estimated_visits(scene) * runs // where.parallel_workers())
     progress = Progress()
     try:

@@ -133,6 +133,10 @@ def run(args: argparse.Namespace) -> int:
     if not driven:
         raise InputError(args.target, "", "the target is the robots' present shape already; nothing to plan")
     runs = evaluations + PLAN_GUESS_RUNS
+    from sim_core.studies import check_cost, plan_cost
+
+    rows = sum(len(t) for t in targets.values())
+    check_cost(plan_cost(scene, pushes, runs, rows, guesses=PLAN_GUESS_RUNS), args.scene)
     options = PlanOptions(
         driven=driven,
         pushes=pushes,

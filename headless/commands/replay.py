@@ -147,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.studies import check_budget
 
     what = ", ".join(args.scenes) if len(scenes) < 4 else f"{len(scenes)} scenes"
-    check_budget(scenes, what, args.max_work)
+    check_budget(scenes, what, args.max_work, frames=bool(args.frames))  # the files written count too
     compare_setup = None
     if getattr(args, "compare", None) or getattr(args, "rod", None):
         from headless.runs.compare_run import check_compare

@@ -263,6 +263,10 @@ def _write_figures(tmp: Path, scene: Scene, ranges: list[ParamRange], grid: Grid
     write_summary(tmp / "summary.png", param_variants(scene, points), finals, points, names)
 
 
+SWEEP_FILES = 6
+"""summary.csv, sweep.json, shapes.csv, overlay.png, summary.png, the manifest."""
+
+
 def check_sweep_budget(
     scene: Scene, ranges: list[ParamRange], variants: int, what: str, budget: float = DEFAULT_MAX_WORK
 ) -> None:
@@ -272,12 +276,13 @@ def check_sweep_budget(
     that of its heaviest corner (every range at one of its ends: the work
     grows or falls along each parameter) times the number of variants.
     """
-    from sim_core.studies import refuse_over_budget, scene_work
+    from sim_core.studies import POOL_OVERHEAD, Cost, check_cost, run_cost
 
     ends = [(r.values[0], r.values[-1]) for r in ranges]
     corners = [dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*ends)]
-    heaviest = max(scene_work(v) for v in param_variants(scene, corners))
-    refuse_over_budget(heaviest * variants, budget, what)
+    heaviest = max((run_cost(v) for v in param_variants(scene, corners)), key=lambda c: c.work())
+    # Each variant is a model run and a row of the summary; the study's files are a handful.
+    check_cost(heaviest.times(variants) + Cost(files=SWEEP_FILES, overhead=POOL_OVERHEAD), what, budget)
 
 
 def _load_figure_modules() -> None:

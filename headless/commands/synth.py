@@ -85,6 +85,21 @@ def run(args: argparse.Namespace) -> int:
     data = scene.to_dict()
     data["model"].update(overrides(args.set))
     filmed = scene_from_dict(data, f"{args.scene} (with --set)")
+    from sim_core.studies import SYNTH_FRAME_COST, check_budget, check_cost, run_cost, video_cost
+
+    # Priced before the run, on the budget's own steps (the run then gives the exact count).
+    hold = max(0.0, args.hold_s) if math.isfinite(args.hold_s) else 0.0
+    fps_guess = args.fps if args.fps is not None else 1.0 / filmed.params.dt_s
+    if math.isfinite(fps_guess) and 0 < fps_guess <= 1e4:
+        steps_est = run_cost(filmed).steps
+        frames_est = math.floor((steps_est * filmed.params.dt_s + hold) * fps_guess + 1e-9) + 1
+        folder_est = Path(args.out).suffix == ""
+        guess = video_cost(
+            frames_est, filmed, files=frames_est if folder_est else 1, frame_cost=SYNTH_FRAME_COST
+        )
+        check_cost(guess, args.scene)
+    else:
+        check_budget([filmed], args.scene)  # the frame rate is refused below, after the run
     result = run_scene(filmed, keep_frames=True)
     steps = timeline(result)
     dt = filmed.params.dt_s
@@ -97,6 +112,9 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(
             "command line", "--fps", f"the video would have {n_frames} frames; expected at most 100000"
         )
+    folder = Path(args.out).suffix == ""
+    cost = video_cost(n_frames, filmed, files=n_frames if folder else 1, frame_cost=SYNTH_FRAME_COST)
+    check_cost(cost, args.scene)
     allpts = np.concatenate([st.positions for st in steps])
     s, margin = args.um_per_px, args.margin_um
     lo = np.minimum(allpts.min(axis=0) - margin, 0.0)

@@ -88,6 +88,10 @@ def run(args: argparse.Namespace) -> int:
     args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene, args.max_input_mb)
     video = open_video(args.video, args.max_input_mb)
+    from sim_core.studies import check_cost, video_cost
+
+    shape_files = (video.n_frames // args.shapes_every + 1) if args.shapes_every else 0
+    check_cost(video_cost(video.n_frames, files=1 + shape_files), args.video, args.max_work)
     s, _ = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)
     fps = frame_rate(video, args.fps)
     rows, cols = video.shape

@@ -1,7 +1,7 @@
 """Figures for planning and calibration: target, planned paths, predicted shape.
 
 Built as :class:`matplotlib.figure.Figure` objects (no pyplot, no GUI
-backend), in the look of :mod:`headless.figure`, whose helpers they reuse.
+backend), in the look of :mod:`headless.reports.figure`, whose helpers they reuse.
 ``python -m headless.reports.shape_figures DIR`` plans the letters P, K and U
 (``assets/targets``) for the paper's Fig. 4B scenes under the scenes' own
 reading and writes DIR/pku.png and DIR/pku.svg. The README's pictures, all

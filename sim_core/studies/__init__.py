@@ -7,7 +7,22 @@ The face of the room: front ends import from here.
 from __future__ import annotations
 
 from .batch import VariantResult, param_variants, run_variant, run_variants
-from .budget import DEFAULT_MAX_WORK, check_budget, refuse_over_budget, scene_work
+from .budget import (
+    COMPARE_FRAME_COST,
+    DEFAULT_MAX_WORK,
+    POOL_OVERHEAD,
+    SYNTH_FRAME_COST,
+    Cost,
+    check_budget,
+    check_cost,
+    fit_cost,
+    plan_cost,
+    refuse_over_budget,
+    replay_cost,
+    run_cost,
+    scene_work,
+    video_cost,
+)
 from .compare import Comparison, compare, parse_readings, rod_for
 from .engine_choice import (
     COMPILED_FROM_VISITS,
@@ -22,10 +37,14 @@ from .plan import Driven, PlanOptions, PlanResult, default_driven, live_distance
 from .plan_setup import parse_driven, plan_starts
 
 __all__ = [
+    "COMPARE_FRAME_COST",
     "COMPILED_FROM_VISITS",
     "DEFAULT_MAX_WORK",
     "KNOWN_ENGINES",
+    "POOL_OVERHEAD",
+    "SYNTH_FRAME_COST",
     "Comparison",
+    "Cost",
     "Driven",
     "FitResult",
     "PlanOptions",
@@ -34,6 +53,7 @@ __all__ = [
     "ShapeDistance",
     "VariantResult",
     "check_budget",
+    "check_cost",
     "choose_engine",
     "combine",
     "compare",
@@ -41,17 +61,22 @@ __all__ = [
     "estimated_plan_visits",
     "estimated_visits",
     "fit",
+    "fit_cost",
     "live_distance",
     "param_variants",
     "parse_driven",
     "parse_readings",
     "plan",
+    "plan_cost",
     "plan_starts",
     "point_to_polyline",
     "refuse_over_budget",
+    "replay_cost",
     "rod_for",
+    "run_cost",
     "run_variant",
     "run_variants",
     "scene_work",
     "shape_distance",
+    "video_cost",
 ]
