@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.studies import COMPARE_FRAME_COST, check_cost, video_cost
 
     cost = video_cost(video.n_frames, scene, files=5 + len(at), frame_cost=COMPARE_FRAME_COST)
-    check_cost(cost, args.video)
+    check_cost(cost, args.video, args.max_work)
     result = run_scene(scene, keep_frames=True, engine=args.engine)
     steps = timeline(result)
     dt = scene.params.dt_s

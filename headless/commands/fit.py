@@ -146,7 +146,9 @@ def _fit(
     runs = len(readings) * (args.evaluations + GRID_AND_PROFILE_RUNS)
     from sim_core.studies import check_cost, fit_cost
 
-    check_cost(fit_cost(scene, runs, sum(len(t) for o in observed for t in o.values())), args.scene)
+    check_cost(
+        fit_cost(scene, runs, sum(len(t) for o in observed for t in o.values())), args.scene, args.max_work
+    )
     engine = choose_engine(args.engine, estimated_visits(scene) * runs // where.parallel_workers())
     progress = Progress()
     try:

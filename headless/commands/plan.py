@@ -136,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     from sim_core.studies import check_cost, plan_cost
 
     rows = sum(len(t) for t in targets.values())
-    check_cost(plan_cost(scene, pushes, runs, rows, guesses=PLAN_GUESS_RUNS), args.scene)
+    check_cost(plan_cost(scene, pushes, runs, rows, guesses=PLAN_GUESS_RUNS), args.scene, args.max_work)
     options = PlanOptions(
         driven=driven,
         pushes=pushes,

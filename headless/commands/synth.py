@@ -97,9 +97,9 @@ def run(args: argparse.Namespace) -> int:
         guess = video_cost(
             frames_est, filmed, files=frames_est if folder_est else 1, frame_cost=SYNTH_FRAME_COST
         )
-        check_cost(guess, args.scene)
+        check_cost(guess, args.scene, args.max_work)
     else:
-        check_budget([filmed], args.scene)  # the frame rate is refused below, after the run
+        check_budget([filmed], args.scene, args.max_work)  # the frame rate is refused below, after the run
     result = run_scene(filmed, keep_frames=True)
     steps = timeline(result)
     dt = filmed.params.dt_s
@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
         )
     folder = Path(args.out).suffix == ""
     cost = video_cost(n_frames, filmed, files=n_frames if folder else 1, frame_cost=SYNTH_FRAME_COST)
-    check_cost(cost, args.scene)
+    check_cost(cost, args.scene, args.max_work)
     allpts = np.concatenate([st.positions for st in steps])
     s, margin = args.um_per_px, args.margin_um
     lo = np.minimum(allpts.min(axis=0) - margin, 0.0)

@@ -67,10 +67,13 @@ def test_synth_on_a_full_disk_refuses_in_one_line_and_keeps_the_old_video(
 def test_synth_at_a_frame_rate_ffmpeg_cannot_write_is_refused(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:
+    # 1e-308 fps once wrote a 0-byte file with exit 0; the option table now refuses it while
+    # the command line is read (the write-time check is pinned by the two tests around this).
     out = tmp_path / "v.mp4"
     assert main.main(["synth", str(FIG3B), "--out", str(out), "--fps=1e-308"]) == 2
     lines = capfd.readouterr().err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: {out}: --out: "), lines
+    expected = "expected a number >= 0.001 and <= 10000 (frames per s), got 1e-308"
+    assert lines == [f"error: command line: --fps: {expected}"]
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 

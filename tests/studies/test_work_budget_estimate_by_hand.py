@@ -112,15 +112,19 @@ def test_refuse_over_budget_at_its_edge() -> None:
 
 
 def test_the_default_budget_is_used_when_none_is_passed() -> None:
-    # 2e10 visits / 3080 per step: a push of 6,493,506 steps is within it, one more is not.
+    # A replay of one push released at step S costs the command's start, S steps x 3080
+    # visits, one model run and 6 files (4 per scene, 2 per push); the default budget is 2e10.
     assert DEFAULT_MAX_WORK == 2e10
+    fixed = COMMAND_OVERHEAD + RUN_OVERHEAD + 6 * FILE_COST
+    last = int((DEFAULT_MAX_WORK - fixed) // 3080)  # the longest push within the budget
+
     def released_at(step: int) -> list:
         push = {"stress": [{"robot": "a", "index": 4, "path_um": [[20, 0]]}], "release_step": step}
         return [scene([push], substeps=10, max_steps=10_000_000)]
 
-    assert check_budget(released_at(6_493_506), "x") == 6_493_506 * 3080
-    with pytest.raises(InputError, match=r"budget of 2e\+10 "):
-        check_budget(released_at(6_493_507), "x")
+    assert check_budget(released_at(last), "x") == fixed + last * 3080
+    with pytest.raises(InputError, match=r"budget of 2e\+10;"):
+        check_budget(released_at(last + 1), "x")
 
 
 def test_a_stress_point_by_index_on_the_second_robot_starts_at_its_own_point() -> None:

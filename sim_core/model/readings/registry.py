@@ -279,12 +279,13 @@ def compiled_module(where: str) -> ModuleType | None:
     try:
         from . import kernel
 
-        module = importlib.import_module(where.partition(":")[0])
+        # numba first: a kernel module imported without it holds plain-Python functions, and
+        # the import would stay cached in sys.modules for the rest of the process.
+        if getattr(kernel, "numba", None) is None:
+            return None
+        return importlib.import_module(where.partition(":")[0])
     except ImportError:
         return None
-    if getattr(kernel, "numba", None) is None:
-        return None
-    return module
 
 
 def compile_status() -> str:

@@ -68,6 +68,23 @@ def test_without_numba_auto_is_plain(monkeypatch: pytest.MonkeyPatch) -> None:
     _forget_compiled()  # what was (not) loaded without numba must not outlive the test
 
 
+def test_without_numba_no_kernel_module_is_imported(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Imported without numba, a kernel module would hold plain-Python functions and stay in
+    sys.modules: every later "compiled" run of the process would get them (seconds per push)
+    and the compile status would never read "cached". So none is imported then."""
+    import sim_core.model.readings
+    from sim_core.model.readings import kernel
+
+    for module in KERNEL_MODULES[1:]:  # the shared helper stays: it is what says numba is missing
+        monkeypatch.delitem(sys.modules, module, raising=False)
+        monkeypatch.delattr(sim_core.model.readings, module.rpartition(".")[2], raising=False)
+    monkeypatch.setattr(kernel, "numba", None)
+    _forget_compiled()
+    _check_plain_only()
+    assert not set(KERNEL_MODULES[1:]) & set(sys.modules)
+    _forget_compiled()
+
+
 def test_without_kernel_module_auto_is_plain(monkeypatch: pytest.MonkeyPatch) -> None:
     """The compiled kernel modules fail to import (injected): the plain engines, no error."""
     import sim_core.model.readings
