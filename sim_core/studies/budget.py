@@ -65,8 +65,10 @@ COMPARE_FRAME_COST = 150_000_000
 """One frame of ``compare``: read, traced, measured, drawn, encoded twice (about 0.5 s)."""
 SYNTH_FRAME_COST = 45_000_000
 """One frame rendered by ``synth`` (optics, noise, debris, encoding: about 0.15 s)."""
-ROW_COST = 600
-"""One row of a target or observed shape measured against a model shape (about 2 us)."""
+ROW_COST = 60
+"""One row of a target or observed shape measured against a model shape (about 0.2 us: the
+KD-tree query of a row; measured from a default fit of Fig. 2A against 2,000 and 100,000
+observed rows, 64.7 s and 94.4 s, docs/guarantees.md)."""
 
 
 @dataclass(frozen=True)
