@@ -13,11 +13,15 @@ import argparse
 import math
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from headless.cli.skeleton import begin, describe
 from sim_core import InputError, add_number
+
+if TYPE_CHECKING:
+    from sim_core.model import Scene
 
 EPILOG = """\
 frame: the image's bottom-left pixel is at (0, 0) um when every point of the run
@@ -85,21 +89,9 @@ def run(args: argparse.Namespace) -> int:
     data = scene.to_dict()
     data["model"].update(overrides(args.set))
     filmed = scene_from_dict(data, f"{args.scene} (with --set)")
-    from sim_core.studies import SYNTH_FRAME_COST, check_budget, check_cost, run_cost, video_cost
+    from sim_core.studies import SYNTH_FRAME_COST, check_cost, video_cost
 
-    # Priced before the run, on the budget's own steps (the run then gives the exact count).
-    hold = max(0.0, args.hold_s) if math.isfinite(args.hold_s) else 0.0
-    fps_guess = args.fps if args.fps is not None else 1.0 / filmed.params.dt_s
-    if math.isfinite(fps_guess) and 0 < fps_guess <= 1e4:
-        steps_est = run_cost(filmed).steps
-        frames_est = math.floor((steps_est * filmed.params.dt_s + hold) * fps_guess + 1e-9) + 1
-        folder_est = Path(args.out).suffix == ""
-        guess = video_cost(
-            frames_est, filmed, files=frames_est if folder_est else 1, frame_cost=SYNTH_FRAME_COST
-        )
-        check_cost(guess, args.scene, args.max_work)
-    else:
-        check_budget([filmed], args.scene, args.max_work)  # the frame rate is refused below, after the run
+    _check_budget_before_run(args, filmed)
     result = run_scene(filmed, keep_frames=True)
     steps = timeline(result)
     dt = filmed.params.dt_s
@@ -140,6 +132,25 @@ def run(args: argparse.Namespace) -> int:
         o = f"{origin[0]:g},{origin[1]:g}"
         print(f"the bottom-left pixel is at ({o}) um: give the other commands --origin-um {o}")
     return 0
+
+
+def _check_budget_before_run(args: argparse.Namespace, filmed: Scene) -> None:
+    """Price the video before the run, on the budget's own step count (the run then gives
+    the exact count, checked again); refuse it above ``--max-work``."""
+    from sim_core.studies import SYNTH_FRAME_COST, check_budget, check_cost, run_cost, video_cost
+
+    hold = max(0.0, args.hold_s) if math.isfinite(args.hold_s) else 0.0
+    fps_guess = args.fps if args.fps is not None else 1.0 / filmed.params.dt_s
+    if math.isfinite(fps_guess) and 0 < fps_guess <= 1e4:
+        steps_est = run_cost(filmed).steps
+        frames_est = math.floor((steps_est * filmed.params.dt_s + hold) * fps_guess + 1e-9) + 1
+        folder_est = Path(args.out).suffix == ""
+        guess = video_cost(
+            frames_est, filmed, files=frames_est if folder_est else 1, frame_cost=SYNTH_FRAME_COST
+        )
+        check_cost(guess, args.scene, args.max_work)
+    else:
+        check_budget([filmed], args.scene, args.max_work)  # the frame rate is refused after the run
 
 
 def _bar_um(width_um: float) -> float:
