@@ -29,6 +29,8 @@ from collections.abc import Callable, Sequence
 from types import ModuleType
 from typing import Any
 
+import numpy as np
+
 numba: Any
 try:
     import numba
@@ -47,6 +49,18 @@ def _jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         # No writable cache folder at all (a read-only install run by a user without a
         # home): compile in memory at every start rather than fail.
         return numba.njit(cache=False, fastmath=False, nogil=True)(fn)
+
+
+def on_float64(positions: np.ndarray, run: Callable[[np.ndarray], None]) -> None:
+    """Call ``run`` on ``positions`` (P, 2, um) as C-contiguous, writable float64, the one
+    type signature every compiled kernel is specialised for (so the on-disk cache always
+    matches), working on a copy and writing it back when the caller's array is not one."""
+    work = positions
+    if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
+        work = np.ascontiguousarray(positions, dtype=np.float64).copy()
+    run(work)
+    if work is not positions:
+        positions[...] = work
 
 
 def compile_status(modules: Sequence[ModuleType] = ()) -> str:

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .kernel import _jit, numba
+from .kernel import _jit, numba, on_float64
 from .net import NetPlan
 
 
@@ -84,12 +84,7 @@ def relax_net_compiled(positions: np.ndarray, plan: NetPlan, alpha: float, subst
     """
     if len(plan) == 0:
         return
-    work = positions
-    if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
-        work = np.ascontiguousarray(positions, dtype=np.float64).copy()
-    _net_sweep(*_net_args(work, plan, alpha, substeps))
-    if work is not positions:
-        positions[...] = work
+    on_float64(positions, lambda work: _net_sweep(*_net_args(work, plan, alpha, substeps)))
 
 
 def _net_args(positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int) -> tuple[Any, ...]:

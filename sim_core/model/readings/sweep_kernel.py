@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from .kernel import _jit, numba
+from .kernel import _jit, numba, on_float64
 from .sweeps import SweepPlan
 
 
@@ -139,12 +139,7 @@ def relax_compiled(positions: np.ndarray, plan: SweepPlan, alpha: float, substep
     """
     if len(plan) == 0:
         return
-    work = positions
-    if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
-        work = np.ascontiguousarray(positions, dtype=np.float64).copy()
-    _sweep(*_sweep_args(work, plan, alpha, substeps))
-    if work is not positions:
-        positions[...] = work
+    on_float64(positions, lambda work: _sweep(*_sweep_args(work, plan, alpha, substeps)))
 
 
 def _sweep_args(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int) -> tuple[Any, ...]:
