@@ -50,6 +50,23 @@ def own_state_file_and_crash_logs(tmp_path_factory: pytest.TempPathFactory) -> I
             os.environ[name] = value
 
 
+SLOW_LIST = Path(__file__).with_name("slow_tests.txt")
+"""Tests measured as long (over 0.5 s, ``bench/slow_tests.py``) that the fast tier leaves out."""
+
+
+@pytest.hookimpl(tryfirst=True)  # before ``-m`` deselects by marker
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark ``slow`` every test listed in :data:`SLOW_LIST`."""
+    listed = {
+        line.strip()
+        for line in SLOW_LIST.read_text(encoding="utf-8").splitlines()
+        if line.strip() and not line.startswith("#")
+    }
+    for item in items:
+        if item.nodeid in listed:
+            item.add_marker(pytest.mark.slow)
+
+
 # Helpers only the tests use (kept here, not in the library).
 
 
