@@ -94,3 +94,23 @@ def message(call: Callable[..., object], *args: Any, **kwargs: Any) -> str:
     with pytest.raises(InputError) as info:
         call(*args, **kwargs)
     return str(info.value)
+
+
+def warm_commands(scratch: Path) -> None:
+    """Run a replay and a sweep once in this process, so that every child it forks starts warm
+    (imports done, display up); pytest's own SIGINT/SIGTERM handlers are put back after."""
+    import signal
+
+    import main
+    from tests.conftest import SCENES
+
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        for argv in (
+            ["replay", str(SCENES / "fig3b.json"), "--engine", "plain"],
+            ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.6:2"],
+        ):
+            assert main.main([*argv, "--out", str(scratch / argv[0])]) == 0
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)

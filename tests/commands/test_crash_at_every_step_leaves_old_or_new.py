@@ -31,6 +31,7 @@ from pathlib import Path
 import pytest
 
 from headless.output import folder_swap
+from tests.builders import warm_commands
 from tests.conftest import SCENES
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
@@ -184,21 +185,7 @@ MODES = ["exchange", "two-renames", "in-place"]
 def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
     """Run each command once in this process, so every forked child starts warm (imports
     done, display up); keep pytest's own signal handlers."""
-    import signal
-
-    import main
-
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    scratch = tmp_path_factory.mktemp("warm")
-    try:
-        for argv in (
-            ["replay", str(SCENES / "fig3b.json"), "--engine", "plain"],
-            ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.6:2"],
-        ):
-            assert main.main([*argv, "--out", str(scratch / argv[0])]) == 0
-    finally:
-        for sig, handler in handlers.items():
-            signal.signal(sig, handler)
+    warm_commands(tmp_path_factory.mktemp("warm"))
 
 
 @pytest.mark.slow  # one forked run per file-system step: minutes

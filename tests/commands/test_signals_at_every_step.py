@@ -32,6 +32,7 @@ import pytest
 
 from headless.cli import guard
 from headless.output import folder_swap
+from tests.builders import warm_commands
 from tests.conftest import ROOT, SCENES
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
@@ -161,19 +162,7 @@ def signal_everywhere(
 @pytest.fixture(scope="module", autouse=True)
 def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
     """Run the commands once here, so every forked child starts warm; keep pytest's handlers."""
-    import main
-
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    scratch = tmp_path_factory.mktemp("warm")
-    try:
-        for argv in (
-            ["replay", str(SCENES / "fig3b.json"), "--engine", "plain"],
-            ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.6:2"],
-        ):
-            assert main.main([*argv, "--out", str(scratch / argv[0])]) == 0
-    finally:
-        for sig, handler in handlers.items():
-            signal.signal(sig, handler)
+    warm_commands(tmp_path_factory.mktemp("warm"))
 
 
 @pytest.mark.parametrize(("sig", "storm"), [(signal.SIGTERM, False), (signal.SIGINT, True)])
