@@ -46,6 +46,8 @@ from typing import Any
 
 import numpy as np
 
+from .centreline import arc_length, refine
+
 BLOCK_PX = 32
 THRESHOLD_SIGMAS = 5.0
 MIN_AREA_PX = 20
@@ -68,6 +70,10 @@ class Candidate:
         centroid_px: (col, row) of the region.
         reason: why it is not a filament ("" if it is).
         centreline_px: refined centreline (m, 2) (accepted candidates only).
+        ends: what each end of the path is: "end" (a free tip) or "junction" (stops against
+            another filament or itself), see :mod:`observe.skeleton_paths`.
+        widths_px: apparent width (FWHM) at each centreline point (accepted candidates only).
+        border_ends: 0 (first end) and/or 1 (last end) where the filament leaves the image.
     """
 
     path_px: np.ndarray
@@ -77,6 +83,9 @@ class Candidate:
     area_px: int
     reason: str = ""
     centreline_px: np.ndarray | None = None
+    ends: tuple[str, str] = ("end", "end")
+    widths_px: np.ndarray | None = None
+    border_ends: tuple[int, ...] = ()
 
     @property
     def accepted(self) -> bool:
@@ -151,162 +160,6 @@ def corrected_signal(grey: np.ndarray, polarity: str = "auto") -> tuple[np.ndarr
     return (resid if polarity == "bright" else -resid), polarity
 
 
-def longest_path(skeleton: np.ndarray) -> np.ndarray:
-    """The longest shortest path (graph diameter) of a skeleton's pixels, (n, 2) as (row, col)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import dijkstra
-
-    rr, cc = np.nonzero(skeleton)
-    n = len(rr)
-    if n <= 1:
-        return np.column_stack((rr, cc))
-    index = -np.ones(skeleton.shape, dtype=np.int64)
-    index[rr, cc] = np.arange(n)
-    rows, cols = skeleton.shape
-    src, dst, w = [], [], []
-    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        r2, c2 = rr + dr, cc + dc
-        ok = (r2 >= 0) & (r2 < rows) & (c2 >= 0) & (c2 < cols)
-        j = np.full(n, -1, dtype=np.int64)
-        j[ok] = index[r2[ok], c2[ok]]
-        has = j >= 0
-        src.append(np.flatnonzero(has))
-        dst.append(j[has])
-        w.append(np.full(int(has.sum()), math.hypot(dr, dc)))
-    graph = coo_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))), shape=(n, n)).tocsr()
-    d0 = dijkstra(graph, directed=False, indices=0)
-    d0[~np.isfinite(d0)] = -1
-    a = int(np.argmax(d0))
-    da, pred = dijkstra(graph, directed=False, indices=a, return_predecessors=True)
-    da[~np.isfinite(da)] = -1
-    b = int(np.argmax(da))
-    path = [b]
-    while path[-1] != a:
-        path.append(int(pred[path[-1]]))
-    idx = np.asarray(path[::-1])
-    return np.column_stack((rr[idx], cc[idx]))
-
-
-def arc_length(p: np.ndarray) -> float:
-    """Length of a polyline (n, 2)."""
-    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) >= 2 else 0.0
-
-
-def _resample(p: np.ndarray, step: float) -> np.ndarray:
-    seg = np.hypot(*np.diff(p, axis=0).T)
-    cum = np.concatenate(([0.0], np.cumsum(seg)))
-    n = max(2, round(cum[-1] / step) + 1)
-    s = np.linspace(0, cum[-1], n)
-    return np.column_stack((np.interp(s, cum, p[:, 0]), np.interp(s, cum, p[:, 1])))
-
-
-def _smooth(p: np.ndarray, k: int) -> np.ndarray:
-    """Moving average over ``2k + 1`` points, ends kept fixed-width by reflection."""
-    if len(p) < 2 * k + 1 or k < 1:
-        return p.copy()
-    pad = np.concatenate([2 * p[:1] - p[k:0:-1], p, 2 * p[-1:] - p[-2 : -k - 2 : -1]])
-    ker = np.ones(2 * k + 1) / (2 * k + 1)
-    return np.column_stack([np.convolve(pad[:, i], ker, mode="valid") for i in range(2)])
-
-
-def _normals(p: np.ndarray) -> np.ndarray:
-    t = np.gradient(p, axis=0)
-    t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
-    return np.column_stack((-t[:, 1], t[:, 0]))
-
-
-def _sample(img: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    from scipy.ndimage import map_coordinates
-
-    shape = xy.shape[:-1]
-    coords = np.stack([xy[..., 1].ravel(), xy[..., 0].ravel()])
-    return map_coordinates(img, coords, order=1, mode="nearest").reshape(shape)
-
-
-def refine(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> np.ndarray:
-    """Sub-pixel centreline (m, 2) as (col, row) from a pixel path (see the module docstring, 6)."""
-    p = _resample(_smooth(path_px.astype(np.float64), 3), 1.0)
-    half = max(3.0, width_px)
-    u = np.arange(-half, half + 1e-9, 0.25)
-    idx = np.arange(len(u))
-    for _ in range(2):
-        nrm = _normals(_smooth(p, 3))
-        xy = p[:, None, :] + u[None, :, None] * nrm[:, None, :]
-        prof = _sample(signal, xy)
-        # Only the lobe around the profile's peak counts (never a neighbouring strand),
-        # and only what rises above a fifth of that peak (noise tails would pull to the middle).
-        central = np.abs(u) <= half / 2
-        m = np.flatnonzero(central)[np.argmax(prof[:, central], axis=1)]
-        level = 0.2 * prof[np.arange(len(p)), m]
-        above = prof > level[:, None]
-        left = np.where(~above & (idx[None, :] < m[:, None]), idx[None, :], -1).max(axis=1)
-        right = np.where(~above & (idx[None, :] > m[:, None]), idx[None, :], len(u)).min(axis=1)
-        inside = (idx[None, :] > left[:, None]) & (idx[None, :] < right[:, None])
-        w = np.where(inside, prof - level[:, None], 0.0)
-        tot = w.sum(axis=1)
-        off = np.divide((w * u[None, :]).sum(axis=1), tot, out=np.zeros(len(p)), where=tot > 0)
-        p = p + np.clip(off, -half, half)[:, None] * nrm
-    peak = float(np.median(_sample(signal, p)))
-    return _refine_ends(signal, p, peak)
-
-
-def _refine_ends(signal: np.ndarray, p: np.ndarray, peak: float) -> np.ndarray:
-    """Move each end along its tangent to where the signal falls to half of ``peak``."""
-    half = 0.5 * peak
-    for end in (0, 1):
-        q = p if end == 1 else p[::-1]
-        k = min(len(q) - 1, 5)
-        t = q[-1] - q[-1 - k]
-        norm = math.hypot(*t)
-        if norm == 0:
-            continue
-        t = t / norm
-        u = np.arange(-min(8.0, 0.5 * arc_length(q)), 12.0 + 1e-9, 0.1)
-        raw = _sample(signal, q[-1][None, :] + u[:, None] * t[None, :])
-        vals = np.convolve(raw, np.ones(11) / 11, mode="same")  # a 1 px running mean for the first guess
-        inside = np.flatnonzero(u <= 0)
-        start = inside[np.argmax(vals[inside])] if len(inside) else 0
-        below = np.flatnonzero(vals[start:] < half)
-        if len(below) == 0:
-            continue
-        j = start + int(below[0])
-        if j == 0:
-            continue
-        # linear interpolation of the half-maximum crossing: the first guess ...
-        v0, v1 = vals[j - 1], vals[j]
-        uc = u[j - 1] + (v0 - half) / (v0 - v1) * (u[j] - u[j - 1]) if v0 != v1 else u[j]
-        # ... refined by fitting a blurred end (an erfc step) to the whole profile, which
-        # the noise at one crossing cannot pull inwards.
-        uc = _fit_end(u, raw, uc, peak)
-        new_end = q[-1] + uc * t
-        proj = (q - q[-1]) @ t
-        keep = proj < uc - 0.5
-        q = np.concatenate([q[keep], new_end[None, :]])
-        p = q if end == 1 else q[::-1]
-    return p
-
-
-def _fit_end(u: np.ndarray, vals: np.ndarray, guess: float, peak: float) -> float:
-    """Position ``u0`` of ``b + a/2 erfc((u - u0) / (sqrt(2) s))`` fitted to ``vals``, or ``guess``."""
-    from scipy.optimize import curve_fit
-    from scipy.special import erfc
-
-    def model(x: np.ndarray, u0: float, a: float, s: float, b: float) -> np.ndarray:
-        return b + 0.5 * a * erfc((x - u0) / (math.sqrt(2) * abs(s) + 1e-9))
-
-    import warnings
-
-    from scipy.optimize import OptimizeWarning
-
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", OptimizeWarning)  # the covariance is not used
-            (u0, _, _, _), _ = curve_fit(model, u, vals, p0=(guess, peak, 1.8, 0.0), maxfev=400)
-    except (RuntimeError, ValueError):
-        return guess
-    return float(u0) if math.isfinite(u0) and abs(u0 - guess) < 3.0 else guess
-
-
 def find_filaments(
     grey: np.ndarray,
     polarity: str = "auto",
@@ -332,16 +185,17 @@ def find_filaments(
     for region in regionprops(labels):
         if region.area * f * f < MIN_AREA_PX:
             continue  # small objects: specks of noise, not even listed
-        cand = _candidate(region, f, min_length_px)
-        on = np.round(cand.path_px).astype(np.intp)
-        sat_share = float(saturated[on[:, 1], on[:, 0]].mean()) if len(on) else 0.0
-        cand.reason = _rejection(cand, sat_share, min_length_px, min_aspect)
-        if cand.accepted:
-            cand.centreline_px = refine(signal, cand.path_px, cand.width_px)
-            cand.length_px = arc_length(cand.centreline_px)
-            filaments.append(cand)
-        else:
-            rejected.append(cand)
+        for cand in _candidates(region, f, min_length_px, smooth):
+            on = np.round(cand.path_px).astype(np.intp)
+            sat_share = float(saturated[on[:, 1], on[:, 0]].mean()) if len(on) else 0.0
+            cand.reason = _rejection(cand, sat_share, min_length_px, min_aspect)
+            if cand.accepted:
+                line = refine(signal, cand.path_px, cand.width_px, cand.ends)
+                cand.centreline_px, cand.widths_px, cand.border_ends = line.points, line.widths, line.border
+                cand.length_px = arc_length(cand.centreline_px)
+                filaments.append(cand)
+            else:
+                rejected.append(cand)
     filaments.sort(key=lambda c: (round(c.centroid_px[0]), c.centroid_px[1]))
     return TraceResult(filaments, rejected, polarity, noise)
 
@@ -358,23 +212,43 @@ def _detection_image(signal: np.ndarray, f: int) -> np.ndarray:
     return gaussian_filter(smooth, 0.5, truncate=3.0)
 
 
-def _candidate(region: Any, f: int, min_length_px: float) -> Candidate:
-    """One detected region as a candidate: its skeleton's longest path in full-resolution
-    pixels, length, mean width, centroid and area (px)."""
+def _candidates(region: Any, f: int, min_length_px: float, detect: np.ndarray) -> list[Candidate]:
+    """One detected region's filaments (whole paths through its skeleton's graph,
+    :mod:`observe.skeleton_paths`) in full-resolution pixels: path, length, the region's mean
+    width, centroid and area (px)."""
     from skimage.morphology import skeletonize
 
-    r0, c0, _, _ = region.bbox
+    from .skeleton_graph import build_graph
+    from .skeleton_paths import Stroke, strokes
+
+    r0, c0, r1, c1 = region.bbox
     skel = skeletonize(region.image)
-    # Too few skeleton pixels for the length rule: no search for the longest path.
-    too_short = skel.sum() * math.sqrt(2) * f < min_length_px
-    path_rc = np.argwhere(skel)[:1] if too_short else longest_path(skel)
-    # a detection pixel i covers full-resolution pixels f i .. f i + f - 1: centre f i + (f - 1) / 2
-    path = (np.column_stack((path_rc[:, 1] + c0, path_rc[:, 0] + r0)) * f + (f - 1) / 2).astype(np.float64)
-    length = arc_length(path)
-    width = region.area * f * f / max(length, 1.0)
+    n_skel = int(skel.sum())
     cy, cx = region.centroid
     centroid = (float(cx) * f + (f - 1) / 2, float(cy) * f + (f - 1) / 2)
-    return Candidate(path, length, width, centroid, int(region.area * f * f))
+    area = int(region.area * f * f)
+    if n_skel * math.sqrt(2) * f < min_length_px:  # too few pixels for the length rule: no graph
+        found = [Stroke(np.argwhere(skel)[:1], ("end", "end"))]
+    else:
+        patch = detect[r0:r1, c0:c1]
+
+        def weakest(px: np.ndarray) -> int:
+            return int(np.argmin(patch[px[:, 0].astype(np.intp), px[:, 1].astype(np.intp)]))
+
+        found = strokes(build_graph(skel), region.area / max(n_skel, 1), weakest)
+    out = []
+    for stroke in found:
+        rc = stroke.pixels
+        # a detection pixel i covers full-resolution pixels f i .. f i + f - 1: centre f i + (f - 1) / 2
+        path = (np.column_stack((rc[:, 1] + c0, rc[:, 0] + r0)) * f + (f - 1) / 2).astype(np.float64)
+        length = arc_length(path)
+        where = centroid if len(found) == 1 else (float(path[:, 0].mean()), float(path[:, 1].mean()))
+        out.append(Candidate(path, length, area / max(length, 1.0), where, area, ends=stroke.ends))
+    if len(out) > 1:  # the region's width is shared by its filaments
+        width = area / max(sum(c.length_px for c in out), 1.0)
+        for c in out:
+            c.width_px = width
+    return out
 
 
 def _rejection(cand: Candidate, sat_share: float, min_length_px: float, min_aspect: float) -> str:
