@@ -8,7 +8,9 @@ Steps of :func:`refine` (positions (col, row) px, as in :mod:`observe.pixels`):
    intensity-weighted centre, and the offsets, smoothed along the filament
    by a Gaussian of ``OFFSET_SMOOTH_PX`` (so noise cannot make neighbours
    zig-zag: a filament's centre moves smoothly), move the points. Twice,
-   re-centred.
+   re-centred; then the points are spaced 1 px again and smoothed by a cubic
+   Savitzky-Golay fit over ``SAVGOL_PX`` points, which keeps a bend's
+   curvature but not noise's turning between neighbours.
 2. **Width**: at each point, the full width at half maximum of its profile
    (the apparent width: the filament blurred by the optics), px.
 3. **Ends along the filament**: a free end's profile is the signal sampled
@@ -36,7 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-OFFSET_SMOOTH_PX = 1.5
+OFFSET_SMOOTH_PX = 3.0
+SAVGOL_PX = 11
 END_INSIDE_PX = 8.0
 END_OUTSIDE_PX = 12.0
 BORDER_PX = 3.0
@@ -144,7 +147,18 @@ def across(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> tuple[np
         if len(off) > 4:
             off = gaussian_filter1d(off, OFFSET_SMOOTH_PX, mode="nearest")
         p = p + np.clip(off, -half, half)[:, None] * nrm
-    return p, width
+    # evenly every 1 px again: points moved along converging normals bunch up on the inside of a
+    # bend, and a 0.2 px step turns sharply for the least noise
+    cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))))
+    even = resample(p, 1.0)
+    if len(even) > SAVGOL_PX:
+        from scipy.signal import savgol_filter
+
+        # a cubic fitted through every SAVGOL_PX points keeps a bend (to third order) and takes
+        # out the turning that noise gives neighbouring points
+        even = savgol_filter(even, SAVGOL_PX, 3, axis=0, mode="interp")
+    s = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(even, axis=0).T))))
+    return even, np.interp(s, cum, width)
 
 
 def refine(

@@ -16,6 +16,7 @@ Positions are (row, col) pixel indices of the skeleton's own array.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -139,3 +140,41 @@ def _walk_branches(
             seen[nxt[0]] = True
         branches.append(Branch(pix[[*chain, chain[0]]], -1, -1, closed=True))
     return branches
+
+
+def longest_path(skeleton: np.ndarray) -> np.ndarray:
+    """The longest shortest path (graph diameter) of a skeleton's pixels, (n, 2) as (row, col): the
+    fallback where the graph leaves no whole filament (a skeleton that is all junctions)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    rr, cc = np.nonzero(skeleton)
+    n = len(rr)
+    if n <= 1:
+        return np.column_stack((rr, cc))
+    index = -np.ones(skeleton.shape, dtype=np.int64)
+    index[rr, cc] = np.arange(n)
+    rows, cols = skeleton.shape
+    src, dst, w = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        r2, c2 = rr + dr, cc + dc
+        ok = (r2 >= 0) & (r2 < rows) & (c2 >= 0) & (c2 < cols)
+        j = np.full(n, -1, dtype=np.int64)
+        j[ok] = index[r2[ok], c2[ok]]
+        has = j >= 0
+        src.append(np.flatnonzero(has))
+        dst.append(j[has])
+        w.append(np.full(int(has.sum()), math.hypot(dr, dc)))
+    graph = coo_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))), shape=(n, n)).tocsr()
+    d0 = dijkstra(graph, directed=False, indices=0)
+    d0[~np.isfinite(d0)] = -1
+    a = int(np.argmax(d0))
+    da, pred = dijkstra(graph, directed=False, indices=a, return_predecessors=True)
+    da[~np.isfinite(da)] = -1
+    b = int(np.argmax(da))
+    path = [b]
+    while path[-1] != a:
+        path.append(int(pred[path[-1]]))
+    idx = np.asarray(path[::-1])
+    return np.column_stack((rr[idx], cc[idx]))
+

@@ -187,6 +187,7 @@ def find_filaments(
             continue  # small objects: specks of noise, not even listed
         for cand in _candidates(region, f, min_length_px, smooth):
             on = np.round(cand.path_px).astype(np.intp)
+            on = np.clip(on, 0, np.array(grey.shape[::-1]) - 1)  # a border end may sit on the last centre
             sat_share = float(saturated[on[:, 1], on[:, 0]].mean()) if len(on) else 0.0
             cand.reason = _rejection(cand, sat_share, min_length_px, min_aspect)
             if cand.accepted:
@@ -218,7 +219,7 @@ def _candidates(region: Any, f: int, min_length_px: float, detect: np.ndarray) -
     width, centroid and area (px)."""
     from skimage.morphology import skeletonize
 
-    from .skeleton_graph import build_graph
+    from .skeleton_graph import build_graph, longest_path
     from .skeleton_paths import Stroke, strokes
 
     r0, c0, r1, c1 = region.bbox
@@ -236,6 +237,8 @@ def _candidates(region: Any, f: int, min_length_px: float, detect: np.ndarray) -
             return int(np.argmin(patch[px[:, 0].astype(np.intp), px[:, 1].astype(np.intp)]))
 
         found = strokes(build_graph(skel), region.area / max(n_skel, 1), weakest)
+        if not found:
+            found = [Stroke(longest_path(skel).astype(np.float64), ("end", "end"))]
     out = []
     for stroke in found:
         rc = stroke.pixels

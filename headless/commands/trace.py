@@ -8,8 +8,9 @@ filament.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from headless.cli.options import add_scale_arguments, parse_xy
 from headless.cli.skeleton import begin, describe
@@ -24,7 +25,10 @@ what becomes a robot:
   long (default 40), at least 5 times longer than it is wide, and not drawn at
   the image's full-scale value (burned-in scale bars and text are). Several
   filaments: one robot each, named by position left to right (left, right;
-  left, middle, right; f1, f2, ...), or --pick N for one of them.
+  left, middle, right; f1, f2, ...), or --pick N for one of them. Crossing
+  filaments are paired straight across (two robots); a curl, loop or spiral
+  stays one robot. A filament leaving the image ends at the border: trace
+  warns, and the scene's description notes it (its true end is not seen).
 
 scale: --um-per-px, else the TIFF's resolution tags (ImageJ or standard);
   pixel (col, row) is at x = origin_x + col * s, y = origin_y + (rows - 1 - row) * s
@@ -89,11 +93,12 @@ def run(args: argparse.Namespace) -> int:
         for name, c in zip(names, chosen)
     )
     where = f"{Path(args.image).name}" + (f" frame {args.frame}" if video.n_frames > 1 else "")
+    cut = _border_notes(names, chosen)
     scene = Scene(
         params=params,
         robots=robots,
         name=Path(args.image).stem,
-        description=f"traced from {where} at {s:g} um/px ({source})",
+        description=f"traced from {where} at {s:g} um/px ({source})" + "".join(f"; {n}" for n in cut),
         image=image_record(args.image, args.out, pixel_map, (cols, rows)),
     )
     scene = scene_from_dict(scene.to_dict(), args.out)  # what we write must load back
@@ -112,7 +117,19 @@ def run(args: argparse.Namespace) -> int:
             reasons[key] = reasons.get(key, 0) + 1
         print("  ignored: " + ", ".join(f"{n} {r}" for r, n in reasons.items()))
     print(f"wrote {args.out}: {len(robots)} robot(s)")
+    for note in cut:
+        print(f"warning: {note}", file=sys.stderr)
     return 0
+
+
+def _border_notes(names: list[str], chosen: list[Any]) -> list[str]:
+    """One note per robot that leaves the image: which end of its polyline lies on the border."""
+    notes = []
+    for name, c in zip(names, chosen):
+        if c.border_ends:
+            which = " and ".join(("first point", "last point")[e] for e in c.border_ends)
+            notes.append(f"robot {name!r} leaves the image at its {which}: its true end is not seen")
+    return notes
 
 
 def _params(rest_length_um: float) -> ModelParams:
