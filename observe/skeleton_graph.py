@@ -177,4 +177,3 @@ def longest_path(skeleton: np.ndarray) -> np.ndarray:
         path.append(int(pred[path[-1]]))
     idx = np.asarray(path[::-1])
     return np.column_stack((rr[idx], cc[idx]))
-

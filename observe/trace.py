@@ -14,26 +14,25 @@ Steps of :func:`find_filaments`:
    loop in its skeleton, which the longest path (4.) goes round, so holes are
    left as they are.
 3. **Small objects**: connected regions under ``MIN_AREA_PX`` pixels go.
-4. **Skeleton** (``skimage.morphology.skeletonize``) of each region and the
-   **longest path** through it (the skeleton's graph diameter, found with two
-   Dijkstra searches of ``scipy.sparse.csgraph``; side branches are dropped).
+4. **Skeleton** (``skimage.morphology.skeletonize``) of each region, its graph
+   (:mod:`observe.skeleton_graph`) and the whole filaments through it, paired at
+   junctions by tangent continuity (:mod:`observe.skeleton_paths`): crossing
+   filaments are two candidates, a curl or loop stays one. A skeleton the graph
+   leaves nothing of falls back to its longest path (graph diameter).
 5. **Candidate rule** (what may become a robot). A region is a filament when
    all three hold; anything else (debris, specks, the scale bar's text, the
    scale bar) is listed as rejected with the reason:
-   - its longest path is at least ``min_length_px`` long (default
+   - its path is at least ``min_length_px`` long (default
      :data:`MIN_LENGTH_PX`): glyphs and specks are shorter;
    - its aspect ratio, path length over mean width (area / path length),
      is at least :data:`MIN_ASPECT`: out-of-focus debris is round;
    - fewer than half of the pixels along its path are at the image's
      full-scale value (>= 98 % white, or <= 2 % for black): burned-in overlays (scale bar and
      text) are drawn at full scale, a filament seen through optics is not.
-6. **Sub-pixel refinement**: every 1 px along the path, the intensity-weighted
-   centre of the corrected signal across the path's normal (the lobe
-   around the profile's peak above a fifth of it, within one mean width;
-   twice, re-centred), so the centreline no longer sits on
-   the pixel grid. Each **end** is moved along the end tangent to where the
-   signal falls to half the filament's median peak: the end of a blurred
-   line is at its half maximum.
+6. **Sub-pixel refinement** (:mod:`observe.centreline`): the centre across the
+   normal every 1 px, the width at each point, each free end moved along the
+   filament by arc length to the blurred line's half maximum (the visible tip),
+   and an end at the image border put on the border and reported.
 
 Positions are pixel positions (col, row) as in :mod:`observe.pixels`.
 """
@@ -64,7 +63,7 @@ class Candidate:
     """One connected region: its skeleton path and, if accepted, the refined centreline.
 
     Attributes:
-        path_px: the longest skeleton path (n, 2) as (col, row), pixel centres.
+        path_px: the skeleton path (n, 2) as (col, row), pixel centres (whole through junctions).
         length_px: arc length of ``path_px``.
         width_px: mean width, area / length.
         centroid_px: (col, row) of the region.

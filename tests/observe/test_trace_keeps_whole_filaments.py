@@ -56,18 +56,21 @@ CURLS = {
 }
 
 
+@pytest.mark.slow  # an image traced per case: 0.5-2 s each on the shared 2-core machine
 @pytest.mark.parametrize("name", list(CURLS))
 def test_a_curl_comes_out_whole_as_one_robot(name: str) -> None:
     # Before the graph, every one of these lost a part: the J a third, the 240 degree arc 23 %.
     assert_whole(trace([CURLS[name]]), [CURLS[name]])
 
 
+@pytest.mark.slow  # an image traced per case: 0.5-2 s each on the shared 2-core machine
 @pytest.mark.parametrize("angle", [30, 60])
 def test_crossing_filaments_are_two_whole_robots(angle: int) -> None:
     lines = ss.crossing((160, 160), 260, angle)
     assert_whole(trace(lines), lines)
 
 
+@pytest.mark.slow  # an image traced per case: 0.5-2 s each on the shared 2-core machine
 def test_letter_k_is_two_robots_the_chevron_corner_on_the_stem() -> None:
     lines = ss.letter_k(90, 40, 240, 150)
     assert_whole(trace(lines), lines)
@@ -82,6 +85,7 @@ def test_the_p_ends_where_it_touches_its_stem() -> None:
     assert np.hypot(*(line[0] - p[0])) < 1.5  # the free end at the visible tip
 
 
+@pytest.mark.slow  # an image traced per case: 0.5-2 s each on the shared 2-core machine
 def test_a_filament_leaving_the_image_ends_on_the_border() -> None:
     full = np.array([[60.0, 160.0], [400.0, 100.0]])  # runs out through the right edge
     seen = ss.clip_to_image(full, SHAPE)
@@ -95,6 +99,7 @@ def test_a_filament_leaving_the_image_ends_on_the_border() -> None:
     assert np.hypot(*(out - seen[-1])) < 1.0
 
 
+@pytest.mark.slow  # an image traced per case: 0.5-2 s each on the shared 2-core machine
 def test_cli_warns_and_notes_a_border_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     img = tmp_path / "out.png"
     synth.write_png(img, synth.render(SHAPE, [np.array([[60.0, 160.0], [400.0, 100.0]])], LOOK, 0.25, 2))
@@ -108,6 +113,7 @@ def test_cli_warns_and_notes_a_border_end(tmp_path: Path, capsys: pytest.Capture
     assert "leaves the image" in load_scene(out).description
 
 
+@pytest.mark.slow  # an image traced per case: 0.5-2 s each on the shared 2-core machine
 def test_no_border_warning_for_a_filament_inside(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     img = tmp_path / "in.png"
     synth.write_png(img, synth.render(SHAPE, [CURLS["J hook"]], LOOK, 0.25, 2))
@@ -148,6 +154,7 @@ OTHER_DRAWING = {
 }
 
 
+@pytest.mark.slow  # an image traced per case: 0.5-2 s each on the shared 2-core machine
 @pytest.mark.parametrize("name", list(OTHER_DRAWING))
 def test_round_capped_filaments_drawn_another_way_come_out_whole(name: str) -> None:
     lines = OTHER_DRAWING[name]
