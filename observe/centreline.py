@@ -152,13 +152,28 @@ def across(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> tuple[np
     cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))))
     even = resample(p, 1.0)
     if len(even) > SAVGOL_PX:
-        from scipy.signal import savgol_filter
-
         # a cubic fitted through every SAVGOL_PX points keeps a bend (to third order) and takes
         # out the turning that noise gives neighbouring points
-        even = savgol_filter(even, SAVGOL_PX, 3, axis=0, mode="interp")
+        even = cubic_smooth(even, SAVGOL_PX)
     s = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(even, axis=0).T))))
     return even, np.interp(s, cum, width)
+
+
+def cubic_smooth(p: np.ndarray, window: int) -> np.ndarray:
+    """Savitzky-Golay smoothing of points (n, 2), n > ``window`` (odd): each point replaced by the
+    least-squares cubic through the ``window`` points around it; the first and last half windows
+    by the cubic through the first and last ``window`` points (scipy.signal's ``mode="interp"``,
+    written out here because importing scipy.signal costs ``trace`` 1-4 s)."""
+    half = window // 2
+    x = np.arange(-half, half + 1, dtype=np.float64)
+    fit = np.linalg.pinv(np.vander(x, 4, increasing=True))  # (4, window): data -> coefficients
+    out = p.copy()
+    for i in range(2):
+        out[half:-half, i] = np.convolve(p[:, i], fit[0][::-1], mode="valid")
+    ends = np.vander(x, 4, increasing=True) @ fit  # (window, window): data -> fitted values
+    out[:half] = (ends @ p[:window])[:half]
+    out[-half:] = (ends @ p[-window:])[-half:]
+    return out
 
 
 def refine(

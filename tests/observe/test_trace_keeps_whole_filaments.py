@@ -265,3 +265,73 @@ def test_width_at_each_point_is_the_full_width_at_half_maximum() -> None:
     found = refine(ridge, line, 3.0)
     assert len(found.widths) == len(found.points)
     assert 2.3548 * 2.0 <= np.median(found.widths) <= 2.3548 * 2.0 + 0.12
+
+
+def test_cubic_smoothing_is_savitzky_golay_with_interp_ends() -> None:
+    from scipy.signal import savgol_filter
+
+    from observe.centreline import cubic_smooth
+
+    p = np.random.default_rng(0).normal(size=(40, 2)).cumsum(axis=0)
+    assert np.allclose(cubic_smooth(p, 11), savgol_filter(p, 11, 3, axis=0, mode="interp"), atol=1e-12)
+    cubic = np.column_stack((np.arange(30.0), 0.01 * (np.arange(30.0) - 10) ** 3))
+    assert np.allclose(cubic_smooth(cubic, 11), cubic, atol=1e-9)  # a cubic is its own fit
+
+
+# --- the graph and the pairing on skeletons drawn by hand ------------------------------------
+
+
+def skeleton_strokes(skel: np.ndarray, width: float = 2.0) -> list:
+    from observe.skeleton_graph import build_graph
+    from observe.skeleton_paths import strokes
+
+    return strokes(build_graph(skel), width, lambda px: 0)
+
+
+def test_a_plus_sign_is_two_straight_strokes() -> None:
+    skel = np.zeros((61, 61), dtype=bool)
+    skel[30, 0:61] = True
+    skel[0:61, 30] = True
+    found = skeleton_strokes(skel)
+    assert len(found) == 2
+    for s in found:
+        assert s.ends == ("end", "end")
+        rows, cols = s.pixels[:, 0], s.pixels[:, 1]
+        assert np.ptp(rows) < 1e-9 or np.ptp(cols) < 1e-9  # straight across, not round the corner
+        assert arc_length(s.pixels) == pytest.approx(60.0, abs=1e-9)
+
+
+def test_a_t_is_the_bar_whole_and_the_stem_ending_at_the_junction() -> None:
+    skel = np.zeros((41, 61), dtype=bool)
+    skel[5, 0:61] = True
+    skel[5:41, 30] = True
+    found = sorted(skeleton_strokes(skel), key=lambda s: -arc_length(s.pixels))
+    bar, stem_stroke = found
+    assert bar.ends == ("end", "end") and arc_length(bar.pixels) == pytest.approx(60.0, abs=1e-9)
+    assert sorted(stem_stroke.ends) == ["end", "junction"]
+    stem = stem_stroke.pixels
+    assert (40.0, 30.0) in {tuple(stem[0]), tuple(stem[-1])}  # the stem's free end
+    junction_end = stem[0] if stem_stroke.ends[0] == "junction" else stem[-1]
+    assert junction_end == pytest.approx([5.0, 30.0], abs=0.5)  # the junction's centre
+
+
+def test_a_ring_is_one_stroke_cut_at_its_weakest_pixel() -> None:
+    from skimage.draw import circle_perimeter
+    from skimage.morphology import skeletonize
+
+    from observe.skeleton_graph import build_graph
+    from observe.skeleton_paths import strokes
+
+    skel = np.zeros((50, 50), dtype=bool)
+    rr, cc = circle_perimeter(25, 25, 18)
+    skel[rr, cc] = True
+    skel = skeletonize(skel)
+    weakest = (7, 25)  # the top of the circle
+
+    def weakness(px: np.ndarray) -> int:
+        return int(np.argmin(np.hypot(px[:, 0] - weakest[0], px[:, 1] - weakest[1])))
+
+    (ring,) = strokes(build_graph(skel), 2.0, weakness)
+    assert ring.ends == ("ring", "ring")
+    assert tuple(ring.pixels[0]) == weakest
+    assert len(ring.pixels) == int(skel.sum())
