@@ -335,3 +335,17 @@ def test_a_ring_is_one_stroke_cut_at_its_weakest_pixel() -> None:
     assert ring.ends == ("ring", "ring")
     assert tuple(ring.pixels[0]) == weakest
     assert len(ring.pixels) == int(skel.sum())
+
+
+def test_the_border_rule_at_its_edge_3_px() -> None:
+    # The last pixel centre is column 199. An end 3.2 px from it is a tip, refined to where it is;
+    # a path ending 2.8 px from it leaves the image: put on column 199, reported.
+    inside = np.array([[40.0, 50.0], [195.8, 50.0]])
+    found = refine(_blurred(inside, (100, 200)), inside, 3.0)
+    assert found.border == ()
+    assert found.points[-1][0] == pytest.approx(195.8, abs=0.3)
+    leaving = np.array([[40.0, 50.0], [260.0, 50.0]])
+    path = np.array([[40.0, 50.0], [196.2, 50.0]])
+    found = refine(_blurred(leaving, (100, 200)), path, 3.0)
+    assert found.border == (1,)
+    assert found.points[-1] == pytest.approx([199.0, 50.0], abs=1e-6)
