@@ -34,6 +34,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sweep": ("headless.commands.sweep", "run many variants of a scene over parameter ranges"),
     "plan": ("headless.commands.plan", "plan pushes that shape a robot into a target"),
     "fit": ("headless.commands.fit", "fit model parameters to an observed shape"),
+    "loop": ("headless.commands.loop", "shape a robot in closed loop: plan, push, observe, plan again"),
     "trace": ("headless.commands.trace", "trace the filaments of a micrograph into a scene's robots"),
     "track": ("headless.commands.track", "follow the stress point through a video into a track CSV"),
     "synth": ("headless.commands.synth", "film a scene's run as a generated microscope video (test data)"),

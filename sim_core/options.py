@@ -96,6 +96,9 @@ NUMBERS: dict[str, Number] = dict(
         # pixels and micrometres (trace, track, compare, synth, sandbox)
         _n("--um-per-px", 1e-3, 1e3, unit="um per pixel"),
         _n("--margin-um", 0.0, 1e4, unit="um"),
+        _n("--segment-um", 1e-3, 1e6, unit="um"),
+        _n("--tolerance", 0.0, 100.0, unit="% of the robot's length"),
+        _n("--noise", 0.0, 1.0, unit="share of full scale"),
         _n("--min-length-px", 1e-3, 1e6, unit="px"),
         _n("--rest-length-um", 1e-3, 1e6, unit="um"),
         _n("--min-quality", -1.0, 1.0),
@@ -108,6 +111,7 @@ NUMBERS: dict[str, Number] = dict(
         _n("--shapes-every", 1, 1_000_000, whole=True),
         _n("--pick", 1, 100_000, whole=True),
         _n("--pushes", 1, 100, whole=True),
+        _n("--rounds", 1, 1000, whole=True),
         _n("--waypoints", 1, 1000, whole=True),
         _n("--evaluations", 0, 1_000_000, whole=True),
         _n("--plan-evaluations", 0, 1_000_000, whole=True),

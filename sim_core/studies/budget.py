@@ -241,3 +241,20 @@ def plan_cost(scene: Scene, pushes: int, runs: int, target_rows: int, guesses: i
 def fit_cost(scene: Scene, runs: int, observed_rows: int) -> Cost:
     """``runs`` model runs of ``scene``, each measured against ``observed_rows`` rows."""
     return (run_cost(scene) + Cost(rows=observed_rows, overhead=FIT_RUN_OVERHEAD)).times(runs)
+
+
+ROD_STEP_COST = 15_000_000
+"""One time step of the rod reference (a banded Newton solve, a few iterations: about 50 ms on
+the reference rod and the 39 points of Fig. 4B P, measured by ``loop --plant rod``)."""
+
+
+def loop_cost(
+    scene: Scene, rounds: int, plan_runs: int, target_rows: int, *, pushes: int = 1, rod: bool = False
+) -> Cost:
+    """``loop``: ``rounds`` plans of ``plan_runs`` model runs (:func:`plan_cost`), and the plant's
+    pushes (one per round and the open loop's ``pushes``), each as long as the longest robot,
+    under the rod at :data:`ROD_STEP_COST` per time step when ``rod``."""
+    planning = plan_cost(scene, pushes, plan_runs, target_rows, guesses=1).times(rounds)
+    plant = plan_cost(scene, 1, rounds + pushes, target_rows)
+    extra = plant.steps * ROD_STEP_COST if rod else 0.0
+    return planning + plant + Cost(files=4.0, overhead=extra)

@@ -1,0 +1,162 @@
+"""The files of ``loop``: rounds.csv, loop.json, the executed pushes as a scene, the waypoints.
+
+Units: um (distances also as % of the robot's length), s.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim_core.files import atomic_write_text, save_scene
+from sim_core.model import PushSpec, Scene
+from sim_core.studies import LoopResult, LoopRound
+
+ROUND_COLUMNS = (
+    "round",
+    "pushes",
+    "path_um",
+    "mean_um",
+    "max_um",
+    "mean_pct",
+    "max_pct",
+    "true_mean_um",
+    "true_max_um",
+    "prediction_mean_um",
+    "prediction_max_um",
+    "planned_mean_um",
+    "seconds",
+)
+"""rounds.csv: distances of the observed shape to the target (``mean_*``, ``max_*``), of the
+plant's own shape (``true_*``), the prediction error (the model's shape after the round's push
+against the observed one) and what the round's plan promised; round 0 is the start."""
+WAYPOINT_COLUMNS = ("time_s", "x_um", "y_um")
+
+
+def _csv_text(header: Iterable[str], rows: Iterable[Iterable[Any]]) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def _num(value: float | None) -> str:
+    """A number as the CSV writes it (``repr`` round-trips a float; empty for none)."""
+    return "" if value is None or not math.isfinite(value) else repr(float(value))
+
+
+def round_row(r: LoopRound) -> list[str]:
+    """One row of rounds.csv."""
+    err, promised = r.prediction_error, r.planned_distance
+    return [
+        str(r.round),
+        str(r.pushes),
+        _num(r.path_um),
+        _num(r.observed.mean_um),
+        _num(r.observed.max_um),
+        _num(r.observed.mean_pct),
+        _num(r.observed.max_pct),
+        _num(r.true.mean_um),
+        _num(r.true.max_um),
+        _num(err.mean_um if err else None),
+        _num(err.max_um if err else None),
+        _num(promised.mean_um if promised else None),
+        f"{r.seconds:.3f}",
+    ]
+
+
+def rounds_csv_text(result: LoopResult) -> str:
+    """rounds.csv."""
+    return _csv_text(ROUND_COLUMNS, (round_row(r) for r in result.rounds))
+
+
+def waypoints_csv_text(
+    pushes: Sequence[PushSpec], starts: Sequence[np.ndarray], speed_um_per_s: float
+) -> str:
+    """``time_s,x_um,y_um`` of the first stress point of each push, at ``speed_um_per_s``.
+
+    ``starts[k]`` is that point's place when push ``k`` starts (time 0 of the file is
+    the first push's start; a push starts where the one before ended in time).
+    """
+    rows: list[list[str]] = []
+    t = 0.0
+    for push, start in zip(pushes, starts):
+        if not push.stress:
+            continue
+        pts = np.vstack(
+            [np.asarray(start, dtype=np.float64), np.asarray(push.stress[0].path_um).reshape(-1, 2)]
+        )
+        step = np.hypot(*np.diff(pts, axis=0).T)
+        times = t + np.concatenate(([0.0], np.cumsum(step))) / speed_um_per_s
+        skip = 1 if rows else 0  # the next push starts where the last ended
+        rows += [[_num(tt), _num(x), _num(y)] for tt, (x, y) in zip(times[skip:], pts[skip:])]
+        t = float(times[-1])
+    return _csv_text(WAYPOINT_COLUMNS, rows)
+
+
+def executed_scene(plant: Scene, result: LoopResult, target: str) -> Scene:
+    """The plant's scene with the pushes the loop carried out (``replay`` runs it)."""
+    d = result.rounds[-1].true
+    return Scene(
+        params=plant.params,
+        robots=plant.robots,
+        pushes=result.executed,
+        name=f"{plant.name}-loop",
+        description=f"The pushes main.py loop carried out toward the target {target} "
+        f"(final mean distance {d.mean_um:.2f} um, {d.mean_pct:.2f} % of the robot's length).",
+        material=plant.material,
+        view=plant.view,
+        rod=plant.rod,
+    )
+
+
+def loop_json(settings: Mapping[str, Any], result: LoopResult) -> dict[str, Any]:
+    """loop.json: the settings, how the loop ended, the open-loop baseline."""
+    last = result.rounds[-1]
+    return {
+        "settings": dict(settings),
+        "result": {
+            "stopped": result.stopped,
+            "rounds": last.round,
+            "pushes": last.pushes,
+            "path_um": last.path_um,
+            "observed": last.observed.to_dict(),
+            "true": last.true.to_dict(),
+            "seconds_per_round": _per_round(result),
+        },
+        "open_loop": {
+            "pushes": len(result.open_loop.pushes),
+            "observed": result.open_loop.observed.to_dict(),
+            "true": result.open_loop.true.to_dict(),
+        },
+    }
+
+
+def _per_round(result: LoopResult) -> float:
+    done = [r.seconds for r in result.rounds if r.round > 0]
+    return round(sum(done) / len(done), 3) if done else 0.0
+
+
+def write_loop_files(
+    folder: Path, plant: Scene, result: LoopResult, settings: Mapping[str, Any], target: str
+) -> list[str]:
+    """Write rounds.csv, loop.json, executed.json and waypoints.csv into ``folder``; their names."""
+    atomic_write_text(folder / "rounds.csv", rounds_csv_text(result))
+    atomic_write_text(folder / "loop.json", json.dumps(loop_json(settings, result), indent=2) + "\n")
+    save_scene(executed_scene(plant, result, target), folder / "executed.json")
+    done = [r for r in result.rounds if r.executed is not None and r.starts]
+    text = waypoints_csv_text(
+        [r.executed for r in done if r.executed is not None],
+        [np.asarray(r.starts[0]) for r in done],
+        plant.params.speed_um_per_s,
+    )
+    atomic_write_text(folder / "waypoints.csv", text)
+    return ["rounds.csv", "loop.json", "executed.json", "waypoints.csv"]
