@@ -86,6 +86,7 @@ class Microscope:
         return int(np.ceil((y1 - y0) / self.um_per_px)) + 1, int(np.ceil((x1 - x0) / self.um_per_px)) + 1
 
     def __call__(self, state: ChainState) -> dict[str, np.ndarray]:
+        from observe.images import to_grey
         from observe.shapes import observed_shapes
         from observe.synth import Look, render
 
@@ -94,7 +95,8 @@ class Microscope:
         look = Look(read_noise=self.noise, full_well=0.0, debris=0, illumination=0.0, scale_bar_um=0.0)
         grey = render(self.shape, lines, look, self.um_per_px, self.seed + len(self.frames))
         self.frames.append(grey)
-        return observed_shapes(grey, self.scene, pm, f"micrograph {len(self.frames) - 1} of the plant")
+        where = f"micrograph {len(self.frames) - 1} of the plant"
+        return observed_shapes(to_grey(grey, where)[0], self.scene, pm, where)
 
 
 def microscope_for(

@@ -17,7 +17,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
 
 import numpy as np
 
@@ -38,8 +37,11 @@ STOP_TOLERANCE = "tolerance"
 STOP_ROUNDS = "rounds"
 STOP_NO_GAIN = "no_gain"
 NO_GAIN_FRACTION = 0.01
-"""A plan that promises less than this share (1 %) of the present mean distance as gain is not
-carried out: the loop stops there (``no_gain``) rather than push for nothing."""
+"""A plan that promises less gain (mean distance) than this share (1 %) of the present distance,
+or than the last round's prediction error, is not carried out: the loop stops there
+(``no_gain``). A gain within the model's shown error is as likely a loss on the plant (measured
+on the rod: the follow reading's second round, promising 3.9 % after a 4.2 % error, took the
+plant from 5.9 % to 24 % of the robot's length)."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,13 @@ class StartedScene(Scene):
     """
 
     start: ChainState | None = field(default=None, compare=False, repr=False)
+
+    @classmethod
+    def of(cls, scene: Scene, start: ChainState) -> StartedScene:
+        """``scene`` with its pushes starting from ``start``."""
+        from dataclasses import fields
+
+        return cls(**{f.name: getattr(scene, f.name) for f in fields(Scene)}, start=start)
 
     def initial_state(self) -> ChainState:
         """A fresh copy of ``start`` (each model run moves its own)."""
@@ -233,6 +242,8 @@ class _Loop:
     template: ChainState
     observed: ChainState
     path_um: float = 0.0
+    last_error_um: float = 0.0
+    """The last round's prediction error (mean, um): a smaller promised gain is within the model's error."""
 
     def distances(self, shapes: Mapping[str, np.ndarray]) -> ShapeDistance:
         return scene_distance(shapes, self.targets, self.lengths)[0]
@@ -298,10 +309,10 @@ def _one_round(
     """Plan from the observed shape (at ``now`` from the target), carry out the first push (or
     segment), observe; None (and the plan) when the plan promises no gain."""
     t0 = time.perf_counter()
-    planning = StartedScene(**_fields(loop.model), start=loop.observed)
+    planning = StartedScene.of(loop.model, loop.observed)
     left = max(1, settings.plan.pushes - len(loop.plant.pushes))
     result = plan(planning, loop.targets, replace(settings.plan, pushes=left))
-    if result.distance.mean_um > (1.0 - NO_GAIN_FRACTION) * now.mean_um:
+    if now.mean_um - result.distance.mean_um < max(NO_GAIN_FRACTION * now.mean_um, loop.last_error_um):
         return None, result
     planned = result.scene.pushes
     push = planned[0]
@@ -314,6 +325,7 @@ def _one_round(
     loop.plant.carry_out(push)
     shapes, seen, true = loop.look()
     error = scene_distance(predicted, shapes, loop.lengths)[0]
+    loop.last_error_um = error.mean_um
     record = LoopRound(
         round=number,
         pushes=len(loop.plant.pushes),
@@ -329,13 +341,6 @@ def _one_round(
         observed_shapes=shapes,
     )
     return record, result
-
-
-def _fields(scene: Scene) -> dict[str, Any]:
-    """The scene's own fields, to build a :class:`StartedScene` of it."""
-    from dataclasses import fields
-
-    return {f.name: getattr(scene, f.name) for f in fields(Scene)}
 
 
 def _open_loop(loop: _Loop, first: PlanResult | None, settings: LoopSettings) -> OpenLoop:
