@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.files import atomic_write_text, save_scene
-from sim_core.model import PushSpec, Scene
+from sim_core.model import Scene
 from sim_core.studies import LoopResult, LoopRound
 
 ROUND_COLUMNS = (
@@ -79,27 +79,44 @@ def rounds_csv_text(result: LoopResult) -> str:
 
 
 def waypoints_csv_text(
-    pushes: Sequence[PushSpec], starts: Sequence[np.ndarray], speed_um_per_s: float
+    paths: Sequence[tuple[np.ndarray, Sequence[Sequence[float]]]], speed_um_per_s: float
 ) -> str:
-    """``time_s,x_um,y_um`` of the first stress point of each push, at ``speed_um_per_s``.
+    """``time_s,x_um,y_um`` along one stress point's paths, push after push, at ``speed_um_per_s``.
 
-    ``starts[k]`` is that point's place when push ``k`` starts (time 0 of the file is
-    the first push's start; a push starts where the one before ended in time).
+    ``paths[k]`` is (its place when push ``k`` starts, its waypoints); time 0 is the first
+    push's start and each push starts, in time, where the one before ended.
     """
     rows: list[list[str]] = []
     t = 0.0
-    for push, start in zip(pushes, starts):
-        if not push.stress:
-            continue
-        pts = np.vstack(
-            [np.asarray(start, dtype=np.float64), np.asarray(push.stress[0].path_um).reshape(-1, 2)]
-        )
+    for start, waypoints in paths:
+        pts = np.vstack([np.asarray(start, dtype=np.float64), np.asarray(waypoints).reshape(-1, 2)])
         step = np.hypot(*np.diff(pts, axis=0).T)
         times = t + np.concatenate(([0.0], np.cumsum(step))) / speed_um_per_s
-        skip = 1 if rows else 0  # the next push starts where the last ended
+        skip = 1 if rows else 0  # a push's first row is the last row of the push before
         rows += [[_num(tt), _num(x), _num(y)] for tt, (x, y) in zip(times[skip:], pts[skip:])]
         t = float(times[-1])
     return _csv_text(WAYPOINT_COLUMNS, rows)
+
+
+def longest_stress_paths(result: LoopResult) -> list[tuple[np.ndarray, Sequence[Sequence[float]]]]:
+    """The executed paths of the stress point that travels farthest over the run (the one
+    a stage or coil drives; every push drives the same points in the same order)."""
+    done = [r for r in result.rounds if r.executed is not None and r.starts]
+    if not done:
+        return []
+    per: list[list[tuple[np.ndarray, Sequence[Sequence[float]]]]] = [[] for _ in done[0].starts]
+    for r in done:
+        assert r.executed is not None
+        for j, s in enumerate(r.executed.stress):
+            per[j].append((np.asarray(r.starts[j]), s.path_um))
+
+    def travel(paths: list[tuple[np.ndarray, Sequence[Sequence[float]]]]) -> float:
+        return sum(
+            float(np.hypot(*np.diff(np.vstack([a, np.reshape(w, (-1, 2))]), axis=0).T).sum())
+            for a, w in paths
+        )
+
+    return max(per, key=travel)
 
 
 def executed_scene(plant: Scene, result: LoopResult, target: str) -> Scene:
@@ -152,11 +169,6 @@ def write_loop_files(
     atomic_write_text(folder / "rounds.csv", rounds_csv_text(result))
     atomic_write_text(folder / "loop.json", json.dumps(loop_json(settings, result), indent=2) + "\n")
     save_scene(executed_scene(plant, result, target), folder / "executed.json")
-    done = [r for r in result.rounds if r.executed is not None and r.starts]
-    text = waypoints_csv_text(
-        [r.executed for r in done if r.executed is not None],
-        [np.asarray(r.starts[0]) for r in done],
-        plant.params.speed_um_per_s,
-    )
+    text = waypoints_csv_text(longest_stress_paths(result), plant.params.speed_um_per_s)
     atomic_write_text(folder / "waypoints.csv", text)
     return ["rounds.csv", "loop.json", "executed.json", "waypoints.csv"]

@@ -80,6 +80,10 @@ def base(command: str, world: Path, out: Path) -> list[str]:
             *("fit", "--scene", s, "--observed", target, "--out", o, "--evaluations", "2"),
             *("--reading", "follow", "--workers", "1", "--engine", "plain"),
         ],
+        "loop": [
+            *("loop", "--scene", s, "--target", target, "--out", o, "--evaluations", "2"),
+            *("--engine", "plain", "--plant", "follow", "--rounds", "1"),
+        ],
         "trace": ["trace", v, "--out", o],
         "track": ["track", v, "--scene", s, "--point", "80,20", "--out", o],
         "synth": ["synth", s, "--out", o],
@@ -110,6 +114,7 @@ def complete(command: str, out: Path) -> bool:
         "sweep": ["results.csv", "sweep.json", "overlay.png"],
         "plan": ["plan.json", "plan-report.json", "plan.png"],
         "fit": ["fit.json", "fitted-scene.json", "fit.png"],
+        "loop": ["rounds.csv", "loop.json", "executed.json"],
         "compare": ["compare.json", "distance.csv", "compare.mp4"],
     }[command]
     return all((out / name).is_file() and (out / name).stat().st_size > 0 for name in must)

@@ -94,6 +94,15 @@ def test_waypoints_are_timed_at_the_scenes_speed(rod_run):
     np.testing.assert_allclose(np.diff(t), np.hypot(*np.diff(xy, axis=0).T) / SPEED, rtol=1e-9)
 
 
+def test_import_track_reads_the_waypoints_back_as_a_push(rod_run, inputs, tmp_path):
+    new = tmp_path / "new.json"
+    argv = ["import-track", str(rod_run / "waypoints.csv"), "--scene", str(inputs[0]), "--out", str(new)]
+    assert main.main(argv) == 0
+    path = load_scene(new).pushes[-1].stress[0].path_um
+    table = rows(rod_run / "waypoints.csv")
+    assert path[-1] == pytest.approx((float(table[-1]["x_um"]), float(table[-1]["y_um"])))
+
+
 def test_microscope_without_noise_gives_the_rounds_of_exact_observation(inputs, tmp_path):
     common = ("--plant", "follow", "--tolerance", "0", "--rounds", "2")
     assert loop(inputs, tmp_path / "exact", *common) == 0
