@@ -37,6 +37,8 @@ files written:
   loop.json       the settings, how the loop ended, the open-loop baseline
   executed.json   the pushes carried out, as a scene under the plant (replay it)
   waypoints.csv   the stress point's path as time_s,x_um,y_um at the scene's speed
+  loop.png        distance per round (closed and open loop); target, open-loop
+                  end and closed-loop end side by side
 
 exit status: 0 done, 2 bad input (one-line error; DIR left as it was)
 """
@@ -103,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
         progress.close()
     with staged_dir(Path(args.out), owner="loop") as tmp:
         files = write_loop_files(tmp, plant.scene, result, _settings_record(args), args.target)
+        files += _figure(tmp, result, scene.name, args.target)
     last, open_loop = result.rounds[-1], result.open_loop
     print(
         f"loop: {last.round} rounds ({result.stopped}), mean distance {last.true.mean_um:.2f} um "
@@ -112,6 +115,19 @@ def run(args: argparse.Namespace) -> int:
     print(f"files in {args.out}: {', '.join(files)}")
     sys.stdout.flush()
     return 0
+
+
+def _figure(folder: Path, result: Any, name: str, target: str) -> list[str]:
+    """loop.png: distance per round, and the target beside the open- and closed-loop ends."""
+    from headless.reports.figure import save_figure
+    from headless.reports.loop_figure import loop_figure
+
+    last, open_loop = result.rounds[-1].true, result.open_loop.true
+    title = (
+        f"{name} -> {Path(target).stem}: closed loop {last.mean_pct:.2f} % in {result.rounds[-1].round} "
+        f"rounds ({result.stopped}), open loop {open_loop.mean_pct:.2f} % of the robot's length"
+    )
+    return save_figure(loop_figure(result, title), folder / "loop", formats=("png",))
 
 
 def _setup(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
