@@ -50,6 +50,8 @@ files written:
   plan-report.json   distance reached (um and % of the robot's length), per
                      robot, first guess, evaluations, time, the options used
   plan.png/.svg      target, planned paths and predicted shape
+  waypoints.csv      the farthest-travelling stress point's path as
+                     time_s,x_um,y_um at the scene's speed (import-track reads it)
 
 exit status: 0 planned, 2 bad input (one-line error; DIR left as it was)
 """
@@ -164,7 +166,9 @@ def run(args: argparse.Namespace) -> int:
     with staged_dir(Path(args.out), owner="plan") as tmp:
         save_scene(planned, tmp / "plan.json")
         atomic_write_text(tmp / "plan-report.json", json.dumps(report, indent=2) + "\n")
-        fig = plan_figure(planned, targets, plan_starts(planned), result.final_points, title)
+        starts = plan_starts(planned)
+        atomic_write_text(tmp / "waypoints.csv", _waypoints(planned, starts))
+        fig = plan_figure(planned, targets, starts, result.final_points, title)
         figures = save_figure_files(fig, tmp / "plan")
     d = result.distance
     print(
@@ -172,9 +176,22 @@ def run(args: argparse.Namespace) -> int:
         f"max {d.max_um:.2f} um ({d.max_pct:.2f} %); first guess ({result.first_guess[0]}) "
         f"{result.first_guess[1].mean_pct:.2f} %; {result.evaluations} model runs, {result.seconds:.1f} s"
     )
-    print(f"files in {args.out}: plan.json, plan-report.json, {', '.join(figures)}")
+    print(f"files in {args.out}: plan.json, plan-report.json, waypoints.csv, {', '.join(figures)}")
     sys.stdout.flush()
     return 0
+
+
+def _waypoints(planned: Scene, starts: Sequence[np.ndarray]) -> str:
+    """waypoints.csv: the farthest-travelling stress point's path, ``time_s,x_um,y_um``."""
+    from headless.reports.loop_out import longest_stress_paths, waypoints_csv_text
+
+    state = planned.initial_state()
+    places = [
+        [start[state.robot(s.robot).start + (s.index or 0)] for s in push.stress]
+        for push, start in zip(planned.pushes, starts)
+    ]
+    paths = longest_stress_paths(planned.pushes, places)
+    return waypoints_csv_text(paths, planned.params.speed_um_per_s)
 
 
 def _planned_scene(scene: Scene, result: PlanResult, target: str) -> Scene:

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.files import atomic_write_text, save_scene
-from sim_core.model import Scene
+from sim_core.model import PushSpec, Scene
 from sim_core.studies import LoopResult, LoopRound
 
 ROUND_COLUMNS = (
@@ -98,19 +98,22 @@ def waypoints_csv_text(
     return _csv_text(WAYPOINT_COLUMNS, rows)
 
 
-def longest_stress_paths(result: LoopResult) -> list[tuple[np.ndarray, Sequence[Sequence[float]]]]:
-    """The executed paths of the stress point that travels farthest over the run (the one
-    a stage or coil drives; every push drives the same points in the same order)."""
-    done = [r for r in result.rounds if r.executed is not None and r.starts]
-    if not done:
-        return []
-    per: list[list[tuple[np.ndarray, Sequence[Sequence[float]]]]] = [[] for _ in done[0].starts]
-    for r in done:
-        assert r.executed is not None
-        for j, s in enumerate(r.executed.stress):
-            per[j].append((np.asarray(r.starts[j]), s.path_um))
+Paths = list[tuple[np.ndarray, Sequence[Sequence[float]]]]
+"""One stress point's (start, waypoints) per push, um."""
 
-    def travel(paths: list[tuple[np.ndarray, Sequence[Sequence[float]]]]) -> float:
+
+def longest_stress_paths(pushes: Sequence[PushSpec], starts: Sequence[Sequence[Sequence[float]]]) -> Paths:
+    """The paths of the stress point that travels farthest over ``pushes`` (the one a stage
+    or coil drives); ``starts[k][j]`` is stress point ``j``'s place when push ``k`` starts.
+    Every push drives the same points in the same order (as ``plan`` and ``loop`` make them)."""
+    if not pushes:
+        return []
+    per: list[Paths] = [[] for _ in pushes[0].stress]
+    for push, where in zip(pushes, starts):
+        for j, s in enumerate(push.stress):
+            per[j].append((np.asarray(where[j], dtype=np.float64), s.path_um))
+
+    def travel(paths: Paths) -> float:
         return sum(
             float(np.hypot(*np.diff(np.vstack([a, np.reshape(w, (-1, 2))]), axis=0).T).sum())
             for a, w in paths
@@ -169,6 +172,10 @@ def write_loop_files(
     atomic_write_text(folder / "rounds.csv", rounds_csv_text(result))
     atomic_write_text(folder / "loop.json", json.dumps(loop_json(settings, result), indent=2) + "\n")
     save_scene(executed_scene(plant, result, target), folder / "executed.json")
-    text = waypoints_csv_text(longest_stress_paths(result), plant.params.speed_um_per_s)
+    done = [r for r in result.rounds if r.executed is not None]
+    paths = longest_stress_paths(
+        [r.executed for r in done if r.executed is not None], [r.starts for r in done]
+    )
+    text = waypoints_csv_text(paths, plant.params.speed_um_per_s)
     atomic_write_text(folder / "waypoints.csv", text)
     return ["rounds.csv", "loop.json", "executed.json", "waypoints.csv"]

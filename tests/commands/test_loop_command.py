@@ -20,6 +20,8 @@ from tests.builders import robot, scene_dict, write_scene
 
 MODEL = {"reading": "follow", "speed_um_per_s": 25.0, "dt_s": 0.1}
 SPEED = 25.0
+STRAIGHT_POINTS = {0: np.array([0.0, 0.0]), 8: np.array([0.0, 40.0])}
+"""The ends of the 40 um robot: the points plan drives."""
 
 # every test closes a loop (plans, plant runs): seconds each
 pytestmark = pytest.mark.slow
@@ -162,3 +164,23 @@ def test_reach_at_its_exact_edge(inputs):
     check_reachable(scene, {"r": np.array([[0.0, 0.0], [0.0, 42.0]])}, "t")  # 40 x 1.05: allowed
     with pytest.raises(InputError):
         check_reachable(scene, {"r": np.array([[0.0, 0.0], [0.0, np.nextafter(42.0, 43.0)]])}, "t")
+
+
+def test_plan_writes_the_farthest_stress_points_path_as_timed_waypoints(inputs, tmp_path):
+    scene_file, target = inputs
+    out = tmp_path / "plan"
+    argv = ["plan", "--scene", str(scene_file), "--target", str(target), "--out", str(out)]
+    assert main.main([*argv, "--evaluations", "2", "--engine", "plain"]) == 0
+    planned = load_scene(out / "plan.json")
+    table = rows(out / "waypoints.csv")
+    xy = np.array([[float(r["x_um"]), float(r["y_um"])] for r in table])
+    t = np.array([float(r["time_s"]) for r in table])
+    paths = {s.index: s.path_um for s in planned.pushes[0].stress}
+    start = STRAIGHT_POINTS[next(i for i, p in paths.items() if tuple(xy[-1]) == pytest.approx(p[-1]))]
+    np.testing.assert_allclose(xy[0], start)  # the path starts at the driven point
+    np.testing.assert_allclose(np.diff(t), np.hypot(*np.diff(xy, axis=0).T) / SPEED, rtol=1e-9)
+    # It is the driven point that travels farther.
+    travel = {
+        i: np.hypot(*np.diff(np.vstack([STRAIGHT_POINTS[i], p]), axis=0).T).sum() for i, p in paths.items()
+    }
+    assert t[-1] * SPEED == pytest.approx(max(travel.values()))
