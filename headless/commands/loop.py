@@ -39,6 +39,8 @@ files written:
   waypoints.csv   the stress point's path as time_s,x_um,y_um at the scene's speed
   loop.png        distance per round (closed and open loop); target, open-loop
                   end and closed-loop end side by side
+  loop.mp4        a frame per round: the observed shape (over its micrograph
+                  with --observe microscope), the target and the next push
 
 exit status: 0 done, 2 bad input (one-line error; DIR left as it was)
 """
@@ -88,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     begin(args, engine=True)
     check_writable_dir(Path(args.out))
     scene, plant, targets, settings = _setup(args)
-    observe = _observer(args, scene, targets)
+    observe, scope = _observer(args, scene, targets)
     progress = Progress()
     try:
         result = run_loop(
@@ -106,6 +108,10 @@ def run(args: argparse.Namespace) -> int:
     with staged_dir(Path(args.out), owner="loop") as tmp:
         files = write_loop_files(tmp, plant.scene, result, _settings_record(args), args.target)
         files += _figure(tmp, result, scene.name, args.target)
+        from headless.reports.loop_video import write_loop_video
+
+        frames, extent = (scope.frames, scope.extent_um()) if scope is not None else ([], None)
+        files.append(write_loop_video(tmp / "loop.mp4", result, frames, extent))
     last, open_loop = result.rounds[-1], result.open_loop
     print(
         f"loop: {last.round} rounds ({result.stopped}), mean distance {last.true.mean_um:.2f} um "
@@ -171,13 +177,14 @@ def _setup(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
     return scene, Plant(plant, engine=engine), targets, settings
 
 
-def _observer(args: argparse.Namespace, scene: Any, targets: Any) -> Any:
+def _observer(args: argparse.Namespace, scene: Any, targets: Any) -> tuple[Any, Any]:
+    """The observation and the microscope behind it (None for ``exact``)."""
     from headless.runs.loop_run import microscope_for, observer
 
     scope = None
     if args.observe == "microscope":
         scope = microscope_for(scene, targets, args.um_per_px, args.noise, args.seed)
-    return observer(args.observe, scope)
+    return observer(args.observe, scope), scope
 
 
 def _settings_record(args: argparse.Namespace) -> dict[str, Any]:

@@ -79,6 +79,13 @@ class Microscope:
         x0, y0 = self.box_um[:2]
         return PixelMap(self.um_per_px, self.shape[0], (x0, y0))
 
+    def extent_um(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) of a frame's pixel edges, um (for drawing it beneath)."""
+        x0, y0 = self.box_um[:2]
+        rows, cols = self.shape
+        h = 0.5 * self.um_per_px
+        return (x0 - h, y0 - h, x0 + (cols - 1) * self.um_per_px + h, y0 + (rows - 1) * self.um_per_px + h)
+
     @property
     def shape(self) -> tuple[int, int]:
         """(rows, cols) of a frame."""

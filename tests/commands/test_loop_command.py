@@ -73,6 +73,12 @@ def test_rounds_csv_starts_at_round_0_and_counts_pushes(rod_run):
     assert table[0]["pushes"] == "0" and table[0]["prediction_mean_um"] == ""
     assert all(int(r["pushes"]) == int(r["round"]) for r in table)
     assert (rod_run / "loop.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    import imageio_ffmpeg
+
+    from headless.reports.loop_video import HOLD_FRAMES
+
+    frames, _ = imageio_ffmpeg.count_frames_and_secs(str(rod_run / "loop.mp4"))
+    assert frames == HOLD_FRAMES * len(table)  # a frame per round, round 0 included
     for r in table:
         assert float(r["mean_pct"]) == pytest.approx(100 * float(r["mean_um"]) / 40.0)
 
