@@ -166,8 +166,7 @@ def run(args: argparse.Namespace) -> int:
     with staged_dir(Path(args.out), owner="plan") as tmp:
         save_scene(planned, tmp / "plan.json")
         atomic_write_text(tmp / "plan-report.json", json.dumps(report, indent=2) + "\n")
-        starts = plan_starts(planned)
-        atomic_write_text(tmp / "waypoints.csv", _waypoints(planned, starts))
+        starts = _write_waypoints(tmp / "waypoints.csv", planned)
         fig = plan_figure(planned, targets, starts, result.final_points, title)
         figures = save_figure_files(fig, tmp / "plan")
     d = result.distance
@@ -181,17 +180,21 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _waypoints(planned: Scene, starts: Sequence[np.ndarray]) -> str:
-    """waypoints.csv: the farthest-travelling stress point's path, ``time_s,x_um,y_um``."""
+def _write_waypoints(path: Path, planned: Scene) -> list[np.ndarray]:
+    """Write waypoints.csv (the farthest-travelling stress point's path, ``time_s,x_um,y_um``);
+    return the state at the start of each push (the figure draws the paths from them)."""
     from headless.reports.loop_out import longest_stress_paths, waypoints_csv_text
+    from sim_core.files import atomic_write_text
 
+    starts = plan_starts(planned)
     state = planned.initial_state()
     places = [
         [start[state.robot(s.robot).start + (s.index or 0)] for s in push.stress]
         for push, start in zip(planned.pushes, starts)
     ]
     paths = longest_stress_paths(planned.pushes, places)
-    return waypoints_csv_text(paths, planned.params.speed_um_per_s)
+    atomic_write_text(path, waypoints_csv_text(paths, planned.params.speed_um_per_s))
+    return starts
 
 
 def _planned_scene(scene: Scene, result: PlanResult, target: str) -> Scene:
