@@ -148,3 +148,15 @@ def test_observed_polyline_resampled_at_the_robots_arc_fractions_and_turned_roun
     expected = np.column_stack((np.ones(9), np.arange(9) * 5.0))
     np.testing.assert_allclose(state.points("r"), expected, atol=1e-12)
     np.testing.assert_array_equal(state.rest_um, template.rest_um)
+
+
+def test_loop_cost_prices_the_rods_steps_by_hand():
+    from sim_core.studies.budget import ROD_STEP_COST, loop_cost, plan_cost
+
+    # 40 um at 2.5 um per step (25 um/s x 0.1 s): 16 steps + 1 per push; 3 rounds and the
+    # open loop's 1 push: 4 plant pushes, 68 steps, each a rod solve.
+    rod = loop_cost(STRAIGHT, 3, 50, 9, rod=True).work()
+    chain = loop_cost(STRAIGHT, 3, 50, 9, rod=False).work()
+    assert rod - chain == 68 * ROD_STEP_COST
+    # The planning is three plans of 50 runs each.
+    assert chain > 3 * plan_cost(STRAIGHT, 1, 50, 9).work()
