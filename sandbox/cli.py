@@ -19,6 +19,17 @@ DEFAULT_SCENE = ASSETS_DEFAULT_SCENE
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The sandbox's options, in the order ``--help`` lists them: files, recovery, window,
+    target and background, then how it runs."""
+    _add_file_arguments(parser)
+    _add_recover_arguments(parser)
+    _add_window_arguments(parser)
+    _add_target_arguments(parser)
+    _add_run_arguments(parser)
+
+
+def _add_file_arguments(parser: argparse.ArgumentParser) -> None:
+    """The scene, where screenshots go (and their scale), where Ctrl+S saves."""
     parser.add_argument(
         "scene", nargs="?", type=Path, default=DEFAULT_SCENE, help="scene file (default: the Fig. 2A scene)"
     )
@@ -38,6 +49,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="where Ctrl+S saves (default: SCENE.session.json in the current folder); "
         "with --frames the session is written there at the end",
     )
+
+
+def _add_recover_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--recover`` / ``--no-recover``: what to do with a recovery file (default: ask)."""
     recover = parser.add_mutually_exclusive_group()
     recover.add_argument(
         "--recover",
@@ -54,6 +69,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         const=False,
         help="ignore any recovery file (it stays until the next finished push)",
     )
+
+
+def _add_window_arguments(parser: argparse.ArgumentParser) -> None:
+    """The window's size in px and the small state file."""
     parser.add_argument(
         "--size",
         default="1280x780",
@@ -68,6 +87,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="PATH",
         help="the small state file (help shown once); default under the user's config folder",
     )
+
+
+def _add_target_arguments(parser: argparse.ArgumentParser) -> None:
+    """A target shape and its planner's budget; a background image and its scale in um/px."""
     parser.add_argument(
         "--target",
         metavar="CSV",
@@ -93,7 +116,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_number(
         parser, "--um-per-px", default=None, metavar="S", help="the background's scale (default: tags)"
     )
-    _add_run_arguments(parser)
 
 
 def _add_run_arguments(parser: argparse.ArgumentParser) -> None:

@@ -24,11 +24,8 @@ from tests.sandbox.test_sandbox_driven_by_posted_events import key, make_app
 SANDBOX = ROOT / "sandbox"
 MAX_CLASS_LINES = 300
 MAX_FUNCTION_LINES = 60
-EXCEPTIONS = {
-    # A flat list of argparse declarations, one call per option: splitting it would
-    # only scatter the options (cli.py was outside the app split of issue 9).
-    ("cli.py", "add_arguments"): 80,
-}
+EXCEPTIONS: dict[tuple[str, str], int] = {}
+"""(file, function) -> a larger limit; none left since cli.add_arguments was split by group."""
 
 
 def oversized(source: str, filename: str) -> list[str]:
