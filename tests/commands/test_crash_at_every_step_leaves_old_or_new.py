@@ -181,14 +181,16 @@ def crash_everywhere(tmp_path: Path, old_argv: list[str], new_argv: list[str], m
 MODES = ["exchange", "two-renames", "in-place"]
 
 
-@pytest.fixture(scope="module", autouse=True)
+@pytest.fixture(scope="module")
 def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
     """Run each command once in this process, so every forked child starts warm (imports
-    done, display up); keep pytest's own signal handlers."""
+    done, display up); keep pytest's own signal handlers. Only the tests that fork ask for
+    it: the folder-swap tests below need no command run first (the fast tier runs them)."""
     warm_commands(tmp_path_factory.mktemp("warm"))
 
 
 @pytest.mark.slow  # one forked run per file-system step: minutes
+@pytest.mark.usefixtures("warm")
 @pytest.mark.parametrize("mode", MODES)
 def test_replay_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str) -> None:
     out = str(tmp_path / "out")
@@ -199,6 +201,7 @@ def test_replay_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: st
 
 
 @pytest.mark.slow  # one forked run per file-system step: minutes
+@pytest.mark.usefixtures("warm")
 @pytest.mark.parametrize("mode", MODES[:2])
 def test_sweep_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str) -> None:
     out = str(tmp_path / "out")

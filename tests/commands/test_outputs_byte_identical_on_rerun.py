@@ -40,6 +40,11 @@ RUNS: dict[str, tuple[list[str], str]] = {
 }
 ORDER = list(RUNS)  # compare, trace and track read their round's synth outputs (IN)
 
+pytestmark = pytest.mark.slow
+"""Every test here reads the module's two rounds of every command (about 80 s of CPU), so the
+whole module is slow: listing one test would leave the rounds to whichever test the fast tier
+runs first."""
+
 
 def files_of(path: Path) -> dict[str, bytes]:
     """Every file under ``path`` (hidden ones too, such as the manifest), or ``path`` itself."""

@@ -159,12 +159,15 @@ def signal_everywhere(
     return steps
 
 
-@pytest.fixture(scope="module", autouse=True)
+@pytest.fixture(scope="module")
 def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
-    """Run the commands once here, so every forked child starts warm; keep pytest's handlers."""
+    """Run the commands once here, so every forked child starts warm; keep pytest's handlers.
+    Only the tests that fork ask for it: the two run in a fresh interpreter below need no
+    command run first (the fast tier runs them)."""
     warm_commands(tmp_path_factory.mktemp("warm"))
 
 
+@pytest.mark.usefixtures("warm")
 @pytest.mark.parametrize(("sig", "storm"), [(signal.SIGTERM, False), (signal.SIGINT, True)])
 def test_replay_signalled_at_every_step(tmp_path: Path, sig: int, storm: bool) -> None:
     out = tmp_path / "out"
@@ -173,6 +176,7 @@ def test_replay_signalled_at_every_step(tmp_path: Path, sig: int, storm: bool) -
     assert signal_everywhere(tmp_path, old, new, out, sig, storm) > 20
 
 
+@pytest.mark.usefixtures("warm")
 def test_sweep_signalled_at_every_step_with_a_storm(tmp_path: Path) -> None:
     out = tmp_path / "out"
     old = ["sweep", str(SCENES / "fig2a.json"), "--param", "threshold=0.05:0.2:2", "--out", str(out)]
@@ -200,6 +204,7 @@ def video(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     return tmp / "v.tif", scene
 
 
+@pytest.mark.usefixtures("warm")
 def test_compare_signalled_at_every_step_with_a_storm(tmp_path: Path, video: tuple[Path, Path]) -> None:
     clip, scene = video
     out = tmp_path / "cmp"
@@ -208,6 +213,7 @@ def test_compare_signalled_at_every_step_with_a_storm(tmp_path: Path, video: tup
     signal_everywhere(tmp_path, old, new, out, signal.SIGINT, True)
 
 
+@pytest.mark.usefixtures("warm")
 def test_track_signalled_at_every_step(tmp_path: Path, video: tuple[Path, Path]) -> None:
     from sim_core.files.scene import load_scene
 
