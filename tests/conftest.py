@@ -15,6 +15,15 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
+# Python's bytecode cache, as a user's checkout has it. The shared environment this project is
+# built in sets PYTHONDONTWRITEBYTECODE=1; then each pytest worker compiles every project module
+# and rewrites every test module's asserts from source again (collection: 15 s of CPU instead of
+# 7 s), and so does each command a test starts in a fresh interpreter. The suite writes the cache
+# as Python does by default (``__pycache__`` beside the sources, ignored by git), for itself and
+# for the processes it starts (they inherit the environment). A test of that variable sets it.
+if os.environ.pop("PYTHONDONTWRITEBYTECODE", None):
+    sys.dont_write_bytecode = False
+
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
