@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import main
 from sim_core.errors import InputError
 from sim_core.files.scene import load_scene
 from sim_core.files.track_csv import read_track
@@ -127,22 +128,31 @@ BAD_TRACKS = {
 
 def _check_error(proc: subprocess.CompletedProcess[str], where: Path, field: str, expected: str) -> None:
     assert proc.returncode == 2, (proc.stdout, proc.stderr)
-    assert "Traceback" not in proc.stderr
-    lines = proc.stderr.splitlines()
-    assert len(lines) == 1, proc.stderr
+    _check_error_line(proc.stderr, where, field, expected)
+
+
+def _check_error_line(stderr: str, where: Path, field: str, expected: str) -> None:
+    assert "Traceback" not in stderr
+    lines = stderr.splitlines()
+    assert len(lines) == 1, stderr
     assert lines[0].startswith(f"error: {where}: {field}"), lines[0]
     assert expected in lines[0], lines[0]
 
 
 @pytest.mark.parametrize("kind", sorted(BAD_TRACKS))
-def test_bad_track_exits_2_and_leaves_the_output_alone(tmp_path, kind):
+def test_bad_track_exits_2_and_leaves_the_output_alone(tmp_path, kind, capsys):
+    # In this process (the command's main, as main.py calls it): what is checked is the
+    # reader's refusal and the untouched output, not the process boundary, which
+    # test_bad_scene_and_unwritable_output crosses for the same error path.
     text, field, expected = BAD_TRACKS[kind]
     track = tmp_path / "track.csv"
     track.write_text(text)
     new = tmp_path / "new.json"
     new.write_text("earlier content")
-    proc = run_main("import-track", track, "--scene", SCENES / "fig2a.json", "--out", new)
-    _check_error(proc, track, field, expected)
+    capsys.readouterr()
+    argv = ["import-track", str(track), "--scene", str(SCENES / "fig2a.json"), "--out", str(new)]
+    assert main.main(argv) == 2
+    _check_error_line(capsys.readouterr().err, track, field, expected)
     assert new.read_text() == "earlier content"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new.json", "track.csv"]
 
