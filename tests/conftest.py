@@ -74,6 +74,27 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.nodeid in listed:
             item.add_marker(pytest.mark.slow)
+        group = module_fixture_group(item)
+        if group is not None:
+            item.add_marker(pytest.mark.xdist_group(group))
+
+
+def module_fixture_group(item: pytest.Item) -> str | None:
+    """The test's file when the test uses a module-scoped fixture defined in that file, else None.
+
+    Under ``-n 2`` (``--dist loadgroup``, ``pyproject.toml``) the tests of one group run on one
+    worker, so a module fixture (two rounds of every command, a generated video, a Dask
+    cluster) is built once per run rather than once on each worker that draws one of its tests.
+    """
+    module = item.nodeid.split("::", 1)[0]
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return None
+    for name in info.names_closure:
+        for fixture in info.name2fixturedefs.get(name, ()):
+            if fixture.scope == "module" and fixture.baseid == module:
+                return module
+    return None
 
 
 # Helpers only the tests use (kept here, not in the library).
