@@ -14,6 +14,7 @@ played by running the worker block twice, each pinned to one core (so its
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 import os
 import re
@@ -30,7 +31,8 @@ import pytest
 
 from tests.conftest import ROOT
 
-distributed = pytest.importorskip("distributed")
+if importlib.util.find_spec("distributed") is None:  # found, not imported: only the tests using it load it
+    pytest.skip("could not import 'distributed'", allow_module_level=True)
 
 PAGE = ROOT / "docs" / "cluster.md"
 START_TIMEOUT_S = 60.0
@@ -141,6 +143,8 @@ def page(tmp_path: Path) -> Iterator[Page]:
 
 def wait_for_workers(address: str, count: int, page: Page) -> list[dict[str, object]]:
     """The scheduler's workers once ``count`` have joined (fails with the logs after START_TIMEOUT_S)."""
+    import distributed
+
     deadline = time.monotonic() + START_TIMEOUT_S
     while True:
         try:

@@ -7,12 +7,14 @@ LocalCluster start-up costs seconds, so the two clusters are shared by the whole
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import signal
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 
@@ -26,13 +28,18 @@ from sim_core.studies.fit import shapes_after_pushes
 from tests.builders import scene_dict
 from tests.conftest import SCENES, shapes_to_csv
 
-distributed = pytest.importorskip("distributed")
+if importlib.util.find_spec("distributed") is None:  # found, not imported: only the tests using it load it
+    pytest.skip("could not import 'distributed'", allow_module_level=True)
+if TYPE_CHECKING:
+    import distributed
 
 FIG2A = SCENES / "fig2a.json"
 GRID = ["--param", "threshold=0.05:0.25:4", "--param", "alpha=0.4:0.6:2", "--param", "rest_length_um=5:7:2"]
 
 
 def start_cluster(workers: int) -> distributed.LocalCluster:
+    import distributed
+
     return distributed.LocalCluster(
         n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
     )
@@ -138,6 +145,8 @@ def test_a_worker_killed_mid_sweep_still_gives_the_same_bytes(tmp_path: Path, cl
     ranges = [parse_param("threshold=0.05:0.3:160")]
     clean = tmp_path / "clean"
     run_study(scene, ranges, clean, where=Where(workers=1), engine="plain")
+
+    import distributed
 
     client = distributed.Client(cluster2)
     pids = sorted(client.run(os.getpid).values())
