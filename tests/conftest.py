@@ -15,6 +15,15 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
+# Python's bytecode cache, as a user's checkout has it. The shared environment this project is
+# built in sets PYTHONDONTWRITEBYTECODE=1; then each pytest worker compiles every project module
+# and rewrites every test module's asserts from source again (collection: 15 s of CPU instead of
+# 7 s), and so does each command a test starts in a fresh interpreter. The suite writes the cache
+# as Python does by default (``__pycache__`` beside the sources, ignored by git), for itself and
+# for the processes it starts (they inherit the environment). A test of that variable sets it.
+if os.environ.pop("PYTHONDONTWRITEBYTECODE", None):
+    sys.dont_write_bytecode = False
+
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
@@ -65,6 +74,27 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.nodeid in listed:
             item.add_marker(pytest.mark.slow)
+        group = module_fixture_group(item)
+        if group is not None:
+            item.add_marker(pytest.mark.xdist_group(group))
+
+
+def module_fixture_group(item: pytest.Item) -> str | None:
+    """The test's file when the test uses a module-scoped fixture defined in that file, else None.
+
+    Under ``-n 2`` (``--dist loadgroup``, ``pyproject.toml``) the tests of one group run on one
+    worker, so a module fixture (two rounds of every command, a generated video, a Dask
+    cluster) is built once per run rather than once on each worker that draws one of its tests.
+    """
+    module = item.nodeid.split("::", 1)[0]
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return None
+    for name in info.names_closure:
+        for fixture in info.name2fixturedefs.get(name, ()):
+            if fixture.scope == "module" and fixture.baseid == module:
+                return module
+    return None
 
 
 # Helpers only the tests use (kept here, not in the library).
