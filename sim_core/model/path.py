@@ -55,7 +55,7 @@ class StressPath:
         """Move along the path for time step ``step`` (1-based); return the position."""
         limit = self.available_um(step)
         self.arc_um = min(self.arc_um + self.step_length_um, limit)
-        self.position = self._at(self.arc_um)
+        self.position = self.at(self.arc_um)
         return self.position
 
     def reached_end(self, step: int) -> bool:
@@ -63,7 +63,8 @@ class StressPath:
         every waypoint was usable in that step (none is still pending)."""
         return self.arc_um >= self.cum[-1] and self.known_after[-1] < step
 
-    def _at(self, arc: float) -> tuple[float, float]:
+    def at(self, arc: float) -> tuple[float, float]:
+        """The point ``arc`` um along the waypoints (the last waypoint beyond their end)."""
         if arc >= self.cum[-1]:
             return self.points[-1]
         # cum[k] <= arc < cum[k + 1], so segment k has positive length.

@@ -34,6 +34,7 @@ from typing import Any, Generic, TypeVar
 
 import numpy as np
 
+from sim_core.model.readings.loop import REASONS, PushLoop, WholePush, push_loop
 from sim_core.model.readings.registry import RelaxFn, get_chain
 
 from .chain import ChainState
@@ -49,6 +50,13 @@ STATIONARY_REASONS = ("within_threshold", "fixed_point", "equilibrium")
 DIVERGED_UM = 1e12
 """A coordinate beyond this (1000 x the largest accepted input coordinate) means the
 relaxation diverged: the model only ever pulls points toward others."""
+
+WHOLE_PUSH_VISITS = 20_000_000
+"""Point visits per compiled whole-push call (about 0.1-0.25 s): a signal (Ctrl+C) waits for the
+call to return, so a long push is run in calls of this size."""
+
+WHOLE_PUSH_FRAME_VALUES = 4_000_000
+"""Coordinates of kept frames one compiled call may fill (32 MB) before Python takes them."""
 
 
 @dataclass
@@ -218,6 +226,8 @@ class PushRun(DrivenPush[PushResult]):
         # The reading's own plan and kernel (plan types differ per reading; the kernel matches it).
         self.plan, self.robots = reading.plan(state, self.stress, params.threshold)
         self.relax: RelaxFn = reading.kernel(engine) if isinstance(engine, str) else engine
+        # The compiled engine also runs the whole time-step loop in one call (run()).
+        self.whole = reading.whole_push(engine) if isinstance(engine, str) else None
         self.start = state.positions.copy()
         self.keep_frames = keep_frames
         self.frames: list[np.ndarray] | None = [] if keep_frames else None
@@ -272,6 +282,53 @@ class PushRun(DrivenPush[PushResult]):
                 self.reason = "fixed_point"
         if self.reason is None and n >= self.params.max_steps:
             self.reason = "step_limit"
+
+    def run(self) -> PushResult:
+        """Step until done and return the result: with the compiled engine, once the path is
+        released, many time steps per compiled call (bit-identical to stepping)."""
+        pos = self.state.positions
+        own = pos.dtype == np.float64 and pos.flags.c_contiguous and pos.flags.writeable
+        if self.whole is not None and self.released and own:
+            loop = push_loop(
+                self.stress,
+                self.paths,
+                [(r.start, r.stop) for r in self.robots],
+                self.state.rest_um,
+                step_length_um=self.params.step_length_um,
+                threshold=self.params.threshold,
+                tolerance_um=self.params.tolerance_um,
+                released=self.released,
+                release_step=self.release_step,
+                max_steps=self.params.max_steps,
+            )
+            while self.reason is None:
+                self._run_compiled(self.whole, loop)
+        return super().run()
+
+    def _run_compiled(self, whole: WholePush, loop: PushLoop) -> None:
+        """One compiled call: as many time steps as :data:`WHOLE_PUSH_VISITS` allows (and frames
+        for at most :data:`WHOLE_PUSH_FRAME_VALUES` coordinates when they are asked for)."""
+        pos = self.state.positions
+        cap = max(1, WHOLE_PUSH_VISITS // max(1, len(self.plan) * self.params.substeps))
+        cap = min(cap, max(1, self.params.max_steps - self.steps))
+        asked = self.frames is not None or self.on_frame is not None
+        rows = max(1, min(cap, WHOLE_PUSH_FRAME_VALUES // (2 * len(pos)))) if asked else 0
+        frames = np.empty((rows, *pos.shape))
+        first = self.steps
+        self.steps, code, self.last_move_um = whole(
+            pos, self.plan, self.params.alpha, self.params.substeps, loop, first, cap, frames
+        )
+        for path, arc in zip(self.paths, loop.arc.tolist()):
+            path.arc_um = arc
+            path.position = path.at(arc)
+        if code:
+            self.reason = REASONS[code - 1]
+        kept = self.steps - first - (self.reason == "diverged")
+        for k in range(kept if asked else 0):
+            if self.frames is not None:
+                self.frames.append(frames[k].copy())
+            if self.on_frame is not None:
+                self.on_frame(first + k + 1, frames[k])
 
     def result(self) -> PushResult:
         """The result so far (call when :attr:`done` for a final one)."""

@@ -30,5 +30,6 @@ FOLLOW: ChainReading[SweepPlan] = ChainReading(
     plan=build_follow_plan,
     plain=relax_plain,
     compiled="sim_core.model.readings.sweep_kernel:relax_compiled",
+    compiled_push="sim_core.model.readings.sweep_kernel:sweep_push",
 )
 register(FOLLOW)

@@ -192,5 +192,6 @@ NET: ChainReading[NetPlan] = ChainReading(
     plan=build_net_plan,
     plain=relax_net_plain,
     compiled="sim_core.model.readings.net_kernel:relax_net_compiled",
+    compiled_push="sim_core.model.readings.net_kernel:net_push",
 )
 register(NET)

@@ -13,6 +13,8 @@ from typing import Any
 import numpy as np
 
 from .kernel import _jit, numba, on_float64
+from .loop import PushLoop, tiny_loop
+from .loop_kernel import advance_paths, end_of_step
 from .net import NetPlan
 
 
@@ -36,8 +38,29 @@ def _net_sweep(
     for k in range(n):
         if not (0 <= point[k] < n_points and -1 <= left[k] < n_points and -1 <= right[k] < n_points):
             raise IndexError("net plan refers to a point outside the positions array")
-    new_x = np.empty(n)
-    new_y = np.empty(n)
+    _net_substeps(
+        positions, point, left, right, rest_left, limit_left, rest_right, limit_right, alpha, substeps,
+        np.empty(n), np.empty(n),
+    )
+
+
+@_jit
+def _net_substeps(
+    positions: np.ndarray,
+    point: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    rest_left: np.ndarray,
+    limit_left: np.ndarray,
+    rest_right: np.ndarray,
+    limit_right: np.ndarray,
+    alpha: float,
+    substeps: int,
+    new_x: np.ndarray,
+    new_y: np.ndarray,
+) -> None:
+    # The sub-steps of _net_sweep once its indices are checked; new_x, new_y: (n,) scratch.
+    n = point.shape[0]
     for _ in range(substeps):
         for k in range(n):
             # Unsigned: indices were checked, so no negative-index wrap-around per access.
@@ -87,6 +110,85 @@ def relax_net_compiled(positions: np.ndarray, plan: NetPlan, alpha: float, subst
     on_float64(positions, lambda work: _net_sweep(*_net_args(work, plan, alpha, substeps)))
 
 
+@_jit
+def _net_push(
+    positions: np.ndarray,
+    point: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    rest_left: np.ndarray,
+    limit_left: np.ndarray,
+    rest_right: np.ndarray,
+    limit_right: np.ndarray,
+    alpha: float,
+    substeps: int,
+    stress: np.ndarray,
+    offsets: np.ndarray,
+    way_x: np.ndarray,
+    way_y: np.ndarray,
+    cum: np.ndarray,
+    known: np.ndarray,
+    arc: np.ndarray,
+    step_length: float,
+    robot_start: np.ndarray,
+    robot_stop: np.ndarray,
+    rest_um: np.ndarray,
+    threshold: float,
+    tolerance: float,
+    released: bool,
+    release_step: int,
+    max_steps: int,
+    steps: int,
+    step_cap: int,
+    frames: np.ndarray,
+) -> tuple[int, int, float]:
+    # PushRun.step, time step after time step: advance the paths, relax, the stop rules.
+    n_rows = point.shape[0]
+    n_points = positions.shape[0]
+    for k in range(n_rows):
+        if not (0 <= point[k] < n_points and -1 <= left[k] < n_points and -1 <= right[k] < n_points):
+            raise IndexError("net plan refers to a point outside the positions array")
+    new_x = np.empty(n_rows)
+    new_y = np.empty(n_rows)
+    before = np.empty_like(positions)
+    n = steps
+    move = 0.0
+    while n - steps < step_cap and (frames.shape[0] == 0 or n - steps < frames.shape[0]):
+        n += 1
+        before[:, :] = positions
+        advance_paths(positions, stress, offsets, way_x, way_y, cum, known, arc, step_length, n)
+        _net_substeps(
+            positions, point, left, right, rest_left, limit_left, rest_right, limit_right, alpha, substeps,
+            new_x, new_y,
+        )
+        code, move = end_of_step(
+            positions, before, n, offsets, cum, known, arc, robot_start, robot_stop, rest_um, threshold,
+            tolerance, released, release_step, max_steps,
+        )
+        if code == 4:
+            return n, code, move
+        if frames.shape[0] > 0:
+            frames[n - steps - 1, :, :] = positions
+        if code != 0:
+            return n, code, move
+    return n, 0, move
+
+
+def net_push(
+    positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int, loop: PushLoop, steps: int,
+    step_cap: int, frames: np.ndarray,
+) -> tuple[int, int, float]:
+    """Run time steps ``steps + 1 ..`` of a net push in one call (a :data:`.loop.WholePush`).
+
+    Bit-identical to as many calls of :meth:`sim_core.model.push.PushRun.step` with
+    :func:`relax_net_compiled`; ``positions`` must be C-contiguous float64 (the push's own array is).
+    """
+    if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
+        raise TypeError("a whole push needs the positions as a writable C-contiguous float64 array")
+    args = _net_args(positions, plan, alpha, substeps)
+    return _net_push(*args, *loop.args(), int(steps), int(step_cap), frames)
+
+
 def _net_args(positions: np.ndarray, plan: NetPlan, alpha: float, substeps: int) -> tuple[Any, ...]:
     """The arguments of ``_net_sweep``, in its one type signature (the on-disk cache key)."""
     return (
@@ -123,10 +225,21 @@ def _tiny_plan() -> tuple[np.ndarray, NetPlan]:
 def signatures() -> list[tuple[Any, tuple[object, ...]]]:
     """Each compiled function of this module with its one argument signature (the cache key)."""
     positions, plan = _tiny_plan()
-    return [(_net_sweep, tuple(numba.typeof(a) for a in _net_args(positions, plan, 0.5, 1)))]
+    relax = _net_args(positions, plan, 0.5, 1)
+    push = (*relax, *_tiny_loop(positions).args(), 0, 1, np.zeros((0, 3, 2)))
+    return [
+        (_net_sweep, tuple(numba.typeof(a) for a in relax)),
+        (_net_push, tuple(numba.typeof(a) for a in push)),
+    ]
+
+
+def _tiny_loop(positions: np.ndarray) -> PushLoop:
+    """The tiny chain's loop: its stress point 0 walks 1 um, the chain's rest lengths 5 um."""
+    return tiny_loop(positions, 0, np.array([5.0, 5.0, np.nan]))
 
 
 def warm_up() -> None:
     """Compile the net kernel, or load it from the disk cache, by running it on a tiny chain."""
     positions, plan = _tiny_plan()
     relax_net_compiled(positions, plan, 0.5, 1)
+    net_push(positions, plan, 0.5, 1, _tiny_loop(positions), 0, 3, np.zeros((0, 3, 2)))

@@ -41,6 +41,8 @@ import numpy as np
 if TYPE_CHECKING:  # types only (the chain imports nothing of the model)
     from sim_core.model.chain import ChainState, RobotSlice
 
+    from .loop import WholePush
+
 PlanT = TypeVar("PlanT")
 PlanT_contra = TypeVar("PlanT_contra", contravariant=True)
 PlanT_co = TypeVar("PlanT_co", covariant=True)
@@ -129,12 +131,17 @@ class ChainReading(Reading, Generic[PlanT]):
         plain: the reference kernel for that plan type.
         compiled: ``"module:function"`` of the compiled kernel for that plan type,
             imported when the compiled engine is first asked for; None if there is none.
+        compiled_push: ``"module:function"`` of the compiled whole push (a
+            :data:`sim_core.model.readings.loop.WholePush`: the time-step loop around that
+            kernel in one call), in the compiled kernel's module; None if there is none.
     """
 
     plan: PlanBuilder[PlanT]
     plain: Kernel[PlanT]
     compiled: str | None = None
+    compiled_push: str | None = None
     _loaded: dict[str, Kernel[PlanT] | None] = field(default_factory=dict, repr=False, compare=False)
+    _loaded_push: dict[str, WholePush] = field(default_factory=dict, repr=False, compare=False)
 
     def kernel(self, engine: str = "auto") -> Kernel[PlanT]:
         """The kernel called ``engine``; ``"auto"`` is the fastest available.
@@ -168,9 +175,26 @@ class ChainReading(Reading, Generic[PlanT]):
                     return None  # not remembered: a later call (numba installed meanwhile) may find it
             return self._loaded["compiled"]
 
+    def whole_push(self, engine: str = "auto") -> WholePush | None:
+        """The compiled whole push when ``engine`` gives the compiled kernel, else None (the plain
+        engine keeps the reference loop, one Python call per time step)."""
+        if self.compiled_push is None or engine == "plain":
+            return None
+        kernel = self.compiled_kernel()
+        if kernel is None or self.kernel(engine) is not kernel:
+            return None
+        with _LOCK:
+            if "push" not in self._loaded_push:
+                module = compiled_module(self.compiled_push)
+                if module is None:
+                    return None
+                self._loaded_push["push"] = getattr(module, self.compiled_push.partition(":")[2])
+            return self._loaded_push["push"]
+
     def forget_compiled(self) -> None:
-        """Drop the loaded compiled kernel, so the next ask imports it again (tests)."""
+        """Drop the loaded compiled kernel and whole push, so the next ask imports them again (tests)."""
         self._loaded.clear()
+        self._loaded_push.clear()
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -27,6 +27,8 @@ from typing import Any
 import numpy as np
 
 from .kernel import _jit, numba, on_float64
+from .loop import PushLoop, tiny_loop
+from .loop_kernel import advance_paths, end_of_step
 from .sweeps import SweepPlan
 
 
@@ -77,9 +79,19 @@ def _sweep(
     substeps: int,
     two_sided: bool,
 ) -> None:
-    n = point.shape[0]
-    if n == 0:
+    if point.shape[0] == 0:
         return
+    lag = _sweep_lag(positions.shape[0], point, inner, outer, substeps, two_sided)
+    _sweep_visits(
+        positions, point, inner, outer, rest_inner, limit_inner, rest_outer, limit_outer, alpha, substeps,
+        two_sided, lag,
+    )
+
+
+@_jit
+def _sweep_lag(
+    n_points: int, point: np.ndarray, inner: np.ndarray, outer: np.ndarray, substeps: int, two_sided: bool
+) -> int:
     # Visit order. Sub-step j visits row k at "wave" t = k + lag * j; within a wave,
     # sub-steps in ascending order. With lag = n that is the plain order (sub-step by
     # sub-step, row by row). When every row reads only its neighbouring rows
@@ -88,9 +100,28 @@ def _sweep(
     # already in sub-step j, row k + 1 still in sub-step j - 1), so results are
     # bit-identical; but the visits of one wave do not wait for each other, and the CPU
     # overlaps them instead of waiting out each visit's sqrt and division in turn.
-    lag = n
-    if _wavefront_ok(positions.shape[0], point, inner, outer, two_sided) and substeps > 1:
-        lag = 2 if two_sided else 1
+    if _wavefront_ok(n_points, point, inner, outer, two_sided) and substeps > 1:
+        return 2 if two_sided else 1
+    return point.shape[0]
+
+
+@_jit
+def _sweep_visits(
+    positions: np.ndarray,
+    point: np.ndarray,
+    inner: np.ndarray,
+    outer: np.ndarray,
+    rest_inner: np.ndarray,
+    limit_inner: np.ndarray,
+    rest_outer: np.ndarray,
+    limit_outer: np.ndarray,
+    alpha: float,
+    substeps: int,
+    two_sided: bool,
+    lag: int,
+) -> None:
+    # Every visit of the sub-steps in the order of lag (see _sweep_lag; plan indices checked).
+    n = point.shape[0]
     oldest = 0  # the lowest sub-step that still has rows to visit
     for t in range(n + lag * (substeps - 1)):
         if t - lag * oldest >= n:
@@ -142,6 +173,81 @@ def relax_compiled(positions: np.ndarray, plan: SweepPlan, alpha: float, substep
     on_float64(positions, lambda work: _sweep(*_sweep_args(work, plan, alpha, substeps)))
 
 
+@_jit
+def _sweep_push(
+    positions: np.ndarray,
+    point: np.ndarray,
+    inner: np.ndarray,
+    outer: np.ndarray,
+    rest_inner: np.ndarray,
+    limit_inner: np.ndarray,
+    rest_outer: np.ndarray,
+    limit_outer: np.ndarray,
+    alpha: float,
+    substeps: int,
+    two_sided: bool,
+    stress: np.ndarray,
+    offsets: np.ndarray,
+    way_x: np.ndarray,
+    way_y: np.ndarray,
+    cum: np.ndarray,
+    known: np.ndarray,
+    arc: np.ndarray,
+    step_length: float,
+    robot_start: np.ndarray,
+    robot_stop: np.ndarray,
+    rest_um: np.ndarray,
+    threshold: float,
+    tolerance: float,
+    released: bool,
+    release_step: int,
+    max_steps: int,
+    steps: int,
+    step_cap: int,
+    frames: np.ndarray,
+) -> tuple[int, int, float]:
+    # PushRun.step, time step after time step: advance the paths, relax, the stop rules.
+    lag = _sweep_lag(positions.shape[0], point, inner, outer, substeps, two_sided)
+    before = np.empty_like(positions)
+    n = steps
+    move = 0.0
+    while n - steps < step_cap and (frames.shape[0] == 0 or n - steps < frames.shape[0]):
+        n += 1
+        before[:, :] = positions
+        advance_paths(positions, stress, offsets, way_x, way_y, cum, known, arc, step_length, n)
+        if point.shape[0] > 0:
+            _sweep_visits(
+                positions, point, inner, outer, rest_inner, limit_inner, rest_outer, limit_outer, alpha,
+                substeps, two_sided, lag,
+            )
+        code, move = end_of_step(
+            positions, before, n, offsets, cum, known, arc, robot_start, robot_stop, rest_um, threshold,
+            tolerance, released, release_step, max_steps,
+        )
+        if code == 4:
+            return n, code, move
+        if frames.shape[0] > 0:
+            frames[n - steps - 1, :, :] = positions
+        if code != 0:
+            return n, code, move
+    return n, 0, move
+
+
+def sweep_push(
+    positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int, loop: PushLoop, steps: int,
+    step_cap: int, frames: np.ndarray,
+) -> tuple[int, int, float]:
+    """Run time steps ``steps + 1 ..`` of a sweep push in one call (a :data:`.loop.WholePush`).
+
+    Bit-identical to as many calls of :meth:`sim_core.model.push.PushRun.step` with
+    :func:`relax_compiled`; ``positions`` must be C-contiguous float64 (the push's own array is).
+    """
+    if positions.dtype != np.float64 or not positions.flags.c_contiguous or not positions.flags.writeable:
+        raise TypeError("a whole push needs the positions as a writable C-contiguous float64 array")
+    args = _sweep_args(positions, plan, alpha, substeps)
+    return _sweep_push(*args, *loop.args(), int(steps), int(step_cap), frames)
+
+
 def _sweep_args(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int) -> tuple[Any, ...]:
     """The arguments of ``_sweep``, in its one type signature (the on-disk cache key)."""
     return (
@@ -180,7 +286,17 @@ def _tiny_plan() -> tuple[np.ndarray, SweepPlan]:
 def signatures() -> list[tuple[Any, tuple[object, ...]]]:
     """Each compiled function of this module with its one argument signature (the cache key)."""
     positions, plan = _tiny_plan()
-    return [(_sweep, tuple(numba.typeof(a) for a in _sweep_args(positions, plan, 0.5, 1)))]
+    relax = _sweep_args(positions, plan, 0.5, 1)
+    push = (*relax, *_tiny_loop(positions).args(), 0, 1, np.zeros((0, 3, 2)))
+    return [
+        (_sweep, tuple(numba.typeof(a) for a in relax)),
+        (_sweep_push, tuple(numba.typeof(a) for a in push)),
+    ]
+
+
+def _tiny_loop(positions: np.ndarray) -> PushLoop:
+    """The tiny chain's loop: its stress point 0 walks 1 um, the chain's rest lengths 5 um."""
+    return tiny_loop(positions, 0, np.array([5.0, 5.0, np.nan]))
 
 
 def warm_up() -> None:
@@ -188,3 +304,4 @@ def warm_up() -> None:
     positions, plan = _tiny_plan()
     relax_compiled(positions, plan, 0.5, 1)
     relax_compiled(positions, replace(plan, two_sided=False), 0.5, 1)
+    sweep_push(positions, plan, 0.5, 1, _tiny_loop(positions), 0, 3, np.zeros((0, 3, 2)))

@@ -28,5 +28,6 @@ TWO_SIDED: ChainReading[SweepPlan] = ChainReading(
     plan=build_two_sided_plan,
     plain=relax_plain,
     compiled="sim_core.model.readings.sweep_kernel:relax_compiled",
+    compiled_push="sim_core.model.readings.sweep_kernel:sweep_push",
 )
 register(TWO_SIDED)
