@@ -25,6 +25,7 @@ compiled engine and ``"auto"`` gives the plain kernels.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from types import ModuleType
 from typing import Any
@@ -49,6 +50,25 @@ def _jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         # No writable cache folder at all (a read-only install run by a user without a
         # home): compile in memory at every start rather than fail.
         return numba.njit(cache=False, fastmath=False, nogil=True)(fn)
+
+
+def _jit_depending(*sources: str) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """:func:`_jit` for a function that calls compiled functions of the files ``sources``.
+
+    numba's disk cache checks only the stamp (time, size) of the function's own file, so an
+    edited callee in another file would leave a stale compiled caller in use; the stamps
+    of ``sources`` are added to the cache's stamp, so an edit of any of them compiles again.
+    """
+
+    def wrap(fn: Callable[..., Any]) -> Callable[..., Any]:
+        dispatcher = _jit(fn)
+        cache_file = getattr(getattr(dispatcher, "_cache", None), "_cache_file", None)
+        if cache_file is not None and hasattr(cache_file, "_source_stamp"):
+            stamps = [(os.stat(s).st_mtime, os.stat(s).st_size) for s in sources]
+            cache_file._source_stamp = (cache_file._source_stamp, *stamps)
+        return dispatcher
+
+    return wrap
 
 
 def on_float64(positions: np.ndarray, run: Callable[[np.ndarray], None]) -> None:

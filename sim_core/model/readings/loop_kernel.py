@@ -7,9 +7,8 @@ where the stepped one ends, to the last bit. The whole-push loops themselves sit
 beside each relaxation (:func:`.sweep_kernel.sweep_push`, :func:`.net_kernel.net_push`).
 
 numba's disk cache tracks the source of the file a function is defined in, not
-of the files it calls: after editing this file, delete the ``__pycache__``
-entries of the kernel modules (``*.nbi``, ``*.nbc``) so their whole pushes
-compile again.
+of the files it calls: the whole pushes are compiled with
+:func:`.kernel._jit_depending` on this file, so an edit here compiles them again.
 """
 
 from __future__ import annotations

@@ -12,7 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from .kernel import _jit, numba, on_float64
+from . import loop_kernel
+from .kernel import _jit, _jit_depending, numba, on_float64
 from .loop import PushLoop, tiny_loop
 from .loop_kernel import advance_paths, end_of_step
 from .net import NetPlan
@@ -110,7 +111,7 @@ def relax_net_compiled(positions: np.ndarray, plan: NetPlan, alpha: float, subst
     on_float64(positions, lambda work: _net_sweep(*_net_args(work, plan, alpha, substeps)))
 
 
-@_jit
+@_jit_depending(loop_kernel.__file__)
 def _net_push(
     positions: np.ndarray,
     point: np.ndarray,

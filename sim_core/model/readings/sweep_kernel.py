@@ -26,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from .kernel import _jit, numba, on_float64
+from . import loop_kernel
+from .kernel import _jit, _jit_depending, numba, on_float64
 from .loop import PushLoop, tiny_loop
 from .loop_kernel import advance_paths, end_of_step
 from .sweeps import SweepPlan
@@ -173,7 +174,7 @@ def relax_compiled(positions: np.ndarray, plan: SweepPlan, alpha: float, substep
     on_float64(positions, lambda work: _sweep(*_sweep_args(work, plan, alpha, substeps)))
 
 
-@_jit
+@_jit_depending(loop_kernel.__file__)
 def _sweep_push(
     positions: np.ndarray,
     point: np.ndarray,
