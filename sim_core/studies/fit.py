@@ -41,7 +41,7 @@ from sim_core.model.readings import registry
 from sim_core.model.runner import run_scene
 from sim_core.model.specs import Scene
 
-from .metrics import ShapeDistance, scene_distance
+from .metrics import MAX_SAMPLES, ShapeDistance, sample_polyline, scene_distance
 
 BOUNDS = {"alpha": (0.05, 1.0), "threshold": (0.0, 0.4)}
 """Search bounds of the fitted parameters (rest length: half to twice the scene's)."""
@@ -226,6 +226,17 @@ class _Model:
         return values
 
 
+def observed_at_resolution(observed: Sequence[Shapes]) -> list[Shapes]:
+    """The observed shapes with every polyline of more than :data:`MAX_SAMPLES` rows resampled once
+    by the shape distance's own sampling (equal arc-length steps of at most 1 um, at most
+    :data:`MAX_SAMPLES` of them), so no distance of the fit walks a 10^5-row curve; shorter
+    polylines are kept as they are (their fits are unchanged to the bit)."""
+    return [
+        {name: sample_polyline(poly) if len(poly) > MAX_SAMPLES else poly for name, poly in shapes.items()}
+        for shapes in observed
+    ]
+
+
 def fit(
     scene: Scene,
     observed: Sequence[Shapes],
@@ -250,6 +261,7 @@ def fit(
             f"expected 1 observed shape or one per push ({len(scene.pushes)}), got {len(observed)}"
         )
     t0 = time.perf_counter()
+    observed = observed_at_resolution(observed)
     model = _Model(scene, observed, engine, executor, progress)
     before_um, before_per, predicted_before = model.run(scene.params, search=False)
     names = ["alpha", "threshold"] + (["rest_length_um"] if fit_rest_length else [])
