@@ -2,12 +2,18 @@
 
 Model time: the replay's time steps, pushes one after the other, each step
 ``dt_s`` long; entry ``n`` of :func:`timeline` (0 = the initial state) is the
-state at model time ``n * dt_s``. Video time: frame ``k`` at ``k / fps``.
-A frame stands for the time until the next one, so ``n`` frames cover
-``n / fps`` s, which must reach the model's last step.
+state at model time ``n * dt_s``. Video time: frame ``k`` at its own time
+``t_k`` (:func:`observe.video.video_times`: ``k / fps``, a folder's file
+numbers, a video's timestamps). A frame stands for the time until the next
+one, so the video covers until ``t_last`` plus one frame interval.
 The model starts at video time ``start_s`` (default 0): frame ``k`` shows
-the state at step ``floor((k / fps - start_s) / dt_s)``, the initial state
+the state at step ``floor((t_k - start_s) / dt_s)``, the initial state
 before the start and the final state after the last step.
+
+A video that ends before the pushes do is compared over the time both cover
+(:func:`coverage`): its frames are compared as usual, and the result says
+which model steps were never filmed. Only a video that ends before the
+model starts has nothing to compare (an :class:`InputError`).
 """
 
 from __future__ import annotations
@@ -46,24 +52,64 @@ def model_duration_s(steps: list[Step], dt_s: float) -> float:
     return (len(steps) - 1) * dt_s
 
 
-def check_long_enough(
-    where: str, n_frames: int, fps: float, start_s: float, steps: list[Step], dt_s: float
-) -> None:
-    """:class:`InputError` unless the video lasts until the model's last step.
+@dataclass(frozen=True)
+class Coverage:
+    """How much of the model's run the video covers.
 
-    Frame ``k`` stands for the time from ``k / fps`` to the next frame, so
-    ``n_frames`` frames cover ``n_frames / fps`` seconds.
+    Attributes:
+        video_end_s: the video's last frame time plus one frame interval, s.
+        model_end_s: video time of the model's last step, s (``start_s`` + the model's duration).
+        last_step: the last model step any frame shows.
+        model_steps: the model's step count.
     """
-    video_s = n_frames / fps
-    need = start_s + model_duration_s(steps, dt_s)
-    if video_s + 1e-9 < need:
+
+    video_end_s: float
+    model_end_s: float
+    last_step: int
+    model_steps: int
+
+    @property
+    def short(self) -> bool:
+        """True if the video ends before the model's last step."""
+        return self.video_end_s + 1e-9 < self.model_end_s
+
+    def sentence(self) -> str:
+        """What was compared, for the command's output (one line, no newline)."""
+        if not self.short:
+            return f"the video ({self.video_end_s:g} s) covers the pushes (until {self.model_end_s:g} s)"
+        return (
+            f"the video ({self.video_end_s:g} s) ends before the pushes do ({self.model_end_s:g} s): "
+            f"compared over the {self.video_end_s:g} s both cover, model steps 0..{self.last_step} "
+            f"of {self.model_steps}"
+        )
+
+    def to_dict(self) -> dict[str, float | int | bool]:
+        """The fields for ``compare.json``."""
+        return {
+            "video_end_s": self.video_end_s,
+            "model_end_s": self.model_end_s,
+            "video_shorter_than_pushes": self.short,
+            "compared_until_s": min(self.video_end_s, self.model_end_s),
+            "last_model_step_compared": self.last_step,
+        }
+
+
+def coverage(
+    where: str, times_s: np.ndarray, interval_s: float, start_s: float, steps: list[Step], dt_s: float
+) -> Coverage:
+    """How far the video (frames at ``times_s``, each standing for ``interval_s``) covers the
+    model's run started at ``start_s``; :class:`InputError` if it ends before the model starts."""
+    video_end = float(times_s[-1]) + interval_s
+    model_end = start_s + model_duration_s(steps, dt_s)
+    if video_end <= start_s + 1e-9 and len(steps) > 1:
         raise InputError(
             where,
-            "",
-            f"the video is too short for the pushes: {n_frames} frames at {fps:g} fps cover {video_s:g} s, "
-            f"the pushes take {model_duration_s(steps, dt_s):g} s of model time "
-            f"({len(steps) - 1} steps of {dt_s:g} s)" + (f" from {start_s:g} s" if start_s else ""),
+            "--start-s",
+            f"expected the model to start within the video: it ends at {video_end:g} s, "
+            f"the model starts at {start_s:g} s",
         )
+    last = step_at(float(times_s[-1]), start_s, dt_s, len(steps))
+    return Coverage(video_end, model_end, last, len(steps) - 1)
 
 
 def step_at(time_s: float, start_s: float, dt_s: float, count: int) -> int:

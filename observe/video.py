@@ -9,6 +9,10 @@ MP4/AVI, ImageJ's ``finterval`` for a TIFF stack), else an error: see
 
 Folder of images: every PNG/JPEG/TIFF file in it, ordered by the last number
 in the name (``img_2.png`` before ``img_10.png``); all must have the same size.
+
+Each frame's time (:func:`video_times`) is its file's number over the rate for
+a folder, and the file's own timestamps for an MP4/AVI
+(:mod:`observe.video_times`), so a missing frame shifts no later one.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from __future__ import annotations
 import itertools
 import os
 import re
+import subprocess
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +43,7 @@ from .images import (
     tiff_info,
     to_grey,
 )
+from .video_times import find_gaps, gap_line, numbered_times, read_pts
 
 FFMPEG_SUFFIXES = (".mp4", ".avi", ".mov", ".mkv", ".m4v", ".webm")
 MAX_FPS = 1e7
@@ -67,6 +73,10 @@ class Video:
     files: list[str] = field(default_factory=list)
     max_mb: float = MAX_INPUT_MB
     """The input cap (MB) each file of a folder is read under (``--max-input-mb``)."""
+    numbers: list[int] = field(default_factory=list)
+    """A folder's frame numbers (the last number in each file's name), ascending."""
+    pts_s: np.ndarray | None = None
+    """A video file's presentation times, s from its first frame (None: not stated)."""
 
     def frames(self, start: int = 0) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(k, grey)`` for frames ``start``, ``start + 1``, ... in order."""
@@ -103,7 +113,11 @@ class Video:
         import imageio_ffmpeg
 
         rows, cols = self.shape
-        gen = imageio_ffmpeg.read_frames(self.path, pix_fmt="gray", bpp=1)
+        # passthrough: one frame out per frame in; ffmpeg's default for raw output would
+        # repeat or drop frames of a variable-rate video to make a constant rate.
+        gen = imageio_ffmpeg.read_frames(
+            self.path, pix_fmt="gray", bpp=1, output_params=["-fps_mode", "passthrough"]
+        )
         try:
             next(gen)  # the metadata
             for k, raw in enumerate(gen):
@@ -171,16 +185,16 @@ def _open_ffmpeg(where: str) -> Video:
         gen.close()
         cols, rows = meta.get("size", (0, 0))
         check_frame_size(where, int(cols), int(rows))  # before counting, which decodes every frame
-        n, _ = imageio_ffmpeg.count_frames_and_secs(where)
-    except (RuntimeError, OSError, StopIteration) as err:
+        pts = read_pts(where)  # one line per packet, no decoding
+    except (RuntimeError, OSError, StopIteration, subprocess.SubprocessError) as err:
         raise InputError(
             where, "", f"cannot decode the video (truncated or not a video?): {_short(err)}"
         ) from None
-    if n <= 0 or rows <= 0:
+    if len(pts) <= 0 or rows <= 0:
         raise InputError(where, "", "the video holds no frames")
     fps = meta.get("fps")
     fps = float(fps) if isinstance(fps, (int, float)) and 0 < fps < MAX_FPS else None
-    return Video(where, "ffmpeg", int(n), (int(rows), int(cols)), fps)
+    return Video(where, "ffmpeg", len(pts), (int(rows), int(cols)), fps, pts_s=pts)
 
 
 def _frame_number(name: str) -> int | None:
@@ -212,6 +226,7 @@ def _open_folder(where: str, max_mb: float) -> Video:
         first.scale_source,
         names,
         max_mb,
+        [int(n) for n, _ in numbered if n is not None],
     )
 
 
@@ -229,3 +244,26 @@ def frame_rate(video: Video, fps_arg: float | None) -> float:
 def frame_times(n_frames: int, fps: float) -> np.ndarray:
     """Time of each frame, s: ``k / fps``."""
     return np.arange(n_frames, dtype=np.float64) / fps
+
+
+def video_times(video: Video, fps_arg: float | None) -> np.ndarray:
+    """Time of each frame, s (see :mod:`observe.video_times`): a video file's own timestamps
+    unless ``--fps`` is given, a folder's file numbers over the rate, else ``k / fps``."""
+    fps = frame_rate(video, fps_arg) if fps_arg is not None or video.pts_s is None else None
+    if fps is None and video.pts_s is not None:
+        return np.asarray(video.pts_s, dtype=np.float64)
+    assert fps is not None
+    if video.kind == "folder" and len(video.numbers) == video.n_frames:
+        return numbered_times(video.numbers, fps)
+    return frame_times(video.n_frames, fps)
+
+
+def gap_warning(video: Video, times: np.ndarray, fps_arg: float | None) -> str | None:
+    """One line about the gaps in the frames' times (None if there are none)."""
+    own_clock = video.pts_s is not None and fps_arg is None
+    interval = None if own_clock or len(times) < 2 else 1.0 / frame_rate(video, fps_arg)
+    gaps = find_gaps(times, interval)
+    if not gaps:
+        return None
+    labels = [Path(f).name for f in video.files] if video.kind == "folder" else None
+    return gap_line(video.path, gaps, times, labels)

@@ -1,11 +1,13 @@
 """``python main.py compare VIDEO --scene SCENE.json --out DIR``: prediction against observation.
 
 Replays the scene's pushes in step with the video's time
-(:mod:`observe.compare`), traces the robots in every frame and writes into
-DIR (staged, moved in when complete): compare.mp4 and compare.gif (frames
-with the predicted chain, stress path and roles drawn on top, and the traced
-centreline), at-<t>s.png for the chosen times, distance.csv, distance.png and
-compare.json.
+(:mod:`observe.compare`), follows the robots from frame to frame
+(:mod:`observe.follow`: each frame's centreline starts from the previous one;
+a frame is traced from scratch only where that fails) and writes into DIR
+(staged, moved in when complete): compare.mp4 (frames with the predicted
+chain, stress path and roles drawn on top, and the traced centreline),
+at-<t>s.png for the chosen times, distance.csv, distance.png and
+compare.json; compare.gif with ``--gif``.
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,27 +29,31 @@ if TYPE_CHECKING:
     import pygame
 
     from draw.view import View
-    from observe.compare import Step
+    from headless.reports.compare_video import HudLayout
+    from observe.compare import Coverage, Step
     from observe.pixels import PixelMap
     from observe.video import Video
-    from sim_core.model import SceneResult
+    from sim_core.model import Scene, SceneResult
 
 from headless.cli.options import add_scale_arguments, parse_xy
 
 EPILOG = """\
-time: frame k is at k / fps s (fps from --fps or the video); the model's step n at
-  --start-s + n * dt_s. Each frame is compared with the last model state at or
+time: each frame at its own time (an MP4/AVI's timestamps, a folder's file numbers
+  over --fps, a TIFF stack's k / fps; --fps overrides the file's); the model's step n
+  at --start-s + n * dt_s. Each frame is compared with the last model state at or
   before its time (the initial state before --start-s, the final one after the end).
-  The video must last until the model's last step. --trace-every K measures
-  every K-th frame (and the last) only; the video still shows every frame.
+  A video that ends before the pushes is compared over the time both cover, and the
+  output says so. --trace-every K measures every K-th frame (and the last) only;
+  the video still shows every frame.
 
 distance (per frame, sim_core/studies/metrics.py): the symmetric mean closest-point distance
   and the Hausdorff distance between the predicted chain and the centreline traced
   in the frame, in um and as % of the robot's length; several robots combined
   (length-weighted mean, max of the maxima).
 
-files: compare.mp4, compare.gif, at-<t>s.png, distance.csv
-  (frame,time_s,step,mean_um,max_um,mean_pct,max_pct), distance.png, compare.json
+files: compare.mp4, at-<t>s.png, distance.csv
+  (frame,time_s,step,mean_um,max_um,mean_pct,max_pct), distance.png, compare.json;
+  with --gif also compare.gif (a smaller preview)
 exit status: 0 written, 2 bad input (one-line error; DIR left as it was)
 """
 
@@ -73,6 +81,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="trace and measure every K-th frame only (default 1: all; tracing is the slow part)",
     )
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
+    parser.add_argument("--gif", action="store_true", help="also write compare.gif (a preview; slower)")
 
 
 def parse_times(text: str | None, duration_s: float) -> list[float]:
@@ -95,92 +104,117 @@ def parse_times(text: str | None, duration_s: float) -> list[float]:
     return out
 
 
-def run(args: argparse.Namespace) -> int:
-    """Compare and write the files; return the exit status."""
-    from headless.cli.headless_env import init_headless_display
-    from headless.output.staging import staged_dir
-    from observe.compare import check_long_enough, timeline
+@dataclass
+class _Inputs:
+    """What the comparison works on, checked before anything is written."""
+
+    scene: Scene
+    video: Video
+    um_per_px: float
+    scale_from: str
+    fps: float
+    times: np.ndarray
+    pixel_map: PixelMap
+    at: list[float]
+    result: SceneResult
+    steps: list[Step]
+    coverage: Coverage
+
+
+def _inputs(args: argparse.Namespace) -> _Inputs:
+    """Load, check and run everything the comparison needs; :class:`InputError` if unusable."""
+    from observe.compare import coverage, timeline
     from observe.pixels import PixelMap
     from observe.scale import resolve_um_per_px, scene_pixel_map
-    from observe.video import frame_rate, open_video
+    from observe.video import frame_rate, gap_warning, open_video, video_times
     from sim_core.files import load_scene, resolve_scene_path
     from sim_core.model import run_scene
+    from sim_core.studies import COMPARE_FRAME_COST, check_cost, video_cost
 
-    begin(args, sdl=True, engine=True)
     args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene, args.max_input_mb)
     video = open_video(args.video, args.max_input_mb)
     s, source = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)
-    fps = frame_rate(video, args.fps)
-    rows = video.shape[0]
-    pixel_map = scene_pixel_map(scene, s, rows)
+    times = video_times(video, args.fps)
+    own = args.fps is None and video.pts_s is not None
+    usual = float(np.median(np.diff(times))) if len(times) > 1 else 0.0
+    fps = (video.fps or (1.0 / usual if usual > 0 else 1.0)) if own else frame_rate(video, args.fps)
+    pixel_map = scene_pixel_map(scene, s, video.shape[0])
     if args.origin_um:
-        pixel_map = PixelMap(s, rows, parse_xy(args.origin_um, "--origin-um"))
-    at = parse_times(args.at, (video.n_frames - 1) / fps)
-    from sim_core.studies import COMPARE_FRAME_COST, check_cost, video_cost
-
-    cost = video_cost(video.n_frames, scene, files=5 + len(at), frame_cost=COMPARE_FRAME_COST)
+        pixel_map = PixelMap(s, video.shape[0], parse_xy(args.origin_um, "--origin-um"))
+    at = parse_times(args.at, float(times[-1]))
+    files = 4 + len(at) + (1 if args.gif else 0)
+    cost = video_cost(video.n_frames, scene, files=files, frame_cost=COMPARE_FRAME_COST)
     check_cost(cost, args.video, args.max_work)
+    warning = gap_warning(video, times, args.fps)
+    if warning:
+        print(warning, file=sys.stderr)
     result = run_scene(scene, keep_frames=True, engine=args.engine)
     steps = timeline(result)
-    dt = scene.params.dt_s
-    check_long_enough(args.video, video.n_frames, fps, args.start_s, steps, dt)
+    cover = coverage(args.video, times, usual if own else 1.0 / fps, args.start_s, steps, scene.params.dt_s)
+    return _Inputs(scene, video, s, source, fps, times, pixel_map, at, result, steps, cover)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compare and write the files; return the exit status."""
+    from headless.cli.headless_env import init_headless_display
+    from headless.output.staging import staged_dir
+
+    begin(args, sdl=True, engine=True)
+    got = _inputs(args)
     init_headless_display()
     with staged_dir(Path(args.out), owner="compare") as tmp:
-        rows_out, files = write_all(
-            tmp, video, fps, pixel_map, result, steps, at, args.start_s, args.trace_every
-        )
-        summary = _summary(args, rows_out, s, source, fps, video.n_frames, len(steps) - 1, dt, files)
+        rows_out, files, extra = write_all(tmp, got, args.start_s, args.trace_every, args.gif)
+        summary = _summary(args, got, rows_out, files)
+        summary.update(extra)
         (tmp / "compare.json").write_text(json.dumps(summary, indent=2) + "\n")
     means = [r["mean_um"] for r in rows_out]
+    dt = got.scene.params.dt_s
     print(
-        f"{args.video}: {video.n_frames} frames at {fps:g} fps, {s:g} um/px ({source}); "
-        f"model {len(steps) - 1} steps of {dt:g} s"
+        f"{args.video}: {got.video.n_frames} frames at {got.fps:g} fps, {got.um_per_px:g} um/px "
+        f"({got.scale_from}); model {len(got.steps) - 1} steps of {dt:g} s; {got.coverage.sentence()}"
     )
     print(
         f"shape distance, mean over frames: {float(np.mean(means)):.4g} um "
         f"({float(np.mean([r['mean_pct'] for r in rows_out])):.3g} % of the robot length); "
-        f"worst Hausdorff {max(r['max_um'] for r in rows_out):.4g} um"
+        f"worst Hausdorff {max(r['max_um'] for r in rows_out):.4g} um; "
+        f"{extra['frames_followed']} frames followed, {extra['frames_retraced']} traced from scratch"
     )
     print(f"wrote {args.out}: {', '.join([*files, 'compare.json'])}")
     return 0
 
 
+def _at_frames(times: np.ndarray, at: list[float]) -> dict[int, float]:
+    """Frame index for each ``--at`` time: the last frame at or before it."""
+    return {max(0, int(np.searchsorted(times, t + 1e-9, side="right")) - 1): t for t in at}
+
+
 def write_all(
-    tmp: Path,
-    video: Video,
-    fps: float,
-    pixel_map: PixelMap,
-    result: SceneResult,
-    steps: list[Step],
-    at: list[float],
-    start_s: float,
-    trace_every: int = 1,
-) -> tuple[list[dict[str, Any]], list[str]]:
-    """Go through the video once: trace, measure, draw, encode. Returns the distance rows and file names."""
+    tmp: Path, got: _Inputs, start_s: float, trace_every: int = 1, gif_wanted: bool = False
+) -> tuple[list[dict[str, Any]], list[str], dict[str, Any]]:
+    """Go through the video once: follow, measure, draw, encode. Returns the distance rows,
+    the file names and what the summary adds (the HUD's boxes, frames followed and traced)."""
     from headless.reports.compare_video import Mp4Writer, image_view, zoom_for
-    from headless.reports.frames import write_gif
     from headless.reports.snapshots import save_png
 
+    video = got.video
     rows_px, cols_px = video.shape
     zoom = zoom_for(cols_px)
-    frame = _FrameDrawer(
-        video, pixel_map, result, steps, start_s, image_view(pixel_map, cols_px, rows_px, zoom)
-    )
-    at_frames = {min(video.n_frames - 1, round(t * fps)): t for t in at}
+    frame = _FrameDrawer(got, start_s, image_view(got.pixel_map, cols_px, rows_px, zoom), zoom)
+    at_frames = _at_frames(got.times, got.at)
     stride = max(1, -(-video.n_frames // GIF_FRAMES))
     gif: list[pygame.Surface] = []
     rows: list[dict[str, Any]] = []
-    files = ["compare.mp4", "compare.gif"]
-    mp4 = Mp4Writer(tmp / "compare.mp4", frame.view.size_px, fps)
+    files = ["compare.mp4"] + (["compare.gif"] if gif_wanted else [])
+    mp4 = Mp4Writer(tmp / "compare.mp4", frame.view.size_px, got.fps)
     try:
         for k, grey in video.frames():
             measured = k % trace_every == 0 or k == video.n_frames - 1
-            surface, row = frame.draw(k, k / fps, grey, zoom, measured)
+            surface, row = frame.draw(k, float(got.times[k]), grey, measured)
             if row is not None:
                 rows.append(row)
             mp4.add(surface)
-            if k % stride == 0 or k == video.n_frames - 1:
+            if gif_wanted and (k % stride == 0 or k == video.n_frames - 1):
                 gif.append(_gif_frame(surface))
             if k in at_frames:
                 name = f"at-{at_frames[k]:g}s.png"
@@ -190,62 +224,88 @@ def write_all(
         mp4.abandon()
         raise
     mp4.close()
-    write_gif(tmp / "compare.gif", gif, stride / fps)
+    if gif_wanted:
+        from headless.reports.frames import write_gif
+
+        write_gif(tmp / "compare.gif", gif, stride / got.fps)
     (tmp / "distance.csv").write_text(_distance_csv(rows))
     _plot(tmp / "distance.png", rows)
-    return rows, [*files, "distance.csv", "distance.png"]
+    return rows, [*files, "distance.csv", "distance.png"], frame.summary()
 
 
 class _FrameDrawer:
     """One video frame with the model state of its time drawn over it (and, when measured,
-    the traced centreline and the distance between them)."""
+    the followed centreline and the distance between them); the HUD placed on the first frame."""
 
-    def __init__(
-        self,
-        video: Video,
-        pixel_map: PixelMap,
-        result: SceneResult,
-        steps: list[Step],
-        start_s: float,
-        view: View,
-    ) -> None:
+    def __init__(self, got: _Inputs, start_s: float, view: View, zoom: int) -> None:
         from headless.reports.snapshots import stress_paths
+        from observe.follow import ShapeFollower
 
-        self.video, self.pixel_map, self.result, self.steps = video, pixel_map, result, steps
-        self.start_s, self.view = start_s, view
-        self.paths = [stress_paths(result, k) for k in range(len(result.pushes))]
+        self.got, self.start_s, self.view, self.zoom = got, start_s, view, zoom
+        self.paths = [stress_paths(got.result, k) for k in range(len(got.result.pushes))]
+        self.follower = ShapeFollower(got.scene, got.pixel_map, got.video.path)
+        self.layout: HudLayout | None = None
 
     def draw(
-        self, k: int, t: float, grey: np.ndarray, zoom: int, measured: bool
+        self, k: int, t: float, grey: np.ndarray, measured: bool
     ) -> tuple[pygame.Surface, dict[str, Any] | None]:
         """Frame ``k`` at ``t`` s drawn; its distance row when ``measured``, else None."""
         from headless.reports.compare_video import draw_overlay, frame_surface
         from observe.compare import frame_distance, step_at
-        from observe.shapes import observed_shapes
         from sim_core.model import classify
 
-        result, scene = self.result, self.result.scene
-        n = step_at(t, self.start_s, scene.params.dt_s, len(self.steps))
-        step = self.steps[n]
+        result, scene = self.got.result, self.got.result.scene
+        n = step_at(t, self.start_s, scene.params.dt_s, len(self.got.steps))
+        step = self.got.steps[n]
         row = None
         observed: dict[str, np.ndarray] = {}
         title = f"t = {t:.2f} s   model step {n}   not traced"
         if measured:
-            observed = observed_shapes(grey, scene, self.pixel_map, f"{self.video.path} frame {k}")
+            observed = self.follower.shapes(grey, k)
             total, _ = frame_distance(result, step.positions, observed)
             row = {"frame": k, "time_s": t, "step": n, **total.to_dict()}
             title = (
-                f"t = {t:.2f} s   model step {n}   "
-                f"mean distance {total.mean_um:.3g} um ({total.mean_pct:.2g} %)"
+                f"t = {t:.2f} s   step {n}   mean {total.mean_um:.3g} \u00b5m   "
+                f"Hausdorff {total.max_um:.3g} \u00b5m"
             )
+        if self.layout is None:
+            self.layout = self._place(grey, observed)
         roles = None
         if step.push >= 0:
             push = result.pushes[step.push]
             roles, _ = classify(result.state, push.start, step.positions, push.stress, scene.params.threshold)
-        surface = frame_surface(grey, self.view, zoom)
+        surface = frame_surface(grey, self.view, self.zoom)
         path = self.paths[step.push] if step.push >= 0 else []
-        draw_overlay(surface, self.view, result.state.robots, step.positions, roles, path, observed, title)
+        draw_overlay(
+            surface, self.view, result.state.robots, step.positions, roles, path, observed, title, self.layout
+        )
         return surface, row
+
+    def _place(self, grey: np.ndarray, observed: dict[str, np.ndarray]) -> HudLayout:
+        """The HUD's corners, once: clear of the burned-in overlays and of the robot (every
+        predicted state, at most 400 of them, and the first frame's traced centreline)."""
+        from headless.reports.compare_video import burned_in_boxes, hud_layout
+
+        steps = self.got.steps
+        picked = [*steps[:: max(1, len(steps) // 400)], steps[-1]]
+        pts = [self.view.to_px(st.positions) for st in picked]
+        pts += [self.view.to_px(line) for line in observed.values()]
+        longest = f"t = {float(self.got.times[-1]):.2f} s   step {len(steps)}   mean 00.00 \u00b5m   "
+        longest += "Hausdorff 000.0 \u00b5m"
+        return hud_layout(
+            self.view.size_px, burned_in_boxes(grey, self.zoom), np.vstack(pts).astype(float), longest
+        )
+
+    def summary(self) -> dict[str, Any]:
+        """The HUD's boxes (surface px: left, top, right, bottom) and how the frames were measured."""
+        layout = self.layout
+        return {
+            "hud_zoom": self.zoom,
+            "title_box_px": list(layout.title) if layout else None,
+            "legend_box_px": list(layout.legend) if layout else None,
+            "frames_followed": self.follower.followed,
+            "frames_retraced": self.follower.retraced,
+        }
 
 
 def _gif_frame(surface: pygame.Surface) -> pygame.Surface:
@@ -288,29 +348,31 @@ def _plot(path: Path, rows: list[dict[str, Any]]) -> None:
     fig.savefig(path)
 
 
+def _clock(video: Video, fps_arg: float | None) -> str:
+    """Where the frames' times came from, for ``compare.json``."""
+    if video.pts_s is not None and fps_arg is None:
+        return "the video's own timestamps"
+    return "file numbers / fps" if video.kind == "folder" else "frame index / fps"
+
+
 def _summary(
-    args: argparse.Namespace,
-    rows: list[dict[str, Any]],
-    s: float,
-    source: str,
-    fps: float,
-    n_frames: int,
-    n_steps: int,
-    dt: float,
-    files: list[str],
+    args: argparse.Namespace, got: _Inputs, rows: list[dict[str, Any]], files: list[str]
 ) -> dict[str, Any]:
     means = np.array([r["mean_um"] for r in rows])
     worst = max(rows, key=lambda r: r["max_um"])
     return {
         "video": str(args.video),
         "scene": str(args.scene),
-        "um_per_px": s,
-        "scale_from": source,
-        "fps": fps,
-        "frames": n_frames,
+        "um_per_px": got.um_per_px,
+        "scale_from": got.scale_from,
+        "fps": got.fps,
+        "frame_times": _clock(got.video, args.fps),
+        "frames": got.video.n_frames,
         "start_s": args.start_s,
-        "model_steps": n_steps,
-        "dt_s": dt,
+        "model_steps": len(got.steps) - 1,
+        "dt_s": got.scene.params.dt_s,
+        **got.coverage.to_dict(),
+        "compared": got.coverage.sentence(),
         "robot_length_um": rows[0]["robot_length_um"],
         "mean_distance_um": float(means.mean()),
         "mean_distance_pct": float(np.mean([r["mean_pct"] for r in rows])),

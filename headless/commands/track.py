@@ -43,8 +43,10 @@ lost: the match quality (normalised cross-correlation, -1..1) below --min-qualit
   the rows it has and exits with status 1.
 
 scale: --um-per-px, else the video's TIFF tags, else the scene's image record;
-  the origin is the scene's image record (or --origin-um). Time: frame k is at
-  k / fps s, fps from --fps or the video.
+  the origin is the scene's image record (or --origin-um). Time: an MP4/AVI's own
+  timestamps; a folder's file numbered N at (N - N0) / fps (a missing file shifts
+  no later one; gaps are warned about on one line); a TIFF stack's frame k at k / fps;
+  --fps overrides the file's rate (and an MP4's timestamps with k / fps).
 
 files: TRACK.csv  time_s,x_um,y_um,frame,quality (one row per frame)
        with --shapes-every K: SHAPES_DIR/frame-NNNNN.csv  robot,x_um,y_um per traced frame
@@ -79,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     from observe.pixels import PixelMap
     from observe.scale import resolve_um_per_px, scene_pixel_map
     from observe.track import track_point
-    from observe.video import frame_rate, open_video
+    from observe.video import frame_rate, gap_warning, open_video, video_times
     from sim_core.files import check_out_file, load_scene, resolve_scene_path
 
     begin(args, out_what="a CSV file path")
@@ -93,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
     shape_files = (video.n_frames // args.shapes_every + 1) if args.shapes_every else 0
     check_cost(video_cost(video.n_frames, files=1 + shape_files), args.video, args.max_work)
     s, _ = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)
-    fps = frame_rate(video, args.fps)
+    fps = frame_rate(video, args.fps) if args.fps is not None or video.pts_s is None else video.fps
+    clock = video_times(video, args.fps)
     rows, cols = video.shape
     pixel_map = scene_pixel_map(scene, s, rows)
     if args.origin_um:
@@ -113,11 +116,14 @@ def run(args: argparse.Namespace) -> int:
         result = track_point(frames, start_px, min_quality=args.min_quality, end=is_end)
     except ValueError as err:
         raise InputError("command line", "--point", str(err)) from None
-    times = np.asarray(result.frames, dtype=np.float64) / fps
+    times = clock[np.asarray(result.frames, dtype=np.intp)]
+    warning = gap_warning(video, clock, args.fps)
+    if warning:
+        print(warning, file=sys.stderr)
     status = 0
     if result.lost_at is not None:
         message = (
-            f"lost the point at frame {result.lost_at} (t = {result.lost_at / fps:.6g} s): match quality "
+            f"lost the point at frame {result.lost_at} (t = {clock[result.lost_at]:.6g} s): match quality "
             f"{result.lost_quality:.2f} below {args.min_quality:g} (or at the image edge); "
             f"tracked frames {result.frames[0]}..{result.frames[-1]}"
         )
@@ -131,8 +137,9 @@ def run(args: argparse.Namespace) -> int:
     _write(args, times, xy_um, result.frames, result.quality, shapes)
     dist = float(np.hypot(*(xy_um[-1] - xy_um[0])))
     print(
-        f"{args.video}: tracked {len(result.frames)} frames ({times[0]:g} .. {times[-1]:g} s at {fps:g} fps) "
-        f"as {'a robot end' if is_end else 'a template'}; moved {dist:.4g} um; "
+        f"{args.video}: tracked {len(result.frames)} frames ({times[0]:g} .. {times[-1]:g} s"
+        + (f" at {fps:g} fps) " if fps else ", the video's own timestamps) ")
+        + f"as {'a robot end' if is_end else 'a template'}; moved {dist:.4g} um; "
         f"lowest match quality {float(result.quality.min()):.2f}"
     )
     print(f"wrote {args.out}" + (f" and {len(shapes)} traced shape(s)" if args.shapes_every else ""))

@@ -5,12 +5,19 @@ legend, roles as in Fig. 2A), through a :class:`View` that puts every um
 exactly where :class:`observe.pixels.PixelMap` says it is in the image:
 pixel ``(col, row)``'s centre is surface point ``((col + 0.5) z, (row + 0.5) z)``
 for a zoom of ``z`` screen pixels per image pixel.
+
+The title (time, step, mean and Hausdorff distance in µm) and the legend are
+placed once per video (:func:`hud_layout`), in the corners that keep clear of
+the burned-in overlays of the first frame (scale bar and its text,
+:func:`burned_in_boxes`) and of every pixel the robot takes in the video
+(each predicted state and the first traced centreline); they never move.
 """
 
 from __future__ import annotations
 
 import itertools
 import os
+from dataclasses import dataclass
 
 import numpy as np
 import pygame
@@ -24,13 +31,27 @@ MIN_WIDTH_PX = 640
 """Frames narrower than half this are enlarged by a whole factor, so the overlay stays readable."""
 OBSERVED = TARGET
 LEGEND = (
-    (ROLE_COLOURS[STRESS], "stress point"),
-    (ROLE_COLOURS[ACTIVE], "active"),
-    (ROLE_COLOURS[THRESHOLD], "threshold point"),
-    (ROLE_COLOURS[PASSIVE], "passive"),
+    (ROLE_COLOURS[PASSIVE], "prediction (passive)"),
+    (ROLE_COLOURS[ACTIVE], "prediction, active"),
+    (ROLE_COLOURS[STRESS], "prediction, stress point"),
+    (ROLE_COLOURS[THRESHOLD], "prediction, threshold point"),
     (PATH, "stress path"),
     (OBSERVED, "traced in the video"),
 )
+TITLE_SIZE = 16
+LEGEND_SIZE = 14
+MARGIN_PX = 8
+"""Gap between the HUD's boxes and the frame's edge."""
+CLEAR_PX = 6
+"""The HUD keeps this far from the robot's drawn points (its lines are 3 px, its markers 5 px)."""
+SATURATED = 0.98
+"""Burned-in overlays are drawn at full scale: grey >= this (or <= 1 - this)."""
+
+MAX_OVERLAY_SHARE = 0.25
+"""A saturated group covering more of the frame than this is the ground, not an overlay."""
+
+Box = tuple[int, int, int, int]
+"""(left, top, right, bottom) surface pixels, right and bottom exclusive."""
 
 
 def zoom_for(cols: int) -> int:
@@ -77,8 +98,10 @@ def draw_overlay(
     paths: list[np.ndarray],
     observed: dict[str, np.ndarray],
     title: str,
+    layout: HudLayout | None = None,
 ) -> None:
-    """Predicted chain (role colours), stress paths, the traced centrelines and a title and legend."""
+    """Predicted chain (role colours), stress paths, the traced centrelines, the title and the
+    legend where ``layout`` puts them (default: placed for this frame alone)."""
     for line in observed.values():
         draw_polyline(surface, view, line, OBSERVED, 1)
     for path in paths:
@@ -95,32 +118,95 @@ def draw_overlay(
                 pygame.draw.lines(surface, colour, False, seg.tolist(), 3)
         for k in np.flatnonzero((rr == STRESS) | (rr == THRESHOLD)).tolist():
             pygame.draw.circle(surface, ROLE_COLOURS[int(rr[k])], px[k], 5)
-    _label_box(surface, [((255, 255, 255), title)], (8, 8), 20)
-    f = font(16)
-    width = max(f.size(t)[0] for _, t in LEGEND) + 34
-    height = 18 * len(LEGEND) + 8
-    _label_box(
-        surface,
-        list(LEGEND),
-        legend_corner(surface, view.to_px(positions), width, height),
-        16,
-        swatches=True,
-        width=width,
-    )
+    if layout is None:
+        layout = hud_layout(surface.get_size(), [], view.to_px(positions), title)
+    _label_box(surface, [((255, 255, 255), title)], layout.title[:2], TITLE_SIZE, width=_w(layout.title))
+    _label_box(surface, list(LEGEND), layout.legend[:2], LEGEND_SIZE, swatches=True, width=_w(layout.legend))
 
 
-def legend_corner(surface: pygame.Surface, px: np.ndarray, width: int, height: int) -> tuple[int, int]:
-    """Top-left of the legend: the corner (top right, bottom right, bottom left) over the fewest
-    chain points, so the legend does not hide the robot (ties keep that order)."""
-    w, h = surface.get_size()
-    corners = [(w - width - 8, 8), (w - width - 8, h - height - 8), (8, h - height - 8)]
+def _w(box: Box) -> int:
+    return box[2] - box[0]
 
-    def covered(c: tuple[int, int]) -> int:
-        x, y = px[:, 0], px[:, 1]
-        return int(((x > c[0] - 8) & (x < c[0] + width + 8) & (y > c[1] - 8) & (y < c[1] + height + 8)).sum())
 
-    counts = [covered(c) for c in corners]
-    return corners[counts.index(min(counts))]
+@dataclass(frozen=True)
+class HudLayout:
+    """Where the title and the legend go, the same in every frame of a video (surface pixels)."""
+
+    title: Box
+    legend: Box
+
+
+def title_box_size(sample: str) -> tuple[int, int]:
+    """Width and height of the title box for titles as long as ``sample``."""
+    return font(TITLE_SIZE).size(sample)[0] + 12, TITLE_SIZE + 2 + 8
+
+
+def legend_box_size() -> tuple[int, int]:
+    """Width and height of the legend box."""
+    f = font(LEGEND_SIZE)
+    return max(f.size(t)[0] for _, t in LEGEND) + 34, (LEGEND_SIZE + 2) * len(LEGEND) + 8
+
+
+def hud_layout(size: tuple[int, int], keep_clear: list[Box], robot_px: np.ndarray, title: str) -> HudLayout:
+    """The corners of the title and the legend: no box over a ``keep_clear`` box (burned-in
+    overlays) and over the fewest robot points (``robot_px``, (n, 2) surface px, kept
+    :data:`CLEAR_PX` clear); ties keep the title top left and the legend top right, then
+    bottom right, bottom left, top left."""
+    w, h = size
+    order = ("tl", "tr", "br", "bl")
+
+    def at(corner: str, bw: int, bh: int) -> Box:
+        x = MARGIN_PX if corner.endswith("l") else w - bw - MARGIN_PX
+        y = MARGIN_PX if corner.startswith("t") else h - bh - MARGIN_PX
+        return x, y, x + bw, y + bh
+
+    def cost(box: Box) -> int:
+        blocked = sum(_overlap(box, c, 2) for c in keep_clear)
+        x, y = robot_px[:, 0], robot_px[:, 1]
+        x0, y0, x1, y1 = box[0] - CLEAR_PX, box[1] - CLEAR_PX, box[2] + CLEAR_PX, box[3] + CLEAR_PX
+        return 1_000_000 * blocked + int(((x >= x0) & (x < x1) & (y >= y0) & (y < y1)).sum())
+
+    tw, th = title_box_size(title)
+    lw, lh = legend_box_size()
+    best: tuple[int, Box, Box] | None = None
+    for tc in order:
+        for lc in ("tr", "br", "bl", "tl"):
+            tb, lb = at(tc, tw, th), at(lc, lw, lh)
+            if tc == lc or _overlap(tb, lb, 2):
+                continue
+            c = cost(tb) + cost(lb)
+            if best is None or c < best[0]:
+                best = (c, tb, lb)
+    if best is None:  # a frame too small for both apart: the legend below the title
+        tb = at("tl", tw, th)
+        return HudLayout(tb, (tb[0], tb[3] + 4, tb[0] + lw, tb[3] + 4 + lh))
+    return HudLayout(best[1], best[2])
+
+
+def _overlap(a: Box, b: Box, pad: int = 0) -> bool:
+    return a[0] < b[2] + pad and b[0] < a[2] + pad and a[1] < b[3] + pad and b[1] < a[3] + pad
+
+
+def burned_in_boxes(grey: np.ndarray, zoom: int, min_px: int = 12) -> list[Box]:
+    """Boxes (surface px at ``zoom``) of what is burned in at full scale (scale bars and their
+    text, drawn at full white or black by the microscope's software): groups of at least
+    ``min_px`` saturated pixels, letters of a label joined to their bar within 4 px."""
+    from scipy.ndimage import binary_dilation, find_objects, label
+
+    out: list[Box] = []
+    rows, cols = grey.shape
+    for mask in (grey >= SATURATED, grey <= 1 - SATURATED):
+        if mask.sum() < min_px:
+            continue
+        groups, _ = label(binary_dilation(mask, iterations=4))
+        for k, sl in enumerate(find_objects(groups), start=1):
+            if sl is None or int((mask[sl] & (groups[sl] == k)).sum()) < min_px:
+                continue
+            rs, cs = sl
+            # A saturated ground (a dark field at 0) is no overlay: overlays are small.
+            if (rs.stop - rs.start) * (cs.stop - cs.start) <= MAX_OVERLAY_SHARE * rows * cols:
+                out.append((cs.start * zoom, rs.start * zoom, cs.stop * zoom, rs.stop * zoom))
+    return out
 
 
 def _label_box(
@@ -135,7 +221,7 @@ def _label_box(
     f = font(size)
     line_h = size + 2
     w = width or max(f.size(t)[0] for _, t in entries) + 12
-    box = pygame.Surface((w, line_h * len(entries) + 8), pygame.SRCALPHA)
+    box = pygame.Surface((w, line_h * len(entries) + 8), pygame.SRCALPHA)  # the size legend_box_size says
     box.fill((0, 0, 0, 150))
     surface.blit(box, at)
     for k, (colour, text) in enumerate(entries):

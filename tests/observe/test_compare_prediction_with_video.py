@@ -73,8 +73,10 @@ def test_video_of_the_model_itself(setup: tuple[Path, Path, list[np.ndarray]]) -
     summary = json.loads((out / "compare.json").read_text())
     assert summary["mean_distance_um"] < 0.5 * S
     names = {p.name for p in out.iterdir()}
-    assert {"compare.mp4", "compare.gif", "distance.csv", "distance.png", "compare.json"} <= names
+    assert {"compare.mp4", "distance.csv", "distance.png", "compare.json"} <= names
+    assert "compare.gif" not in names  # the GIF only on request (--gif)
     assert {"at-0s.png", "at-0.7s.png", "at-1.4s.png"} <= names
+    assert summary["video_shorter_than_pushes"] is False
 
 
 def test_video_of_another_shape_reports_the_difference(setup: tuple[Path, Path, list[np.ndarray]]) -> None:
@@ -107,9 +109,6 @@ def test_bad_inputs(
 ) -> None:
     _, scene, states = setup
     out = tmp_path / "out"
-    short = render(tmp_path, states[:7], name="short.tif")  # 0.7 s of video, 0.8 s of pushes
-    msg = bad(capsys, out, str(short), "--scene", str(scene))
-    assert "too short for the pushes: 7 frames at 10 fps cover 0.7 s, the pushes take 0.8 s" in msg
     two = tmp_path / "two.tif"
     m = PixelMap(S, SHAPE[0])
     frames = [
@@ -121,16 +120,44 @@ def test_bad_inputs(
     assert "--at" in bad(capsys, out, str(two), "--scene", str(scene), "--at", "9")
 
 
-def test_video_length_rule_at_its_edge() -> None:
-    from observe.compare import Step, check_long_enough
+def test_video_shorter_than_the_pushes_is_compared_over_the_overlap(
+    setup: tuple[Path, Path, list[np.ndarray]], capsys: pytest.CaptureFixture[str]
+) -> None:
+    # 7 frames at 10 fps cover 0.7 s; the push takes 8 steps of 0.1 s = 0.8 s. The frames at
+    # 0 .. 0.6 s show model steps 0 .. 6 (floor(t / 0.1)): those are compared, and said so.
+    tmp, scene, states = setup
+    short = render(tmp, states[:7], name="short.tif")
+    out = tmp / "short"
+    assert main.main(["compare", str(short), "--scene", str(scene), "--out", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert "the video (0.7 s) ends before the pushes do (0.8 s): compared over the 0.7 s both cover" in said
+    assert "model steps 0..6 of 8" in said
+    rows = np.genfromtxt(out / "distance.csv", delimiter=",", names=True)
+    assert rows["step"].tolist() == [0, 1, 2, 3, 4, 5, 6]
+    assert rows["mean_um"].max() < 0.5 * S  # the frames it has agree with the model
+    summary = json.loads((out / "compare.json").read_text())
+    assert summary["video_shorter_than_pushes"] is True
+    assert summary["compared_until_s"] == pytest.approx(0.7)
+    assert summary["model_end_s"] == pytest.approx(0.8)
+    assert summary["last_model_step_compared"] == 6
+    assert "compared over the 0.7 s both cover" in summary["compared"]
+
+
+def test_coverage_rule_at_its_edges() -> None:
+    from observe.compare import Step, coverage
     from sim_core.errors import InputError
 
     steps = [Step(0, n, np.zeros((2, 2))) for n in range(9)]  # 8 steps of 0.1 s: 0.8 s
-    check_long_enough("v", 8, 10.0, 0.0, steps, 0.1)  # 8 frames cover 0.8 s: enough
-    with pytest.raises(InputError, match=r"7 frames at 10 fps cover 0\.7 s"):
-        check_long_enough("v", 7, 10.0, 0.0, steps, 0.1)
-    with pytest.raises(InputError, match=r"from 0\.1 s"):
-        check_long_enough("v", 8, 10.0, 0.1, steps, 0.1)
+    times = np.arange(8) / 10.0
+    assert not coverage("v", times, 0.1, 0.0, steps, 0.1).short  # 8 frames cover 0.8 s: all of it
+    short = coverage("v", times[:7], 0.1, 0.0, steps, 0.1)
+    assert short.short and short.last_step == 6 and short.video_end_s == pytest.approx(0.7)
+    late = coverage("v", times, 0.1, 0.1, steps, 0.1)  # the model starts 0.1 s in: ends at 0.9 s
+    assert late.short and late.model_end_s == pytest.approx(0.9) and late.last_step == 6
+    # A video that ends (0.8 s) exactly where the model starts has nothing in common with it.
+    with pytest.raises(InputError, match=r"it ends at 0\.8 s, the model starts at 0\.8 s"):
+        coverage("v", times, 0.1, 0.8, steps, 0.1)
+    assert coverage("v", times, 0.1, 0.79, steps, 0.1).last_step == 0
 
 
 def test_trace_every_k_frames(setup: tuple[Path, Path, list[np.ndarray]]) -> None:
@@ -138,8 +165,11 @@ def test_trace_every_k_frames(setup: tuple[Path, Path, list[np.ndarray]]) -> Non
     video = render(tmp, states, name="every.tif")
     out = tmp / "every"
     assert (
-        main.main(["compare", str(video), "--scene", str(scene), "--out", str(out), "--trace-every", "4"])
+        main.main(
+            ["compare", str(video), "--scene", str(scene), "--out", str(out), "--trace-every", "4", "--gif"]
+        )
         == 0
     )
     rows = np.genfromtxt(out / "distance.csv", delimiter=",", names=True)
     assert rows["frame"].tolist() == [0, 4, 8, 12, 14]  # every 4th and the last
+    assert (out / "compare.gif").exists()  # asked for
