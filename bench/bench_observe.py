@@ -1,10 +1,14 @@
 """Microscopy commands on generated data: trace, track and the compare video, timed.
 
-Run from the project folder: ``python bench/bench_observe.py [--frames N]``.
+Run from the project folder: ``python bench/bench_observe.py [--frames N] [--before DIR]``.
 Targets (issue 13): ``trace`` of a 2048 x 2048 16-bit image < 1 s; ``track``
 over 1,000 frames of 512 x 512 < 10 s (decoding the MP4 included); compare's
 video written at >= 100 frames per second (drawing and encoding; the per-frame
-tracing that compare also does is timed on its own line).
+tracing that compare also does is timed on its own line). Issue 22: the whole
+``compare`` command, a fresh process from start to exit (imports, the model run,
+decoding, following the robot, drawing, encoding, every file), at >= 30 frames
+per second on 640 x 480 frames of one robot; ``--before DIR`` times the same
+command of another checkout (say the main branch) on the same video.
 """
 
 from __future__ import annotations
@@ -133,11 +137,83 @@ def bench_compare_video(n: int) -> tuple[float, float, float]:
     return draw_fps, cpu_fps, trace_fps
 
 
+def compare_inputs(tmp: Path, n: int) -> tuple[Path, Path]:
+    """A 640 x 480 MP4 at 30 fps of ``n`` frames filming one 160 um robot pushed 30 um (the model's
+    own states; the push ends within the video), and its scene file."""
+    from observe.pixels import PixelMap
+    from sim_core.files import load_scene, save_scene, scene_from_dict
+    from sim_core.model import run_scene
+
+    s, rows, cols, fps = 0.5, 480, 640, 30.0
+    data = {
+        "format": "mfcr-scene",
+        "version": 1,
+        "name": "bench",
+        "robots": [{"name": "robot", "polyline_um": [[40, 120], [200, 120]]}],
+        "pushes": [{"stress": [{"index": 32, "path_um": [[200, 150]]}]}],
+        "image": {"path": "v.mp4", "um_per_px": s, "origin_um": [0, 0], "size_px": [cols, rows]},
+    }
+    scene_path = tmp / "scene.json"
+    save_scene(scene_from_dict(data, str(scene_path)), scene_path)
+    scene = load_scene(scene_path)
+    result = run_scene(scene, keep_frames=True)
+    assert result.pushes[0].frames is not None
+    states = [result.initial, *result.pushes[0].frames]
+    m = PixelMap(s, rows)
+    lines = [[m.to_px(states[min(len(states) - 1, int(k / fps / scene.params.dt_s))])] for k in range(n)]
+    frames = synth.render_video((rows, cols), lines, synth.Look(scale_bar_um=50), s)
+    synth.write_mp4(tmp / "v.mp4", frames, fps)
+    return tmp / "v.mp4", scene_path
+
+
+def bench_compare_command(n: int, roots: list[Path]) -> list[tuple[float, float]]:
+    """Wall-clock frames per second of the whole ``compare`` command (a fresh process) in each
+    checkout of ``roots`` on one video, and its CPU seconds (process and children)."""
+    import os
+    import resource
+    import subprocess
+    import sys
+
+    out = []
+    with tempfile.TemporaryDirectory() as tmp:
+        video, scene = compare_inputs(Path(tmp), n)
+        for k, root in enumerate(roots):
+            cmd = [sys.executable, "main.py", "compare", str(video), "--scene", str(scene)]
+            cmd += ["--out", str(Path(tmp) / f"out{k}")]
+            env = dict(os.environ, SDL_VIDEODRIVER="dummy", SDL_AUDIODRIVER="dummy")
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t0 = time.perf_counter()
+            done = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True, check=False)
+            if done.returncode != 0:
+                raise SystemExit(f"compare failed in {root}: {done.stderr.strip()}")
+            wall = time.perf_counter() - t0
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+            out.append((n / wall, cpu))
+            print(f"  load average after the run in {root}: {os.getloadavg()[0]:.1f}")
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--frames", type=int, default=1000, help="frames for track (default 1000)")
+    parser.add_argument("--compare-frames", type=int, default=300, help="frames for compare (default 300)")
+    parser.add_argument("--before", type=Path, help="another checkout to time compare in (e.g. main)")
+    parser.add_argument("--only-compare", action="store_true", help="time the compare command only")
     args = parser.parse_args()
     print(describe())
+    import os
+
+    print(f"load average before: {os.getloadavg()[0]:.1f} (1 min)")
+    roots = [Path(__file__).resolve().parents[1], *([args.before] if args.before else [])]
+    rates = bench_compare_command(args.compare_frames, roots)
+    for root, (fps, cpu) in zip(roots, rates):
+        print(
+            f"compare command, {args.compare_frames} frames of 640 x 480 MP4, one robot, end to end "
+            f"({root}): {fps:.1f} frames/s wall clock, {cpu:.1f} CPU s (target >= 30 frames/s)"
+        )
+    if args.only_compare:
+        return
     t = bench_trace()
     print(f"trace, 2048 x 2048 16-bit, one filament + 30 debris + scale bar: {t:.3f} s (target < 1 s)")
     total, decode, rms = bench_track(args.frames)

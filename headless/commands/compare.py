@@ -129,7 +129,7 @@ def _inputs(args: argparse.Namespace) -> _Inputs:
     from observe.video import frame_rate, gap_warning, open_video, video_times
     from sim_core.files import load_scene, resolve_scene_path
     from sim_core.model import run_scene
-    from sim_core.studies import COMPARE_FRAME_COST, check_cost, video_cost
+    from sim_core.studies import COMPARE_FRAME_COST, check_cost, choose_engine, estimated_visits, video_cost
 
     args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene, args.max_input_mb)
@@ -149,7 +149,8 @@ def _inputs(args: argparse.Namespace) -> _Inputs:
     warning = gap_warning(video, times, args.fps)
     if warning:
         print(warning, file=sys.stderr)
-    result = run_scene(scene, keep_frames=True, engine=args.engine)
+    # A small run relaxes on the plain engine: compiling the kernel would cost more than it saves.
+    result = run_scene(scene, keep_frames=True, engine=choose_engine(args.engine, estimated_visits(scene)))
     steps = timeline(result)
     cover = coverage(args.video, times, usual if own else 1.0 / fps, args.start_s, steps, scene.params.dt_s)
     return _Inputs(scene, video, s, source, fps, times, pixel_map, at, result, steps, cover)

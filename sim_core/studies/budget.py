@@ -61,8 +61,9 @@ REPLAY_FRAME_FILES = 2
 """A ``--frames`` PNG of a replay, drawn at full size, costs about two files."""
 FRAME_COST = 30_000_000
 """One video frame read and matched by ``track`` (about 0.1 s at the test videos' sizes)."""
-COMPARE_FRAME_COST = 150_000_000
-"""One frame of ``compare``: read, traced, measured, drawn, encoded twice (about 0.5 s)."""
+COMPARE_FRAME_COST = 30_000_000
+"""One frame of ``compare``: read, followed from the frame before (traced from scratch only
+where that fails), measured, drawn, encoded (about 0.03 s; priced as a track frame, 0.1 s)."""
 SYNTH_FRAME_COST = 45_000_000
 """One frame rendered by ``synth`` (optics, noise, debris, encoding: about 0.15 s)."""
 ROW_COST = 60
