@@ -148,16 +148,17 @@ def legend_box_size() -> tuple[int, int]:
 
 
 def hud_layout(size: tuple[int, int], keep_clear: list[Box], robot_px: np.ndarray, title: str) -> HudLayout:
-    """The corners of the title and the legend: no box over a ``keep_clear`` box (burned-in
+    """Where the title and the legend go: no box over a ``keep_clear`` box (burned-in
     overlays) and over the fewest robot points (``robot_px``, (n, 2) surface px, kept
-    :data:`CLEAR_PX` clear); ties keep the title top left and the legend top right, then
-    bottom right, bottom left, top left."""
+    :data:`CLEAR_PX` clear). The legend takes a corner (top right, bottom right, bottom left,
+    top left: the first of the best); the title a corner or, when the corners are taken,
+    the middle of an edge (top left first)."""
     w, h = size
-    order = ("tl", "tr", "br", "bl")
 
-    def at(corner: str, bw: int, bh: int) -> Box:
-        x = MARGIN_PX if corner.endswith("l") else w - bw - MARGIN_PX
-        y = MARGIN_PX if corner.startswith("t") else h - bh - MARGIN_PX
+    def at(place: str, bw: int, bh: int) -> Box:
+        # Corners (tl, tr, br, bl) and, for the title, the middles of the edges (tc, bc, ml, mr).
+        x = {"l": MARGIN_PX, "r": w - bw - MARGIN_PX}.get(place[1], (w - bw) // 2)
+        y = {"t": MARGIN_PX, "b": h - bh - MARGIN_PX}.get(place[0], (h - bh) // 2)
         return x, y, x + bw, y + bh
 
     def cost(box: Box) -> int:
@@ -169,7 +170,7 @@ def hud_layout(size: tuple[int, int], keep_clear: list[Box], robot_px: np.ndarra
     tw, th = title_box_size(title)
     lw, lh = legend_box_size()
     best: tuple[int, Box, Box] | None = None
-    for tc in order:
+    for tc in ("tl", "tr", "bl", "br", "tc", "bc", "ml", "mr"):
         for lc in ("tr", "br", "bl", "tl"):
             tb, lb = at(tc, tw, th), at(lc, lw, lh)
             if tc == lc or _overlap(tb, lb, 2):

@@ -120,6 +120,7 @@ def test_bad_inputs(
     assert "--at" in bad(capsys, out, str(two), "--scene", str(scene), "--at", "9")
 
 
+@pytest.mark.slow  # a whole compare run
 def test_video_shorter_than_the_pushes_is_compared_over_the_overlap(
     setup: tuple[Path, Path, list[np.ndarray]], capsys: pytest.CaptureFixture[str]
 ) -> None:

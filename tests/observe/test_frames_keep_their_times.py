@@ -46,6 +46,7 @@ def folder_of_frames(tmp: Path, drop: set[int]) -> tuple[Path, np.ndarray]:
     return folder, ends
 
 
+@pytest.mark.slow  # writes and reads a generated video
 def test_a_missing_file_keeps_later_frames_at_their_true_time(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -72,6 +73,7 @@ def test_a_missing_file_keeps_later_frames_at_their_true_time(
     assert read_track(out).time_s == pytest.approx(tuple(times.tolist()))
 
 
+@pytest.mark.slow  # writes and reads a generated video
 def test_no_gap_no_warning(tmp_path: Path) -> None:
     folder, _ = folder_of_frames(tmp_path, set())
     video = open_video(folder)
@@ -98,6 +100,7 @@ def expected_pts() -> list[float]:
     return [k / 10 + (0.5 if k >= 10 else 0.0) for k in range(20)]
 
 
+@pytest.mark.slow  # writes and reads a generated video
 def test_a_video_uses_its_own_timestamps(
     gappy_mp4: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
