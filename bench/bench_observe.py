@@ -178,7 +178,17 @@ def bench_compare_command(n: int, roots: list[Path]) -> list[tuple[float, float]
     with tempfile.TemporaryDirectory() as tmp:
         video, scene = compare_inputs(Path(tmp), n)
         for k, root in enumerate(roots):
-            cmd = [sys.executable, "main.py", "compare", str(video), "--scene", str(scene)]
+            # --max-work: the before checkout priced a compare frame at 0.5 s and refuses 300 of them.
+            cmd = [
+                sys.executable,
+                "main.py",
+                "--max-work",
+                "1e12",
+                "compare",
+                str(video),
+                "--scene",
+                str(scene),
+            ]
             cmd += ["--out", str(Path(tmp) / f"out{k}")]
             env = dict(os.environ, SDL_VIDEODRIVER="dummy", SDL_AUDIODRIVER="dummy")
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
