@@ -118,3 +118,32 @@ def test_estimated_planner_run_of_fig4b_p_by_hand() -> None:
     scene = load_scene(SCENES / "fig4b-P.json")
     assert estimated_plan_visits(scene, 1) == 39 * 10 * 77
     assert estimated_plan_visits(scene, 2) == 2 * 39 * 10 * 77
+
+
+@pytest.mark.slow  # a fresh interpreter running compare on a generated MP4
+def test_compare_of_an_mp4_loads_no_tiff_reader_no_compiler_no_cluster(tmp_path: Path) -> None:
+    # compare needs scipy and scikit-image (the first frame's trace, the following) and
+    # matplotlib (distance.png); an MP4 needs no tifffile, a 2-step push no numba, no GIF no imageio.
+    import numpy as np
+
+    from observe import synth
+    from observe.pixels import PixelMap
+    from sim_core.files.scene import save_scene, scene_from_dict
+    from tests.builders import scene_dict
+
+    data = scene_dict(
+        [{"name": "robot", "polyline_um": [[20, 40], [100, 40]]}],
+        [{"stress": [{"index": 16, "path_um": [[100, 45]]}]}],
+        image={"path": "v.mp4", "um_per_px": 0.5, "origin_um": [0, 0], "size_px": [240, 160]},
+    )
+    scene = tmp_path / "scene.json"
+    save_scene(scene_from_dict(data, str(scene)), scene)
+    m = PixelMap(0.5, 160)
+    line = m.to_px(np.array([[20.0, 40.0], [100.0, 40.0]]))
+    frames = synth.render_video((160, 240), [[line]] * 5, synth.Look(debris=2, scale_bar_um=20), 0.5)
+    synth.write_mp4(tmp_path / "v.mp4", frames, fps=10)
+    rc, loaded = heavy_modules_after(
+        "compare", str(tmp_path / "v.mp4"), "--scene", str(scene), "--out", str(tmp_path / "out")
+    )
+    assert rc == 0
+    assert loaded == ["matplotlib", "scipy", "skimage"]
