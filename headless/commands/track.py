@@ -22,6 +22,7 @@ from sim_core import InputError, add_number
 
 if TYPE_CHECKING:
     from observe.pixels import PixelMap
+    from observe.video import Video
     from sim_core.model import Scene
 
 from headless.cli.options import add_scale_arguments, parse_xy
@@ -81,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     from observe.pixels import PixelMap
     from observe.scale import resolve_um_per_px, scene_pixel_map
     from observe.track import track_point
-    from observe.video import frame_rate, gap_warning, open_video, video_times
+    from observe.video import open_video
     from sim_core.files import check_out_file, load_scene, resolve_scene_path
 
     begin(args, out_what="a CSV file path")
@@ -95,8 +96,7 @@ def run(args: argparse.Namespace) -> int:
     shape_files = (video.n_frames // args.shapes_every + 1) if args.shapes_every else 0
     check_cost(video_cost(video.n_frames, files=1 + shape_files), args.video, args.max_work)
     s, _ = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)
-    fps = frame_rate(video, args.fps) if args.fps is not None or video.pts_s is None else video.fps
-    clock = video_times(video, args.fps)
+    fps, clock = _clock(video, args.fps)
     rows, cols = video.shape
     pixel_map = scene_pixel_map(scene, s, rows)
     if args.origin_um:
@@ -117,9 +117,6 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise InputError("command line", "--point", str(err)) from None
     times = clock[np.asarray(result.frames, dtype=np.intp)]
-    warning = gap_warning(video, clock, args.fps)
-    if warning:
-        print(warning, file=sys.stderr)
     status = 0
     if result.lost_at is not None:
         message = (
@@ -144,6 +141,19 @@ def run(args: argparse.Namespace) -> int:
     )
     print(f"wrote {args.out}" + (f" and {len(shapes)} traced shape(s)" if args.shapes_every else ""))
     return status
+
+
+def _clock(video: Video, fps_arg: float | None) -> tuple[float | None, np.ndarray]:
+    """The stated rate (None: the video's own timestamps rule) and every frame's time, s;
+    a gap in the times is warned about on one line of stderr."""
+    from observe.video import frame_rate, gap_warning, video_times
+
+    fps = frame_rate(video, fps_arg) if fps_arg is not None or video.pts_s is None else video.fps
+    clock = video_times(video, fps_arg)
+    warning = gap_warning(video, clock, fps_arg)
+    if warning:
+        print(warning, file=sys.stderr)
+    return fps, clock
 
 
 def check_point(
