@@ -6,19 +6,25 @@ costs tens of milliseconds; between two frames of a video the robot moves a
 few pixels at most. So :class:`ShapeFollower` traces the first frame from
 scratch and then, for every robot, in each next frame:
 
-1. **Crop** the frame around the previous centreline (``CROP_MARGIN_PX``
-   beyond it) and correct its background there
-   (:func:`observe.trace.corrected_signal`, with the polarity of the first frame).
-2. **Coarse shift**: along the previous centreline's normals, within
-   +-:data:`SEARCH_PX`, each point's brightest position; those offsets, with
-   a running median along the line (one noisy profile moves nothing), move the line.
-3. **Refine** it as tracing does (:func:`observe.trace.refine`: intensity-weighted
-   centres across the normals, ends at the half maximum).
-4. **Check** the fit (:func:`fit_problem`): the robot must stay bright (its median
-   signal at least :data:`MIN_SIGNAL_SIGMAS` noise sigmas of the crop), within the search
-   (coarse offsets under ``SEARCH_PX``), inside the crop, and keep its length
-   (within :data:`MAX_LENGTH_CHANGE` of the previous frame's, or
-   :data:`MAX_LENGTH_CHANGE_PX`). If any fails, the frame is **re-traced from
+1. **Resample** the previous centreline every 1 px; all samples below are
+   bilinear, straight from the frame (no whole-frame background: the
+   background is measured beside the filament, step 4).
+2. **Coarse shift**: along the centreline's normals, within +-:data:`SEARCH_PX`,
+   each point's brightest position (the polarity of the first frame); those
+   offsets, with a running median over :data:`MEDIAN_POINTS` points (one noisy
+   profile moves nothing), move the line.
+3. **Centre** it across the filament (:func:`centre_across`: the signal-weighted
+   centre of each normal profile's lobe around its peak, twice) and **place
+   each end** (:func:`place_ends`) from a point :data:`END_INSET_PX` inside it at
+   the half maximum along the end's tangent: carried on along the tangent
+   when the filament grew, trimmed by arc length when it shrank, never by a
+   half-plane cut.
+4. **Check** the fit (:func:`fit_problem`): the line moved less than the search,
+   stays inside the image, its median height above the ground beside it is at
+   least :data:`MIN_SIGNAL_SIGMAS` noise sigmas (both measured at 1.5 to 2
+   widths either side), and its length changed by at most
+   :data:`MAX_LENGTH_CHANGE` of the previous frame's, or
+   :data:`MAX_LENGTH_CHANGE_PX`. If any fails, the frame is **re-traced from
    scratch** (:func:`observe.shapes.observed_shapes`), which also re-anchors
    the following.
 
