@@ -155,6 +155,9 @@ class Actions(ToolActions):
     def plan(self) -> None:
         self.plans.request()
 
+    def plan_from_rod(self) -> None:
+        self.plans.request_from_rod()
+
     def quit(self) -> None:
         planner = self.play.planner
         if planner is not None:

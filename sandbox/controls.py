@@ -283,6 +283,14 @@ TABLE: tuple[Control, ...] = (
         panel_cell=(6, 0),
     ),
     Control(
+        "plan_from_rod",
+        "plan again from here: from the rod ghost's shape (M shows it) to the target, "
+        "drawing the new path over the ghost (the pushes made stay)",
+        (Key(K.K_l, SHIFT),),
+        handler="plan_from_rod",
+        blocked_while_planning=True,
+    ),
+    Control(
         "toggle_background",
         "show or hide the background image (with --background)",
         (Key(K.K_b),),

@@ -116,7 +116,7 @@ class Hud:
         state = s.status()
         push_steps = s.push_steps()
         if play.planner is not None:
-            state = f"{play.planner.progress_text()} (from the initial state; Esc cancels)"
+            state = f"{play.planner.progress_text()} (from {play.planner.origin}; Esc cancels)"
         elif play.playback is not None:
             state = play.playback.status()
             if play.playback.run is not None:

@@ -4,16 +4,41 @@ The plan itself runs in :class:`sandbox.planning.PlanJob`'s worker thread and
 is played back by :class:`sandbox.planning.Playback`; this module decides
 when (asking before the pushes made are replaced), puts the finished plan on
 the session's redo stack and says on the status line how it went.
+
+"Plan again from here" (Shift+L, with the rod ghost shown) plans from the rod
+ghost's shape instead (the loop of ``main.py loop`` by hand: the rod stands
+for the real robot): the session's pushes stay, and the new path is drawn
+over the ghost (:meth:`sandbox.rod_ghost.RodGhost.show_plan`).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim_core.model import ChainState, PushSpec
+from sim_core.studies import StartedScene
 
 from .dialogs import Dialogs
 from .options import AppOptions
 from .panel import Panel
 from .planning import PlanJob, Playback
+from .session import Session
 from .state import PlaybackState, SessionState
 from .status_line import StatusLine
+
+NO_TARGET = "no target to plan for: start with --target CSV (or P, K, U of assets/targets/)"
+
+
+@dataclass(frozen=True)
+class _Replan:
+    """A plan again from the rod ghost's shape: the session and pushes it was made for, and
+    the shape it starts from (the path is shown only if these still hold when it arrives)."""
+
+    session: Session
+    pushes: tuple[PushSpec, ...]
+    start: ChainState
 
 
 class PlanController:
@@ -34,6 +59,7 @@ class PlanController:
         self.status = status
         self.options = options
         self.dialogs = dialogs
+        self._replan: _Replan | None = None
 
     def request(self) -> str:
         """The plan action: cancel a plan being made, or start one (asking first if pushes exist).
@@ -46,7 +72,7 @@ class PlanController:
             self.status.say("cancelling the plan...")
             return "cancelling"
         if self.live.targets is None:
-            self.status.say("no target to plan for: start with --target CSV (or P, K, U of assets/targets/)")
+            self.status.say(NO_TARGET)
             return "refused"
         s = self.live.session
         n = len(s.history) + (1 if s.running else 0) + (1 if play.playback is not None else 0)
@@ -60,6 +86,40 @@ class PlanController:
             )
             return "asked"
         return "started" if self._start() else "refused"
+
+    def request_from_rod(self) -> str:
+        """Plan again toward the target from the rod ghost's shape; ``"started"`` or ``"refused"``
+        (the status line says why: no target, no ghost shown, the ghost still moving)."""
+        live, ghost = self.live, self.live.rod_ghost
+        if live.targets is None:
+            self.status.say(NO_TARGET)
+            return "refused"
+        if not ghost.visible:
+            self.status.say("no rod ghost to plan from: press M to show it, then Shift+L")
+            return "refused"
+        start = ghost.settled(live.session)
+        if start is None:
+            self.status.say("the rod ghost is still moving: plan again once it has made every push")
+            return "refused"
+        self.stop_playback()
+        job = PlanJob(
+            StartedScene.of(live.session.scene, start),
+            live.targets.targets,
+            evaluations=self.options.plan_evaluations,
+            engine=self.options.engine,
+            origin="the rod ghost's shape",
+        )
+        if not job.has_driven:
+            self.status.say("nothing to plan: the rod ghost is on the target already")
+            return "refused"
+        pushes = tuple(e.spec for e in live.session.history)
+        self._replan = _Replan(live.session, pushes, start)
+        ghost.plan_paths = []
+        self.play.planner = job
+        self.panel.set_planning(True)
+        job.start()
+        self.status.clear()
+        return "started"
 
     def _start(self) -> bool:
         live = self.live
@@ -93,6 +153,10 @@ class PlanController:
             return
         play.planner = None
         self.panel.set_planning(False)
+        replan, self._replan = self._replan, None
+        if replan is not None and job.result is not None:
+            self._show_replan(replan, job)
+            return
         if job.cancelled:
             self.status.say("plan cancelled (the pushes are on the redo stack as before)")
             return
@@ -112,6 +176,23 @@ class PlanController:
         self.status.say(
             f"plan: mean {d.mean_um:.2f} um ({d.mean_pct:.2f} %), max {d.max_um:.2f} um, "
             f"{result.evaluations} model runs, {result.seconds:.1f} s; playing it back"
+        )
+
+    def _show_replan(self, replan: _Replan, job: PlanJob) -> None:
+        """Draw the plan made from the rod ghost's shape over it, unless the pushes changed meanwhile."""
+        live = self.live
+        if live.session is not replan.session or tuple(e.spec for e in live.session.history) != replan.pushes:
+            self.status.say("plan from the rod ghost dropped: the pushes changed while planning")
+            return
+        result = job.result
+        assert result is not None
+        pushes = result.scene.pushes
+        live.rod_ghost.show_plan(replan.start, pushes)
+        length = sum(float(np.sum(np.hypot(*np.diff(p, axis=0).T))) for p in live.rod_ghost.plan_paths)
+        d = result.distance
+        self.status.say(
+            f"planned again from the rod ghost's shape: {len(pushes)} push(es), path {length:.0f} um "
+            f"(dark teal); the model predicts mean {d.mean_um:.2f} um ({d.mean_pct:.2f} %) from the target"
         )
 
     def stop_playback(self) -> None:

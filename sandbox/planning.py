@@ -34,6 +34,9 @@ class _CancelledError(Exception):
 class PlanJob:
     """One plan of ``scene``'s initial state toward ``targets``, in a worker thread.
 
+    ``origin`` names that state for the HUD: the scene's initial state, or the
+    rod ghost's shape when ``scene`` starts there (:class:`sim_core.studies.StartedScene`).
+
     Read :attr:`count`, :attr:`budget` and :attr:`best_um` for progress; once
     :attr:`finished`, exactly one of :attr:`result`, :attr:`error` or
     :attr:`cancelled` says how it ended.
@@ -46,8 +49,11 @@ class PlanJob:
         *,
         evaluations: int = 400,
         engine: str | RelaxFn = "auto",
+        origin: str = "the initial state",
     ) -> None:
         self.scene = scene.with_pushes(())
+        self.origin = origin
+        """Where the plan starts, in words (the HUD says it while the planner works)."""
         self.targets = dict(targets)
         self.options = PlanOptions(
             driven=default_driven(self.scene, self.targets),

@@ -34,6 +34,8 @@ COLOUR = (0, 150, 170)
 """Teal: apart from the role colours (red, orange, purple, blue), the path's magenta,
 the grey outlines and the target's green."""
 WIDTH = 4
+PLAN_COLOUR = (0, 95, 110)
+"""A darker teal: the path planned again from the ghost's shape, drawn thin over it."""
 
 
 def default_rod() -> RodParams:
@@ -54,11 +56,15 @@ class RodGhost:
         self._fed = 0
         self.state: ChainState | None = None
         self.model: RodModel | None = None
+        self.plan_paths: list[np.ndarray] = []
+        """The stress paths (um, start first) last planned again from the ghost's shape
+        (:meth:`show_plan`); dropped when the ghost restarts or hides."""
 
     def toggle(self) -> str:
         """Show or hide the ghost; the status message."""
         self.visible = not self.visible
         if not self.visible:
+            self.plan_paths = []
             return "rod ghost hidden"
         lb = self.rod.bending_length_um()
         return f"rod ghost: elastic rod with Coulomb friction, bending length {lb:.3g} um (M hides it)"
@@ -84,6 +90,7 @@ class RodGhost:
         self.state = session.scene.initial_state()
         self.model = RodModel(session.scene.initial_state(), self.rod)
         self._done, self._run, self._live, self._fed = [], None, None, 0
+        self.plan_paths = []
 
     def update(self, session: Session, budget_s: float = BUDGET_S) -> None:
         """Advance the ghost toward the session's pushes within ``budget_s`` of wall time."""
@@ -114,6 +121,7 @@ class RodGhost:
                 self._live, self._fed = drag, 0
             else:
                 return False
+            self.plan_paths = []  # a new push: the path planned from the old shape is stale
         run = self._run
         if self._live is not None:
             drag = self._live
@@ -134,6 +142,27 @@ class RodGhost:
             self._run, self._live = None, None
         return True
 
+    def settled(self, session: Session) -> ChainState | None:
+        """A copy of the ghost's shape once it has made every push of ``session`` (nothing
+        running, no drag), else None: a plan from a shape still moving would start from a
+        shape the rod is about to leave."""
+        if not self.visible or self.state is None or self._session is not session:
+            return None
+        if self._run is not None or session.drag is not None:
+            return None
+        if self._done != [e.spec for e in session.history]:
+            return None
+        s = self.state
+        return ChainState(s.positions.copy(), s.rest_um.copy(), s.pinned.copy(), s.robots)
+
+    def show_plan(self, start: ChainState, pushes: tuple[PushSpec, ...]) -> None:
+        """Draw ``pushes``' stress paths, each from its stress point's place in ``start`` (um)."""
+        self.plan_paths = [
+            np.array([_stress_start(start, s), *s.path_um], dtype=np.float64)
+            for push in pushes
+            for s in push.stress
+        ]
+
     def shown(self) -> np.ndarray | None:
         """The ghost's positions (um) while it is drawn, else None (what Home frames with the rest)."""
         return self.state.positions if self.visible and self.state is not None else None
@@ -145,7 +174,16 @@ class RodGhost:
         for r in self.state.robots:
             pts = np.asarray(self.state.positions[r.start : r.stop])
             draw_polyline(surface, view, pts, COLOUR, WIDTH)
+        for path in self.plan_paths:
+            draw_polyline(surface, view, path, PLAN_COLOUR, 2)
         r = self.state.robots[0]
         x, y = view.to_px(self.state.positions[r.start : r.start + 1])[0]
         label = font(14).render("rod (mechanics)", True, COLOUR)
         surface.blit(label, (int(x) + 6, int(y) + 4))
+
+
+def _stress_start(state: ChainState, s: StressSpec) -> np.ndarray:
+    """Where stress point ``s`` is in ``state`` (planned pushes name it by index), um."""
+    if s.index is None:
+        return np.asarray(s.near_um, dtype=np.float64)
+    return state.positions[state.robot(s.robot).start + s.index]

@@ -196,7 +196,7 @@ def test_actions_that_change_pushes_or_step_are_refused_while_planning(tmp_path:
     app.confirm()
     assert app.play_state.planner is not None
     blocked = [c for c in controls.TABLE if c.blocked_while_planning]
-    expected = {"step", "run", "undo", "redo", "reset", "apply_params"}
+    expected = {"step", "run", "undo", "redo", "reset", "apply_params", "plan_from_rod"}
     assert {c.action for c in blocked} == expected
     before = app.session.state.positions.copy()
     for row in blocked:
