@@ -33,8 +33,10 @@ files written:
   rounds.csv      per round: pushes and path length so far, distance of the
                   observed shape to the target (mean, max; um and %), of the
                   plant's own shape, the prediction error (model against the
-                  observed shape) and seconds
+                  observed shape), seconds, the alpha and threshold planned
+                  with and, with --refit, what the fit found
   loop.json       the settings, how the loop ended, the open-loop baseline
+                  and each round's refit
   executed.json   the pushes carried out, as a scene under the plant (replay it)
   waypoints.csv   the stress point's path as time_s,x_um,y_um at the scene's speed
   loop.png        distance per round (closed and open loop); target, open-loop
@@ -78,6 +80,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_number(parser, "--noise", default=0.01, metavar="SIGMA", help="microscope read noise (default 0.01)")
     add_number(parser, "--seed", default=0, metavar="N", help="microscope noise seed (default 0)")
     parser.add_argument("--engine", default="auto", help="relaxation engine (default auto)")
+    parser.add_argument(
+        "--refit",
+        action="store_true",
+        help="re-calibrate the model's alpha and threshold on every observation so far before each re-plan",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -173,7 +180,7 @@ def _setup(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
         evaluations=args.evaluations,
         engine=engine,
     )
-    settings = LoopSettings(options, args.tolerance, args.rounds, args.segment_um)
+    settings = LoopSettings(options, args.tolerance, args.rounds, args.segment_um, refit=args.refit)
     return scene, Plant(plant, engine=engine), targets, settings
 
 
@@ -206,5 +213,6 @@ def _settings_record(args: argparse.Namespace) -> dict[str, Any]:
         "noise",
         "seed",
         "engine",
+        "refit",
     )
     return {k: getattr(args, k) for k in keys}

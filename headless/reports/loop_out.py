@@ -33,10 +33,20 @@ ROUND_COLUMNS = (
     "prediction_max_um",
     "planned_mean_um",
     "seconds",
+    "model_alpha",
+    "model_threshold",
+    "refit_alpha",
+    "refit_threshold",
+    "refit_before_um",
+    "refit_after_um",
+    "refit_adopted",
 )
 """rounds.csv: distances of the observed shape to the target (``mean_*``, ``max_*``), of the
 plant's own shape (``true_*``), the prediction error (the model's shape after the round's push
-against the observed one) and what the round's plan promised; round 0 is the start."""
+against the observed one) and what the round's plan promised; round 0 is the start. ``model_*``:
+the alpha and threshold the round planned with; ``refit_*`` (``--refit``, from round 2): what the
+fit to every observation so far found, its mean distance to them with the model's values before
+and with the fitted ones (um), and whether the model took them (1) or kept its own (0)."""
 WAYPOINT_COLUMNS = ("time_s", "x_um", "y_um")
 
 
@@ -70,7 +80,17 @@ def round_row(r: LoopRound) -> list[str]:
         _num(err.max_um if err else None),
         _num(promised.mean_um if promised else None),
         f"{r.seconds:.3f}",
+        *(_num(v) for v in (r.model_params or (None, None))),
+        *_refit_cells(r),
     ]
+
+
+def _refit_cells(r: LoopRound) -> list[str]:
+    """The round's refit columns (empty without a refit)."""
+    f = r.refit
+    if f is None:
+        return [""] * 5
+    return [_num(f.alpha), _num(f.threshold), _num(f.before_um), _num(f.after_um), str(int(f.adopted))]
 
 
 def rounds_csv_text(result: LoopResult) -> str:
@@ -152,6 +172,7 @@ def loop_json(settings: Mapping[str, Any], result: LoopResult) -> dict[str, Any]
             "true": last.true.to_dict(),
             "seconds_per_round": _per_round(result),
         },
+        "refits": [{"round": r.round, **r.refit.record()} for r in result.rounds if r.refit is not None],
         "open_loop": {
             "pushes": len(result.open_loop.pushes),
             "observed": result.open_loop.observed.to_dict(),

@@ -8,7 +8,9 @@ across rounds), and observes the result through ``observe`` (the plant's own
 shape, or what a microscope and a tracer make of it: the front end passes that
 function in, so this room needs no images). The loop stops when the observed
 shape is within ``tolerance_pct`` of the robot's length (mean distance) or
-after ``rounds`` rounds. The open-loop baseline is the first plan carried out
+after ``rounds`` rounds. With ``refit`` the model's alpha and threshold are
+re-calibrated on every observation so far before each re-plan
+(:mod:`sim_core.studies.loop_refit`). The open-loop baseline is the first plan carried out
 whole on a fresh plant. Units: um.
 """
 
@@ -26,6 +28,7 @@ from sim_core.model.push import PushResult
 from sim_core.model.runner import push_starter, run_scene
 from sim_core.model.specs import PushSpec, Scene, StressSpec
 
+from .loop_refit import Refit, refit_model
 from .metrics import ShapeDistance, scene_distance
 from .plan import PlanOptions, PlanResult, default_region, orient_targets, plan, robot_lengths
 
@@ -166,12 +169,14 @@ class Plant:
 class LoopSettings:
     """The loop's rules: the planner's options (``pushes`` is the whole plan's count),
     the tolerance (% of the robot's length, mean distance), the most rounds, and the
-    length of path carried out per round (None: the first planned push whole), um."""
+    length of path carried out per round (None: the first planned push whole), um; ``refit``:
+    re-calibrate the model on every observation so far before each re-plan."""
 
     plan: PlanOptions
     tolerance_pct: float = 2.0
     rounds: int = 6
     segment_um: float | None = None
+    refit: bool = False
 
 
 @dataclass
@@ -198,6 +203,10 @@ class LoopRound:
     """Where the executed push's stress points were on the plant when it began, um."""
     seconds: float = 0.0
     observed_shapes: Shapes = field(default_factory=dict, repr=False)
+    model_params: tuple[float, float] | None = None
+    """The model's (alpha, threshold) the round planned with (None in round 0)."""
+    refit: Refit | None = None
+    """The re-calibration made before the round's plan (``refit``; none before the first push)."""
 
 
 @dataclass
@@ -242,6 +251,8 @@ class _Loop:
     template: ChainState
     observed: ChainState
     path_um: float = 0.0
+    observations: list[Shapes] = field(default_factory=list)
+    """The observed shapes after each push carried out so far (what a refit is fitted to)."""
     last_error_um: float = 0.0
     """The last round's prediction error (mean, um): a smaller promised gain is within the model's error."""
 
@@ -309,6 +320,11 @@ def _one_round(
     """Plan from the observed shape (at ``now`` from the target), carry out the first push (or
     segment), observe; None (and the plan) when the plan promises no gain."""
     t0 = time.perf_counter()
+    refit = None
+    if settings.refit and loop.plant.pushes:
+        loop.model, refit = refit_model(
+            loop.model, loop.plant.pushes, loop.observations, engine=settings.plan.engine
+        )
     planning = StartedScene.of(loop.model, loop.observed)
     left = max(1, settings.plan.pushes - len(loop.plant.pushes))
     result = plan(planning, loop.targets, replace(settings.plan, pushes=left))
@@ -324,6 +340,7 @@ def _one_round(
     starts = tuple((float(x), float(y)) for x, y in (_start_of(s, loop.plant.state) for s in push.stress))
     loop.plant.carry_out(push)
     shapes, seen, true = loop.look()
+    loop.observations.append(shapes)
     error = scene_distance(predicted, shapes, loop.lengths)[0]
     loop.last_error_um = error.mean_um
     record = LoopRound(
@@ -339,6 +356,8 @@ def _one_round(
         starts=starts,
         seconds=time.perf_counter() - t0,
         observed_shapes=shapes,
+        model_params=(loop.model.params.alpha, loop.model.params.threshold),
+        refit=refit,
     )
     return record, result
 
