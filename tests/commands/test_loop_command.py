@@ -190,3 +190,24 @@ def test_plan_writes_the_farthest_stress_points_path_as_timed_waypoints(inputs, 
         i: np.hypot(*np.diff(np.vstack([STRAIGHT_POINTS[i], p]), axis=0).T).sum() for i, p in paths.items()
     }
     assert t[-1] * SPEED == pytest.approx(max(travel.values()))
+
+
+def test_refit_is_recorded_per_round_in_rounds_csv_and_loop_json(inputs, tmp_path):
+    """``--refit`` (a net model, a follow plant): from round 2 each row carries the fit, and
+    loop.json lists the same numbers; without it the columns stay empty."""
+    out = tmp_path / "refit"
+    extra = ("--plant", "follow", "--reading", "net", "--segment-um", "5")
+    extra += ("--tolerance", "0", "--rounds", "2")
+    assert loop(inputs, out, *extra, "--refit") == 0
+    table, report = rows(out / "rounds.csv"), json.loads((out / "loop.json").read_text())
+    assert report["settings"]["refit"] is True and len(table) == 3, report["result"]["stopped"]
+    assert [r["refit_adopted"] for r in table[:2]] == ["", ""] and table[2]["refit_adopted"] in ("0", "1")
+    (fitted,) = report["refits"]
+    assert fitted["round"] == 2 and float(table[2]["refit_alpha"]) == fitted["alpha"]
+    assert float(table[2]["refit_before_um"]) == fitted["before_um"]
+    planned_with = fitted["alpha"] if fitted["adopted"] else float(table[1]["model_alpha"])
+    assert float(table[2]["model_alpha"]) == planned_with
+    plain = tmp_path / "plain"
+    assert loop(inputs, plain, *extra) == 0
+    assert all(r["refit_alpha"] == "" for r in rows(plain / "rounds.csv"))
+    assert json.loads((plain / "loop.json").read_text())["refits"] == []
