@@ -135,8 +135,17 @@ def _dispatch(argv: list[str], prog: str) -> int:
         else:
             print("No screen found: replaying the Fig. 2A scene headless into out/ instead.")
             argv = ["replay", str(DEFAULT_SCENE), "--out", "out", "--figure"]
+    from headless.cli import argv_hints
+
     parser = build_parser(prog, only=next((a for a in argv if a in COMMANDS), None))
-    args = parser.parse_args(argv)
+    options = argv_hints.global_options(parser)
+    argv_hints.check_command(argv, list(COMMANDS), options)
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        misplaced = argv_hints.misplaced_global(extras, options, str(args.command), prog)
+        if misplaced is not None:
+            raise misplaced
+        parser.error(f"unrecognized arguments: {' '.join(extras)}")
     if args.command is None:
         parser.print_help()
         return 2

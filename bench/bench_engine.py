@@ -113,7 +113,8 @@ def main() -> None:
     compiled = get_engine("compiled", MODEL["reading"])
 
     scenes = [
-        ("Fig. 3C (285 um)", load_scene("assets/scenes/fig3c.json")),
+        # The shipped scene names net; this table times the follow kernels, so it says so here.
+        ("Fig. 3C (285 um)", as_reading(load_scene("assets/scenes/fig3c.json"), MODEL["reading"])),
         ("3 mm robot", straight_robot_scene(600)),
         ("10 mm robot", straight_robot_scene(2000)),
     ]
@@ -150,8 +151,13 @@ def main() -> None:
     print(f"\npeak resident size of this process: {rss_mb:.0f} MB (Python, NumPy, numba, LLVM included)")
 
 
+def as_reading(scene: Scene, reading: str) -> Scene:
+    """``scene`` under ``reading`` (every other parameter kept)."""
+    return scene.with_params(scene.params.with_changes(reading=reading))
+
+
 def as_net(scene: Scene) -> Scene:
-    return scene.with_params(scene.params.with_changes(reading="net"))
+    return as_reading(scene, "net")
 
 
 def net_rows() -> None:

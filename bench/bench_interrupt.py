@@ -23,7 +23,7 @@ def once(delay_s: float) -> tuple[float, int]:
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, str(ROOT / "main.py"), "--max-work", "1e12",  # over the default budget
                "sweep", str(ROOT / "assets/scenes/fig2a.json"),
-               "--param", "threshold=0.01:0.3:20000", "--param", "alpha=0.2:0.8:3",
+               "--param", "threshold=0.01:0.3:20000", "--param", "alpha=0.2:0.5:3",
                "--out", str(Path(tmp) / "out"), "--workers", "2"]  # fmt: skip
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         time.sleep(delay_s)

@@ -130,12 +130,14 @@ def _check_screenshots(folder: Path) -> None:
     """Refuse at start-up a screenshot folder that could never be made: an existing file,
     or a path under a file (the first P press would otherwise fail)."""
     if folder.exists() and not folder.is_dir():
-        raise InputError("--screenshots", "", f"expected a folder, but {str(folder)!r} is a file")
+        raise InputError("command line", "--screenshots", f"expected a folder, but {str(folder)!r} is a file")
     parent = folder.absolute().parent
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent
     if not parent.is_dir():
-        raise InputError("--screenshots", "", f"expected a folder path, but {str(parent)!r} is a file")
+        raise InputError(
+            "command line", "--screenshots", f"expected a folder path, but {str(parent)!r} is a file"
+        )
 
 
 LIVE_COMPILED_FROM = 20_000
@@ -160,7 +162,9 @@ def options_from_args(args: argparse.Namespace, scene: Scene | None = None) -> A
     from .app import AppOptions
 
     if args.engine not in KNOWN_ENGINES:
-        raise InputError("--engine", "", f"expected one of {', '.join(KNOWN_ENGINES)}, got {args.engine!r}")
+        raise InputError(
+            "command line", "--engine", f"expected one of {', '.join(KNOWN_ENGINES)}, got {args.engine!r}"
+        )
     _check_screenshots(args.screenshots)
     return AppOptions(
         size=args.size,
@@ -206,12 +210,16 @@ def run(args: argparse.Namespace) -> int:
             "or use main.py replay SCENE --out DIR",
         )
     if args.frames is None and args.shot is not None:
-        raise InputError("--shot", "", "expected together with --frames N (the window's last frame)")
+        raise InputError(
+            "command line", "--shot", "expected together with --frames N (the window's last frame)"
+        )
     if not has_screen():
         os.environ["SDL_VIDEODRIVER"] = "dummy"  # --frames N where no window can open
     for flag, path in (("--save", args.save), ("--shot", args.shot)):
         if path is not None and not path.parent.is_dir():
-            raise InputError(flag, "", f"expected a file in an existing folder, got {str(path)!r}")
+            raise InputError(
+                "command line", flag, f"expected a file in an existing folder, got {str(path)!r}"
+            )
     from .app import SandboxApp
 
     app = SandboxApp(args.scene, options)

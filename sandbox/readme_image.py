@@ -2,8 +2,8 @@
 
     SDL_VIDEODRIVER=dummy python -m sandbox.readme_image [OUT.png]
 
-It opens the Fig. 2A scene under the default reading (``net``: the shipped file
-names ``follow``, so a copy with the reading replaced is opened), drags the free end up and to the left with
+It opens the shipped Fig. 2A scene (under the default reading, ``net``, which the file names),
+drags the free end up and to the left with
 posted mouse events, lets the chain settle, lays a ruler from the first point
 to the stress point, hovers a point and saves the whole window (view, status
 lines and panel).
@@ -21,27 +21,16 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import pygame
 
-from sim_core.files import DEFAULT_SCENE, ROOT, atomic_write_with, load_scene, save_scene
+from sim_core.files import DEFAULT_SCENE, ROOT, atomic_write_with
 
 from .app import AppOptions, SandboxApp
-
-README_READING = "net"
-"""The reading the README's pictures show: the model's default, whatever the shipped scene names."""
-
-
-def scene_under(reading: str, folder: Path) -> Path:
-    """A copy of the Fig. 2A scene under ``reading`` in ``folder`` (same file name: the window says fig2a)."""
-    scene = load_scene(DEFAULT_SCENE)
-    path = folder / DEFAULT_SCENE.name
-    save_scene(scene.with_params(scene.params.with_changes(reading=reading)), path)
-    return path
 
 
 def make(out: Path) -> Path:
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         app = SandboxApp(
-            scene_under(README_READING, tmp),
+            DEFAULT_SCENE,
             AppOptions(
                 size=(1280, 720),
                 screenshots=tmp,

@@ -11,6 +11,7 @@ Lengths are micrometres (``polyline_um``, ``path_um``), as in the file format.
 
 from __future__ import annotations
 
+import contextlib
 import json
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -108,9 +109,31 @@ def warm_commands(scratch: Path) -> None:
     try:
         for argv in (
             ["replay", str(SCENES / "fig3b.json"), "--engine", "plain"],
-            ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.6:2"],
+            ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.5:2"],
         ):
             assert main.main([*argv, "--out", str(scratch / argv[0])]) == 0
     finally:
         for sig, handler in handlers.items():
             signal.signal(sig, handler)
+
+
+PAPER_PARAMS: dict[str, dict[str, Any]] = {"fig2b-alpha-0.9": {"alpha": 0.9, "substeps": 10}}
+"""Where a shipped scene departs from the paper's own parameters: Fig. 2B's alpha 0.9 ships as
+its net stand-in, 20 sub-steps at 0.45, because net refuses alpha > 0.5 (docs/scene-format.md)."""
+
+
+def shipped_scene(name: str, reading: str | None = None) -> Scene:
+    """The shipped scene ``assets/scenes/<name>.json``; with ``reading``, under that reading
+    instead of the one the file names (``net``), and then with the paper's own parameters
+    (:data:`PAPER_PARAMS`) wherever that reading accepts them."""
+    from sim_core.files.assets import SCENES_DIR
+    from sim_core.files.scene import load_scene
+
+    loaded = load_scene(SCENES_DIR / f"{name}.json")
+    if reading is None:
+        return loaded
+    params = loaded.params.with_changes(reading=reading)
+    # A reading that refuses the paper's value (net: alpha 0.9) keeps the stand-in.
+    with contextlib.suppress(ValueError):
+        params = params.with_changes(**PAPER_PARAMS.get(name, {}))
+    return loaded.with_params(params)

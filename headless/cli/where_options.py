@@ -45,5 +45,7 @@ def where_from_args(args: argparse.Namespace) -> Where:
     if scheduler is not None:
         scheduler = scheduler.strip()
         if not scheduler:
-            raise InputError("--scheduler", "", "expected a scheduler address (tcp://HOST:PORT) or 'local'")
+            raise InputError(
+                "command line", "--scheduler", "expected a scheduler address (tcp://HOST:PORT) or 'local'"
+            )
     return Where(workers=workers, scheduler=scheduler, connect_timeout_s=timeout)

@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _inputs(args: argparse.Namespace) -> tuple[Scene, list[dict[str, np.ndarray]]]:
     """The scene and the observed shapes (one, or one per push); :class:`InputError` if they do not fit."""
-    from sim_core.files import load_scene, load_targets, resolve_scene_path
+    from sim_core.files import check_option_file, load_scene, load_targets, resolve_scene_path
 
     args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene, args.max_input_mb)
@@ -128,9 +128,8 @@ def _inputs(args: argparse.Namespace) -> tuple[Scene, list[dict[str, np.ndarray]
             "--observed",
             f"expected 1 observed shape or one per push ({len(scene.pushes)}), got {len(args.observed)}",
         )
-    for path in args.observed:
-        if not Path(path).is_file():
-            raise InputError(str(path), "", "file not found")
+    for path in args.observed:  # a file, not a shipped target's name; a folder is said to be one
+        check_option_file(path, "--observed", "an observed shape (CSV file)", args.max_input_mb)
     return scene, [load_targets(path, scene, args.max_input_mb) for path in args.observed]
 
 

@@ -205,12 +205,18 @@ def replay_scene(
     output.not_converged = not_converged_messages(result)
 
 
+def shown_folder(folder: Path) -> str:
+    """``folder`` as given, with its absolute path in brackets only when that says more."""
+    absolute = folder.absolute()
+    return str(folder) if str(absolute) == str(folder) else f"{folder} ({absolute})"
+
+
 def report(outputs: list[SceneOutput]) -> int:
     """Print where the files are and whether every push converged; return the exit status."""
     status = 0
     for output in outputs:
         state = "not converged" if output.not_converged else "converged"
-        print(f"{output.name}: {state}; files in {output.folder} ({output.folder.absolute()}):")
+        print(f"{output.name}: {state}; files in {shown_folder(output.folder)}:")
         print(f"  {', '.join(output.files)}")
         for problem in output.not_converged:
             print(f"warning: {output.name}: {problem}; results written, not converged", file=sys.stderr)

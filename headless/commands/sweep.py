@@ -76,47 +76,54 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _param_error(param: str, field: str, expected: str) -> InputError:
+    """A bad ``--param NAME=...`` (``param``) in the option style: ``command line: --param ...: field:``."""
+    return InputError("command line", f"{param}: {field}" if field else param, expected)
+
+
 def parse_param(text: str) -> ParamRange:
     """Parse ``NAME=START:STOP:COUNT``; raise :class:`InputError` naming the problem."""
     where = f"--param {text}"
     name, eq, spec = text.partition("=")
     name = name.strip()
     if not eq:
-        raise InputError(where, "", "expected NAME=START:STOP:COUNT")
+        raise _param_error(where, "", "expected NAME=START:STOP:COUNT")
     if name not in SWEEPABLE:
         hint = did_you_mean(name, SWEEPABLE)
-        raise InputError(where, "NAME", f"expected one of {', '.join(SWEEPABLE)}, got {name!r}{hint}")
+        raise _param_error(where, "NAME", f"expected one of {', '.join(SWEEPABLE)}, got {name!r}{hint}")
     if name == "reading":
         return _parse_readings(text, where, spec)
     parts = spec.split(":")
     if len(parts) != 3:
-        raise InputError(where, "", "expected NAME=START:STOP:COUNT (three values after '=')")
+        raise _param_error(where, "", "expected NAME=START:STOP:COUNT (three values after '=')")
     ends = []
     for label, raw in zip(("START", "STOP"), parts[:2]):
         try:
             value = float(raw)
         except ValueError:
-            raise InputError(where, label, f"expected a number, got {raw.strip()!r}") from None
+            raise _param_error(where, label, f"expected a number, got {raw.strip()!r}") from None
         if not math.isfinite(value):
-            raise InputError(where, label, f"expected a finite number, got {raw.strip()!r}")
+            raise _param_error(where, label, f"expected a finite number, got {raw.strip()!r}")
         ends.append(value)
     try:
         count = int(parts[2])
     except ValueError:
-        raise InputError(where, "COUNT", f"expected a whole number >= 1, got {parts[2].strip()!r}") from None
+        raise _param_error(
+            where, "COUNT", f"expected a whole number >= 1, got {parts[2].strip()!r}"
+        ) from None
     if count < 1:
-        raise InputError(where, "COUNT", f"expected a whole number >= 1, got {count}")
+        raise _param_error(where, "COUNT", f"expected a whole number >= 1, got {count}")
     if count > MAX_VARIANTS:
-        raise InputError(where, "COUNT", f"expected at most {MAX_VARIANTS}, got {count}")
+        raise _param_error(where, "COUNT", f"expected at most {MAX_VARIANTS}, got {count}")
     start, stop = ends
     if count == 1 and stop != start:
-        raise InputError(
+        raise _param_error(
             where, "STOP", f"with COUNT 1 expected STOP equal to START ({start:g}), got {stop:g}"
         )
     values: list[float | int] = [float(v) for v in np.linspace(start, stop, count)]
     if name in INT_PARAMS:
         if any(abs(v - round(v)) > 1e-9 for v in values):
-            raise InputError(
+            raise _param_error(
                 where, "", f"{name} takes whole numbers; choose START, STOP and COUNT that give them"
             )
         values = [round(v) for v in values]
@@ -129,9 +136,9 @@ def _parse_readings(text: str, where: str, spec: str) -> ParamRange:
     known = reading_names()  # asked now: a reading registered at run time is offered too
     for n in names:
         if n not in known:
-            raise InputError(where, "reading", f"expected names from {', '.join(known)}, got {n!r}")
+            raise _param_error(where, "reading", f"expected names from {', '.join(known)}, got {n!r}")
     if len(set(names)) != len(names):
-        raise InputError(where, "reading", "expected each reading once")
+        raise _param_error(where, "reading", "expected each reading once")
     return ParamRange(text=text, name="reading", values=tuple(names))
 
 
@@ -150,19 +157,19 @@ def check_values(scene: Scene, ranges: list[ParamRange]) -> None:
     for r in ranges:
         where = f"--param {r.text}"
         if r.name in seen:
-            raise InputError(where, "NAME", f"{r.name} is swept twice; give each parameter once")
+            raise _param_error(where, "NAME", f"{r.name} is swept twice; give each parameter once")
         seen.add(r.name)
         step = max(1, len(r.values) // CHECKED_VALUES)
         for v in (*r.values[::step], r.values[-1]):
             try:
                 (variant,) = param_variants(scene, [{r.name: v}])
             except ParamError as err:
-                raise err.at(where) from None
+                raise err.at("command line", f"{where}: ") from None
             if r.name == "rest_length_um":
                 try:
                     scene_from_dict(variant.to_dict(), scene.source or scene.name)
                 except InputError as err:
-                    raise InputError(
+                    raise _param_error(
                         where, r.name, f"{v:g} does not fit the scene ({err.field}: {err.expected})"
                     ) from None
 
@@ -171,7 +178,9 @@ def build_grid(ranges: list[ParamRange]) -> Grid:
     """The product of the ranges, the first ``--param`` varying slowest (computed per index)."""
     grid = Grid(ranges)
     if len(grid) > MAX_VARIANTS:
-        raise InputError("--param", "", f"the grid has {len(grid)} variants; expected at most {MAX_VARIANTS}")
+        raise InputError(
+            "command line", "--param", f"the grid has {len(grid)} variants; expected at most {MAX_VARIANTS}"
+        )
     return grid
 
 
@@ -182,8 +191,8 @@ def check_size(scene: Scene, ranges: list[ParamRange], variants: int) -> None:
     total = variants * len(finest.initial_state().positions)
     if total > MAX_POINTS:
         raise InputError(
+            "command line",
             "--param",
-            "",
             f"{variants} variants of this scene hold {total:,} points in all; expected at most "
             f"{MAX_POINTS:,} (fewer values, split the sweep, or --no-shapes)",
         )

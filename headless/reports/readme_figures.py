@@ -1,9 +1,8 @@
-"""Every picture of the README and docs/, made by the commands' own code under the default reading.
+"""Every picture of the README and docs/, made by the commands' own code from the shipped scenes.
 
     python -m headless.reports.readme_figures [DIR]        (DIR defaults to docs/img)
 
-writes, all under the model's default reading (``net``; the shipped scenes name
-``follow``, so the reading is replaced here, in the picture command, and nowhere else):
+writes, all from the scenes as shipped, which name the model's default reading (``net``):
 
 - ``figure.png``: ``replay --figure`` of the Fig. 3C scene (a flat robot framed to its data);
 - ``sweep-summary.png``: ``sweep`` of Fig. 2A over 200 thresholds from 1 % to 30 %;
@@ -26,14 +25,11 @@ import tempfile
 from pathlib import Path
 
 from sim_core.files import ROOT, SCENES_DIR, load_scene
-from sim_core.model import Scene, run_scene
+from sim_core.model import run_scene
 from sim_core.studies import param_variants, run_variants
 
 from .figure import save_figure, shape_figure
 from .sweep_summary import write_summary
-
-README_READING = "net"
-"""The reading every README picture shows: the model's default (docs/model.md)."""
 
 WORKED_EXAMPLE = (
     ("synth", "assets/scenes/fig2a.json", "--out", "observed.mp4", "--set", "reading=two-sided"),
@@ -45,17 +41,12 @@ WORKED_EXAMPLE = (
 """docs/microscope.md's worked example, command by command (paths relative to a scratch folder)."""
 
 
-def under_reading(scene: Scene, reading: str = README_READING) -> Scene:
-    """``scene`` with its model reading replaced (every other parameter kept)."""
-    return scene.with_params(scene.params.with_changes(reading=reading))
-
-
-def readme_figures(out_dir: str | Path, reading: str = README_READING) -> list[str]:
-    """Write figure.png and sweep-summary.png into ``out_dir`` under ``reading``; return their names."""
+def readme_figures(out_dir: str | Path) -> list[str]:
+    """Write figure.png and sweep-summary.png into ``out_dir`` from the shipped scenes; return their names."""
     out = Path(out_dir)
-    fig3c = run_scene(under_reading(load_scene(SCENES_DIR / "fig3c.json"), reading))
+    fig3c = run_scene(load_scene(SCENES_DIR / "fig3c.json"))
     names = save_figure(shape_figure(fig3c), out / "figure", formats=("png",))
-    scene = under_reading(load_scene(SCENES_DIR / "fig2a.json"), reading)
+    scene = load_scene(SCENES_DIR / "fig2a.json")
     grid = [{"threshold": 0.01 + (0.3 - 0.01) * k / 199} for k in range(200)]
     variants = param_variants(scene, grid)
     results = run_variants(variants, workers=1)
@@ -102,7 +93,7 @@ def main(argv: list[str]) -> int:
         print(f"error: {out}: cannot make the folder: {err.strerror or err}", file=sys.stderr)
         return 2
     try:
-        names = [*readme_figures(out), *pku_figure(str(out), reading=README_READING)]
+        names = [*readme_figures(out), *pku_figure(str(out))]
         names += [*compare_figures(out), *sandbox_picture(out)]
     except OSError as err:
         print(f"error: {out}: cannot write the figures: {err.strerror or err}", file=sys.stderr)

@@ -137,8 +137,8 @@ class Executor:
             if len(reason) > 160:
                 reason = reason[:157] + "..."
             raise InputError(
-                "--scheduler",
-                str(address),
+                "command line",
+                f"--scheduler {address}",
                 f"no Dask scheduler reachable within {self.where.connect_timeout_s:g} s ({reason})",
             ) from None
         # The cluster's size sets how many tasks to hand out at a time (a cluster
@@ -244,15 +244,17 @@ class Executor:
                 result = f.result()
             except KilledWorker as err:
                 raise InputError(
-                    "--scheduler", str(self.where.scheduler), f"workers died running one task ({err})"
+                    "command line",
+                    f"--scheduler {self.where.scheduler}",
+                    f"workers died running one task ({err})",
                 ) from None
             except RuntimeError as err:
                 if "deserializ" not in str(err):
                     raise
                 # Recent Dask unpickles the tasks on the scheduler too, so it must import the project.
                 raise InputError(
-                    "--scheduler",
-                    str(self.where.scheduler),
+                    "command line",
+                    f"--scheduler {self.where.scheduler}",
                     "the scheduler cannot read the tasks: start it (and every worker) with this project "
                     "importable, e.g. PYTHONPATH=/path/to/project dask scheduler (docs/cluster.md)",
                 ) from None
@@ -260,8 +262,8 @@ class Executor:
                 if client.status == "running" and not isinstance(err, CancelledError):
                     raise
                 raise InputError(
-                    "--scheduler",
-                    str(self.where.scheduler),
+                    "command line",
+                    f"--scheduler {self.where.scheduler}",
                     "lost the connection to the Dask scheduler during the run; nothing was written",
                 ) from None
             i = index.pop(f.key)

@@ -15,7 +15,7 @@ from .atomic import (
     atomic_write_with,
     check_out_file,
 )
-from .named import resolve_rod_path, resolve_scene_path
+from .named import check_option_file, resolve_rod_path, resolve_scene_path
 from .scene import load_scene, parse_json, save_scene, scene_from_dict, scene_to_json
 from .targets import load_targets, resolve_target_path
 from .track_csv import Track, read_track
@@ -34,6 +34,7 @@ __all__ = [
     "atomic_write_bytes",
     "atomic_write_text",
     "atomic_write_with",
+    "check_option_file",
     "check_out_file",
     "check_user_file",
     "file_kind",

@@ -11,9 +11,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sim_core.errors import InputError
+from sim_core.errors import InputError, shown
 
 from .assets import RODS_DIR, SCENES_DIR
+from .userfile import MAX_INPUT_MB, check_user_file
+
+OPTION_WHERE = "command line"
+"""Where an option's value is reported wrong (the prefix of every option error)."""
 
 
 def shipped_names(folder: Path, suffix: str) -> list[str]:
@@ -24,8 +28,8 @@ def shipped_names(folder: Path, suffix: str) -> list[str]:
 def resolve_named(value: str | Path, folder: Path, suffix: str, option: str, kind: str) -> Path:
     """``value`` as a path, else ``folder / value`` (``suffix`` added when missing).
 
-    Raises :class:`InputError` (``value``, ``option``: "file not found; expected
-    ``kind`` or one of ...") when neither exists.
+    Raises :class:`InputError` (``command line: option: 'value': file not found; expected
+    kind or one of ...``) when neither exists.
     """
     text = str(value)
     path = Path(text)
@@ -38,10 +42,24 @@ def resolve_named(value: str | Path, folder: Path, suffix: str, option: str, kin
         if named.is_file():
             return named
     known = ", ".join(shipped_names(folder, suffix)) or f"none: {folder} holds no {suffix} file"
-    raise InputError(text or "command line", option, f"file not found; expected {kind} or one of {known}")
+    # The option's value is at fault, not a file's content: the "command line: OPTION:" prefix
+    # every option error has, then the value as typed.
+    raise InputError(
+        OPTION_WHERE, option, f"{shown(text)}: file not found; expected {kind} or one of {known}"
+    )
 
 
-def resolve_scene_path(value: str | Path, option: str = "") -> Path:
+def check_option_file(value: str | Path, option: str, kind: str, max_mb: float = MAX_INPUT_MB) -> Path:
+    """``value`` as a path to a regular file of at most ``max_mb`` MB; otherwise an
+    :class:`InputError` in the option style (``command line: --observed: 'x': a folder ...``)."""
+    try:
+        check_user_file(value, kind, "", max_mb)
+    except InputError as err:
+        raise InputError(OPTION_WHERE, option, f"{shown(str(value))}: {err.expected}") from None
+    return Path(value)
+
+
+def resolve_scene_path(value: str | Path, option: str = "SCENE") -> Path:
     """A scene file: ``value`` itself or a shipped scene's name (``fig2a``, ``fig3c.json``)."""
     return resolve_named(value, SCENES_DIR, ".json", option, "a scene file (JSON)")
 

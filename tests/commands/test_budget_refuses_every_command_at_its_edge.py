@@ -46,7 +46,7 @@ def test_synth_is_refused_one_visit_over_its_estimate_and_runs_at_it(
         ["fit", "--scene", str(FIG2A), "--observed", "{shape}", "--out", "{out}"],
         ["compare", "{video}", "--scene", str(FIG2A), "--out", "{out}", "--um-per-px", "0.5"],
         ["track", "{video}", "--scene", str(FIG2A), "--point", "150,10", "--out", "{out}.csv"],
-        ["sweep", str(FIG2A), "--param", "alpha=0.3:0.6:3", "--out", "{out}"],
+        ["sweep", str(FIG2A), "--param", "alpha=0.3:0.5:3", "--out", "{out}"],
     ],
     ids=lambda a: a[0],
 )

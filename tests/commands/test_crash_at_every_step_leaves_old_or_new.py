@@ -203,7 +203,7 @@ def test_replay_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: st
 def test_sweep_crashed_at_every_step_leaves_old_or_new(tmp_path: Path, mode: str) -> None:
     out = str(tmp_path / "out")
     old = ["sweep", str(SCENES / "fig2a.json"), "--param", "threshold=0.05:0.2:2", "--out", out]
-    new = ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.6:2", "--out", out]
+    new = ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.5:2", "--out", out]
     crash_everywhere(tmp_path, old, new, mode)
 
 

@@ -62,7 +62,7 @@ def base(command: str, world: Path, out: Path) -> list[str]:
     return {
         "replay": ["replay", s, "--out", o, "--engine", "plain", "--figure"],
         "import-track": ["import-track", str(world / "track.csv"), "--scene", s, "--out", o],
-        "sweep": ["sweep", s, "--param", "alpha=0.3:0.6:2", "--out", o, "--workers", "1"],
+        "sweep": ["sweep", s, "--param", "alpha=0.3:0.5:2", "--out", o, "--workers", "1"],
         "plan": [
             "plan",
             "--scene",

@@ -24,7 +24,7 @@ RUNS: dict[str, tuple[list[str], str]] = {
         ["replay", "fig2a", "--compare", "rod", "--rod", "reference", "--out", "OUT"],
         "rodcmp",
     ),
-    "sweep": (["sweep", "fig2a", "--param", "alpha=0.2:0.8:3", "--out", "OUT"], "sweep"),
+    "sweep": (["sweep", "fig2a", "--param", "alpha=0.2:0.5:3", "--out", "OUT"], "sweep"),
     "synth-mp4": (["synth", "fig2a", "--um-per-px", "1", "--out", "OUT"], "video.mp4"),
     "synth-tiff": (["synth", "fig2a", "--out", "OUT"], "stack.tif"),  # 0.5 um/px: fine enough to track
     "synth-pngs": (["synth", "fig2a", "--um-per-px", "1", "--out", "OUT"], "pngs"),

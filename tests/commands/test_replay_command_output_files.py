@@ -314,7 +314,7 @@ def test_no_arguments_without_a_screen_replays_fig2a_into_out(tmp_path):
     [
         ["replay", str(SCENES / "fig3b.json")],
         ["import-track", str(ROOT / "no-track.csv"), "--scene", str(SCENES / "fig3b.json")],
-        ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.2:0.9:2"],
+        ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.2:0.5:2"],
         ["plan", "--scene", str(SCENES / "fig4b-P.json"), "--target", "P"],
         ["fit", "--scene", str(SCENES / "fig3b.json"), "--observed", str(ROOT / "no-shape.csv")],
     ],

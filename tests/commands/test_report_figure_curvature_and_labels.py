@@ -66,27 +66,19 @@ def test_shape_figures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) ->
     assert done.stderr.count("\n") == 1 and done.stderr.startswith(f"error: {a_file / 'img'}: cannot make")
 
 
-def test_readme_pictures_replace_the_shipped_reading_by_the_default() -> None:
-    """The shipped scenes name follow; every README picture must show net, and nothing else change."""
-    from headless.reports.readme_figures import README_READING, under_reading
+def test_readme_pictures_use_the_shipped_scenes_which_name_the_default_reading() -> None:
+    """Every README picture shows the default reading because the shipped scenes name it: no
+    picture command replaces a scene's reading (a stale override would hide a scene gone astray)."""
+    import inspect
+
+    from headless.reports import readme_figures
+    from sandbox import readme_image
     from sim_core.files import SCENES_DIR, load_scene
     from sim_core.model import ModelParams
 
-    shipped = load_scene(SCENES_DIR / "fig2a.json")
-    assert shipped.params.reading == "follow"  # else the override is no longer needed: drop it
-    assert README_READING == ModelParams().reading == "net"
-    shown = under_reading(shipped)
-    assert shown.params == shipped.params.with_changes(reading="net") and shown.robots == shipped.robots
-
-
-def test_sandbox_picture_opens_fig2a_under_the_default_reading(tmp_path: Path) -> None:
-    from sandbox.readme_image import README_READING, scene_under
-    from sim_core.files import DEFAULT_SCENE, load_scene
-
-    path = scene_under(README_READING, tmp_path)
-    assert path.name == DEFAULT_SCENE.name  # the window's title names fig2a
-    copy, shipped = load_scene(path), load_scene(DEFAULT_SCENE)
-    assert copy.params.reading == "net" and copy.robots == shipped.robots and copy.pushes == shipped.pushes
+    assert {load_scene(p).params.reading for p in SCENES_DIR.glob("*.json")} == {ModelParams().reading}
+    for module in (readme_figures, readme_image):
+        assert "with_changes(reading" not in inspect.getsource(module), module.__name__
 
 
 def test_readme_pictures_folder_that_cannot_be_made_is_one_line(tmp_path: Path) -> None:
@@ -103,7 +95,7 @@ def test_readme_pictures_a_failing_step_is_one_line_and_exit_2(
     from headless.reports import readme_figures, shape_figures
 
     monkeypatch.setattr(readme_figures, "readme_figures", lambda out: [])
-    monkeypatch.setattr(shape_figures, "pku_figure", lambda out, reading=None: [])
+    monkeypatch.setattr(shape_figures, "pku_figure", lambda out: [])
     bad = (("trace", "missing.mp4", "--um-per-px", "0.5", "--out", "traced.json"),)
     monkeypatch.setattr(readme_figures, "WORKED_EXAMPLE", bad)
     assert readme_figures.main([str(tmp_path / "img")]) == 2

@@ -12,12 +12,13 @@ import pytest
 import main
 from sim_core.errors import InputError
 from sim_core.files.assets import REFERENCE_ROD
-from sim_core.files.scene import load_scene, scene_from_dict, scene_from_text
+from sim_core.files.scene import load_scene, save_scene, scene_from_dict, scene_from_text
 from sim_core.model.params import READINGS
 from sim_core.model.runner import run_scene
 from sim_core.rod.params import rod_from_dict
 from sim_core.studies.compare import compare
 from sim_core.studies.metrics import shape_distance
+from tests.builders import shipped_scene
 from tests.conftest import SCENES
 
 ROD = {"bending_stiffness_nN_um2": 1000.0, "friction_law": "coulomb", "mu": 0.5, "normal_load_nN_per_um": 2.0}
@@ -258,7 +259,9 @@ def test_rod_option_takes_a_name_from_the_assets_and_reports_a_bad_file(tmp_path
 def test_compare_names_a_reading_that_refuses_the_scenes_alpha(tmp_path, capsys):
     """net takes alpha <= 0.5 only: comparing the alpha 0.9 scene says so and how to leave it out."""
     out = tmp_path / "cmp"
-    args = ["replay", str(SCENES / "fig2b-alpha-0.9.json"), "--out", str(out), "--compare", "rod"]
+    paper = tmp_path / "fig2b-alpha-0.9.json"  # the paper's alpha 0.9 (it ships as net's stand-in)
+    save_scene(shipped_scene("fig2b-alpha-0.9", "follow"), paper)
+    args = ["replay", str(paper), "--out", str(out), "--compare", "rod"]
     assert main.main([*args, "--rod", "reference"]) == 2
     err = capsys.readouterr().err
     assert "model.alpha: under reading net: expected alpha <= 0.5" in err

@@ -176,7 +176,7 @@ def test_replay_signalled_at_every_step(tmp_path: Path, sig: int, storm: bool) -
 def test_sweep_signalled_at_every_step_with_a_storm(tmp_path: Path) -> None:
     out = tmp_path / "out"
     old = ["sweep", str(SCENES / "fig2a.json"), "--param", "threshold=0.05:0.2:2", "--out", str(out)]
-    new = ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.6:2", "--out", str(out)]
+    new = ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.3:0.5:2", "--out", str(out)]
     signal_everywhere(tmp_path, old, new, out, signal.SIGTERM, True)
 
 

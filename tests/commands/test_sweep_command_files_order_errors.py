@@ -40,7 +40,7 @@ def test_sweep_command_writes_shapes_json_and_figure(tmp_path: Path) -> None:
             "--param",
             "threshold=0.05:0.25:3",
             "--param",
-            "alpha=0.4:0.6:2",
+            "alpha=0.3:0.5:2",
             "--out",
             str(out),
         ],
@@ -56,7 +56,7 @@ def test_sweep_command_writes_shapes_json_and_figure(tmp_path: Path) -> None:
     grid = [v["values"] for v in doc["variants"]]
     # The grid product, first --param slowest.
     thresholds = [float(t) for t in np.linspace(0.05, 0.25, 3)]
-    assert grid == [{"threshold": t, "alpha": a} for t in thresholds for a in (0.4, 0.6)]
+    assert grid == [{"threshold": t, "alpha": a} for t in thresholds for a in (0.3, 0.5)]
     assert all(v["converged"] for v in doc["variants"])
 
     with (out / "shapes.csv").open(newline="") as f:
@@ -107,7 +107,7 @@ def test_bad_param_is_one_line_and_exit_2(
     err = capsys.readouterr().err
     assert code == 2
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: --param")
+    assert len(lines) == 1 and lines[0].startswith("error: command line: --param")
     assert says in lines[0]
     assert not out.exists()
 
@@ -208,7 +208,7 @@ def test_the_real_command_shows_a_progress_bar_on_a_terminal(tmp_path: Path) -> 
                 "sweep",
                 str(FIG2A),
                 "--param",
-                "alpha=0.2:0.9:60",
+                "alpha=0.2:0.5:60",
                 "--out",
                 str(tmp_path),
             ],

@@ -33,7 +33,7 @@ def test_interrupted_sweep_leaves_the_folder_as_it_was(tmp_path: Path) -> None:
     (out / "mine.txt").write_text("kept")
     # 60,000 variants on two workers: about a minute of work.
     cmd = [sys.executable, str(ROOT / "main.py"), "--max-work", "1e12", "sweep", str(SCENES / "fig2a.json"),
-           "--param", "threshold=0.01:0.3:20000", "--param", "alpha=0.2:0.8:3", "--out", str(out),
+           "--param", "threshold=0.01:0.3:20000", "--param", "alpha=0.2:0.5:3", "--out", str(out),
            "--workers", "2"]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _wait_for_workers(proc.pid)

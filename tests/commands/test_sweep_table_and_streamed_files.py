@@ -53,7 +53,7 @@ def test_results_table_has_one_row_per_variant_with_params_and_measures(tmp_path
     out = tmp_path / "sweep"
     grid_args = [
         "--param",
-        "alpha=0.3:0.6:2",
+        "alpha=0.3:0.5:2",
         "--param",
         "threshold=0.05:0.2:2",
         "--param",

@@ -29,7 +29,7 @@ from tests.conftest import SCENES, shapes_to_csv
 distributed = pytest.importorskip("distributed")
 
 FIG2A = SCENES / "fig2a.json"
-GRID = ["--param", "threshold=0.05:0.25:4", "--param", "alpha=0.4:0.6:2", "--param", "rest_length_um=5:7:2"]
+GRID = ["--param", "threshold=0.05:0.25:4", "--param", "alpha=0.3:0.5:2", "--param", "rest_length_um=5:7:2"]
 
 
 def start_cluster(workers: int) -> distributed.LocalCluster:
@@ -174,7 +174,8 @@ def test_an_unreachable_scheduler_is_one_line_and_exit_2_within_the_timeout(
     assert status == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
-    assert err.startswith("error: --scheduler: tcp://127.0.0.1:9: no Dask scheduler reachable within 1 s")
+    reached = "error: command line: --scheduler tcp://127.0.0.1:9: no Dask scheduler reachable within 1 s"
+    assert err.startswith(reached)
     assert not out.exists()
     # It gave up after its 1 s, not after the 10 s default (the slack is for importing Dask).
     assert elapsed < 8

@@ -411,9 +411,8 @@ def test_a_wrong_scene_name_lists_the_shipped_ones(tmp_path, monkeypatch, value)
     monkeypatch.chdir(tmp_path)
     with pytest.raises(InputError) as info:
         resolve_scene_path(value, "--scene")
-    where = value or "command line"  # an empty value is no path
-    expected = f"file not found; expected a scene file (JSON) or one of {SHIPPED}"
-    assert str(info.value) == f"{where}: --scene: {expected}"
+    expected = f"{value!r}: file not found; expected a scene file (JSON) or one of {SHIPPED}"
+    assert str(info.value) == f"command line: --scene: {expected}"
 
 
 def _argv(command: str, scene: str, tmp_path: Path) -> list[str | Path]:
@@ -443,10 +442,11 @@ def test_every_command_taking_a_scene_lists_the_shipped_ones_for_a_wrong_name(
     monkeypatch.chdir(tmp_path)
     (tmp_path / "t.csv").write_text(TRACK)
     status, err = main(capsys, *_argv(command, "nosuch", tmp_path))
-    option = "--scene: " if command in COMMANDS_WITH_A_SCENE_OPTION else ""
+    option = "--scene" if command in COMMANDS_WITH_A_SCENE_OPTION else "SCENE"
     assert (status, err) == (
         2,
-        f"error: nosuch: {option}file not found; expected a scene file (JSON) or one of {SHIPPED}\n",
+        f"error: command line: {option}: 'nosuch': file not found; expected a scene file (JSON) or one of "
+        f"{SHIPPED}\n",
     )
     assert sorted(os.listdir(tmp_path)) == ["t.csv"]  # nothing written
 
@@ -465,6 +465,7 @@ def test_a_wrong_rod_name_lists_the_rods_there_are(tmp_path, capsys) -> None:
     )
     assert (status, err) == (
         2,
-        f"error: nosuch: --rod: file not found; expected a rod parameter file (JSON) or one of {rods}\n",
+        f"error: command line: --rod: 'nosuch': file not found; expected a rod parameter file (JSON) or one "
+        f"of {rods}\n",
     )
     assert not (tmp_path / "o").exists()

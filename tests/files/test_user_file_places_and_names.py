@@ -39,7 +39,8 @@ def test_a_target_with_a_folder_in_it_is_a_path_not_an_asset_name(tmp_path, monk
     monkeypatch.chdir(tmp_path)
     with pytest.raises(InputError) as info:
         resolve_target_path("../targets/P")
-    assert str(info.value) == "../targets/P: --target: file not found; expected a CSV file or one of K, P, U"
+    expected = "command line: --target: '../targets/P': file not found; expected a CSV file or one of K, P, U"
+    assert str(info.value) == expected
 
 
 def test_csv_readers_name_the_file_they_read(tmp_path) -> None:

@@ -51,6 +51,7 @@ from sim_core.model.push import PushRun
 from sim_core.model.roles import ACTIVE, PASSIVE, classify
 from sim_core.model.runner import SceneResult, run_scene
 from sim_core.model.specs import PushSpec, Scene, StressSpec
+from tests.builders import shipped_scene
 from tests.conftest import SCENES, copy_state
 
 READINGS = ("follow", "two-sided")
@@ -75,9 +76,9 @@ FIG2_SCENES = (
 
 
 def scene(name: str, reading: str) -> Scene:
-    """A paper scene under ``reading`` (every other parameter as the file gives it)."""
-    s = load_scene(SCENES / f"{name}.json")
-    return s.with_params(s.params.with_changes(reading=reading))
+    """A paper scene under ``reading`` (the shipped files name ``net``): every other parameter as
+    the file gives it, but Fig. 2B's alpha 0.9 at 10 sub-steps under the readings that accept it."""
+    return shipped_scene(name, reading)
 
 
 @functools.cache
@@ -768,8 +769,12 @@ NET_SCENES = tuple(p.stem for p in sorted(SCENES.glob("*.json")) if p.stem != "f
 
 
 def test_net_refuses_the_alpha_09_scene():
+    paper = scene("fig2b-alpha-0.9", "follow")  # the paper's alpha 0.9
+    assert paper.params.alpha == 0.9
     with pytest.raises(ValueError, match="under reading net"):
-        scene("fig2b-alpha-0.9", "net")
+        paper.params.with_changes(reading="net")
+    shipped = scene("fig2b-alpha-0.9", "net")  # what the file ships: the stand-in
+    assert (shipped.params.alpha, shipped.params.substeps) == (0.45, 20)
 
 
 def test_net_no_point_farther_than_stress_point_at_any_end_or_frame():

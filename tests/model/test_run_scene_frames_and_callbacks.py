@@ -15,7 +15,7 @@ from sim_core.model.push import PushRun
 from sim_core.model.readings.sweeps import relax_plain
 from sim_core.model.runner import run_scene
 from sim_core.model.specs import Scene
-from tests.builders import scene_dict
+from tests.builders import scene_dict, shipped_scene
 from tests.conftest import SCENES
 
 
@@ -70,7 +70,7 @@ def test_kernel_passed_as_a_function_is_used() -> None:
         calls.append(substeps)
         relax_plain(positions, plan, alpha, substeps)
 
-    scene = load_scene(SCENES / "fig2a.json")
+    scene = shipped_scene("fig2a", "follow")  # relax_plain is the sweep readings' kernel, not net's
     mine = PushRun.from_spec(scene.initial_state(), scene.params, scene.pushes[0], engine=counted).run()
     ref = PushRun.from_spec(scene.initial_state(), scene.params, scene.pushes[0], engine="plain").run()
     assert len(calls) == mine.steps == ref.steps

@@ -494,5 +494,6 @@ def test_screenshots_option_naming_a_file_is_refused_at_start_up(
         args = ["sandbox", str(FIG2A), "--frames", "1", "--screenshots", str(shots)]
         assert main.main([*args, "--state-file", str(tmp_path / "state.json")]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("error: --screenshots") and err.count("\n") == 1 and "is a file" in err
+        assert err.startswith("error: command line: --screenshots") and err.count("\n") == 1
+        assert "is a file" in err
     assert a_file.read_bytes() == b"not a folder"

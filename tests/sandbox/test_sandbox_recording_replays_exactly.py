@@ -10,6 +10,7 @@ import pytest
 from sandbox.session import Session
 from sim_core.files.scene import load_scene, scene_from_text, scene_to_json
 from sim_core.model.runner import run_scene
+from tests.builders import shipped_scene
 from tests.conftest import SCENES
 
 SCENE_FILES = sorted(SCENES.glob("*.json"))
@@ -18,10 +19,7 @@ SCENE_FILES = sorted(SCENES.glob("*.json"))
 @pytest.mark.parametrize("reading", ["follow", "two-sided", "net"])
 @pytest.mark.parametrize("path", SCENE_FILES, ids=lambda p: p.stem)
 def test_live_push_on_every_scene_replays_bit_identically(path: Path, reading: str) -> None:
-    scene = load_scene(path)
-    if reading == "net" and scene.params.alpha > 0.5:  # refused under net: its 2N-sub-step stand-in
-        scene = scene.with_params(scene.params.with_changes(alpha=scene.params.alpha / 2, substeps=20))
-    scene = scene.with_params(scene.params.with_changes(reading=reading))
+    scene = shipped_scene(path.stem, reading)  # Fig. 2B's alpha 0.9 as the paper's where accepted
     s = Session(scene, engine="plain")
     free = np.flatnonzero(~s.state.pinned)
     k = int(free[len(free) // 2])

@@ -113,7 +113,8 @@ def test_a_target_is_a_file_or_a_name_of_the_assets(tmp_path, monkeypatch) -> No
 def test_an_unknown_target_lists_the_names(value: str) -> None:
     with pytest.raises(InputError) as info:
         resolve_target_path(value)
-    assert str(info.value) == f"{value}: --target: file not found; expected a CSV file or one of K, P, U"
+    expected = f"command line: --target: {value!r}: file not found; expected a CSV file or one of K, P, U"
+    assert str(info.value) == expected
 
 
 def test_load_targets_gives_the_shape_to_the_scenes_robot(tmp_path) -> None:
