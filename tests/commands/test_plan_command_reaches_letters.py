@@ -42,7 +42,9 @@ def p_plan(tmp_path_factory) -> Path:
     """The P plan made by the command line, as a user runs it."""
     out = tmp_path_factory.mktemp("plan-P")
     cmd = [sys.executable, str(ROOT / "main.py"), "plan", "--scene", str(SCENES / "fig4b-P.json")]
-    cmd += ["--target", "P", "--out", str(out), "--driven", "robot:-1", "--evaluations", BUDGET]
+    # The default 400 evaluations: under net (the shipped reading) 150 reach only 3.26 % on the P,
+    # 400 reach 2.64 % (tests/commands/test_plan_command_under_net.py pins it).
+    cmd += ["--target", "P", "--out", str(out), "--driven", "robot:-1"]
     env = dict(os.environ, SDL_VIDEODRIVER="dummy")
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
     assert done.returncode == 0, done.stderr

@@ -117,11 +117,15 @@ def test_fit_a_geometric_reading_to_the_rods_shapes(tmp_path, capsys):
     out = tmp_path / "rod"
     assert main.main(["replay", str(rod_scene_file(tmp_path)), "--out", str(out)]) == 0
     fit_out = tmp_path / "fit"
+    # The scene under follow, so that "the scene's own parameters" are follow's too (the shipped
+    # file names net, and fit reports "before" under the scene's own reading).
+    follow_scene = tmp_path / "fig2a-follow.json"
+    save_scene(shipped_scene("fig2a", "follow"), follow_scene)
     code = main.main(
         [
             "fit",
             "--scene",
-            str(SCENES / "fig2a.json"),
+            str(follow_scene),
             "--observed",
             str(out / "final.csv"),
             "--out",
