@@ -239,7 +239,8 @@ def test_bad_scene_exits_2_and_leaves_output_as_it_was(tmp_path, kind, earlier_r
     listing = sorted(p.name for p in tmp_path.iterdir())
     # the bad scene comes second: the good first one must not be written either
     proc = replay(SCENES / "fig3b.json", bad, "--out", out, "--figure")
-    _check_error(proc, bad, BAD_SCENES[kind])
+    # A file that is not there is a wrong value on the command line; a file that is, a bad file.
+    _check_error(proc, f"command line: SCENE: {str(bad)!r}" if kind == "missing" else bad, BAD_SCENES[kind])
     assert tree(out) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == listing
 

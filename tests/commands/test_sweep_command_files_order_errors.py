@@ -279,7 +279,7 @@ def test_multi_parameter_overlay_is_a_grid_of_panels_with_a_legend_inside_the_fi
 
     from headless.reports.figure import UM_LABEL
 
-    ranges = {"alpha": [0.2, 0.55, 0.9], "threshold": [0.05, 0.175, 0.3], "rest_length_um": [5.0, 15.0]}
+    ranges = {"alpha": [0.2, 0.35, 0.5], "threshold": [0.05, 0.175, 0.3], "rest_length_um": [5.0, 15.0]}
     fig = _overlay(FIG2A, ranges)
     panels = [ax for ax in fig.axes if ax.get_visible()]
     # Rows: threshold values, columns: rest lengths; one shared scale.
@@ -291,7 +291,7 @@ def test_multi_parameter_overlay_is_a_grid_of_panels_with_a_legend_inside_the_fi
     assert height < 1.2 * width  # not one tall column
     (legend,) = fig.legends
     texts = [t.get_text() for t in legend.get_texts()]
-    assert texts == ["α = 0.2", "α = 0.55", "α = 0.9", "initial shape"]  # in words (issue 14)
+    assert texts == ["α = 0.2", "α = 0.35", "α = 0.5", "initial shape"]  # in words (issue 14)
     box = legend.get_window_extent()
     assert box.x0 >= 0 and box.x1 <= fig.bbox.x1 and box.y0 >= 0 and box.y1 <= fig.bbox.y1
     plt.close(fig)
