@@ -281,17 +281,17 @@ def test_parameter_change_with_pushes_reruns_them_and_replays_exactly(tmp_path: 
     drag(app, (x, y), [(x, y - 120)])
     settle(app)
     shape = app.session.state.positions.copy()
-    stiffer = app.session.params.with_changes(alpha=0.9)
-    assert app.request_params(stiffer) == "asked" and app.dialogs.dialog is not None
+    softer = app.session.params.with_changes(alpha=0.3)  # net takes alpha <= 0.5
+    assert app.request_params(softer) == "asked" and app.dialogs.dialog is not None
     assert np.array_equal(app.session.state.positions, shape)  # nothing changes before the answer
     app.confirm()
-    assert app.session.params == stiffer
-    assert not np.array_equal(app.session.state.positions, shape)  # the push was re-run under alpha 0.9
+    assert app.session.params == softer
+    assert not np.array_equal(app.session.state.positions, shape)  # the push was re-run under alpha 0.3
     saved = load_scene(app.save())
-    assert saved.params == stiffer
+    assert saved.params == softer
     assert np.array_equal(run_scene(saved, engine="plain").state.positions, app.session.state.positions)
 
-    shorter = stiffer.with_changes(rest_length_um=2.5)
+    shorter = softer.with_changes(rest_length_um=2.5)
     assert app.request_params(shorter) == "asked"
     app.confirm()
     assert app.session.history == [] and len(app.session.state.positions) == 2 * (n - 1) + 1
