@@ -437,17 +437,17 @@ def test_panel_apply_and_dialog_buttons_work_through_mouse_clicks(tmp_path: Path
     x, y = point_px(app, n - 1)
     drag(app, (x, y), [(x, y - 80)])
     settle(app)
-    app.panel.entries["alpha"].set_text("0.8")
+    app.panel.entries["alpha"].set_text("0.3")
     click(app, app.panel.apply_button.rect.center)
     assert app.dialogs.dialog is not None and app.session.params.alpha == 0.5
     cancel = app.dialogs.dialog.cancel_button.rect.center
     click(app, cancel)
     assert app.dialogs.dialog is None and app.session.params.alpha == 0.5
     assert app.panel.entries["alpha"].get_text() == "0.5"  # the panel shows what is in force again
-    app.panel.entries["alpha"].set_text("0.8")
+    app.panel.entries["alpha"].set_text("0.3")
     click(app, app.panel.apply_button.rect.center)
     click(app, app.dialogs.dialog.confirm_button.rect.center)  # type: ignore[union-attr]
-    assert app.dialogs.dialog is None and app.session.params.alpha == 0.8
+    assert app.dialogs.dialog is None and app.session.params.alpha == 0.3
     assert len(app.session.history) == 1
     replay = run_scene(app.session.recorded_scene(), engine="plain")
     assert np.array_equal(replay.state.positions, app.session.state.positions)

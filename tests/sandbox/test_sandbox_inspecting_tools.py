@@ -83,9 +83,10 @@ def test_slider_moves_the_value_and_applies_it(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     slider = next(s for s, name in app.panel.sliders.sliders.items() if name == "alpha")
     assert slider.get_current_value() == 0.5
-    click(app, slider.right_button.rect.center, frames=4)  # one step of 0.01
-    assert app.panel.entries["alpha"].get_text() == "0.51"
-    assert math.isclose(app.session.params.alpha, 0.51)  # applied: no push was recorded yet
+    # One step of 0.01 down: 0.5 is the most the scene's reading (net) takes.
+    click(app, slider.left_button.rect.center, frames=4)
+    assert app.panel.entries["alpha"].get_text() == "0.49"
+    assert math.isclose(app.session.params.alpha, 0.49)  # applied: no push was recorded yet
     steps = next(s for s, name in app.panel.sliders.sliders.items() if name == "max_steps")
     assert steps.get_current_value() == app.session.params.max_steps  # the step limit has one too
     assert "dt_s" in app.panel.entries and "max_steps" in app.panel.entries

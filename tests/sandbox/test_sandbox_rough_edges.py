@@ -19,7 +19,9 @@ import pytest
 from sandbox.app import SandboxApp
 from sandbox.panel import PANEL_WIDTH
 from sandbox.state import STATUS_HEIGHT
+from sim_core.files.scene import save_scene
 from sim_core.model.roles import ACTIVE
+from tests.builders import shipped_scene
 from tests.conftest import SCENES
 from tests.sandbox.test_sandbox_driven_by_posted_events import drag, key, make_app, point_px, post, settle
 
@@ -58,8 +60,12 @@ def test_the_hud_counts_the_running_pushs_active_points_during_and_after_the_dra
 
     (Issue 24 saw ``active 0`` while a push ran; on this branch every scene's drag counts its
     points, so this pins the rule down: a HUD fed stale or last-push roles fails here.)
+    Under follow, whose active region only grows while the tip is dragged away (under net it
+    does not: docs/model.md, claims table), so the count's order is checked too.
     """
-    app = make_app(tmp_path)
+    scene = tmp_path / "fig2a.json"
+    save_scene(shipped_scene("fig2a", "follow"), scene)
+    app = make_app(tmp_path, scene=scene)
     n = len(app.session.state.positions)
     x, y = point_px(app, n - 1)
     post(pygame.MOUSEMOTION, pos=(x, y), rel=(0, 0), buttons=(0, 0, 0))
@@ -74,7 +80,7 @@ def test_the_hud_counts_the_running_pushs_active_points_during_and_after_the_dra
         assert _hud_active(app) == drawn == int(np.count_nonzero(run.roles_now()[0] == ACTIVE))
         seen.append(drawn)
     assert app.session.running and seen[-1] > 0  # the count follows the push, not a stale 0
-    assert seen == sorted(seen)  # the region only grows while the tip is dragged away
+    assert seen == sorted(seen)  # under follow the region only grows while the tip is dragged away
     post(pygame.MOUSEBUTTONUP, pos=(x - 75, y - 125), button=1)
     app.frame()
     while app.session.running:  # released, relaxing: still the running push's count
