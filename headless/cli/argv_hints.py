@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from sim_core.errors import InputError, shown
+from sim_core import InputError
 
 from .suggest import did_you_mean
 
@@ -54,7 +54,7 @@ def check_command(argv: Sequence[str], commands: Sequence[str], options: dict[st
     raise InputError(
         WHERE,
         "COMMAND",
-        f"expected one of {', '.join(commands)}, got {shown(word)}{did_you_mean(word, commands)}",
+        f"expected one of {', '.join(commands)}, got {word[:80]!r}{did_you_mean(word, commands)}",
     )
 
 
