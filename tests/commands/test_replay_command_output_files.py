@@ -239,7 +239,8 @@ def test_bad_scene_exits_2_and_leaves_output_as_it_was(tmp_path, kind, earlier_r
     listing = sorted(p.name for p in tmp_path.iterdir())
     # the bad scene comes second: the good first one must not be written either
     proc = replay(SCENES / "fig3b.json", bad, "--out", out, "--figure")
-    _check_error(proc, bad, BAD_SCENES[kind])
+    # A file that is not there is a wrong value on the command line; a file that is, a bad file.
+    _check_error(proc, f"command line: SCENE: {str(bad)!r}" if kind == "missing" else bad, BAD_SCENES[kind])
     assert tree(out) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == listing
 
@@ -314,7 +315,7 @@ def test_no_arguments_without_a_screen_replays_fig2a_into_out(tmp_path):
     [
         ["replay", str(SCENES / "fig3b.json")],
         ["import-track", str(ROOT / "no-track.csv"), "--scene", str(SCENES / "fig3b.json")],
-        ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.2:0.9:2"],
+        ["sweep", str(SCENES / "fig2a.json"), "--param", "alpha=0.2:0.5:2"],
         ["plan", "--scene", str(SCENES / "fig4b-P.json"), "--target", "P"],
         ["fit", "--scene", str(SCENES / "fig3b.json"), "--observed", str(ROOT / "no-shape.csv")],
     ],

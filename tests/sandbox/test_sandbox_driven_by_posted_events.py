@@ -281,17 +281,17 @@ def test_parameter_change_with_pushes_reruns_them_and_replays_exactly(tmp_path: 
     drag(app, (x, y), [(x, y - 120)])
     settle(app)
     shape = app.session.state.positions.copy()
-    stiffer = app.session.params.with_changes(alpha=0.9)
-    assert app.request_params(stiffer) == "asked" and app.dialogs.dialog is not None
+    softer = app.session.params.with_changes(alpha=0.3)  # net takes alpha <= 0.5
+    assert app.request_params(softer) == "asked" and app.dialogs.dialog is not None
     assert np.array_equal(app.session.state.positions, shape)  # nothing changes before the answer
     app.confirm()
-    assert app.session.params == stiffer
-    assert not np.array_equal(app.session.state.positions, shape)  # the push was re-run under alpha 0.9
+    assert app.session.params == softer
+    assert not np.array_equal(app.session.state.positions, shape)  # the push was re-run under alpha 0.3
     saved = load_scene(app.save())
-    assert saved.params == stiffer
+    assert saved.params == softer
     assert np.array_equal(run_scene(saved, engine="plain").state.positions, app.session.state.positions)
 
-    shorter = stiffer.with_changes(rest_length_um=2.5)
+    shorter = softer.with_changes(rest_length_um=2.5)
     assert app.request_params(shorter) == "asked"
     app.confirm()
     assert app.session.history == [] and len(app.session.state.positions) == 2 * (n - 1) + 1
@@ -437,17 +437,17 @@ def test_panel_apply_and_dialog_buttons_work_through_mouse_clicks(tmp_path: Path
     x, y = point_px(app, n - 1)
     drag(app, (x, y), [(x, y - 80)])
     settle(app)
-    app.panel.entries["alpha"].set_text("0.8")
+    app.panel.entries["alpha"].set_text("0.3")
     click(app, app.panel.apply_button.rect.center)
     assert app.dialogs.dialog is not None and app.session.params.alpha == 0.5
     cancel = app.dialogs.dialog.cancel_button.rect.center
     click(app, cancel)
     assert app.dialogs.dialog is None and app.session.params.alpha == 0.5
     assert app.panel.entries["alpha"].get_text() == "0.5"  # the panel shows what is in force again
-    app.panel.entries["alpha"].set_text("0.8")
+    app.panel.entries["alpha"].set_text("0.3")
     click(app, app.panel.apply_button.rect.center)
     click(app, app.dialogs.dialog.confirm_button.rect.center)  # type: ignore[union-attr]
-    assert app.dialogs.dialog is None and app.session.params.alpha == 0.8
+    assert app.dialogs.dialog is None and app.session.params.alpha == 0.3
     assert len(app.session.history) == 1
     replay = run_scene(app.session.recorded_scene(), engine="plain")
     assert np.array_equal(replay.state.positions, app.session.state.positions)
@@ -494,5 +494,6 @@ def test_screenshots_option_naming_a_file_is_refused_at_start_up(
         args = ["sandbox", str(FIG2A), "--frames", "1", "--screenshots", str(shots)]
         assert main.main([*args, "--state-file", str(tmp_path / "state.json")]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("error: --screenshots") and err.count("\n") == 1 and "is a file" in err
+        assert err.startswith("error: command line: --screenshots") and err.count("\n") == 1
+        assert "is a file" in err
     assert a_file.read_bytes() == b"not a folder"
