@@ -64,6 +64,16 @@ class Look:
         scale_bar_um: length of the burned-in scale bar, um (0 = none).
         bits: 8 or 16.
         bar_corner: where the scale bar goes: "br", "bl", "tr" or "tl" (bottom/top, right/left).
+        vignette: radial fall-off of the light: the corners get ``1 - vignette`` of the centre's
+            (0 = none; 0.7 puts the corners at 0.3 of the centre).
+        ramp: a linear lighting ramp left to right, ``1 - ramp / 2`` to ``1 + ramp / 2``.
+        halo: a phase-contrast halo: a ring of the opposite polarity around the filament, the
+            filament's brightness spread three times as wide less the filament, times ``halo``
+            (0 = none; at 1 and the default width the ring peaks at 0.17 of the filament's
+            peak, 3 px from the line).
+        bar_level: the scale bar's grey level, share of full scale (None: full scale).
+        bar_label: False draws the bar without its text.
+        bar_before_noise: True burns the bar (and text) in before the noise, so it is noisy.
     """
 
     width_px: float = 3.0
@@ -78,6 +88,23 @@ class Look:
     scale_bar_um: float = 10.0
     bits: int = 8
     bar_corner: str = "br"
+    vignette: float = 0.0
+    ramp: float = 0.0
+    halo: float = 0.0
+    bar_level: float | None = None
+    bar_label: bool = True
+    bar_before_noise: bool = False
+
+
+def faint(cnr: float, contrast: float = 0.2, **kw: object) -> Look:
+    """A :class:`Look` whose filament peak is ``cnr`` times the ground's noise sigma.
+
+    Contrast-to-noise ratio here: filament peak minus ground (``contrast``, share of full
+    scale) over the noise's standard deviation per pixel. Read noise only (``full_well`` 0),
+    so the noise is the same everywhere and the ratio exact; flat light unless ``kw`` says.
+    """
+    opts: dict = {"illumination": 0.0, "debris": 0, "scale_bar_um": 0.0, "bits": 16, **kw}
+    return Look(contrast=contrast, full_well=0.0, read_noise=contrast / cnr, **opts)
 
 
 def dense(polyline_px: np.ndarray, step: float = SAMPLE_STEP_PX) -> np.ndarray:
@@ -111,6 +138,20 @@ def filament_signal(shape: tuple[int, int], centrelines_px: Sequence[np.ndarray]
     sigma = math.hypot(look.width_px / 2.3548, look.psf_sigma_px)
     out = gaussian_filter(acc, sigma, mode="constant")[1:-1, 1:-1]
     return out * (math.sqrt(2 * math.pi) * sigma)  # a line of unit density peaks at 1
+
+
+def _halo(
+    shape: tuple[int, int], centrelines_px: Sequence[np.ndarray], look: Look, core: np.ndarray
+) -> np.ndarray:
+    """The phase halo (step 1, ``look.halo``): the filament drawn three times as wide, less the
+    filament itself where that is positive: zero on the line, a ring around it."""
+    from dataclasses import replace
+
+    wide = filament_signal(shape, centrelines_px, replace(look, width_px=3 * look.width_px))
+    wide *= math.hypot(look.width_px / 2.3548, look.psf_sigma_px) / math.hypot(
+        3 * look.width_px / 2.3548, look.psf_sigma_px
+    )  # the core's brightness spread about thrice as far: a lower, wider profile
+    return look.halo * np.clip(wide - core, 0.0, None)
 
 
 def _debris(
@@ -154,6 +195,15 @@ def _illumination(shape: tuple[int, int], amount: float) -> np.ndarray:
     return 1.0 + amount * field
 
 
+def _light(shape: tuple[int, int], look: Look) -> np.ndarray:
+    """The vignette and the ramp (``look.vignette``, ``look.ramp``): 1 at the centre."""
+    rows, cols = shape
+    yy, xx = np.mgrid[0:rows, 0:cols]
+    u, v = xx / max(1, cols - 1) - 0.5, yy / max(1, rows - 1) - 0.5
+    r2 = (u * u + v * v) / 0.5  # 1 in the corners
+    return (1.0 - look.vignette * r2) * (1.0 + look.ramp * u)
+
+
 def bar_box(shape: tuple[int, int], um_per_px: float, look: Look) -> tuple[int, int, int, int] | None:
     """(top, left, bottom, right) px of the scale bar with its text, or None if there is none."""
     rows, cols = shape
@@ -176,9 +226,11 @@ def _scale_bar(img: np.ndarray, um_per_px: float, look: Look) -> None:
         return
     rows, cols = img.shape
     _, x0, y1, x1 = box
-    value = 1.0 if look.bright else 0.0
+    value = (1.0 if look.bright else 0.0) if look.bar_level is None else look.bar_level
     thick = max(3, rows // 100)
     img[y1 - thick : y1, x0:x1] = value
+    if not look.bar_label:
+        return
     size = max(10, rows // 30)
     font = ImageFont.load_default(size=size)
     text = f"{look.scale_bar_um:g} um"
@@ -222,14 +274,21 @@ def render(
     signal = filament_signal(shape, centrelines_px, look)
     bar = bar_box(shape, um_per_px, look)
     scene = signal + (_debris(shape, signal, look, rng, bar) if look.debris else 0.0)
+    if look.halo:
+        scene = scene - _halo(shape, centrelines_px, look, signal)
     lit = scene * look.contrast
     level = look.background + lit if look.bright else look.background + look.contrast - lit
     level = np.clip(level * _illumination(shape, look.illumination), 0.0, 1.0)
+    if look.vignette or look.ramp:
+        level = level * _light(shape, look)
+    if look.bar_before_noise:
+        _scale_bar(level, um_per_px, look)
     if look.full_well > 0:
         level = rng.poisson(level * look.full_well) / look.full_well
     level = level + rng.normal(0.0, look.read_noise, shape)
     level = np.clip(level, 0.0, 1.0)
-    _scale_bar(level, um_per_px, look)
+    if not look.bar_before_noise:
+        _scale_bar(level, um_per_px, look)
     full = 255 if look.bits == 8 else 65535
     dtype = np.uint8 if look.bits == 8 else np.uint16
     return np.round(level * full).astype(dtype)
@@ -259,6 +318,31 @@ def write_png(path: str | os.PathLike[str], image: np.ndarray) -> None:
     import imageio.v3 as iio
 
     atomic_write_with(path, lambda tmp: iio.imwrite(tmp, image, extension=".png"))
+
+
+def write_jpeg(path: str | os.PathLike[str], image: np.ndarray, quality: int = 75) -> None:
+    """An 8-bit grey JPEG at ``quality`` (1-95), atomically (16-bit images are scaled to 8)."""
+    from PIL import Image
+
+    a = np.asarray(image)
+    if a.dtype != np.uint8:
+        a = (a.astype(np.float64) / np.iinfo(a.dtype).max * 255).round().astype(np.uint8)
+    atomic_write_with(path, lambda tmp: Image.fromarray(a, "L").save(tmp, format="JPEG", quality=quality))
+
+
+def jpeg_round_trip(image: np.ndarray, quality: int = 75) -> np.ndarray:
+    """``image`` as 8-bit after JPEG compression at ``quality`` and decoding (in memory)."""
+    import io
+
+    from PIL import Image
+
+    a = np.asarray(image)
+    if a.dtype != np.uint8:
+        a = (a.astype(np.float64) / np.iinfo(a.dtype).max * 255).round().astype(np.uint8)
+    buf = io.BytesIO()
+    Image.fromarray(a, "L").save(buf, format="JPEG", quality=quality)
+    buf.seek(0)
+    return np.asarray(Image.open(buf).convert("L"))
 
 
 def write_tiff(

@@ -53,6 +53,11 @@ MIN_LENGTH_PX = 40.0
 MIN_ASPECT = 5.0
 SATURATED = 0.98
 SATURATED_SHARE = 0.5
+MIN_CONTRAST = 1.0
+"""A candidate's median contrast-to-noise along its path (flattened signal over noise) must reach this."""
+BORDER_PX = 3.0
+BORDER_SHARE = 0.5
+"""A candidate with this share of its path within ``BORDER_PX`` of the border is an artefact of light."""
 FULL_RES_DETECT_PX = 1024 * 1024
 """Images with more pixels than this are detected at half resolution (see find_filaments)."""
 
@@ -68,6 +73,7 @@ class Candidate:
         centroid_px: (col, row) of the region.
         reason: why it is not a filament ("" if it is).
         centreline_px: refined centreline (m, 2) (accepted candidates only).
+        contrast: median contrast-to-noise along ``path_px`` (the flattened signal over the noise).
     """
 
     path_px: np.ndarray
@@ -77,6 +83,7 @@ class Candidate:
     area_px: int
     reason: str = ""
     centreline_px: np.ndarray | None = None
+    contrast: float = 0.0
 
     @property
     def accepted(self) -> bool:
@@ -86,12 +93,13 @@ class Candidate:
 
 @dataclass
 class TraceResult:
-    """Filaments (left to right) and the rejected regions of one image."""
+    """Filaments (left to right), the rejected regions and the scale bars of one image."""
 
     filaments: list[Candidate]
     rejected: list[Candidate] = field(default_factory=list)
     polarity: str = "bright"
     noise: float = 0.0
+    bars: list[Any] = field(default_factory=list)
 
 
 def background(grey: np.ndarray, block: int = BLOCK_PX) -> np.ndarray:
@@ -313,19 +321,29 @@ def find_filaments(
     min_length_px: float = MIN_LENGTH_PX,
     min_aspect: float = MIN_ASPECT,
 ) -> TraceResult:
-    """Every filament of ``grey`` (rows, cols, values 0..1), left to right, and the rejected regions.
+    """Every filament of ``grey`` (rows, cols, values 0..1), left to right, the rejected regions
+    and the scale bars.
 
-    Images over :data:`FULL_RES_DETECT_PX` pixels are *detected* (steps 2 to 5) at half
-    resolution (2 x 2 means), which smooths as the 1 px Gaussian would at a quarter of the
-    work; the refinement (6.) always runs on the full-resolution signal.
+    Detection: :mod:`observe.flatten` (ground and noise out), :mod:`observe.scale_bar` (bars and
+    labels kept out), :mod:`observe.ridge_detect` (the mask). Images over
+    :data:`FULL_RES_DETECT_PX` pixels are *detected* at half resolution (2 x 2 means); the
+    refinement (6.) always runs on the full-resolution signal.
     """
     from skimage.measure import label, regionprops
 
-    signal, polarity = corrected_signal(grey, polarity)
+    from .faint_line import smooth_along, smoothing_px
+    from .flatten import flatten, polarity_of
+    from .scale_bar import keep_out
+
+    flat = flatten(grey)
     f = 2 if grey.size > FULL_RES_DETECT_PX else 1
-    smooth = _detection_image(signal, f)
-    noise = robust_sigma(smooth)
-    labels = label(smooth > THRESHOLD_SIGMAS * max(noise, 1e-6), connectivity=2)
+    smooth, bars, out = _detection_image(flat.z, f)
+    bars_out = keep_out(bars, grey.shape)
+    if polarity == "auto":
+        polarity = polarity_of(flat.z, bars_out)
+    z, signal = flat.signed(polarity)
+    smooth, noise, mask = _detection_mask(smooth if polarity == "bright" else -smooth, f, out)
+    labels = label(mask, connectivity=2)
     saturated = grey >= SATURATED if polarity == "bright" else grey <= 1 - SATURATED
     filaments: list[Candidate] = []
     rejected: list[Candidate] = []
@@ -335,27 +353,40 @@ def find_filaments(
         cand = _candidate(region, f, min_length_px)
         on = np.round(cand.path_px).astype(np.intp)
         sat_share = float(saturated[on[:, 1], on[:, 0]].mean()) if len(on) else 0.0
-        cand.reason = _rejection(cand, sat_share, min_length_px, min_aspect)
+        cand.contrast = float(np.median(z[on[:, 1], on[:, 0]])) if len(on) else 0.0
+        cand.reason = _rejection(cand, sat_share, min_length_px, min_aspect, grey.shape)
         if cand.accepted:
-            cand.centreline_px = refine(signal, cand.path_px, cand.width_px)
+            line = refine(signal, cand.path_px, cand.width_px)
+            cand.centreline_px = smooth_along(line, smoothing_px(cand.contrast))
             cand.length_px = arc_length(cand.centreline_px)
             filaments.append(cand)
         else:
             rejected.append(cand)
     filaments.sort(key=lambda c: (round(c.centroid_px[0]), c.centroid_px[1]))
-    return TraceResult(filaments, rejected, polarity, noise)
+    return TraceResult(filaments, rejected, polarity, noise, bars)
 
 
-def _detection_image(signal: np.ndarray, f: int) -> np.ndarray:
-    """The smoothed signal that detection thresholds: full resolution with a 1 px Gaussian
-    (``f == 1``), or 2 x 2 means smoothed by 0.5 px (``f == 2``)."""
-    from scipy.ndimage import gaussian_filter
+def _detection_image(z: np.ndarray, f: int) -> tuple[np.ndarray, list[Any], np.ndarray]:
+    """The smoothed flattened image that detection works on (at ``1 / f`` resolution), the
+    scale bars found in it and the mask of them and their labels at that resolution."""
+    from .ridge_detect import detection_image
+    from .scale_bar import find_scale_bars, keep_out
 
-    if f == 1:
-        return gaussian_filter(signal, 1.0, truncate=3.0)
-    r2, c2 = signal.shape[0] // 2, signal.shape[1] // 2
-    smooth = signal[: 2 * r2, : 2 * c2].reshape(r2, 2, c2, 2).mean(axis=(1, 3))
-    return gaussian_filter(smooth, 0.5, truncate=3.0)
+    smooth = detection_image(z, f)
+    bars = find_scale_bars(z, smooth, f)
+    out = keep_out(bars, z.shape)[f // 2 :: f, f // 2 :: f][: smooth.shape[0], : smooth.shape[1]]
+    return smooth, bars, out
+
+
+def _detection_mask(smooth: np.ndarray, f: int, out: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+    """(the signed detection image, its noise sigma, the mask of what may be a filament)."""
+    from .flatten import robust_sigma
+    from .ridge_detect import detection_mask, ridge_response
+
+    noise = robust_sigma(smooth)
+    mask = detection_mask(smooth, ridge_response(smooth, f), noise)
+    mask &= ~out
+    return smooth, noise, mask
 
 
 def _candidate(region: Any, f: int, min_length_px: float) -> Candidate:
@@ -377,15 +408,35 @@ def _candidate(region: Any, f: int, min_length_px: float) -> Candidate:
     return Candidate(path, length, width, centroid, int(region.area * f * f))
 
 
-def _rejection(cand: Candidate, sat_share: float, min_length_px: float, min_aspect: float) -> str:
+def _rejection(
+    cand: Candidate,
+    sat_share: float,
+    min_length_px: float,
+    min_aspect: float,
+    shape: tuple[int, int] = (0, 0),
+) -> str:
     """Why ``cand`` is not a filament ('' when it is one)."""
     if cand.length_px < min_length_px:
         return f"shorter than {min_length_px:g} px"
+    if cand.contrast < MIN_CONTRAST:
+        return f"too faint: contrast-to-noise {cand.contrast:.2g} below {MIN_CONTRAST:g}"
     if cand.length_px / cand.width_px < min_aspect:
         return f"aspect ratio {cand.length_px / cand.width_px:.2g} below {min_aspect:g} (round: debris)"
     if sat_share >= SATURATED_SHARE:
         return "drawn at full scale (scale bar or text)"
+    if _along_border(cand.path_px, shape) >= BORDER_SHARE:
+        return "artefact: runs along the image border (uneven light)"
     return ""
+
+
+def _along_border(path_px: np.ndarray, shape: tuple[int, int]) -> float:
+    """Share of ``path_px`` within ``BORDER_PX`` of the image's border (0 for no shape)."""
+    rows, cols = shape
+    if rows == 0 or len(path_px) == 0:
+        return 0.0
+    x, y = path_px[:, 0], path_px[:, 1]
+    near = (x < BORDER_PX) | (y < BORDER_PX) | (x > cols - 1 - BORDER_PX) | (y > rows - 1 - BORDER_PX)
+    return float(near.mean())
 
 
 def position_names(count: int) -> list[str]:

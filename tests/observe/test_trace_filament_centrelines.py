@@ -56,8 +56,9 @@ def test_scale_bar_text_and_debris_never_become_robots() -> None:
     grey, _ = to_grey(synth.render(SHAPE, [], look, 0.5, 3), "x")
     result = find_filaments(grey)
     assert result.filaments == []
-    reasons = " | ".join(c.reason for c in result.rejected)
-    assert "drawn at full scale" in reasons and "shorter than" in reasons
+    # the bar is recognised as one (120 px long), its "60 um" as its label, not as candidates
+    assert [round(b.length_px) for b in result.bars] == [120] and result.bars[0].labels
+    assert "shorter than" in " | ".join(c.reason for c in result.rejected)  # the specks
 
 
 def test_round_or_fat_blobs_fail_the_aspect_rule() -> None:

@@ -1,0 +1,106 @@
+"""Where the filaments are: a ridge response of the flattened image, thresholded with hysteresis.
+
+Input is :mod:`observe.flatten`'s ``z`` (noise sigma 1, filament positive).
+
+1. **Smoothing** (the detection image): a 1 px Gaussian at full resolution, or
+   2 x 2 means smoothed by 0.5 px for images detected at half resolution.
+2. **Ridge response**: the Hessian of the smoothed image by central differences
+   (and, at full resolution, of a 2 px Gaussian too), its eigenvalues
+   ``l1 <= l2`` and the response ``max(0, -l1) - max(0, -l2)`` (curved across,
+   not along: a blob or a filament's rounded tip scores low) in units of its own noise
+   (the robust sigma of the Laplacian, which noise dominates, times
+   sqrt(3/8), the ratio of one second derivative's noise to the Laplacian's
+   for white noise). A filament is a ridge: strongly curved across, flat
+   along. A ramp or a vignette has almost no curvature, so it has no ridge
+   response at all; a round blob has one, and the aspect rule rejects it.
+3. **Mask**: the *strong* pixels, the smoothed image above ``THRESHOLD_SIGMAS``
+   of its own noise (a strong or wide filament, a blob, a scale bar), joined
+   with the *faint* ones: ridge pixels above ``LOW_SIGMAS`` connected to one
+   above ``HIGH_SIGMAS`` (hysteresis: a faint filament is seeded by its
+   strongest stretch and kept whole along its weaker ones) where the smoothed
+   image is above ``LEVEL_SIGMAS``. A joined region that holds exactly one
+   strong piece keeps that piece alone: there the ridge pixels only add a
+   1 px rim, whose bumps would grow skeleton spurs at a filament's tip. The
+   faint pixels count where they join several strong pieces (a filament the
+   plain threshold breaks) or make a region of their own (one it misses).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+THRESHOLD_SIGMAS = 5.0
+HIGH_SIGMAS = 5.5
+LOW_SIGMAS = 3.5
+LEVEL_SIGMAS = 2.5
+WIDE_SCALE_PX = 2.0
+
+
+def detection_image(z: np.ndarray, f: int) -> np.ndarray:
+    """Step 1: ``z`` smoothed by 1 px (``f == 1``), or 2 x 2 means smoothed by 0.5 px (``f == 2``)."""
+    from scipy.ndimage import gaussian_filter
+
+    if f == 1:
+        return gaussian_filter(z, 1.0, truncate=3.0)
+    r2, c2 = z.shape[0] // 2, z.shape[1] // 2
+    small = z[: 2 * r2, : 2 * c2].reshape(r2, 2, c2, 2).mean(axis=(1, 3))
+    return gaussian_filter(small, 0.5, truncate=3.0)
+
+
+def _line_curvature(g: np.ndarray) -> np.ndarray:
+    """Per pixel, ``max(0, -l1) - max(0, -l2)`` for the Hessian's eigenvalues ``l1 <= l2``
+    (central differences; 0 on the border): a line's curvature across it, less what
+    curves along it too (a blob's, or a filament's rounded tip, where the line measure
+    alone would spread sideways and grow spurs)."""
+    out = np.zeros_like(g)
+    c = g[1:-1, 1:-1]
+    xx = g[1:-1, 2:] - 2 * c + g[1:-1, :-2]
+    yy = g[2:, 1:-1] - 2 * c + g[:-2, 1:-1]
+    xy = 0.25 * (g[2:, 2:] - g[2:, :-2] - g[:-2, 2:] + g[:-2, :-2])
+    root = np.sqrt((xx - yy) ** 2 + 4 * xy * xy)
+    l1, l2 = 0.5 * (xx + yy - root), 0.5 * (xx + yy + root)
+    out[1:-1, 1:-1] = np.maximum(-l1, 0.0) - np.maximum(-l2, 0.0)
+    return out
+
+
+def _in_sigmas(g: np.ndarray) -> np.ndarray:
+    """Step 2 at one scale: the line curvature over the noise of one second derivative."""
+    from .flatten import robust_sigma
+
+    line = _line_curvature(g)
+    c = g[1:-1, 1:-1]
+    lap = g[1:-1, 2:] + g[1:-1, :-2] + g[2:, 1:-1] + g[:-2, 1:-1] - 4 * c
+    sigma = max(robust_sigma(lap) * math.sqrt(3 / 8), 1e-9)
+    return line / sigma
+
+
+def ridge_response(smooth: np.ndarray, f: int) -> np.ndarray:
+    """Step 2: the ridge response of the detection image in sigmas, the larger of two scales
+    at full resolution (``f == 1``; filaments up to about 5 px wide), one at half."""
+    from scipy.ndimage import gaussian_filter
+
+    ridge = _in_sigmas(smooth)
+    if f == 1:
+        wide = gaussian_filter(smooth, math.sqrt(WIDE_SCALE_PX**2 - 1.0), truncate=3.0)
+        np.maximum(ridge, _in_sigmas(wide), out=ridge)
+    return ridge
+
+
+def detection_mask(smooth: np.ndarray, ridge: np.ndarray, noise: float) -> np.ndarray:
+    """Step 3: the hysteresis ridge mask joined with the plain threshold of the smoothed image."""
+    from scipy.ndimage import label
+    from skimage.filters import apply_hysteresis_threshold
+
+    noise = max(noise, 1e-6)
+    strong = smooth > THRESHOLD_SIGMAS * noise
+    faint = apply_hysteresis_threshold(ridge, LOW_SIGMAS, HIGH_SIGMAS) & (smooth > LEVEL_SIGMAS * noise)
+    joined = faint | strong
+    eight = np.ones((3, 3), dtype=bool)
+    lab, n = label(joined, structure=eight)
+    strong_lab, _ = label(strong, structure=eight)
+    # how many strong pieces each joined region holds: one means the ridge only added a rim
+    pairs = np.unique(np.stack([lab[strong], strong_lab[strong]]), axis=1)
+    pieces = np.bincount(pairs[0], minlength=n + 1)
+    return strong | (joined & (pieces != 1)[lab])
