@@ -30,9 +30,15 @@ def require_filaments(result: TraceResult, where: str) -> None:
         raise InputError(
             where, "", "no filament found: nothing stands out from the background (blank or noise)"
         )
+    best = max(result.rejected, key=lambda c: c.contrast)
     big = sorted(result.rejected, key=lambda c: -c.length_px)[:3]
     why = "; ".join(f"{describe(c)}: {c.reason}" for c in big)
-    raise InputError(where, "", f"no filament found among {len(result.rejected)} region(s) (largest: {why})")
+    raise InputError(
+        where,
+        "",
+        f"no filament found among {len(result.rejected)} region(s): the best candidate's contrast-to-noise"
+        f" is {best.contrast:.2g} ({describe(best)}: {best.reason}; largest: {why})",
+    )
 
 
 def pick(

@@ -24,9 +24,9 @@ flattened image ``z`` of :mod:`observe.flatten` (noise sigma 1), either sign:
 5. **Length**: between the two half-``P`` crossings of the mean along the bar,
    linear between pixel centres (sub-pixel; a bar drawn over pixels ``a`` to ``b``
    is ``b - a + 1`` px long).
-6. **Label**: every region within the label zone (``LABEL_ZONE`` bar lengths
-   beyond each end, and as far above and below) that is shorter than the bar
-   is its text.
+6. **Label**: every region wholly within the label zone (``LABEL_ZONE`` bar
+   lengths above and below the bar, half that beyond each end) that is shorter
+   than the bar is its text.
 """
 
 from __future__ import annotations
@@ -40,7 +40,8 @@ BAR_SIGMAS = 5.0
 MIN_BAR_PX = 20
 MIN_THICK_PX = 2
 EDGE_PX = 1.5
-LABEL_ZONE = 0.5
+LABEL_ZONE = 0.3
+AGREE = 0.005
 
 
 @dataclass
@@ -131,9 +132,11 @@ def _bar_of(z: np.ndarray, region: Any, f: int, sign: float) -> ScaleBar | None:
 
 def _label_zone(bar: ScaleBar, shape: tuple[int, int]) -> tuple[int, int, int, int]:
     top, left, bottom, right = bar.box
-    reach = int(np.ceil(LABEL_ZONE * bar.length_px))
+    across = int(np.ceil(LABEL_ZONE * bar.length_px))  # above and below (left and right if vertical)
+    along = int(np.ceil(LABEL_ZONE / 2 * bar.length_px))  # beyond each end
+    dr, dc = (along, across) if bar.vertical else (across, along)
     rows, cols = shape
-    return max(0, top - reach), max(0, left - reach), min(rows, bottom + reach), min(cols, right + reach)
+    return max(0, top - dr), max(0, left - dc), min(rows, bottom + dr), min(cols, right + dc)
 
 
 def find_scale_bars(z: np.ndarray, smooth: np.ndarray, f: int) -> list[ScaleBar]:
@@ -168,3 +171,27 @@ def keep_out(bars: list[ScaleBar], shape: tuple[int, int], margin: int = 3) -> n
         for top, left, bottom, right in [bar.box, *bar.labels]:
             mask[max(0, top - margin) : bottom + margin, max(0, left - margin) : right + margin] = True
     return mask
+
+
+def um_per_px_from_bar(
+    bars: list[ScaleBar], bar_um: float, um_per_px: float | None, where: str
+) -> tuple[float, str]:
+    """(um per px, where it came from) for ``--scale-bar-um``: ``bar_um`` over the longest bar's
+    length in px. :class:`InputError` when no bar was found, or when ``--um-per-px`` is given
+    too and differs from it by more than ``AGREE`` (0.5 %)."""
+    from sim_core import InputError
+
+    if not bars:
+        raise InputError(
+            where, "--scale-bar-um", "no scale bar found in the image; give --um-per-px instead"
+        )
+    bar = max(bars, key=lambda b: b.length_px)
+    s = bar_um / bar.length_px
+    if um_per_px is not None and abs(um_per_px - s) > AGREE * s:
+        raise InputError(
+            where,
+            "--scale-bar-um",
+            f"the {bar.length_px:.1f} px scale bar gives {s:.4g} um/px, --um-per-px says {um_per_px:g}: "
+            "give one of them",
+        )
+    return s, f"the {bar.length_px:.1f} px scale bar of {bar_um:g} um"

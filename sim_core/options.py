@@ -98,6 +98,7 @@ NUMBERS: dict[str, Number] = dict(
         _n("--margin-um", 0.0, 1e4, unit="um"),
         _n("--min-length-px", 1e-3, 1e6, unit="px"),
         _n("--rest-length-um", 1e-3, 1e6, unit="um"),
+        _n("--scale-bar-um", 1e-3, 1e9, unit="um"),
         _n("--min-quality", -1.0, 1.0),
         _n("--exaggerate", 0.01, 100.0),
         _n("--scale", 0.25, 8.0),

@@ -16,17 +16,28 @@ from headless.cli.skeleton import begin, describe
 from sim_core import InputError, add_number
 
 if TYPE_CHECKING:
+    import numpy as np
+
+    from observe.trace import TraceResult
     from sim_core.model import ModelParams
 
 EPILOG = """\
 what becomes a robot:
-  a connected region whose longest skeleton path is at least --min-length-px
-  long (default 40), at least 5 times longer than it is wide, and not drawn at
-  the image's full-scale value (burned-in scale bars and text are). Several
+  a connected region (of the flattened image: uneven light and noise taken
+  out) whose longest skeleton path is at least --min-length-px long (default
+  40), of median contrast-to-noise at least 1, at least 5 times longer than it
+  is wide, not drawn at the image's full-scale value and not running along the
+  image border. Several
   filaments: one robot each, named by position left to right (left, right;
   left, middle, right; f1, f2, ...), or --pick N for one of them.
 
-scale: --um-per-px, else the TIFF's resolution tags (ImageJ or standard);
+scale bars and their text are recognised by shape (a straight, axis-aligned
+  bar of constant width with square ends) and never become robots;
+  --scale-bar-um 50 takes the um per px from the bar (50 um over its length).
+  no filament: exit 2 naming the best candidate's contrast-to-noise.
+  --preview PNG draws every candidate with its verdict (written even then).
+
+scale: --scale-bar-um, else --um-per-px, else the TIFF's resolution tags (ImageJ or standard);
   pixel (col, row) is at x = origin_x + col * s, y = origin_y + (rows - 1 - row) * s
   (y up; --origin-um is the bottom-left pixel's centre, default 0,0).
 
@@ -54,6 +65,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_number(
         parser,
+        "--scale-bar-um",
+        metavar="UM",
+        help="the burned-in scale bar's length in um: the um per px from it (instead of --um-per-px)",
+    )
+    parser.add_argument(
+        "--preview",
+        metavar="PNG",
+        help="also write the image with every candidate and its verdict (robot, scale bar, rejected)",
+    )
+    add_number(
+        parser,
         "--rest-length-um",
         metavar="UM",
         help="the scene's model.rest_length_um (default: the model's 5 um)",
@@ -72,13 +94,20 @@ def run(args: argparse.Namespace) -> int:
 
     begin(args, out_what="a scene file path")
     check_out_file(args.out)  # a link, FIFO, device or folder there is refused before any work
+    if args.preview:
+        check_out_file(args.preview)
     origin = parse_xy(args.origin_um, "--origin-um") if args.origin_um else (0.0, 0.0)
     video = open_video(args.image, args.max_input_mb)
-    s, source = resolve_um_per_px(args.image, args.um_per_px, video.um_per_px, video.scale_source)
+    if args.scale_bar_um is None:
+        s, source = resolve_um_per_px(args.image, args.um_per_px, video.um_per_px, video.scale_source)
     grey = video.frame(args.frame)
     rows, cols = grey.shape
-    pixel_map = PixelMap(s, rows, origin)
     result = find_filaments(grey, args.polarity, args.min_length_px)
+    if args.scale_bar_um is not None:
+        s, source = _scale_from_bar(result, args)
+    pixel_map = PixelMap(s, rows, origin)
+    if args.preview:
+        _preview(args.preview, grey, result, s)
     chosen = pick(result, args.image, args.pick, args.one, pixel_map)
     params = ModelParams() if args.rest_length_um is None else _params(args.rest_length_um)
     names = robot_names(len(chosen))
@@ -102,6 +131,8 @@ def run(args: argparse.Namespace) -> int:
     except OSError as err:
         raise InputError(args.out, "--out", f"cannot write the scene: {err.strerror}") from None
     print(f"{args.image}: {cols} x {rows} px, {s:g} um/px ({source}), {result.polarity} filament(s)")
+    for bar in result.bars:
+        print(f"  scale bar: {bar.length_px:.1f} px ({bar.length_px * s:.4g} um), not a robot")
     for name, c in zip(names, chosen):
         x, y = pixel_map.to_um(c.centreline_px).mean(axis=0)
         print(f"  robot {name!r}: {c.length_px * s:.4g} um long, centre ({x:.4g}, {y:.4g}) um")
@@ -113,6 +144,25 @@ def run(args: argparse.Namespace) -> int:
         print("  ignored: " + ", ".join(f"{n} {r}" for r, n in reasons.items()))
     print(f"wrote {args.out}: {len(robots)} robot(s)")
     return 0
+
+
+def _scale_from_bar(result: TraceResult, args: argparse.Namespace) -> tuple[float, str]:
+    from observe.scale import check_um_per_px
+    from observe.scale_bar import um_per_px_from_bar
+
+    check_um_per_px(args.um_per_px)
+    return um_per_px_from_bar(result.bars, args.scale_bar_um, args.um_per_px, args.image)
+
+
+def _preview(path: str, grey: np.ndarray, result: TraceResult, um_per_px: float) -> None:
+    """The preview picture, written before the filaments are picked: it shows why none was."""
+    from observe.candidates import robot_names
+    from observe.preview import write_preview
+
+    try:
+        write_preview(path, grey, result, robot_names(len(result.filaments)), um_per_px)
+    except OSError as err:
+        raise InputError(path, "--preview", f"cannot write the preview: {err.strerror}") from None
 
 
 def _params(rest_length_um: float) -> ModelParams:
