@@ -5,8 +5,8 @@ each from its own profile; at a low contrast-to-noise ratio each point's noise
 is independent of its neighbour's, the line zig-zags and its length grows
 (by about the mean square of the offsets: +23 % at contrast-to-noise 2 without
 this step). A Gaussian along the arc length of ``sigma = SMOOTH_PX_AT_CNR_1 /
-contrast`` px (at most ``MAX_SMOOTH_PX``; none above ``SMOOTH_BELOW_CNR``) takes
-the zig-zag out. The ends are reflected through themselves, so a straight end
+contrast`` px (at most ``MAX_SMOOTH_PX``; 0.4 px, next to nothing, at a contrast
+of 25) takes the zig-zag out. The ends are reflected through themselves, so a straight end
 stays where it is; a curve of radius ``R`` moves inward by ``sigma**2 / (2 R)``
 (0.07 px for the largest sigma on a 100 px radius).
 """
@@ -15,15 +15,14 @@ from __future__ import annotations
 
 import numpy as np
 
-SMOOTH_BELOW_CNR = 12.0
 SMOOTH_PX_AT_CNR_1 = 10.0
 MAX_SMOOTH_PX = 5.0
 
 
 def smoothing_px(contrast: float) -> float:
     """The Gaussian's sigma along the line (px) for a filament of this contrast-to-noise ratio."""
-    if contrast >= SMOOTH_BELOW_CNR or contrast <= 0:
-        return 0.0 if contrast > 0 else MAX_SMOOTH_PX
+    if contrast <= 0:
+        return MAX_SMOOTH_PX
     return min(MAX_SMOOTH_PX, SMOOTH_PX_AT_CNR_1 / contrast)
 
 

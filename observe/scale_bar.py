@@ -108,7 +108,9 @@ def _measure(crop: np.ndarray) -> tuple[float, int, int, int, int, int] | None:
     left, right = ends
     a, b = int(np.ceil(left)), int(np.floor(right)) + 1
     mid = slice(a + (b - a) // 10, b - (b - a) // 10)
-    if b - a < MIN_BAR_PX or not _sharp(crop[:, mid].mean(axis=1), peak):
+    # across, only 3 px either side of the bar rows: a label may lie just beyond
+    across = crop[max(0, top - 3) : bottom + 3, mid].mean(axis=1)
+    if b - a < MIN_BAR_PX or not _sharp(across, peak):
         return None
     return right - left, bottom - top, top, bottom, a, b
 

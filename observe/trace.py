@@ -55,6 +55,8 @@ SATURATED = 0.98
 SATURATED_SHARE = 0.5
 MIN_CONTRAST = 1.0
 """A candidate's median contrast-to-noise along its path (flattened signal over noise) must reach this."""
+STRAIGHT_PX = 3.0
+"""A candidate at full scale is an overlay only if no point of its path is this far from its chord."""
 BORDER_PX = 3.0
 BORDER_SHARE = 0.5
 """A candidate with this share of its path within ``BORDER_PX`` of the border is an artefact of light."""
@@ -422,11 +424,24 @@ def _rejection(
         return f"too faint: contrast-to-noise {cand.contrast:.2g} below {MIN_CONTRAST:g}"
     if cand.length_px / cand.width_px < min_aspect:
         return f"aspect ratio {cand.length_px / cand.width_px:.2g} below {min_aspect:g} (round: debris)"
-    if sat_share >= SATURATED_SHARE:
+    if sat_share >= SATURATED_SHARE and _chord_gap(cand.path_px) < STRAIGHT_PX:
         return "drawn at full scale (scale bar or text)"
     if _along_border(cand.path_px, shape) >= BORDER_SHARE:
         return "artefact: runs along the image border (uneven light)"
     return ""
+
+
+def _chord_gap(path_px: np.ndarray) -> float:
+    """Largest distance (px) of ``path_px`` from the chord between its ends: 0 for a straight line.
+    A burned-in overlay is straight; a filament dark enough to clip at full scale need not be."""
+    if len(path_px) < 3:
+        return 0.0
+    a, b = path_px[0], path_px[-1]
+    d = b - a
+    n = math.hypot(*d)
+    if n == 0:
+        return float(np.hypot(*(path_px - a).T).max())
+    return float(np.abs((path_px[:, 0] - a[0]) * d[1] - (path_px[:, 1] - a[1]) * d[0]).max() / n)
 
 
 def _along_border(path_px: np.ndarray, shape: tuple[int, int]) -> float:
