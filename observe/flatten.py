@@ -31,7 +31,8 @@ import numpy as np
 
 TILE_PX = 32
 NOISE_FLOOR = 0.25
-"""No tile's noise is taken below this share of the median tile's (a flat, noise-free patch)."""
+"""No tile's noise is taken below this share of the median tile's (a flat, noise-free patch), nor
+below the rounding noise of the image's grey steps (:func:`quantum_noise`)."""
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,17 @@ def ground_grids(grey: np.ndarray, tile: int = TILE_PX) -> tuple[np.ndarray, np.
     return _grid(level), _grid(noise), br, bc
 
 
+def quantum_noise(grey: np.ndarray) -> float:
+    """The noise of rounding to the image's grey steps, ``step / sqrt 12``: the least noise a
+    stored image has, though its neighbours may differ by nothing (JPEG smooths flat ground
+    into runs of one value, where the median difference is 0)."""
+    step = max(1, grey.size // 65_536)
+    levels = np.unique(grey.ravel()[::step])
+    gaps = np.diff(levels)
+    gaps = gaps[gaps > 0]
+    return float(gaps.min()) / np.sqrt(12.0) if len(gaps) else 1e-5
+
+
 def _extrapolating_index(n: int, m: int, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For ``n`` pixels between ``m`` tile centres ``size`` px apart: the two tiles used for each
     pixel and the second one's weight, which runs below 0 and above 1 beyond the outer centres."""
@@ -112,7 +124,7 @@ def flatten(grey: np.ndarray, tile: int = TILE_PX) -> Flat:
     """``grey`` (rows, cols, values 0..1) flattened (module docstring, steps 1 to 4)."""
     grey = np.asarray(grey, dtype=np.float32)
     level_g, noise_g, br, bc = ground_grids(grey, tile)
-    floor = max(NOISE_FLOOR * float(np.median(noise_g)), 1e-5)
+    floor = max(NOISE_FLOOR * float(np.median(noise_g)), quantum_noise(grey))
     noise_g = np.maximum(noise_g, floor)
     level = full_size(level_g, grey.shape, br, bc)
     # extrapolated noise must stay positive: the floor again at full size

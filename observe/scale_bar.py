@@ -18,9 +18,10 @@ flattened image ``z`` of :mod:`observe.flatten` (noise sigma 1), either sign:
    bar adds rows far shorter than these.
 4. **Sharp sides and square ends**: the mean across the bar (over the middle
    80 % of its length) climbs from below 15 % to above 85 % of ``P`` within
-   ``EDGE_PX`` px on each side, and the mean along it does so at both ends. A
-   filament seen through optics is blurred: its profile takes 2 px or more per
-   side to climb, so a straight filament is never a bar.
+   ``EDGE_PX`` px on each side, and the mean along it from 25 % to 75 % of its
+   median at both ends (JPEG shades a bar's blocks unevenly). A filament seen
+   through optics is blurred: a 3 px wide one takes 2.2 px to make that climb
+   at its ends, so a straight filament is never a bar.
 5. **Length**: between the two half-``P`` crossings of the mean along the bar,
    linear between pixel centres (sub-pixel; a bar drawn over pixels ``a`` to ``b``
    is ``b - a + 1`` px long).
@@ -40,6 +41,7 @@ BAR_SIGMAS = 5.0
 MIN_BAR_PX = 20
 MIN_THICK_PX = 2
 EDGE_PX = 1.5
+END_SHARE = 0.25
 LABEL_ZONE = 0.3
 AGREE = 0.005
 
@@ -81,9 +83,10 @@ def _crossings(profile: np.ndarray, level: float) -> tuple[float, float] | None:
     return float(a), float(b)
 
 
-def _sharp(profile: np.ndarray, peak: float) -> bool:
-    """Step 4: the climb from 15 % to 85 % of ``peak`` on each side takes at most ``EDGE_PX`` px."""
-    lo, hi = _crossings(profile, 0.15 * peak), _crossings(profile, 0.85 * peak)
+def _sharp(profile: np.ndarray, peak: float, lo_share: float = 0.15) -> bool:
+    """Step 4: the climb from ``lo_share`` to ``1 - lo_share`` of ``peak`` on each side takes at
+    most ``EDGE_PX`` px."""
+    lo, hi = _crossings(profile, lo_share * peak), _crossings(profile, (1 - lo_share) * peak)
     if lo is None or hi is None:
         return False
     return hi[0] - lo[0] <= EDGE_PX and lo[1] - hi[1] <= EDGE_PX
@@ -102,8 +105,10 @@ def _measure(crop: np.ndarray) -> tuple[float, int, int, int, int, int] | None:
         return None
     top, bottom = int(rows[0]), int(rows[-1]) + 1
     along = crop[top:bottom].mean(axis=0)
-    ends = _crossings(along, peak / 2)
-    if ends is None or not _sharp(along, peak):
+    # the bar's own level along it (JPEG blocks shade it unevenly): the median of its pixels
+    level = float(np.median(along[along > peak / 2]))
+    ends = _crossings(along, level / 2)
+    if ends is None or not _sharp(along, level, END_SHARE):
         return None
     left, right = ends
     a, b = int(np.ceil(left)), int(np.floor(right)) + 1
