@@ -1,7 +1,8 @@
 """Microscopy commands on generated data: trace, track and the compare video, timed.
 
 Run from the project folder: ``python bench/bench_observe.py [--frames N]``.
-Targets (issue 13): ``trace`` of a 2048 x 2048 16-bit image < 1 s; ``track``
+Targets (issues 13 and 22): ``trace`` of a 2048 x 2048 16-bit image < 1 s (in process, and
+the ``trace`` command as a whole process); ``track``
 over 1,000 frames of 512 x 512 < 10 s (decoding the MP4 included); compare's
 video written at >= 100 frames per second (drawing and encoding; the per-frame
 tracing that compare also does is timed on its own line).
@@ -46,6 +47,29 @@ def bench_trace() -> float:
 
     assert shape_distance(found.filaments[0].centreline_px, truth, 1.0).mean_um < 0.5
     return best_of(3, lambda: find_filaments(grey))
+
+
+def bench_trace_process() -> float:
+    """``main.py trace`` of a 2048 x 2048 16-bit TIFF (faint vignetted filament, debris, a 100 um
+    bar) as a whole process, start-up and imports included: fastest of 3, s."""
+    import os
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parent.parent
+    truth = synth.arc((1024.0, 1700.0), 800.0, 20.0, 160.0)
+    look = synth.Look(bits=16, debris=30, scale_bar_um=100, vignette=0.7, contrast=0.08)
+    with tempfile.TemporaryDirectory() as tmp:
+        tif = Path(tmp) / "big.tif"
+        synth.write_tiff(tif, synth.render((2048, 2048), [truth], look, 0.25, 1), 0.25)
+        argv = [sys.executable, "main.py", "trace", str(tif), "--out", str(Path(tmp) / "s.json")]
+        env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
+
+        def run() -> None:
+            done = subprocess.run(argv, cwd=root, env=env, capture_output=True, text=True)
+            assert done.returncode == 0 and "1 robot(s)" in done.stdout, done.stderr
+
+        return best_of(3, run)
 
 
 def make_video(path: Path, n: int) -> np.ndarray:
@@ -136,10 +160,15 @@ def bench_compare_video(n: int) -> tuple[float, float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--frames", type=int, default=1000, help="frames for track (default 1000)")
+    parser.add_argument("--trace-only", action="store_true", help="only the two trace lines")
     args = parser.parse_args()
     print(describe())
     t = bench_trace()
-    print(f"trace, 2048 x 2048 16-bit, one filament + 30 debris + scale bar: {t:.3f} s (target < 1 s)")
+    print(f"trace, 2048 x 2048 16-bit, one filament + 30 debris + scale bar: {t:.3f} s in process")
+    t = bench_trace_process()
+    print(f"trace command, 2048 x 2048 16-bit TIFF, faint, vignette 0.7: {t:.3f} s whole process (< 1 s)")
+    if args.trace_only:
+        return
     total, decode, rms = bench_track(args.frames)
     print(
         f"track, {args.frames} frames of 512 x 512 MP4: {total:.2f} s (target < 10 s; decoding alone "
