@@ -9,8 +9,8 @@ bright centre.
 
 1. **Tiles** of ``TILE_PX`` x ``TILE_PX`` px: the ground level is a tile's
    median (every other pixel, which is plenty for a median), its noise the
-   robust sigma (1.4826 MAD) of differences between horizontal neighbours,
-   divided by sqrt 2; a smooth ground cancels in the difference, a thin
+   robust sigma (1.4826 MAD) of differences between horizontal neighbours
+   (every fourth row), divided by sqrt 2; a smooth ground cancels in the difference, a thin
    filament fills too few pixels to move either median.
 2. **Outlier tiles** (a scale bar or debris filling a tile) are replaced by the
    median of the 5 x 5 tiles around them, then the grid is smoothed a little.
@@ -82,7 +82,8 @@ def ground_grids(grey: np.ndarray, tile: int = TILE_PX) -> tuple[np.ndarray, np.
     nb_r, nb_c = view.shape[:2]
     sub = view[:, :, ::2, ::2].reshape(nb_r, nb_c, -1)
     level = np.median(sub, axis=2)
-    diff = np.diff(view[:, :, ::2, :], axis=3).reshape(nb_r, nb_c, -1)
+    # every fourth row's neighbour differences: as many samples as the level's, a quarter of the work
+    diff = np.diff(view[:, :, ::4, :], axis=3).reshape(nb_r, nb_c, -1)
     med = np.median(diff, axis=2)
     noise = 1.4826 * np.median(np.abs(diff - med[:, :, None]), axis=2) / np.sqrt(2.0)
     return _grid(level), _grid(noise), br, bc
@@ -129,8 +130,8 @@ def flatten(grey: np.ndarray, tile: int = TILE_PX) -> Flat:
     level = full_size(level_g, grey.shape, br, bc)
     # extrapolated noise must stay positive: the floor again at full size
     noise = np.maximum(full_size(noise_g, grey.shape, br, bc), floor)
-    resid = grey - level
-    return Flat(resid / noise, resid, level, noise)
+    resid = np.subtract(grey, level, dtype=np.float32)
+    return Flat(np.divide(resid, noise, dtype=np.float32), resid, level, noise)
 
 
 def robust_sigma(values: np.ndarray) -> float:

@@ -346,7 +346,7 @@ def find_filaments(
     z, signal = flat.signed(polarity)
     # contrast relative to the local light: under a ramp or vignette a filament's dim end is then
     # as strong as its bright middle, and each end's half maximum is where it should be
-    signal = signal / np.maximum(flat.level, 1e-3)
+    signal = np.divide(signal, np.maximum(flat.level, 1e-3), dtype=np.float32)
     smooth, noise, mask = _detection_mask(smooth if polarity == "bright" else -smooth, f, out)
     labels = label(mask, connectivity=2)
     saturated = grey >= SATURATED if polarity == "bright" else grey <= 1 - SATURATED
