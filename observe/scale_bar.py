@@ -106,16 +106,21 @@ def _measure(crop: np.ndarray) -> tuple[float, int, int, int, int, int] | None:
     top, bottom = int(rows[0]), int(rows[-1]) + 1
     along = crop[top:bottom].mean(axis=0)
     # the bar's own level along it (JPEG blocks shade it unevenly): the median of its pixels
-    level = float(np.median(along[along > peak / 2]))
+    strong = along[along > peak / 2]
+    if len(strong) < MIN_BAR_PX:
+        return None  # full rows that are not one bar (a slanted line crosses each row briefly)
+    level = float(np.median(strong))
     ends = _crossings(along, level / 2)
     if ends is None or not _sharp(along, level, END_SHARE):
         return None
     left, right = ends
     a, b = int(np.ceil(left)), int(np.floor(right)) + 1
+    if b - a < MIN_BAR_PX:
+        return None
     mid = slice(a + (b - a) // 10, b - (b - a) // 10)
     # across, only 3 px either side of the bar rows: a label may lie just beyond
     across = crop[max(0, top - 3) : bottom + 3, mid].mean(axis=1)
-    if b - a < MIN_BAR_PX or not _sharp(across, peak):
+    if not _sharp(across, peak):
         return None
     return right - left, bottom - top, top, bottom, a, b
 

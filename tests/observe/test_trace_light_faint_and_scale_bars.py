@@ -236,3 +236,17 @@ def test_verdicts_in_words() -> None:
     assert verdict(cand("aspect ratio 1.2 below 5 (round: debris)")) == "artefact (round)"
     assert verdict(cand("drawn at full scale (scale bar or text)")) == "artefact (overlay)"
     assert verdict(cand("artefact: runs along the image border (uneven light)")) == "artefact (border)"
+
+
+@pytest.mark.parametrize("slope", [0.0, 0.03, 0.2, 0.5])
+def test_straight_lines_of_any_slope_are_robots_not_bars_and_warn_nothing(slope: float) -> None:
+    # A line crossing every row of its box briefly once had no full-width bar rows: an empty
+    # median and a warning (exit 3 from the command). Slanted or level, blurred: a robot.
+    import warnings
+
+    line = np.array([[30.0, 60.0], [230.0, 60.0 + 200.0 * slope]])
+    img = synth.render(SHAPE, [line], synth.Look(scale_bar_um=0, debris=0), 0.5, 7)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = find_filaments(to_grey(img, "x")[0])
+    assert result.bars == [] and len(result.filaments) == 1
