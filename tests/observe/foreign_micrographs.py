@@ -19,7 +19,7 @@ import numpy as np
 
 
 def distance_to_polyline(shape: tuple[int, int], line: np.ndarray) -> np.ndarray:
-    """Each pixel centre's exact distance to the polyline (n, 2) as (col, row), px."""
+    """Each pixel centre's distance to the polyline (n, 2) as (col, row), px (inf beyond 12 px)."""
     from scipy.spatial import cKDTree
 
     rows, cols = shape
@@ -27,7 +27,9 @@ def distance_to_polyline(shape: tuple[int, int], line: np.ndarray) -> np.ndarray
     # the polyline sampled every 0.02 px: the nearest sample is within 0.0001 px of the exact distance
     pieces = [np.linspace(a, b, max(2, int(np.hypot(*(b - a)) / 0.02) + 1)) for a, b in itertools.pairwise(p)]
     yy, xx = np.mgrid[0:rows, 0:cols]
-    d, _ = cKDTree(np.vstack(pieces)).query(np.column_stack((xx.ravel(), yy.ravel())))
+    # beyond 12 px the tube is nothing: the search stops there (inf), far faster
+    pixels = np.column_stack((xx.ravel(), yy.ravel()))
+    d, _ = cKDTree(np.vstack(pieces)).query(pixels, distance_upper_bound=12.0)
     return d.reshape(shape)
 
 
