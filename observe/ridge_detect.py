@@ -91,13 +91,18 @@ def ridge_response(smooth: np.ndarray, f: int) -> np.ndarray:
 def detection_mask(smooth: np.ndarray, ridge: np.ndarray, noise: float) -> np.ndarray:
     """Step 3: the hysteresis ridge mask joined with the plain threshold of the smoothed image."""
     from scipy.ndimage import label
-    from skimage.filters import apply_hysteresis_threshold
 
     noise = max(noise, 1e-6)
-    strong = smooth > THRESHOLD_SIGMAS * noise
-    faint = apply_hysteresis_threshold(ridge, LOW_SIGMAS, HIGH_SIGMAS) & (smooth > LEVEL_SIGMAS * noise)
-    joined = faint | strong
     eight = np.ones((3, 3), dtype=bool)
+    strong = smooth > THRESHOLD_SIGMAS * noise
+    # hysteresis by hand (skimage.filters would cost a second of imports): the low regions
+    # that hold a high pixel
+    low, n_low = label(ridge > LOW_SIGMAS, structure=eight)
+    seeded = np.zeros(n_low + 1, dtype=bool)
+    seeded[np.unique(low[ridge > HIGH_SIGMAS])] = True
+    seeded[0] = False
+    faint = seeded[low] & (smooth > LEVEL_SIGMAS * noise)
+    joined = faint | strong
     lab, n = label(joined, structure=eight)
     strong_lab, _ = label(strong, structure=eight)
     # how many strong pieces each joined region holds: one means the ridge only added a rim
