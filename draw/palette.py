@@ -14,7 +14,12 @@ severity 1) by at least :data:`MIN_ROLE_DELTA_E` (CIEDE2000).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD
+
+if TYPE_CHECKING:  # matplotlib loads only where a colour map is made
+    from matplotlib.colors import ListedColormap
 
 RGB = tuple[int, int, int]
 
@@ -71,3 +76,20 @@ def hex_colour(rgb: RGB) -> str:
 def push_colour(k: int) -> str:
     """The figure colour of the shape after push ``k`` (0-based), as ``#rrggbb``."""
     return hex_colour(PUSH_COLOURS[k % len(PUSH_COLOURS)])
+
+
+SEQUENTIAL_RANGE = (0.0, 0.82)
+"""The stretch of viridis that colours a sweep's many values: its palest quarter of yellow
+vanishes on white, so it stops short of it."""
+
+
+def sequential_map() -> ListedColormap:
+    """The colour map for many ordered values (a sweep's lines and colour bar): viridis over
+    :data:`SEQUENTIAL_RANGE`, colour-blind safe and monotonic in lightness. matplotlib loads
+    here only (the sandbox never calls it)."""
+    import numpy as np
+    from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
+
+    lo, hi = SEQUENTIAL_RANGE
+    return ListedColormap(colormaps["viridis"](np.linspace(lo, hi, 256)), name="mfcr_sequential")

@@ -269,23 +269,10 @@ def _distance_csv(rows: list[dict[str, Any]]) -> str:
 
 
 def _plot(path: Path, rows: list[dict[str, Any]]) -> None:
-    from matplotlib.figure import Figure
+    from headless.reports.distance_figure import distance_figure
+    from headless.reports.figure import save_figure
 
-    t = [r["time_s"] for r in rows]
-    fig = Figure(figsize=(7, 3.6), dpi=120)
-    ax = fig.add_subplot()
-    ax.plot(t, [r["mean_um"] for r in rows], label="mean closest-point distance", color="#2870c8")
-    ax.plot(t, [r["max_um"] for r in rows], label="Hausdorff (max) distance", color="#d72828", linestyle="--")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(r"prediction vs video ($\mu$m)")
-    ax.set_ylim(bottom=0)
-    length = rows[0]["robot_length_um"]
-    pct = ax.secondary_yaxis("right", functions=(lambda u: 100 * u / length, lambda p: p * length / 100))
-    pct.set_ylabel("% of robot length")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)
+    save_figure(distance_figure(rows), path.with_suffix(""), formats=("png",))
 
 
 def _summary(

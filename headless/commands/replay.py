@@ -28,7 +28,7 @@ from headless.cli.skeleton import begin, describe
 from headless.output.staging import staged_dir
 from sim_core import add_number
 from sim_core.files import load_scene, resolve_scene_path
-from sim_core.model import PushResult, Scene, run_scene
+from sim_core.model import PushResult, Scene, SceneResult, run_scene
 from sim_core.studies import choose_engine, estimated_visits
 
 EPILOG = """\
@@ -78,8 +78,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--exaggerate",
         default=1.0,
         metavar="Y",
-        help="with --figure: stretch y Y times in figure.png, labelled on its axis (for flat "
-        "scenes such as Fig. 3B/3C; default 1, true shape)",
+        help="stretch y Y times in the push PNGs, final.png, the frames and (with --figure or "
+        "--compare) the figures, said in each (for flat scenes such as Fig. 3B/3C; default 1, true shape)",
     )
     parser.add_argument(
         "--frames", action="store_true", help="also write every time step as PNG frames and an animated GIF"
@@ -112,6 +112,7 @@ class SceneOutput:
     folder: Path
     files: list[str] = field(default_factory=list)
     not_converged: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
 
 def safe_name(text: str) -> str:
@@ -203,6 +204,17 @@ def replay_scene(
         folder, result, figure=args.figure, frames=args.frames, exaggeration=args.exaggerate
     )
     output.not_converged = not_converged_messages(result)
+    output.notes = flat_note(result, args.exaggerate)
+
+
+def flat_note(result: SceneResult, exaggeration: float) -> list[str]:
+    """One line suggesting ``--exaggerate`` for a run flatter than 1:10 drawn at true shape."""
+    from headless.reports.snapshots import suggested_exaggeration
+
+    factor = suggested_exaggeration(result)
+    if factor is None or exaggeration != 1.0:
+        return []
+    return [f"the shapes are flatter than 1:10: --exaggerate {factor:g} stretches y in the PNGs and figures"]
 
 
 def report(outputs: list[SceneOutput]) -> int:
@@ -212,6 +224,8 @@ def report(outputs: list[SceneOutput]) -> int:
         state = "not converged" if output.not_converged else "converged"
         print(f"{output.name}: {state}; files in {output.folder} ({output.folder.absolute()}):")
         print(f"  {', '.join(output.files)}")
+        for note in output.notes:
+            print(f"  note: {note}")
         for problem in output.not_converged:
             print(f"warning: {output.name}: {problem}; results written, not converged", file=sys.stderr)
             status = 1

@@ -9,7 +9,8 @@ Into one folder: a subfolder per reading with the usual replay files
 - ``compare.json``: the same table, the rod's parameters and whether every
   run converged;
 - ``compare.png`` / ``compare.svg``: one panel per push, the rod's shape
-  (wide orange band) overlaid with each geometric reading's.
+  (wide orange band) overlaid with each geometric reading's (y stretched by
+  ``replay --exaggerate``, said on the axis).
 
 Imports pygame through the replay writers: call
 :func:`headless.cli.headless_env.init_headless_display` first.
@@ -23,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from draw.palette import BLACK, BLUE, BLUISH_GREEN, ORANGE, VERMILLION, hex_colour
 from headless.reports.export import _csv_text
 from headless.reports.outputs import not_converged_messages, write_scene_outputs
 from sim_core.files import atomic_write_text
@@ -30,8 +32,15 @@ from sim_core.model import ROD_READING
 from sim_core.studies import Comparison
 
 COMPARE_COLUMNS = ("push", "label", "reading", "mean_um", "hausdorff_um", "mean_pct", "hausdorff_pct")
-READING_COLOURS = ("#1f4e9c", "#2c8c3c", "#8236c8", "#d72828")
-ROD_STYLE = {"color": "#f2a33a", "linewidth": 7.0, "alpha": 0.6, "solid_capstyle": "round"}
+READING_STYLES: tuple[dict[str, Any], ...] = (
+    {"color": hex_colour(BLUE), "marker": "o", "linestyle": "-"},
+    {"color": hex_colour(BLUISH_GREEN), "marker": "s", "linestyle": "--"},
+    {"color": hex_colour(VERMILLION), "marker": "^", "linestyle": "-."},
+    {"color": hex_colour(BLACK), "marker": "D", "linestyle": ":"},
+)
+"""Each geometric reading's line in ``compare.png``: an Okabe-Ito colour, and a marker and a dash
+of its own, so readers who cannot tell the colours apart still tell the readings."""
+ROD_STYLE = {"color": hex_colour(ORANGE), "linewidth": 7.0, "alpha": 0.6, "solid_capstyle": "round"}
 
 
 def table_rows(comparison: Comparison) -> list[tuple[Any, ...]]:
@@ -65,70 +74,80 @@ def comparison_dict(comparison: Comparison) -> dict[str, Any]:
     }
 
 
-def comparison_figure(comparison: Comparison) -> Any:
-    """One panel per push: the rod's shape and each geometric reading's, axes in um."""
+def comparison_figure(comparison: Comparison, exaggeration: float = 1.0) -> Any:
+    """One panel per push: the rod's shape and each geometric reading's, axes in µm.
+
+    Flat scenes (Fig. 3B/3C) get one wide panel per row; ``exaggeration`` stretches y
+    (said on the y axis) so the readings can be told apart there.
+    """
     from matplotlib.figure import Figure
 
-    from headless.reports.figure import INITIAL_STYLE, style_axes
+    from headless.reports.figure import fit_canvas, frame_to
 
     rod_result = comparison.results[ROD_READING]
-    robots = rod_result.state.robots
     n = max(1, len(comparison.scene.pushes))
-    cols = min(n, 3)
+    finals = [p.final for res in comparison.results.values() for p in res.pushes]
+    every = np.vstack([rod_result.initial, *finals])
+    span = np.ptp(every, axis=0)
+    aspect = float(span[1] * exaggeration / max(span[0], 1e-9))
+    cols = min(n, 1 if aspect < 0.3 else 3)
     rows = (n + cols - 1) // cols
-    every = [rod_result.initial] + [p.final for res in comparison.results.values() for p in res.pushes]
-    span = np.ptp(np.vstack(every), axis=0)
-    # Panels as tall as the shapes need (equal aspect), so flat scenes do not float in white.
-    panel_h = float(np.clip(4.6 * span[1] / max(span[0], 1e-9), 1.4, 4.6)) + 1.0
-    fig = Figure(figsize=(max(6.4, 4.6 * cols), panel_h * rows + 0.9), layout="constrained")
+    panel_w = 9.0 if cols == 1 else 4.6
+    # Panels as tall as the shapes need, plus the title lines, so nothing floats in white.
+    panel_h = float(np.clip(panel_w * aspect, 0.8, 4.6)) + 0.35 * (2 + len(comparison.readings))
+    fig = Figure(figsize=(panel_w * cols + 0.6, panel_h * rows + 1.2), dpi=100, layout="constrained")
     axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
-    by_key = {(r.push, r.reading): r.distance for r in comparison.rows}
     for k in range(n):
         ax = axes[k // cols][k % cols]
-        start = rod_result.pushes[k].start if rod_result.pushes else rod_result.initial
-        for j, r in enumerate(robots):
-            pts = start[r.start : r.stop]
-            ax.plot(pts[:, 0], pts[:, 1], label="before the push" if j == 0 else None, **INITIAL_STYLE)
-        if rod_result.pushes:
-            final = rod_result.pushes[k].final
-            for j, r in enumerate(robots):
-                pts = final[r.start : r.stop]
-                ax.plot(pts[:, 0], pts[:, 1], label="rod (mechanics)" if j == 0 else None, **ROD_STYLE)
-        _draw_paths(ax, comparison, k)
-        lines = []
-        for c, reading in enumerate(comparison.readings):
-            pushes = comparison.results[reading].pushes
-            if k >= len(pushes):
-                continue
-            final = pushes[k].final
-            d = by_key[(k, reading)]
-            lines.append(f"{reading}: mean {d.mean_pct:.2f} %, max {d.max_pct:.2f} %")
-            for j, r in enumerate(robots):
-                pts = final[r.start : r.stop]
-                ax.plot(
-                    pts[:, 0],
-                    pts[:, 1],
-                    color=READING_COLOURS[c % len(READING_COLOURS)],
-                    linewidth=1.4,
-                    marker="o",
-                    markersize=2.0,
-                    label=reading if j == 0 else None,
-                )
-        label = comparison.scene.pushes[k].label if comparison.scene.pushes else ""
-        ax.set_title(f"push {k + 1}{': ' + label if label else ''}\n" + "\n".join(lines), fontsize=8)
-        style_axes(ax)
-        # Shared axes (one scale for every push) need the box, not the data limits, to
-        # keep the aspect equal.
-        ax.set_aspect("equal", adjustable="box")
+        _push_panel(ax, comparison, k, exaggeration)
+        frame_to(ax, every)
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].set_visible(False)
     handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=min(5, len(labels)), fontsize=8)
+    fig.legend(
+        handles, labels, loc="outside lower center", ncols=min(3, len(labels)), fontsize=8, frameon=False
+    )
     fig.suptitle(
-        f"{comparison.scene.name}: geometric readings against the rod\n(distance as % of the robot's length)",
+        f"{comparison.scene.name}: geometric readings against the rod "
+        "(distance as % of the robot's length)",
         fontsize=10,
     )
+    fit_canvas(fig)
     return fig
+
+
+def _push_panel(ax: Any, comparison: Comparison, k: int, exaggeration: float) -> None:
+    """Push ``k``'s panel: the shape before it, the rod's band, the paths, each reading's line."""
+    from headless.reports.figure import INITIAL_STYLE, style_axes, units_in_words
+
+    rod_result = comparison.results[ROD_READING]
+    robots = rod_result.state.robots
+    start = rod_result.pushes[k].start if rod_result.pushes else rod_result.initial
+    _draw_state(ax, start, robots, "before the push", INITIAL_STYLE)
+    if rod_result.pushes:
+        _draw_state(ax, rod_result.pushes[k].final, robots, "rod (mechanics)", ROD_STYLE)
+    _draw_paths(ax, comparison, k)
+    by_key = {(r.push, r.reading): r.distance for r in comparison.rows}
+    lines = []
+    for c, reading in enumerate(comparison.readings):
+        pushes = comparison.results[reading].pushes
+        if k >= len(pushes):
+            continue
+        d = by_key[(k, reading)]
+        lines.append(f"{reading}: mean {d.mean_pct:.2f} %, max {d.max_pct:.2f} %")
+        style = dict(READING_STYLES[c % len(READING_STYLES)], linewidth=1.4, markersize=3.0)
+        _draw_state(ax, pushes[k].final, robots, reading, style)
+    label = units_in_words(comparison.scene.pushes[k].label) if comparison.scene.pushes else ""
+    ax.set_title(f"push {k + 1}{': ' + label if label else ''}\n" + "\n".join(lines), fontsize=8)
+    # Shared axes (one scale for every push) need the box, not the data limits, to keep the aspect.
+    style_axes(ax, exaggeration=exaggeration)
+
+
+def _draw_state(ax: Any, positions: np.ndarray, robots: Any, label: str, style: dict[str, Any]) -> None:
+    """Every robot of a (P, 2) µm state, one legend entry."""
+    for j, r in enumerate(robots):
+        pts = positions[r.start : r.stop]
+        ax.plot(pts[:, 0], pts[:, 1], label=label if j == 0 else None, **style)
 
 
 def _draw_paths(ax: Any, comparison: Comparison, k: int) -> None:
@@ -154,7 +173,12 @@ def _draw_paths(ax: Any, comparison: Comparison, k: int) -> None:
 
 
 def write_comparison(
-    folder: Path, comparison: Comparison, *, figure: bool = False, frames: bool = False
+    folder: Path,
+    comparison: Comparison,
+    *,
+    figure: bool = False,
+    frames: bool = False,
+    exaggeration: float = 1.0,
 ) -> list[str]:
     """Write every reading's replay files into ``folder/<reading>/`` and the comparison
     files into ``folder``; return the names written."""
@@ -164,14 +188,17 @@ def write_comparison(
     for name, result in comparison.results.items():
         sub = folder / name
         sub.mkdir(exist_ok=True)
-        write_scene_outputs(sub, result, figure=figure, frames=frames)
+        write_scene_outputs(
+            sub, result, figure=figure, frames=frames, exaggeration=exaggeration
+        )
         files.append(f"{name}/")
     atomic_write_text(folder / "compare.csv", _csv_text(COMPARE_COLUMNS, table_rows(comparison)))
     atomic_write_text(
         folder / "compare.json", json.dumps(comparison_dict(comparison), indent=2, allow_nan=False) + "\n"
     )
     files += ["compare.csv", "compare.json"]
-    files += save_figure(comparison_figure(comparison), folder / "compare", formats=("png", "svg"))
+    fig = comparison_figure(comparison, exaggeration)
+    files += save_figure(fig, folder / "compare", formats=("png", "svg"))
     return files
 
 

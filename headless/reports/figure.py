@@ -25,7 +25,9 @@ from headless.reports.snapshots import stress_paths
 from sim_core.files import atomic_write_with
 from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD, RobotSlice, SceneResult
 
-INITIAL_STYLE = {"color": hex_colour(GHOST), "linestyle": "--", "linewidth": 1.2}
+INITIAL_STYLE = {"color": hex_colour(GHOST), "linestyle": "--", "linewidth": 1.8}
+"""The shape before the pushes (or before a push): grey dashes wide enough to read beside the
+shapes drawn over it (a 1.2 pt line was a hairline in print)."""
 STRESS_COLOUR = hex_colour(ROLE_COLOURS[STRESS])
 THRESHOLD_COLOUR = hex_colour(ROLE_COLOURS[THRESHOLD])
 PATH_COLOUR = hex_colour(PATH)
@@ -156,9 +158,55 @@ def shape_figure(
             ax, result.state.positions[pinned], "pinned", marker="s", facecolors="none", edgecolors="k", s=36
         )
     frame_to(ax, everything)
-    style_axes(ax, title if title is not None else _default_title(result), exaggeration=exaggeration)
+    style_axes(ax, exaggeration=exaggeration)
+    # Over the whole figure, not the panel: a tall robot's narrow panel would put a long title
+    # over its tick labels.
+    fig.suptitle(title if title is not None else _default_title(result), fontsize=11)
     fig.legend(loc="outside lower center", ncol=2, fontsize=7, framealpha=0.9)
+    if size_in is None:
+        fit_canvas(fig)
     return fig
+
+
+def fit_canvas(fig: Figure, tolerance_in: float = 0.04) -> None:
+    """Shrink ``fig`` until its panels of fixed aspect fill their layout boxes.
+
+    A panel of equal aspect fills its width or its height, not both, and a
+    constrained layout leaves the rest as white round it: an empty band under
+    the title (figure.png), a thin strip in a tall canvas (a flat scene's
+    fit.png). The decorations (titles, legends outside) do not scale with the
+    figure, so the size is found by bisection on the side with the slack, to
+    within ``tolerance_in``: about seven layouts, run without rendering.
+    """
+    fixed = [ax for ax in fig.axes if ax.get_visible() and ax.get_aspect() != "auto"]
+    if not fixed:
+        return
+    side = int(np.argmax(_slack_in(fig, fixed)))
+    size = np.array(fig.get_size_inches(), dtype=float)
+    lo, hi = 1.0, float(size[side])
+    if _slack_in(fig, fixed)[side] < tolerance_in:
+        return
+    while hi - lo > tolerance_in:
+        size[side] = 0.5 * (lo + hi)
+        fig.set_size_inches(*size)
+        slack = _slack_in(fig, fixed)
+        if slack[side] >= slack[1 - side]:
+            hi = float(size[side])  # still slack on this side: smaller
+        else:
+            lo = float(size[side])  # now the other side has it: too small
+    size[side] = hi
+    fig.set_size_inches(*size)
+
+
+def _slack_in(fig: Figure, axes: Sequence[Axes]) -> np.ndarray:
+    """The white (in) a layout leaves beside and above the fixed-aspect ``axes`` (the least of any)."""
+    fig.draw_without_rendering()
+    w, h = fig.get_size_inches()
+    out = np.array([np.inf, np.inf])
+    for ax in axes:
+        full, used = ax.get_position(original=True), ax.get_position()
+        out = np.minimum(out, [(full.width - used.width) * w, (full.height - used.height) * h])
+    return np.maximum(out, 0.0)
 
 
 def _size_for(points: np.ndarray, exaggeration: float) -> tuple[float, float]:
@@ -191,7 +239,7 @@ def _default_title(result: SceneResult) -> str:
         )
     return (
         f"{result.scene.name}: {p.reading}, l = {p.rest_length_um:g} {UM_LABEL}, "
-        f"\u03b1 = {p.alpha:g}, threshold = {p.threshold:g}"
+        f"\u03b1 = {p.alpha:g}, threshold = {p.threshold * 100:.4g} %"
     )
 
 

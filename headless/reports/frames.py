@@ -17,7 +17,15 @@ import pygame
 from PIL import Image
 
 from draw.view import View
-from headless.reports.snapshots import final_frame, pinned_per_push, png_bytes, render, step_frame
+from headless.reports.snapshots import (
+    NO_STRETCH,
+    Stretch,
+    final_frame,
+    pinned_per_push,
+    png_bytes,
+    render,
+    step_frame,
+)
 from sim_core.files import atomic_write_with
 from sim_core.model import SceneResult
 
@@ -27,7 +35,9 @@ FRAMES_DIR = "frames"
 GIF_NAME = "animation.gif"
 
 
-def write_frames(folder: str | os.PathLike[str], result: SceneResult, view: View) -> list[str]:
+def write_frames(
+    folder: str | os.PathLike[str], result: SceneResult, view: View, stretch: Stretch = NO_STRETCH
+) -> list[str]:
     """Write ``frames/frame-NNNNN.png`` (the initial state, then every time step
     of every push, then the final state) and ``animation.gif`` into ``folder``,
     which must be a staging folder (see :mod:`headless.output.staging`); return the
@@ -57,11 +67,11 @@ def write_frames(folder: str | os.PathLike[str], result: SceneResult, view: View
 
     if result.pushes:
         first = result.pushes[0]
-        emit(render(view, step_frame(result, 0, 0, first.start, pins[0])))
+        emit(render(view, step_frame(result, 0, 0, first.start, pins[0]), stretch))
     for k, push in enumerate(result.pushes):
         for step, positions in enumerate(push.frames or (), start=1):
-            emit(render(view, step_frame(result, k, step, positions, pins[k])))
-    emit(render(view, final_frame(result)))
+            emit(render(view, step_frame(result, k, step, positions, pins[k]), stretch))
+    emit(render(view, final_frame(result), stretch))
     write_gif(os.path.join(folder, GIF_NAME), surfaces, result.scene.params.dt_s)
     names.append(GIF_NAME)
     return names

@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from headless.reports.export import push_file_stem, write_final_csv, write_push_csv, write_result_json
-from headless.reports.snapshots import framed_view, write_snapshots
+from headless.reports.snapshots import framed_view, stretch_for, write_snapshots
 from sim_core.model import SceneResult
 
 
@@ -24,9 +24,10 @@ def write_scene_outputs(
     exaggeration: float = 1.0,
 ) -> list[str]:
     """Write result.json, final.csv, push-NN.csv/.png, final.png and, if asked, the
-    matplotlib figures (figure.png/.svg/.pdf, y stretched ``exaggeration`` times; profile.*:
-    displacement and curvature along the robot) and the step frames (frames/, animation.gif;
-    the run must have kept its frames). Return the names written, in order.
+    matplotlib figures (figure.png/.svg/.pdf; profile.*: displacement and curvature along the
+    robot) and the step frames (frames/, animation.gif; the run must have kept its frames).
+    Return the names written, in order. ``exaggeration`` stretches y in figure.png, the push
+    PNGs, final.png and the frames, each saying so.
 
     ``folder`` should be a staging folder (:mod:`headless.output.staging`).
     """
@@ -38,8 +39,9 @@ def write_scene_outputs(
         name = f"{push_file_stem(k)}.csv"
         write_push_csv(folder / name, result, k)
         files.append(name)
-    view = framed_view(result)
-    files += write_snapshots(folder, result, view)
+    stretch = stretch_for(result, exaggeration)
+    view = framed_view(result, stretch=stretch)
+    files += write_snapshots(folder, result, view, stretch)
     if figure:
         from headless.reports.figure import save_figure, shape_figure
         from headless.reports.push_profile import profile_figure
@@ -49,7 +51,7 @@ def write_scene_outputs(
     if frames:
         from headless.reports.frames import write_frames
 
-        written = write_frames(folder, result, view)
+        written = write_frames(folder, result, view, stretch)
         files += [f"frames/ ({len(written) - 1} PNG)", written[-1]]
     return files
 

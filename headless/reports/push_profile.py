@@ -2,7 +2,7 @@
 
 ``replay --figure`` writes ``profile.png/.svg/.pdf``: for every push, each
 point's displacement during the push (µm) and the curvature of the shape at
-its end (1/µm), against the point's arc length along its robot at the
+the shape after the push (1/µm), against the point's arc length along its robot at the
 push's start (µm, from the robot's first point).
 """
 
@@ -48,14 +48,19 @@ def profile_figure(result: SceneResult) -> Figure:
                      "linestyle": ("-", "--", ":")[n % 3]}  # fmt: skip
             top.plot(s, moved, label=label, **style)
             bottom.plot(s, curvature_per_um(push.final[r.start : r.stop]), **style)
-    top.set_ylabel(f"displacement during the push ({UM_LABEL})")
-    bottom.set_ylabel(f"curvature at its end (1/{UM_LABEL})")
+    # Short axis labels (a long one outgrows its panel); the panel titles say what is measured.
+    top.set_ylabel(f"displacement ({UM_LABEL})")
+    top.set_title("each point's displacement during the push", fontsize=9)
+    bottom.set_ylabel(f"curvature (1/{UM_LABEL})")
+    bottom.set_title("curvature of the shape after the push", fontsize=9)
     bottom.set_xlabel(f"arc length along the robot at the push's start ({UM_LABEL})")
     for ax in (top, bottom):
         ax.grid(True, color="0.9", linewidth=0.6)
         ax.set_axisbelow(True)
     bottom.axhline(0.0, color="0.6", linewidth=0.6)
-    top.set_title(f"{result.scene.name}: displacement and curvature along the robot")
+    fig.suptitle(f"{result.scene.name}: displacement and curvature along the robot")
     if result.pushes:
-        top.legend(loc="best", fontsize=7, framealpha=0.9)
+        # Below the panels: inside, "best" still hid a push's peak (Fig. 3C).
+        fig.legend(*top.get_legend_handles_labels(), loc="outside lower center", ncols=1, fontsize=7,
+                   frameon=False)  # fmt: skip
     return fig

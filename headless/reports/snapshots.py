@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 import os
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pygame
@@ -21,6 +22,9 @@ from sim_core.files import atomic_write_bytes
 from sim_core.model import SceneResult, apply_pins, classify
 
 SIZE_PX = (960, 640)
+FLAT_ASPECT = 0.1
+"""Pictures of a run whose shapes are flatter than this (height over width, 1:10) read better
+with ``--exaggerate``; the replay says so in one line."""
 
 
 def stress_paths(result: SceneResult, k: int) -> list[np.ndarray]:
@@ -55,10 +59,60 @@ def scene_points(result: SceneResult) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def framed_view(result: SceneResult, size_px: tuple[int, int] = SIZE_PX) -> View:
-    """A view that shows the whole run with a margin (the scene's own ``view`` is for the sandbox)."""
+@dataclass(frozen=True)
+class Stretch:
+    """A vertical exaggeration of the pictures (``replay --exaggerate``): y stretched ``factor``
+    times about ``y0_um``, said in each picture's title. Factor 1 draws the true shape."""
+
+    factor: float = 1.0
+    y0_um: float = 0.0
+
+    def points(self, pts: np.ndarray) -> np.ndarray:
+        """(..., 2) µm points as drawn."""
+        out = np.array(pts, dtype=np.float64, copy=True)
+        out[..., 1] = self.y0_um + (out[..., 1] - self.y0_um) * self.factor
+        return out
+
+    def frame(self, frame: RenderFrame) -> RenderFrame:
+        """``frame`` as drawn: every shape and path stretched, the title saying so."""
+        if self.factor == 1.0:
+            return frame
+        return replace(
+            frame,
+            positions=self.points(frame.positions),
+            paths=[self.points(p) for p in frame.paths],
+            ghosts=[self.points(g) for g in frame.ghosts],
+            target=None if frame.target is None else self.points(frame.target),
+            title=f"{frame.title}  (vertical exaggeration \u00d7{self.factor:g})",
+        )
+
+
+NO_STRETCH = Stretch()
+"""The true shape."""
+
+
+def stretch_for(result: SceneResult, exaggeration: float = 1.0) -> Stretch:
+    """The stretch of a run's pictures, about the middle of everything they show."""
+    pts = scene_points(result)
+    return Stretch(float(exaggeration), float(0.5 * (pts[:, 1].min() + pts[:, 1].max())))
+
+
+def suggested_exaggeration(result: SceneResult) -> float | None:
+    """A vertical exaggeration that brings a run flatter than 1:10 to about 1:4 (a whole number,
+    at least 2), or None for a run that reads at its true shape."""
+    span = np.ptp(scene_points(result), axis=0)
+    if not span[0] > 0 or span[1] >= FLAT_ASPECT * span[0]:
+        return None
+    return float(max(2, round(0.25 * span[0] / max(span[1], 1e-3 * span[0]))))
+
+
+def framed_view(
+    result: SceneResult, size_px: tuple[int, int] = SIZE_PX, stretch: Stretch = NO_STRETCH
+) -> View:
+    """A view that shows the whole run with a margin (the scene's own ``view`` is for the sandbox),
+    as stretched by ``stretch``."""
     view = View(size_px=size_px)
-    view.frame(scene_points(result))
+    view.frame(stretch.points(scene_points(result)))
     return view
 
 
@@ -112,10 +166,10 @@ def step_frame(
     )
 
 
-def render(view: View, frame: RenderFrame) -> pygame.Surface:
-    """Draw ``frame`` on a new surface of the view's size and return the surface."""
+def render(view: View, frame: RenderFrame, stretch: Stretch = NO_STRETCH) -> pygame.Surface:
+    """Draw ``frame`` (stretched by ``stretch``) on a new surface of the view's size and return it."""
     surface = pygame.Surface(view.size_px)
-    draw_frame(surface, view, frame)
+    draw_frame(surface, view, stretch.frame(frame))
     return surface
 
 
@@ -133,17 +187,20 @@ def save_png(path: str | os.PathLike[str], surface: pygame.Surface) -> None:
 
 
 def write_snapshots(
-    folder: str | os.PathLike[str], result: SceneResult, view: View | None = None
+    folder: str | os.PathLike[str],
+    result: SceneResult,
+    view: View | None = None,
+    stretch: Stretch = NO_STRETCH,
 ) -> list[str]:
     """Write ``push-NN.png`` after every push and ``final.png``; return the file names."""
-    view = view or framed_view(result)
+    view = view or framed_view(result, stretch=stretch)
     pins = pinned_per_push(result)
     names = []
     for k in range(len(result.pushes)):
         name = f"{push_file_stem(k)}.png"
-        save_png(os.path.join(folder, name), render(view, push_frame(result, k, pins[k])))
+        save_png(os.path.join(folder, name), render(view, push_frame(result, k, pins[k]), stretch))
         names.append(name)
-    save_png(os.path.join(folder, "final.png"), render(view, final_frame(result)))
+    save_png(os.path.join(folder, "final.png"), render(view, final_frame(result), stretch))
     names.append("final.png")
     return names
 

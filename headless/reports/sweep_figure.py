@@ -7,7 +7,8 @@ than one swept parameter, one panel per combination of the others (up to
 grid with shared axes: with exactly two other parameters their values are the
 rows and columns. The initial shape is drawn dashed grey underneath and has
 its own legend entry. Axes in µm (as :mod:`headless.reports.figure`), equal aspect.
-Drawn with matplotlib's Agg backend (no screen needed).
+Built with matplotlib's object API (no pyplot: :class:`~matplotlib.figure.Figure` on the Agg
+canvas, drawn once when saved), so it needs no screen and never sets the process's backend.
 
 So that overlapping lines all stay visible, the colour map stops short of
 viridis's pale yellow, and with a legend the lines are drawn widest first:
@@ -20,21 +21,17 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.cm import ScalarMappable
 from matplotlib.collections import LineCollection
-from matplotlib.colors import ListedColormap, Normalize
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from draw.palette import sequential_map
 from headless.reports.figure import UM_LABEL
 from headless.reports.sweep_summary import param_axis_label, param_value_text
-from sim_core.files import atomic_write_with
 
 MAX_PANELS = 12
 MAX_LINES = 12
@@ -47,8 +44,8 @@ FIGURE_WIDTH_IN = 11.0
 INITIAL = {"color": "0.45", "ls": "--", "lw": 1.1}
 LINE_WIDTHS = (3.6, 1.2)
 """Widest (first value) and thinnest (last value) line with a legend, points."""
-CMAP = ListedColormap(plt.get_cmap("viridis")(np.linspace(0.0, 0.82, 256)), name="viridis_dark")
-"""Viridis without its palest quarter of yellow, which vanishes on white."""
+CMAP = sequential_map()
+"""The palette's map for many ordered values (viridis without its palest yellow)."""
 
 
 def _fmt(value: float) -> str:
@@ -193,9 +190,8 @@ def _figure(rows: int, cols: int, aspect: float) -> tuple[Figure, np.ndarray]:
     """A figure of ``rows`` x ``cols`` panels sharing their axes, each ``aspect`` high per width."""
     panel_w = min(FIGURE_WIDTH_IN / cols, 9.0)
     header = 0.4 if rows * cols > 1 else 0.0  # a panel's title and the x tick labels
-    fig = plt.figure(
-        figsize=(panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2), layout="constrained"
-    )
+    size = (panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2)
+    fig = Figure(figsize=size, dpi=150, layout="constrained")
     return fig, fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
 
 
@@ -220,7 +216,7 @@ def _label_lowest(axes: np.ndarray, rows: int, cols: int, font: int) -> None:
 
 def _colour_bar(fig: Figure, axes: np.ndarray, norm: Normalize, first: str, font: int) -> None:
     """Too many values for a legend: a colour bar for the first swept parameter."""
-    sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
+    sm = ScalarMappable(norm=norm, cmap=CMAP)
     bar = fig.colorbar(sm, ax=axes.ravel().tolist(), location="bottom", shrink=0.6, aspect=40)
     bar.set_label(_bar_label(first), fontsize=font + 1)
 
@@ -292,9 +288,9 @@ def _draw_panel(
     ax.set_axisbelow(True)
 
 
-def save_overlay(path: str | os.PathLike[str], fig: Figure, dpi: int = 150) -> None:
-    """Write the figure atomically (format from the suffix) and close it."""
-    try:
-        atomic_write_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi))
-    finally:
-        plt.close(fig)
+def save_overlay(path: str | os.PathLike[str], fig: Figure) -> None:
+    """Write the figure atomically as ``path`` (a ``.png``), reproducibly (:func:`save_figure`)."""
+    from headless.reports.figure import save_figure
+
+    base = os.fspath(path)
+    save_figure(fig, base[: -len(".png")] if base.endswith(".png") else base, formats=("png",))

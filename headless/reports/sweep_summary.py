@@ -146,9 +146,10 @@ def write_summary(
     names: Sequence[str],
 ) -> str:
     """Build the summary figure and write it atomically to ``path`` (a PNG); return its name."""
-    from sim_core.files import atomic_write_with
+    from headless.reports.figure import save_figure
 
     title = f"{variants[0].name}: sweep of {', '.join(param_axis_label(n) for n in names)}"
     fig = summary_figure(variants, finals, grid, names, title)
-    atomic_write_with(path, lambda tmp: fig.savefig(tmp, format="png"))
-    return os.path.basename(os.fspath(path))
+    base = os.fspath(path)
+    save_figure(fig, base[: -len(".png")] if base.endswith(".png") else base, formats=("png",))
+    return os.path.basename(base)

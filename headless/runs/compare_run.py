@@ -73,7 +73,9 @@ def compare_scene(
         engine=args.engine,
     )
     progress.update(f"{label}: writing files", force=True)
-    output.files = write_comparison(folder, comparison, figure=args.figure, frames=args.frames)
+    output.files = write_comparison(
+        folder, comparison, figure=args.figure, frames=args.frames, exaggeration=args.exaggerate
+    )
     output.not_converged = comparison_problems(comparison)
     progress.close()
     for line in summary_lines(comparison):
