@@ -87,8 +87,7 @@ def comparison_figure(comparison: Comparison, exaggeration: float = 1.0) -> Any:
     rod_result = comparison.results[ROD_READING]
     n = max(1, len(comparison.scene.pushes))
     finals = [p.final for res in comparison.results.values() for p in res.pushes]
-    every = np.vstack([rod_result.initial, *finals])
-    span = np.ptp(every, axis=0)
+    span = np.ptp(np.vstack([rod_result.initial, *finals]), axis=0)
     aspect = float(span[1] * exaggeration / max(span[0], 1e-9))
     cols = min(n, 1 if aspect < 0.3 else 3)
     rows = (n + cols - 1) // cols
@@ -96,11 +95,13 @@ def comparison_figure(comparison: Comparison, exaggeration: float = 1.0) -> Any:
     # Panels as tall as the shapes need, plus the title lines, so nothing floats in white.
     panel_h = float(np.clip(panel_w * aspect, 0.8, 4.6)) + 0.35 * (2 + len(comparison.readings))
     fig = Figure(figsize=(panel_w * cols + 0.6, panel_h * rows + 1.2), dpi=100, layout="constrained")
-    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
+    axes = fig.subplots(rows, cols, squeeze=False, sharex=True)
     for k in range(n):
         ax = axes[k // cols][k % cols]
-        _push_panel(ax, comparison, k, exaggeration)
-        frame_to(ax, every)
+        # Each panel framed to its own push (a push that moves little is not a line in white).
+        frame_to(ax, _push_panel(ax, comparison, k, exaggeration))
+        if k + cols < n:
+            ax.set_xlabel("")  # the panel below carries the shared x axis
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].set_visible(False)
     handles, labels = axes[0][0].get_legend_handles_labels()
@@ -116,17 +117,20 @@ def comparison_figure(comparison: Comparison, exaggeration: float = 1.0) -> Any:
     return fig
 
 
-def _push_panel(ax: Any, comparison: Comparison, k: int, exaggeration: float) -> None:
-    """Push ``k``'s panel: the shape before it, the rod's band, the paths, each reading's line."""
+def _push_panel(ax: Any, comparison: Comparison, k: int, exaggeration: float) -> np.ndarray:
+    """Push ``k``'s panel: the shape before it, the rod's band, the paths, each reading's line;
+    return every point drawn (n, 2) µm."""
     from headless.reports.figure import INITIAL_STYLE, style_axes, units_in_words
 
     rod_result = comparison.results[ROD_READING]
     robots = rod_result.state.robots
     start = rod_result.pushes[k].start if rod_result.pushes else rod_result.initial
     _draw_state(ax, start, robots, "before the push", INITIAL_STYLE)
+    drawn = [start]
     if rod_result.pushes:
         _draw_state(ax, rod_result.pushes[k].final, robots, "rod (mechanics)", ROD_STYLE)
-    _draw_paths(ax, comparison, k)
+        drawn.append(rod_result.pushes[k].final)
+    drawn += _draw_paths(ax, comparison, k)
     by_key = {(r.push, r.reading): r.distance for r in comparison.rows}
     lines = []
     for c, reading in enumerate(comparison.readings):
@@ -137,10 +141,12 @@ def _push_panel(ax: Any, comparison: Comparison, k: int, exaggeration: float) ->
         lines.append(f"{reading}: mean {d.mean_pct:.2f} %, max {d.max_pct:.2f} %")
         style = dict(READING_STYLES[c % len(READING_STYLES)], linewidth=1.4, markersize=3.0)
         _draw_state(ax, pushes[k].final, robots, reading, style)
+        drawn.append(pushes[k].final)
     label = units_in_words(comparison.scene.pushes[k].label) if comparison.scene.pushes else ""
     ax.set_title(f"push {k + 1}{': ' + label if label else ''}\n" + "\n".join(lines), fontsize=8)
     # Shared axes (one scale for every push) need the box, not the data limits, to keep the aspect.
     style_axes(ax, exaggeration=exaggeration)
+    return np.vstack(drawn)
 
 
 def _draw_state(ax: Any, positions: np.ndarray, robots: Any, label: str, style: dict[str, Any]) -> None:
@@ -150,16 +156,18 @@ def _draw_state(ax: Any, positions: np.ndarray, robots: Any, label: str, style: 
         ax.plot(pts[:, 0], pts[:, 1], label=label if j == 0 else None, **style)
 
 
-def _draw_paths(ax: Any, comparison: Comparison, k: int) -> None:
-    """The stress points' paths of push ``k``, from where the rod's push found them."""
+def _draw_paths(ax: Any, comparison: Comparison, k: int) -> list[np.ndarray]:
+    """The stress points' paths of push ``k``, from where the rod's push found them; return them."""
     from headless.reports.figure import PATH_COLOUR
 
     rod_result = comparison.results[ROD_READING]
     if k >= len(rod_result.pushes):
-        return
+        return []
     push = rod_result.pushes[k]
+    paths = []
     for n, (s, spec) in enumerate(zip(push.stress, comparison.scene.pushes[k].stress)):
         path = np.vstack([push.start[s], np.asarray(spec.path_um, dtype=np.float64)])
+        paths.append(path)
         ax.plot(
             path[:, 0],
             path[:, 1],
@@ -170,6 +178,7 @@ def _draw_paths(ax: Any, comparison: Comparison, k: int) -> None:
             markersize=4,
             label="stress-point path" if n == 0 else None,
         )
+    return paths
 
 
 def write_comparison(

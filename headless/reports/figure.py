@@ -94,10 +94,10 @@ def frame_to(ax: Axes, points: np.ndarray, margin: float = MARGIN) -> None:
 
 
 def _pads(span: np.ndarray, margin: float) -> np.ndarray:
-    """Per axis, ``margin`` of its own span, at least a quarter of that of the larger span
+    """Per axis, ``margin`` of its own span, at least a tenth of that of the larger span
     (a flat robot keeps a visible band around it) and at least 1 µm."""
     big = float(span.max())
-    return np.maximum(np.maximum(margin * span, 0.25 * margin * big), 1.0)
+    return np.maximum(np.maximum(margin * span, 0.1 * margin * big), 1.0)
 
 
 def units_in_words(text: str) -> str:
@@ -175,26 +175,29 @@ def fit_canvas(fig: Figure, tolerance_in: float = 0.04) -> None:
     constrained layout leaves the rest as white round it: an empty band under
     the title (figure.png), a thin strip in a tall canvas (a flat scene's
     fit.png). The decorations (titles, legends outside) do not scale with the
-    figure, so the size is found by bisection on the side with the slack, to
-    within ``tolerance_in``: about seven layouts, run without rendering.
+    figure, so the figure shrinks in steps from above, each by most of the
+    slack left (times the panels stacked that way), a step that overshoots
+    taken back and halved: ten layouts at most, run without rendering.
     """
     fixed = [ax for ax in fig.axes if ax.get_visible() and ax.get_aspect() != "auto"]
     if not fixed:
         return
-    side = int(np.argmax(_slack_in(fig, fixed)))
+    slack = _slack_in(fig, fixed)
+    side = int(np.argmax(slack))
+    stacked = len({round(ax.get_position(original=True).bounds[side], 3) for ax in fixed})
     size = np.array(fig.get_size_inches(), dtype=float)
-    lo, hi = 1.0, float(size[side])
-    if _slack_in(fig, fixed)[side] < tolerance_in:
-        return
-    while hi - lo > tolerance_in:
-        size[side] = 0.5 * (lo + hi)
-        fig.set_size_inches(*size)
-        slack = _slack_in(fig, fixed)
-        if slack[side] >= slack[1 - side]:
-            hi = float(size[side])  # still slack on this side: smaller
-        else:
-            lo = float(size[side])  # now the other side has it: too small
-    size[side] = hi
+    factor = 0.9
+    for _ in range(10):
+        if slack[side] < tolerance_in:
+            break
+        trial = size.copy()
+        trial[side] = max(1.0, size[side] - factor * stacked * slack[side])
+        fig.set_size_inches(*trial)
+        new = _slack_in(fig, fixed)
+        if new[1 - side] > tolerance_in or new[side] >= slack[side]:
+            factor /= 2  # overshot (the other side now has the slack) or no gain: a smaller step
+            continue
+        size, slack = trial, new
     fig.set_size_inches(*size)
 
 
