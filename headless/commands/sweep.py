@@ -35,7 +35,7 @@ from headless.cli.progress import ProgressBar
 from headless.cli.skeleton import begin
 from headless.cli.suggest import did_you_mean
 from headless.cli.where_options import add_where_arguments, where_from_args
-from headless.runs.sweep_study import Grid, ParamRange, StudyResult, num
+from headless.runs.sweep_study import Grid, ParamRange, StudyResult
 from sim_core import InputError, ParamError
 from sim_core.files import load_scene, resolve_scene_path, scene_from_dict
 from sim_core.model import PARAM_NAMES, Scene, reading_names
@@ -242,7 +242,9 @@ def _write_figures(tmp: Path, scene: Scene, ranges: list[ParamRange], grid: Grid
     from headless.reports.sweep_figure import overlay_figure, save_overlay
 
     initial = {r.name: p for r, p in zip(scene.initial_state().robots, _initial_points(scene))}
-    swept = ", ".join(f"{r.name} {num(r.values[0])}..{num(r.values[-1])}" for r in ranges)
+    from headless.reports.sweep_summary import param_range_text
+
+    swept = ", ".join(param_range_text(r.name, list(r.values)) for r in ranges)
     shown = sorted(study.kept)
     title = f"{scene.name}: {swept}"
     if study.keep_every > 1:

@@ -31,7 +31,7 @@ from matplotlib.lines import Line2D
 
 from draw.palette import sequential_map
 from headless.reports.figure import UM_LABEL
-from headless.reports.sweep_summary import param_axis_label, param_value_text
+from headless.reports.sweep_summary import WORDS, param_axis_label, param_value_text
 
 MAX_PANELS = 12
 MAX_LINES = 12
@@ -215,20 +215,18 @@ def _label_lowest(axes: np.ndarray, rows: int, cols: int, font: int) -> None:
 
 
 def _colour_bar(fig: Figure, axes: np.ndarray, norm: Normalize, first: str, font: int) -> None:
-    """Too many values for a legend: a colour bar for the first swept parameter."""
-    sm = ScalarMappable(norm=norm, cmap=CMAP)
-    bar = fig.colorbar(sm, ax=axes.ravel().tolist(), location="bottom", shrink=0.6, aspect=40)
-    bar.set_label(_bar_label(first), fontsize=font + 1)
+    """Too many values for a legend: a colour bar for the first swept parameter, in the unit the
+    summary and the legends use (a threshold in %)."""
+    factor = WORDS.get(first, (first, "", 1.0))[2]
+    shown = Normalize(vmin=float(norm.vmin) * factor, vmax=float(norm.vmax) * factor)
+    bar = fig.colorbar(ScalarMappable(norm=shown, cmap=CMAP), ax=axes.ravel().tolist(), location="bottom",
+                       shrink=0.6, aspect=40)  # fmt: skip
+    bar.set_label(param_axis_label(first), fontsize=font + 1)
 
 
 def _value_label(name: str, value: float, text: str) -> str:
     """A legend entry in words (``threshold = 10 %``), keeping the distinct digits of ``text``."""
     return param_value_text(name, value) if name != "threshold" else f"threshold = {float(text) * 100:.4g} %"
-
-
-def _bar_label(name: str) -> str:
-    """The colour bar's title: it shows the model's own value (the threshold as a fraction)."""
-    return "threshold (fraction of the rest length)" if name == "threshold" else param_axis_label(name)
 
 
 def representative(members: Sequence[int], colour_values: Sequence[float]) -> list[int]:
@@ -283,6 +281,11 @@ def _draw_panel(
     )
     lines.set_array(np.asarray(values, dtype=np.float64))
     ax.add_collection(lines)
+    # Each line's two ends marked in its colour: where lines run on top of each other (Fig. 2A's
+    # straight part under `follow`) the far end still shows how far each variant pulled it.
+    ends = np.array([p[i] for p in segments for i in (0, -1)], dtype=np.float64).reshape(-1, 2)
+    ax.scatter(ends[:, 0], ends[:, 1], c=np.repeat(values, 2), cmap=CMAP, norm=norm, s=16, zorder=3,
+               edgecolors="white", linewidths=0.5)  # fmt: skip
     ax.set_aspect("equal", adjustable="box")
     ax.grid(True, color="0.9", lw=0.6)
     ax.set_axisbelow(True)

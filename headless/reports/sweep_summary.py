@@ -48,6 +48,15 @@ def param_axis_label(name: str) -> str:
     return f"{words} ({unit})" if unit else words
 
 
+def param_range_text(name: str, values: Sequence[float | str]) -> str:
+    """``threshold 1..30 %``, ``α 0.2..0.8``, ``reading follow, net``: a swept range in words."""
+    words, unit, factor = WORDS.get(name, (name, "", 1.0))
+    if any(isinstance(v, str) for v in values):
+        return f"{words} {', '.join(str(v) for v in values)}"
+    lo, hi = (f"{float(v) * factor:.4g}" for v in (values[0], values[-1]))
+    return f"{words} {lo}..{hi} {unit}".rstrip()
+
+
 def param_value_text(name: str, value: float | str) -> str:
     """``threshold = 10 %``, ``rest length = 5 µm``, ``α = 0.5``: a value in words with its unit."""
     words, unit, factor = WORDS.get(name, (name, "", 1.0))
@@ -112,7 +121,8 @@ def summary_figure(
     combos = sorted({tuple(g[n] for n in rest) for g in grid})
     fig = Figure(figsize=(7.0, 7.2), dpi=150, layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
-    ylabels = (f"far end's displacement ({UM_LABEL})", "active points", f"peak curvature (1/{UM_LABEL})")
+    ylabels = (f"far end's displacement ({UM_LABEL})", "number of active points",
+               f"peak curvature (1/{UM_LABEL})")  # fmt: skip
     for j, combo in enumerate(combos if len(combos) <= MAX_SERIES else [None]):
         members = [i for i, g in enumerate(grid) if combo is None or tuple(g[n] for n in rest) == combo]
         members.sort(key=lambda i: x[i])
@@ -128,10 +138,14 @@ def summary_figure(
         ax.grid(True, color="0.9", linewidth=0.6)
         ax.set_axisbelow(True)
     axes[-1].set_xlabel(param_axis_label(first))
+    # A count of points: it jumps wherever the swept value moves one point across the threshold.
+    axes[1].set_title("a whole number of points: it steps where a point crosses the threshold", fontsize=7)
     if categorical:
         axes[-1].set_xticks(range(len(names_taken)), names_taken)
-    if rest and len(combos) <= MAX_SERIES:
-        axes[0].legend(loc="best", fontsize=7, framealpha=0.9)
+    if rest and len(combos) <= MAX_SERIES:  # below the panels: inside, it hid a line's end
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(3, len(combos)), fontsize=7,
+                   frameon=False)  # fmt: skip
     elif rest:
         axes[0].set_title(f"all values of {', '.join(param_axis_label(n) for n in rest)}", fontsize=8)
     fig.suptitle(title, fontsize=11)
@@ -148,7 +162,7 @@ def write_summary(
     """Build the summary figure and write it atomically to ``path`` (a PNG); return its name."""
     from headless.reports.figure import save_figure
 
-    title = f"{variants[0].name}: sweep of {', '.join(param_axis_label(n) for n in names)}"
+    title = f"{variants[0].name}: sweep of {', '.join(WORDS.get(n, (n, '', 1.0))[0] for n in names)}"
     fig = summary_figure(variants, finals, grid, names, title)
     base = os.fspath(path)
     save_figure(fig, base[: -len(".png")] if base.endswith(".png") else base, formats=("png",))

@@ -53,7 +53,7 @@ WRONG_NOTATION = (
     (re.compile(r"\balpha\b"), "'alpha' (write α)"),
     (re.compile(r"\\mu"), "'\\mu' (write µ)"),
     (
-        re.compile(r"threshold = -?[0-9.]+(?:e-?\d+)?(?! ?%)"),
+        re.compile(r"threshold = -?\d[\d.]*(?:e-?\d+)?(?![\d.e]| ?%)"),
         "a threshold not in % (write 'threshold = 5 %')",
     ),
 )
