@@ -227,7 +227,7 @@ def _title(scene: Scene, result: PlanResult, target: str) -> str:
     um = UM_LABEL
     title = (
         f"{scene.name} -> {Path(target).stem}: mean {d.mean_um:.2f} {um} ({d.mean_pct:.2f} %), "
-        f"max {d.max_um:.2f} {um} ({d.max_pct:.1f} %)"
+        f"max {d.max_um:.2f} {um} ({d.max_pct:.2f} %)"
     )
     if len(result.per_robot) > 1:
         title += "\n" + ", ".join(f"{n}: mean {r.mean_pct:.2f} %" for n, r in result.per_robot.items())

@@ -24,7 +24,7 @@ from matplotlib.figure import Figure
 from draw.palette import DRIVEN_COLOURS, PREDICTED, TARGET, VERMILLION, hex_colour
 from sim_core.model import Scene
 
-from .figure import INITIAL_STYLE, UM_LABEL, plot_points, save_figure, style_axes
+from .figure import INITIAL_STYLE, UM_LABEL, fit_canvas, frame_to, plot_points, save_figure, style_axes
 
 TARGET_STYLE = {"color": hex_colour(TARGET), "linewidth": 7.0, "alpha": 0.5, "solid_capstyle": "round"}
 PREDICTED_STYLE = {"color": hex_colour(PREDICTED), "linewidth": 1.6, "marker": "o", "markersize": 2.2}
@@ -101,9 +101,13 @@ def plan_figure(
     final: Mapping[str, np.ndarray],
     title: str,
 ) -> Figure:
-    """The plan command's figure (one panel)."""
-    fig = Figure(figsize=(6.5, 5.5), dpi=150, layout="constrained")
-    plan_axes(fig.add_subplot(), scene, targets, starts, final, title)
+    """The plan command's figure (one panel, the legend below it: inside, it covered a bar of K)."""
+    fig = Figure(figsize=(6.5, 6.5), dpi=150, layout="constrained")
+    ax = fig.add_subplot()
+    plan_axes(ax, scene, targets, starts, final, title, legend=False)
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
+    fit_canvas(fig)
     return fig
 
 
@@ -118,16 +122,25 @@ def fit_figure(
     """The fit command's figure: per observed shape, the observation and the
     predictions before and after fitting."""
     n = len(observed)
-    fig = Figure(figsize=(5.0 * n, 4.8), dpi=150, layout="constrained")
-    axes = fig.subplots(1, n, squeeze=False)[0]
+    every = np.vstack([*initial.values(), *(p for group in (observed, before, after) for s in group
+                                             for p in s.values())])  # fmt: skip
+    span = np.ptp(every, axis=0)
+    flat = span[1] < 0.3 * span[0]
+    cols = 1 if flat else n  # flat shapes: one wide panel a row, not a strip each
+    fig = Figure(figsize=(9.0 if flat else 5.0 * n, 4.8 * (n if flat else 1)), dpi=150, layout="constrained")
+    axes = fig.subplots(n // cols, cols, squeeze=False).ravel()
     for k, ax in enumerate(axes):
         draw_shapes(ax, initial, "initial shape", **INITIAL_STYLE)
         draw_shapes(ax, observed[k], "observed", **OBSERVED_STYLE)
         draw_shapes(ax, before[k], "predicted with the scene's parameters", **BEFORE_FIT_STYLE)
         draw_shapes(ax, after[k], "predicted, fitted parameters", **PREDICTED_STYLE)
         style_axes(ax, titles[k])
-        ax.legend(loc="best", fontsize=7, framealpha=0.9)
+        frame_to(ax, every)
+    # Below the panels: inside, the legend covered the data and the x label of a flat scene.
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
     fig.suptitle(suptitle, fontsize=10)
+    fit_canvas(fig)
     return fig
 
 
