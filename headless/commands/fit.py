@@ -249,7 +249,10 @@ def _print_summary(result: FitResult) -> None:
         for p in f.profiles:
             lo, hi = p.consistent
             state = "identifiable" if p.identifiable else "NOT identifiable from these shapes"
+            value = f.params[p.name]
+            # The threshold also in %, as fit.png's title gives it.
+            pct = f" = {value * 100:.4g} %" if p.name == "threshold" else ""
             print(
-                f"    {p.name} = {f.params[p.name]:.4g} "
+                f"    {p.name} = {value:.4g}{pct} "
                 f"(fits within tolerance for {lo:.4g}..{hi:.4g}; {state})"
             )
