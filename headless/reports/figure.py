@@ -203,6 +203,9 @@ def fit_canvas(fig: Figure, tolerance_in: float = 0.04) -> None:
 
 def _slack_in(fig: Figure, axes: Sequence[Axes]) -> np.ndarray:
     """The white (in) a layout leaves beside and above the fixed-aspect ``axes`` (the least of any)."""
+    # Twice: a constrained layout starts from the positions of the last one, so one pass after
+    # a resize can still carry the old size's slack.
+    fig.draw_without_rendering()
     fig.draw_without_rendering()
     w, h = fig.get_size_inches()
     out = np.array([np.inf, np.inf])
