@@ -199,6 +199,12 @@ def fit_canvas(fig: Figure, tolerance_in: float = 0.04) -> None:
             continue
         size, slack = trial, new
     fig.set_size_inches(*size)
+    # Never narrower or lower than the titles and legends: those a layout cannot shrink, it cuts.
+    fig.draw_without_rendering()
+    tight = fig.get_tightbbox()
+    need = np.array([tight.width, tight.height]) + 0.1
+    if (need > size).any():
+        fig.set_size_inches(*np.maximum(size, need))
 
 
 def _slack_in(fig: Figure, axes: Sequence[Axes]) -> np.ndarray:

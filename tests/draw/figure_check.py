@@ -5,7 +5,8 @@ once on the Agg canvas; :func:`figure_problems` returns one line per fault
 (empty when the figure passes). Everything is measured in display pixels from
 matplotlib's own drawn extents (``get_window_extent``), not guessed:
 
-- no text overlaps other text (titles, axis labels, tick labels, legend entries);
+- no text overlaps other text (titles, axis labels, tick labels, legend entries), and
+  none is cut off at the canvas's edge;
 - no legend and no text covers data (a line's vertices and the segments
   between them, scatter marks) or another label;
 - every axis that shows tick labels names a quantity and a unit, ``words (unit)``,
@@ -66,6 +67,7 @@ def figure_problems(fig: Figure) -> list[str]:
     renderer = canvas.get_renderer()
     texts = list(_texts(fig, renderer))
     out = _overlaps(texts)
+    out += _cut_off(fig, texts)
     out += _covers(fig, texts, renderer)
     out += _axis_labels(fig)
     out += _notation(texts)
@@ -204,6 +206,13 @@ def _overlaps(texts: list[tuple[str, str, Bbox]]) -> list[str]:
             if _overlap(a, b):
                 out.append(f"text {ta!r} overlaps text {tb!r}")
     return out
+
+
+def _cut_off(fig: Figure, texts: list[tuple[str, str, Bbox]]) -> list[str]:
+    """Texts reaching past the canvas's edge (a layout that could not make room cuts them)."""
+    e = fig.bbox
+    return [f"text {t!r} is cut off at the figure's edge" for _, t, b in texts
+            if b.x0 < e.x0 - 1 or b.y0 < e.y0 - 1 or b.x1 > e.x1 + 1 or b.y1 > e.y1 + 1]  # fmt: skip
 
 
 def _covers(fig: Figure, texts: list[tuple[str, str, Bbox]], renderer: object) -> list[str]:

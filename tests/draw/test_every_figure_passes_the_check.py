@@ -103,6 +103,7 @@ PLANTS: dict[str, tuple[Callable[[Figure], None], str]] = {
     "a threshold as a fraction": (lambda f: f.axes[0].set_title("threshold = 0.05"), "not in %"),
     "an axis without a unit": (lambda f: f.axes[0].set_ylabel("displacement"), "names no unit"),
     "an axis without a label": (lambda f: f.axes[0].set_xlabel(""), "has no label"),
+    "a title wider than the figure": (lambda f: f.suptitle("a very long title " * 8), "cut off"),
     "data in a corner": (lambda f: f.axes[0].set_xlim(-500, 150), "data fill"),
     "empty space above": (
         lambda f: f.get_layout_engine().set(rect=(0, 0, 1, 0.7)),
