@@ -7,7 +7,7 @@ Run from the project folder: ``python bench/bench_figures.py [--runs 5] [--root 
 variants are run before the clock starts (twelve thresholds of Fig. 2A, the overlay's
 most lines); the clock covers ``import`` of the figure modules (matplotlib with them),
 building both figures and writing both PNGs. Reported: min / median / max wall time and
-the median CPU time of the child.
+the median CPU time of the child (import and drawing apart).
 """
 
 from __future__ import annotations
@@ -37,13 +37,16 @@ t0 = time.perf_counter()
 from headless.reports.sweep_figure import overlay_figure, save_overlay
 from headless.reports.sweep_summary import write_summary
 t1 = time.perf_counter()
+cpu_mid = resource.getrusage(resource.RUSAGE_SELF)
 fig = overlay_figure(initial, finals, grid, ["threshold"], "fig2a: threshold")
 save_overlay(os.path.join(out, "overlay.png"), fig)
 write_summary(os.path.join(out, "summary.png"), variants, finals, grid, ["threshold"])
 t2 = time.perf_counter()
 cpu1 = resource.getrusage(resource.RUSAGE_SELF)
-cpu = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
-print(json.dumps({"import_s": t1 - t0, "draw_s": t2 - t1, "cpu_s": cpu}))
+def used(a, b):
+    return (b.ru_utime - a.ru_utime) + (b.ru_stime - a.ru_stime)
+print(json.dumps({"import_s": t1 - t0, "draw_s": t2 - t1, "cpu_s": used(cpu0, cpu1),
+                  "import_cpu_s": used(cpu0, cpu_mid), "draw_cpu_s": used(cpu_mid, cpu1)}))
 """
 
 
@@ -70,9 +73,10 @@ def main() -> int:
     print(f"checkout {args.root}")
     imported, drawn = med(r["import_s"] for r in rows), med(r["draw_s"] for r in rows)
     whole = f"{total[0]:.3f} / {med(total):.3f} / {total[-1]:.3f} s"
-    cpu = med(r["cpu_s"] for r in rows)
-    print(f"import {imported:.3f} s, draw+write {drawn:.3f} s (median); whole {whole} (min/median/max); "
-          f"CPU {cpu:.3f} s")  # fmt: skip
+    cpu = {k: med(r[k] for r in rows) for k in ("cpu_s", "import_cpu_s", "draw_cpu_s")}
+    print(f"import {imported:.3f} s, draw+write {drawn:.3f} s (median); whole {whole} (min/median/max)")
+    print(f"CPU (median): {cpu['cpu_s']:.3f} s = import {cpu['import_cpu_s']:.3f} s + draw+write "
+          f"{cpu['draw_cpu_s']:.3f} s")  # fmt: skip
     return 0
 
 
