@@ -25,6 +25,8 @@ SIZE_PX = (960, 640)
 FLAT_ASPECT = 0.1
 """Pictures of a run whose shapes are flatter than this (height over width, 1:10) read better
 with ``--exaggerate``; the replay says so in one line."""
+MAX_SUGGESTED = 20
+"""The largest exaggeration the replay suggests (a nearly straight robot needs no more)."""
 
 
 def stress_paths(result: SceneResult, k: int) -> list[np.ndarray]:
@@ -98,12 +100,19 @@ def stretch_for(result: SceneResult, exaggeration: float = 1.0) -> Stretch:
 
 
 def suggested_exaggeration(result: SceneResult) -> float | None:
-    """A vertical exaggeration that brings a run flatter than 1:10 to about 1:4 (a whole number,
-    at least 2), or None for a run that reads at its true shape."""
-    span = np.ptp(scene_points(result), axis=0)
-    if not span[0] > 0 or span[1] >= FLAT_ASPECT * span[0]:
+    """:func:`exaggeration_for` the shapes and paths of a run."""
+    return exaggeration_for(scene_points(result))
+
+
+def exaggeration_for(points_um: np.ndarray) -> float | None:
+    """A vertical exaggeration that brings shapes flatter than 1:10 (height below
+    :data:`FLAT_ASPECT` of the width) to about 1:4: a whole number from 2 to
+    :data:`MAX_SUGGESTED`; None for shapes that read at their true shape, or
+    a straight line (nothing to stretch)."""
+    span = np.ptp(np.asarray(points_um, dtype=np.float64).reshape(-1, 2), axis=0)
+    if not span[0] > 0 or not span[1] > 0 or span[1] >= FLAT_ASPECT * span[0]:
         return None
-    return float(max(2, round(0.25 * span[0] / max(span[1], 1e-3 * span[0]))))
+    return float(min(MAX_SUGGESTED, max(2, round(0.25 * span[0] / span[1]))))
 
 
 def framed_view(
