@@ -150,6 +150,11 @@ def overlay_figure(
     _label_lowest(axes, rows, cols, font)
     _legend(fig, axes, swept, first, values, norm, widths if legend else None, font)
     fig.suptitle(title, fontsize=12)
+    if extent[0] > 0 and not 0.12 <= extent[1] / extent[0] <= 1.3:
+        # The panel's size was clipped away from the data's aspect: lose the white beside them.
+        from headless.reports.figure import fit_canvas
+
+        fit_canvas(fig)
     return fig
 
 
@@ -198,10 +203,12 @@ def _figure(rows: int, cols: int, aspect: float) -> tuple[Figure, np.ndarray]:
 def _extent(
     initial: Mapping[str, np.ndarray], finals: Sequence[Mapping[str, np.ndarray]]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Lower-left and upper-right corners (um) of every shape drawn, padded by 5 %."""
+    """Lower-left and upper-right corners (um) of every shape drawn, each side padded by 5 % of
+    its own span and at least 2 % of the larger one (a flat robot fills its panel's height)."""
     every = np.concatenate([*initial.values(), *(p for f in finals for p in f.values())])
     lo_xy, hi_xy = every.min(axis=0), every.max(axis=0)
-    pad = 0.05 * (float((hi_xy - lo_xy).max()) or 1.0)
+    span = hi_xy - lo_xy
+    pad = np.maximum(0.05 * span, 0.02 * (float(span.max()) or 50.0))
     return lo_xy - pad, hi_xy + pad
 
 

@@ -14,8 +14,9 @@ matplotlib's own drawn extents (``get_window_extent``), not guessed:
   threshold value always in % (``threshold = 5 %``);
 - every colour drawn is one of :mod:`draw.palette` (Okabe-Ito, the palette's
   sequential map) or a neutral grey;
-- the data fill at least half of each panel in both directions, unless the
-  figure says it is exaggerated;
+- the data fill at least half of each panel in both directions (a constant, such
+  as a count that never changes, has no extent to fill), unless the figure says it
+  is exaggerated;
 - the drawn content fills the canvas (no empty band over 10 % of the figure).
 """
 
@@ -308,7 +309,7 @@ def _fill(fig: Figure, all_text: str) -> list[str]:
         box = ax.get_window_extent()
         share = np.ptp(pts, axis=0) / np.array([box.width, box.height])
         for name, s in zip("xy", share):
-            if s < MIN_FILL:
+            if s < MIN_FILL and np.ptp(pts[:, "xy".index(name)]) > 0.5:  # a constant has no extent
                 out.append(f"data fill {s:.0%} of the {name} extent of panel {ax.get_title()!r}")
     return out
 
