@@ -22,6 +22,7 @@ from sim_core.files import atomic_write_bytes
 from sim_core.model import SceneResult, apply_pins, classify
 
 SIZE_PX = (960, 640)
+UM = "\u00b5m"
 FLAT_ASPECT = 0.1
 """Pictures of a run whose shapes are flatter than this (height over width, 1:10) read better
 with ``--exaggerate``; the replay says so in one line."""
@@ -85,7 +86,9 @@ class Stretch:
             paths=[self.points(p) for p in frame.paths],
             ghosts=[self.points(g) for g in frame.ghosts],
             target=None if frame.target is None else self.points(frame.target),
-            title=f"{frame.title}  (vertical exaggeration \u00d7{self.factor:g})",
+            # The renderer's y grid labels read the stretched picture, so the title says about what.
+            title=f"{frame.title}  (vertical exaggeration \u00d7{self.factor:g} about y = {self.y0_um:.4g} "
+            f"{UM}; y labels stretched)",
         )
 
 
