@@ -25,7 +25,9 @@ from headless.reports.snapshots import stress_paths
 from sim_core.files import atomic_write_with
 from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD, RobotSlice, SceneResult
 
-INITIAL_STYLE = {"color": hex_colour(GHOST), "linestyle": "--", "linewidth": 1.2}
+INITIAL_STYLE = {"color": hex_colour(GHOST), "linestyle": "--", "linewidth": 1.8}
+"""The shape before the pushes (or before a push): grey dashes wide enough to read beside the
+shapes drawn over it (a 1.2 pt line was a hairline in print)."""
 STRESS_COLOUR = hex_colour(ROLE_COLOURS[STRESS])
 THRESHOLD_COLOUR = hex_colour(ROLE_COLOURS[THRESHOLD])
 PATH_COLOUR = hex_colour(PATH)
@@ -92,10 +94,10 @@ def frame_to(ax: Axes, points: np.ndarray, margin: float = MARGIN) -> None:
 
 
 def _pads(span: np.ndarray, margin: float) -> np.ndarray:
-    """Per axis, ``margin`` of its own span, at least a quarter of that of the larger span
+    """Per axis, ``margin`` of its own span, at least a tenth of that of the larger span
     (a flat robot keeps a visible band around it) and at least 1 µm."""
     big = float(span.max())
-    return np.maximum(np.maximum(margin * span, 0.25 * margin * big), 1.0)
+    return np.maximum(np.maximum(margin * span, 0.1 * margin * big), 1.0)
 
 
 def units_in_words(text: str) -> str:
@@ -156,9 +158,67 @@ def shape_figure(
             ax, result.state.positions[pinned], "pinned", marker="s", facecolors="none", edgecolors="k", s=36
         )
     frame_to(ax, everything)
-    style_axes(ax, title if title is not None else _default_title(result), exaggeration=exaggeration)
+    style_axes(ax, exaggeration=exaggeration)
+    # Over the whole figure, not the panel: a tall robot's narrow panel would put a long title
+    # over its tick labels.
+    fig.suptitle(title if title is not None else _default_title(result), fontsize=11)
     fig.legend(loc="outside lower center", ncol=2, fontsize=7, framealpha=0.9)
+    if size_in is None:
+        fit_canvas(fig)
     return fig
+
+
+def fit_canvas(fig: Figure, tolerance_in: float = 0.04) -> None:
+    """Shrink ``fig`` until its panels of fixed aspect fill their layout boxes.
+
+    A panel of equal aspect fills its width or its height, not both, and a
+    constrained layout leaves the rest as white round it: an empty band under
+    the title (figure.png), a thin strip in a tall canvas (a flat scene's
+    fit.png). The decorations (titles, legends outside) do not scale with the
+    figure, so the figure shrinks in steps from above, each by most of the
+    slack left (times the panels stacked that way), a step that overshoots
+    taken back and halved: ten layouts at most, run without rendering.
+    """
+    fixed = [ax for ax in fig.axes if ax.get_visible() and ax.get_aspect() != "auto"]
+    if not fixed:
+        return
+    slack = _slack_in(fig, fixed)
+    side = int(np.argmax(slack))
+    stacked = len({round(ax.get_position(original=True).bounds[side], 3) for ax in fixed})
+    size = np.array(fig.get_size_inches(), dtype=float)
+    factor = 0.9
+    for _ in range(10):
+        if slack[side] < tolerance_in:
+            break
+        trial = size.copy()
+        trial[side] = max(1.0, size[side] - factor * stacked * slack[side])
+        fig.set_size_inches(*trial)
+        new = _slack_in(fig, fixed)
+        if new[1 - side] > tolerance_in or new[side] >= slack[side]:
+            factor /= 2  # overshot (the other side now has the slack) or no gain: a smaller step
+            continue
+        size, slack = trial, new
+    fig.set_size_inches(*size)
+    # Never narrower or lower than the titles and legends: those a layout cannot shrink, it cuts.
+    fig.draw_without_rendering()
+    tight = fig.get_tightbbox()
+    need = np.array([tight.width, tight.height]) + 0.1
+    if (need > size).any():
+        fig.set_size_inches(*np.maximum(size, need))
+
+
+def _slack_in(fig: Figure, axes: Sequence[Axes]) -> np.ndarray:
+    """The white (in) a layout leaves beside and above the fixed-aspect ``axes`` (the least of any)."""
+    # Twice: a constrained layout starts from the positions of the last one, so one pass after
+    # a resize can still carry the old size's slack.
+    fig.draw_without_rendering()
+    fig.draw_without_rendering()
+    w, h = fig.get_size_inches()
+    out = np.array([np.inf, np.inf])
+    for ax in axes:
+        full, used = ax.get_position(original=True), ax.get_position()
+        out = np.minimum(out, [(full.width - used.width) * w, (full.height - used.height) * h])
+    return np.maximum(out, 0.0)
 
 
 def _size_for(points: np.ndarray, exaggeration: float) -> tuple[float, float]:
@@ -191,7 +251,7 @@ def _default_title(result: SceneResult) -> str:
         )
     return (
         f"{result.scene.name}: {p.reading}, l = {p.rest_length_um:g} {UM_LABEL}, "
-        f"\u03b1 = {p.alpha:g}, threshold = {p.threshold:g}"
+        f"\u03b1 = {p.alpha:g}, threshold = {p.threshold * 100:.4g} %"
     )
 
 

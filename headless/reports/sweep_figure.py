@@ -7,7 +7,8 @@ than one swept parameter, one panel per combination of the others (up to
 grid with shared axes: with exactly two other parameters their values are the
 rows and columns. The initial shape is drawn dashed grey underneath and has
 its own legend entry. Axes in µm (as :mod:`headless.reports.figure`), equal aspect.
-Drawn with matplotlib's Agg backend (no screen needed).
+Built with matplotlib's object API (no pyplot: :class:`~matplotlib.figure.Figure` on the Agg
+canvas, drawn once when saved), so it needs no screen and never sets the process's backend.
 
 So that overlapping lines all stay visible, the colour map stops short of
 viridis's pale yellow, and with a legend the lines are drawn widest first:
@@ -20,21 +21,17 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.cm import ScalarMappable
 from matplotlib.collections import LineCollection
-from matplotlib.colors import ListedColormap, Normalize
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from draw.palette import sequential_map
 from headless.reports.figure import UM_LABEL
-from headless.reports.sweep_summary import param_axis_label, param_value_text
-from sim_core.files import atomic_write_with
+from headless.reports.sweep_summary import WORDS, param_axis_label, param_value_text
 
 MAX_PANELS = 12
 MAX_LINES = 12
@@ -47,8 +44,8 @@ FIGURE_WIDTH_IN = 11.0
 INITIAL = {"color": "0.45", "ls": "--", "lw": 1.1}
 LINE_WIDTHS = (3.6, 1.2)
 """Widest (first value) and thinnest (last value) line with a legend, points."""
-CMAP = ListedColormap(plt.get_cmap("viridis")(np.linspace(0.0, 0.82, 256)), name="viridis_dark")
-"""Viridis without its palest quarter of yellow, which vanishes on white."""
+CMAP = sequential_map()
+"""The palette's map for many ordered values (viridis without its palest yellow)."""
 
 
 def _fmt(value: float) -> str:
@@ -153,6 +150,11 @@ def overlay_figure(
     _label_lowest(axes, rows, cols, font)
     _legend(fig, axes, swept, first, values, norm, widths if legend else None, font)
     fig.suptitle(title, fontsize=12)
+    if extent[0] > 0 and not 0.12 <= extent[1] / extent[0] <= 1.3:
+        # The panel's size was clipped away from the data's aspect: lose the white beside them.
+        from headless.reports.figure import fit_canvas
+
+        fit_canvas(fig)
     return fig
 
 
@@ -193,19 +195,20 @@ def _figure(rows: int, cols: int, aspect: float) -> tuple[Figure, np.ndarray]:
     """A figure of ``rows`` x ``cols`` panels sharing their axes, each ``aspect`` high per width."""
     panel_w = min(FIGURE_WIDTH_IN / cols, 9.0)
     header = 0.4 if rows * cols > 1 else 0.0  # a panel's title and the x tick labels
-    fig = plt.figure(
-        figsize=(panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2), layout="constrained"
-    )
+    size = (panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2)
+    fig = Figure(figsize=size, dpi=150, layout="constrained")
     return fig, fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
 
 
 def _extent(
     initial: Mapping[str, np.ndarray], finals: Sequence[Mapping[str, np.ndarray]]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Lower-left and upper-right corners (um) of every shape drawn, padded by 5 %."""
+    """Lower-left and upper-right corners (um) of every shape drawn, each side padded by 5 % of
+    its own span and at least 2 % of the larger one (a flat robot fills its panel's height)."""
     every = np.concatenate([*initial.values(), *(p for f in finals for p in f.values())])
     lo_xy, hi_xy = every.min(axis=0), every.max(axis=0)
-    pad = 0.05 * (float((hi_xy - lo_xy).max()) or 1.0)
+    span = hi_xy - lo_xy
+    pad = np.maximum(0.05 * span, 0.02 * (float(span.max()) or 50.0))
     return lo_xy - pad, hi_xy + pad
 
 
@@ -219,20 +222,18 @@ def _label_lowest(axes: np.ndarray, rows: int, cols: int, font: int) -> None:
 
 
 def _colour_bar(fig: Figure, axes: np.ndarray, norm: Normalize, first: str, font: int) -> None:
-    """Too many values for a legend: a colour bar for the first swept parameter."""
-    sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
-    bar = fig.colorbar(sm, ax=axes.ravel().tolist(), location="bottom", shrink=0.6, aspect=40)
-    bar.set_label(_bar_label(first), fontsize=font + 1)
+    """Too many values for a legend: a colour bar for the first swept parameter, in the unit the
+    summary and the legends use (a threshold in %)."""
+    factor = WORDS.get(first, (first, "", 1.0))[2]
+    shown = Normalize(vmin=float(norm.vmin) * factor, vmax=float(norm.vmax) * factor)
+    bar = fig.colorbar(ScalarMappable(norm=shown, cmap=CMAP), ax=axes.ravel().tolist(), location="bottom",
+                       shrink=0.6, aspect=40)  # fmt: skip
+    bar.set_label(param_axis_label(first), fontsize=font + 1)
 
 
 def _value_label(name: str, value: float, text: str) -> str:
     """A legend entry in words (``threshold = 10 %``), keeping the distinct digits of ``text``."""
     return param_value_text(name, value) if name != "threshold" else f"threshold = {float(text) * 100:.4g} %"
-
-
-def _bar_label(name: str) -> str:
-    """The colour bar's title: it shows the model's own value (the threshold as a fraction)."""
-    return "threshold (fraction of the rest length)" if name == "threshold" else param_axis_label(name)
 
 
 def representative(members: Sequence[int], colour_values: Sequence[float]) -> list[int]:
@@ -287,14 +288,19 @@ def _draw_panel(
     )
     lines.set_array(np.asarray(values, dtype=np.float64))
     ax.add_collection(lines)
+    # Each line's two ends marked in its colour: where lines run on top of each other (Fig. 2A's
+    # straight part under `follow`) the far end still shows how far each variant pulled it.
+    ends = np.array([p[i] for p in segments for i in (0, -1)], dtype=np.float64).reshape(-1, 2)
+    ax.scatter(ends[:, 0], ends[:, 1], c=np.repeat(values, 2), cmap=CMAP, norm=norm, s=16, zorder=3,
+               edgecolors="white", linewidths=0.5)  # fmt: skip
     ax.set_aspect("equal", adjustable="box")
     ax.grid(True, color="0.9", lw=0.6)
     ax.set_axisbelow(True)
 
 
-def save_overlay(path: str | os.PathLike[str], fig: Figure, dpi: int = 150) -> None:
-    """Write the figure atomically (format from the suffix) and close it."""
-    try:
-        atomic_write_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi))
-    finally:
-        plt.close(fig)
+def save_overlay(path: str | os.PathLike[str], fig: Figure) -> None:
+    """Write the figure atomically as ``path`` (a ``.png``), reproducibly (:func:`save_figure`)."""
+    from headless.reports.figure import save_figure
+
+    base = os.fspath(path)
+    save_figure(fig, base[: -len(".png")] if base.endswith(".png") else base, formats=("png",))
