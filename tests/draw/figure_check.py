@@ -322,6 +322,9 @@ def _canvas_fill(fig: Figure, renderer: object) -> list[str]:
     boxes += [ax.get_window_extent(renderer) for ax in _all_axes(fig)]
     boxes += [lg.get_window_extent(renderer) for lg in _legends(fig)]
     w, h = fig.bbox.width, fig.bbox.height
+    # a tick label beyond its axis' view limits still has an extent, off the canvas, but is never
+    # drawn (matplotlib draws only the ticks inside the view): it must not count as content
+    boxes = [b for b in boxes if b.x1 > 0 and b.y1 > 0 and b.x0 < w and b.y0 < h]
     out = []
     sides = (("height", h, [(b.y0, b.y1) for b in boxes], ("bottom", "top")),
              ("width", w, [(b.x0, b.x1) for b in boxes], ("left", "right")))  # fmt: skip

@@ -162,7 +162,7 @@ def test_rod_compare_figure(name: str, tmp_path: Path, recorded: list[tuple[str,
     [
         (ORDINARY, ["threshold=0.01:0.3:5", "reading=follow,net"]),  # a legend, two panels
         (ORDINARY, ["threshold=0.01:0.3:20"]),  # a colour bar
-        ("fig3c", ["alpha=0.2:0.8:4"]),  # flat
+        ("fig3c", ["alpha=0.2:0.5:4"]),  # flat (net: alpha <= 0.5)
         ("tall", ["threshold=0.02:0.2:3", "alpha=0.3:0.5:2"]),
     ],
 )
