@@ -72,8 +72,48 @@ def _in_sigmas(g: np.ndarray) -> np.ndarray:
     line = _line_curvature(g)
     c = g[1:-1, 1:-1]
     lap = g[1:-1, 2:] + g[1:-1, :-2] + g[2:, 1:-1] + g[:-2, 1:-1] - 4 * c
-    sigma = max(robust_sigma(lap) * math.sqrt(3 / 8), 1e-9)
+    sigma = noise_or_floor(robust_sigma(lap) * math.sqrt(3 / 8), _unit_noise_sigma(id(_in_sigmas), g.dtype))
     return line / sigma
+
+
+_FLOORS: dict[tuple[int, str], float] = {}
+
+
+def _unit_noise_sigma(which: int, dtype: np.dtype) -> float:
+    """The least noise a measure is taken to have: half what it measures on unit white noise
+    (the flattened image's noise is about one sigma wherever the image has noise; half, because
+    its neighbour-difference estimate runs high on blurred noise, and a faint filament at
+    contrast-to-noise 2 is lost under the full value). A noise-free image
+    (a generated one, or the loop's microscope at zero noise) would otherwise have a noise of 0,
+    and every faint blur tail one grey step above the ground would count as a ridge."""
+    key = (which, str(dtype))
+    if key not in _FLOORS:
+        from .flatten import robust_sigma
+
+        patch = np.random.default_rng(0).standard_normal((128, 128)).astype(dtype)
+        smooth = detection_image(patch, 1)
+        if which == id(_in_sigmas):
+            c = smooth[1:-1, 1:-1]
+            lap = smooth[1:-1, 2:] + smooth[1:-1, :-2] + smooth[2:, 1:-1] + smooth[:-2, 1:-1] - 4 * c
+            _FLOORS[key] = 0.5 * robust_sigma(lap) * math.sqrt(3 / 8)
+        else:
+            _FLOORS[key] = 0.5 * robust_sigma(smooth)
+    return _FLOORS[key]
+
+
+NOISE_FREE_SHARE = 0.1
+"""A measured noise below this share of its floor is an image without noise (a noise-free
+image measures 0 or one grey step's trace; a noisy one, however faint, near its floor or above)."""
+
+
+def noise_or_floor(measured: float, floor: float) -> float:
+    """``measured``, or ``floor`` where the image has no noise to measure."""
+    return floor if measured < NOISE_FREE_SHARE * floor else measured
+
+
+def detection_noise_floor() -> float:
+    """The least noise sigma of the detection image: half that of unit white noise smoothed as it is."""
+    return _unit_noise_sigma(0, np.dtype(np.float32))
 
 
 def ridge_response(smooth: np.ndarray, f: int) -> np.ndarray:

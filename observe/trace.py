@@ -240,9 +240,9 @@ def _detection_image(z: np.ndarray, f: int) -> tuple[np.ndarray, list[Any], np.n
 def _detection_mask(smooth: np.ndarray, f: int, out: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
     """(the signed detection image, its noise sigma, the mask of what may be a filament)."""
     from .flatten import robust_sigma
-    from .ridge_detect import detection_mask, ridge_response
+    from .ridge_detect import detection_mask, detection_noise_floor, noise_or_floor, ridge_response
 
-    noise = robust_sigma(smooth)
+    noise = noise_or_floor(robust_sigma(smooth), detection_noise_floor())
     mask = detection_mask(smooth, ridge_response(smooth, f), noise)
     mask &= ~out
     return smooth, noise, mask

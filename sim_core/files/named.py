@@ -16,6 +16,10 @@ from sim_core.errors import InputError, shown
 from .assets import RODS_DIR, SCENES_DIR
 from .userfile import MAX_INPUT_MB, check_user_file
 
+PATH_SHOWN_CHARS = 240
+"""A file name given on the command line is echoed whole up to this length: its end (the file's
+own name) is the part a user needs to see, and a cut at 80 characters hid it in deep folders."""
+
 OPTION_WHERE = "command line"
 """Where an option's value is reported wrong (the prefix of every option error)."""
 
@@ -45,7 +49,7 @@ def resolve_named(value: str | Path, folder: Path, suffix: str, option: str, kin
     # The option's value is at fault, not a file's content: the "command line: OPTION:" prefix
     # every option error has, then the value as typed.
     raise InputError(
-        OPTION_WHERE, option, f"{shown(text)}: file not found; expected {kind} or one of {known}"
+        OPTION_WHERE, option, f"{shown(text, PATH_SHOWN_CHARS)}: file not found; expected {kind} or one of {known}"
     )
 
 
@@ -55,7 +59,7 @@ def check_option_file(value: str | Path, option: str, kind: str, max_mb: float =
     try:
         check_user_file(value, kind, "", max_mb)
     except InputError as err:
-        raise InputError(OPTION_WHERE, option, f"{shown(str(value))}: {err.expected}") from None
+        raise InputError(OPTION_WHERE, option, f"{shown(str(value), PATH_SHOWN_CHARS)}: {err.expected}") from None
     return Path(value)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import main
-from sim_core.files.scene import load_scene
+from sim_core.files.scene import load_scene, save_scene
 from sim_core.studies.budget import (
     COMMAND_OVERHEAD,
     FILE_COST,
@@ -17,6 +17,7 @@ from sim_core.studies.budget import (
     SYNTH_FRAME_COST,
     run_cost,
 )
+from tests import builders
 from tests.conftest import SCENES
 
 FIG2A = SCENES / "fig2a.json"
@@ -25,17 +26,21 @@ FIG2A = SCENES / "fig2a.json"
 def test_synth_is_refused_one_visit_over_its_estimate_and_runs_at_it(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    # Fig. 2A: 20 steps x (29 points x 10 sub-steps + STEP_OVERHEAD), one run; filmed at
+    # Fig. 2A under follow (still as soon as its point stops, so the film is the path's own
+    # length): 20 steps x (29 points x 10 sub-steps + STEP_OVERHEAD), one run; filmed at
     # 10 fps over 2 s plus the 0.5 s hold: 26 frames; one file.
+    (tmp_path / "in").mkdir()
+    scene = tmp_path / "in" / "fig2a-follow.json"
+    save_scene(builders.shipped_scene("fig2a", "follow"), scene)
     model = 20 * (29 * 10 + STEP_OVERHEAD) + RUN_OVERHEAD
-    assert run_cost(load_scene(FIG2A)).work() == model
+    assert run_cost(load_scene(scene)).work() == model
     work = COMMAND_OVERHEAD + model + FILE_COST + 26 * SYNTH_FRAME_COST
     out = tmp_path / "v.tif"
-    assert main.main(["--max-work", repr(work - 1), "synth", str(FIG2A), "--out", str(out)]) == 2
+    assert main.main(["--max-work", repr(work - 1), "synth", str(scene), "--out", str(out)]) == 2
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 1 and "--max-work" in lines[0] and f"budget of {work - 1:.3g}" in lines[0]
-    assert list(tmp_path.iterdir()) == []
-    assert main.main(["--max-work", repr(work), "synth", str(FIG2A), "--out", str(out)]) == 0
+    assert list(tmp_path.iterdir()) == [tmp_path / "in"]
+    assert main.main(["--max-work", repr(work), "synth", str(scene), "--out", str(out)]) == 0
     assert "26 frames" in capsys.readouterr().out
 
 

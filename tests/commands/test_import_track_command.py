@@ -13,9 +13,10 @@ import pytest
 
 import main
 from sim_core.errors import InputError
-from sim_core.files.scene import load_scene
+from sim_core.files.scene import load_scene, save_scene
 from sim_core.files.track_csv import read_track
 from sim_core.model.runner import run_scene
+from tests import builders
 from tests.conftest import ROOT, SCENES
 
 # Times chosen by hand: with dt_s = 0.1 they were measured after 0, 0, 1, 2, 3, 4, 10
@@ -80,9 +81,11 @@ def test_geometry_timing_runs_at_model_speed(tmp_path):
     track = tmp_path / "track.csv"
     points = slow_track(track)
     new = tmp_path / "new.json"
-    proc = run_main(
-        "import-track", track, "--scene", SCENES / "fig2a.json", "--out", new, "--timing", "geometry"
-    )
+    # under follow the chain is still as soon as the point stops, so the push's steps are the
+    # path's own (net goes on relaxing for tens of steps after it, whatever the timing)
+    follow = tmp_path / "fig2a-follow.json"
+    save_scene(builders.shipped_scene("fig2a", "follow"), follow)
+    proc = run_main("import-track", track, "--scene", follow, "--out", new, "--timing", "geometry")
     assert proc.returncode == 0, proc.stderr
     push = load_scene(new).pushes[-1]
     assert push.stress[0].path_steps is None and push.release_step == 0

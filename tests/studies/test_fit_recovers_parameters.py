@@ -25,6 +25,7 @@ import main
 from sim_core.files.csv_shapes import NO_ROBOT
 from sim_core.files.scene import scene_from_dict
 from sim_core.studies.fit import fit, shapes_after_pushes
+from tests import builders
 from tests.builders import scene_dict
 from tests.conftest import SCENES, shapes_to_csv
 
@@ -121,7 +122,7 @@ def test_fit_rejects_a_wrong_number_of_observed_shapes(tmp_path: Path, capsys) -
 def test_fit_is_never_worse_than_the_scenes_own_parameters() -> None:
     # Observed shapes made by the scene itself: its parameters fit exactly, and a
     # search over shortened runs once preferred alpha 0.556, 0.002 um worse.
-    scene = scene_from_dict(json.loads((SCENES / "fig3b.json").read_text()))
+    scene = builders.shipped_scene("fig3b", "follow")  # the search below is under follow
     observed = shapes_after_pushes(scene)
     result = fit(scene, observed, readings=("follow",), evaluations=120)
     assert result.before_um < 1e-9

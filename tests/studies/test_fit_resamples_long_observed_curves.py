@@ -16,9 +16,8 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.files import load_scene
-from sim_core.files.assets import SCENES_DIR
 from sim_core.studies.metrics import MAX_SAMPLES, point_to_polyline
+from tests import builders
 
 # The module, not the face's function of the same name.
 fit_module = importlib.import_module("sim_core.studies.fit")
@@ -53,7 +52,7 @@ def test_one_row_more_is_resampled_onto_the_curve_within_the_sagitta() -> None:
 
 
 def test_fit_measures_no_curve_longer_than_max_samples(monkeypatch: pytest.MonkeyPatch) -> None:
-    scene = load_scene(SCENES_DIR / "fig2a.json")
+    scene = builders.shipped_scene("fig2a", "follow")  # the fit below searches under follow
     from sim_core.model import run_scene
 
     name, shape = next(iter(run_scene(scene, engine="plain").final_points().items()))

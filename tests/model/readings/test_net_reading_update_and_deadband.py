@@ -120,7 +120,7 @@ def test_alpha_above_half_refused_with_reason_and_remedy():
 
 def test_scene_with_net_and_alpha_09_refused_at_load(tmp_path):
     raw = json.loads((SCENES / "fig2b-alpha-0.9.json").read_text())
-    raw["model"]["reading"] = "net"
+    raw["model"].update(reading="net", alpha=0.9, substeps=10)  # the paper's Fig. 2B numbers
     path = tmp_path / "net-0.9.json"
     path.write_text(json.dumps(raw))
     with pytest.raises(InputError) as err:
