@@ -49,7 +49,9 @@ def resolve_named(value: str | Path, folder: Path, suffix: str, option: str, kin
     # The option's value is at fault, not a file's content: the "command line: OPTION:" prefix
     # every option error has, then the value as typed.
     raise InputError(
-        OPTION_WHERE, option, f"{shown(text, PATH_SHOWN_CHARS)}: file not found; expected {kind} or one of {known}"
+        OPTION_WHERE,
+        option,
+        f"{shown(text, PATH_SHOWN_CHARS)}: file not found; expected {kind} or one of {known}",
     )
 
 
@@ -59,7 +61,8 @@ def check_option_file(value: str | Path, option: str, kind: str, max_mb: float =
     try:
         check_user_file(value, kind, "", max_mb)
     except InputError as err:
-        raise InputError(OPTION_WHERE, option, f"{shown(str(value), PATH_SHOWN_CHARS)}: {err.expected}") from None
+        given = shown(str(value), PATH_SHOWN_CHARS)
+        raise InputError(OPTION_WHERE, option, f"{given}: {err.expected}") from None
     return Path(value)
 
 
