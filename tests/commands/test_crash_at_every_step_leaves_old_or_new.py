@@ -55,13 +55,17 @@ def tree(folder: Path) -> dict[str, str]:
 
 
 def install_crash(at: int, counter: list[int]) -> None:
-    """Wrap the file-system calls: count them; die before call number ``at`` (0: never)."""
+    """Wrap the file-system calls: count them; die before call number ``at`` (0: never).
+    Only this process's calls count: a sweep's pool workers are forked from it with the
+    wrappers, and a worker that dies at a count of its own (numba's cache, when another test
+    process has just rewritten it) broke the pool instead of crashing the command."""
+    me = os.getpid()
 
     def wrap(owner: object, name: str, counts: Callable[..., bool] = lambda *a, **k: True) -> None:
         real = getattr(owner, name)
 
         def hooked(*args: object, **kwargs: object) -> object:
-            if counts(*args, **kwargs):
+            if os.getpid() == me and counts(*args, **kwargs):
                 counter[0] += 1
                 if counter[0] == at:
                     os._exit(CRASH_STATUS)

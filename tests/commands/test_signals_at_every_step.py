@@ -54,13 +54,16 @@ def tree(path: Path) -> dict[str, str]:
 
 def install_signals(at: int, sig: int, storm: bool, counter: list[int]) -> None:
     """Wrap the file-system calls: count them; signal this process before call ``at`` (0:
-    never), and with ``storm`` before every later one too."""
+    never), and with ``storm`` before every later one too. Only this process's calls count: a
+    sweep's pool workers are forked from it with the wrappers, and their own file work (numba's
+    cache, when another test process has just rewritten it) is not the command's output."""
+    me = os.getpid()
 
     def wrap(owner: object, name: str, counts: Callable[..., bool] = lambda *a, **k: True) -> None:
         real = getattr(owner, name)
 
         def hooked(*args: object, **kwargs: object) -> object:
-            if counts(*args, **kwargs):
+            if os.getpid() == me and counts(*args, **kwargs):
                 counter[0] += 1
                 if at and (counter[0] == at or (storm and counter[0] > at)):
                     os.kill(os.getpid(), sig)
