@@ -27,6 +27,7 @@ Input is :mod:`observe.flatten`'s ``z`` (noise sigma 1, filament positive).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -67,38 +68,33 @@ def _line_curvature(g: np.ndarray) -> np.ndarray:
 
 def _in_sigmas(g: np.ndarray) -> np.ndarray:
     """Step 2 at one scale: the line curvature over the noise of one second derivative."""
+    sigma = noise_or_floor(_second_derivative_sigma(g), _floors()[1])
+    return _line_curvature(g) / sigma
+
+
+def _second_derivative_sigma(g: np.ndarray) -> float:
+    """The noise sigma of one second derivative of ``g`` (from its 5-point Laplacian's)."""
     from .flatten import robust_sigma
 
-    line = _line_curvature(g)
     c = g[1:-1, 1:-1]
     lap = g[1:-1, 2:] + g[1:-1, :-2] + g[2:, 1:-1] + g[:-2, 1:-1] - 4 * c
-    sigma = noise_or_floor(robust_sigma(lap) * math.sqrt(3 / 8), _unit_noise_sigma(id(_in_sigmas), g.dtype))
-    return line / sigma
+    return robust_sigma(lap) * math.sqrt(3 / 8)
 
 
-_FLOORS: dict[tuple[int, str], float] = {}
+@functools.cache
+def _floors() -> tuple[float, float]:
+    """The least noise each measure is taken to have (the detection image's sigma, a second
+    derivative's sigma): half what it measures on unit white noise (the flattened image's
+    noise is about one sigma wherever the image has noise; half, because its
+    neighbour-difference estimate runs high on blurred noise, and a faint filament at
+    contrast-to-noise 2 is lost under the full value). A noise-free image (a generated one, or
+    the loop's microscope at zero noise) would otherwise have a noise of 0, and every faint blur
+    tail one grey step above the ground would count as a ridge."""
+    from .flatten import robust_sigma
 
-
-def _unit_noise_sigma(which: int, dtype: np.dtype) -> float:
-    """The least noise a measure is taken to have: half what it measures on unit white noise
-    (the flattened image's noise is about one sigma wherever the image has noise; half, because
-    its neighbour-difference estimate runs high on blurred noise, and a faint filament at
-    contrast-to-noise 2 is lost under the full value). A noise-free image
-    (a generated one, or the loop's microscope at zero noise) would otherwise have a noise of 0,
-    and every faint blur tail one grey step above the ground would count as a ridge."""
-    key = (which, str(dtype))
-    if key not in _FLOORS:
-        from .flatten import robust_sigma
-
-        patch = np.random.default_rng(0).standard_normal((128, 128)).astype(dtype)
-        smooth = detection_image(patch, 1)
-        if which == id(_in_sigmas):
-            c = smooth[1:-1, 1:-1]
-            lap = smooth[1:-1, 2:] + smooth[1:-1, :-2] + smooth[2:, 1:-1] + smooth[:-2, 1:-1] - 4 * c
-            _FLOORS[key] = 0.5 * robust_sigma(lap) * math.sqrt(3 / 8)
-        else:
-            _FLOORS[key] = 0.5 * robust_sigma(smooth)
-    return _FLOORS[key]
+    patch = np.random.default_rng(0).standard_normal((128, 128)).astype(np.float32)
+    smooth = detection_image(patch, 1)
+    return 0.5 * robust_sigma(smooth), 0.5 * _second_derivative_sigma(smooth)
 
 
 NOISE_FREE_SHARE = 0.1
@@ -113,7 +109,7 @@ def noise_or_floor(measured: float, floor: float) -> float:
 
 def detection_noise_floor() -> float:
     """The least noise sigma of the detection image: half that of unit white noise smoothed as it is."""
-    return _unit_noise_sigma(0, np.dtype(np.float32))
+    return _floors()[0]
 
 
 def ridge_response(smooth: np.ndarray, f: int) -> np.ndarray:
