@@ -161,8 +161,50 @@ GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
             "studies/test_fit_rest_length_search_range.py",
         ),
     ),
+    # The tracing modules; the fast tier only (the run forks per mutant): "-m", "not slow"
+    # pass to pytest as they are, so the stats run maps no slow test to a function.
+    "observe": (
+        tuple(
+            f"observe/{m}.py"
+            for m in (
+                "trace",
+                "candidates",
+                "centreline",
+                "ridge_detect",
+                "flatten",
+                "faint_line",
+                "scale_bar",
+                "scale",
+                "skeleton_graph",
+                "skeleton_paths",
+                "pixels",
+                "shapes",
+                "preview",
+            )
+        ),
+        (
+            "-m",
+            "not slow",
+            "observe/test_trace_keeps_whole_filaments.py",
+            "observe/test_noise_free_images_are_traced.py",
+            "observe/test_trace_filament_centrelines.py",
+            "observe/test_trace_light_faint_and_scale_bars.py",
+        ),
+    ),
 }
-"""Group name -> (modules mutated: bare names are ``sim_core/NAME.py``; test files run)."""
+"""Group name -> (modules mutated: bare names are ``sim_core/NAME.py``; test files run, and
+pytest options, which begin with "-" or follow one, passed as they are)."""
+
+
+def test_args(tests: tuple[str, ...]) -> list[str]:
+    """The group's pytest arguments: test files as ``tests/NAME``, options (and an option's
+    value, the entry after a bare ``-m``) as they are."""
+    out: list[str] = []
+    for i, t in enumerate(tests):
+        is_option = t.startswith("-") or (i > 0 and tests[i - 1] in ("-m", "-k"))
+        out.append(t if is_option else f"tests/{t}")
+    return out
+
 
 KILLS = ("1", "3", "timeout")
 """verify results that count as a kill: a test failed, pytest's internal error, a time-out."""
@@ -182,7 +224,7 @@ def scoped_setup_cfg(text: str, modules: tuple[str, ...], tests: tuple[str, ...]
     )
     return re.sub(
         r"pytest_add_cli_args_test_selection =\n(    .*\n)+",
-        "pytest_add_cli_args_test_selection =\n" + "".join(f"    tests/{t}\n" for t in tests),
+        "pytest_add_cli_args_test_selection =\n" + "".join(f"    {t}\n" for t in test_args(tests)),
         text,
     )
 
@@ -190,7 +232,7 @@ def scoped_setup_cfg(text: str, modules: tuple[str, ...], tests: tuple[str, ...]
 def prepare(work: Path, group: str) -> Path:
     """Export HEAD into ``work/group`` (no git needed there) with a scoped setup.cfg."""
     modules, tests = GROUPS[group]
-    missing = [t for t in tests if not (ROOT / "tests" / t).exists()]
+    missing = [t for t in test_args(tests) if t.startswith("tests/") and not (ROOT / t).exists()]
     if missing:
         sys.exit(f"error: {group}: test files not found: {', '.join(missing)}")
     dst = work / group
