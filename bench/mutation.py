@@ -242,7 +242,9 @@ def prepare(work: Path, group: str) -> Path:
         ["git", "-C", str(ROOT), "archive", "HEAD"], check=True, capture_output=True
     ).stdout
     subprocess.run(["tar", "-x", "-C", str(dst)], input=archive, check=True)
-    (dst / ".venv").symlink_to(ROOT / ".venv")
+    # A git worktree has no .venv of its own: then the venv running this script.
+    venv = ROOT / ".venv" if (ROOT / ".venv").exists() else Path(sys.prefix)
+    (dst / ".venv").symlink_to(venv)
     cfg = dst / "setup.cfg"
     cfg.write_text(scoped_setup_cfg(cfg.read_text(), modules, tests))
     return dst
