@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,6 +41,71 @@ def verdict(c: Candidate) -> str:
     return "rejected"
 
 
+@dataclass(frozen=True)
+class Mark:
+    """One thing the preview draws, in image pixels (col, row); the sandbox's trace tool draws
+    the same marks over its background (``sandbox/trace_marks.py``).
+
+    Attributes:
+        kind: ``robot``, ``scale bar``, ``label`` or ``rejected``.
+        points_px: (n, 2) polyline; a box is its 5 corners, closed.
+        text: the verdict written beside it ("" for none).
+        text_px: where the text is anchored.
+        anchor: Pillow's text anchor (``mm`` centred, ``lb`` / ``ls`` left on the baseline).
+        colour: RGB.
+        width: line width, px.
+    """
+
+    kind: str
+    points_px: np.ndarray
+    text: str
+    text_px: tuple[float, float]
+    anchor: str
+    colour: tuple[int, int, int]
+    width: int
+
+
+def _box(top: float, left: float, bottom: float, right: float) -> np.ndarray:
+    return np.array([(left, top), (right, top), (right, bottom), (left, bottom), (left, top)], float)
+
+
+def marks(result: TraceResult, names: Sequence[str], um_per_px: float | None, um: str = "um") -> list[Mark]:
+    """Every candidate of ``result`` as marks, drawn in this order: rejected ones (path and why),
+    scale bars (box, length in px) with their labels' boxes, then robots (centreline, name and
+    length: in ``um`` when ``um_per_px`` is known, else px)."""
+
+    def length(px: float) -> str:
+        return f"{px * um_per_px:.4g} {um}" if um_per_px else f"{px:.0f} px"
+
+    out: list[Mark] = []
+    for c in result.rejected:
+        path = np.asarray(c.path_px, float).reshape(-1, 2)
+        out.append(Mark("rejected", path, verdict(c), c.centroid_px, "mm", REJECTED, 1))
+    for bar in result.bars:
+        top, left, bottom, right = bar.box
+        text = f"scale bar {bar.length_px:.1f} px"
+        above = min([top, *(t for t, *_ in bar.labels)])  # written above its own label
+        out.append(
+            Mark(
+                "scale bar",
+                _box(top - 2, left - 2, bottom + 1, right + 1),
+                text,
+                (left, above - 4),
+                "lb",
+                BAR,
+                1,
+            )
+        )
+        for t, lft, b, r in bar.labels:
+            out.append(Mark("label", _box(t - 1, lft - 1, b, r), "", (lft, t), "lb", LABEL, 1))
+    for name, c in zip(names, result.filaments):
+        line = np.asarray(c.centreline_px if c.centreline_px is not None else c.path_px, float)
+        x, y = line[len(line) // 2]
+        title = name if name == "robot" else f"robot {name}"
+        out.append(Mark("robot", line, f"{title}: {length(c.length_px)}", (x + 6, y - 6), "ls", ROBOT, 2))
+    return out
+
+
 def _base(grey: np.ndarray) -> np.ndarray:
     lo, hi = np.percentile(grey, [0.5, 99.5])
     scaled = np.clip((grey - lo) / max(float(hi - lo), 1e-9), 0.0, 1.0)
@@ -49,8 +115,8 @@ def _base(grey: np.ndarray) -> np.ndarray:
 def render_preview(
     grey: np.ndarray, result: TraceResult, names: Sequence[str], um_per_px: float | None
 ) -> np.ndarray:
-    """The preview (rows, cols, 3) uint8 of ``grey`` (0..1) and its trace; ``names`` for the
-    filaments in order; lengths in um when ``um_per_px`` is known, else px."""
+    """The preview (rows, cols, 3) uint8 of ``grey`` (0..1) and its trace: :func:`marks` drawn
+    with Pillow; ``names`` for the filaments in order."""
     from PIL import Image, ImageDraw, ImageFont
 
     img = Image.fromarray(_base(grey), "RGB")
@@ -61,26 +127,11 @@ def render_preview(
         um = "µm"
     except OSError:
         font, um = ImageFont.load_default(size=size), "um"
-
-    def length(px: float) -> str:
-        return f"{px * um_per_px:.4g} {um}" if um_per_px else f"{px:.0f} px"
-
-    for c in result.rejected:
-        if len(c.path_px) >= 2:
-            draw.line([tuple(p) for p in c.path_px], fill=REJECTED, width=1)
-        draw.text(c.centroid_px, verdict(c), fill=REJECTED, font=font, anchor="mm")
-    for bar in result.bars:
-        top, left, bottom, right = bar.box
-        draw.rectangle((left - 2, top - 2, right + 1, bottom + 1), outline=BAR, width=1)
-        for t, lft, b, r in bar.labels:
-            draw.rectangle((lft - 1, t - 1, r, b), outline=LABEL, width=1)
-        draw.text((left, top - 4), f"scale bar {bar.length_px:.1f} px", fill=BAR, font=font, anchor="lb")
-    for name, c in zip(names, result.filaments):
-        line = c.centreline_px if c.centreline_px is not None else c.path_px
-        draw.line([tuple(p) for p in line], fill=ROBOT, width=2)
-        x, y = line[len(line) // 2]
-        title = name if name == "robot" else f"robot {name}"
-        draw.text((x + 6, y - 6), f"{title}: {length(c.length_px)}", fill=ROBOT, font=font, anchor="ls")
+    for m in marks(result, names, um_per_px, um):
+        if len(m.points_px) >= 2:
+            draw.line([tuple(p) for p in m.points_px], fill=m.colour, width=m.width)
+        if m.text:
+            draw.text(m.text_px, m.text, fill=m.colour, font=font, anchor=m.anchor)
     return np.asarray(img)
 
 

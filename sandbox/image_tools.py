@@ -9,7 +9,9 @@ key and left click first):
   in um, Enter. The um per px is set, and saved in the scene's ``image``
   record (the sandbox's save file, at once).
 - ``A``: add a robot by hand: click along the filament, Enter adds the robot
-  (Backspace drops the last click, Esc cancels).
+  (Backspace drops the last click, Esc cancels). Over a background, the tool
+  first shows what ``trace`` finds there, each candidate with its verdict
+  (:mod:`sandbox.trace_marks`, the marks of ``trace --preview``).
 
 The image comes from ``--background IMAGE`` or the scene's recorded image;
 it is drawn beneath the chain (:func:`draw.render.draw_frame`'s underlay). A
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pygame
@@ -39,6 +42,10 @@ from .saving import Saver
 from .session import Session
 from .state import FileState, PlaybackState, SessionState, ViewState, model_steps
 from .status_line import StatusLine
+from .trace_marks import draw_marks, shown_grey, summary, trace_marks
+
+if TYPE_CHECKING:
+    from observe.preview import Mark
 
 MARK = (255, 200, 0)
 
@@ -72,6 +79,7 @@ class ImageTools:
         self.mode: str | None = None
         self.clicks_px: list[tuple[float, float]] = []  # screen positions of this tool's clicks
         self.text = ""
+        self.marks: list[Mark] = []  # the trace tool's candidates with their verdicts (image px)
 
     def load(self, scene: Scene) -> None:
         """The background for a scene just opened: ``--background`` or the scene's recorded image.
@@ -118,6 +126,9 @@ class ImageTools:
         """The clicks of the tool in use and its prompt."""
         if self.mode is None:
             return
+        bg = self.background
+        if self.mode == "trace" and self.marks and bg is not None and bg.visible:
+            draw_marks(surface, self.marks, bg.pixel_map, self.view.view)
         if len(self.clicks_px) >= 2:
             pygame.draw.lines(surface, MARK, False, self.clicks_px, 2)
         for p in self.clicks_px:
@@ -149,8 +160,13 @@ class ImageTools:
 
     # -------------------------------------------------------------- the table's handlers
     def start_trace(self) -> None:
-        """``A``: click along the filament, Enter adds a robot there."""
+        """``A``: click along the filament, Enter adds a robot there; over a background, what
+        ``trace`` finds there is shown with its verdicts meanwhile."""
         self._start("trace")
+        bg = self.background
+        if bg is not None:
+            self.marks = trace_marks(shown_grey(bg), bg.pixel_map)
+            self.status.say(f"{summary(self.marks)}; {self.prompt()}")
 
     def start_calibration(self) -> None:
         """``C``: click the scale bar's ends, type its length in um, Enter."""
@@ -180,7 +196,7 @@ class ImageTools:
         return self.background
 
     def _start(self, mode: str) -> None:
-        self.mode, self.clicks_px, self.text = mode, [], ""
+        self.mode, self.clicks_px, self.text, self.marks = mode, [], "", []
         self.status.say(self.prompt())
 
     def _tool_key(self, event: pygame.event.Event) -> bool:
