@@ -189,6 +189,9 @@ GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
             "observe/test_noise_free_images_are_traced.py",
             "observe/test_trace_filament_centrelines.py",
             "observe/test_trace_light_faint_and_scale_bars.py",
+            "observe/test_trace_rules_and_messages_at_their_edges.py",
+            "observe/test_preview_bars_and_paths_by_hand.py",
+            "observe/test_centreline_steps_by_hand.py",
         ),
     ),
 }
