@@ -192,6 +192,7 @@ GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
             "observe/test_trace_rules_and_messages_at_their_edges.py",
             "observe/test_preview_bars_and_paths_by_hand.py",
             "observe/test_centreline_steps_by_hand.py",
+            "observe/test_flatten_steps_by_hand.py",
         ),
     ),
 }

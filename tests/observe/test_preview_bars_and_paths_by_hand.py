@@ -89,6 +89,8 @@ def test_a_two_row_bar_is_a_bar_and_one_row_is_not() -> None:
         assert (len(bars) == 1) is found
         if found:
             assert bars[0].thickness_px == 2 and abs(bars[0].length_px - 80.0) <= 1.0
+            # its box (top, left, bottom, right; bottom and right exclusive) is the bar's pixels
+            assert bars[0].box == (200, 220, 202, 300) and not bars[0].vertical
 
 
 def test_scale_bar_um_agrees_within_half_a_percent() -> None:
@@ -176,3 +178,29 @@ def test_a_bar_is_at_most_a_quarter_as_thick_as_long_with_two_px_of_slack() -> N
         assert (len(bars) == 1) is found
         if found:
             assert bars[0].thickness_px == thick and abs(bars[0].length_px - 38.0) <= 1.0
+
+
+def test_graph_of_a_line_a_t_and_a_ring_by_hand() -> None:
+    from observe.skeleton_graph import build_graph
+
+    line = np.zeros((10, 12), bool)
+    line[4, 2:10] = True  # 8 pixels: two ends, one branch 7 px long
+    g = build_graph(line)
+    assert g.node_kind == ["end", "end"] and len(g.branches) == 1
+    assert g.branches[0].length == pytest.approx(7.0)
+    tee = line.copy()
+    tee[5:9, 6] = True  # a stem down from (4, 6) to (8, 6)
+    g = build_graph(tee)
+    # (4, 5), (4, 6), (4, 7) and (5, 6) touch each other and have 3 or 4 neighbours: one junction
+    # node; its arms run from (4, 5) to the end (4, 2), 3 px, from (4, 7) to (4, 9), 2 px, and
+    # from (5, 6) to (8, 6), 3 px
+    assert sorted(g.node_kind) == ["end", "end", "end", "junction"] and len(g.branches) == 3
+    junction = g.node_kind.index("junction")
+    assert sorted(map(tuple, g.node_pixels[junction])) == [(4, 5), (4, 6), (4, 7), (5, 6)]
+    assert sorted(round(b.length, 6) for b in g.branches) == [2.0, 3.0, 3.0]
+    ring = np.zeros((10, 10), bool)
+    # a square of side 4 px without its corner pixels (with them, each corner's neighbours
+    # would have 3 neighbours): every pixel has 2, a closed branch and no node
+    ring[2, 3:6] = ring[6, 3:6] = ring[3:6, 2] = ring[3:6, 6] = True
+    g = build_graph(ring)
+    assert g.node_kind == [] and len(g.branches) == 1 and g.branches[0].closed

@@ -181,3 +181,34 @@ def test_pixel_map_round_trips_by_hand() -> None:
     assert np.allclose(m.to_um(px), um)
     assert np.allclose(m.to_px(um), px)
     assert m.to_px([[100.0, 50.0]]).dtype == np.float64  # a list in, floats out
+
+
+def test_background_of_a_ramp_is_bilinear_between_tile_centres() -> None:
+    # grey = col / 100 on 64 x 128 px: 2 x 4 tiles of 32 px (no smoothing under 3 x 3 tiles).
+    # Each tile's median over its even columns 32 j + 0, 2, ..., 30 is (32 j + 15) / 100; the
+    # tile centres are at 32 j + 15.5, so between the first and last centre the background is
+    # (col - 0.5) / 100, and beyond them it stays at the outer tiles' values.
+    from observe.trace import background
+
+    cols = np.arange(128, dtype=np.float32)
+    bg = background(np.tile(cols / 100, (64, 1)))
+    inner = (cols >= 15.5) & (cols <= 111.5)
+    assert np.allclose(bg[:, inner], (cols[inner] - 0.5) / 100, atol=1e-5)
+    assert np.allclose(bg[:, :15], 0.15, atol=1e-6) and np.allclose(bg[:, 112:], 1.11, atol=1e-6)
+
+
+@pytest.mark.slow  # a 1,040 x 1,024 image: 1-5 s
+def test_a_large_image_detected_at_half_resolution_keeps_full_resolution_positions() -> None:
+    # over 1024 x 1024 px the detection runs on 2 x 2 means (trace.FULL_RES_DETECT_PX); paths,
+    # centroids and lengths must come back in full-resolution pixels: a line from (100, 500) to
+    # (900, 520) px, 800.2 px long, centred on (500, 510)
+    from observe import synth
+
+    truth = np.array([[100.0, 500.0], [900.0, 520.0]])
+    assert trace.FULL_RES_DETECT_PX < 1040 * 1024
+    img = synth.render((1040, 1024), [truth], synth.Look(debris=0, scale_bar_um=0), 0.5, 1)
+    (robot,) = trace.find_filaments(img.astype(float) / 255.0).filaments
+    assert np.hypot(robot.centroid_px[0] - 500.0, robot.centroid_px[1] - 510.0) < 2.0
+    ends = robot.path_px[[0, -1]]
+    assert np.abs(ends - truth).max() < 4.0 or np.abs(ends[::-1] - truth).max() < 4.0
+    assert abs(robot.length_px - float(np.hypot(800.0, 20.0))) < 0.02 * 800
