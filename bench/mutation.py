@@ -1,8 +1,9 @@
-"""Mutation score of ``sim_core`` and the file writers, by groups of modules (mutmut 3).
+"""Mutation score of ``sim_core``, the file writers and ``observe``'s tracing, by groups of modules
+(mutmut 3).
 
 mutmut plants one small change ("mutant") at a time and runs the tests that call
 the changed function; a mutant no test notices survived. Everything at once is
-about 8,600 mutants, so the modules are split into groups, each run in its own
+about 12,800 mutants (observe's 4,207 among them), so the modules are split into groups, each run in its own
 copy of the tree with only the test files that guard it (``GROUPS``)::
 
     python bench/mutation.py prepare engine        # copy HEAD to WORK/engine, scope setup.cfg
