@@ -24,7 +24,9 @@ sub-diagonals; it is returned in LAPACK's lower banded form (6, 2m)
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 
@@ -212,7 +214,55 @@ def energy(
     ``convex=True`` drops the parts of the element Hessians that can make them
     indefinite (compressed springs, the curvature of the turning angle), the
     usual fallback when the full Hessian is not positive definite.
+
+    Compiled (:mod:`sim_core.rod.energy_kernel`, the same numbers) when numba is
+    installed, else :func:`energy_plain`.
     """
+    kernel = compiled_kernel()
+    if kernel is None:
+        return energy_plain(x, x0, lay, order, convex)
+    grad = np.empty((lay.size, 2)) if order >= 1 else _NO_GRAD
+    ab = np.empty((BANDS, 2 * lay.size)) if order == 2 else _NO_HESSIAN
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    value = kernel.rod_energy(
+        x,
+        np.ascontiguousarray(x0, dtype=np.float64),
+        lay.s0,
+        lay.rest_um,
+        lay.k_stretch,
+        lay.j0,
+        np.arctan2(*kernel.cross_dot(x, lay.j0)),
+        lay.theta0,
+        lay.k_bend,
+        lay.friction_force,
+        float(lay.eps_um),
+        order,
+        convex,
+        grad,
+        ab,
+    )
+    if order == 0:
+        return value, None, None
+    return value, grad.reshape(-1), (ab if order == 2 else None)
+
+
+_NO_GRAD = np.empty((0, 2))
+_NO_HESSIAN = np.empty((BANDS, 0))
+
+
+@functools.cache
+def compiled_kernel() -> ModuleType | None:
+    """:mod:`sim_core.rod.energy_kernel` when numba is installed (imported on first use, so
+    importing the rod room loads no numba), else None."""
+    from . import energy_kernel
+
+    return energy_kernel if energy_kernel.numba is not None else None
+
+
+def energy_plain(
+    x: np.ndarray, x0: np.ndarray, lay: RodLayout, order: int = 0, convex: bool = False
+) -> tuple[float, np.ndarray | None, np.ndarray | None]:
+    """:func:`energy` in NumPy (the reference the compiled kernel is checked against)."""
     value, t = _value(x, x0, lay)
     if order == 0:
         return value, None, None

@@ -30,7 +30,7 @@ import numpy as np
 
 from sim_core.model.chain import ChainState, RobotSlice
 
-from .energy import BANDS, RodLayout, energy, turning_angles
+from .energy import BANDS, RodLayout, compiled_kernel, energy, turning_angles
 from .params import RodParams
 
 ARMIJO = 1e-4
@@ -133,18 +133,27 @@ class StepSolution:
 
 
 def _solve_banded(ab: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
-    from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
+    """``ab``'s system solved by its banded Cholesky factor; None when it is not positive definite.
 
-    try:
-        factor = cholesky_banded(ab, lower=True, check_finite=False)
-    except (LinAlgError, ValueError):
+    LAPACK's ``pbtrf`` and ``pbtrs`` called directly: the routines ``cholesky_banded``
+    and ``cho_solve_banded`` call, without their argument checks, which took 80 % of the
+    solve's time on the letters' rods (the same numbers)."""
+    from scipy.linalg.lapack import dpbtrf, dpbtrs
+
+    factor, info = dpbtrf(ab, lower=1)
+    if info != 0:
         return None
-    return cho_solve_banded((factor, True), rhs, check_finite=False)
+    step, info = dpbtrs(factor, rhs, lower=1)
+    return step if info == 0 else None
 
 
 def _pin_dofs(ab: np.ndarray, fixed_dofs: np.ndarray) -> None:
     """Rows and columns of fixed DOFs become the identity (their step is zero)."""
     cols = np.flatnonzero(fixed_dofs)
+    kernel = compiled_kernel()
+    if kernel is not None:
+        kernel.pin_dofs(ab, cols)
+        return
     for k in range(BANDS):
         ab[k, cols] = 0.0
         rows = cols - k
