@@ -73,6 +73,10 @@ class StartedScene(Scene):
         return ChainState(s.positions.copy(), s.rest_um.copy(), s.pinned.copy(), s.robots)
 
 
+def _copy(state: ChainState) -> ChainState:
+    return ChainState(state.positions.copy(), state.rest_um.copy(), state.pinned.copy(), state.robots)
+
+
 def observe_exact(state: ChainState) -> Shapes:
     """The plant's shape as it is (a copy of every robot's points)."""
     return {r.name: state.points(r.name).copy() for r in state.robots}
@@ -255,6 +259,9 @@ class _Loop:
     """The observed shapes after each push carried out so far (what a refit is fitted to)."""
     last_error_um: float = 0.0
     """The last round's prediction error (mean, um): a smaller promised gain is within the model's error."""
+    first_end: ChainState | None = None
+    """The plant's state after round 1 when that round carried out the whole first plan (one
+    push, not cut): the open-loop baseline's end, so the baseline need not push it again."""
 
     def distances(self, shapes: Mapping[str, np.ndarray]) -> ShapeDistance:
         return scene_distance(shapes, self.targets, self.lengths)[0]
@@ -339,6 +346,8 @@ def _one_round(
     loop.path_um += path_length(push, loop.plant.state)
     starts = tuple((float(x), float(y)) for x, y in (_start_of(s, loop.plant.state) for s in push.stress))
     loop.plant.carry_out(push)
+    if number == 1 and len(planned) == 1 and push.stress == planned[0].stress:
+        loop.first_end = _copy(loop.plant.state)
     shapes, seen, true = loop.look()
     loop.observations.append(shapes)
     error = scene_distance(predicted, shapes, loop.lengths)[0]
@@ -363,14 +372,22 @@ def _one_round(
 
 
 def _open_loop(loop: _Loop, first: PlanResult | None, settings: LoopSettings) -> OpenLoop:
-    """The first plan carried out whole on a fresh plant (no plan at all: nothing pushed)."""
-    fresh = Plant(loop.plant.scene, engine=settings.plan.engine)
+    """The first plan carried out whole on a fresh plant (no plan at all: nothing pushed).
+
+    When round 1 carried out that whole plan, the plant's state after it is the baseline's
+    end (the plant is deterministic: the same push from the same start), and the push is
+    not run again: half the plant's time on a one-push loop (measured on Fig. 4B P)."""
     pushes = first.scene.pushes if first is not None else ()
-    for push in pushes:
-        fresh.carry_out(push)
-    seen = {k: np.asarray(v, dtype=np.float64) for k, v in loop.observe(fresh.state).items()}
+    if loop.first_end is not None:
+        end = _copy(loop.first_end)
+    else:
+        fresh = Plant(loop.plant.scene, engine=settings.plan.engine)
+        for push in pushes:
+            fresh.carry_out(push)
+        end = fresh.state
+    seen = {k: np.asarray(v, dtype=np.float64) for k, v in loop.observe(end).items()}
     shapes = observe_exact(observed_state(loop.template, seen))
-    final = observe_exact(fresh.state)
+    final = observe_exact(end)
     return OpenLoop(pushes, loop.distances(shapes), loop.distances(final), final)
 
 

@@ -160,3 +160,27 @@ def test_loop_cost_prices_the_rods_steps_by_hand():
     assert rod - chain == 68 * ROD_STEP_COST
     # The planning is three plans of 50 runs each.
     assert chain > 3 * plan_cost(STRAIGHT, 1, 50, 9).work()
+
+
+@pytest.mark.parametrize(("segment", "plant_pushes"), [(None, 1), (40.0, 1), (6.0, 2)])
+def test_open_loop_reuses_round_one_only_when_it_carried_out_the_whole_plan(
+    monkeypatch: pytest.MonkeyPatch, segment: float | None, plant_pushes: int
+) -> None:
+    """One round: a whole push (no segment, or a segment as long as the 40 um robot's path
+    can be: nothing cut) leaves the plant where the open loop would, so the baseline pushes
+    nothing again; a 6 um segment cuts the push and the baseline runs the whole plan on a
+    fresh plant. Either way the baseline is the plan replayed from the start."""
+    calls = []
+    carry_out = Plant.carry_out
+
+    def counted(self, push, **kw):
+        calls.append(push)
+        return carry_out(self, push)
+
+    monkeypatch.setattr(Plant, "carry_out", counted)
+    plant = Plant(STRAIGHT, engine="plain")
+    res = run_loop(STRAIGHT, TARGET, plant, observe_exact, settings(0.0, 1, segment))
+    assert len(calls) == plant_pushes
+    replayed = run_scene(STRAIGHT.with_pushes(res.open_loop.pushes), engine="plain").final_points()
+    np.testing.assert_array_equal(res.open_loop.final["r"], replayed["r"])
+    assert res.open_loop.true == scene_distance(replayed, res.targets, robot_lengths(STRAIGHT))[0]
