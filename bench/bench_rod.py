@@ -5,7 +5,10 @@ sizes and repeats). Rod parameters: ``assets/rods/reference.json`` (bending
 length 10 um). Prints, per case, the best wall time of a few ``run_scene``
 calls in this process (SciPy already imported: the first call of a process
 pays about 0.3 s more to import it), the time steps, the Newton iterations
-and the time per Newton iteration.
+and the time per Newton iteration. ``--letters``: only Fig. 4B P, U and K, and the
+time per rod time step in the budget's visits (``ROD_STEP_COST`` of
+``sim_core/studies/budget.py``: the slowest letter's ms per step times
+``VISITS_PER_S``), the number ``loop``'s estimate prices a rod step at.
 
 Scaling: a straight robot of N points (5 um apart) whose end is lifted by
 50 um (Fig. 2A stretched out). The banded Cholesky and the element
@@ -18,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Callable
 
 from machine import describe
 
@@ -44,12 +48,14 @@ def straight(points: int) -> Scene:
     )
 
 
-def timed(scene: Scene, repeats: int) -> tuple[float, SceneResult]:
+def timed(
+    scene: Scene, repeats: int, clock: Callable[[], float] = time.perf_counter
+) -> tuple[float, SceneResult]:
     best, result = float("inf"), None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         result = run_scene(scene)
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, clock() - t0)
     assert result is not None
     return best, result
 
@@ -64,10 +70,34 @@ def row(name: str, seconds: float, result: SceneResult) -> str:
     )
 
 
+def letters(repeats: int) -> None:
+    """The letters' rods: ms per time step and the step's cost in the budget's visits."""
+    from sim_core.studies.budget import ROD_STEP_COST, VISITS_PER_S
+
+    print(describe())
+    run_scene(straight(10))  # import SciPy and load the compiled kernel outside the timings
+    worst = 0.0
+    for name in ("fig4b-P", "fig4b-U", "fig4b-K"):
+        scene = load_scene(SCENES / f"{name}.json").with_rod(rod_from_dict(ROD))
+        scene = scene.with_params(scene.params.with_changes(reading="rod"))
+        # CPU time of this process, not wall time: on a machine shared at a load of 15 the
+        # wall time is 10 times the idle machine's, the CPU time near it.
+        seconds, result = timed(scene, repeats, clock=time.process_time)
+        steps = sum(p.steps for p in result.pushes)
+        worst = max(worst, seconds / steps)
+        print(f"{row(name, seconds, result)}  {1e3 * seconds / steps:.2f} ms/step (CPU)")
+    print(f"a rod step: {worst * VISITS_PER_S:.3g} visits at {VISITS_PER_S:.3g} visits/s "
+          f"(ROD_STEP_COST is {ROD_STEP_COST:.3g})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer sizes and repeats")
+    parser.add_argument("--letters", action="store_true", help="P, U, K and the cost of a rod step")
     args = parser.parse_args()
+    if args.letters:
+        letters(3)
+        return
     repeats = 2 if args.quick else 3
     print(describe())
     print(f"rod: {ROD}")

@@ -244,9 +244,12 @@ def fit_cost(scene: Scene, runs: int, observed_rows: int) -> Cost:
     return (run_cost(scene) + Cost(rows=observed_rows, overhead=FIT_RUN_OVERHEAD)).times(runs)
 
 
-ROD_STEP_COST = 15_000_000
-"""One time step of the rod reference (a banded Newton solve, a few iterations: about 50 ms on
-the reference rod and the 39 points of Fig. 4B P, measured by ``loop --plant rod``)."""
+ROD_STEP_COST = 4_000_000
+"""One time step of the rod reference (a banded Newton solve, 15 to 40 iterations with the
+compiled energy), in visits: measured by ``python bench/bench_rod.py --letters`` (the
+reference rod on Fig. 4B P, U and K, CPU time of the process at load 15 on the 2-core
+machine): 5.5, 8.3 and 12.0 ms per step on K, P and U; the slowest, 12 ms at
+:data:`VISITS_PER_S`, is 3.6e6 visits, rounded up."""
 
 
 def loop_cost(
