@@ -72,7 +72,7 @@ def row(name: str, seconds: float, result: SceneResult) -> str:
 
 def letters(repeats: int) -> None:
     """The letters' rods: ms per time step and the step's cost in the budget's visits."""
-    from sim_core.studies.budget import ROD_STEP_COST, VISITS_PER_S
+    from sim_core.studies import ROD_STEP_COST, VISITS_PER_S
 
     print(describe())
     run_scene(straight(10))  # import SciPy and load the compiled kernel outside the timings
