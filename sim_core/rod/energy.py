@@ -215,12 +215,48 @@ def energy(
     indefinite (compressed springs, the curvature of the turning angle), the
     usual fallback when the full Hessian is not positive definite.
 
-    Compiled (:mod:`sim_core.rod.energy_kernel`, the same numbers) when numba is
-    installed, else :func:`energy_plain`.
+    Compiled (:mod:`sim_core.rod.energy_kernel`, the same numbers bit for bit) once
+    :data:`PLAIN_CALLS` evaluations were made in this process and numba is installed,
+    else :func:`energy_plain`.
     """
     kernel = compiled_kernel()
     if kernel is None:
         return energy_plain(x, x0, lay, order, convex)
+    return energy_compiled(x, x0, lay, order, convex, kernel)
+
+
+PLAIN_CALLS = 2000
+"""Evaluations made in NumPy before the compiled kernel is loaded. Loading it costs 1.3 s
+of CPU from numba's disk cache and 11 s on a first compile (measured at load 18), more
+than a small rod run takes in NumPy (Fig. 2A: 0.15 s, about 600 evaluations; the sandbox's
+rod ghost); a long one (a letter: 5,000 to 7,000) switches after some 1 s and then runs
+7 times faster. The numbers are the same either way, so where it switches does not show."""
+_plain_calls = 0
+
+
+def compiled_kernel() -> ModuleType | None:
+    """The compiled kernel once :data:`PLAIN_CALLS` calls of this function were answered
+    None (each caller then uses NumPy), None where numba is not installed."""
+    global _plain_calls
+    if _plain_calls < PLAIN_CALLS:
+        _plain_calls += 1
+        return None
+    return load_kernel()
+
+
+@functools.cache
+def load_kernel() -> ModuleType | None:
+    """:mod:`sim_core.rod.energy_kernel` when numba is installed (imported on first use, so
+    importing the rod room loads no numba), else None."""
+    from . import energy_kernel
+
+    return energy_kernel if energy_kernel.numba is not None else None
+
+
+def energy_compiled(
+    x: np.ndarray, x0: np.ndarray, lay: RodLayout, order: int, convex: bool, kernel: ModuleType
+) -> tuple[float, np.ndarray | None, np.ndarray | None]:
+    """:func:`energy` through the compiled ``kernel`` (:func:`load_kernel`)."""
     grad = np.empty((lay.size, 2)) if order >= 1 else _NO_GRAD
     ab = np.empty((BANDS, 2 * lay.size)) if order == 2 else _NO_HESSIAN
     x = np.ascontiguousarray(x, dtype=np.float64)
@@ -248,15 +284,6 @@ def energy(
 
 _NO_GRAD = np.empty((0, 2))
 _NO_HESSIAN = np.empty((BANDS, 0))
-
-
-@functools.cache
-def compiled_kernel() -> ModuleType | None:
-    """:mod:`sim_core.rod.energy_kernel` when numba is installed (imported on first use, so
-    importing the rod room loads no numba), else None."""
-    from . import energy_kernel
-
-    return energy_kernel if energy_kernel.numba is not None else None
 
 
 def energy_plain(

@@ -9,10 +9,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sim_core.rod import energy as rod_energy
 from sim_core.rod import solver
-from sim_core.rod.energy import RodLayout, compiled_kernel, energy, energy_plain
+from sim_core.rod.energy import RodLayout, energy, energy_compiled, energy_plain, load_kernel
 
-kernel = compiled_kernel()
+kernel = load_kernel()
 pytestmark = pytest.mark.skipif(kernel is None, reason="numba is not installed")
 
 
@@ -43,7 +44,8 @@ def test_energy_gradient_and_hessian_are_numpys_bit_for_bit(m: int) -> None:
         x, x0, lay = random_rod(rng, m)
         for order in (0, 1, 2):
             for convex in (False, True):
-                got, want = energy(x, x0, lay, order, convex), energy_plain(x, x0, lay, order, convex)
+                got = energy_compiled(x, x0, lay, order, convex, kernel)
+                want = energy_plain(x, x0, lay, order, convex)
                 assert got[0] == want[0]
                 for g, w in zip(got[1:], want[1:], strict=True):
                     assert (g is None) == (w is None)
@@ -66,9 +68,25 @@ def test_pinned_dofs_become_the_identity_as_in_numpy(monkeypatch: pytest.MonkeyP
     fixed = np.zeros(20, bool)
     fixed[[0, 1, 4, 5, 19]] = True
     compiled = ab.copy()
+    monkeypatch.setattr(solver, "compiled_kernel", lambda: kernel)
     solver._pin_dofs(compiled, fixed)
     monkeypatch.setattr(solver, "compiled_kernel", lambda: None)
     plain = ab.copy()
     solver._pin_dofs(plain, fixed)
     assert np.array_equal(compiled, plain)
     assert compiled[0, 4] == 1.0 and compiled[1, 3] == 0.0 and compiled[5, 0] == 0.0
+
+
+def test_numpy_answers_the_first_plain_calls_then_the_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With PLAIN_CALLS 3: three evaluations in NumPy, the fourth compiled (a small rod run
+    never loads numba); the numbers the same throughout."""
+    monkeypatch.setattr(rod_energy, "PLAIN_CALLS", 3)
+    monkeypatch.setattr(rod_energy, "_plain_calls", 0)
+    used = []
+    monkeypatch.setattr(rod_energy, "energy_plain", lambda *a: used.append("plain") or energy_plain(*a))
+    compiled = energy_compiled
+    monkeypatch.setattr(rod_energy, "energy_compiled", lambda *a: used.append("kernel") or compiled(*a))
+    x, x0, lay = random_rod(np.random.default_rng(0), 9)
+    values = [energy(x, x0, lay, 2) for _ in range(5)]
+    assert used == ["plain"] * 3 + ["kernel"] * 2
+    assert all(v[0] == values[0][0] and np.array_equal(v[2], values[0][2]) for v in values)
