@@ -19,6 +19,7 @@ from sim_core import InputError, add_number
 if TYPE_CHECKING:
     import numpy as np
 
+    from observe.pixels import PixelMap
     from observe.trace import TraceResult
     from sim_core.model import ModelParams
 
@@ -90,44 +91,73 @@ def run(args: argparse.Namespace) -> int:
     """Trace the image and write the scene; return the exit status."""
     from observe.candidates import pick, robot_names
     from observe.pixels import PixelMap
-    from observe.scale import image_record, resolve_um_per_px
+    from observe.scale import resolve_um_per_px
     from observe.trace import find_filaments
     from observe.video import open_video
-    from sim_core.files import check_out_file, save_scene, scene_from_dict
-    from sim_core.model import ModelParams, RobotSpec, Scene
 
-    begin(args, out_what="a scene file path")
-    check_out_file(args.out)  # a link, FIFO, device or folder there is refused before any work
-    if args.preview:
-        check_out_file(args.preview)
+    _check_outputs(args)
     origin = parse_xy(args.origin_um, "--origin-um") if args.origin_um else (0.0, 0.0)
     video = open_video(args.image, args.max_input_mb)
     if args.scale_bar_um is None:
         s, source = resolve_um_per_px(args.image, args.um_per_px, video.um_per_px, video.scale_source)
     grey = video.frame(args.frame)
-    rows, cols = grey.shape
     result = find_filaments(grey, args.polarity, args.min_length_px)
     if args.scale_bar_um is not None:
         s, source = _scale_from_bar(result, args)
-    pixel_map = PixelMap(s, rows, origin)
+    pixel_map = PixelMap(s, grey.shape[0], origin)
     if args.preview:
         _preview(args.preview, grey, result, s)
     chosen = pick(result, args.image, args.pick, args.one, pixel_map)
-    params = ModelParams() if args.rest_length_um is None else _params(args.rest_length_um)
     names = robot_names(len(chosen))
+    where = f"{Path(args.image).name}" + (f" frame {args.frame}" if video.n_frames > 1 else "")
+    cut = _border_notes(names, chosen)
+    description = f"traced from {where} at {s:g} um/px ({source})" + "".join(f"; {n}" for n in cut)
+    n_robots = _write_scene(args, names, chosen, pixel_map, grey.shape, description)
+    _print_summary(args, grey.shape, (s, source), result, names, chosen, pixel_map)
+    print(f"wrote {args.out}: {n_robots} robot(s)")
+    for note in cut:
+        print(f"warning: {note}", file=sys.stderr)
+    return 0
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """The shared start-up, then a link, FIFO, device or folder at --out or --preview refused
+    before any work."""
+    from sim_core.files import check_out_file
+
+    begin(args, out_what="a scene file path")
+    check_out_file(args.out)
+    if args.preview:
+        check_out_file(args.preview)
+
+
+def _write_scene(
+    args: argparse.Namespace,
+    names: list[str],
+    chosen: list[Any],
+    pixel_map: PixelMap,
+    shape: tuple[int, ...],
+    description: str,
+) -> int:
+    """The chosen filaments as the robots of a scene, checked to load back and written
+    atomically to --out; return the number of robots. ``shape`` is the image's (rows, cols)."""
+    from observe.scale import image_record
+    from sim_core.files import save_scene, scene_from_dict
+    from sim_core.model import ModelParams, RobotSpec, Scene
+
+    rows, cols = shape
+    params = ModelParams() if args.rest_length_um is None else _params(args.rest_length_um)
     robots = tuple(
         RobotSpec(
             name, tuple((round(float(x), 4), round(float(y), 4)) for x, y in pixel_map.to_um(c.centreline_px))
         )
         for name, c in zip(names, chosen)
     )
-    where = f"{Path(args.image).name}" + (f" frame {args.frame}" if video.n_frames > 1 else "")
-    cut = _border_notes(names, chosen)
     scene = Scene(
         params=params,
         robots=robots,
         name=Path(args.image).stem,
-        description=f"traced from {where} at {s:g} um/px ({source})" + "".join(f"; {n}" for n in cut),
+        description=description,
         image=image_record(args.image, args.out, pixel_map, (cols, rows)),
     )
     scene = scene_from_dict(scene.to_dict(), args.out)  # what we write must load back
@@ -135,6 +165,22 @@ def run(args: argparse.Namespace) -> int:
         save_scene(scene, args.out)
     except OSError as err:
         raise InputError(args.out, "--out", f"cannot write the scene: {err.strerror}") from None
+    return len(robots)
+
+
+def _print_summary(
+    args: argparse.Namespace,
+    shape: tuple[int, ...],
+    scale: tuple[float, str],
+    result: TraceResult,
+    names: list[str],
+    chosen: list[Any],
+    pixel_map: PixelMap,
+) -> None:
+    """What was found, on stdout: the image and its scale, scale bars, each robot's length and
+    centre (um), and the rejected candidates counted by reason."""
+    rows, cols = shape
+    s, source = scale
     print(f"{args.image}: {cols} x {rows} px, {s:g} um/px ({source}), {result.polarity} filament(s)")
     for bar in result.bars:
         print(f"  scale bar: {bar.length_px:.1f} px ({bar.length_px * s:.4g} um), not a robot")
@@ -147,10 +193,6 @@ def run(args: argparse.Namespace) -> int:
             key = c.reason.split(" (")[0] if "aspect" not in c.reason else "round (debris)"
             reasons[key] = reasons.get(key, 0) + 1
         print("  ignored: " + ", ".join(f"{n} {r}" for r, n in reasons.items()))
-    print(f"wrote {args.out}: {len(robots)} robot(s)")
-    for note in cut:
-        print(f"warning: {note}", file=sys.stderr)
-    return 0
 
 
 def _border_notes(names: list[str], chosen: list[Any]) -> list[str]:
@@ -161,6 +203,8 @@ def _border_notes(names: list[str], chosen: list[Any]) -> list[str]:
             which = " and ".join(("first point", "last point")[e] for e in c.border_ends)
             notes.append(f"robot {name!r} leaves the image at its {which}: its true end is not seen")
     return notes
+
+
 def _scale_from_bar(result: TraceResult, args: argparse.Namespace) -> tuple[float, str]:
     from observe.scale import check_um_per_px
     from observe.scale_bar import um_per_px_from_bar

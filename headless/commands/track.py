@@ -22,6 +22,7 @@ from sim_core import InputError, add_number
 
 if TYPE_CHECKING:
     from observe.pixels import PixelMap
+    from observe.track import TrackResult
     from observe.video import Video
     from sim_core.model import Scene
 
@@ -79,8 +80,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Track the point and write the CSV(s); return the exit status."""
-    from observe.pixels import PixelMap
-    from observe.scale import resolve_um_per_px, scene_pixel_map
     from observe.track import track_point
     from observe.video import open_video
     from sim_core.files import check_out_file, load_scene, resolve_scene_path
@@ -91,22 +90,10 @@ def run(args: argparse.Namespace) -> int:
     args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
     scene = load_scene(args.scene, args.max_input_mb)
     video = open_video(args.video, args.max_input_mb)
-    from sim_core.studies import check_cost, video_cost
-
-    shape_files = (video.n_frames // args.shapes_every + 1) if args.shapes_every else 0
-    check_cost(video_cost(video.n_frames, files=1 + shape_files), args.video, args.max_work)
-    s, _ = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)
-    fps, clock = _clock(video, args.fps)
-    rows, cols = video.shape
-    pixel_map = scene_pixel_map(scene, s, rows)
-    if args.origin_um:
-        pixel_map = PixelMap(s, rows, parse_xy(args.origin_um, "--origin-um"))
-    if not 0 <= args.start_frame < video.n_frames:
-        raise InputError(
-            args.video, "--start-frame", f"expected a frame 0..{video.n_frames - 1}, got {args.start_frame}"
-        )
-    start_px = check_point(point, pixel_map, (cols, rows))
-    is_end = on_robot(point, scene, s, args.scene)
+    _check_work(args, video)
+    fps, clock, pixel_map = _frame_geometry(args, video, scene)
+    start_px = check_point(point, pixel_map, (video.shape[1], video.shape[0]))
+    is_end = on_robot(point, scene, pixel_map.um_per_px, args.scene)
 
     shapes: dict[int, dict[str, np.ndarray]] = {}
     frames = video.frames(args.start_frame)
@@ -116,7 +103,55 @@ def run(args: argparse.Namespace) -> int:
         result = track_point(frames, start_px, min_quality=args.min_quality, end=is_end)
     except ValueError as err:
         raise InputError("command line", "--point", str(err)) from None
+    status = _lost_status(args, result, clock)
     times = clock[np.asarray(result.frames, dtype=np.intp)]
+    xy_um = pixel_map.to_um(result.xy_px)
+    _write(args, times, xy_um, result.frames, result.quality, shapes)
+    dist = float(np.hypot(*(xy_um[-1] - xy_um[0])))
+    print(
+        f"{args.video}: tracked {len(result.frames)} frames ({times[0]:g} .. {times[-1]:g} s"
+        + (f" at {fps:g} fps) " if fps else ", the video's own timestamps) ")
+        + f"as {'a robot end' if is_end else 'a template'}; moved {dist:.4g} um; "
+        f"lowest match quality {float(result.quality.min()):.2f}"
+    )
+    print(f"wrote {args.out}" + (f" and {len(shapes)} traced shape(s)" if args.shapes_every else ""))
+    return status
+
+
+def _check_work(args: argparse.Namespace, video: Video) -> None:
+    """Refuse up front a video whose decoding and files (the track, one shape file per traced
+    frame) exceed --max-work."""
+    from sim_core.studies import check_cost, video_cost
+
+    shape_files = (video.n_frames // args.shapes_every + 1) if args.shapes_every else 0
+    check_cost(video_cost(video.n_frames, files=1 + shape_files), args.video, args.max_work)
+
+
+def _frame_geometry(
+    args: argparse.Namespace, video: Video, scene: Scene
+) -> tuple[float | None, np.ndarray, PixelMap]:
+    """The stated frame rate (None: the video's own timestamps), every frame's time (s) and
+    the pixel <-> um map (scale from the options, the video or the scene; --origin-um wins
+    over the scene's origin); --start-frame checked against the video's length."""
+    from observe.pixels import PixelMap
+    from observe.scale import resolve_um_per_px, scene_pixel_map
+
+    s, _ = resolve_um_per_px(args.video, args.um_per_px, video.um_per_px, video.scale_source, scene)
+    fps, clock = _clock(video, args.fps)
+    rows = video.shape[0]
+    pixel_map = scene_pixel_map(scene, s, rows)
+    if args.origin_um:
+        pixel_map = PixelMap(s, rows, parse_xy(args.origin_um, "--origin-um"))
+    if not 0 <= args.start_frame < video.n_frames:
+        raise InputError(
+            args.video, "--start-frame", f"expected a frame 0..{video.n_frames - 1}, got {args.start_frame}"
+        )
+    return fps, clock, pixel_map
+
+
+def _lost_status(args: argparse.Namespace, result: TrackResult, clock: np.ndarray) -> int:
+    """0 if the point was tracked to the end; 1 if lost and --keep-partial (warned on stderr);
+    :class:`InputError` if lost without it, or if fewer than 2 frames were tracked."""
     status = 0
     if result.lost_at is not None:
         message = (
@@ -130,16 +165,6 @@ def run(args: argparse.Namespace) -> int:
         status = 1
     if len(result.frames) < 2:
         raise InputError(args.video, "", "fewer than 2 frames tracked; a track needs at least 2 rows")
-    xy_um = pixel_map.to_um(result.xy_px)
-    _write(args, times, xy_um, result.frames, result.quality, shapes)
-    dist = float(np.hypot(*(xy_um[-1] - xy_um[0])))
-    print(
-        f"{args.video}: tracked {len(result.frames)} frames ({times[0]:g} .. {times[-1]:g} s"
-        + (f" at {fps:g} fps) " if fps else ", the video's own timestamps) ")
-        + f"as {'a robot end' if is_end else 'a template'}; moved {dist:.4g} um; "
-        f"lowest match quality {float(result.quality.min()):.2f}"
-    )
-    print(f"wrote {args.out}" + (f" and {len(shapes)} traced shape(s)" if args.shapes_every else ""))
     return status
 
 
