@@ -20,6 +20,15 @@ from .net import NetPlan
 
 
 @_jit
+def _check_indices(point: np.ndarray, left: np.ndarray, right: np.ndarray, n_points: int) -> None:
+    # Once per call, before the sub-steps index positions unsigned (no bounds check, no wrap-around):
+    # a plan row naming a point outside the array is an IndexError, not a write into other memory.
+    for k in range(point.shape[0]):
+        if not (0 <= point[k] < n_points and -1 <= left[k] < n_points and -1 <= right[k] < n_points):
+            raise IndexError("net plan refers to a point outside the positions array")
+
+
+@_jit
 def _net_sweep(
     positions: np.ndarray,
     point: np.ndarray,
@@ -35,10 +44,7 @@ def _net_sweep(
     # Statement for statement the loop body of sim_core.model.readings.net.relax_net_plain: every pull
     # reads the sub-step's starting positions, the moves are written after all pulls.
     n = point.shape[0]
-    n_points = positions.shape[0]
-    for k in range(n):
-        if not (0 <= point[k] < n_points and -1 <= left[k] < n_points and -1 <= right[k] < n_points):
-            raise IndexError("net plan refers to a point outside the positions array")
+    _check_indices(point, left, right, positions.shape[0])
     _net_substeps(
         positions, point, left, right, rest_left, limit_left, rest_right, limit_right, alpha, substeps,
         np.empty(n), np.empty(n),
@@ -145,10 +151,7 @@ def _net_push(
 ) -> tuple[int, int, float]:
     # PushRun.step, time step after time step: advance the paths, relax, the stop rules.
     n_rows = point.shape[0]
-    n_points = positions.shape[0]
-    for k in range(n_rows):
-        if not (0 <= point[k] < n_points and -1 <= left[k] < n_points and -1 <= right[k] < n_points):
-            raise IndexError("net plan refers to a point outside the positions array")
+    _check_indices(point, left, right, positions.shape[0])
     new_x = np.empty(n_rows)
     new_y = np.empty(n_rows)
     before = np.empty_like(positions)
