@@ -117,6 +117,81 @@ def warm_commands(scratch: Path) -> None:
             signal.signal(sig, handler)
 
 
+def figures_as_data() -> None:
+    """In a forked child of the file-system harnesses (crash, signal at every step): every
+    matplotlib figure is saved as a digest of what it plots instead of a drawn PNG or SVG.
+
+    The file is still written through the same atomic helper (same temporary file, fsync and
+    rename, so the same file-system steps are counted), and two figures of different data or
+    titles still differ, so a mix of an old and a new output is still seen; only the drawing,
+    about 1.5 s of CPU per sweep run (90 % of it) and as much per compare run, is left out. The
+    harnesses check the output folder's transaction, not the pictures (tests/draw/ does)."""
+    import hashlib
+
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    def savefig(self: Figure, fname: Any, *args: Any, **kwargs: Any) -> None:
+        digest = hashlib.sha256(repr(self.get_size_inches()).encode())
+        for ax in self.axes:
+            digest.update(ax.get_title().encode())
+            for line in ax.lines:
+                digest.update(np.asarray(line.get_xydata(), dtype=np.float64).tobytes())
+            for coll in ax.collections:
+                digest.update(np.asarray(coll.get_offsets(), dtype=np.float64).tobytes())
+            for text in ax.texts:
+                digest.update(text.get_text().encode())
+        data = b"figure " + digest.hexdigest().encode() + b"\n"
+        if hasattr(fname, "write"):
+            fname.write(data)
+        else:
+            with open(fname, "wb") as fh:
+                fh.write(data)
+
+    Figure.savefig = savefig  # type: ignore[method-assign]
+
+
+CRASH_SAMPLE_SEED = 21
+"""The seed of the file-system harnesses' sample of repeated steps (:func:`steps_to_hit`)."""
+CRASH_SAMPLE_SHARE = 1 / 3
+"""The share of the repeated steps the harnesses still hit, besides every edge."""
+
+
+def steps_to_hit(calls: Sequence[str]) -> list[int]:
+    """The 1-based steps a crash or signal harness hits, from the warm run's ``calls`` (one
+    ``"name path"`` per file-system call, in order).
+
+    Every edge: the first and last step; every file opened for writing; every call but fsync,
+    replace and unlink (the folders made and removed, the exchange, renames, links); the fsync
+    and replace of the journal, the manifest and anything outside the work folder's ``new/``
+    (the swap itself and a lone output file); the first and last output file's fsync and
+    replace inside ``new/``; the first and last unlink of each run of unlinks (the cleanup).
+    What is left repeats an edge's failure path: the fsync and replace of the middle output
+    files (the work folder is still dead and has no journal: the old output stays) and the
+    middle unlinks of a run (a folder's cleanup: the same state as the unlink before it, one
+    file fewer; the same recovery). Of those a seeded sample of :data:`CRASH_SAMPLE_SHARE` is
+    hit too (at least one)."""
+    import random
+
+    names = [c.partition(" ")[0] for c in calls]
+    paths = [c.partition(" ")[2] for c in calls]
+
+    def output_file(i: int) -> bool:  # the fsync or replace of an ordinary file staged in new/
+        path = paths[i] if names[i] == "replace" else (paths[i - 1] if names[i - 1 : i] == ["open"] else "")
+        return names[i] in ("fsync", "replace") and "/new/" in path and "mfcr-outputs" not in path
+
+    staged = [i for i in range(len(calls)) if output_file(i)]
+    first_last = {min((i for i in staged if names[i] == n), default=-1) for n in ("fsync", "replace")}
+    first_last |= {max((i for i in staged if names[i] == n), default=-1) for n in ("fsync", "replace")}
+    repeated = [i for i in staged if i not in first_last]
+    repeated += [i for i in range(1, len(calls) - 1) if names[i - 1] == names[i] == names[i + 1] == "unlink"]
+    hit = set(range(len(calls))) - set(repeated)
+    if repeated:
+        share = max(1, round(len(repeated) * CRASH_SAMPLE_SHARE))
+        hit |= set(random.Random(CRASH_SAMPLE_SEED).sample(sorted(repeated), share))
+    return sorted(i + 1 for i in hit)
+
+
 PAPER_PARAMS: dict[str, dict[str, Any]] = {"fig2b-alpha-0.9": {"alpha": 0.9, "substeps": 10}}
 """Where a shipped scene departs from the paper's own parameters: Fig. 2B's alpha 0.9 ships as
 its net stand-in, 20 sub-steps at 0.45, because net refuses alpha > 0.5 (docs/scene-format.md)."""

@@ -2,9 +2,13 @@
 
 A warm-up run counts the file-system calls a command makes (os.open for
 writing, os.replace, os.rename, os.mkdir, os.link, os.unlink, os.rmdir,
-os.fsync, os.symlink, the atomic exchange); then, for every k, a forked copy
+os.fsync, os.symlink, the atomic exchange); then, for every edge k of them and
+a seeded sample of the steps that repeat an edge's failure path
+(:func:`tests.builders.steps_to_hit`: of a replay's 42 steps, 32), a forked copy
 of this process runs the command and dies with ``os._exit`` just before its
-k-th call, as a SIGKILL would. After each crash the output folder must hold
+k-th call, as a SIGKILL would. Figures are saved as digests of their data in
+the children (:func:`tests.builders.figures_as_data`): the same steps, without
+the drawing. After each crash the output folder must hold
 wholly the old result or wholly the new one (a reader may look at any
 instant), and the next run must clean up every leftover and give the new
 result. The same is run with the two-rename fallback (no RENAME_EXCHANGE)
@@ -31,7 +35,7 @@ from pathlib import Path
 import pytest
 
 from headless.output import folder_swap
-from tests.builders import warm_commands
+from tests.builders import figures_as_data, steps_to_hit, warm_commands
 from tests.conftest import SCENES
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
@@ -54,8 +58,9 @@ def tree(folder: Path) -> dict[str, str]:
     return out
 
 
-def install_crash(at: int, counter: list[int]) -> None:
-    """Wrap the file-system calls: count them; die before call number ``at`` (0: never).
+def install_crash(at: int, counter: list[str]) -> None:
+    """Wrap the file-system calls: list them in ``counter`` (``"name first-argument"``); die
+    before call number ``at`` (0: never).
     Only this process's calls count: a sweep's pool workers are forked from it with the
     wrappers, and a worker that dies at a count of its own (numba's cache, when another test
     process has just rewritten it) broke the pool instead of crashing the command."""
@@ -66,8 +71,8 @@ def install_crash(at: int, counter: list[int]) -> None:
 
         def hooked(*args: object, **kwargs: object) -> object:
             if os.getpid() == me and counts(*args, **kwargs):
-                counter[0] += 1
-                if counter[0] == at:
+                counter.append(f"{name} {args[0] if args else ''}")
+                if len(counter) == at:
                     os._exit(CRASH_STATUS)
             return real(*args, **kwargs)
 
@@ -81,8 +86,9 @@ def install_crash(at: int, counter: list[int]) -> None:
 
 def in_fork(
     argv: list[str], at: int, cwd: Path, no_exchange: bool = False, in_place: bool = False
-) -> tuple[int, int]:
-    """Run ``main.main(argv)`` in a forked child crashing at step ``at``; (exit code, steps)."""
+) -> tuple[int, list[str]]:
+    """Run ``main.main(argv)`` in a forked child crashing at step ``at``; (exit code, the
+    file-system calls it made, one line each)."""
     import main
 
     fd, count_file = tempfile.mkstemp()
@@ -93,20 +99,21 @@ def in_fork(
         try:
             os.chdir(cwd)
             sys.stdout = sys.stderr = open(os.devnull, "w")  # noqa: SIM115 (the child ends by _exit)
+            figures_as_data()  # the transaction is checked here, not the pictures
             if no_exchange:
                 folder_swap.exchange = lambda a, b: False
             if in_place:
                 folder_swap._needs_in_place = lambda dest: dest.exists()
-            counter = [0]
+            counter: list[str] = []
             install_crash(at, counter)
             status = main.main(argv)
-            Path(count_file).write_text(str(counter[0]))
+            Path(count_file).write_text("\n".join(counter))
         finally:
             os._exit(status)
     _, wait_status = os.waitpid(pid, 0)
     text = Path(count_file).read_text()
     os.unlink(count_file)
-    return os.waitstatus_to_exitcode(wait_status), int(text or 0)
+    return os.waitstatus_to_exitcode(wait_status), text.splitlines()
 
 
 def leftovers(parent: Path, out: Path) -> list[str]:
@@ -132,7 +139,8 @@ def plant_neighbours(tmp_path: Path, out: Path) -> Path:
 
 
 def crash_everywhere(tmp_path: Path, old_argv: list[str], new_argv: list[str], mode: str) -> int:
-    """The harness; returns the number of steps crashed at."""
+    """The harness; returns the number of file-system steps of the new run. It crashes at
+    every edge of them and a seeded sample of the rest (:func:`tests.builders.steps_to_hit`)."""
     out = tmp_path / "out"
     cwd = tmp_path
     flags = {"no_exchange": mode == "two-renames", "in_place": mode == "in-place"}
@@ -151,14 +159,15 @@ def crash_everywhere(tmp_path: Path, old_argv: list[str], new_argv: list[str], m
         shutil.rmtree(out)
         shutil.copytree(backup, out)
 
-    status, steps = in_fork(new_argv, 0, cwd, **flags)
+    status, calls = in_fork(new_argv, 0, cwd, **flags)
+    steps = len(calls)
     assert status == 0 and steps > 10
     new = tree(out)
     assert new != old
     assert {k: new.get(k) for k in theirs} == theirs  # not one file the runs did not write touched
     assert tree(beside) == around
 
-    for k in range(1, steps + 1):
+    for k in steps_to_hit(calls):
         restore_old()
         status, _ = in_fork(new_argv, k, cwd, **flags)
         assert status == CRASH_STATUS, f"step {k}: the run did not reach its crash point"

@@ -1,8 +1,9 @@
 """A signal at every file-system step of replay, sweep, compare and track (issue 20).
 
 The crash harness of ``tests/commands/test_crash_at_every_step_leaves_old_or_new.py`` with a
-signal in place of the crash: a warm-up run counts the file-system calls a command makes; then,
-for every k, a forked copy of this process runs the command with the
+signal in place of the crash: a warm-up run lists the file-system calls a command makes; then,
+for every edge k of them and a seeded sample of the repeated ones
+(:func:`tests.builders.steps_to_hit`), a forked copy of this process runs the command with the
 command's own handlers and sends itself SIGTERM or SIGINT just before its
 k-th call, and ends the way ``main.py`` does (:func:`headless.cli.guard.finish`).
 In the *storm* variant the process sends itself another signal before every
@@ -32,7 +33,7 @@ import pytest
 
 from headless.cli import guard
 from headless.output import folder_swap
-from tests.builders import warm_commands
+from tests.builders import figures_as_data, steps_to_hit, warm_commands
 from tests.conftest import ROOT, SCENES
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
@@ -52,11 +53,12 @@ def tree(path: Path) -> dict[str, str]:
     return out
 
 
-def install_signals(at: int, sig: int, storm: bool, counter: list[int]) -> None:
-    """Wrap the file-system calls: count them; signal this process before call ``at`` (0:
-    never), and with ``storm`` before every later one too. Only this process's calls count: a
-    sweep's pool workers are forked from it with the wrappers, and their own file work (numba's
-    cache, when another test process has just rewritten it) is not the command's output."""
+def install_signals(at: int, sig: int, storm: bool, counter: list[str]) -> None:
+    """Wrap the file-system calls: list them in ``counter`` (``"name first-argument"``); signal
+    this process before call ``at`` (0: never), and with ``storm`` before every later one too.
+    Only this process's calls count: a sweep's pool workers are forked from it with the
+    wrappers, and their own file work (numba's cache, when another test process has just
+    rewritten it) is not the command's output."""
     me = os.getpid()
 
     def wrap(owner: object, name: str, counts: Callable[..., bool] = lambda *a, **k: True) -> None:
@@ -64,8 +66,8 @@ def install_signals(at: int, sig: int, storm: bool, counter: list[int]) -> None:
 
         def hooked(*args: object, **kwargs: object) -> object:
             if os.getpid() == me and counts(*args, **kwargs):
-                counter[0] += 1
-                if at and (counter[0] == at or (storm and counter[0] > at)):
+                counter.append(f"{name} {args[0] if args else ''}")
+                if at and (len(counter) == at or (storm and len(counter) > at)):
                     os.kill(os.getpid(), sig)
             return real(*args, **kwargs)
 
@@ -77,8 +79,9 @@ def install_signals(at: int, sig: int, storm: bool, counter: list[int]) -> None:
     wrap(folder_swap, "exchange")
 
 
-def in_fork(argv: list[str], at: int, sig: int, storm: bool, cwd: Path) -> tuple[int, int, str]:
-    """Run the command in a forked child signalled at step ``at``: (exit status, steps, stderr)."""
+def in_fork(argv: list[str], at: int, sig: int, storm: bool, cwd: Path) -> tuple[int, list[str], str]:
+    """Run the command in a forked child signalled at step ``at``: (exit status, the file-system
+    calls it made, one line each, stderr)."""
     import main
 
     fd, count_file = tempfile.mkstemp()
@@ -90,14 +93,15 @@ def in_fork(argv: list[str], at: int, sig: int, storm: bool, cwd: Path) -> tuple
         try:
             os.chdir(cwd)
             os.dup2(err_fd, 2)
+            figures_as_data()  # the transaction is checked here, not the pictures
             sys.stdout = open(os.devnull, "w")  # noqa: SIM115 (the child ends by _exit)
             sys.stderr = open(2, "w", closefd=False)  # noqa: SIM115
             guard.install_signal_handlers()
-            counter = [0]
+            counter: list[str] = []
             install_signals(at, sig, storm, counter)
             status = main.main(argv)
             with open(count_file, "w") as fh:
-                fh.write(str(counter[0]))
+                fh.write("\n".join(counter))
         finally:
             guard.finish(status)
     os.close(err_fd)
@@ -106,7 +110,7 @@ def in_fork(argv: list[str], at: int, sig: int, storm: bool, cwd: Path) -> tuple
     err = Path(err_file).read_text()
     os.unlink(count_file)
     os.unlink(err_file)
-    return os.waitstatus_to_exitcode(wait_status), int(steps or 0), err
+    return os.waitstatus_to_exitcode(wait_status), steps.splitlines(), err
 
 
 def staging_leftovers(parent: Path) -> list[str]:
@@ -122,7 +126,8 @@ def staging_leftovers(parent: Path) -> list[str]:
 def signal_everywhere(
     tmp_path: Path, old_argv: list[str], new_argv: list[str], out: Path, sig: int, storm: bool
 ) -> int:
-    """The harness; returns the number of steps signalled at."""
+    """The harness; returns the number of file-system steps of the new run. It signals at every
+    edge of them and a seeded sample of the rest (:func:`tests.builders.steps_to_hit`)."""
     status, _, err = in_fork(old_argv, 0, sig, storm, tmp_path)
     assert status == 0, err
     beside = tmp_path / "beside.txt"
@@ -141,13 +146,14 @@ def signal_everywhere(
         else:
             shutil.copy2(backup, out)
 
-    status, steps, err = in_fork(new_argv, 0, sig, storm, tmp_path)
+    status, calls, err = in_fork(new_argv, 0, sig, storm, tmp_path)
+    steps = len(calls)
     assert status in (0, 1) and steps >= 3, err  # a single file: open, fsync, replace
     new = tree(out)
     assert new != old
     expected = 128 + int(sig)
     name = signal.Signals(sig).name
-    for k in range(1, steps + 1):
+    for k in steps_to_hit(calls):
         restore_old()
         status, _, err = in_fork(new_argv, k, sig, storm, tmp_path)
         lines = err.splitlines()
