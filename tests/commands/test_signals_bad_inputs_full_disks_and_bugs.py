@@ -159,16 +159,14 @@ def test_a_name_of_200_characters_is_accepted() -> None:
     assert scene_from_text(text).name == "n" * 200
 
 
-def test_a_nul_scene_name_is_refused_by_the_sandbox_too(tmp_path: Path) -> None:
+def test_a_nul_scene_name_is_refused_by_the_sandbox_too(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # In this process (as main.py calls it): the refusal comes before any window or frame.
     path = scene_file(tmp_path, "nul", lambda d: d.update(name="a\x00b"))
-    proc = subprocess.run(
-        [sys.executable, str(ROOT / "main.py"), "sandbox", str(path), "--frames", "1"],
-        env=env(),
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "name: expected text" in proc.stderr
+    status = main.main(["sandbox", str(path), "--frames", "1"])
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1 and "name: expected text" in err
 
 
 def test_scene_names_over_255_bytes_make_short_folders(tmp_path: Path) -> None:
