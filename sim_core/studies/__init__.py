@@ -1,12 +1,20 @@
 """Studies on top of the model: shape distances, planning, fitting, sweeps of
 variants, reading-against-rod comparisons, the work budget and the engine choice.
 
-The face of the room: front ends import from here.
+The face of the room: front ends import from here. Only the work budget and the engine
+choice load with it (every command asks them first, replay nothing else); a name of the
+other modules loads its module on first use (PEP 562 ``__getattr__``), so a replay does not
+pay for the planner, the fitter, the closed loop and the process pools (about a tenth of a
+Fig. 2A replay's start-up, ``python -X importtime``).
 """
 
 from __future__ import annotations
 
-from .batch import VariantResult, param_variants, run_variant, run_variants
+import importlib
+import sys
+import types
+from typing import TYPE_CHECKING, Any
+
 from .budget import (
     COMPARE_FRAME_COST,
     DEFAULT_MAX_WORK,
@@ -24,20 +32,6 @@ from .budget import (
     scene_work,
     video_cost,
 )
-from .closed_loop import (
-    LoopResult,
-    LoopRound,
-    LoopSettings,
-    ObserveFn,
-    OpenLoop,
-    Plant,
-    StartedScene,
-    first_segment,
-    observe_exact,
-    path_length,
-    run_loop,
-)
-from .compare import Comparison, compare, parse_readings, rod_for
 from .engine_choice import (
     COMPILED_FROM_VISITS,
     KNOWN_ENGINES,
@@ -45,10 +39,82 @@ from .engine_choice import (
     estimated_plan_visits,
     estimated_visits,
 )
-from .fit import FitResult, ReadingFit, fit
-from .metrics import ShapeDistance, combine, point_to_polyline, shape_distance
-from .plan import Driven, PlanOptions, PlanResult, default_driven, live_distance, plan
-from .plan_setup import parse_driven, plan_starts
+
+if TYPE_CHECKING:  # the lazy names, for the type checker and the layer test
+    from .batch import VariantResult, param_variants, run_variant, run_variants
+    from .closed_loop import (
+        LoopResult,
+        LoopRound,
+        LoopSettings,
+        ObserveFn,
+        OpenLoop,
+        Plant,
+        StartedScene,
+        first_segment,
+        observe_exact,
+        path_length,
+        run_loop,
+    )
+    from .compare import Comparison, compare, parse_readings, rod_for
+    from .fit import FitResult, ReadingFit, fit
+    from .metrics import ShapeDistance, combine, point_to_polyline, shape_distance
+    from .plan import Driven, PlanOptions, PlanResult, default_driven, live_distance, plan
+    from .plan_setup import parse_driven, plan_starts
+
+_LAZY: dict[str, str] = {
+    **dict.fromkeys(("VariantResult", "param_variants", "run_variant", "run_variants"), "batch"),
+    **dict.fromkeys(
+        (
+            "LoopResult",
+            "LoopRound",
+            "LoopSettings",
+            "ObserveFn",
+            "OpenLoop",
+            "Plant",
+            "StartedScene",
+            "first_segment",
+            "observe_exact",
+            "path_length",
+            "run_loop",
+        ),
+        "closed_loop",
+    ),
+    **dict.fromkeys(("Comparison", "compare", "parse_readings", "rod_for"), "compare"),
+    **dict.fromkeys(("FitResult", "ReadingFit", "fit"), "fit"),
+    **dict.fromkeys(("ShapeDistance", "combine", "point_to_polyline", "shape_distance"), "metrics"),
+    **dict.fromkeys(
+        ("Driven", "PlanOptions", "PlanResult", "default_driven", "live_distance", "plan"), "plan"
+    ),
+    **dict.fromkeys(("parse_driven", "plan_starts"), "plan_setup"),
+}
+"""Name -> the module of this room that defines it, imported when the name is first asked for."""
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+class _Face(types.ModuleType):
+    """This package's module type: importing a submodule binds it as an attribute of its
+    package, and ``plan``, ``fit`` and ``compare`` are both submodules and this face's
+    functions; the face's name must win, as it did when the face imported them eagerly."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _LAZY and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Face
 
 __all__ = [
     "COMPARE_FRAME_COST",

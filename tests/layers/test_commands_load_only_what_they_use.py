@@ -30,14 +30,29 @@ HEAVY = (
 FIG2A = str(SCENES / "fig2a.json")
 
 
-def heavy_modules_after(*argv: str) -> tuple[int, list[str]]:
-    """Run ``main.main(argv)`` in a fresh interpreter; its exit status and the heavy modules it loaded."""
+STUDIES_NOT_FOR_REPLAY = (
+    "sim_core.studies.plan",
+    "sim_core.studies.fit",
+    "sim_core.studies.closed_loop",
+    "sim_core.studies.batch",
+    "sim_core.studies.compare",
+    "sim_core.execution",
+    "multiprocessing",
+    "concurrent.futures",
+)
+"""What a replay never uses: the planner, the fitter, the loop, the sweeps and the process pools
+(the studies face loads them on first use of one of their names)."""
+
+
+def heavy_modules_after(*argv: str, watch: tuple[str, ...] = HEAVY) -> tuple[int, list[str]]:
+    """Run ``main.main(argv)`` in a fresh interpreter; its exit status and which of the modules
+    ``watch`` (default: the heavy libraries) it loaded."""
     code = (
         "import json, sys\n"
         f"sys.path.insert(0, {str(ROOT)!r})\n"
         "import main\n"
         f"rc = main.main({list(argv)!r})\n"
-        f"print(json.dumps([rc, sorted(m for m in {HEAVY!r} if m in sys.modules)]))\n"
+        f"print(json.dumps([rc, sorted(m for m in {watch!r} if m in sys.modules)]))\n"
     )
     env = dict(os.environ, SDL_VIDEODRIVER="dummy")
     done = subprocess.run(
@@ -52,6 +67,39 @@ def test_small_replay_without_figure_loads_no_heavy_library(tmp_path: Path) -> N
     rc, loaded = heavy_modules_after("replay", FIG2A, "--out", str(tmp_path / "out"))
     assert rc == 0
     assert loaded == []
+
+
+def test_replay_loads_no_planner_fitter_or_process_pool(tmp_path: Path) -> None:
+    out = str(tmp_path / "out")
+    rc, loaded = heavy_modules_after("replay", FIG2A, "--out", out, watch=STUDIES_NOT_FOR_REPLAY)
+    assert rc == 0
+    assert loaded == []
+
+
+def test_studies_face_names_load_their_modules_on_first_use() -> None:
+    # Fresh interpreter: the face alone loads no planner; asking for a name loads its module,
+    # and plan / fit / compare stay the face's functions even after their modules are imported
+    # directly (the import system binds a submodule as an attribute of its package).
+    code = (
+        "import sys, types\n"
+        f"sys.path.insert(0, {str(ROOT)!r})\n"
+        "import sim_core.studies as face\n"
+        "assert 'sim_core.studies.plan' not in sys.modules\n"
+        "import sim_core.studies.plan, sim_core.studies.fit, sim_core.studies.compare\n"
+        "from sim_core.studies import plan, fit, compare, PlanOptions\n"
+        "assert not any(isinstance(f, types.ModuleType) for f in (plan, fit, compare))\n"
+        "assert plan is sys.modules['sim_core.studies.plan'].plan\n"
+        "assert face.fit is sys.modules['sim_core.studies.fit'].fit\n"
+        "assert 'plan' in dir(face) and 'run_loop' in face.__all__\n"
+        "try:\n"
+        "    face.no_such_name\n"
+        "except AttributeError as err:\n"
+        "    assert 'no_such_name' in str(err)\n"
+        "else:\n"
+        "    raise SystemExit('no AttributeError')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
 
 
 @pytest.mark.slow  # a fresh interpreter loading matplotlib or numba

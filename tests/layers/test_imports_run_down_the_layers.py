@@ -84,7 +84,9 @@ def bound_names(path: Path) -> set[str]:
     if path.name != "__init__.py":
         return set()
     names: set[str] = set()
-    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+    body = ast.parse(path.read_text(encoding="utf-8")).body
+    # A lazy face binds its names under ``if TYPE_CHECKING:`` (and at run time on first use).
+    for node in [*body, *(n for block in body if isinstance(block, ast.If) for n in block.body)]:
         if isinstance(node, (ast.Import, ast.ImportFrom)):
             names.update((a.asname or a.name).split(".")[0] for a in node.names)
         elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):

@@ -129,26 +129,30 @@ def relax_net_plain(positions: np.ndarray, plan: NetPlan, alpha: float, substeps
     """
     if len(plan) == 0:
         return
-    point = plan.point
-    has_left = plan.left >= 0
-    has_right = plan.right >= 0
+    n = len(plan.point)
+    # Both springs of every point in one set of arrays: the left pulls first, then the right
+    # ones (2n entries), so each sub-step is half as many NumPy calls (each costs about a
+    # microsecond whatever its length, which is what a short chain's sub-step is made of).
+    point = np.concatenate([plan.point, plan.point])
+    has = np.concatenate([plan.left >= 0, plan.right >= 0])
     # A missing neighbour reads the point itself (distance 0); its pull is masked off.
-    left = np.where(has_left, plan.left, point)
-    right = np.where(has_right, plan.right, point)
+    other = np.where(has, np.concatenate([plan.left, plan.right]), point)
+    rest = np.concatenate([plan.rest_left, plan.rest_right])
+    limit = np.concatenate([plan.limit_left, plan.limit_right])
+    inner = plan.point
     x = positions[:, 0].copy()
     y = positions[:, 1].copy()
     for _ in range(substeps):
         px = x[point]
         py = y[point]
-        lx, ly = _pull(x, y, px, py, left, has_left, plan.rest_left, plan.limit_left)
-        rx, ry = _pull(x, y, px, py, right, has_right, plan.rest_right, plan.limit_right)
+        pull_x, pull_y = _pull(x, y, px, py, other, has, rest, limit)
         # The scalar visit starts from fx = 0.0 and adds each pull that acts: 0.0 + l then + r.
         # 0.0 + l is never -0.0, so adding a masked-off +0.0 for r leaves it as the scalar
         # code leaves it; the first 0.0 + turns a -0.0 pull into +0.0 as the scalar code does.
-        fx = (0.0 + lx) + rx
-        fy = (0.0 + ly) + ry
-        x[point] = px + alpha * fx
-        y[point] = py + alpha * fy
+        fx = (0.0 + pull_x[:n]) + pull_x[n:]
+        fy = (0.0 + pull_y[:n]) + pull_y[n:]
+        x[inner] = px[:n] + alpha * fx
+        y[inner] = py[:n] + alpha * fy
     positions[:, 0] = x
     positions[:, 1] = y
 
