@@ -197,7 +197,7 @@ def replay_scene(
         done[0] = k + 1
         progress.update(f"{label}: {done[0]}/{n_push} push(es) done", force=True)
 
-    engine = choose_engine(args.engine, estimated_visits(scene))
+    engine = choose_engine(args.engine, estimated_visits(scene), scene.params.reading)
     result = run_scene(scene, keep_frames=args.frames, on_frame=on_frame, on_push=on_push, engine=engine)
     progress.update(f"{label}: writing files", force=True)
     output.files = write_scene_outputs(

@@ -10,8 +10,12 @@ plain visit of about 0.15 us, so the plain path wins below a few million visits.
 
 The rule: a command estimates the point visits of all the model runs it will
 make (:func:`estimated_visits` per scene, times the number of runs) and
-:func:`choose_engine` picks ``"plain"`` below :data:`COMPILED_FROM_VISITS`,
-else ``"auto"`` (the compiled kernel where numba is installed). A process that
+:func:`choose_engine` picks ``"plain"`` below the reading's own
+``compiled_from_visits`` (:func:`compiled_from_visits`; each reading's plain kernel is
+its own, so is its crossover: 2.4 million under ``net``, 2.2 million under ``follow`` and
+``two-sided``, measured by ``bench/bench_engine_auto.py --cpu --reading R``; without a
+reading :data:`COMPILED_FROM_VISITS`), else ``"auto"`` (the compiled kernel where numba
+is installed). A process that
 has already loaded the kernel (the sandbox after its warm-up, a test run) uses
 it whatever the size: its start-up is paid.
 
@@ -26,13 +30,14 @@ from __future__ import annotations
 
 import sys
 
+from sim_core.model.readings import registry
 from sim_core.model.specs import Scene
 
 from .budget import plan_cost, run_cost
 
 COMPILED_FROM_VISITS = 3_000_000
-"""Estimated point visits from which ``auto`` uses the compiled kernel
-(start-up about 0.45 s / saving about 0.15 us per visit on the test machine)."""
+"""Estimated point visits from which ``auto`` uses the compiled kernel when the reading
+does not say (start-up about 0.45 s / saving about 0.15 us per visit on the test machine)."""
 
 KNOWN_ENGINES = ("auto", "plain", "compiled")
 
@@ -53,15 +58,28 @@ def kernel_loaded() -> bool:
     return "sim_core.model.readings.kernel" in sys.modules and "numba" in sys.modules
 
 
-def choose_engine(name: str, visits: int) -> str:
-    """The engine to run ``visits`` estimated point visits with.
+def compiled_from_visits(reading: str | None) -> int:
+    """Estimated visits from which ``auto`` compiles under ``reading`` (the reading's own
+    ``compiled_from_visits``); :data:`COMPILED_FROM_VISITS` for None, an unknown name or a
+    reading that is no spring chain (the rod runs its own solver whatever the engine)."""
+    if reading is None:
+        return COMPILED_FROM_VISITS
+    try:
+        found = registry.get(reading)
+    except ValueError:
+        return COMPILED_FROM_VISITS
+    return found.compiled_from_visits if isinstance(found, registry.ChainReading) else COMPILED_FROM_VISITS
+
+
+def choose_engine(name: str, visits: int, reading: str | None = None) -> str:
+    """The engine to run ``visits`` estimated point visits with (under ``reading``, if given).
 
     Names other than ``"auto"`` are returned unchanged (the user chose).
-    ``"auto"`` gives ``"plain"`` below :data:`COMPILED_FROM_VISITS` unless the
-    kernel is already loaded, else ``"auto"`` (compiled where available).
+    ``"auto"`` gives ``"plain"`` below :func:`compiled_from_visits` of the reading unless
+    the kernel is already loaded, else ``"auto"`` (compiled where available).
     """
     if name != "auto":
         return name
-    if visits < COMPILED_FROM_VISITS and not kernel_loaded():
+    if visits < compiled_from_visits(reading) and not kernel_loaded():
         return "plain"
     return "auto"

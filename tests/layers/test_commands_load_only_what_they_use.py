@@ -195,3 +195,37 @@ def test_compare_of_an_mp4_loads_no_tiff_reader_no_compiler_no_cluster(tmp_path:
     )
     assert rc == 0
     assert loaded == ["matplotlib", "scipy", "skimage"]
+
+
+@pytest.mark.parametrize(
+    ("reading", "crossover"),
+    [("net", 2_400_000), ("follow", 2_200_000), ("two-sided", 2_200_000), ("rod", COMPILED_FROM_VISITS)],
+)
+def test_auto_switches_at_its_readings_own_crossover(
+    monkeypatch: pytest.MonkeyPatch, reading: str, crossover: int
+) -> None:
+    # Each reading's plain kernel has its own cost per estimated visit, so its own crossover
+    # (measured by bench/bench_engine_auto.py --cpu --reading R; the rod runs its own solver).
+    monkeypatch.setattr("sim_core.studies.engine_choice.kernel_loaded", lambda: False)
+    assert choose_engine("auto", crossover - 1, reading) == "plain"
+    assert choose_engine("auto", crossover, reading) == "auto"
+    assert choose_engine("plain", 10 * crossover, reading) == "plain"
+
+
+def test_auto_without_a_known_reading_keeps_the_general_crossover(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("sim_core.studies.engine_choice.kernel_loaded", lambda: False)
+    for reading in (None, "no-such-reading"):
+        assert choose_engine("auto", COMPILED_FROM_VISITS - 1, reading) == "plain"
+        assert choose_engine("auto", COMPILED_FROM_VISITS, reading) == "auto"
+
+
+def test_long_follow_robot_compiles_and_fig2a_stays_plain(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("sim_core.studies.engine_choice.kernel_loaded", lambda: False)
+    # 2,000 points x 10 sub-steps x (four 30 um pushes at 2.5 um per step: 12 steps each, two
+    # drags of sqrt(20^2 + 100^2) = 101.98 um: 41 steps each) = 2.6 million visits under
+    # follow: over follow's 2.2 million, under the general 3 million it used to be held to.
+    long = load_scene(ROOT / "bench" / "scenes" / "long-robot-2000.json")
+    assert estimated_visits(long) == 2000 * 10 * (4 * 12 + 2 * 41)
+    assert choose_engine("auto", estimated_visits(long), long.params.reading) == "auto"
+    fig2a = load_scene(FIG2A)
+    assert choose_engine("auto", estimated_visits(fig2a), fig2a.params.reading) == "plain"

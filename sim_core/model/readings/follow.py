@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from sim_core.model.chain import ChainState, RobotSlice
 
 from .registry import ChainReading, register
-from .sweeps import SweepPlan, build_plan, relax_plain
+from .sweeps import SWEEP_COMPILED_FROM_VISITS, SweepPlan, build_plan, relax_plain
 
 
 def build_follow_plan(
@@ -31,5 +31,6 @@ FOLLOW: ChainReading[SweepPlan] = ChainReading(
     plain=relax_plain,
     compiled="sim_core.model.readings.sweep_kernel:relax_compiled",
     compiled_push="sim_core.model.readings.sweep_kernel:sweep_push",
+    compiled_from_visits=SWEEP_COMPILED_FROM_VISITS,
 )
 register(FOLLOW)

@@ -178,6 +178,16 @@ def _pull(
     return np.where(acts, f * dx, 0.0), np.where(acts, f * dy, 0.0)
 
 
+NET_COMPILED_FROM_VISITS = 2_400_000
+"""Estimated visits from which ``--engine auto`` compiles under ``net``:
+``bench/bench_engine_auto.py --cpu --reading net`` (whole replays of 100 to 4,000 points,
+CPU times, load 12-14) fitted 1.13 s + 0.71 us per estimated visit plain against 2.10 s +
+0.30 us compiled: the crossover at 2.4 million (plain faster at 1.5 million, compiled at
+3.1). Per estimated visit the NumPy kernel costs about as much as the sweeps' Python loop
+because ``net`` relaxes well past the path the estimate counts (Fig. 2A: 87 steps, 20
+estimated)."""
+
+
 def _alpha_note(alpha: float) -> str:
     """Why the net reading refuses ``alpha > NET_ALPHA_MAX`` (the tail of the error line)."""
     return (
@@ -197,5 +207,6 @@ NET: ChainReading[NetPlan] = ChainReading(
     plain=relax_net_plain,
     compiled="sim_core.model.readings.net_kernel:relax_net_compiled",
     compiled_push="sim_core.model.readings.net_kernel:net_push",
+    compiled_from_visits=NET_COMPILED_FROM_VISITS,
 )
 register(NET)

@@ -134,12 +134,17 @@ class ChainReading(Reading, Generic[PlanT]):
         compiled_push: ``"module:function"`` of the compiled whole push (a
             :data:`sim_core.model.readings.loop.WholePush`: the time-step loop around that
             kernel in one call), in the compiled kernel's module; None if there is none.
+        compiled_from_visits: estimated point visits from which the compiled engine's
+            start-up (numba's import and cache load) costs less than this reading's plain
+            kernel would (``--engine auto``, :mod:`sim_core.studies.engine_choice`); a plain
+            kernel slower per visit pays it sooner. Measured by ``bench/bench_engine_auto.py``.
     """
 
     plan: PlanBuilder[PlanT]
     plain: Kernel[PlanT]
     compiled: str | None = None
     compiled_push: str | None = None
+    compiled_from_visits: int = 3_000_000
     _loaded: dict[str, Kernel[PlanT] | None] = field(default_factory=dict, repr=False, compare=False)
     _loaded_push: dict[str, WholePush] = field(default_factory=dict, repr=False, compare=False)
 

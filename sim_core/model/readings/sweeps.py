@@ -176,6 +176,14 @@ def _return_sweeps(
     return sweeps
 
 
+SWEEP_COMPILED_FROM_VISITS = 2_200_000
+"""Estimated visits from which ``--engine auto`` compiles a sweep reading (``follow``,
+``two-sided``), whose plain kernel (:func:`relax_plain`) visits one point at a time in
+Python: ``bench/bench_engine_auto.py --cpu --reading follow`` (whole replays of 100 to
+4,000 points, CPU times, load 12-14) fitted 0.94 s + 0.83 us per estimated visit plain
+against 2.38 s + 0.18 us compiled: the crossover at 2.2 million."""
+
+
 def relax_plain(positions: np.ndarray, plan: SweepPlan, alpha: float, substeps: int) -> None:
     """Run ``substeps`` sub-steps of ``plan`` (every row in order), updating ``positions`` (P, 2, um)
     in place; a two-sided plan (``plan.two_sided``) also pulls each row toward its outer neighbour.

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from sim_core.model.chain import ChainState, RobotSlice
 
 from .registry import ChainReading, register
-from .sweeps import SweepPlan, build_plan, relax_plain
+from .sweeps import SWEEP_COMPILED_FROM_VISITS, SweepPlan, build_plan, relax_plain
 
 
 def build_two_sided_plan(
@@ -29,5 +29,6 @@ TWO_SIDED: ChainReading[SweepPlan] = ChainReading(
     plain=relax_plain,
     compiled="sim_core.model.readings.sweep_kernel:relax_compiled",
     compiled_push="sim_core.model.readings.sweep_kernel:sweep_push",
+    compiled_from_visits=SWEEP_COMPILED_FROM_VISITS,
 )
 register(TWO_SIDED)
