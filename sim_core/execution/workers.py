@@ -32,7 +32,9 @@ def new_pool(max_workers: int) -> ProcessPoolExecutor:
 
     fork starts workers in milliseconds and they inherit the loaded modules (the
     compiled kernel among them); elsewhere (macOS, Windows) spawn imports the project
-    again in each worker and loads the kernel from the disk cache."""
+    again in each worker and loads the kernel from the disk cache. Forking after the
+    parent loaded the kernel beat forking before it, a fork server preloading only the
+    kernel, and spawn (``bench/bench_workers.py``, docs/performance.md)."""
     methods = multiprocessing.get_all_start_methods()
     return ProcessPoolExecutor(
         max_workers=max_workers,
