@@ -202,7 +202,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the grid of variants, write the files, print a summary; return the exit status."""
     from headless.output.staging import check_writable_dir, staged_dir
     from headless.runs.sweep_study import run_study
-    from sim_core.studies import choose_engine, estimated_visits
+    from sim_core.studies import COMPILED_FROM_VISITS, choose_engine, estimated_visits
 
     begin(args, engine=True)
     where = where_from_args(args)
@@ -216,8 +216,11 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     check_writable_dir(out)  # before the grid runs: a bad folder fails at once
     check_sweep_budget(scene, ranges, len(grid), f"{args.scene} x {len(grid)} variants", args.max_work)
-    # auto: the compiled kernel only when the work per worker outweighs loading it.
-    engine = choose_engine(args.engine, estimated_visits(scene) * len(grid) // where.parallel_workers())
+    # auto: the compiled kernel when the work per worker outweighs loading it, and for any grid
+    # of BATCHED_FROM variants or more: they run batched, without the one-at-a-time path's Python
+    # per time step, which the visit estimate leaves out.
+    per_worker = estimated_visits(scene) * len(grid) // where.parallel_workers()
+    engine = choose_engine(args.engine, COMPILED_FROM_VISITS if len(grid) >= BATCHED_FROM else per_worker)
     # The figure's libraries (matplotlib: about 0.3 s) load while the workers run the variants.
     preload = threading.Thread(target=_load_figure_modules, daemon=True)
     bar = ProgressBar()
@@ -273,6 +276,10 @@ def _write_figures(tmp: Path, scene: Scene, ranges: list[ParamRange], grid: Grid
     names = [r.name for r in ranges]
     write_summary(tmp / "summary.png", param_variants(scene, points), finals, points, names)
 
+
+BATCHED_FROM = 16
+"""Variants from which ``--engine auto`` takes the compiled, batched path whatever the visit
+estimate: one-at-a-time plain runs cost about 0.2 ms of Python per variant and time step."""
 
 SWEEP_FILES = 6
 """summary.csv, sweep.json, shapes.csv, overlay.png, summary.png, the manifest."""

@@ -139,7 +139,7 @@ def run_chunk(
     ``(index, where, field, expected)`` (an :class:`InputError` does not
     unpickle: its constructor takes three arguments).
     """
-    from sim_core.studies import param_variants, run_variant
+    from sim_core.studies import VariantError, param_variants, run_scene_variants
 
     initial = scene.initial_state()
     table: list[str] = []
@@ -148,17 +148,23 @@ def run_chunk(
     errors: list[tuple[int, str, str, str]] = []
     kept: dict[int, dict[str, np.ndarray]] = {}
     stuck = 0
+    ready: list[tuple[int, dict[str, float | int | str], Scene]] = []
     for index, values in enumerate(points, start):
         try:
             (variant,) = param_variants(scene, [values])
-            res = run_variant(variant, index, engine)
         except InputError as err:  # a ParamError too (its where is empty)
-            where = f"variant {index} ({_values_text(values)})" + (f": {err.where}" if err.where else "")
-            errors.append((index, where, err.field, err.expected))
+            errors.append(_variant_error(index, values, err))
             continue
         except ValueError as err:
             field_name, _, expected = str(err).partition(": ")
             errors.append((index, f"variant {index} ({_values_text(values)})", field_name, expected))
+            continue
+        ready.append((index, values, variant))
+    # One batched call per push over the chunk's variants (bit-identical to one at a time).
+    results = run_scene_variants([variant for _, _, variant in ready], engine=engine)
+    for (index, values, variant), res in zip(ready, results):
+        if isinstance(res, VariantError):
+            errors.append(_variant_error(index, values, res.error))
             continue
         stuck += not res.converged
         start_pts = initial if not any(n == "rest_length_um" for n in names) else variant.initial_state()
@@ -216,6 +222,14 @@ def _variant_rows(
     if shapes:
         entry["final_um"] = {name: pts.tolist() for name, pts in res.final.items()}
     return row, shape_rows, json.dumps(entry, separators=(",", ":"))
+
+
+def _variant_error(
+    index: int, values: dict[str, float | int | str], err: InputError
+) -> tuple[int, str, str, str]:
+    """A variant's bad input as ``(index, where, field, expected)``."""
+    where = f"variant {index} ({_values_text(values)})" + (f": {err.where}" if err.where else "")
+    return (index, where, err.field, err.expected)
 
 
 def _values_text(values: dict[str, float | int | str]) -> str:

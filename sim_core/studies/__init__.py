@@ -6,7 +6,15 @@ The face of the room: front ends import from here.
 
 from __future__ import annotations
 
-from .batch import VariantResult, param_variants, run_variant, run_variants
+from .batch import (
+    VariantError,
+    VariantResult,
+    param_variants,
+    run_param_variants,
+    run_scene_variants,
+    run_variant,
+    run_variants,
+)
 from .budget import (
     COMPARE_FRAME_COST,
     DEFAULT_MAX_WORK,
@@ -72,6 +80,7 @@ __all__ = [
     "ReadingFit",
     "ShapeDistance",
     "StartedScene",
+    "VariantError",
     "VariantResult",
     "check_budget",
     "check_cost",
@@ -100,6 +109,8 @@ __all__ = [
     "rod_for",
     "run_cost",
     "run_loop",
+    "run_param_variants",
+    "run_scene_variants",
     "run_variant",
     "run_variants",
     "scene_work",

@@ -1,4 +1,4 @@
-"""Batch runs: many independent variants of a scene, spread over the CPU cores.
+"""Batch runs: many independent variants of a scene, spread over the CPU cores, batched.
 
 A *variant* is a whole scene (its own parameters and pushes); variants never
 share state, so they can run in any order on any core. :func:`run_variants`
@@ -6,6 +6,11 @@ cuts the list into chunks, runs them in worker processes and returns one
 :class:`VariantResult` per variant **in input order**; each variant is run by
 exactly the code of :func:`sim_core.model.runner.run_scene`, so its result is
 bit-identical to a direct run whatever the scheduling.
+
+Variants of one scene that differ only in model numbers run batched
+(:func:`run_scene_variants`, :mod:`sim_core.model.batch_run`): one compiled call per push over
+all of them, bit-identical per variant to ``run_scene``; the others, and every variant under the
+plain engine, run one at a time.
 
 Processes, not threads: the Python work around the compiled kernel per time
 step (path advance, stationarity checks) holds the GIL, and for small scenes
@@ -24,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.errors import InputError
+from sim_core.model.batch_run import run_scene_batch
 from sim_core.model.params import PARAM_NAMES, ModelParams
 from sim_core.model.push import STATIONARY_REASONS
 from sim_core.model.runner import run_scene
@@ -92,13 +98,72 @@ class VariantError:
 
 def _run_chunk(items: list[tuple[int, Scene]], engine: str) -> list[VariantResult | VariantError]:
     """Worker side: run a chunk; a bad-input error travels back typed, as a :class:`VariantError`."""
-    out: list[VariantResult | VariantError] = []
-    for index, scene in items:
-        try:
-            out.append(run_variant(scene, index, engine))
-        except InputError as err:
-            out.append(VariantError(index, err))
-    return out
+    results = run_scene_variants([scene for _, scene in items], engine=engine)
+    return [_renumbered(r, index) for (index, _), r in zip(items, results)]
+
+
+def _renumbered(item: VariantResult | VariantError, index: int) -> VariantResult | VariantError:
+    if isinstance(item, VariantError):
+        return VariantError(index, item.error)
+    return VariantResult(index=index, final=item.final, steps=item.steps, reasons=item.reasons)
+
+
+def run_scene_variants(
+    scenes: Sequence[Scene], *, engine: str = "auto"
+) -> list[VariantResult | VariantError]:
+    """Run every scene of ``scenes`` in this process; per scene (``index`` its place in the list)
+    its :class:`VariantResult`, or a :class:`VariantError` where a push cannot start.
+
+    Scenes that share their robots and pushes (the same objects, as :func:`param_variants` makes
+    them), the reading and the rest length run batched (:func:`sim_core.model.batch_run.run_scene_batch`);
+    the rest, and all of them where no batched push exists (``engine="plain"``, no numba), run
+    one at a time. Either way each result is bit-identical to :func:`run_variant` on that scene.
+    """
+    groups: dict[tuple[int, int, str, float], list[int]] = {}
+    for k, scene in enumerate(scenes):
+        key = (id(scene.robots), id(scene.pushes), scene.params.reading, scene.params.rest_length_um)
+        groups.setdefault(key, []).append(k)
+    out: list[VariantResult | VariantError | None] = [None] * len(scenes)
+    for members in groups.values():
+        base = scenes[members[0]]
+        params = [scenes[k].params for k in members]
+        batched = run_scene_batch(base, params, engine) if len(members) > 1 else None
+        if batched is None:
+            for k in members:
+                try:
+                    out[k] = run_variant(scenes[k], k, engine)
+                except InputError as err:
+                    out[k] = VariantError(k, err)
+            continue
+        robots = base.initial_state().robots
+        for k, got in zip(members, batched):
+            if isinstance(got, InputError):
+                out[k] = VariantError(k, got)
+            else:
+                final = {r.name: got.final[r.start : r.stop].copy() for r in robots}
+                out[k] = VariantResult(index=k, final=final, steps=got.steps, reasons=got.reasons)
+    return [r for r in out if r is not None]
+
+
+def run_param_variants(
+    scene: Scene, grid: Sequence[Mapping[str, Any]], *, engine: str = "auto"
+) -> list[VariantResult]:
+    """``scene`` under each parameter set of ``grid`` (mappings of :data:`PARAM_NAMES` to values,
+    as :func:`param_variants` takes them), run in this process; results in grid order.
+
+    The entry point for studies that evaluate many candidates of one scene (a sweep's chunk, a
+    fit's grid, a planner's candidates): variants that change only model numbers (alpha,
+    threshold, substeps, speed_um_per_s, dt_s, max_steps, tolerance_um) run batched, one compiled
+    call per push, each bit-identical to ``run_scene`` on that variant; changing ``reading`` or
+    ``rest_length_um`` splits the batch by value. Raises ``KeyError`` / ``ParamError`` as
+    :func:`param_variants` does, and the :class:`InputError` of the first variant whose push
+    cannot start.
+    """
+    results = run_scene_variants(param_variants(scene, grid), engine=engine)
+    for item in results:
+        if isinstance(item, VariantError):
+            raise item.error
+    return [r for r in results if isinstance(r, VariantResult)]
 
 
 def run_variants(

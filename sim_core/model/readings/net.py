@@ -193,5 +193,6 @@ NET: ChainReading[NetPlan] = ChainReading(
     plain=relax_net_plain,
     compiled="sim_core.model.readings.net_kernel:relax_net_compiled",
     compiled_push="sim_core.model.readings.net_kernel:net_push",
+    compiled_batch="sim_core.model.readings.net_batch_kernel:net_push_batch",
 )
 register(NET)

@@ -41,6 +41,7 @@ import numpy as np
 if TYPE_CHECKING:  # types only (the chain imports nothing of the model)
     from sim_core.model.chain import ChainState, RobotSlice
 
+    from .batch import BatchPush
     from .loop import WholePush
 
 PlanT = TypeVar("PlanT")
@@ -134,14 +135,20 @@ class ChainReading(Reading, Generic[PlanT]):
         compiled_push: ``"module:function"`` of the compiled whole push (a
             :data:`sim_core.model.readings.loop.WholePush`: the time-step loop around that
             kernel in one call), in the compiled kernel's module; None if there is none.
+        compiled_batch: ``"module:function"`` of the compiled batched push (a
+            :data:`sim_core.model.readings.batch.BatchPush`: many variants of one push that differ
+            only in model numbers, in one call); None if there is none (variants then run one at
+            a time).
     """
 
     plan: PlanBuilder[PlanT]
     plain: Kernel[PlanT]
     compiled: str | None = None
     compiled_push: str | None = None
+    compiled_batch: str | None = None
     _loaded: dict[str, Kernel[PlanT] | None] = field(default_factory=dict, repr=False, compare=False)
     _loaded_push: dict[str, WholePush] = field(default_factory=dict, repr=False, compare=False)
+    _loaded_batch: dict[str, BatchPush] = field(default_factory=dict, repr=False, compare=False)
 
     def kernel(self, engine: str = "auto") -> Kernel[PlanT]:
         """The kernel called ``engine``; ``"auto"`` is the fastest available.
@@ -191,10 +198,25 @@ class ChainReading(Reading, Generic[PlanT]):
                 self._loaded_push["push"] = getattr(module, self.compiled_push.partition(":")[2])
             return self._loaded_push["push"]
 
+    def batch_push(self, engine: str = "auto") -> BatchPush | None:
+        """The compiled batched push when ``engine`` gives the compiled kernel, else None (the
+        caller then runs the variants one at a time; the plain engine never imports numba)."""
+        if self.compiled_batch is None or self.whole_push(engine) is None:
+            return None
+        with _LOCK:
+            if "batch" not in self._loaded_batch:
+                module = compiled_module(self.compiled_batch)
+                if module is None:
+                    return None
+                self._loaded_batch["batch"] = getattr(module, self.compiled_batch.partition(":")[2])
+            return self._loaded_batch["batch"]
+
     def forget_compiled(self) -> None:
-        """Drop the loaded compiled kernel and whole push, so the next ask imports them again (tests)."""
+        """Drop the loaded compiled kernel, whole and batched push, so the next ask imports them
+        again (tests)."""
         self._loaded.clear()
         self._loaded_push.clear()
+        self._loaded_batch.clear()
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -29,5 +29,6 @@ TWO_SIDED: ChainReading[SweepPlan] = ChainReading(
     plain=relax_plain,
     compiled="sim_core.model.readings.sweep_kernel:relax_compiled",
     compiled_push="sim_core.model.readings.sweep_kernel:sweep_push",
+    compiled_batch="sim_core.model.readings.sweep_batch_kernel:sweep_push_batch",
 )
 register(TWO_SIDED)
