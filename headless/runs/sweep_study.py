@@ -31,7 +31,7 @@ import json
 import math
 import shutil
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
@@ -53,6 +53,9 @@ CHUNK_MAX = 2000
 """At most this many variants per chunk: its text (a few MB) is what a worker holds."""
 CHUNKS_PER_WORKER = 4
 """At least this many chunks per worker, for load balance and a smooth progress bar."""
+IN_PROCESS_BELOW = 2000
+"""Grids smaller than this run in this process unless ``--workers`` says otherwise: batched, they
+take well under a second (Fig. 2A), less than starting a pool."""
 OVERLAY_MAX = 1000
 """At most this many variants (evenly spaced in index) are drawn in the overlay."""
 
@@ -194,10 +197,15 @@ def _variant_rows(
     start_pts: ChainState,
     shapes: bool,
 ) -> tuple[str, list[str], str]:
-    """One variant's results.csv row, its shapes.csv rows (with ``shapes``) and its sweep.json entry."""
-    head = [str(index), *(num(values[n]) for n in names)]
+    """One variant's results.csv row, its shapes.csv rows (with ``shapes``) and its sweep.json entry.
+
+    Each coordinate is formatted once (``repr``, which is also what ``json`` writes for a finite
+    float) and used in both files: the bytes are those of ``json.dumps(entry, separators=(",",
+    ":"))`` and of the per-cell join, at a third of the cost per variant."""
+    head = ",".join([str(index), *(num(values[n]) for n in names)])
     measures: list[str] = []
     shape_rows: list[str] = []
+    finals: list[str] = []
     for robot, pts in res.final.items():
         moved = np.sqrt(((pts - start_pts.points(robot)) ** 2).sum(axis=1))
         measures += [
@@ -208,20 +216,20 @@ def _variant_rows(
             repr(float(moved.mean())),
         ]
         if shapes:
-            for i, (x, y) in enumerate(pts.tolist()):
-                shape_rows.append(",".join([*head, csv_cell(robot), str(i), repr(x), repr(y)]))
+            xy = [(repr(x), repr(y)) for x, y in pts.tolist()]
+            prefix = f"{head},{csv_cell(robot)},"
+            shape_rows += [f"{prefix}{i},{x},{y}" for i, (x, y) in enumerate(xy)]
+            finals.append(json.dumps(robot) + ":[" + ",".join([f"[{x},{y}]" for x, y in xy]) + "]")
     reasons = ";".join(res.reasons)
-    row = ",".join([*head, str(res.converged), str(sum(res.steps)), reasons, *measures])
-    entry: dict[str, Any] = {
-        "index": index,
-        "values": values,
-        "converged": res.converged,
-        "steps": list(res.steps),
-        "reasons": list(res.reasons),
-    }
-    if shapes:
-        entry["final_um"] = {name: pts.tolist() for name, pts in res.final.items()}
-    return row, shape_rows, json.dumps(entry, separators=(",", ":"))
+    row = ",".join([head, str(res.converged), str(sum(res.steps)), reasons, *measures])
+    compact = (",", ":")
+    entry = (
+        f'{{"index":{index},"values":{json.dumps(values, separators=compact)},'
+        f'"converged":{json.dumps(res.converged)},"steps":{json.dumps(list(res.steps), separators=compact)},'
+        f'"reasons":{json.dumps(list(res.reasons), separators=compact)}'
+    )
+    entry += (',"final_um":{' + ",".join(finals) + "}}") if shapes else "}"
+    return row, shape_rows, entry
 
 
 def _variant_error(
@@ -284,6 +292,9 @@ def run_study(
     errors: list[tuple[int, str, str, str]] = []
     kept: dict[int, dict[str, np.ndarray]] = {}
     own = executor is None
+    if own and where.workers is None and not where.on_dask and total < IN_PROCESS_BELOW:
+        # Batched, a small grid takes less time here than forking workers and sending chunks.
+        where = replace(where, workers=1)
     ex = Executor(where) if executor is None else executor
     bounds: list[tuple[int, int]] = []
 
@@ -297,6 +308,11 @@ def run_study(
         if own:
             ex.__enter__()
         bounds += chunk_bounds(total, ex.parallel_workers())
+        if not where.on_dask and ex.parallel_workers() > 1:
+            # Load the batched kernel once here: the forked workers inherit it.
+            from sim_core.studies import warm_up_batched
+
+            warm_up_batched(scene.params, engine)
         for k, out in ex.run(run_chunk, tasks(), on_started):
             _write_parts(parts, k, out, shapes)
             done += out.count

@@ -14,6 +14,7 @@ from .batch import (
     run_scene_variants,
     run_variant,
     run_variants,
+    warm_up_batched,
 )
 from .budget import (
     COMPARE_FRAME_COST,
@@ -116,4 +117,5 @@ __all__ = [
     "scene_work",
     "shape_distance",
     "video_cost",
+    "warm_up_batched",
 ]

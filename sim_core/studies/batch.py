@@ -145,6 +145,22 @@ def run_scene_variants(
     return [r for r in out if r is not None]
 
 
+def warm_up_batched(params: ModelParams, engine: str = "auto") -> None:
+    """Load (or compile) the batched push of ``params``' reading now, if ``engine`` gives one: a
+    parent calls it before forking workers, which then inherit it instead of loading it each."""
+    from sim_core.model.readings.registry import ChainReading, get
+
+    reading = get(params.reading)
+    if not isinstance(reading, ChainReading) or reading.compiled_batch is None:
+        return
+    if reading.batch_push(engine) is not None:
+        from sim_core.model.readings.registry import compiled_module
+
+        module = compiled_module(reading.compiled_batch)
+        if module is not None:
+            module.warm_up()
+
+
 def run_param_variants(
     scene: Scene, grid: Sequence[Mapping[str, Any]], *, engine: str = "auto"
 ) -> list[VariantResult]:
