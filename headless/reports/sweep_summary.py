@@ -15,6 +15,7 @@ per value of the others, up to :data:`MAX_SERIES`):
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Mapping, Sequence
 
@@ -24,7 +25,7 @@ from matplotlib.figure import Figure
 from draw.palette import push_colour
 from headless.reports.figure import UM_LABEL
 from headless.reports.push_profile import curvature_per_um
-from sim_core.model import ACTIVE, Scene, classify
+from sim_core.model import ACTIVE, ChainState, ModelParams, PushSpec, RobotSpec, Scene, classify
 
 MAX_SERIES = 6
 """Up to this many combinations of the other parameters get a line each; more share one scatter."""
@@ -69,12 +70,11 @@ def param_value_text(name: str, value: float | str) -> str:
 def variant_numbers(scene: Scene, final: Mapping[str, np.ndarray]) -> tuple[float, int, float]:
     """(far-end displacement µm, active points, peak |curvature| 1/µm) of one variant's run,
     from its final points per robot name (µm)."""
-    state = scene.initial_state()
-    start = state.positions.copy()
+    state, stress = _initial(scene.robots, scene.pushes[:1], scene.params.rest_length_um)
+    start = state.positions
     end_pos = start.copy()
     for r in state.robots:
         end_pos[r.start : r.stop] = final[r.name]
-    stress = _stress_points(scene)
     far = np.nan
     if stress:
         robot = next(r for r in state.robots if r.start <= stress[0] < r.stop)
@@ -84,6 +84,17 @@ def variant_numbers(scene: Scene, final: Mapping[str, np.ndarray]) -> tuple[floa
     roles, _ = classify(state, start, end_pos, stress, scene.params.threshold)
     peak = max((float(np.abs(curvature_per_um(p)).max()) for p in final.values()), default=0.0)
     return far, int((roles == ACTIVE).sum()), peak
+
+
+@functools.lru_cache(maxsize=8)
+def _initial(
+    robots: tuple[RobotSpec, ...], first: tuple[PushSpec, ...], rest_length_um: float
+) -> tuple[ChainState, list[int]]:
+    """The initial state and the first push's stress points, made once for all the variants that
+    share the robots and the rest length (a sweep's summary asks for up to 1,000 of them); the
+    state is only read."""
+    scene = Scene(params=ModelParams(rest_length_um=rest_length_um), robots=robots, pushes=first)
+    return scene.initial_state(), _stress_points(scene)
 
 
 def _stress_points(scene: Scene) -> list[int]:
