@@ -51,7 +51,15 @@ COMMANDS = (
     Command(
         "sweep 1,000 thresholds (figure incl.)",
         ("sweep", str(SCENES / "fig2a.json"), "--param", "threshold=0.05:0.3:1000", "--out", "{out}"),
-        1.0,
+        0.8,
+    ),
+    Command(
+        "sweep 100,000 thresholds, --no-shapes (figures incl.)",
+        (
+            "sweep", str(SCENES / "fig2a.json"), "--param", "threshold=0.05:0.3:100000", "--no-shapes",
+            "--out", "{out}",
+        ),
+        10.0,
     ),
     Command(
         "plan P", ("plan", "--scene", str(SCENES / "fig4b-P.json"), "--target", "P", "--out", "{out}"), 1.0

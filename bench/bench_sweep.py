@@ -2,9 +2,10 @@
 
 Run from the project folder: ``python bench/bench_sweep.py [--variants N]``.
 Prints the wall time of :func:`sim_core.studies.batch.run_variants` with worker
-processes (the way ``main.py sweep`` runs; worker start-up included), with one
-process, and with a thread pool (the alternative the kernel's ``nogil`` would
-allow), checks that all three give the same shapes in the same order, and
+processes (worker start-up included; each chunk batched), with one process (batched),
+of the variants one at a time (``run_variant``, the path before batching) and with a
+thread pool (the alternative the kernel's ``nogil`` would allow), checks that all give
+the same shapes in the same order, and
 times the whole ``main.py sweep`` command (interpreter start, imports, files
 and the figure included). Target: process pool < 2 s for 1,000 variants.
 """
@@ -22,7 +23,7 @@ import numpy as np
 from machine import ROOT, describe, usable_cores
 
 from sim_core.files import load_scene
-from sim_core.studies import param_variants, run_variant, run_variants
+from sim_core.studies import param_variants, run_scene_variants, run_variant, run_variants
 
 SCENE = ROOT / "assets" / "scenes" / "fig2a.json"
 LOW, HIGH = 0.01, 0.30
@@ -51,7 +52,9 @@ def main() -> None:
         return out  # type: ignore[return-value]
 
     pooled = timed("run_variants, process pool (all cores)", lambda: run_variants(variants))
-    serial = timed("run_variants, one process", lambda: run_variants(variants, workers=1))
+    serial = timed("run_variants, one process (batched)", lambda: run_variants(variants, workers=1))
+    batched = timed("run_scene_variants (batched, no chunks)", lambda: run_scene_variants(variants))
+    alone = timed("one at a time (run_variant)", lambda: [run_variant(v, k) for k, v in enumerate(variants)])
     with ThreadPoolExecutor(max_workers=usable_cores()) as threads:
         threaded = timed(
             "thread pool (GIL-bound around the kernel)",
@@ -62,6 +65,10 @@ def main() -> None:
         and np.array_equal(a.final["robot"], b.final["robot"])
         and np.array_equal(a.final["robot"], c.final["robot"])
         for i, (a, b, c) in enumerate(zip(pooled, serial, threaded))
+    ) and all(
+        a.final["robot"].tobytes() == b.final["robot"].tobytes() == c.final["robot"].tobytes()  # type: ignore[union-attr]
+        and a.steps == b.steps == c.steps
+        for a, b, c in zip(serial, batched, alone)
     )
     steps = sum(sum(r.steps) for r in serial)
     print(f"identical results in input order: {same}; {steps} time steps in all")
