@@ -215,7 +215,9 @@ def run(args: argparse.Namespace) -> int:
         check_size(scene, ranges, len(grid))
     out = Path(args.out)
     check_writable_dir(out)  # before the grid runs: a bad folder fails at once
-    check_sweep_budget(scene, ranges, len(grid), f"{args.scene} x {len(grid)} variants", args.max_work)
+    batched = args.engine != "plain" and len(grid) >= BATCHED_FROM
+    what = f"{args.scene} x {len(grid)} variants"
+    check_sweep_budget(scene, ranges, len(grid), what, args.max_work, batched=batched)
     # auto: the compiled kernel when the work per worker outweighs loading it, and for any grid
     # of BATCHED_FROM variants or more: they run batched, without the one-at-a-time path's Python
     # per time step, which the visit estimate leaves out.
@@ -281,24 +283,37 @@ BATCHED_FROM = 16
 """Variants from which ``--engine auto`` takes the compiled, batched path whatever the visit
 estimate: one-at-a-time plain runs cost about 0.2 ms of Python per variant and time step."""
 
+BATCHED_RUN_WORK = 50_000
+"""A batched variant's own work besides its visits, in visits (about 0.17 ms at the budget's
+rate: its parameters checked and its rows formatted; measured 0.1-0.2 ms idle on Fig. 2A)."""
+
 SWEEP_FILES = 6
 """summary.csv, sweep.json, shapes.csv, overlay.png, summary.png, the manifest."""
 
 
 def check_sweep_budget(
-    scene: Scene, ranges: list[ParamRange], variants: int, what: str, budget: float = DEFAULT_MAX_WORK
+    scene: Scene,
+    ranges: list[ParamRange],
+    variants: int,
+    what: str,
+    budget: float = DEFAULT_MAX_WORK,
+    *,
+    batched: bool = False,
 ) -> None:
     """Refuse a sweep whose estimated work is beyond ``budget`` visits (:mod:`sim_core.studies.budget`).
 
     The grid is never built as scenes (it may hold millions), so the work is
     that of its heaviest corner (every range at one of its ends: the work
-    grows or falls along each parameter) times the number of variants.
+    grows or falls along each parameter) times the number of variants. A ``batched`` sweep
+    has no Python per time step and :data:`BATCHED_RUN_WORK` per variant instead of a run's.
     """
     from sim_core.studies import POOL_OVERHEAD, Cost, check_cost, run_cost
 
     ends = [(r.values[0], r.values[-1]) for r in ranges]
     corners = [dict(zip((r.name for r in ranges), combo)) for combo in itertools.product(*ends)]
     heaviest = max((run_cost(v) for v in param_variants(scene, corners)), key=lambda c: c.work())
+    if batched:
+        heaviest = Cost(visits=heaviest.visits, files=heaviest.files, overhead=BATCHED_RUN_WORK)
     # Each variant is a model run and a row of the summary; the study's files are a handful.
     check_cost(heaviest.times(variants) + Cost(files=SWEEP_FILES, overhead=POOL_OVERHEAD), what, budget)
 
