@@ -222,6 +222,9 @@ def run_variants(
             from sim_core.model.readings import registry as engines
 
             engines.warm_up()
+            # And the batched push of each reading the scenes use (one scene's parameters each).
+            for params in {s.params.reading: s.params for s in scenes}.values():
+                warm_up_batched(params, engine)
         size = max(1, math.ceil(total / (workers * CHUNKS_PER_WORKER)))
         chunks = [indexed[i : i + size] for i in range(0, total, size)]
         from sim_core.execution.workers import new_pool, stop_pool
