@@ -39,6 +39,8 @@ print(json.dumps({{"rc": rc, "own_kb": own, "workers_kb": workers}}))
 
 def measure(count: int, out: Path, extra: list[str]) -> dict[str, float]:
     argv = [
+        "--max-work",  # 10^6 variants are over the default budget (a minute of work)
+        "1e13",
         "sweep",
         str(SCENE),
         "--param",
@@ -58,6 +60,8 @@ def measure(count: int, out: Path, extra: list[str]) -> dict[str, float]:
     if done.returncode != 0:
         raise SystemExit(done.stderr[-2000:])
     info = json.loads(done.stdout.strip().splitlines()[-1])
+    if info["rc"] != 0:
+        raise SystemExit(f"sweep of {count} variants: exit {info['rc']}: {done.stderr.strip()[-2000:]}")
     size = sum(p.stat().st_size for p in out.iterdir())
     return {
         "wall": wall,
