@@ -43,7 +43,16 @@ from .engine_choice import (
 )
 
 if TYPE_CHECKING:  # the lazy names, for the type checker and the layer test
-    from .batch import VariantResult, param_variants, run_variant, run_variants
+    from .batch import (
+        VariantError,
+        VariantResult,
+        param_variants,
+        run_param_variants,
+        run_scene_variants,
+        run_variant,
+        run_variants,
+        warm_up_batched,
+    )
     from .closed_loop import (
         LoopResult,
         LoopRound,
@@ -64,7 +73,19 @@ if TYPE_CHECKING:  # the lazy names, for the type checker and the layer test
     from .plan_setup import parse_driven, plan_starts
 
 _LAZY: dict[str, str] = {
-    **dict.fromkeys(("VariantResult", "param_variants", "run_variant", "run_variants"), "batch"),
+    **dict.fromkeys(
+        (
+            "VariantError",
+            "VariantResult",
+            "param_variants",
+            "run_param_variants",
+            "run_scene_variants",
+            "run_variant",
+            "run_variants",
+            "warm_up_batched",
+        ),
+        "batch",
+    ),
     **dict.fromkeys(
         (
             "LoopResult",
@@ -142,6 +163,7 @@ __all__ = [
     "ReadingFit",
     "ShapeDistance",
     "StartedScene",
+    "VariantError",
     "VariantResult",
     "check_budget",
     "check_cost",
@@ -170,9 +192,12 @@ __all__ = [
     "rod_for",
     "run_cost",
     "run_loop",
+    "run_param_variants",
+    "run_scene_variants",
     "run_variant",
     "run_variants",
     "scene_work",
     "shape_distance",
     "video_cost",
+    "warm_up_batched",
 ]

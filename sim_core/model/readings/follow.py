@@ -32,5 +32,6 @@ FOLLOW: ChainReading[SweepPlan] = ChainReading(
     compiled="sim_core.model.readings.sweep_kernel:relax_compiled",
     compiled_push="sim_core.model.readings.sweep_kernel:sweep_push",
     compiled_from_visits=SWEEP_COMPILED_FROM_VISITS,
+    compiled_batch="sim_core.model.readings.sweep_batch_kernel:sweep_push_batch",
 )
 register(FOLLOW)

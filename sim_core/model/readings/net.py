@@ -208,5 +208,6 @@ NET: ChainReading[NetPlan] = ChainReading(
     compiled="sim_core.model.readings.net_kernel:relax_net_compiled",
     compiled_push="sim_core.model.readings.net_kernel:net_push",
     compiled_from_visits=NET_COMPILED_FROM_VISITS,
+    compiled_batch="sim_core.model.readings.net_batch_kernel:net_push_batch",
 )
 register(NET)
