@@ -29,7 +29,7 @@ from sim_core.studies import parse_driven, plan_starts
 if TYPE_CHECKING:  # matplotlib loads only when a figure is drawn
     from matplotlib.figure import Figure
 
-    from sim_core.studies import Driven, PlanResult
+    from sim_core.studies import Driven, PlanOptions, PlanResult
 
 WHERE = "command line"
 PLAN_GUESS_RUNS = 16
@@ -116,14 +116,35 @@ def parse_region(value: str | None) -> tuple[float, float, float, float] | None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the files, print a summary; return the exit status."""
-    from headless.cli.progress import Progress
-    from headless.output.staging import check_writable_dir, staged_dir
-    from headless.reports.shape_figures import plan_figure
-    from sim_core.files import atomic_write_text, load_scene, resolve_scene_path, save_scene
-    from sim_core.studies import PlanOptions, choose_engine, default_driven, estimated_plan_visits, plan
-
     begin(args, engine=True)
-    pushes, waypoints, evaluations = args.pushes, args.waypoints, args.evaluations
+    scene, targets, options = _inputs(args)
+    result = _plan(scene, targets, options)
+    figures = _write_files(args, scene, targets, result, options.driven)
+    d = result.distance
+    print(
+        f"plan: mean distance {d.mean_um:.2f} um ({d.mean_pct:.2f} % of the robot's length), "
+        f"max {d.max_um:.2f} um ({d.max_pct:.2f} %); first guess ({result.first_guess[0]}) "
+        f"{result.first_guess[1].mean_pct:.2f} %; {result.evaluations} model runs, {result.seconds:.1f} s"
+    )
+    print(f"files in {args.out}: plan.json, plan-report.json, waypoints.csv, {', '.join(figures)}")
+    sys.stdout.flush()
+    return 0
+
+
+def _inputs(args: argparse.Namespace) -> tuple[Scene, dict[str, np.ndarray], PlanOptions]:
+    """The scene, its targets and the planner's options; the work refused up front if over budget."""
+    from headless.output.staging import check_writable_dir
+    from sim_core.files import load_scene, resolve_scene_path
+    from sim_core.studies import (
+        PlanOptions,
+        check_cost,
+        choose_engine,
+        default_driven,
+        estimated_plan_visits,
+        plan_cost,
+    )
+
+    pushes, evaluations = args.pushes, args.evaluations
     region = parse_region(args.region)
     check_writable_dir(Path(args.out))
     args.scene = str(resolve_scene_path(args.scene, "--scene"))  # a shipped scene by name
@@ -135,22 +156,28 @@ def run(args: argparse.Namespace) -> int:
     if not driven:
         raise InputError(args.target, "", "the target is the robots' present shape already; nothing to plan")
     runs = evaluations + PLAN_GUESS_RUNS
-    from sim_core.studies import check_cost, plan_cost
-
     rows = sum(len(t) for t in targets.values())
     check_cost(plan_cost(scene, pushes, runs, rows, guesses=PLAN_GUESS_RUNS), args.scene, args.max_work)
     options = PlanOptions(
         driven=driven,
         pushes=pushes,
-        waypoints=waypoints,
+        waypoints=args.waypoints,
         region=region,
         evaluations=evaluations,
         # auto: plain unless the model runs (the budget and the first guesses) add up to large work.
         engine=choose_engine(args.engine, estimated_plan_visits(scene, pushes) * runs),
     )
+    return scene, targets, options
+
+
+def _plan(scene: Scene, targets: dict[str, np.ndarray], options: PlanOptions) -> PlanResult:
+    """The plan, with a progress line on stderr."""
+    from headless.cli.progress import Progress
+    from sim_core.studies import plan
+
     progress = Progress()
     try:
-        result = plan(
+        return plan(
             scene,
             targets,
             options,
@@ -160,24 +187,30 @@ def run(args: argparse.Namespace) -> int:
         )
     finally:
         progress.close()
+
+
+def _write_files(
+    args: argparse.Namespace,
+    scene: Scene,
+    targets: dict[str, np.ndarray],
+    result: PlanResult,
+    driven: Sequence[Driven],
+) -> list[str]:
+    """plan.json, plan-report.json, waypoints.csv and the figure, moved into ``--out`` at once;
+    return the figure files' names."""
+    from headless.output.staging import staged_dir
+    from headless.reports.shape_figures import plan_figure
+    from sim_core.files import atomic_write_text, save_scene
+
     planned = _planned_scene(scene, result, args.target)
-    report = plan_report(args, scene, result, driven, (pushes, waypoints, evaluations))
+    report = plan_report(args, scene, result, driven, (args.pushes, args.waypoints, args.evaluations))
     title = _title(scene, result, args.target)
     with staged_dir(Path(args.out), owner="plan") as tmp:
         save_scene(planned, tmp / "plan.json")
         atomic_write_text(tmp / "plan-report.json", json.dumps(report, indent=2) + "\n")
         starts = _write_waypoints(tmp / "waypoints.csv", planned)
         fig = plan_figure(planned, targets, starts, result.final_points, title)
-        figures = save_figure_files(fig, tmp / "plan")
-    d = result.distance
-    print(
-        f"plan: mean distance {d.mean_um:.2f} um ({d.mean_pct:.2f} % of the robot's length), "
-        f"max {d.max_um:.2f} um ({d.max_pct:.2f} %); first guess ({result.first_guess[0]}) "
-        f"{result.first_guess[1].mean_pct:.2f} %; {result.evaluations} model runs, {result.seconds:.1f} s"
-    )
-    print(f"files in {args.out}: plan.json, plan-report.json, waypoints.csv, {', '.join(figures)}")
-    sys.stdout.flush()
-    return 0
+        return save_figure_files(fig, tmp / "plan")
 
 
 def _write_waypoints(path: Path, planned: Scene) -> list[np.ndarray]:

@@ -24,7 +24,8 @@ from matplotlib.figure import Figure
 from draw.palette import DRIVEN_COLOURS, PREDICTED, TARGET, VERMILLION, hex_colour
 from sim_core.model import Scene
 
-from .figure import INITIAL_STYLE, UM_LABEL, fit_canvas, frame_to, plot_points, save_figure, style_axes
+from .canvas_fit import fit_canvas_quick
+from .figure import INITIAL_STYLE, UM_LABEL, frame_to, plot_points, save_figure, style_axes
 
 TARGET_STYLE = {"color": hex_colour(TARGET), "linewidth": 7.0, "alpha": 0.5, "solid_capstyle": "round"}
 PREDICTED_STYLE = {"color": hex_colour(PREDICTED), "linewidth": 1.6, "marker": "o", "markersize": 2.2}
@@ -107,7 +108,7 @@ def plan_figure(
     plan_axes(ax, scene, targets, starts, final, title, legend=False)
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
-    fit_canvas(fig)
+    fit_canvas_quick(fig)  # two to five layouts instead of fit_canvas's seventeen
     return fig
 
 
@@ -140,7 +141,7 @@ def fit_figure(
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
     fig.suptitle(suptitle, fontsize=10)
-    fit_canvas(fig)
+    fit_canvas_quick(fig)  # two to five layouts instead of fit_canvas's seventeen
     return fig
 
 

@@ -226,12 +226,54 @@ def combine(distances: Mapping[str, ShapeDistance]) -> ShapeDistance:
 
 def scene_distance(
     final_points: Mapping[str, np.ndarray],
-    targets: Mapping[str, np.ndarray],
+    targets: Mapping[str, np.ndarray] | Mapping[str, MeasuredShape],
     robot_lengths_um: Mapping[str, float],
 ) -> tuple[ShapeDistance, dict[str, ShapeDistance]]:
-    """Distance of every robot that has a target, and their combination (:func:`combine`)."""
+    """Distance of every robot that has a target, and their combination (:func:`combine`);
+    targets given as :class:`MeasuredShape` are not sampled again."""
     per = {
-        name: shape_distance(final_points[name], target, robot_lengths_um[name])
+        name: target.distance(final_points[name], robot_lengths_um[name])
+        if isinstance(target, MeasuredShape)
+        else shape_distance(final_points[name], target, robot_lengths_um[name])
         for name, target in targets.items()
     }
     return combine(per), per
+
+
+class MeasuredShape:
+    """A target or observed polyline measured against many predictions (a plan's or a fit's
+    hundreds of model runs): its samples and its segments made once, not per distance.
+
+    :meth:`distance` is :func:`shape_distance` with this shape as ``target_um``, to the bit
+    (the same samples, the same pairs in the same order, the same choice between all pairs
+    and the KD-tree).
+    """
+
+    def __init__(self, polyline_um: np.ndarray) -> None:
+        self.line = np.asarray(polyline_um, dtype=np.float64).reshape(-1, 2)
+        self.samples = sample_polyline(self.line)
+        self.segments = _Segments(self.line) if len(self.line) > 1 else None
+
+    def __len__(self) -> int:
+        return len(self.line)
+
+    def distances_from(self, points_um: np.ndarray) -> np.ndarray:
+        """:func:`point_to_polyline` of ``points_um`` (m, 2) to this shape, um."""
+        p = np.asarray(points_um, dtype=np.float64).reshape(-1, 2)
+        if self.segments is None or len(p) * (len(self.line) - 1) > BRUTE_FORCE_PAIRS:
+            return point_to_polyline(p, self.line)
+        return np.sqrt(_pair_d2(p[:, None, :], self.segments, slice(None)).min(axis=1))
+
+    def distance(self, predicted_um: np.ndarray, robot_length_um: float) -> ShapeDistance:
+        """:func:`shape_distance` of ``predicted_um`` to this shape."""
+        a = np.asarray(predicted_um, dtype=np.float64).reshape(-1, 2)
+        d_ab = self.distances_from(sample_polyline(a))
+        d_ba = point_to_polyline(self.samples, a)
+        mean = 0.5 * (float(d_ab.mean()) + float(d_ba.mean()))
+        worst = max(float(d_ab.max()), float(d_ba.max()))
+        return ShapeDistance(mean_um=mean, max_um=worst, length_um=float(robot_length_um))
+
+
+def measured_shapes(shapes: Mapping[str, np.ndarray]) -> dict[str, MeasuredShape]:
+    """Each polyline as a :class:`MeasuredShape`, for :func:`scene_distance` run many times."""
+    return {name: MeasuredShape(poly) for name, poly in shapes.items()}

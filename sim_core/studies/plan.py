@@ -31,12 +31,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sim_core.errors import InputError
 from sim_core.model.chain import ChainState, arc_lengths
 from sim_core.model.readings.sweeps import stress_regions
-from sim_core.model.runner import run_scene
+from sim_core.model.runner import push_starter
 from sim_core.model.specs import PushSpec, Scene, StressSpec
 
-from .metrics import ShapeDistance, sample_polyline, scene_distance, shape_distance
+from .metrics import ShapeDistance, measured_shapes, sample_polyline, scene_distance, shape_distance
 
 Region = tuple[float, float, float, float]
 """Axis-aligned box (xmin, ymin, xmax, ymax), um."""
@@ -267,16 +268,20 @@ class _Objective:
         budget: int,
     ) -> None:
         self.scene = scene
-        self.targets = targets
+        self.targets = measured_shapes(targets)  # sampled once, not in every run
         self.options = options
         self.lo = np.array(region[:2])
         self.hi = np.array(region[2:])
-        self.lengths = robot_lengths(scene)
+        self.initial = scene.initial_state()  # resampled once; each run starts from a copy
+        self.lengths = self.initial.robot_lengths_um()
         self.progress = progress
         self.budget = budget
         self.count = 0
         self.best_value = math.inf
         self.best_x: np.ndarray | None = None
+        # Runs by their clipped paths: the optimiser asks for some points twice (a bound
+        # clips two vectors to one path; the start and the best are asked again at the end).
+        self.runs: dict[bytes, tuple[float, ShapeDistance, dict[str, ShapeDistance], dict]] = {}
 
     def paths(self, x: np.ndarray) -> np.ndarray:
         return np.clip(
@@ -285,10 +290,28 @@ class _Objective:
 
     def evaluate(self, x: np.ndarray) -> tuple[float, ShapeDistance, dict[str, ShapeDistance], dict]:
         paths = self.paths(x)
-        scene = self.scene.with_pushes(pushes_from_paths(self.options.driven, paths, self.options.pushes))
-        final = run_scene(scene, engine=self.options.engine).final_points()
-        total, per = scene_distance(final, self.targets, self.lengths)
-        return total.mean_um + MAX_WEIGHT * total.max_um, total, per, final
+        key = paths.tobytes()
+        if key not in self.runs:
+            final = self.final_points(pushes_from_paths(self.options.driven, paths, self.options.pushes))
+            total, per = scene_distance(final, self.targets, self.lengths)
+            self.runs[key] = (total.mean_um + MAX_WEIGHT * total.max_um, total, per, final)
+        return self.runs[key]
+
+    def final_points(self, pushes: Sequence[PushSpec]) -> dict[str, np.ndarray]:
+        """The final shape per robot after ``pushes`` from the initial state: what
+        :func:`sim_core.model.runner.run_scene` gives, without building a scene and
+        resampling its robots per run."""
+        start = self.initial
+        state = ChainState(start.positions.copy(), start.rest_um, start.pinned.copy(), start.robots)
+        begin = push_starter(self.scene, state, engine=self.options.engine)
+        for i, spec in enumerate(pushes):
+            try:
+                run = begin(spec, keep_frames=False, on_frame=None)
+            except ValueError as err:  # as run_scene says it
+                where = self.scene.source or self.scene.name
+                raise InputError(where, f"pushes[{i}].stress", str(err)) from None
+            run.run()
+        return {r.name: state.points(r.name).copy() for r in state.robots}
 
     def __call__(self, x: np.ndarray) -> float:
         value = self.evaluate(x)[0]
