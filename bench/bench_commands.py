@@ -18,6 +18,7 @@ environment is.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import shutil
@@ -26,6 +27,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,6 +40,32 @@ class Command:
     args: tuple[str, ...]
     target_s: float
     note: str = ""
+    prepare: Callable[[Path, dict[str, str]], None] | None = None
+    """Writes the command's input files into the temporary folder first (untimed)."""
+
+
+def rod_fig3b_shape(tmp: Path, env: dict[str, str]) -> None:
+    """{tmp}/rod-fig3b/final.csv: the Fig. 3B scene's final shape under the reference rod."""
+    scene = json.loads((SCENES / "fig3b.json").read_text())
+    scene["model"]["reading"] = "rod"
+    scene["model"]["rod"] = json.loads((ROOT / "assets" / "rods" / "reference.json").read_text())
+    path = tmp / "fig3b-rod.json"
+    path.write_text(json.dumps(scene))
+    argv = [sys.executable, str(ROOT / "main.py"), "replay", str(path), "--out", str(tmp / "rod-fig3b")]
+    subprocess.run(argv, cwd=ROOT, env=env, capture_output=True, check=True)
+
+
+def fig2a_rows(tmp: Path, env: dict[str, str], rows: int = 100_000) -> None:
+    """{tmp}/fig2a-rows.csv: Fig. 2A's own prediction given as ``rows`` rows (bench_fit_rows.py's curve)."""
+    import numpy as np
+    from bench_fit_rows import dense
+
+    from sim_core.files import load_scene
+    from sim_core.model import run_scene
+
+    scene = load_scene(SCENES / "fig2a.json")
+    shape = next(iter(run_scene(scene, engine="plain").final_points().values()))
+    np.savetxt(tmp / "fig2a-rows.csv", dense(shape, rows), delimiter=",", header="x_um,y_um", comments="")
 
 
 SCENES = ROOT / "assets" / "scenes"
@@ -55,6 +83,40 @@ COMMANDS = (
     ),
     Command(
         "plan P", ("plan", "--scene", str(SCENES / "fig4b-P.json"), "--target", "P", "--out", "{out}"), 1.0
+    ),
+    Command(
+        "plan U", ("plan", "--scene", str(SCENES / "fig4b-U.json"), "--target", "U", "--out", "{out}"), 1.0
+    ),
+    Command(
+        "plan K", ("plan", "--scene", str(SCENES / "fig4b-K.json"), "--target", "K", "--out", "{out}"), 1.0
+    ),
+    Command(
+        "fit fig3b to the rod's shape",
+        (
+            "fit",
+            "--scene",
+            str(SCENES / "fig3b.json"),
+            "--observed",
+            "{tmp}/rod-fig3b/final.csv",
+            "--out",
+            "{out}",
+        ),
+        2.0,
+        prepare=rod_fig3b_shape,
+    ),
+    Command(
+        "fit fig2a to 10^5 observed rows",
+        (
+            "fit",
+            "--scene",
+            str(SCENES / "fig2a.json"),
+            "--observed",
+            "{tmp}/fig2a-rows.csv",
+            "--out",
+            "{out}",
+        ),
+        3.0,
+        prepare=fig2a_rows,
     ),
     Command(
         "sandbox --frames 1 (warm)",
@@ -105,6 +167,8 @@ def main() -> None:
         for cmd in COMMANDS:
             if args.only and not any(o in cmd.name for o in args.only):
                 continue
+            if cmd.prepare is not None:
+                cmd.prepare(tmp, env)
             times, cpus = timed_runs(cmd, args.runs, env, tmp)
             med = statistics.median(times)
             verdict = "ok" if med <= cmd.target_s else "OVER"

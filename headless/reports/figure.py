@@ -21,7 +21,6 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from draw.palette import GHOST, PATH, ROLE_COLOURS, ROLE_LABELS, ROLE_MARKERS, hex_colour, push_colour
-from headless.reports.snapshots import stress_paths
 from sim_core.files import atomic_write_with
 from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD, RobotSlice, SceneResult
 
@@ -144,6 +143,8 @@ def shape_figure(
             ax, push.final, robots, push_label(result, k), markers=False,
             color=push_colour(k), linewidth=width, zorder=2 + k / max(1, n),
         )  # fmt: skip
+    from headless.reports.snapshots import stress_paths  # it loads pygame: not for plan and fit figures
+
     first = True
     for k in range(n):
         for path in stress_paths(result, k):

@@ -41,7 +41,14 @@ from sim_core.model.readings import registry
 from sim_core.model.runner import run_scene
 from sim_core.model.specs import Scene
 
-from .metrics import MAX_SAMPLES, ShapeDistance, sample_polyline, scene_distance
+from .metrics import (
+    MAX_SAMPLES,
+    MeasuredShape,
+    ShapeDistance,
+    measured_shapes,
+    sample_polyline,
+    scene_distance,
+)
 
 BOUNDS = {"alpha": (0.05, 1.0), "threshold": (0.0, 0.4)}
 """Search bounds of the fitted parameters (rest length: half to twice the scene's)."""
@@ -73,6 +80,8 @@ IDENTIFIABLE_SHARE = 0.2
 tolerance span less than this share of its search range."""
 
 Shapes = Mapping[str, np.ndarray]
+Measured = Mapping[str, np.ndarray] | Mapping[str, MeasuredShape]
+"""Observed shapes by robot, as polylines or measured once (:class:`MeasuredShape`)."""
 ProgressFn = Callable[[int, float], None]
 
 
@@ -129,7 +138,7 @@ def shapes_after_pushes(scene: Scene, engine: str = "auto") -> list[dict[str, np
 
 
 def evaluate(
-    scene: Scene, observed: Sequence[Shapes], engine: str, params: ModelParams, search: bool
+    scene: Scene, observed: Sequence[Measured], engine: str, params: ModelParams, search: bool
 ) -> tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]:
     """Distance (um) of the predictions with ``params`` to ``observed``, per push, and the predictions.
 
@@ -151,7 +160,7 @@ def evaluate(
 
 
 def evaluate_batch(
-    scene: Scene, observed: Sequence[Shapes], engine: str, batch: Sequence[ModelParams]
+    scene: Scene, observed: Sequence[Measured], engine: str, batch: Sequence[ModelParams]
 ) -> list[tuple[float, list[ShapeDistance]]]:
     """:func:`evaluate` (searching) for each parameter set of ``batch``, in order (a worker's task)."""
     return [evaluate(scene, observed, engine, p, True)[:2] for p in batch]
@@ -173,7 +182,7 @@ class _Model:
     def __init__(
         self,
         scene: Scene,
-        observed: Sequence[Shapes],
+        observed: Sequence[Measured],
         engine: str,
         executor: Executor | None = None,
         progress: ProgressFn | None = None,
@@ -261,8 +270,9 @@ def fit(
             f"expected 1 observed shape or one per push ({len(scene.pushes)}), got {len(observed)}"
         )
     t0 = time.perf_counter()
-    observed = observed_at_resolution(observed)
-    model = _Model(scene, observed, engine, executor, progress)
+    # Resampled once, then sampled and cut into segments once: not in each of the hundreds of runs.
+    measured = [measured_shapes(shapes) for shapes in observed_at_resolution(observed)]
+    model = _Model(scene, measured, engine, executor, progress)
     before_um, before_per, predicted_before = model.run(scene.params, search=False)
     names = ["alpha", "threshold"] + (["rest_length_um"] if fit_rest_length else [])
     rest0 = scene.params.rest_length_um
