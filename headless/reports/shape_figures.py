@@ -105,7 +105,10 @@ def plan_figure(
     """The plan command's figure (one panel, the legend below it: inside, it covered a bar of K)."""
     fig = Figure(figsize=(6.5, 6.5), dpi=150, layout="constrained")
     ax = fig.add_subplot()
-    plan_axes(ax, scene, targets, starts, final, title, legend=False)
+    plan_axes(ax, scene, targets, starts, final, "", legend=False)
+    # Over the figure, not the panel: a title wider than a narrow panel (P) would move with the
+    # panel and make the canvas sizing take twice the layouts.
+    fig.suptitle(title)
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
     fit_canvas_quick(fig)  # two to five layouts instead of fit_canvas's seventeen
