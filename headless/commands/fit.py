@@ -143,11 +143,11 @@ def _fit(
 
     readings = (args.reading,) if args.reading else READINGS
     runs = len(readings) * (args.evaluations + GRID_AND_PROFILE_RUNS)
-    from sim_core.studies import check_cost, fit_cost
+    from sim_core.studies import Cost, check_cost, fit_cost, measured_rows
 
-    check_cost(
-        fit_cost(scene, runs, sum(len(t) for o in observed for t in o.values())), args.scene, args.max_work
-    )
+    # A 10^5-row curve is resampled once, then each run measures at most MAX_SAMPLES rows of it.
+    per_run, once = measured_rows(observed)
+    check_cost(fit_cost(scene, runs, per_run) + Cost(rows=once), args.scene, args.max_work)
     engine = choose_engine(args.engine, estimated_visits(scene) * runs // where.parallel_workers())
     progress = Progress()
     try:

@@ -45,7 +45,7 @@ from .engine_choice import (
     estimated_plan_visits,
     estimated_visits,
 )
-from .fit import FitResult, ReadingFit, fit
+from .fit import FitResult, ReadingFit, fit, measured_rows
 from .metrics import ShapeDistance, combine, point_to_polyline, shape_distance
 from .plan import Driven, PlanOptions, PlanResult, default_driven, live_distance, plan
 from .plan_setup import parse_driven, plan_starts
@@ -86,6 +86,7 @@ __all__ = [
     "fit_cost",
     "live_distance",
     "loop_cost",
+    "measured_rows",
     "observe_exact",
     "param_variants",
     "parse_driven",

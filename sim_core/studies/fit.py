@@ -246,6 +246,14 @@ def observed_at_resolution(observed: Sequence[Shapes]) -> list[Shapes]:
     ]
 
 
+def measured_rows(observed: Sequence[Shapes]) -> tuple[int, int]:
+    """(rows each model run of the fit measures, rows read once): a polyline of more than
+    :data:`MAX_SAMPLES` rows is resampled once (:func:`observed_at_resolution`), so a run
+    measures at most that many of it; for the budget (:func:`sim_core.studies.budget.fit_cost`)."""
+    rows = [len(poly) for shapes in observed for poly in shapes.values()]
+    return sum(min(r, MAX_SAMPLES) for r in rows), sum(rows)
+
+
 def fit(
     scene: Scene,
     observed: Sequence[Shapes],

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import main
@@ -75,8 +76,19 @@ def test_fit_is_refused_one_visit_over_its_estimate(
     # One reading, 0 simplex evaluations: the 500 grid and profile runs, each the scene's push
     # (20 steps of 29 points x 10 sub-steps) measured against 3 observed rows.
     run = 20 * 29 * 10 + 20 * STEP_OVERHEAD + RUN_OVERHEAD + 3 * ROW_COST + FIT_RUN_OVERHEAD
-    work = COMMAND_OVERHEAD + 500 * run
+    work = COMMAND_OVERHEAD + 500 * run + 3 * ROW_COST  # and the observed rows read once
     argv = ["fit", "--scene", str(FIG2A), "--observed", str(shape_csv(tmp_path)), "--reading", "follow"]
     argv += ["--out", str(tmp_path / "out"), "--evaluations", "0", "--workers", "1"]
     refused_below_and_through_at(argv, work, capsys)
     assert not (tmp_path / "out").exists()
+
+
+def test_a_long_observed_curve_is_priced_at_max_samples_rows_a_run() -> None:
+    from sim_core.studies import measured_rows
+    from sim_core.studies.metrics import MAX_SAMPLES
+
+    # MAX_SAMPLES rows are measured as given in every run; one more is resampled once (all its
+    # rows read once), then measured at MAX_SAMPLES rows at most (the distance's sampling).
+    at, over = np.zeros((MAX_SAMPLES, 2)), np.zeros((MAX_SAMPLES + 1, 2))
+    assert measured_rows([{"a": at}]) == (MAX_SAMPLES, MAX_SAMPLES)
+    assert measured_rows([{"a": at, "b": over}, {"a": over}]) == (3 * MAX_SAMPLES, 3 * MAX_SAMPLES + 2)
