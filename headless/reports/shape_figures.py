@@ -24,7 +24,8 @@ from matplotlib.figure import Figure
 from draw.palette import DRIVEN_COLOURS, PREDICTED, TARGET, VERMILLION, hex_colour
 from sim_core.model import Scene
 
-from .figure import INITIAL_STYLE, UM_LABEL, fit_canvas, frame_to, plot_points, save_figure, style_axes
+from .canvas_fit import fit_canvas_quick
+from .figure import INITIAL_STYLE, UM_LABEL, frame_to, plot_points, save_figure, style_axes
 
 TARGET_STYLE = {"color": hex_colour(TARGET), "linewidth": 7.0, "alpha": 0.5, "solid_capstyle": "round"}
 PREDICTED_STYLE = {"color": hex_colour(PREDICTED), "linewidth": 1.6, "marker": "o", "markersize": 2.2}
@@ -104,10 +105,13 @@ def plan_figure(
     """The plan command's figure (one panel, the legend below it: inside, it covered a bar of K)."""
     fig = Figure(figsize=(6.5, 6.5), dpi=150, layout="constrained")
     ax = fig.add_subplot()
-    plan_axes(ax, scene, targets, starts, final, title, legend=False)
+    plan_axes(ax, scene, targets, starts, final, "", legend=False)
+    # Over the figure, not the panel: a title wider than a narrow panel (P) would move with the
+    # panel and make the canvas sizing take twice the layouts.
+    fig.suptitle(title)
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
-    fit_canvas(fig)
+    fit_canvas_quick(fig)  # two to five layouts instead of fit_canvas's seventeen
     return fig
 
 
@@ -140,7 +144,7 @@ def fit_figure(
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
     fig.suptitle(suptitle, fontsize=10)
-    fit_canvas(fig)
+    fit_canvas_quick(fig)  # two to five layouts instead of fit_canvas's seventeen
     return fig
 
 

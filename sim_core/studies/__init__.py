@@ -67,7 +67,7 @@ if TYPE_CHECKING:  # the lazy names, for the type checker and the layer test
         run_loop,
     )
     from .compare import Comparison, compare, parse_readings, rod_for
-    from .fit import FitResult, ReadingFit, fit
+    from .fit import FitResult, ReadingFit, fit, measured_rows
     from .metrics import ShapeDistance, combine, point_to_polyline, shape_distance
     from .plan import Driven, PlanOptions, PlanResult, default_driven, live_distance, plan
     from .plan_setup import parse_driven, plan_starts
@@ -103,7 +103,7 @@ _LAZY: dict[str, str] = {
         "closed_loop",
     ),
     **dict.fromkeys(("Comparison", "compare", "parse_readings", "rod_for"), "compare"),
-    **dict.fromkeys(("FitResult", "ReadingFit", "fit"), "fit"),
+    **dict.fromkeys(("FitResult", "ReadingFit", "fit", "measured_rows"), "fit"),
     **dict.fromkeys(("ShapeDistance", "combine", "point_to_polyline", "shape_distance"), "metrics"),
     **dict.fromkeys(
         ("Driven", "PlanOptions", "PlanResult", "default_driven", "live_distance", "plan"), "plan"
@@ -178,6 +178,7 @@ __all__ = [
     "fit_cost",
     "live_distance",
     "loop_cost",
+    "measured_rows",
     "observe_exact",
     "param_variants",
     "parse_driven",
