@@ -9,7 +9,7 @@ from sim_core.model import Scene
 
 from .candidates import listing, require_filaments
 from .pixels import PixelMap
-from .trace import find_filaments
+from .trace import TraceResult, find_filaments
 
 
 def observed_shapes(
@@ -21,7 +21,12 @@ def observed_shapes(
     an :class:`InputError` listing them); each robot gets the filament whose
     centre is nearest the centre of its polyline in the scene, nearest pairs first.
     """
-    result = find_filaments(grey, polarity)
+    return shapes_of(find_filaments(grey, polarity), scene, pixel_map, where)
+
+
+def shapes_of(result: TraceResult, scene: Scene, pixel_map: PixelMap, where: str) -> dict[str, np.ndarray]:
+    """:func:`observed_shapes` of a frame already traced (``result``): the same matching, the same
+    errors."""
     require_filaments(result, where)
     fil = result.filaments
     if len(fil) != len(scene.robots):

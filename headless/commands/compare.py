@@ -16,6 +16,7 @@ import argparse
 import json
 import math
 import sys
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -208,6 +209,7 @@ def write_all(
     rows: list[dict[str, Any]] = []
     files = ["compare.mp4"] + (["compare.gif"] if gif_wanted else [])
     mp4 = Mp4Writer(tmp / "compare.mp4", frame.view.size_px, got.fps)
+    figure_modules = _import_figure_modules_meanwhile()
     try:
         for k, grey in video.frames():
             measured = k % trace_every == 0 or k == video.n_frames - 1
@@ -230,6 +232,7 @@ def write_all(
 
         write_gif(tmp / "compare.gif", gif, stride / got.fps)
     (tmp / "distance.csv").write_text(_distance_csv(rows))
+    figure_modules.join()
     _plot(tmp / "distance.png", rows)
     return rows, [*files, "distance.csv", "distance.png"], frame.summary()
 
@@ -327,6 +330,25 @@ def _distance_csv(rows: list[dict[str, Any]]) -> str:
             f"{r['mean_pct']:.6g},{r['max_pct']:.6g}"
         )
     return "\n".join(lines) + "\n"
+
+
+def _import_figure_modules_meanwhile() -> threading.Thread:
+    """distance.png's modules (matplotlib: about a second of imports) loaded on a thread while the
+    frames go through: the main thread waits on ffmpeg's pipes (decoding, encoding) often enough
+    to leave it the time, so the imports come off the end of the command. A failed import is
+    left to the main thread, which makes the same import and reports it."""
+
+    def load() -> None:
+        try:
+            import matplotlib.backends.backend_agg  # noqa: F401
+
+            import headless.reports.distance_figure  # noqa: F401
+        except Exception:
+            pass  # the main thread's own import says what went wrong
+
+    thread = threading.Thread(target=load, name="figure imports", daemon=True)
+    thread.start()
+    return thread
 
 
 def _plot(path: Path, rows: list[dict[str, Any]]) -> None:

@@ -234,6 +234,10 @@ def _label_box(
         surface.blit(f.render(text, True, (255, 255, 255) if swatches else colour), (x, y))
 
 
+ENCODE_QUALITY = 5.5
+"""imageio-ffmpeg's quality (0-10) of compare.mp4: crf 22 for H.264."""
+
+
 class Mp4Writer:
     """Streams RGB surfaces into an H.264 MP4 (imageio-ffmpeg's own ffmpeg), read back at
     :meth:`close` (:class:`observe.video_out.CheckedMp4`)."""
@@ -245,16 +249,23 @@ class Mp4Writer:
             path,
             size,
             fps,
-            pix_fmt_in="rgb24",
-            quality=7,
-            # "veryfast": several times the speed of the default preset, for a slightly larger file.
-            output_params=["-f", "mp4", "-preset", "veryfast"],
+            pix_fmt_in="bgr0",  # the byte order of pygame's 32-bit surfaces: no conversion per frame
+            # crf 22 and "ultrafast": a microscope video is mostly noise, which x264 codes bit by bit
+            # at a higher quality (crf 15 and "veryfast": 14 MB and 13 CPU s for 300 frames of
+            # 640 x 480, more than all the rest of compare); here 0.8 MB and 2 CPU s, the filament
+            # and the drawn lines as sharp, the noise smoother (bench/bench_observe.py).
+            quality=ENCODE_QUALITY,
+            output_params=["-f", "mp4", "-preset", "ultrafast"],
             name=os.path.basename(path),
         )
 
     def add(self, surface: pygame.Surface) -> None:
-        """Append one frame."""
-        self._mp4.add(pygame.image.tobytes(surface, "RGB"))
+        """Append one frame (a surface of the writer's size)."""
+        native = surface.get_bitsize() == 32 and surface.get_shifts()[:3] == (16, 8, 0)
+        if native and surface.get_pitch() == 4 * surface.get_width():
+            self._mp4.add(surface.get_buffer().raw)  # a copy of its pixels: 15 times tobytes' speed
+            return
+        self._mp4.add(pygame.image.tobytes(surface, "BGRA"))  # any other surface, converted
 
     def close(self) -> None:
         """Finish the file; :class:`InputError` unless it holds every frame added."""
