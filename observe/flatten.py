@@ -117,8 +117,11 @@ def full_size(grid: np.ndarray, shape: tuple[int, int], br: int, bc: int) -> np.
     """A tile grid at full size (step 3): bilinear inside, linear beyond the outer tile centres."""
     jr, jr1, fr = _extrapolating_index(shape[0], grid.shape[0], br)
     jc, jc1, fc = _extrapolating_index(shape[1], grid.shape[1], bc)
-    by_row = grid[jr] * (1 - fr)[:, None] + grid[jr1] * fr[:, None]
-    return (by_row[:, jc] * (1 - fc) + by_row[:, jc1] * fc).astype(np.float32)
+    by_row = (grid[jr] * (1 - fr)[:, None] + grid[jr1] * fr[:, None]).astype(np.float32, copy=False)
+    # in place on the first product: one full-size temporary fewer (the same numbers)
+    out = np.multiply(by_row[:, jc], 1 - fc, dtype=np.float32)
+    out += by_row[:, jc1] * fc
+    return out
 
 
 def flatten(grey: np.ndarray, tile: int = TILE_PX) -> Flat:
@@ -129,7 +132,8 @@ def flatten(grey: np.ndarray, tile: int = TILE_PX) -> Flat:
     noise_g = np.maximum(noise_g, floor)
     level = full_size(level_g, grey.shape, br, bc)
     # extrapolated noise must stay positive: the floor again at full size
-    noise = np.maximum(full_size(noise_g, grey.shape, br, bc), floor)
+    noise = full_size(noise_g, grey.shape, br, bc)
+    np.maximum(noise, np.float32(floor), out=noise)
     resid = np.subtract(grey, level, dtype=np.float32)
     return Flat(np.divide(resid, noise, dtype=np.float32), resid, level, noise)
 

@@ -198,10 +198,10 @@ def find_filaments(
     z, signal = flat.signed(polarity)
     # contrast relative to the local light: under a ramp or vignette a filament's dim end is then
     # as strong as its bright middle, and each end's half maximum is where it should be
-    signal = np.divide(signal, np.maximum(flat.level, 1e-3), dtype=np.float32)
+    light = np.maximum(flat.level, np.float32(1e-3))
+    signal = np.divide(signal, light, out=light)  # into the light's array: no third full-size one
     smooth, noise, mask = _detection_mask(smooth if polarity == "bright" else -smooth, f, out)
     labels = label(mask, connectivity=2)
-    saturated = grey >= SATURATED if polarity == "bright" else grey <= 1 - SATURATED
     filaments: list[Candidate] = []
     rejected: list[Candidate] = []
     for region in regionprops(labels):
@@ -210,7 +210,7 @@ def find_filaments(
         for cand in _candidates(region, f, min_length_px, smooth):
             on = np.round(cand.path_px).astype(np.intp)
             on = np.clip(on, 0, np.array(grey.shape[::-1]) - 1)  # a border end may sit on the last centre
-            sat_share = float(saturated[on[:, 1], on[:, 0]].mean()) if len(on) else 0.0
+            sat_share = _saturated_share(grey[on[:, 1], on[:, 0]], polarity) if len(on) else 0.0
             cand.contrast = float(np.median(z[on[:, 1], on[:, 0]])) if len(on) else 0.0
             cand.reason = _rejection(cand, sat_share, min_length_px, min_aspect, grey.shape)
             if cand.accepted:
@@ -223,6 +223,12 @@ def find_filaments(
                 rejected.append(cand)
     filaments.sort(key=lambda c: (round(c.centroid_px[0]), c.centroid_px[1]))
     return TraceResult(filaments, rejected, polarity, noise, bars)
+
+
+def _saturated_share(values: np.ndarray, polarity: str) -> float:
+    """Share of ``values`` (grey, 0..1) at the full-scale value of ``polarity`` (rule 5)."""
+    at_full = values >= SATURATED if polarity == "bright" else values <= 1 - SATURATED
+    return float(at_full.mean())
 
 
 def _detection_image(z: np.ndarray, f: int) -> tuple[np.ndarray, list[Any], np.ndarray]:
