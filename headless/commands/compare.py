@@ -209,11 +209,13 @@ def write_all(
     rows: list[dict[str, Any]] = []
     files = ["compare.mp4"] + (["compare.gif"] if gif_wanted else [])
     mp4 = Mp4Writer(tmp / "compare.mp4", frame.view.size_px, got.fps)
-    figure_modules = _import_figure_modules_meanwhile()
+    figure_modules: threading.Thread | None = None
     try:
         for k, grey in video.frames():
             measured = k % trace_every == 0 or k == video.n_frames - 1
             surface, row = frame.draw(k, float(got.times[k]), grey, measured)
+            if figure_modules is None:  # after the first frame, whose trace has made its own imports
+                figure_modules = _import_figure_modules_meanwhile()
             if row is not None:
                 rows.append(row)
             mp4.add(surface)
@@ -232,7 +234,8 @@ def write_all(
 
         write_gif(tmp / "compare.gif", gif, stride / got.fps)
     (tmp / "distance.csv").write_text(_distance_csv(rows))
-    figure_modules.join()
+    if figure_modules is not None:
+        figure_modules.join()
     _plot(tmp / "distance.png", rows)
     return rows, [*files, "distance.csv", "distance.png"], frame.summary()
 
