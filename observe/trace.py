@@ -47,7 +47,6 @@ import numpy as np
 
 from .centreline import arc_length, refine
 
-BLOCK_PX = 32
 THRESHOLD_SIGMAS = 5.0
 MIN_AREA_PX = 20
 MIN_LENGTH_PX = 40.0
@@ -110,63 +109,6 @@ class TraceResult:
     polarity: str = "bright"
     noise: float = 0.0
     bars: list[Any] = field(default_factory=list)
-
-
-def background(grey: np.ndarray, block: int = BLOCK_PX) -> np.ndarray:
-    """Smooth background: median of ``block`` x ``block`` tiles (every other pixel of each, which
-    is plenty for a median and four times faster), outlier tiles replaced by the median of
-    their neighbours, smoothed, bilinear to full size."""
-    from scipy.ndimage import gaussian_filter, median_filter
-
-    rows, cols = grey.shape
-    nb_r, nb_c = max(1, rows // block), max(1, cols // block)
-    br, bc = rows // nb_r, cols // nb_c
-    tiles = grey[: nb_r * br, : nb_c * bc].reshape(nb_r, br, nb_c, bc)[:, ::2, :, ::2]
-    med = np.median(tiles.transpose(0, 2, 1, 3).reshape(nb_r, nb_c, -1), axis=2).astype(np.float32)
-    if min(nb_r, nb_c) >= 5:
-        # A tile that a large bright object fills (a burned-in scale bar) is an outlier among
-        # its neighbours: the 5 x 5 median of the tile grid replaces it.
-        med = median_filter(med, size=5, mode="mirror")
-    if min(nb_r, nb_c) >= 3:
-        med = gaussian_filter(med, 0.7, mode="nearest")
-    # Bilinear between tile centres: rows, then columns, each a gather of two neighbours.
-    jr, jr1, fr = _interp_index(rows, nb_r, br)
-    jc, jc1, fc = _interp_index(cols, nb_c, bc)
-    by_row = med[jr] * (1 - fr)[:, None] + med[jr1] * fr[:, None]
-    return (by_row[:, jc] * (1 - fc) + by_row[:, jc1] * fc).astype(np.float32)
-
-
-def _interp_index(n: int, m: int, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For ``n`` pixels between ``m`` tile centres ``size`` px apart: the tiles left and right
-    of each pixel and the right one's weight (0 beyond the first and last centre)."""
-    if m == 1:
-        zero = np.zeros(n, dtype=np.intp)
-        return zero, zero, np.zeros(n, dtype=np.float32)
-    centres = (np.arange(m) + 0.5) * size - 0.5
-    x = np.clip(np.arange(n, dtype=np.float64), centres[0], centres[-1])
-    j = np.clip(np.searchsorted(centres, x, side="right") - 1, 0, m - 2)
-    f = (x - centres[j]) / (centres[j + 1] - centres[j])
-    return j, j + 1, f.astype(np.float32)
-
-
-def robust_sigma(values: np.ndarray) -> float:
-    """Noise sigma from the median absolute deviation (1.4826 MAD)."""
-    v = values.ravel()
-    if v.size > 65_536:
-        v = v[:: v.size // 65_536]  # a 65k-sample median is as good an estimate, and 4-30x faster
-    med = np.median(v)
-    return float(1.4826 * np.median(np.abs(v - med)))
-
-
-def corrected_signal(grey: np.ndarray, polarity: str = "auto") -> tuple[np.ndarray, str]:
-    """Background-subtracted signal, filament positive; and the polarity used."""
-    resid = grey.astype(np.float32) - background(grey)
-    if polarity == "auto":
-        lo, hi = np.percentile(
-            resid[:: max(1, resid.shape[0] // 512), :: max(1, resid.shape[1] // 512)], [0.1, 99.9]
-        )
-        polarity = "bright" if hi >= -lo else "dark"
-    return (resid if polarity == "bright" else -resid), polarity
 
 
 def find_filaments(

@@ -174,10 +174,3 @@ def test_written_scene_is_json_with_the_image_field(tmp_path: Path) -> None:
     assert data["image"]["path"] == "s.png" and data["image"]["um_per_px"] == 0.5
 
 
-@pytest.mark.parametrize("shape", [(8, 8), (20, 200), (64, 31), (256, 320)])
-def test_background_of_a_flat_field_is_flat(shape: tuple[int, int]) -> None:
-    # For one tile or many, whole tiles or a remainder: the smooth background of a flat field is it.
-    from observe.trace import background
-
-    flat = np.full(shape, 0.3, dtype=np.float32)
-    assert np.allclose(background(flat), 0.3, atol=1e-6)

@@ -183,20 +183,6 @@ def test_pixel_map_round_trips_by_hand() -> None:
     assert m.to_px([[100.0, 50.0]]).dtype == np.float64  # a list in, floats out
 
 
-def test_background_of_a_ramp_is_bilinear_between_tile_centres() -> None:
-    # grey = col / 100 on 64 x 128 px: 2 x 4 tiles of 32 px (no smoothing under 3 x 3 tiles).
-    # Each tile's median over its even columns 32 j + 0, 2, ..., 30 is (32 j + 15) / 100; the
-    # tile centres are at 32 j + 15.5, so between the first and last centre the background is
-    # (col - 0.5) / 100, and beyond them it stays at the outer tiles' values.
-    from observe.trace import background
-
-    cols = np.arange(128, dtype=np.float32)
-    bg = background(np.tile(cols / 100, (64, 1)))
-    inner = (cols >= 15.5) & (cols <= 111.5)
-    assert np.allclose(bg[:, inner], (cols[inner] - 0.5) / 100, atol=1e-5)
-    assert np.allclose(bg[:, :15], 0.15, atol=1e-6) and np.allclose(bg[:, 112:], 1.11, atol=1e-6)
-
-
 @pytest.mark.slow  # a 1,040 x 1,024 image: 1-5 s
 def test_a_large_image_detected_at_half_resolution_keeps_full_resolution_positions() -> None:
     # over 1024 x 1024 px the detection runs on 2 x 2 means (trace.FULL_RES_DETECT_PX); paths,
