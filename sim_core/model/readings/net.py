@@ -209,5 +209,6 @@ NET: ChainReading[NetPlan] = ChainReading(
     compiled_push="sim_core.model.readings.net_kernel:net_push",
     compiled_from_visits=NET_COMPILED_FROM_VISITS,
     compiled_batch="sim_core.model.readings.net_batch_kernel:net_push_batch",
+    plain_batch="sim_core.model.readings.net_batch_plain:net_push_batch_plain",
 )
 register(NET)

@@ -143,6 +143,9 @@ class ChainReading(Reading, Generic[PlanT]):
             :data:`sim_core.model.readings.batch.BatchPush`: many variants of one push that differ
             only in model numbers, in one call); None if there is none (variants then run one at
             a time).
+        plain_batch: ``"module:function"`` of the NumPy batched push (the same contract, no numba:
+            bit-identical per variant to the plain engine's one-at-a-time run), used for the plain
+            engine and where no compiled batched push can be had; None if there is none.
     """
 
     plan: PlanBuilder[PlanT]
@@ -151,6 +154,7 @@ class ChainReading(Reading, Generic[PlanT]):
     compiled_push: str | None = None
     compiled_from_visits: int = 3_000_000
     compiled_batch: str | None = None
+    plain_batch: str | None = None
     _loaded: dict[str, Kernel[PlanT] | None] = field(default_factory=dict, repr=False, compare=False)
     _loaded_push: dict[str, WholePush] = field(default_factory=dict, repr=False, compare=False)
     _loaded_batch: dict[str, BatchPush] = field(default_factory=dict, repr=False, compare=False)
@@ -204,10 +208,11 @@ class ChainReading(Reading, Generic[PlanT]):
             return self._loaded_push["push"]
 
     def batch_push(self, engine: str = "auto") -> BatchPush | None:
-        """The compiled batched push when ``engine`` gives the compiled kernel, else None (the
-        caller then runs the variants one at a time; the plain engine never imports numba)."""
-        if self.compiled_batch is None or self.whole_push(engine) is None:
-            return None
+        """The compiled batched push when ``engine`` gives the compiled kernel, else the NumPy one
+        (:attr:`plain_batch`), else None (the caller then runs the variants one at a time). The
+        plain engine never imports numba."""
+        if engine == "plain" or self.compiled_batch is None or self.whole_push(engine) is None:
+            return self._plain_batch() if engine in ("plain", "auto") else None
         with _LOCK:
             if "batch" not in self._loaded_batch:
                 module = compiled_module(self.compiled_batch)
@@ -215,6 +220,16 @@ class ChainReading(Reading, Generic[PlanT]):
                     return None
                 self._loaded_batch["batch"] = getattr(module, self.compiled_batch.partition(":")[2])
             return self._loaded_batch["batch"]
+
+    def _plain_batch(self) -> BatchPush | None:
+        """The NumPy batched push, imported on first use (no numba), or None if there is none."""
+        if self.plain_batch is None:
+            return None
+        with _LOCK:
+            if "plain" not in self._loaded_batch:
+                module = importlib.import_module(self.plain_batch.partition(":")[0])
+                self._loaded_batch["plain"] = getattr(module, self.plain_batch.partition(":")[2])
+            return self._loaded_batch["plain"]
 
     def forget_compiled(self) -> None:
         """Drop the loaded compiled kernel, whole and batched push, so the next ask imports them
