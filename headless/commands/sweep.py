@@ -202,7 +202,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the grid of variants, write the files, print a summary; return the exit status."""
     from headless.output.staging import check_writable_dir, staged_dir
     from headless.runs.sweep_study import run_study
-    from sim_core.studies import COMPILED_FROM_VISITS, choose_engine, estimated_visits
+    from sim_core.studies import choose_batch_engine, choose_engine, estimated_visits
 
     begin(args, engine=True)
     where = where_from_args(args)
@@ -218,11 +218,16 @@ def run(args: argparse.Namespace) -> int:
     batched = args.engine != "plain" and len(grid) >= BATCHED_FROM
     what = f"{args.scene} x {len(grid)} variants"
     check_sweep_budget(scene, ranges, len(grid), what, args.max_work, batched=batched)
-    # auto: the compiled kernel when the work per worker outweighs loading it, and for any grid
-    # of BATCHED_FROM variants or more: they run batched, without the one-at-a-time path's Python
-    # per time step, which the visit estimate leaves out.
-    per_worker = estimated_visits(scene) * len(grid) // where.parallel_workers()
-    engine = choose_engine(args.engine, COMPILED_FROM_VISITS if len(grid) >= BATCHED_FROM else per_worker)
+    # auto: the compiled kernel when the work per worker outweighs loading it; a grid of
+    # BATCHED_FROM variants or more runs batched (without the one-at-a-time path's Python per time
+    # step, which the visit estimate leaves out): in NumPy while the whole grid is small, compiled
+    # past that (or for a reading without a NumPy batch).
+    visits = estimated_visits(scene) * len(grid)
+    per_worker = visits // where.parallel_workers()
+    if len(grid) >= BATCHED_FROM:
+        engine = choose_batch_engine(args.engine, visits, _readings(scene, ranges))
+    else:
+        engine = choose_engine(args.engine, per_worker)
     # The figure's libraries (matplotlib: about 0.3 s) load while the workers run the variants.
     preload = threading.Thread(target=_load_figure_modules, daemon=True)
     bar = ProgressBar()
@@ -277,6 +282,14 @@ def _write_figures(tmp: Path, scene: Scene, ranges: list[ParamRange], grid: Grid
     finals = [study.kept[i] for i in shown]
     names = [r.name for r in ranges]
     write_summary(tmp / "summary.png", param_variants(scene, points), finals, points, names)
+
+
+def _readings(scene: Scene, ranges: list[ParamRange]) -> list[str]:
+    """Every reading the sweep's variants use (a ``reading`` range's values, else the scene's)."""
+    for r in ranges:
+        if r.name == "reading":
+            return [str(v) for v in r.values]
+    return [scene.params.reading]
 
 
 BATCHED_FROM = 16

@@ -35,8 +35,10 @@ from .budget import (
     video_cost,
 )
 from .engine_choice import (
+    BATCHED_COMPILED_FROM_VISITS,
     COMPILED_FROM_VISITS,
     KNOWN_ENGINES,
+    choose_batch_engine,
     choose_engine,
     estimated_plan_visits,
     estimated_visits,
@@ -140,6 +142,7 @@ class _Face(types.ModuleType):
 sys.modules[__name__].__class__ = _Face
 
 __all__ = [
+    "BATCHED_COMPILED_FROM_VISITS",
     "COMPARE_FRAME_COST",
     "COMPILED_FROM_VISITS",
     "DEFAULT_MAX_WORK",
@@ -167,6 +170,7 @@ __all__ = [
     "VariantResult",
     "check_budget",
     "check_cost",
+    "choose_batch_engine",
     "choose_engine",
     "combine",
     "compare",

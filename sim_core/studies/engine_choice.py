@@ -29,6 +29,7 @@ much longer, which only makes a "plain" choice slower, never wrong.
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
 
 from sim_core.model.readings import registry
 from sim_core.model.specs import Scene
@@ -40,6 +41,14 @@ COMPILED_FROM_VISITS = 3_000_000
 does not say (start-up about 0.45 s / saving about 0.15 us per visit on the test machine)."""
 
 KNOWN_ENGINES = ("auto", "plain", "compiled")
+
+BATCHED_COMPILED_FROM_VISITS = 4_000_000
+"""Estimated point visits of a whole batched sweep from which ``auto`` compiles, for readings with
+a NumPy batched push (``net``). ``main.py sweep fig2a --param threshold=0.05:0.3:N`` (5,800
+estimated visits a variant), user CPU at load 8-10 on the 2-core machine: N = 16, 100, 1000 took
+2.96, 3.06, 5.5-5.9 s with ``--engine plain`` (the NumPy batch) against 4.29, 4.17, 5.1-5.3 s
+compiled (numba's import and cache load included): the crossover near 700 variants, 4 million
+visits."""
 
 
 def estimated_visits(scene: Scene) -> int:
@@ -69,6 +78,29 @@ def compiled_from_visits(reading: str | None) -> int:
     except ValueError:
         return COMPILED_FROM_VISITS
     return found.compiled_from_visits if isinstance(found, registry.ChainReading) else COMPILED_FROM_VISITS
+
+
+def has_plain_batch(reading: str) -> bool:
+    """True if the chain reading ``reading`` has a NumPy batched push (variants batched without numba)."""
+    try:
+        found = registry.get(reading)
+    except ValueError:
+        return False
+    return isinstance(found, registry.ChainReading) and found.plain_batch is not None
+
+
+def choose_batch_engine(name: str, visits: int, readings: Sequence[str]) -> str:
+    """The engine for a batched run of many variants: ``visits`` estimated point visits in all,
+    under ``readings`` (every reading the variants use).
+
+    Names other than ``"auto"`` are returned unchanged. ``"auto"`` gives ``"plain"`` (the NumPy
+    batched push) below :data:`BATCHED_COMPILED_FROM_VISITS` when every reading has one and the
+    kernel is not loaded yet, else ``"auto"`` (the compiled batched push where available).
+    """
+    if name != "auto":
+        return name
+    small = visits < BATCHED_COMPILED_FROM_VISITS and not kernel_loaded()
+    return "plain" if small and readings and all(has_plain_batch(r) for r in readings) else "auto"
 
 
 def choose_engine(name: str, visits: int, reading: str | None = None) -> str:

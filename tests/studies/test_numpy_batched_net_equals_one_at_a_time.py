@@ -11,6 +11,8 @@ hypothesis draws random parameter sets.
 
 from __future__ import annotations
 
+import sys
+import types
 from typing import Any
 
 import numpy as np
@@ -24,6 +26,7 @@ from sim_core.model.readings import net_batch_plain
 from sim_core.model.readings.registry import get_chain
 from sim_core.model.specs import PushSpec, RobotSpec, Scene, StressSpec
 from sim_core.studies.batch import param_variants, run_scene_variants, run_variant
+from sim_core.studies.engine_choice import BATCHED_COMPILED_FROM_VISITS, choose_batch_engine
 from tests.studies.test_batched_variants_equal_one_at_a_time import (
     ALPHAS,
     NUMBERS,
@@ -105,3 +108,18 @@ def test_random_parameter_sets_numpy_batched_equal_alone(grid: list[dict[str, An
     batched = run_scene_variants(variants, engine="plain")
     for k, variant in enumerate(variants):
         assert_same(batched[k], run_variant(variant, k, "plain"))
+
+
+def test_auto_batches_in_numpy_below_the_crossover_where_it_can(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delitem(sys.modules, "sim_core.model.readings.kernel", raising=False)
+    edge = BATCHED_COMPILED_FROM_VISITS
+    assert choose_batch_engine("auto", edge - 1, ["net"]) == "plain"
+    assert choose_batch_engine("auto", edge, ["net"]) == "auto"  # the exact edge compiles
+    assert choose_batch_engine("auto", 0, ["net", "follow"]) == "auto"  # follow has no NumPy batch
+    assert choose_batch_engine("auto", 0, []) == "auto"
+    assert choose_batch_engine("compiled", 0, ["net"]) == "compiled"
+    assert choose_batch_engine("plain", 10**12, ["follow"]) == "plain"
+    name = "sim_core.model.readings.kernel"
+    monkeypatch.setitem(sys.modules, name, types.ModuleType(name))
+    monkeypatch.setitem(sys.modules, "numba", types.ModuleType("numba"))
+    assert choose_batch_engine("auto", 0, ["net"]) == "auto"  # numba's start-up is paid already
