@@ -10,7 +10,9 @@ very compiled whole push a one-at-a-time run uses, with the same inputs.
 
 A later push resolves its stress points (``near_um``) and starts its paths from each
 variant's own positions; variants whose stress points resolve differently run as separate
-batches. Where no batched push exists (the plain engine, no numba, a reading without one, the
+batches. The plain engine uses the reading's NumPy batched push where it has one (``net``:
+:mod:`sim_core.model.readings.net_batch_plain`, bit-identical to the plain one-at-a-time run).
+Where no batched push exists (no numba, a reading without one under the plain engine, the
 rod) :func:`run_scene_batch` returns None and the caller runs the variants one at a time.
 """
 

@@ -9,8 +9,9 @@ bit-identical to a direct run whatever the scheduling.
 
 Variants of one scene that differ only in model numbers run batched
 (:func:`run_scene_variants`, :mod:`sim_core.model.batch_run`): one compiled call per push over
-all of them, bit-identical per variant to ``run_scene``; the others, and every variant under the
-plain engine, run one at a time.
+all of them (NumPy under the plain engine for ``net``), bit-identical per variant to
+``run_scene``; the others, and readings without a NumPy batch under the plain engine, run one at
+a time.
 
 Processes, not threads: the Python work around the compiled kernel per time
 step (path advance, stationarity checks) holds the GIL, and for small scenes
@@ -116,7 +117,7 @@ def run_scene_variants(
 
     Scenes that share their robots and pushes (the same objects, as :func:`param_variants` makes
     them), the reading and the rest length run batched (:func:`sim_core.model.batch_run.run_scene_batch`);
-    the rest, and all of them where no batched push exists (``engine="plain"``, no numba), run
+    the rest, and all of them where no batched push exists (no numba; plain but for ``net``), run
     one at a time. Either way each result is bit-identical to :func:`run_variant` on that scene.
     """
     groups: dict[tuple[int, int, str, float], list[int]] = {}
