@@ -40,17 +40,22 @@ BATCH_ROWS = 256
 @dataclass(frozen=True)
 class BatchOutcome:
     """One variant's run: final (P, 2) positions (um, every robot's points in order), the time
-    steps and the stop reason of each push."""
+    steps and the stop reason of each push, and (when asked for) the (P, 2) positions after
+    each push, the last one equal to ``final``."""
 
     final: np.ndarray
     steps: tuple[int, ...]
     reasons: tuple[str, ...]
+    after_pushes: tuple[np.ndarray, ...] = ()
 
 
 def run_scene_batch(
-    scene: Scene, params: Sequence[ModelParams], engine: str = "auto"
+    scene: Scene, params: Sequence[ModelParams], engine: str = "auto", *, keep_pushes: bool = False
 ) -> list[BatchOutcome | InputError] | None:
     """Run every push of ``scene`` under each of ``params`` (one variant each), batched.
+
+    With ``keep_pushes`` each outcome also holds the positions after every push (what a fit
+    compares with one observed shape per push).
 
     All ``params`` must share the reading and the rest length (ValueError otherwise). Returns per
     variant its :class:`BatchOutcome`, or the :class:`InputError` ``run_scene`` would raise for
@@ -72,6 +77,7 @@ def run_scene_batch(
     steps: list[list[int]] = [[] for _ in params]
     reasons: list[list[str]] = [[] for _ in params]
     errors: dict[int, InputError] = {}
+    after: list[list[np.ndarray]] = [[] for _ in params]
     for i, spec in enumerate(scene.pushes):
         apply_pins(state, spec)
         live = np.array([v for v in range(len(params)) if v not in errors], dtype=np.int64)
@@ -94,8 +100,13 @@ def run_scene_batch(
                 for v, n_v, code in zip(rows.tolist(), n.tolist(), codes.tolist()):
                     steps[v].append(n_v)
                     reasons[v].append(REASONS[code - 1])
+        if keep_pushes:
+            for v in live.tolist():
+                after[v].append(pos[v].copy())
     return [
-        errors[v] if v in errors else BatchOutcome(pos[v].copy(), tuple(steps[v]), tuple(reasons[v]))
+        errors[v]
+        if v in errors
+        else BatchOutcome(pos[v].copy(), tuple(steps[v]), tuple(reasons[v]), tuple(after[v]))
         for v in range(len(params))
     ]
 

@@ -36,6 +36,7 @@ import numpy as np
 
 from sim_core.errors import InputError
 from sim_core.execution.executors import Executor
+from sim_core.model.batch_run import run_scene_batch
 from sim_core.model.params import ModelParams
 from sim_core.model.readings import registry
 from sim_core.model.runner import run_scene
@@ -162,8 +163,54 @@ def evaluate(
 def evaluate_batch(
     scene: Scene, observed: Sequence[Measured], engine: str, batch: Sequence[ModelParams]
 ) -> list[tuple[float, list[ShapeDistance]]]:
-    """:func:`evaluate` (searching) for each parameter set of ``batch``, in order (a worker's task)."""
-    return [evaluate(scene, observed, engine, p, True)[:2] for p in batch]
+    """:func:`evaluate` (searching) for each parameter set of ``batch``, in order (a worker's task).
+
+    Candidates that share the reading and the rest length differ only in model numbers, so where
+    the engine has a batched push they run together, one compiled call per push
+    (:func:`sim_core.model.batch_run.run_scene_batch`), each bit-identical to running it alone;
+    the rest (a group of one, the plain engine, the rod) run one at a time through :func:`evaluate`.
+    """
+    groups: dict[tuple[str, float], list[int]] = {}
+    for k, p in enumerate(batch):
+        groups.setdefault((p.reading, p.rest_length_um), []).append(k)
+    out: list[tuple[float, list[ShapeDistance]]] = [(math.inf, [])] * len(batch)
+    for members in groups.values():
+        got = _evaluate_together(scene, observed, engine, [batch[k] for k in members])
+        if got is None:
+            got = [evaluate(scene, observed, engine, batch[k], True)[:2] for k in members]
+        for k, value in zip(members, got):
+            out[k] = value
+    return out
+
+
+def _evaluate_together(
+    scene: Scene, observed: Sequence[Measured], engine: str, batch: Sequence[ModelParams]
+) -> list[tuple[float, list[ShapeDistance]]] | None:
+    """:func:`evaluate` (searching) of candidates sharing the reading and the rest length, batched;
+    None where they cannot run batched (fewer than two, no batched push, a push that fails for
+    them all), so the caller runs them one at a time and each gets :func:`evaluate`'s own answer."""
+    if len(batch) < 2:
+        return None
+    params = [p.with_changes(max_steps=min(p.max_steps, SEARCH_MAX_STEPS)) for p in batch]
+    scenes = [scene.with_params(p) for p in params]  # as evaluate builds each (and would raise)
+    try:
+        state = scenes[0].initial_state()
+        outcomes = run_scene_batch(scenes[0], params, engine, keep_pushes=len(observed) != 1)
+    except (InputError, ValueError, IndexError):
+        return None
+    if outcomes is None:
+        return None
+    lengths = state.robot_lengths_um()
+    out: list[tuple[float, list[ShapeDistance]]] = []
+    for got in outcomes:
+        if isinstance(got, InputError):
+            out.append((math.inf, []))
+            continue
+        positions = got.after_pushes if len(observed) != 1 else (got.final,)
+        compared = [{r.name: xy[r.start : r.stop].copy() for r in state.robots} for xy in positions]
+        per = [scene_distance(pred, obs, lengths)[0] for pred, obs in zip(compared, observed)]
+        out.append((float(np.mean([d.mean_um for d in per])), per))
+    return out
 
 
 BATCHES_PER_WORKER = 2
@@ -220,7 +267,7 @@ class _Model:
         """Searching distances of independent candidates, in order; progress after each."""
         ex = self.executor
         if ex is None or len(batch) < 2:
-            values = [evaluate(self.scene, self.observed, self.engine, p, True)[0] for p in batch]
+            values = [v for v, _ in evaluate_batch(self.scene, self.observed, self.engine, batch)]
         else:
             size = max(1, math.ceil(len(batch) / (ex.parallel_workers() * BATCHES_PER_WORKER)))
             tasks = [
