@@ -42,6 +42,7 @@ from sim_core.model.readings import registry
 from sim_core.model.runner import run_scene
 from sim_core.model.specs import Scene
 
+from .batch import warm_up_batched
 from .metrics import (
     MAX_SAMPLES,
     MeasuredShape,
@@ -329,6 +330,11 @@ def fit(
     measured = [measured_shapes(shapes) for shapes in observed_at_resolution(observed)]
     model = _Model(scene, measured, engine, executor, progress)
     before_um, before_per, predicted_before = model.run(scene.params, search=False)
+    if executor is not None and executor.parallel_workers() > 1:
+        # Local workers fork at the first grid: load each reading's batched push here first, so
+        # they inherit it instead of each loading it again.
+        for reading in registry.chain_names() if readings is None else readings:
+            warm_up_batched(ModelParams(reading=reading), engine)
     names = ["alpha", "threshold"] + (["rest_length_um"] if fit_rest_length else [])
     rest0 = scene.params.rest_length_um
     bounds = dict(BOUNDS)
