@@ -16,8 +16,14 @@ import resource
 from machine import ROOT, describe
 
 from sim_core.files import load_scene
-from sim_core.studies.fit import ALPHA_GRID, THRESHOLD_GRID, evaluate, evaluate_batch, shapes_after_pushes
-from sim_core.studies.metrics import measured_shapes
+from sim_core.studies import (
+    ALPHA_GRID,
+    THRESHOLD_GRID,
+    evaluate,
+    evaluate_batch,
+    measured_shapes,
+    shapes_after_pushes,
+)
 
 
 def cpu_s() -> float:

@@ -67,8 +67,18 @@ if TYPE_CHECKING:  # the lazy names, for the type checker and the layer test
         run_loop,
     )
     from .compare import Comparison, compare, parse_readings, rod_for
-    from .fit import FitResult, ReadingFit, fit, measured_rows
-    from .metrics import ShapeDistance, combine, point_to_polyline, shape_distance
+    from .fit import (
+        ALPHA_GRID,
+        THRESHOLD_GRID,
+        FitResult,
+        ReadingFit,
+        evaluate,
+        evaluate_batch,
+        fit,
+        measured_rows,
+        shapes_after_pushes,
+    )
+    from .metrics import ShapeDistance, combine, measured_shapes, point_to_polyline, shape_distance
     from .plan import Driven, PlanOptions, PlanResult, default_driven, live_distance, plan
     from .plan_setup import parse_driven, plan_starts
 
@@ -104,7 +114,12 @@ _LAZY: dict[str, str] = {
     ),
     **dict.fromkeys(("Comparison", "compare", "parse_readings", "rod_for"), "compare"),
     **dict.fromkeys(("FitResult", "ReadingFit", "fit", "measured_rows"), "fit"),
+    # fit's candidate evaluation and grids, for bench/bench_fit_batch.py
+    **dict.fromkeys(
+        ("ALPHA_GRID", "THRESHOLD_GRID", "evaluate", "evaluate_batch", "shapes_after_pushes"), "fit"
+    ),
     **dict.fromkeys(("ShapeDistance", "combine", "point_to_polyline", "shape_distance"), "metrics"),
+    **dict.fromkeys(("measured_shapes",), "metrics"),
     **dict.fromkeys(
         ("Driven", "PlanOptions", "PlanResult", "default_driven", "live_distance", "plan"), "plan"
     ),
@@ -140,6 +155,7 @@ class _Face(types.ModuleType):
 sys.modules[__name__].__class__ = _Face
 
 __all__ = [
+    "ALPHA_GRID",
     "COMPARE_FRAME_COST",
     "COMPILED_FROM_VISITS",
     "DEFAULT_MAX_WORK",
@@ -147,6 +163,7 @@ __all__ = [
     "POOL_OVERHEAD",
     "ROD_STEP_COST",
     "SYNTH_FRAME_COST",
+    "THRESHOLD_GRID",
     "VISITS_PER_S",
     "Comparison",
     "Cost",
@@ -173,12 +190,15 @@ __all__ = [
     "default_driven",
     "estimated_plan_visits",
     "estimated_visits",
+    "evaluate",
+    "evaluate_batch",
     "first_segment",
     "fit",
     "fit_cost",
     "live_distance",
     "loop_cost",
     "measured_rows",
+    "measured_shapes",
     "observe_exact",
     "param_variants",
     "parse_driven",
@@ -199,6 +219,7 @@ __all__ = [
     "run_variants",
     "scene_work",
     "shape_distance",
+    "shapes_after_pushes",
     "video_cost",
     "warm_up_batched",
 ]
