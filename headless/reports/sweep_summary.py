@@ -16,17 +16,27 @@ per value of the others, up to :data:`MAX_SERIES`):
 from __future__ import annotations
 
 import functools
+import math
 import os
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from draw.palette import push_colour
 from headless.reports.figure import UM_LABEL
 from headless.reports.push_profile import curvature_per_um
 from sim_core.model import ACTIVE, ChainState, ModelParams, PushSpec, RobotSpec, Scene, classify
 
+SIZE_IN = (7.0, 7.2)
+"""The summary's canvas, inches."""
+MARGINS_IN = (0.95, 0.12, 0.38, 0.55, 0.3)
+"""Left, right, top, bottom and between panels, inches (the fixed layout)."""
+TITLE_ROW_IN = 0.2
+"""Added at the top for the "all values of ..." title over the first panel, inches."""
+LEGEND_ROW_IN = 0.22
+"""Added at the bottom per row of the legend, inches."""
 MAX_SERIES = 6
 """Up to this many combinations of the other parameters get a line each; more share one scatter."""
 
@@ -130,8 +140,9 @@ def summary_figure(
         [names_taken.index(str(g[first])) if categorical else float(g[first]) * factor for g in grid]
     )
     combos = sorted({tuple(g[n] for n in rest) for g in grid})
-    fig = Figure(figsize=(7.0, 7.2), dpi=150, layout="constrained")
-    axes = fig.subplots(3, 1, sharex=True)
+    legend_rows = math.ceil(len(combos) / 3) if rest and len(combos) <= MAX_SERIES else 0
+    fig = Figure(figsize=SIZE_IN, dpi=150)
+    axes = fig.subplots(3, 1, sharex=True, gridspec_kw=_fixed_layout(legend_rows, bool(rest)))
     ylabels = (f"far end's displacement ({UM_LABEL})", "number of active points",
                f"peak curvature (1/{UM_LABEL})")  # fmt: skip
     for j, combo in enumerate(combos if len(combos) <= MAX_SERIES else [None]):
@@ -151,16 +162,33 @@ def summary_figure(
     axes[-1].set_xlabel(param_axis_label(first))
     # A count of points: it jumps wherever the swept value moves one point across the threshold.
     axes[1].set_title("a whole number of points: it steps where a point crosses the threshold", fontsize=7)
+    axes[1].yaxis.set_major_locator(MaxNLocator(integer=True))  # a count: whole-number ticks
     if categorical:
         axes[-1].set_xticks(range(len(names_taken)), names_taken)
     if rest and len(combos) <= MAX_SERIES:  # below the panels: inside, it hid a line's end
         handles, labels = axes[0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="outside lower center", ncols=min(3, len(combos)), fontsize=7,
-                   frameon=False)  # fmt: skip
+        fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.005), ncols=min(3, len(combos)),
+                   fontsize=7, frameon=False)  # fmt: skip
     elif rest:
         axes[0].set_title(f"all values of {', '.join(param_axis_label(n) for n in rest)}", fontsize=8)
     fig.suptitle(title, fontsize=11)
     return fig
+
+
+def _fixed_layout(legend_rows: int, top_title: bool) -> dict[str, float]:
+    """The panels' place on the canvas (figure fractions), the same for every sweep: a
+    constrained layout found the same margins in 0.4-0.8 s of each run.
+
+    Margins in inches (:data:`MARGINS_IN`) hold the widest tick labels the three
+    quantities take (``0.0125``, ``150``), the y labels, the title, the note over the
+    middle panel and ``legend_rows`` rows of legend under the x label."""
+    width, height = SIZE_IN
+    left, right, top, bottom, gap = MARGINS_IN
+    top += TITLE_ROW_IN if top_title else 0.0
+    bottom += LEGEND_ROW_IN * legend_rows
+    panel = (height - top - bottom - 2 * gap) / 3
+    return {"left": left / width, "right": 1 - right / width, "top": 1 - top / height,
+            "bottom": bottom / height, "hspace": gap / panel}  # fmt: skip
 
 
 def write_summary(
