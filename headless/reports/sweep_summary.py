@@ -167,8 +167,8 @@ def summary_figure(
         axes[-1].set_xticks(range(len(names_taken)), names_taken)
     if rest and len(combos) <= MAX_SERIES:  # below the panels: inside, it hid a line's end
         handles, labels = axes[0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.005), ncols=min(3, len(combos)),
-                   fontsize=7, frameon=False)  # fmt: skip
+        fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.005),
+                   ncols=min(3, len(combos)), fontsize=7, frameon=False)  # fmt: skip
     elif rest:
         axes[0].set_title(f"all values of {', '.join(param_axis_label(n) for n in rest)}", fontsize=8)
     fig.suptitle(title, fontsize=11)
