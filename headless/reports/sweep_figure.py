@@ -42,6 +42,14 @@ MAX_COLUMNS = 4
 FIGURE_WIDTH_IN = 11.0
 """Width of the whole figure (a grid's panels share it), inches."""
 INITIAL = {"color": "0.45", "ls": "--", "lw": 1.1}
+MIN_WIDTH_IN = 6.0
+"""The canvas is never narrower (a tall robot's panel), so the title and the legend fit, inches."""
+LEGEND_ROW_IN = 0.32
+"""Height of a row of the legend under the panels, inches."""
+BAR_BLOCK_IN = 0.85
+"""Height of the colour bar with its ticks, label and the gap above it, inches."""
+BAR_HEIGHT_IN = 0.14
+"""The colour bar's own height, inches."""
 LINE_WIDTHS = (3.6, 1.2)
 """Widest (first value) and thinnest (last value) line with a legend, points."""
 CMAP = sequential_map()
@@ -119,12 +127,14 @@ def overlay_figure(
     extent = hi_xy - lo_xy
     aspect = float(np.clip(extent[1] / extent[0], 0.12, 1.3)) if extent[0] > 0 else 1.0
     rows, cols, cells = _layout(rest, combos, aspect)
-    fig, axes = _figure(rows, cols, aspect)
+    legend = len(values) <= MAX_LEGEND
+    true_aspect = float(extent[1] / extent[0]) if extent[0] > 0 else 1.0
+    font = 10 if cols <= 2 else 9
+    legend_rows, need = _legend_size(swept, first, values if legend else [], font)
+    fig, axes = _figure(rows, cols, true_aspect, cells, legend_rows, not legend, bool(rest), need)
     lo, hi = values[0], values[-1]
     norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
-    legend = len(values) <= MAX_LEGEND
     widths = _widths(values) if legend else dict.fromkeys(values, 1.3)
-    font = 10 if cols <= 2 else 9
     for n, (ax, combo) in enumerate(zip(axes.flat, cells)):
         if combo is None and len(cells) > 1:
             ax.set_visible(False)  # a combination the grid does not have
@@ -150,11 +160,6 @@ def overlay_figure(
     _label_lowest(axes, rows, cols, font)
     _legend(fig, axes, swept, first, values, norm, widths if legend else None, font)
     fig.suptitle(title, fontsize=12)
-    if extent[0] > 0 and not 0.12 <= extent[1] / extent[0] <= 1.3:
-        # The panel's size was clipped away from the data's aspect: lose the white beside them.
-        from headless.reports.figure import fit_canvas
-
-        fit_canvas(fig)
     return fig
 
 
@@ -172,32 +177,83 @@ def _legend(
     None) and the initial shape, below the panels."""
     initial_handle = Line2D([], [], **INITIAL, label="initial shape")
     if widths is not None:
-        text = {v: swept.show(first, v) for v in values} if swept.categories[first] else _labels(values)
+        text = _legend_texts(swept, first, values)
         handles = [
             Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=swept.words(first, v, text[v]))
             for v in values
         ]
         handles.append(initial_handle)
     else:
-        _colour_bar(fig, axes, norm, first, font)
+        _colour_bar(fig, norm, first, font)
         handles = [initial_handle]
     # Below the panels, outside the axes: never hides a shape, never clipped.
     fig.legend(
         handles=handles,
-        loc="outside lower center",
-        ncols=len(handles) if len(handles) <= 5 else math.ceil(len(handles) / 2),
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.01),
+        ncols=_legend_columns(len(handles)),
         fontsize=font,
         frameon=False,
     )
 
 
-def _figure(rows: int, cols: int, aspect: float) -> tuple[Figure, np.ndarray]:
-    """A figure of ``rows`` x ``cols`` panels sharing their axes, each ``aspect`` high per width."""
+def _figure(
+    rows: int,
+    cols: int,
+    aspect: float,
+    cells: Sequence[object],
+    legend_rows: int,
+    bar: bool,
+    titled: bool,
+    legend_in: float,
+) -> tuple[Figure, np.ndarray]:
+    """A figure of ``rows`` x ``cols`` panels sharing their axes, each ``aspect`` (the data's
+    height per width) high per width, placed once in inches (no layout engine: a constrained
+    layout cost 0.4-0.8 s a save). Under the panels: the x label, a colour bar if ``bar`` and
+    ``legend_rows`` rows of legend (``legend_in`` wide); a title over each panel if ``titled``."""
     panel_w = min(FIGURE_WIDTH_IN / cols, 9.0)
-    header = 0.4 if rows * cols > 1 else 0.0  # a panel's title and the x tick labels
-    size = (panel_w * cols + 0.6, (panel_w * aspect + header) * rows + 1.2)
-    fig = Figure(figsize=size, dpi=150, layout="constrained")
-    return fig, fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
+    # A tall robot: the panel as high as a 1.3 one would be, narrower (equal aspect fills its box).
+    w, h = (panel_w, panel_w * aspect) if aspect <= 1.3 else (panel_w * 1.3 / aspect, panel_w * 1.3)
+    left, right, top, xaxis = 0.8, 0.3, 0.5 + (0.3 if titled else 0.0), 0.55
+    # A panel over a missing cell shows its own x tick labels and x label (_label_lowest).
+    gap_r = (0.3 if titled else 0.1) + (0.5 if rows > 1 and None in cells else 0.0)
+    gap_c = 0.15
+    bottom = xaxis + (BAR_BLOCK_IN if bar else 0.0) + LEGEND_ROW_IN * legend_rows
+    width = left + cols * w + (cols - 1) * gap_c + right
+    least = max(MIN_WIDTH_IN, legend_in + 0.2)
+    if width < least:  # room for the title and the legend: the panels centred
+        left, right = left + (least - width) / 2, right + (least - width) / 2
+        width = least
+    height = top + rows * h + (rows - 1) * gap_r + bottom
+    fig = Figure(figsize=(width, height), dpi=150)
+    place = {"left": left / width, "right": 1 - right / width, "top": 1 - top / height,
+             "bottom": bottom / height, "wspace": gap_c / w, "hspace": gap_r / h}  # fmt: skip
+    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True, gridspec_kw=place)
+    if bar:
+        span = place["right"] - place["left"]
+        y = (LEGEND_ROW_IN * legend_rows + BAR_BLOCK_IN - 0.1 - BAR_HEIGHT_IN) / height
+        fig.add_axes((place["left"] + 0.2 * span, y, 0.6 * span, BAR_HEIGHT_IN / height))
+    return fig, axes
+
+
+def _legend_texts(swept: _Swept, first: str, values: list[float]) -> dict[float, str]:
+    """Each value of ``first`` as its legend shows it (a reading's name, or distinct digits)."""
+    return {v: swept.show(first, v) for v in values} if swept.categories[first] else _labels(values)
+
+
+def _legend_size(swept: _Swept, first: str, values: list[float], font: int) -> tuple[int, float]:
+    """Rows and a generous width (in) of the legend of ``values`` and the initial shape: every
+    column as wide as the longest entry, a handle and gaps of about 0.75 in and 0.08 in a
+    character at 10 pt (DejaVu Sans); measured, not drawn, so the layout is placed once."""
+    texts = [swept.words(first, v, t) for v, t in _legend_texts(swept, first, values).items()]
+    entries = [*texts, "initial shape"]
+    columns = _legend_columns(len(entries))
+    per_entry = 0.75 + 0.08 * max(len(t) for t in entries) * font / 10
+    return math.ceil(len(entries) / columns), columns * per_entry
+
+
+def _legend_columns(handles: int) -> int:
+    return handles if handles <= 5 else math.ceil(handles / 2)
 
 
 def _extent(
@@ -221,13 +277,12 @@ def _label_lowest(axes: np.ndarray, rows: int, cols: int, font: int) -> None:
             ax.set_xlabel(f"x ({UM_LABEL})", fontsize=font)
 
 
-def _colour_bar(fig: Figure, axes: np.ndarray, norm: Normalize, first: str, font: int) -> None:
+def _colour_bar(fig: Figure, norm: Normalize, first: str, font: int) -> None:
     """Too many values for a legend: a colour bar for the first swept parameter, in the unit the
     summary and the legends use (a threshold in %)."""
     factor = WORDS.get(first, (first, "", 1.0))[2]
     shown = Normalize(vmin=float(norm.vmin) * factor, vmax=float(norm.vmax) * factor)
-    bar = fig.colorbar(ScalarMappable(norm=shown, cmap=CMAP), ax=axes.ravel().tolist(), location="bottom",
-                       shrink=0.6, aspect=40)  # fmt: skip
+    bar = fig.colorbar(ScalarMappable(norm=shown, cmap=CMAP), cax=fig.axes[-1], orientation="horizontal")
     bar.set_label(param_axis_label(first), fontsize=font + 1)
 
 
