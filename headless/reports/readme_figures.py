@@ -86,6 +86,15 @@ def main(argv: list[str]) -> int:
     """Make DIR (default docs/img) and write every picture; exit 2 with one line on a failure."""
     from .shape_figures import pku_figure
 
+    if len(argv) > 1 or (argv and argv[0].startswith("-")):
+        # An option is never a folder: `--help` once made a folder of that name full of figures.
+        usage = "usage: python -m headless.reports.readme_figures [DIR]   (DIR defaults to docs/img)"
+        asked = argv == ["-h"] or argv == ["--help"]
+        print(
+            usage if asked else f"error: command line: {' '.join(argv)!r}: expected one folder; {usage}",
+            file=sys.stdout if asked else sys.stderr,
+        )
+        return 0 if asked else 2
     out = Path(argv[0] if argv else ROOT / "docs" / "img")
     try:
         out.mkdir(parents=True, exist_ok=True)
