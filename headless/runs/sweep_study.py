@@ -292,10 +292,7 @@ def run_study(
     errors: list[tuple[int, str, str, str]] = []
     kept: dict[int, dict[str, np.ndarray]] = {}
     own = executor is None
-    if own and where.workers is None and not where.on_dask and total < IN_PROCESS_BELOW:
-        # Batched, a small grid takes less time here than forking workers and sending chunks.
-        where = replace(where, workers=1)
-    ex = Executor(where) if executor is None else executor
+    ex = Executor(_local_where(where, total)) if executor is None else executor
     bounds: list[tuple[int, int]] = []
 
     def tasks() -> Iterator[tuple[Any, ...]]:
@@ -308,11 +305,7 @@ def run_study(
         if own:
             ex.__enter__()
         bounds += chunk_bounds(total, ex.parallel_workers())
-        if not where.on_dask and ex.parallel_workers() > 1:
-            # Load the batched kernel once here: the forked workers inherit it.
-            from sim_core.studies import warm_up_batched
-
-            warm_up_batched(scene.params, engine)
+        _warm_before_fork(scene, engine, where, ex)
         for k, out in ex.run(run_chunk, tasks(), on_started):
             _write_parts(parts, k, out, shapes)
             done += out.count
@@ -329,10 +322,25 @@ def run_study(
         if own:
             ex.close()
     if errors:
-        _, where_text, field_name, expected = min(errors)
-        raise InputError(where_text, field_name, expected)
+        raise InputError(*min(errors)[1:])
     files = _merge_parts(folder, scene, ranges, grid, len(bounds), shapes)
     return StudyResult(total=total, stuck=stuck, kept=kept, files=files, keep_every=keep_every)
+
+
+def _local_where(where: Where, total: int) -> Where:
+    """``where`` for a pool this study makes itself: a small grid runs in this process."""
+    if where.workers is None and not where.on_dask and total < IN_PROCESS_BELOW:
+        # Batched, a small grid takes less time here than forking workers and sending chunks.
+        return replace(where, workers=1)
+    return where
+
+
+def _warm_before_fork(scene: Scene, engine: str, where: Where, ex: Executor) -> None:
+    """Load the batched kernel once here, before local workers fork: they inherit it."""
+    if not where.on_dask and ex.parallel_workers() > 1:
+        from sim_core.studies import warm_up_batched
+
+        warm_up_batched(scene.params, engine)
 
 
 def _write_parts(parts: Path, k: int, out: ChunkOut, shapes: bool) -> None:
