@@ -169,7 +169,8 @@ def evaluate_batch(
     Candidates that share the reading and the rest length differ only in model numbers, so where
     the engine has a batched push they run together, one compiled call per push
     (:func:`sim_core.model.batch_run.run_scene_batch`), each bit-identical to running it alone;
-    the rest (a group of one, the plain engine, the rod) run one at a time through :func:`evaluate`.
+    the rest (a group of one, a reading with no batched push for the engine, the rod) run one at a
+    time through :func:`evaluate`.
     """
     groups: dict[tuple[str, float], list[int]] = {}
     for k, p in enumerate(batch):

@@ -125,13 +125,18 @@ def test_other_rest_lengths_fall_back_to_their_own_groups(monkeypatch: pytest.Mo
     assert [v == np.inf for v, _ in got] == [r == 40.0 for r in rests]
 
 
-def test_plain_engine_runs_one_at_a_time(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize(("reading", "batched"), [("net", [2]), ("follow", [])])
+def test_plain_engine_batches_only_readings_with_a_numpy_batch(
+    monkeypatch: pytest.MonkeyPatch, reading: str, batched: list[int]
+) -> None:
+    # Under the plain engine net has a NumPy batched push (net_batch_plain), follow none: net's two
+    # candidates run together, follow's one at a time, and both give evaluate's answer to the bit.
     scene = pinned_two_stress_scene(max_steps=400)
     observed = observed_of(pinned_two_stress_scene(), False)
-    batch = [scene.params.with_changes(alpha=a) for a in (0.2, 0.4)]
+    batch = [scene.params.with_changes(reading=reading, alpha=a) for a in (0.2, 0.4)]
     sizes = batched_sizes(monkeypatch)
     got = evaluate_batch(scene, observed, "plain", batch)
-    assert sizes == []
+    assert sizes == batched
     assert_bitwise(got, alone(scene, observed, "plain", batch))
     assert all(np.isfinite(v) for v, _ in got)
 
