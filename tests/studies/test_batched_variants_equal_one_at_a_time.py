@@ -128,12 +128,14 @@ def test_the_second_push_starts_from_each_variants_own_positions() -> None:
     assert len(starts) == 3
 
 
-def test_a_diverging_variant_and_one_at_its_step_limit_keep_their_own_ends() -> None:
+@pytest.mark.parametrize("engine", ["compiled", "plain"])
+def test_a_diverging_variant_and_one_at_its_step_limit_keep_their_own_ends(engine: str) -> None:
     """A pinned zig-zag chain pulled taut: at net alpha 0.9 (past the refused limit, forced) it
     diverges, with max_steps 7 it stops at its limit, the others settle to a fixed point at
-    their own steps; each as it ends alone (one at a time through the compiled whole push,
-    itself bit-identical to the plain loop: test_whole_push_equals_stepped_push.py)."""
-    compiled = compiled_engine_or_skip()
+    their own steps; each as it ends alone (one at a time through the same engine's whole push;
+    compiled and plain are bit-identical: test_whole_push_equals_stepped_push.py). The plain
+    engine batches net in NumPy (net_batch_plain), the compiled one in numba."""
+    compiled = compiled_engine_or_skip() if engine == "compiled" else "plain"
     zigzag = tuple((5.0 * i, 0.3 * (-1) ** i) for i in range(40))
     push = PushSpec(stress=(StressSpec("a", ((345.0, 0.0),), near_um=(195.0, 0.3)),))
     numbers = {"reading": "net", "threshold": 0.0, "max_steps": 600, "tolerance_um": 1e-3}

@@ -15,7 +15,6 @@ import sys
 import types
 from typing import Any
 
-import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -61,25 +60,6 @@ def test_numpy_batch_equals_each_variant_run_alone(monkeypatch: pytest.MonkeyPat
     assert len(set(steps)) > 4
     reasons = {x for r in batched for x in r.reasons}  # type: ignore[union-attr]
     assert "step_limit" in reasons and reasons - {"step_limit"}
-
-
-@pytest.mark.slow
-def test_a_diverging_variant_and_one_at_its_step_limit_keep_their_own_ends_in_numpy() -> None:
-    zigzag = tuple((5.0 * i, 0.3 * (-1) ** i) for i in range(40))
-    push = PushSpec(stress=(StressSpec("a", ((345.0, 0.0),), near_um=(195.0, 0.3)),))
-    numbers = {"reading": "net", "threshold": 0.0, "max_steps": 600, "tolerance_um": 1e-3}
-    base = Scene(params=ModelParams(**numbers), robots=(RobotSpec("a", zigzag, (0,)),), pushes=(push,))
-    grid = [{"threshold": 0.05}, {"alpha": 0.3}, {"max_steps": 7}, {"alpha": 0.4, "threshold": 0.1}]
-    variants = param_variants(base, grid)
-    object.__setattr__(variants[1].params, "alpha", 0.9)  # past the refused limit, forced
-    batched = run_scene_variants(variants, engine="plain")
-    alone = [run_variant(v, k, "plain") for k, v in enumerate(variants)]
-    for b, a in zip(batched, alone):
-        assert_same(b, a)
-    ends = [(a.steps[0], a.reasons[0]) for a in alone]
-    assert [r for _, r in ends] == ["fixed_point", "diverged", "step_limit", "fixed_point"]
-    assert ends[2][0] == 7 and ends[0][0] != ends[3][0]
-    assert np.isfinite(batched[1].final["a"]).all()  # type: ignore[union-attr]
 
 
 def test_a_variant_without_free_points_only_walks_its_stress_point() -> None:
