@@ -73,6 +73,11 @@ def main() -> None:
     steps = sum(sum(r.steps) for r in serial)
     print(f"identical results in input order: {same}; {steps} time steps in all")
 
+    _time_command(args.variants)
+
+
+def _time_command(count: int) -> None:
+    """Time the whole ``main.py sweep`` command over ``count`` thresholds (start-up and outputs included)."""
     with tempfile.TemporaryDirectory() as out:
         cmd = [
             sys.executable,
@@ -80,7 +85,7 @@ def main() -> None:
             "sweep",
             str(SCENE.relative_to(ROOT)),
             "--param",
-            f"threshold={LOW}:{HIGH}:{args.variants}",
+            f"threshold={LOW}:{HIGH}:{count}",
             "--out",
             out,
         ]

@@ -65,6 +65,8 @@ class RenderFrame:
         target: a target polyline (n, 2), or None.
         hover: flat index of the point under the cursor, or None.
         title: text drawn at the top left.
+        y_stretch: (factor, y0 um): the y values are drawn stretched ``factor`` times about
+            ``y0`` (a vertical exaggeration); the y grid and its labels still read true um.
     """
 
     positions: np.ndarray
@@ -76,6 +78,7 @@ class RenderFrame:
     target: np.ndarray | None = None
     hover: int | None = None
     title: str = ""
+    y_stretch: tuple[float, float] = (1.0, 0.0)
 
 
 DENSE_SPACING_PX = 5.0
@@ -115,7 +118,7 @@ def draw_frame(
     everything else (the sandbox's micrograph beneath the chain).
     """
     surface.fill(BACKGROUND)
-    draw_grid(surface, view)
+    draw_grid(surface, view, frame.y_stretch)
     if underlay is not None:
         underlay(surface, view)
     if frame.target is not None and len(frame.target) >= 2:
@@ -254,35 +257,63 @@ AXIS_BAND_PX = 20
 """Height of the band at the bottom that holds the x labels; nothing else goes there."""
 
 
-def draw_grid(surface: pygame.Surface, view: View) -> None:
-    """Grid lines every 1-2-5 um step (about 80 px apart) with labels in um."""
+def y_grid(
+    view: View, y_stretch: tuple[float, float] = (1.0, 0.0)
+) -> tuple[float, list[tuple[float, float]]]:
+    """The y grid of ``view``: (major step in true um, [(drawn y um, true y um) of every line every
+    major / 5]). Under a vertical stretch ``(factor, y0)`` a drawn y is ``y0 + (true - y0) * factor``,
+    so the lines fall on round *true* values and the labels read the shape's real heights."""
+    factor, y0 = y_stretch
+    _, lo, _, hi = view.visible_um()
+    true_lo, true_hi = sorted((y0 + (lo - y0) / factor, y0 + (hi - y0) / factor))
+    major = nice_step(80.0 / (view.px_per_um * factor))
+    minor = major / 5
+    lines = [
+        (y0 + (k * minor - y0) * factor, k * minor)
+        for k in range(int(np.floor(true_lo / minor)), int(np.ceil(true_hi / minor)) + 1)
+    ]
+    return major, lines
+
+
+def draw_grid(surface: pygame.Surface, view: View, y_stretch: tuple[float, float] = (1.0, 0.0)) -> None:
+    """Grid lines every 1-2-5 um step (about 80 px apart) with labels in um; under a vertical
+    stretch ``(factor, y0 um)`` the y lines and labels are at true heights (:func:`y_grid`)."""
     w, h = view.size_px
-    x0, y0, x1, y1 = view.visible_um()
+    x0, _, x1, _ = view.visible_um()
     major = nice_step(80.0 / view.px_per_um)
     minor = major / 5
+    y_major, y_lines = y_grid(view, y_stretch)
+    y_minor_px = y_major / 5 * view.px_per_um * y_stretch[0]
     label_font = font(16)
-    for step, colour in ((minor, GRID_MINOR), (major, GRID_MAJOR)):
-        if step * view.px_per_um < 6:
-            continue
-        for k in range(int(np.floor(x0 / step)), int(np.ceil(x1 / step)) + 1):
-            x = view.to_px((k * step, 0.0))[0]
-            pygame.draw.line(surface, colour, (x, 0), (x, h))
-        for k in range(int(np.floor(y0 / step)), int(np.ceil(y1 / step)) + 1):
-            y = view.to_px((0.0, k * step))[1]
-            pygame.draw.line(surface, colour, (0, y), (w, y))
+    for step, colour, majors_only in ((minor, GRID_MINOR, False), (major, GRID_MAJOR, True)):
+        if step * view.px_per_um >= 6:
+            for k in range(int(np.floor(x0 / step)), int(np.ceil(x1 / step)) + 1):
+                x = view.to_px((k * step, 0.0))[0]
+                pygame.draw.line(surface, colour, (x, 0), (x, h))
+        if majors_only or y_minor_px >= 6:  # minor lines first, majors drawn over them
+            for drawn, true in y_lines:
+                if majors_only and not _on_step(true, y_major):
+                    continue
+                y = view.to_px((0.0, drawn))[1]
+                pygame.draw.line(surface, colour, (0, y), (w, y))
     x_title_left = w - 12 - font(18).size(f"x ({UM})")[0]
     for k in range(int(np.floor(x0 / major)), int(np.ceil(x1 / major)) + 1):
         x = view.to_px((k * major, 0.0))[0]
         img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
         if x + 3 + img.get_width() < x_title_left:  # the axis title keeps the band's right end
             surface.blit(img, (x + 3, h - 16))
-    for k in range(int(np.floor(y0 / major)), int(np.ceil(y1 / major)) + 1):
-        y = view.to_px((0.0, k * major))[1]
-        if y > h - AXIS_BAND_PX - 4 or y < 52:
+    for drawn, true in y_lines:
+        y = view.to_px((0.0, drawn))[1]
+        if not _on_step(true, y_major) or y > h - AXIS_BAND_PX - 4 or y < 52:
             continue  # keep the bottom band for the x labels, the top for the title and y title
-        img = label_font.render(_fmt(k * major), True, AXIS_TEXT)
+        img = label_font.render(_fmt(round(true / y_major) * y_major), True, AXIS_TEXT)
         surface.blit(img, (Y_LABEL_MARGIN_PX, y - 14))
     _axis_titles(surface, view)
+
+
+def _on_step(value: float, step: float) -> bool:
+    """Whether ``value`` (um) is a whole number of ``step`` (to a part in 10^6 of the step)."""
+    return abs(value / step - round(value / step)) < 1e-6
 
 
 def _axis_titles(surface: pygame.Surface, view: View) -> None:

@@ -86,9 +86,9 @@ class Stretch:
             paths=[self.points(p) for p in frame.paths],
             ghosts=[self.points(g) for g in frame.ghosts],
             target=None if frame.target is None else self.points(frame.target),
-            # The renderer's y grid labels read the stretched picture, so the title says about what.
-            title=f"{frame.title}  (vertical exaggeration \u00d7{self.factor:g} about y = {self.y0_um:.4g} "
-            f"{UM}; y labels stretched)",
+            title=f"{frame.title}  (vertical exaggeration \u00d7{self.factor:g} "
+            f"about y = {self.y0_um:.4g} {UM})",
+            y_stretch=(self.factor, self.y0_um),  # the y grid and its labels stay in true um
         )
 
 

@@ -218,32 +218,44 @@ def run_variants(
         for item in indexed:
             collect(_run_chunk([item], engine))
     else:
-        if engine in ("auto", "compiled"):
-            # Compile or load once here, before the workers fork, not once per worker.
-            from sim_core.model.readings import registry as engines
-
-            engines.warm_up()
-            # And the batched push of each reading the scenes use (one scene's parameters each).
-            for params in {s.params.reading: s.params for s in scenes}.values():
-                warm_up_batched(params, engine)
-        size = max(1, math.ceil(total / (workers * CHUNKS_PER_WORKER)))
-        chunks = [indexed[i : i + size] for i in range(0, total, size)]
-        from sim_core.execution.workers import new_pool, stop_pool
-
-        with new_pool(min(workers, len(chunks))) as pool:
-            try:
-                pending: set[Future[Any]] = {pool.submit(_run_chunk, c, engine) for c in chunks}
-                while pending:
-                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                    for f in finished:
-                        collect(f.result())
-            except BaseException:  # Ctrl-C, SIGTERM, a broken worker: no worker keeps running
-                stop_pool(pool)
-                raise
+        _run_in_pool(indexed, workers, engine, collect)
     if errors:
         first = min(errors)
         raise errors[first]
     return [r for r in results if r is not None]
+
+
+def _run_in_pool(
+    indexed: list[tuple[int, Scene]],
+    workers: int,
+    engine: str,
+    collect: Callable[[list[VariantResult | VariantError]], None],
+) -> None:
+    """Run ``indexed`` (index, scene) in chunks on a pool of ``workers`` processes, handing each
+    finished chunk to ``collect``; the kernels are loaded here first, so the workers fork with them."""
+    if engine in ("auto", "compiled"):
+        # Compile or load once here, before the workers fork, not once per worker.
+        from sim_core.model.readings import registry as engines
+
+        engines.warm_up()
+        # And the batched push of each reading the scenes use (one scene's parameters each).
+        for params in {s.params.reading: s.params for _, s in indexed}.values():
+            warm_up_batched(params, engine)
+    total = len(indexed)
+    size = max(1, math.ceil(total / (workers * CHUNKS_PER_WORKER)))
+    chunks = [indexed[i : i + size] for i in range(0, total, size)]
+    from sim_core.execution.workers import new_pool, stop_pool
+
+    with new_pool(min(workers, len(chunks))) as pool:
+        try:
+            pending: set[Future[Any]] = {pool.submit(_run_chunk, c, engine) for c in chunks}
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    collect(f.result())
+        except BaseException:  # Ctrl-C, SIGTERM, a broken worker: no worker keeps running
+            stop_pool(pool)
+            raise
 
 
 # --- building variants -----------------------------------------------------------------

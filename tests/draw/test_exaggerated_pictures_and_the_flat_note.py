@@ -40,8 +40,9 @@ def test_a_stretch_scales_heights_about_its_middle_and_says_so() -> None:
     assert out.paths[0].tolist() == [[0.0, 10.0], [5.0, 18.0]]
     assert out.ghosts[0].tolist() == out.positions.tolist()
     assert out.target is not None and out.target.tolist() == [[5.0, 18.0], [10.0, 6.0]]
-    note = "(vertical exaggeration \u00d74 about y = 10 \u00b5m; y labels stretched)"
+    note = "(vertical exaggeration \u00d74 about y = 10 \u00b5m)"
     assert out.title == f"fig3b: after push 1/3  {note}"
+    assert out.y_stretch == (4.0, 10.0)  # the renderer labels y in true um (tests/draw/test_y_grid...)
     assert pos[1, 1] == 12.0  # the run's own arrays are left alone
     assert Stretch(1.0, 10.0).frame(frame) is frame  # true shape: drawn as it is
 
