@@ -245,8 +245,10 @@ def _values_text(values: dict[str, float | int | str]) -> str:
 
 
 def chunk_bounds(total: int, workers: int) -> list[tuple[int, int]]:
-    """``(start, stop)`` of each chunk: at least CHUNKS_PER_WORKER per worker, at most CHUNK_MAX long."""
-    size = max(1, min(CHUNK_MAX, math.ceil(total / (workers * CHUNKS_PER_WORKER))))
+    """``(start, stop)`` of each chunk: at least CHUNKS_PER_WORKER per worker, at most CHUNK_MAX long;
+    in this process (one worker) CHUNK_MAX long, so the batched push gets the most variants a call."""
+    per_chunk = total if workers == 1 else math.ceil(total / (workers * CHUNKS_PER_WORKER))
+    size = max(1, min(CHUNK_MAX, per_chunk))
     return [(i, min(total, i + size)) for i in range(0, total, size)]
 
 

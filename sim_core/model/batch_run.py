@@ -38,6 +38,12 @@ BATCH_ROWS = 256
 """Variants per compiled call: a call of Fig. 2A's 256 variants is about 6 M point visits
 (tens of ms), so Ctrl+C, which waits for a compiled call to return, is never kept waiting."""
 
+PLAIN_BATCH_ROWS = 1024
+"""Variants per NumPy batched call: NumPy checks for Ctrl+C between its operations, so the rows
+are chosen for speed (each operation's fixed cost spread over more variants, its arrays still in
+the cache): Fig. 2A x 4,096 thresholds took 5.2, 2.1, 1.7, 2.1 s CPU at 64, 256, 1,024, 4,096 rows
+(load 9-10 on the 2-core machine)."""
+
 
 @dataclass(frozen=True)
 class BatchOutcome:
@@ -74,6 +80,7 @@ def run_scene_batch(
     batch_fn = reading.batch_push(engine)
     if batch_fn is None:
         return None
+    block = PLAIN_BATCH_ROWS if batch_fn is reading.batch_push("plain") else BATCH_ROWS
     state = scene.with_params(first).initial_state()
     pos = np.repeat(state.positions[None, :, :], len(params), axis=0)
     steps: list[list[int]] = [[] for _ in params]
@@ -93,8 +100,8 @@ def run_scene_batch(
                 errors.update({int(v): err for v in members})
                 continue
             plan, robots = reading.plan(state, key, first.threshold)
-            for at in range(0, len(members), BATCH_ROWS):
-                rows = members[at : at + BATCH_ROWS]
+            for at in range(0, len(members), block):
+                rows = members[at : at + block]
                 batch = _push_batch(state, pos, rows, key, spec, [params[v] for v in rows], robots)
                 part = pos[rows]
                 n, codes = batch_fn(part, plan, batch)

@@ -42,13 +42,13 @@ does not say (start-up about 0.45 s / saving about 0.15 us per visit on the test
 
 KNOWN_ENGINES = ("auto", "plain", "compiled")
 
-BATCHED_COMPILED_FROM_VISITS = 4_000_000
+BATCHED_COMPILED_FROM_VISITS = 40_000_000
 """Estimated point visits of a whole batched sweep from which ``auto`` compiles, for readings with
-a NumPy batched push (``net``). ``main.py sweep fig2a --param threshold=0.05:0.3:N`` (5,800
-estimated visits a variant), user CPU at load 8-10 on the 2-core machine: N = 16, 100, 1000 took
-2.96, 3.06, 5.5-5.9 s with ``--engine plain`` (the NumPy batch) against 4.29, 4.17, 5.1-5.3 s
-compiled (numba's import and cache load included): the crossover near 700 variants, 4 million
-visits."""
+a NumPy batched push (``net``). ``python bench/bench_batch_crossover.py --runs 1`` (Fig. 2A x N
+thresholds, CPU s of the batched call in a fresh process, numba's import and cache load counted
+for the compiled one; load 11 on the 2-core machine): N = 1,000, 3,000, 10,000, 30,000 took 0.60,
+1.50, 6.2, 13.5 s in the NumPy batch against 1.65, 2.80, 5.2, 11.6 s compiled: the crossover near
+7,000 variants (5,800 estimated visits each), 40 million visits."""
 
 
 def estimated_visits(scene: Scene) -> int:

@@ -158,6 +158,7 @@ class _Springs:
         dx, dy, d, s = (np.empty(shape) for _ in range(4))
         fx, fy = np.empty(x.shape), np.empty(x.shape)
         acts = np.empty(shape, dtype=bool)
+        idle = np.empty(shape, dtype=bool)
         alpha = live.alpha[None, :]
         count = live.substeps
         for k in range(int(count.max(initial=0))):
@@ -175,8 +176,9 @@ class _Springs:
             # The pull of spring (i, i + 1) on point i + 1 toward i; 0 where it does not act.
             np.multiply(s, dx, out=dx)
             np.multiply(s, dy, out=dy)
-            np.copyto(dx, 0.0, where=~acts)
-            np.copyto(dy, 0.0, where=~acts)
+            np.logical_not(acts, out=idle)
+            np.copyto(dx, 0.0, where=idle)
+            np.copyto(dy, 0.0, where=idle)
             # As relax_net_plain: 0.0 + left, then + right (the scalar visit's order and zeros).
             for f, pull in ((fx, dx), (fy, dy)):
                 f[0] = 0.0
