@@ -27,6 +27,8 @@ only when complete):
 
 from __future__ import annotations
 
+import functools
+import itertools
 import json
 import math
 import shutil
@@ -180,13 +182,18 @@ def run_chunk(
     return ChunkOut(
         start=start,
         count=len(points),
-        table="".join(line + "\n" for line in table),
-        shapes="".join(line + "\n" for line in shape_rows),
+        table=_lines(table),
+        shapes=_lines(shape_rows),
         entries=",".join(entries),
         stuck=stuck,
         errors=errors,
         kept=kept,
     )
+
+
+def _lines(rows: list[str]) -> str:
+    """``rows`` as text, each line ended by a newline (one join, no string per line)."""
+    return "\n".join(rows) + "\n" if rows else ""
 
 
 def _variant_rows(
@@ -200,8 +207,9 @@ def _variant_rows(
     """One variant's results.csv row, its shapes.csv rows (with ``shapes``) and its sweep.json entry.
 
     Each coordinate is formatted once (``repr``, which is also what ``json`` writes for a finite
-    float) and used in both files: the bytes are those of ``json.dumps(entry, separators=(",",
-    ":"))`` and of the per-cell join, at a third of the cost per variant."""
+    float; a robot's coordinates in one ``repr`` of their list, one C call) and used in both
+    files: the bytes are those of ``json.dumps(entry, separators=(",", ":"))`` and of the
+    per-cell join, the rows joined in C (``map`` over ``zip``) instead of one f-string each."""
     head = ",".join([str(index), *(num(values[n]) for n in names)])
     measures: list[str] = []
     shape_rows: list[str] = []
@@ -216,20 +224,53 @@ def _variant_rows(
             repr(float(moved.mean())),
         ]
         if shapes:
-            xy = [(repr(x), repr(y)) for x, y in pts.tolist()]
-            prefix = f"{head},{csv_cell(robot)},"
-            shape_rows += [f"{prefix}{i},{x},{y}" for i, (x, y) in enumerate(xy)]
-            finals.append(json.dumps(robot) + ":[" + ",".join([f"[{x},{y}]" for x, y in xy]) + "]")
+            cells = _reprs(pts)
+            xs, ys = cells[0::2], cells[1::2]
+            prefix = f"{head},{csv_cell(robot)}"
+            shape_rows += map(",".join, zip(itertools.repeat(prefix), _point_labels(len(xs)), xs, ys))
+            pairs = "],[".join(map(",".join, zip(xs, ys)))
+            finals.append(json.dumps(robot) + (":[[" + pairs + "]]" if xs else ":[]"))
     reasons = ";".join(res.reasons)
     row = ",".join([head, str(res.converged), str(sum(res.steps)), reasons, *measures])
-    compact = (",", ":")
+    given = ",".join(_json_key(k) + _json_value(v) for k, v in values.items())
     entry = (
-        f'{{"index":{index},"values":{json.dumps(values, separators=compact)},'
-        f'"converged":{json.dumps(res.converged)},"steps":{json.dumps(list(res.steps), separators=compact)},'
-        f'"reasons":{json.dumps(list(res.reasons), separators=compact)}'
+        f'{{"index":{index},"values":{{{given}}},'
+        f'"converged":{"true" if res.converged else "false"},"steps":[{",".join(map(str, res.steps))}],'
+        f'"reasons":[{",".join(map(_json_text, res.reasons))}]'
     )
     entry += (',"final_um":{' + ",".join(finals) + "}}") if shapes else "}"
     return row, shape_rows, entry
+
+
+def _reprs(pts: np.ndarray) -> list[str]:
+    """``repr`` of every coordinate of ``pts`` in order (x0, y0, x1, ...): one ``repr`` of the
+    list, split (a float's repr never holds ", ")."""
+    if pts.size == 0:
+        return []
+    return repr(pts.ravel().tolist())[1:-1].split(", ")
+
+
+@functools.lru_cache(maxsize=4)
+def _point_labels(count: int) -> list[str]:
+    """``"0"`` .. ``str(count - 1)``: the point column of shapes.csv, made once per robot size."""
+    return [str(i) for i in range(count)]
+
+
+@functools.lru_cache(maxsize=64)
+def _json_text(text: str) -> str:
+    """``json.dumps(text)`` (a reason or a reading name: a handful of distinct values)."""
+    return json.dumps(text)
+
+
+def _json_key(name: str) -> str:
+    return _json_text(name) + ":"
+
+
+def _json_value(v: float | int | str) -> str:
+    """``json.dumps(v)``: a finite float's ``repr`` (what json writes), the rest through json."""
+    if type(v) is float and math.isfinite(v):
+        return repr(v)
+    return json.dumps(v)
 
 
 def _variant_error(
