@@ -6,6 +6,7 @@ pin, two stress points, late waypoints and release, a second push resolved from 
 own positions) at alpha 0.2, 0.37 and 0.5 with sub-step counts 1 to 10 in one batch, every
 variant's final positions (bytes), steps and stop reasons equal ``run_scene`` under "plain";
 a diverging variant and one at its step limit among converging ones keep their own ends;
+two driven robots side by side do not pull each other across their gap (no spring there);
 hypothesis draws random parameter sets.
 """
 
@@ -60,6 +61,32 @@ def test_numpy_batch_equals_each_variant_run_alone(monkeypatch: pytest.MonkeyPat
     assert len(set(steps)) > 4
     reasons = {x for r in batched for x in r.reasons}  # type: ignore[union-attr]
     assert "step_limit" in reasons and reasons - {"step_limit"}
+
+
+def test_two_driven_robots_do_not_pull_each_other_across_their_gap(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The NumPy batch computes spring (i, i + 1) for every flat i: between robot ``a``'s last point
+    and robot ``b``'s first (45 um apart, rest 5) there is no spring. Both robots are driven in
+    one push, so both ends are free points of one plan; each variant ends as alone (a pull across
+    the gap would draw b's first point toward a and change its bytes)."""
+    push = PushSpec(
+        stress=(
+            StressSpec("a", ((12.0, 15.0),), index=2),
+            StressSpec("b", ((95.0, -20.0),), near_um=(90.0, 0.0)),
+        ),
+    )
+    base = Scene(
+        params=ModelParams(reading="net", rest_length_um=5.0, threshold=0.02, max_steps=300),
+        robots=(RobotSpec("a", ((0.0, 0.0), (20.0, 0.0))), RobotSpec("b", ((65.0, 0.0), (90.0, 0.0)))),
+        pushes=(push,),
+    )
+    variants = param_variants(base, [{"alpha": 0.2, "substeps": 3}, {"alpha": 0.5, "substeps": 10}])
+    sizes = batch_sizes(monkeypatch)
+    batched = run_scene_variants(variants, engine="plain")
+    assert sizes == [len(variants)]
+    for k, variant in enumerate(variants):
+        alone = run_variant(variant, k, "plain")
+        assert_same(batched[k], alone)
+        assert alone.final["b"][0, 0] > 60.0  # b's near end is pulled toward b's driven end only
 
 
 def test_a_variant_without_free_points_only_walks_its_stress_point() -> None:
