@@ -1,9 +1,10 @@
 """Where a batched sweep under ``net`` should switch from the NumPy batch to the compiled one.
 
 Run from the project folder: ``python bench/bench_batch_crossover.py [--runs 3]
-[--counts 1000,3000,10000,30000]``. For Fig. 2A with ``count`` thresholds from 0.05 to 0.3 it runs
-:func:`sim_core.model.batch_run.run_scene_batch` in a fresh process, once with ``"plain"`` (the
-NumPy batch, :mod:`sim_core.model.readings.net_batch_plain`) and once with ``"compiled"``, and
+[--counts 1000,3000,10000,30000]``. For Fig. 2A with ``count`` thresholds from 0.05 to 0.3 it
+runs :func:`sim_core.studies.run_scene_variants` (one batched call per push) in a fresh process,
+once with ``"plain"`` (the NumPy batch, :mod:`sim_core.model.readings.net_batch_plain`) and once
+with ``"compiled"``, and
 prints the CPU seconds of that call (median of ``--runs``; one untimed run first so numba's disk
 cache is warm). The compiled time includes importing numba and loading the kernel from its cache,
 which a fresh ``main.py sweep`` pays and the NumPy batch does not; the scene is loaded and the
@@ -28,14 +29,12 @@ CHILD = """
 import json, sys, time
 import numpy as np
 from sim_core.files import load_scene
-from sim_core.model.batch_run import run_scene_batch
-from sim_core.studies import param_variants
+from sim_core.studies import param_variants, run_scene_variants
 scene = load_scene(sys.argv[1])
 count, engine = int(sys.argv[2]), sys.argv[3]
 variants = param_variants(scene, [{"threshold": float(t)} for t in np.linspace(0.05, 0.3, count)])
-params = [v.params for v in variants]
 begin = time.process_time()
-run_scene_batch(scene, params, engine)
+run_scene_variants(variants, engine=engine)
 print(json.dumps(time.process_time() - begin))
 """
 
