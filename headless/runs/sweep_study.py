@@ -167,13 +167,18 @@ def run_chunk(
         ready.append((index, values, variant))
     # One batched call per push over the chunk's variants (bit-identical to one at a time).
     results = run_scene_variants([variant for _, _, variant in ready], engine=engine)
+    done: list[tuple[int, dict[str, float | int | str], VariantResult]] = []
+    starts: list[ChainState] = []
     for (index, values, variant), res in zip(ready, results):
         if isinstance(res, VariantError):
             errors.append(_variant_error(index, values, res.error))
             continue
+        done.append((index, values, res))
+        starts.append(initial if "rest_length_um" not in names else variant.initial_state())
+    cells = _measure_cells([res.final for _, _, res in done], starts)
+    for (index, values, res), measures in zip(done, cells):
         stuck += not res.converged
-        start_pts = initial if not any(n == "rest_length_um" for n in names) else variant.initial_state()
-        row, rows_of_shapes, entry = _variant_rows(index, values, names, res, start_pts, shapes)
+        row, rows_of_shapes, entry = _variant_rows(index, values, names, res, measures, shapes)
         table.append(row)
         shape_rows += rows_of_shapes
         entries.append(entry)
@@ -201,28 +206,20 @@ def _variant_rows(
     values: dict[str, float | int | str],
     names: Sequence[str],
     res: VariantResult,
-    start_pts: ChainState,
+    measures: list[str],
     shapes: bool,
 ) -> tuple[str, list[str], str]:
-    """One variant's results.csv row, its shapes.csv rows (with ``shapes``) and its sweep.json entry.
+    """One variant's results.csv row (``measures``: its cells of :func:`_measure_cells`), its
+    shapes.csv rows (with ``shapes``) and its sweep.json entry.
 
     Each coordinate is formatted once (``repr``, which is also what ``json`` writes for a finite
     float; a robot's coordinates in one ``repr`` of their list, one C call) and used in both
     files: the bytes are those of ``json.dumps(entry, separators=(",", ":"))`` and of the
     per-cell join, the rows joined in C (``map`` over ``zip``) instead of one f-string each."""
     head = ",".join([str(index), *(num(values[n]) for n in names)])
-    measures: list[str] = []
     shape_rows: list[str] = []
     finals: list[str] = []
     for robot, pts in res.final.items():
-        moved = np.sqrt(((pts - start_pts.points(robot)) ** 2).sum(axis=1))
-        measures += [
-            repr(float(pts[-1, 0])),
-            repr(float(pts[-1, 1])),
-            repr(float(moved[-1])),
-            repr(float(moved.max())),
-            repr(float(moved.mean())),
-        ]
         if shapes:
             cells = _reprs(pts)
             xs, ys = cells[0::2], cells[1::2]
@@ -240,6 +237,29 @@ def _variant_rows(
     )
     entry += (',"final_um":{' + ",".join(finals) + "}}") if shapes else "}"
     return row, shape_rows, entry
+
+
+def _measure_cells(finals: list[dict[str, np.ndarray]], starts: list[ChainState]) -> list[list[str]]:
+    """Per variant its :data:`MEASURES` cells, robot after robot (``finals``: its final (n, 2)
+    points per robot, um; ``starts``: the state it started from). Variants that share a start
+    are computed as one (V, n) array per robot, elementwise and per-row reductions, so each cell
+    has the bits of the same computation on the variant alone (a row's max and mean are those of
+    the row taken by itself)."""
+    out: list[list[str]] = [[] for _ in finals]
+    groups: dict[int, list[int]] = {}
+    for k, state in enumerate(starts):
+        groups.setdefault(id(state), []).append(k)
+    for members in groups.values():
+        state = starts[members[0]]
+        for robot in finals[members[0]]:
+            pts = np.stack([finals[k][robot] for k in members])
+            moved = np.sqrt(((pts - state.points(robot)) ** 2).sum(axis=2))
+            table = [pts[:, -1, 0], pts[:, -1, 1], moved[:, -1], moved.max(axis=1), moved.mean(axis=1)]
+            cells = _reprs(np.stack(table, axis=1))
+            width = len(table)
+            for j, k in enumerate(members):
+                out[k] += cells[width * j : width * (j + 1)]
+    return out
 
 
 def _reprs(pts: np.ndarray) -> list[str]:
