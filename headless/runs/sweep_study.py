@@ -144,7 +144,7 @@ def run_chunk(
     ``(index, where, field, expected)`` (an :class:`InputError` does not
     unpickle: its constructor takes three arguments).
     """
-    from sim_core.studies import VariantError, param_variants, run_scene_variants
+    from sim_core.studies import VariantError, run_scene_variants
 
     initial = scene.initial_state()
     table: list[str] = []
@@ -153,18 +153,7 @@ def run_chunk(
     errors: list[tuple[int, str, str, str]] = []
     kept: dict[int, dict[str, np.ndarray]] = {}
     stuck = 0
-    ready: list[tuple[int, dict[str, float | int | str], Scene]] = []
-    for index, values in enumerate(points, start):
-        try:
-            (variant,) = param_variants(scene, [values])
-        except InputError as err:  # a ParamError too (its where is empty)
-            errors.append(_variant_error(index, values, err))
-            continue
-        except ValueError as err:
-            field_name, _, expected = str(err).partition(": ")
-            errors.append((index, f"variant {index} ({_values_text(values)})", field_name, expected))
-            continue
-        ready.append((index, values, variant))
+    ready = _chunk_variants(scene, start, points, errors)
     # One batched call per push over the chunk's variants (bit-identical to one at a time).
     results = run_scene_variants([variant for _, _, variant in ready], engine=engine)
     done: list[tuple[int, dict[str, float | int | str], VariantResult]] = []
@@ -194,6 +183,38 @@ def run_chunk(
         errors=errors,
         kept=kept,
     )
+
+
+def _chunk_variants(
+    scene: Scene,
+    start: int,
+    points: Sequence[dict[str, float | int | str]],
+    errors: list[tuple[int, str, str, str]],
+) -> list[tuple[int, dict[str, float | int | str], Scene]]:
+    """``(index, values, variant scene)`` of the chunk's variants the model accepts; the others'
+    errors appended to ``errors``. All at once in the usual case, one at a time (to name each bad
+    variant) only when some variant is refused."""
+    from sim_core.studies import param_variants
+
+    try:
+        variants = param_variants(scene, points)
+    except (InputError, ValueError):
+        pass
+    else:
+        return [(index, values, v) for (index, values), v in zip(enumerate(points, start), variants)]
+    ready = []
+    for index, values in enumerate(points, start):
+        try:
+            (variant,) = param_variants(scene, [values])
+        except InputError as err:  # a ParamError too (its where is empty)
+            errors.append(_variant_error(index, values, err))
+            continue
+        except ValueError as err:
+            field_name, _, expected = str(err).partition(": ")
+            errors.append((index, f"variant {index} ({_values_text(values)})", field_name, expected))
+            continue
+        ready.append((index, values, variant))
+    return ready
 
 
 def _lines(rows: list[str]) -> str:
