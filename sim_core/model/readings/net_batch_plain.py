@@ -46,7 +46,7 @@ def net_push_batch_plain(
     steps = np.zeros(len(batch), dtype=np.int64)
     codes = np.full(len(batch), RUNNING, dtype=np.int64)
     live = _Live(positions, plan, batch)
-    springs = _Springs(plan, batch, positions.shape[1])
+    springs = _Springs(plan, positions.shape[1])
     n = 0
     while live.count:
         n += 1
@@ -147,7 +147,8 @@ def _runs(point: np.ndarray) -> list[tuple[int, int]]:
 class _Springs:
     """The Jacobi sub-steps of the plan on the live variants, one spring (i, i + 1) per row."""
 
-    def __init__(self, plan: NetPlan, batch: PushBatch, points: int) -> None:
+    def __init__(self, plan: NetPlan, points: int) -> None:
+        # The free points as runs of consecutive indices: each run is moved with slices.
         self.runs = _runs(np.sort(plan.point))
         self.points = points
 
