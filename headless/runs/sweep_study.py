@@ -27,6 +27,8 @@ only when complete):
 
 from __future__ import annotations
 
+import functools
+import itertools
 import json
 import math
 import shutil
@@ -142,7 +144,7 @@ def run_chunk(
     ``(index, where, field, expected)`` (an :class:`InputError` does not
     unpickle: its constructor takes three arguments).
     """
-    from sim_core.studies import VariantError, param_variants, run_scene_variants
+    from sim_core.studies import VariantError, run_scene_variants
 
     initial = scene.initial_state()
     table: list[str] = []
@@ -151,7 +153,56 @@ def run_chunk(
     errors: list[tuple[int, str, str, str]] = []
     kept: dict[int, dict[str, np.ndarray]] = {}
     stuck = 0
-    ready: list[tuple[int, dict[str, float | int | str], Scene]] = []
+    ready = _chunk_variants(scene, start, points, errors)
+    # One batched call per push over the chunk's variants (bit-identical to one at a time).
+    results = run_scene_variants([variant for _, _, variant in ready], engine=engine)
+    done: list[tuple[int, dict[str, float | int | str], VariantResult]] = []
+    starts: list[ChainState] = []
+    for (index, values, variant), res in zip(ready, results):
+        if isinstance(res, VariantError):
+            errors.append(_variant_error(index, values, res.error))
+            continue
+        done.append((index, values, res))
+        starts.append(initial if "rest_length_um" not in names else variant.initial_state())
+    cells = _measure_cells([res.final for _, _, res in done], starts)
+    for (index, values, res), measures in zip(done, cells):
+        stuck += not res.converged
+        row, rows_of_shapes, entry = _variant_rows(index, values, names, res, measures, shapes)
+        table.append(row)
+        shape_rows += rows_of_shapes
+        entries.append(entry)
+        if index % keep_every == 0:
+            kept[index] = res.final
+    return ChunkOut(
+        start=start,
+        count=len(points),
+        table=_lines(table),
+        shapes=_lines(shape_rows),
+        entries=",".join(entries),
+        stuck=stuck,
+        errors=errors,
+        kept=kept,
+    )
+
+
+def _chunk_variants(
+    scene: Scene,
+    start: int,
+    points: Sequence[dict[str, float | int | str]],
+    errors: list[tuple[int, str, str, str]],
+) -> list[tuple[int, dict[str, float | int | str], Scene]]:
+    """``(index, values, variant scene)`` of the chunk's variants the model accepts; the others'
+    errors appended to ``errors``. All at once in the usual case, one at a time (to name each bad
+    variant) only when some variant is refused."""
+    from sim_core.studies import param_variants
+
+    try:
+        variants = param_variants(scene, points)
+    except (InputError, ValueError):
+        pass
+    else:
+        return [(index, values, v) for (index, values), v in zip(enumerate(points, start), variants)]
+    ready = []
     for index, values in enumerate(points, start):
         try:
             (variant,) = param_variants(scene, [values])
@@ -163,30 +214,12 @@ def run_chunk(
             errors.append((index, f"variant {index} ({_values_text(values)})", field_name, expected))
             continue
         ready.append((index, values, variant))
-    # One batched call per push over the chunk's variants (bit-identical to one at a time).
-    results = run_scene_variants([variant for _, _, variant in ready], engine=engine)
-    for (index, values, variant), res in zip(ready, results):
-        if isinstance(res, VariantError):
-            errors.append(_variant_error(index, values, res.error))
-            continue
-        stuck += not res.converged
-        start_pts = initial if not any(n == "rest_length_um" for n in names) else variant.initial_state()
-        row, rows_of_shapes, entry = _variant_rows(index, values, names, res, start_pts, shapes)
-        table.append(row)
-        shape_rows += rows_of_shapes
-        entries.append(entry)
-        if index % keep_every == 0:
-            kept[index] = res.final
-    return ChunkOut(
-        start=start,
-        count=len(points),
-        table="".join(line + "\n" for line in table),
-        shapes="".join(line + "\n" for line in shape_rows),
-        entries=",".join(entries),
-        stuck=stuck,
-        errors=errors,
-        kept=kept,
-    )
+    return ready
+
+
+def _lines(rows: list[str]) -> str:
+    """``rows`` as text, each line ended by a newline (one join, no string per line)."""
+    return "\n".join(rows) + "\n" if rows else ""
 
 
 def _variant_rows(
@@ -194,42 +227,91 @@ def _variant_rows(
     values: dict[str, float | int | str],
     names: Sequence[str],
     res: VariantResult,
-    start_pts: ChainState,
+    measures: list[str],
     shapes: bool,
 ) -> tuple[str, list[str], str]:
-    """One variant's results.csv row, its shapes.csv rows (with ``shapes``) and its sweep.json entry.
+    """One variant's results.csv row (``measures``: its cells of :func:`_measure_cells`), its
+    shapes.csv rows (with ``shapes``) and its sweep.json entry.
 
     Each coordinate is formatted once (``repr``, which is also what ``json`` writes for a finite
-    float) and used in both files: the bytes are those of ``json.dumps(entry, separators=(",",
-    ":"))`` and of the per-cell join, at a third of the cost per variant."""
+    float; a robot's coordinates in one ``repr`` of their list, one C call) and used in both
+    files: the bytes are those of ``json.dumps(entry, separators=(",", ":"))`` and of the
+    per-cell join, the rows joined in C (``map`` over ``zip``) instead of one f-string each."""
     head = ",".join([str(index), *(num(values[n]) for n in names)])
-    measures: list[str] = []
     shape_rows: list[str] = []
     finals: list[str] = []
     for robot, pts in res.final.items():
-        moved = np.sqrt(((pts - start_pts.points(robot)) ** 2).sum(axis=1))
-        measures += [
-            repr(float(pts[-1, 0])),
-            repr(float(pts[-1, 1])),
-            repr(float(moved[-1])),
-            repr(float(moved.max())),
-            repr(float(moved.mean())),
-        ]
         if shapes:
-            xy = [(repr(x), repr(y)) for x, y in pts.tolist()]
-            prefix = f"{head},{csv_cell(robot)},"
-            shape_rows += [f"{prefix}{i},{x},{y}" for i, (x, y) in enumerate(xy)]
-            finals.append(json.dumps(robot) + ":[" + ",".join([f"[{x},{y}]" for x, y in xy]) + "]")
+            cells = _reprs(pts)
+            xs, ys = cells[0::2], cells[1::2]
+            prefix = f"{head},{csv_cell(robot)}"
+            shape_rows += map(",".join, zip(itertools.repeat(prefix), _point_labels(len(xs)), xs, ys))
+            pairs = "],[".join(map(",".join, zip(xs, ys)))
+            finals.append(json.dumps(robot) + (":[[" + pairs + "]]" if xs else ":[]"))
     reasons = ";".join(res.reasons)
     row = ",".join([head, str(res.converged), str(sum(res.steps)), reasons, *measures])
-    compact = (",", ":")
+    given = ",".join(_json_key(k) + _json_value(v) for k, v in values.items())
     entry = (
-        f'{{"index":{index},"values":{json.dumps(values, separators=compact)},'
-        f'"converged":{json.dumps(res.converged)},"steps":{json.dumps(list(res.steps), separators=compact)},'
-        f'"reasons":{json.dumps(list(res.reasons), separators=compact)}'
+        f'{{"index":{index},"values":{{{given}}},'
+        f'"converged":{"true" if res.converged else "false"},"steps":[{",".join(map(str, res.steps))}],'
+        f'"reasons":[{",".join(map(_json_text, res.reasons))}]'
     )
     entry += (',"final_um":{' + ",".join(finals) + "}}") if shapes else "}"
     return row, shape_rows, entry
+
+
+def _measure_cells(finals: list[dict[str, np.ndarray]], starts: list[ChainState]) -> list[list[str]]:
+    """Per variant its :data:`MEASURES` cells, robot after robot (``finals``: its final (n, 2)
+    points per robot, um; ``starts``: the state it started from). Variants that share a start
+    are computed as one (V, n) array per robot, elementwise and per-row reductions, so each cell
+    has the bits of the same computation on the variant alone (a row's max and mean are those of
+    the row taken by itself)."""
+    out: list[list[str]] = [[] for _ in finals]
+    groups: dict[int, list[int]] = {}
+    for k, state in enumerate(starts):
+        groups.setdefault(id(state), []).append(k)
+    for members in groups.values():
+        state = starts[members[0]]
+        for robot in finals[members[0]]:
+            pts = np.stack([finals[k][robot] for k in members])
+            moved = np.sqrt(((pts - state.points(robot)) ** 2).sum(axis=2))
+            table = [pts[:, -1, 0], pts[:, -1, 1], moved[:, -1], moved.max(axis=1), moved.mean(axis=1)]
+            cells = _reprs(np.stack(table, axis=1))
+            width = len(table)
+            for j, k in enumerate(members):
+                out[k] += cells[width * j : width * (j + 1)]
+    return out
+
+
+def _reprs(pts: np.ndarray) -> list[str]:
+    """``repr`` of every coordinate of ``pts`` in order (x0, y0, x1, ...): one ``repr`` of the
+    list, split (a float's repr never holds ", ")."""
+    if pts.size == 0:
+        return []
+    return repr(pts.ravel().tolist())[1:-1].split(", ")
+
+
+@functools.lru_cache(maxsize=4)
+def _point_labels(count: int) -> list[str]:
+    """``"0"`` .. ``str(count - 1)``: the point column of shapes.csv, made once per robot size."""
+    return [str(i) for i in range(count)]
+
+
+@functools.lru_cache(maxsize=64)
+def _json_text(text: str) -> str:
+    """``json.dumps(text)`` (a reason or a reading name: a handful of distinct values)."""
+    return json.dumps(text)
+
+
+def _json_key(name: str) -> str:
+    return _json_text(name) + ":"
+
+
+def _json_value(v: float | int | str) -> str:
+    """``json.dumps(v)``: a finite float's ``repr`` (what json writes), the rest through json."""
+    if type(v) is float and math.isfinite(v):
+        return repr(v)
+    return json.dumps(v)
 
 
 def _variant_error(
@@ -245,8 +327,10 @@ def _values_text(values: dict[str, float | int | str]) -> str:
 
 
 def chunk_bounds(total: int, workers: int) -> list[tuple[int, int]]:
-    """``(start, stop)`` of each chunk: at least CHUNKS_PER_WORKER per worker, at most CHUNK_MAX long."""
-    size = max(1, min(CHUNK_MAX, math.ceil(total / (workers * CHUNKS_PER_WORKER))))
+    """``(start, stop)`` of each chunk: at least CHUNKS_PER_WORKER per worker, at most CHUNK_MAX long;
+    in this process (one worker) CHUNK_MAX long, so the batched push gets the most variants a call."""
+    per_chunk = total if workers == 1 else math.ceil(total / (workers * CHUNKS_PER_WORKER))
+    size = max(1, min(CHUNK_MAX, per_chunk))
     return [(i, min(total, i + size)) for i in range(0, total, size)]
 
 
