@@ -33,9 +33,12 @@ flattened image ``z`` of :mod:`observe.flatten` (noise sigma 1), either sign:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .regions import Region
 
 BAR_SIGMAS = 5.0
 MIN_BAR_PX = 20
@@ -66,7 +69,7 @@ class ScaleBar:
     labels: list[tuple[int, int, int, int]] = field(default_factory=list)
 
 
-def _region_is_long_and_thin(region: Any, f: int) -> bool:
+def _region_is_long_and_thin(region: Region, f: int) -> bool:
     r0, c0, r1, c1 = region.bbox
     long_side, short_side = max(r1 - r0, c1 - c0) * f, min(r1 - r0, c1 - c0) * f
     return long_side >= MIN_BAR_PX and short_side * 4 <= long_side + 4 * f * 2
@@ -125,7 +128,7 @@ def _measure(crop: np.ndarray) -> tuple[float, int, int, int, int, int] | None:
     return right - left, bottom - top, top, bottom, a, b
 
 
-def _bar_of(z: np.ndarray, region: Any, f: int, sign: float) -> ScaleBar | None:
+def _bar_of(z: np.ndarray, region: Region, f: int, sign: float) -> ScaleBar | None:
     """The region as a scale bar (full resolution ``z``), or None."""
     r0, c0, r1, c1 = (v * f for v in region.bbox)
     rows, cols = z.shape
@@ -154,15 +157,16 @@ def _label_zone(bar: ScaleBar, shape: tuple[int, int]) -> tuple[int, int, int, i
 def find_scale_bars(z: np.ndarray, smooth: np.ndarray, f: int) -> list[ScaleBar]:
     """Every scale bar of the flattened image ``z`` (module docstring), ``smooth`` being its
     detection image at ``1 / f`` resolution, with the boxes of their labels."""
-    from skimage.measure import label, regionprops
+    from .regions import regions
 
     bars: list[ScaleBar] = []
     others: list[tuple[int, int, int, int]] = []
     for sign in (1.0, -1.0):
-        for region in regionprops(label(sign * smooth > BAR_SIGMAS, connectivity=2)):
+        for region in regions(sign * smooth > BAR_SIGMAS):
             bar = _bar_of(z, region, f, sign) if _region_is_long_and_thin(region, f) else None
             if bar is None:
-                others.append(tuple(v * f for v in region.bbox))
+                r0, c0, r1, c1 = region.bbox
+                others.append((r0 * f, c0 * f, r1 * f, c1 * f))
             else:
                 bars.append(bar)
     for bar in bars:

@@ -41,11 +41,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .centreline import arc_length, refine
+
+if TYPE_CHECKING:
+    from .regions import Region
 
 THRESHOLD_SIGMAS = 5.0
 MIN_AREA_PX = 20
@@ -125,10 +128,9 @@ def find_filaments(
     :data:`FULL_RES_DETECT_PX` pixels are *detected* at half resolution (2 x 2 means); the
     refinement (6.) always runs on the full-resolution signal.
     """
-    from skimage.measure import label, regionprops
-
     from .faint_line import smooth_along, smoothing_px
     from .flatten import flatten, polarity_of
+    from .regions import regions
     from .scale_bar import keep_out
 
     flat = flatten(grey)
@@ -143,10 +145,9 @@ def find_filaments(
     light = np.maximum(flat.level, np.float32(1e-3))
     signal = np.divide(signal, light, out=light)  # into the light's array: no third full-size one
     smooth, noise, mask = _detection_mask(smooth if polarity == "bright" else -smooth, f, out)
-    labels = label(mask, connectivity=2)
     filaments: list[Candidate] = []
     rejected: list[Candidate] = []
-    for region in regionprops(labels):
+    for region in regions(mask):
         if region.area * f * f < MIN_AREA_PX:
             continue  # small objects: specks of noise, not even listed
         for cand in _candidates(region, f, min_length_px, smooth):
@@ -196,7 +197,7 @@ def _detection_mask(smooth: np.ndarray, f: int, out: np.ndarray) -> tuple[np.nda
     return smooth, noise, mask
 
 
-def _candidates(region: Any, f: int, min_length_px: float, detect: np.ndarray) -> list[Candidate]:
+def _candidates(region: Region, f: int, min_length_px: float, detect: np.ndarray) -> list[Candidate]:
     """One detected region's filaments (whole paths through its skeleton's graph,
     :mod:`observe.skeleton_paths`) in full-resolution pixels: path, length, the region's mean
     width, centroid and area (px)."""
