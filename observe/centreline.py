@@ -89,12 +89,14 @@ def _normals(p: np.ndarray) -> np.ndarray:
     return np.column_stack((-t[:, 1], t[:, 0]))
 
 
-def sample(img: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Bilinear samples of ``img`` at (col, row) positions ``xy`` (..., 2)."""
+def sample(img: np.ndarray, xy: np.ndarray, origin: tuple[int, int] = (0, 0)) -> np.ndarray:
+    """Bilinear samples of ``img`` at (col, row) positions ``xy`` (..., 2), ``img`` being the part
+    of an image whose first pixel is (col, row) ``origin`` of it (subtracting a whole number
+    from a position is exact: a part samples as the whole would)."""
     from scipy.ndimage import map_coordinates
 
     shape = xy.shape[:-1]
-    coords = np.stack([xy[..., 1].ravel(), xy[..., 0].ravel()])
+    coords = np.stack([xy[..., 1].ravel() - origin[1], xy[..., 0].ravel() - origin[0]])
     return map_coordinates(img, coords, order=1, mode="nearest").reshape(shape)
 
 
@@ -132,8 +134,11 @@ def _lobe(prof: np.ndarray, u: np.ndarray, half: float) -> tuple[np.ndarray, np.
     return off, width
 
 
-def across(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> tuple[np.ndarray, np.ndarray]:
-    """Steps 1 and 2: the centreline every 1 px and the width at each point."""
+def across(
+    signal: np.ndarray, path_px: np.ndarray, width_px: float, origin: tuple[int, int] = (0, 0)
+) -> tuple[np.ndarray, np.ndarray]:
+    """Steps 1 and 2: the centreline every 1 px and the width at each point (``origin``: see
+    :func:`sample`)."""
     from scipy.ndimage import gaussian_filter1d
 
     p = resample(smooth(path_px.astype(np.float64), 3), 1.0)
@@ -142,7 +147,7 @@ def across(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> tuple[np
     width = np.zeros(len(p))
     for _ in range(2):
         nrm = _normals(smooth(p, 3))
-        prof = sample(signal, p[:, None, :] + u[None, :, None] * nrm[:, None, :])
+        prof = sample(signal, p[:, None, :] + u[None, :, None] * nrm[:, None, :], origin)
         off, width = _lobe(prof, u, half)
         if len(off) > 4:
             off = gaussian_filter1d(off, OFFSET_SMOOTH_PX, mode="nearest")
@@ -177,12 +182,19 @@ def cubic_smooth(p: np.ndarray, window: int) -> np.ndarray:
 
 
 def refine(
-    signal: np.ndarray, path_px: np.ndarray, width_px: float, ends: tuple[str, str] = ("end", "end")
+    signal: np.ndarray,
+    path_px: np.ndarray,
+    width_px: float,
+    ends: tuple[str, str] = ("end", "end"),
+    origin: tuple[int, int] = (0, 0),
+    shape: tuple[int, int] | None = None,
 ) -> Centreline:
-    """The sub-pixel centreline of a pixel path (see the module docstring)."""
-    p, widths = across(signal, path_px, width_px)
-    peak = float(np.median(sample(signal, p)))
-    rows, cols = signal.shape
+    """The sub-pixel centreline of a pixel path (see the module docstring). ``signal`` may be a
+    part of the image, from (col, row) ``origin``, of an image of ``shape`` (rows, cols); it
+    must hold every pixel within :func:`reach_px` of the path."""
+    p, widths = across(signal, path_px, width_px, origin)
+    peak = float(np.median(sample(signal, p, origin)))
+    rows, cols = signal.shape if shape is None else shape
     border: list[int] = []
     for end in (0, 1):
         q = p if end == 1 else p[::-1]
@@ -191,9 +203,17 @@ def refine(
             q, wq = _to_border(q, wq, rows, cols)
             border.append(end)
         elif ends[end] == "end" and len(q) >= 3:
-            q, wq = _refine_end(signal, q, wq, peak)
+            q, wq = _refine_end(signal, q, wq, peak, origin)
         p, widths = (q, wq) if end == 1 else (q[::-1], wq[::-1])
     return Centreline(p, widths, tuple(border))
+
+
+def reach_px(width_px: float) -> int:
+    """How far from its pixel path :func:`refine` may sample (px): the profiles reach one half
+    width (at least 3 px) beyond a point, and each of the two passes may move the point by as
+    much; an end then looks ``END_OUTSIDE_PX`` on along its tangent; a few px more for the
+    smoothing and the bilinear neighbour."""
+    return math.ceil(3 * max(3.0, width_px) + END_OUTSIDE_PX) + 8
 
 
 def _near_border(pt: np.ndarray, rows: int, cols: int) -> bool:
@@ -235,7 +255,7 @@ def _points_at(q: np.ndarray, cum: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 
 def _refine_end(
-    signal: np.ndarray, q: np.ndarray, wq: np.ndarray, peak: float
+    signal: np.ndarray, q: np.ndarray, wq: np.ndarray, peak: float, origin: tuple[int, int] = (0, 0)
 ) -> tuple[np.ndarray, np.ndarray]:
     """Step 3 for the last point of ``q``: trimmed or extended along the filament by arc length."""
     t = _tangent(q)
@@ -249,7 +269,7 @@ def _refine_end(
         _points_at(q, cum, length + np.minimum(u, 0.0)),
         q[-1] + np.maximum(u, 0)[:, None] * t,
     )
-    raw = sample(signal, xy)
+    raw = sample(signal, xy, origin)
     uc = _half_max_crossing(u, raw, peak)
     if uc is None:
         return q, wq

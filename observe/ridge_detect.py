@@ -41,13 +41,19 @@ WIDE_SCALE_PX = 2.0
 
 def detection_image(z: np.ndarray, f: int) -> np.ndarray:
     """Step 1: ``z`` smoothed by 1 px (``f == 1``), or 2 x 2 means smoothed by 0.5 px (``f == 2``)."""
-    from scipy.ndimage import gaussian_filter
-
     if f == 1:
-        return gaussian_filter(z, 1.0, truncate=3.0)
+        return smoothed(z, 1)
     r2, c2 = z.shape[0] // 2, z.shape[1] // 2
     small = z[: 2 * r2, : 2 * c2].reshape(r2, 2, c2, 2).mean(axis=(1, 3))
-    return gaussian_filter(small, 0.5, truncate=3.0)
+    return smoothed(small, f)
+
+
+def smoothed(z: np.ndarray, f: int) -> np.ndarray:
+    """Step 1's smoothing of an image already at ``1 / f`` resolution (for ``f == 2``, the 2 x 2
+    means: :meth:`observe.flatten.Flat.half_z` makes them without the full-size ``z``)."""
+    from scipy.ndimage import gaussian_filter
+
+    return gaussian_filter(z, 1.0 if f == 1 else 0.5, truncate=3.0)
 
 
 def _line_curvature(g: np.ndarray) -> np.ndarray:

@@ -37,6 +37,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .flatten import Flat
+
 if TYPE_CHECKING:
     from .regions import Region
 
@@ -128,12 +130,13 @@ def _measure(crop: np.ndarray) -> tuple[float, int, int, int, int, int] | None:
     return right - left, bottom - top, top, bottom, a, b
 
 
-def _bar_of(z: np.ndarray, region: Region, f: int, sign: float) -> ScaleBar | None:
-    """The region as a scale bar (full resolution ``z``), or None."""
+def _bar_of(z: np.ndarray | Flat, region: Region, f: int, sign: float) -> ScaleBar | None:
+    """The region as a scale bar (full resolution ``z``, or the flattened image it comes from), or None."""
     r0, c0, r1, c1 = (v * f for v in region.bbox)
-    rows, cols = z.shape
+    rows, cols = _shape(z)
     t, l_ = max(0, r0 - 4), max(0, c0 - 4)
-    crop = sign * z[t : min(rows, r1 + 4), l_ : min(cols, c1 + 4)]
+    window = (slice(t, min(rows, r1 + 4)), slice(l_, min(cols, c1 + 4)))
+    crop = sign * (z.part(*window).z if isinstance(z, Flat) else z[window])
     vertical = (r1 - r0) > (c1 - c0)
     if vertical:
         crop = crop.T
@@ -154,9 +157,15 @@ def _label_zone(bar: ScaleBar, shape: tuple[int, int]) -> tuple[int, int, int, i
     return max(0, top - dr), max(0, left - dc), min(rows, bottom + dr), min(cols, right + dc)
 
 
-def find_scale_bars(z: np.ndarray, smooth: np.ndarray, f: int) -> list[ScaleBar]:
+def _shape(z: np.ndarray | Flat) -> tuple[int, int]:
+    rows, cols = z.grey.shape if isinstance(z, Flat) else z.shape
+    return rows, cols
+
+
+def find_scale_bars(z: np.ndarray | Flat, smooth: np.ndarray, f: int) -> list[ScaleBar]:
     """Every scale bar of the flattened image ``z`` (module docstring), ``smooth`` being its
-    detection image at ``1 / f`` resolution, with the boxes of their labels."""
+    detection image at ``1 / f`` resolution, with the boxes of their labels. ``z`` may be the
+    :class:`~observe.flatten.Flat` itself: then only the crops around candidate bars are made."""
     from .regions import regions
 
     bars: list[ScaleBar] = []
@@ -170,7 +179,7 @@ def find_scale_bars(z: np.ndarray, smooth: np.ndarray, f: int) -> list[ScaleBar]
             else:
                 bars.append(bar)
     for bar in bars:
-        zt, zl, zb, zr = _label_zone(bar, z.shape)
+        zt, zl, zb, zr = _label_zone(bar, _shape(z))
         size = bar.length_px
         for box in others:
             top, left, bottom, right = box

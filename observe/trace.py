@@ -45,9 +45,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .centreline import arc_length, refine
+from .centreline import Centreline, arc_length, refine
 
 if TYPE_CHECKING:
+    from .flatten import Flat
     from .regions import Region
 
 THRESHOLD_SIGMAS = 5.0
@@ -135,15 +136,11 @@ def find_filaments(
 
     flat = flatten(grey)
     f = 2 if grey.size > FULL_RES_DETECT_PX else 1
-    smooth, bars, out = _detection_image(flat.z, f)
+    smooth, bars, out = _detection_image(flat, f)
     bars_out = keep_out(bars, grey.shape)
     if polarity == "auto":
-        polarity = polarity_of(flat.z, bars_out)
-    z, signal = flat.signed(polarity)
-    # contrast relative to the local light: under a ramp or vignette a filament's dim end is then
-    # as strong as its bright middle, and each end's half maximum is where it should be
-    light = np.maximum(flat.level, np.float32(1e-3))
-    signal = np.divide(signal, light, out=light)  # into the light's array: no third full-size one
+        polarity = polarity_of(flat, bars_out)
+    sign = np.float32(1.0 if polarity == "bright" else -1.0)
     smooth, noise, mask = _detection_mask(smooth if polarity == "bright" else -smooth, f, out)
     filaments: list[Candidate] = []
     rejected: list[Candidate] = []
@@ -154,10 +151,10 @@ def find_filaments(
             on = np.round(cand.path_px).astype(np.intp)
             on = np.clip(on, 0, np.array(grey.shape[::-1]) - 1)  # a border end may sit on the last centre
             sat_share = _saturated_share(grey[on[:, 1], on[:, 0]], polarity) if len(on) else 0.0
-            cand.contrast = float(np.median(z[on[:, 1], on[:, 0]])) if len(on) else 0.0
+            cand.contrast = float(np.median(sign * flat.z_at(on[:, 1], on[:, 0]))) if len(on) else 0.0
             cand.reason = _rejection(cand, sat_share, min_length_px, min_aspect, grey.shape)
             if cand.accepted:
-                line = refine(signal, cand.path_px, cand.width_px, cand.ends)
+                line = _refine(flat, sign, cand)
                 cand.centreline_px = smooth_along(line.points, smoothing_px(cand.contrast))
                 cand.widths_px, cand.border_ends = line.widths, line.border
                 cand.length_px = arc_length(cand.centreline_px)
@@ -168,21 +165,40 @@ def find_filaments(
     return TraceResult(filaments, rejected, polarity, noise, bars)
 
 
+def _refine(flat: Flat, sign: np.float32, cand: Candidate) -> Centreline:
+    """The candidate's sub-pixel centreline (:func:`observe.centreline.refine`) on its contrast
+    relative to the local light: under a ramp or vignette a filament's dim end is then as strong
+    as its bright middle, and each end's half maximum is where it should be. Made only within
+    the reach of the refinement around its path: no whole-image pass per image."""
+    from .centreline import reach_px
+
+    rows, cols = flat.grey.shape
+    margin = reach_px(cand.width_px)
+    lo = np.floor(cand.path_px.min(axis=0)).astype(int) - margin
+    hi = np.ceil(cand.path_px.max(axis=0)).astype(int) + margin + 1
+    c0, r0 = max(0, int(lo[0])), max(0, int(lo[1]))
+    part = flat.part(slice(r0, min(rows, int(hi[1]))), slice(c0, min(cols, int(hi[0]))))
+    light = np.maximum(part.level, np.float32(1e-3))
+    signal = np.divide(sign * part.signal, light, out=light)  # into the light's array: no third one
+    return refine(signal, cand.path_px, cand.width_px, cand.ends, (c0, r0), (rows, cols))
+
+
 def _saturated_share(values: np.ndarray, polarity: str) -> float:
     """Share of ``values`` (grey, 0..1) at the full-scale value of ``polarity`` (rule 5)."""
     at_full = values >= SATURATED if polarity == "bright" else values <= 1 - SATURATED
     return float(at_full.mean())
 
 
-def _detection_image(z: np.ndarray, f: int) -> tuple[np.ndarray, list[Any], np.ndarray]:
+def _detection_image(flat: Flat, f: int) -> tuple[np.ndarray, list[Any], np.ndarray]:
     """The smoothed flattened image that detection works on (at ``1 / f`` resolution), the
     scale bars found in it and the mask of them and their labels at that resolution."""
-    from .ridge_detect import detection_image
+    from .ridge_detect import detection_image, smoothed
     from .scale_bar import find_scale_bars, keep_out
 
-    smooth = detection_image(z, f)
-    bars = find_scale_bars(z, smooth, f)
-    out = keep_out(bars, z.shape)[f // 2 :: f, f // 2 :: f][: smooth.shape[0], : smooth.shape[1]]
+    smooth = detection_image(flat.z, f) if f == 1 else smoothed(flat.half_z(), f)
+    bars = find_scale_bars(flat, smooth, f)
+    shape = flat.grey.shape
+    out = keep_out(bars, shape)[f // 2 :: f, f // 2 :: f][: smooth.shape[0], : smooth.shape[1]]
     return smooth, bars, out
 
 
