@@ -135,7 +135,8 @@ def to_grey(raw: np.ndarray, where: str) -> tuple[np.ndarray, int]:
         raise InputError(where, "", f"expected integer or float pixels, got {src.dtype}")
     f = src.astype(np.float32) / np.float32(full)
     grey = f @ LUMA if rgb is not None else f
-    if not np.isfinite(grey).all():
+    # only floats can hold NaN or infinities: an integer image skips a whole-image pass
+    if np.issubdtype(src.dtype, np.floating) and not np.isfinite(grey).all():
         raise InputError(where, "", "the image holds NaN or infinite pixel values")
     if min(grey.shape) < MIN_SIZE_PX:
         raise InputError(

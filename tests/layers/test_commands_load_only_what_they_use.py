@@ -197,6 +197,35 @@ def test_compare_of_an_mp4_loads_no_tiff_reader_no_compiler_no_cluster(tmp_path:
     assert loaded == ["matplotlib", "scipy", "skimage"]
 
 
+TRACE_NEVER_LOADS = (
+    *(m for m in HEAVY if m not in ("scipy", "skimage", "tifffile")),
+    "scipy.optimize",
+    "scipy.signal",
+    "scipy.stats",
+    "skimage.measure._regionprops",
+    "skimage.filters.thresholding",
+    "pygame",
+    "sim_core.studies.fit",
+    "sim_core.studies.plan",
+)
+"""What ``trace`` of a TIFF does without: only scipy.ndimage (and the sparse graphs), the
+skeleton from scikit-image and the TIFF reader; no fit (its end fit is NumPy), no
+regionprops (its convex hulls import scipy.spatial a second way), no thresholds module."""
+
+
+@pytest.mark.slow  # a fresh interpreter tracing a generated TIFF
+def test_trace_of_a_tiff_loads_no_optimizer_no_compiler_no_drawing(tmp_path: Path) -> None:
+    from observe import synth
+
+    line = synth.arc((120.0, 200.0), 90.0, 30.0, 150.0)
+    synth.write_tiff(tmp_path / "m.tif", synth.render((200, 240), [line], synth.Look(bits=16), 0.5, 1), 0.5)
+    rc, loaded = heavy_modules_after(
+        "trace", str(tmp_path / "m.tif"), "--out", str(tmp_path / "s.json"), watch=TRACE_NEVER_LOADS
+    )
+    assert rc == 0
+    assert loaded == []
+
+
 @pytest.mark.parametrize(
     ("reading", "crossover"),
     [("net", 2_400_000), ("follow", 2_200_000), ("two-sided", 2_200_000), ("rod", COMPILED_FROM_VISITS)],
