@@ -149,12 +149,23 @@ def ground_grids(grey: np.ndarray, tile: int = TILE_PX) -> tuple[np.ndarray, np.
     view, br, bc = _tiles(grey, tile)
     nb_r, nb_c = view.shape[:2]
     sub = view[:, :, ::2, ::2].reshape(nb_r, nb_c, -1)
-    level = np.median(sub, axis=2)
+    level = _last_axis_median(sub)
     # every fourth row's neighbour differences: as many samples as the level's, a quarter of the work
     diff = np.diff(view[:, :, ::4, :], axis=3).reshape(nb_r, nb_c, -1)
-    med = np.median(diff, axis=2)
-    noise = 1.4826 * np.median(np.abs(diff - med[:, :, None]), axis=2) / np.sqrt(2.0)
+    med = _last_axis_median(diff)
+    noise = 1.4826 * _last_axis_median(np.abs(diff - med[:, :, None])) / np.sqrt(2.0)
     return _grid(level), _grid(noise), br, bc
+
+
+def _last_axis_median(values: np.ndarray) -> np.ndarray:
+    """``np.median(values, axis=-1)`` of finite values, to the bit, by sorting: NumPy sorts each
+    tile's few hundred samples with SIMD, its partition goes one element at a time (on a
+    2048 x 2048 image 10 ms for the three medians instead of 80)."""
+    n = values.shape[-1]
+    ordered = np.sort(values, axis=-1)
+    if n % 2:
+        return ordered[..., n // 2]
+    return ordered[..., n // 2 - 1 : n // 2 + 1].mean(axis=-1)
 
 
 def quantum_noise(grey: np.ndarray) -> float:

@@ -61,14 +61,34 @@ def _line_curvature(g: np.ndarray) -> np.ndarray:
     (central differences; 0 on the border): a line's curvature across it, less what
     curves along it too (a blob's, or a filament's rounded tip, where the line measure
     alone would spread sideways and grow spurs)."""
+    # the same arithmetic as l1 = (s - root) / 2, l2 = (s + root) / 2 with s = xx + yy, in place
+    # (-l1 = (root - s) / 2 and -l2 = -(s + root) / 2 exactly): a third of the temporaries
     out = np.zeros_like(g)
     c = g[1:-1, 1:-1]
-    xx = g[1:-1, 2:] - 2 * c + g[1:-1, :-2]
-    yy = g[2:, 1:-1] - 2 * c + g[:-2, 1:-1]
-    xy = 0.25 * (g[2:, 2:] - g[2:, :-2] - g[:-2, 2:] + g[:-2, :-2])
-    root = np.sqrt((xx - yy) ** 2 + 4 * xy * xy)
-    l1, l2 = 0.5 * (xx + yy - root), 0.5 * (xx + yy + root)
-    out[1:-1, 1:-1] = np.maximum(-l1, 0.0) - np.maximum(-l2, 0.0)
+    twice = 2 * c
+    xx = np.subtract(g[1:-1, 2:], twice)
+    xx += g[1:-1, :-2]
+    yy = np.subtract(g[2:, 1:-1], twice, out=twice)
+    yy += g[:-2, 1:-1]
+    xy = np.subtract(g[2:, 2:], g[2:, :-2])
+    xy -= g[:-2, 2:]
+    xy += g[:-2, :-2]
+    xy *= 0.25
+    root = np.subtract(xx, yy)
+    root *= root
+    cross = 4 * xy
+    cross *= xy
+    root += cross
+    np.sqrt(root, out=root)
+    xx += yy  # s
+    up = np.subtract(root, xx, out=cross)
+    np.maximum(up, 0.0, out=up)
+    down = np.add(xx, root, out=root)
+    np.negative(down, out=down)
+    np.maximum(down, 0.0, out=down)
+    up -= down
+    up *= 0.5
+    out[1:-1, 1:-1] = up
     return out
 
 
@@ -141,13 +161,15 @@ def detection_mask(smooth: np.ndarray, ridge: np.ndarray, noise: float) -> np.nd
     # that hold a high pixel
     low, n_low = label(ridge > LOW_SIGMAS, structure=eight)
     seeded = np.zeros(n_low + 1, dtype=bool)
-    seeded[np.unique(low[ridge > HIGH_SIGMAS])] = True
+    seeded[low[ridge > HIGH_SIGMAS]] = True
     seeded[0] = False
     faint = seeded[low] & (smooth > LEVEL_SIGMAS * noise)
     joined = faint | strong
     lab, n = label(joined, structure=eight)
     strong_lab, _ = label(strong, structure=eight)
     # how many strong pieces each joined region holds: one means the ridge only added a rim
-    pairs = np.unique(np.stack([lab[strong], strong_lab[strong]]), axis=1)
-    pieces = np.bincount(pairs[0], minlength=n + 1)
+    # (a strong piece lies in one joined region: its region is that of any of its pixels)
+    region_of = np.zeros(int(strong_lab.max()) + 1, dtype=lab.dtype)
+    region_of[strong_lab[strong]] = lab[strong]
+    pieces = np.bincount(region_of[1:], minlength=n + 1)
     return strong | (joined & (pieces != 1)[lab])

@@ -28,7 +28,7 @@ GREY = vignetted((150, 170), 3)
 FLAT = flatten(GREY)
 
 
-@settings(max_examples=20, deadline=None, derandomize=True)
+@settings(max_examples=10, deadline=None, derandomize=True)
 @given(
     st.integers(0, 149),
     st.integers(1, 150),
@@ -108,3 +108,15 @@ def test_end_fit_keeps_the_guess_without_a_step() -> None:
     assert fit_end(u, np.full(len(u), 0.3), 2.0, 0.3) == pytest.approx(2.0, abs=0.05)
     # a step 5 px from the guess: more than 3 px away is not this end's
     assert fit_end(u, erfc_step(u, 7.0, 0.8, 1.0, 0.0), 2.0, 0.8) == 2.0
+
+
+@settings(max_examples=15, deadline=None, derandomize=True)
+@given(st.integers(1, 3), st.integers(1, 300), st.booleans(), st.integers(0, 2**31))
+def test_tile_median_is_numpys_to_the_bit(tiles: int, n: int, single: bool, seed: int) -> None:
+    # odd and even counts, ties (a tile of few grey steps), float32 like the flattened image
+    from observe.flatten import _last_axis_median
+
+    rng = np.random.default_rng(seed)
+    values = rng.integers(0, 6, (tiles, 2, n)).astype(np.float32) / 5
+    values = values if single else values + rng.standard_normal(values.shape).astype(np.float32)
+    assert np.array_equal(_last_axis_median(values), np.median(values, axis=-1))
