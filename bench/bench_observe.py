@@ -40,7 +40,18 @@ def best_of(n: int, fn: Callable[[], object]) -> float:
     return min(times)
 
 
-def bench_trace() -> float:
+def cpu_of_best(n: int, fn: Callable[[], object]) -> tuple[float, float]:
+    """Fastest of ``n`` runs: (wall s, CPU s of this process and its finished children). CPU
+    seconds move much less than the wall clock with the load of a shared machine."""
+    best = (float("inf"), float("inf"))
+    for _ in range(n):
+        c0, t0 = cpu_s(), time.perf_counter()
+        fn()
+        best = min(best, (time.perf_counter() - t0, cpu_s() - c0), key=lambda wc: wc[1])
+    return best
+
+
+def bench_trace() -> tuple[float, float]:
     shape = (2048, 2048)
     truth = synth.arc((1024.0, 1700.0), 800.0, 20.0, 160.0)
     img = synth.render(shape, [truth], synth.Look(bits=16, debris=30, scale_bar_um=100), 0.25, 1)
@@ -50,10 +61,10 @@ def bench_trace() -> float:
     from sim_core.studies import shape_distance
 
     assert shape_distance(found.filaments[0].centreline_px, truth, 1.0).mean_um < 0.5
-    return best_of(3, lambda: find_filaments(grey))
+    return cpu_of_best(3, lambda: find_filaments(grey))
 
 
-def bench_trace_process() -> float:
+def bench_trace_process() -> tuple[float, float]:
     """``main.py trace`` of a 2048 x 2048 16-bit TIFF (faint vignetted filament, debris, a 100 um
     bar) as a whole process, start-up and imports included: fastest of 3, s."""
     import os
@@ -73,7 +84,7 @@ def bench_trace_process() -> float:
             done = subprocess.run(argv, cwd=root, env=env, capture_output=True, text=True)
             assert done.returncode == 0 and "1 robot(s)" in done.stdout, done.stderr
 
-        return best_of(3, run)
+        return cpu_of_best(3, run)
 
 
 def make_video(path: Path, n: int) -> np.ndarray:
@@ -249,10 +260,16 @@ def main() -> None:
         )
     if args.only_compare:
         return
-    t = bench_trace()
-    print(f"trace, 2048 x 2048 16-bit, one filament + 30 debris + scale bar: {t:.3f} s in process")
-    t = bench_trace_process()
-    print(f"trace command, 2048 x 2048 16-bit TIFF, faint, vignette 0.7: {t:.3f} s whole process (< 1 s)")
+    t, c = bench_trace()
+    print(
+        f"trace, 2048 x 2048 16-bit, one filament + 30 debris + scale bar: {t:.3f} s in process, "
+        f"{c:.3f} CPU s"
+    )
+    t, c = bench_trace_process()
+    print(
+        f"trace command, 2048 x 2048 16-bit TIFF, faint, vignette 0.7: {t:.3f} s whole process, "
+        f"{c:.3f} CPU s (< 1 s)"
+    )
     if args.trace_only:
         return
     total, decode, rms = bench_track(args.frames)
