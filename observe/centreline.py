@@ -89,12 +89,14 @@ def _normals(p: np.ndarray) -> np.ndarray:
     return np.column_stack((-t[:, 1], t[:, 0]))
 
 
-def sample(img: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Bilinear samples of ``img`` at (col, row) positions ``xy`` (..., 2)."""
+def sample(img: np.ndarray, xy: np.ndarray, origin: tuple[int, int] = (0, 0)) -> np.ndarray:
+    """Bilinear samples of ``img`` at (col, row) positions ``xy`` (..., 2), ``img`` being the part
+    of an image whose first pixel is (col, row) ``origin`` of it (subtracting a whole number
+    from a position is exact: a part samples as the whole would)."""
     from scipy.ndimage import map_coordinates
 
     shape = xy.shape[:-1]
-    coords = np.stack([xy[..., 1].ravel(), xy[..., 0].ravel()])
+    coords = np.stack([xy[..., 1].ravel() - origin[1], xy[..., 0].ravel() - origin[0]])
     return map_coordinates(img, coords, order=1, mode="nearest").reshape(shape)
 
 
@@ -132,8 +134,11 @@ def _lobe(prof: np.ndarray, u: np.ndarray, half: float) -> tuple[np.ndarray, np.
     return off, width
 
 
-def across(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> tuple[np.ndarray, np.ndarray]:
-    """Steps 1 and 2: the centreline every 1 px and the width at each point."""
+def across(
+    signal: np.ndarray, path_px: np.ndarray, width_px: float, origin: tuple[int, int] = (0, 0)
+) -> tuple[np.ndarray, np.ndarray]:
+    """Steps 1 and 2: the centreline every 1 px and the width at each point (``origin``: see
+    :func:`sample`)."""
     from scipy.ndimage import gaussian_filter1d
 
     p = resample(smooth(path_px.astype(np.float64), 3), 1.0)
@@ -142,7 +147,7 @@ def across(signal: np.ndarray, path_px: np.ndarray, width_px: float) -> tuple[np
     width = np.zeros(len(p))
     for _ in range(2):
         nrm = _normals(smooth(p, 3))
-        prof = sample(signal, p[:, None, :] + u[None, :, None] * nrm[:, None, :])
+        prof = sample(signal, p[:, None, :] + u[None, :, None] * nrm[:, None, :], origin)
         off, width = _lobe(prof, u, half)
         if len(off) > 4:
             off = gaussian_filter1d(off, OFFSET_SMOOTH_PX, mode="nearest")
@@ -177,12 +182,19 @@ def cubic_smooth(p: np.ndarray, window: int) -> np.ndarray:
 
 
 def refine(
-    signal: np.ndarray, path_px: np.ndarray, width_px: float, ends: tuple[str, str] = ("end", "end")
+    signal: np.ndarray,
+    path_px: np.ndarray,
+    width_px: float,
+    ends: tuple[str, str] = ("end", "end"),
+    origin: tuple[int, int] = (0, 0),
+    shape: tuple[int, int] | None = None,
 ) -> Centreline:
-    """The sub-pixel centreline of a pixel path (see the module docstring)."""
-    p, widths = across(signal, path_px, width_px)
-    peak = float(np.median(sample(signal, p)))
-    rows, cols = signal.shape
+    """The sub-pixel centreline of a pixel path (see the module docstring). ``signal`` may be a
+    part of the image, from (col, row) ``origin``, of an image of ``shape`` (rows, cols); it
+    must hold every pixel within :func:`reach_px` of the path."""
+    p, widths = across(signal, path_px, width_px, origin)
+    peak = float(np.median(sample(signal, p, origin)))
+    rows, cols = signal.shape if shape is None else shape
     border: list[int] = []
     for end in (0, 1):
         q = p if end == 1 else p[::-1]
@@ -191,9 +203,17 @@ def refine(
             q, wq = _to_border(q, wq, rows, cols)
             border.append(end)
         elif ends[end] == "end" and len(q) >= 3:
-            q, wq = _refine_end(signal, q, wq, peak)
+            q, wq = _refine_end(signal, q, wq, peak, origin)
         p, widths = (q, wq) if end == 1 else (q[::-1], wq[::-1])
     return Centreline(p, widths, tuple(border))
+
+
+def reach_px(width_px: float) -> int:
+    """How far from its pixel path :func:`refine` may sample (px): the profiles reach one half
+    width (at least 3 px) beyond a point, and each of the two passes may move the point by as
+    much; an end then looks ``END_OUTSIDE_PX`` on along its tangent; a few px more for the
+    smoothing and the bilinear neighbour."""
+    return math.ceil(3 * max(3.0, width_px) + END_OUTSIDE_PX) + 8
 
 
 def _near_border(pt: np.ndarray, rows: int, cols: int) -> bool:
@@ -235,7 +255,7 @@ def _points_at(q: np.ndarray, cum: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 
 def _refine_end(
-    signal: np.ndarray, q: np.ndarray, wq: np.ndarray, peak: float
+    signal: np.ndarray, q: np.ndarray, wq: np.ndarray, peak: float, origin: tuple[int, int] = (0, 0)
 ) -> tuple[np.ndarray, np.ndarray]:
     """Step 3 for the last point of ``q``: trimmed or extended along the filament by arc length."""
     t = _tangent(q)
@@ -249,7 +269,7 @@ def _refine_end(
         _points_at(q, cum, length + np.minimum(u, 0.0)),
         q[-1] + np.maximum(u, 0)[:, None] * t,
     )
-    raw = sample(signal, xy)
+    raw = sample(signal, xy, origin)
     uc = _half_max_crossing(u, raw, peak)
     if uc is None:
         return q, wq
@@ -281,18 +301,48 @@ def _half_max_crossing(u: np.ndarray, raw: np.ndarray, peak: float) -> float | N
 def fit_end(u: np.ndarray, vals: np.ndarray, guess: float, peak: float) -> float:
     """Position ``u0`` of ``b + a/2 erfc((u - u0) / (sqrt(2) s))`` fitted to ``vals``, or ``guess``:
     the whole profile, which the noise at one crossing cannot pull inwards."""
-    import warnings
-
-    from scipy.optimize import OptimizeWarning, curve_fit
-    from scipy.special import erfc
-
-    def model(x: np.ndarray, u0: float, a: float, s: float, b: float) -> np.ndarray:
-        return b + 0.5 * a * erfc((x - u0) / (math.sqrt(2) * abs(s) + 1e-9))
-
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", OptimizeWarning)  # the covariance is not used
-            (u0, _, _, _), _ = curve_fit(model, u, vals, p0=(guess, peak, 1.8, 0.0), maxfev=400)
-    except (RuntimeError, ValueError):
+    p = _erfc_step_fit(u, vals, np.array([guess, peak, 1.8, 0.0]))
+    if p is None:
         return guess
-    return float(u0) if math.isfinite(u0) and abs(u0 - guess) < 3.0 else guess
+    u0 = float(p[0])
+    return u0 if math.isfinite(u0) and abs(u0 - guess) < 3.0 else guess
+
+
+def _erfc_step_fit(x: np.ndarray, y: np.ndarray, p0: np.ndarray, steps: int = 200) -> np.ndarray | None:
+    """Least-squares (u0, a, s, b) of ``b + a/2 erfc((x - u0) / (sqrt(2) s))`` from ``p0``:
+    Levenberg-Marquardt on the analytic Jacobian (four unknowns: a few 4 x 4 solves, where
+    ``scipy.optimize`` would cost every ``trace`` 0.2 CPU s of imports); None if it does not
+    settle within ``steps`` steps (what ``curve_fit`` raises on)."""
+    from scipy.special import erfc  # loaded with scipy.ndimage anyway
+
+    def residual_and_jacobian(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        u0, a, s_signed, b = p
+        s = abs(s_signed) + 1e-9
+        w = (x - u0) / (math.sqrt(2) * s)
+        bump = np.exp(-w * w) / (math.sqrt(2 * math.pi) * s)  # -d(erfc(w)/2)/dx
+        d_s = a * bump * (x - u0) / s * (1.0 if s_signed >= 0 else -1.0)
+        jac = np.column_stack((a * bump, 0.5 * erfc(w), d_s, np.ones_like(x)))
+        return b + 0.5 * a * erfc(w) - y, jac
+
+    p, damping = p0.astype(np.float64), 1e-3
+    r, jac = residual_and_jacobian(p)
+    cost = float(r @ r)
+    for _ in range(steps):
+        jtj, jtr = jac.T @ jac, jac.T @ r
+        try:
+            step = np.linalg.solve(jtj + damping * np.diag(np.diag(jtj) + 1e-12), -jtr)
+        except np.linalg.LinAlgError:
+            return None
+        if np.all(np.abs(step) <= 1.5e-8 * (1.0 + np.abs(p))):
+            return p  # no step left to take: the least squares
+        trial = p + step
+        r_new, jac_new = residual_and_jacobian(trial)
+        cost_new = float(r_new @ r_new)
+        if not math.isfinite(cost_new) or cost_new > cost:
+            damping *= 10.0  # towards a short gradient step
+            continue
+        settled = cost - cost_new <= 1.5e-8 * cost  # curve_fit's ftol
+        p, r, jac, cost, damping = trial, r_new, jac_new, cost_new, max(damping / 10.0, 1e-12)
+        if settled:
+            return p
+    return None

@@ -33,9 +33,14 @@ flattened image ``z`` of :mod:`observe.flatten` (noise sigma 1), either sign:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .flatten import Flat
+
+if TYPE_CHECKING:
+    from .regions import Region
 
 BAR_SIGMAS = 5.0
 MIN_BAR_PX = 20
@@ -66,7 +71,7 @@ class ScaleBar:
     labels: list[tuple[int, int, int, int]] = field(default_factory=list)
 
 
-def _region_is_long_and_thin(region: Any, f: int) -> bool:
+def _region_is_long_and_thin(region: Region, f: int) -> bool:
     r0, c0, r1, c1 = region.bbox
     long_side, short_side = max(r1 - r0, c1 - c0) * f, min(r1 - r0, c1 - c0) * f
     return long_side >= MIN_BAR_PX and short_side * 4 <= long_side + 4 * f * 2
@@ -125,12 +130,13 @@ def _measure(crop: np.ndarray) -> tuple[float, int, int, int, int, int] | None:
     return right - left, bottom - top, top, bottom, a, b
 
 
-def _bar_of(z: np.ndarray, region: Any, f: int, sign: float) -> ScaleBar | None:
-    """The region as a scale bar (full resolution ``z``), or None."""
+def _bar_of(z: np.ndarray | Flat, region: Region, f: int, sign: float) -> ScaleBar | None:
+    """The region as a scale bar (full resolution ``z``, or the flattened image it comes from), or None."""
     r0, c0, r1, c1 = (v * f for v in region.bbox)
-    rows, cols = z.shape
+    rows, cols = _shape(z)
     t, l_ = max(0, r0 - 4), max(0, c0 - 4)
-    crop = sign * z[t : min(rows, r1 + 4), l_ : min(cols, c1 + 4)]
+    window = (slice(t, min(rows, r1 + 4)), slice(l_, min(cols, c1 + 4)))
+    crop = sign * (z.part(*window).z if isinstance(z, Flat) else z[window])
     vertical = (r1 - r0) > (c1 - c0)
     if vertical:
         crop = crop.T
@@ -151,22 +157,29 @@ def _label_zone(bar: ScaleBar, shape: tuple[int, int]) -> tuple[int, int, int, i
     return max(0, top - dr), max(0, left - dc), min(rows, bottom + dr), min(cols, right + dc)
 
 
-def find_scale_bars(z: np.ndarray, smooth: np.ndarray, f: int) -> list[ScaleBar]:
+def _shape(z: np.ndarray | Flat) -> tuple[int, int]:
+    rows, cols = z.grey.shape if isinstance(z, Flat) else z.shape
+    return rows, cols
+
+
+def find_scale_bars(z: np.ndarray | Flat, smooth: np.ndarray, f: int) -> list[ScaleBar]:
     """Every scale bar of the flattened image ``z`` (module docstring), ``smooth`` being its
-    detection image at ``1 / f`` resolution, with the boxes of their labels."""
-    from skimage.measure import label, regionprops
+    detection image at ``1 / f`` resolution, with the boxes of their labels. ``z`` may be the
+    :class:`~observe.flatten.Flat` itself: then only the crops around candidate bars are made."""
+    from .regions import regions
 
     bars: list[ScaleBar] = []
     others: list[tuple[int, int, int, int]] = []
     for sign in (1.0, -1.0):
-        for region in regionprops(label(sign * smooth > BAR_SIGMAS, connectivity=2)):
+        for region in regions(sign * smooth > BAR_SIGMAS):
             bar = _bar_of(z, region, f, sign) if _region_is_long_and_thin(region, f) else None
             if bar is None:
-                others.append(tuple(v * f for v in region.bbox))
+                r0, c0, r1, c1 = region.bbox
+                others.append((r0 * f, c0 * f, r1 * f, c1 * f))
             else:
                 bars.append(bar)
     for bar in bars:
-        zt, zl, zb, zr = _label_zone(bar, z.shape)
+        zt, zl, zb, zr = _label_zone(bar, _shape(z))
         size = bar.length_px
         for box in others:
             top, left, bottom, right = box
