@@ -301,48 +301,18 @@ def _half_max_crossing(u: np.ndarray, raw: np.ndarray, peak: float) -> float | N
 def fit_end(u: np.ndarray, vals: np.ndarray, guess: float, peak: float) -> float:
     """Position ``u0`` of ``b + a/2 erfc((u - u0) / (sqrt(2) s))`` fitted to ``vals``, or ``guess``:
     the whole profile, which the noise at one crossing cannot pull inwards."""
-    p = _erfc_step_fit(u, vals, np.array([guess, peak, 1.8, 0.0]))
-    if p is None:
+    import warnings
+
+    from scipy.optimize import OptimizeWarning, curve_fit
+    from scipy.special import erfc
+
+    def model(x: np.ndarray, u0: float, a: float, s: float, b: float) -> np.ndarray:
+        return b + 0.5 * a * erfc((x - u0) / (math.sqrt(2) * abs(s) + 1e-9))
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OptimizeWarning)  # the covariance is not used
+            (u0, _, _, _), _ = curve_fit(model, u, vals, p0=(guess, peak, 1.8, 0.0), maxfev=400)
+    except (RuntimeError, ValueError):
         return guess
-    u0 = float(p[0])
-    return u0 if math.isfinite(u0) and abs(u0 - guess) < 3.0 else guess
-
-
-def _erfc_step_fit(x: np.ndarray, y: np.ndarray, p0: np.ndarray, steps: int = 200) -> np.ndarray | None:
-    """Least-squares (u0, a, s, b) of ``b + a/2 erfc((x - u0) / (sqrt(2) s))`` from ``p0``:
-    Levenberg-Marquardt on the analytic Jacobian (four unknowns: a few 4 x 4 solves, where
-    ``scipy.optimize`` would cost every ``trace`` 0.2 CPU s of imports); None if it does not
-    settle within ``steps`` steps (what ``curve_fit`` raises on)."""
-    from scipy.special import erfc  # loaded with scipy.ndimage anyway
-
-    def residual_and_jacobian(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        u0, a, s_signed, b = p
-        s = abs(s_signed) + 1e-9
-        w = (x - u0) / (math.sqrt(2) * s)
-        bump = np.exp(-w * w) / (math.sqrt(2 * math.pi) * s)  # -d(erfc(w)/2)/dx
-        d_s = a * bump * (x - u0) / s * (1.0 if s_signed >= 0 else -1.0)
-        jac = np.column_stack((a * bump, 0.5 * erfc(w), d_s, np.ones_like(x)))
-        return b + 0.5 * a * erfc(w) - y, jac
-
-    p, damping = p0.astype(np.float64), 1e-3
-    r, jac = residual_and_jacobian(p)
-    cost = float(r @ r)
-    for _ in range(steps):
-        jtj, jtr = jac.T @ jac, jac.T @ r
-        try:
-            step = np.linalg.solve(jtj + damping * np.diag(np.diag(jtj) + 1e-12), -jtr)
-        except np.linalg.LinAlgError:
-            return None
-        if np.all(np.abs(step) <= 1.5e-8 * (1.0 + np.abs(p))):
-            return p  # no step left to take: the least squares
-        trial = p + step
-        r_new, jac_new = residual_and_jacobian(trial)
-        cost_new = float(r_new @ r_new)
-        if not math.isfinite(cost_new) or cost_new > cost:
-            damping *= 10.0  # towards a short gradient step
-            continue
-        settled = cost - cost_new <= 1.5e-8 * cost  # curve_fit's ftol
-        p, r, jac, cost, damping = trial, r_new, jac_new, cost_new, max(damping / 10.0, 1e-12)
-        if settled:
-            return p
-    return None
+    return float(u0) if math.isfinite(u0) and abs(u0 - guess) < 3.0 else guess

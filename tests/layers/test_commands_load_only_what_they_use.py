@@ -199,7 +199,6 @@ def test_compare_of_an_mp4_loads_no_tiff_reader_no_compiler_no_cluster(tmp_path:
 
 TRACE_NEVER_LOADS = (
     *(m for m in HEAVY if m not in ("scipy", "skimage", "tifffile")),
-    "scipy.optimize",
     "scipy.signal",
     "scipy.stats",
     "skimage.measure._regionprops",
@@ -209,7 +208,7 @@ TRACE_NEVER_LOADS = (
     "sim_core.studies.plan",
 )
 """What ``trace`` of a TIFF does without: only scipy.ndimage (and the sparse graphs), the
-skeleton from scikit-image and the TIFF reader; no fit (its end fit is NumPy), no
+skeleton from scikit-image and the TIFF reader (an end's erfc fit loads scipy.optimize); no
 regionprops (its convex hulls import scipy.spatial a second way), no thresholds module."""
 
 

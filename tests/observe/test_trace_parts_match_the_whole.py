@@ -1,7 +1,7 @@
 """What lets ``trace`` skip whole-image passes: a part of the flattened image, its values at
 points and a refinement on a part are the whole image's, to the bit; the half-resolution image
 made from the 2 x 2 means is the 2 x 2 means of ``z`` within a thousandth; the end's erfc fit
-(no scipy.optimize) finds a step worked out by hand, and gives up where there is none."""
+(scipy's curve_fit) finds a step worked out by hand, and gives up where there is none."""
 
 from __future__ import annotations
 
