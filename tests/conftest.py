@@ -59,6 +59,32 @@ def own_state_file_and_crash_logs(tmp_path_factory: pytest.TempPathFactory) -> I
             os.environ[name] = value
 
 
+@pytest.hookimpl(tryfirst=True)  # registered after pytest-xdist, so this runs before its own hook
+def pytest_cmdline_main(config: pytest.Config) -> None:
+    """``-n N`` without a ``--dist`` of its own distributes by group (``--dist loadgroup``): the
+    tests sharing a module fixture then run on one worker (:func:`module_fixture_group`).
+
+    Set here rather than in ``addopts``: there, pytest-xdist's option made a run without the
+    plugin (``-p no:xdist``) a usage error. ``-n 0`` and ``-p no:xdist`` run in one process."""
+    option = config.option
+    if getattr(option, "numprocesses", None) and option.dist == "no" and not option.distload:
+        option.dist = "loadgroup"
+    # A worker parses the same command line, without this choice: it is told (below) whether
+    # to send its tests' group names, as it would have been with ``--dist loadgroup`` given.
+    if getattr(config, "workerinput", {}).get(LOADGROUP):
+        option.loadgroup = True
+
+
+LOADGROUP = "mfcr_loadgroup"
+"""The key of a worker's input saying the run distributes by group."""
+
+
+@pytest.hookimpl(optionalhook=True)  # a pytest-xdist hook: absent under ``-p no:xdist``
+def pytest_configure_node(node: Any) -> None:
+    """Tell each worker whether the run distributes by group (:func:`pytest_cmdline_main`)."""
+    node.workerinput[LOADGROUP] = node.config.option.dist == "loadgroup"
+
+
 SLOW_LIST = Path(__file__).with_name("slow_tests.txt")
 """Tests measured as long (over 0.5 s, ``bench/slow_tests.py``) that the fast tier leaves out."""
 
