@@ -85,6 +85,20 @@ def pytest_configure_node(node: Any) -> None:
     node.workerinput[LOADGROUP] = node.config.option.dist == "loadgroup"
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Before pytest-xdist starts its workers (``-n 2``), fill numba's disk cache once when a
+    kernel has no entry yet (a fresh clone): the workers then load the kernels instead of both
+    compiling them at the same time (``tests/kernel_warm_up.py``, docs/testing.md)."""
+    if hasattr(config, "workerinput") or config.getoption("collectonly"):
+        return
+    if getattr(config.option, "dist", "no") == "no" or not getattr(config.option, "tx", None):
+        return  # one process: it compiles each kernel once anyway, when a test first calls it
+    from tests.kernel_warm_up import cache_looks_warm, warm_in_parallel
+
+    if not cache_looks_warm():
+        warm_in_parallel()
+
+
 SLOW_LIST = Path(__file__).with_name("slow_tests.txt")
 """Tests measured as long (over 0.5 s, ``bench/slow_tests.py``) that the fast tier leaves out."""
 
