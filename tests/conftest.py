@@ -99,6 +99,21 @@ def pytest_configure(config: pytest.Config) -> None:
         warm_in_parallel()
 
 
+@pytest.fixture(scope="session")
+def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Run a replay and a sweep once in this test process, so every child the crash and signal
+    harnesses fork starts warm (imports done, display up); pytest's own signal handlers are
+    kept (:func:`tests.builders.warm_commands`). Only the tests that fork ask for it.
+
+    Session-scoped, not a module fixture of each harness: then it is no reason to group a
+    harness's tests on one worker (:func:`module_fixture_group`). The replays and sweeps
+    crashed at every step (minutes of CPU between them) spread over both workers, and each
+    worker warms up at most once, as often as the two harness files' own fixtures did."""
+    from tests.builders import warm_commands
+
+    warm_commands(tmp_path_factory.mktemp("warm"))
+
+
 SLOW_LIST = Path(__file__).with_name("slow_tests.txt")
 """Tests measured as long (over 0.5 s, ``bench/slow_tests.py``) that the fast tier leaves out."""
 

@@ -35,7 +35,7 @@ from pathlib import Path
 import pytest
 
 from headless.output import folder_swap
-from tests.builders import figures_as_data, steps_to_hit, warm_commands
+from tests.builders import figures_as_data, steps_to_hit
 from tests.conftest import SCENES
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
@@ -192,14 +192,6 @@ def crash_everywhere(tmp_path: Path, old_argv: list[str], new_argv: list[str], m
 
 
 MODES = ["exchange", "two-renames", "in-place"]
-
-
-@pytest.fixture(scope="module")
-def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
-    """Run each command once in this process, so every forked child starts warm (imports
-    done, display up); keep pytest's own signal handlers. Only the tests that fork ask for
-    it: the folder-swap tests below need no command run first (the fast tier runs them)."""
-    warm_commands(tmp_path_factory.mktemp("warm"))
 
 
 @pytest.mark.slow  # one forked run per file-system step: minutes

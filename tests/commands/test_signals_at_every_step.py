@@ -33,7 +33,7 @@ import pytest
 
 from headless.cli import guard
 from headless.output import folder_swap
-from tests.builders import figures_as_data, steps_to_hit, warm_commands
+from tests.builders import figures_as_data, steps_to_hit
 from tests.conftest import ROOT, SCENES
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
@@ -166,14 +166,6 @@ def signal_everywhere(
         assert staging_leftovers(tmp_path) == [], f"signal at step {k} of {steps} left staging files"
         assert beside.read_text() == "the user's file next to the output"
     return steps
-
-
-@pytest.fixture(scope="module")
-def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
-    """Run the commands once here, so every forked child starts warm; keep pytest's handlers.
-    Only the tests that fork ask for it: the two run in a fresh interpreter below need no
-    command run first (the fast tier runs them)."""
-    warm_commands(tmp_path_factory.mktemp("warm"))
 
 
 @pytest.mark.usefixtures("warm")
