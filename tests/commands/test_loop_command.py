@@ -27,7 +27,11 @@ STRAIGHT_POINTS = {0: np.array([0.0, 0.0]), 8: np.array([0.0, 40.0])}
 pytestmark = pytest.mark.slow
 
 
-@pytest.fixture(scope="module")
+# Session scope, though only this file uses it: a module fixture would put all 13 tests in one
+# xdist group (tests/conftest.py), but only the five reading ``rod_run`` need to share a worker;
+# the other eight (a loop each) then spread, and a worker that draws one of them pays this one
+# short model run again (well under a second).
+@pytest.fixture(scope="session")
 def inputs(tmp_path_factory) -> tuple[Path, Path]:
     """A 40 um straight robot and, as its target, the shape the model gives it by one drag."""
     from sim_core.files.scene import scene_from_dict
