@@ -1,10 +1,16 @@
 """Every file a command writes is byte-identical when it runs again on the same input and
 machine: figures (PNG/SVG/PDF), frames and GIFs, videos (MP4, TIFF stacks, PNG folders), CSV and
 JSON. Each command runs twice, in separate processes (another hash seed each) at least a second
-apart (so a creation date to the second would differ), and the two outputs are compared."""
+apart (so a creation date to the second would differ), and the two outputs are compared.
+
+A round's nine runs share one fresh interpreter (:data:`ROUND`, as ``main.py`` runs a command,
+one after another): the two rounds are still two processes with their own hash seeds and
+clocks, and each run's place in its process is the same in both rounds, so what is compared
+is unchanged; 16 of the 18 interpreter starts (imports, numba's cache loads) are saved."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -41,9 +47,24 @@ RUNS: dict[str, tuple[list[str], str]] = {
 ORDER = list(RUNS)  # compare, trace and track read their round's synth outputs (IN)
 
 pytestmark = pytest.mark.slow
-"""Every test here reads the module's two rounds of every command (about 80 s of CPU), so the
+"""Every test here reads the module's two rounds of every command (about 100 s of CPU at load 9), so the
 whole module is slow: listing one test would leave the rounds to whichever test the fast tier
 runs first."""
+
+
+ROUND = """
+import json, sys
+from mfcr_cli import finish, install_early, main
+install_early()
+for name, argv in json.loads(sys.argv[1]):
+    status = main(argv)
+    if status != 0:
+        print(f"{name}: exit {status}", file=sys.stderr)
+        finish(1)
+finish(0)
+"""
+"""One round: every run of :data:`ORDER` in this process, as ``main.py`` runs one (signals
+guarded from the start, its exit work done at the end); the first run that fails ends it."""
 
 
 def files_of(path: Path) -> dict[str, bytes]:
@@ -63,18 +84,19 @@ def rounds(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
     folders = [base / "one", base / "two"]
     for folder in folders:
         folder.mkdir()
-        for name in ORDER:
-            argv, out = RUNS[name]
-            argv = [out if a == "OUT" else a.removeprefix("IN/") for a in argv]  # relative to cwd
-            proc = subprocess.run(
-                [sys.executable, str(ROOT / "main.py"), *argv],
-                capture_output=True,
-                text=True,
-                env=env,
-                cwd=folder,
-                timeout=600,
-            )
-            assert proc.returncode == 0, (name, proc.stderr)
+        runs = [
+            (name, [RUNS[name][1] if a == "OUT" else a.removeprefix("IN/") for a in RUNS[name][0]])
+            for name in ORDER
+        ]  # paths relative to the round's folder
+        proc = subprocess.run(
+            [sys.executable, "-c", ROUND, json.dumps(runs)],
+            capture_output=True,
+            text=True,
+            env={**env, "PYTHONPATH": str(ROOT)},
+            cwd=folder,
+            timeout=1200,
+        )
+        assert proc.returncode == 0, proc.stderr
         time.sleep(1.1)  # the second round's files are written in another second
     return folders
 
