@@ -1,8 +1,9 @@
 """numba's compiled kernels written to its disk cache once, before pytest-xdist starts its workers.
 
 In a fresh clone the cache is empty. Each worker then compiles every kernel its first tests
-call, both at the same time (about 45 s of CPU each, measured below), and so does each command a
-test starts in a fresh interpreter before a cache entry exists. ``tests/conftest.py`` runs this
+call, both at the same time (the readings' and batched kernels alone: 44 s of CPU in one process
+at load 8; docs/testing.md), and so does each command a test starts in a fresh interpreter
+before a cache entry exists. ``tests/conftest.py`` runs this
 module in two processes (the two halves of :data:`GROUPS`, about the same compile time each)
 before the workers start, when some kernel has no cache entry yet; the workers and the commands
 they start then load the kernels from the cache (a second or two).
@@ -61,7 +62,8 @@ def warm_batches_and_rod() -> None:
 
 
 GROUPS: dict[str, Callable[[], None]] = {"readings": warm_readings, "batches-and-rod": warm_batches_and_rod}
-"""Two halves of about the same compile time (measured at load 8: 29 s and 26 s of CPU)."""
+"""Two halves of about the same compile time (the readings' kernels: 29 s of CPU at load 8; the
+batched ones 15 s, the rod's about 11 s by sim_core/rod/energy.py's note)."""
 
 KERNEL_FILES = (
     "sim_core/model/readings/sweep_kernel.py",
