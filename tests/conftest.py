@@ -59,6 +59,61 @@ def own_state_file_and_crash_logs(tmp_path_factory: pytest.TempPathFactory) -> I
             os.environ[name] = value
 
 
+@pytest.hookimpl(tryfirst=True)  # registered after pytest-xdist, so this runs before its own hook
+def pytest_cmdline_main(config: pytest.Config) -> None:
+    """``-n N`` without a ``--dist`` of its own distributes by group (``--dist loadgroup``): the
+    tests sharing a module fixture then run on one worker (:func:`module_fixture_group`).
+
+    Set here rather than in ``addopts``: there, pytest-xdist's option made a run without the
+    plugin (``-p no:xdist``) a usage error. ``-n 0`` and ``-p no:xdist`` run in one process."""
+    option = config.option
+    if getattr(option, "numprocesses", None) and option.dist == "no" and not option.distload:
+        option.dist = "loadgroup"
+    # A worker parses the same command line, without this choice: it is told (below) whether
+    # to send its tests' group names, as it would have been with ``--dist loadgroup`` given.
+    if getattr(config, "workerinput", {}).get(LOADGROUP):
+        option.loadgroup = True
+
+
+LOADGROUP = "mfcr_loadgroup"
+"""The key of a worker's input saying the run distributes by group."""
+
+
+@pytest.hookimpl(optionalhook=True)  # a pytest-xdist hook: absent under ``-p no:xdist``
+def pytest_configure_node(node: Any) -> None:
+    """Tell each worker whether the run distributes by group (:func:`pytest_cmdline_main`)."""
+    node.workerinput[LOADGROUP] = node.config.option.dist == "loadgroup"
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Before pytest-xdist starts its workers (``-n 2``), fill numba's disk cache once when a
+    kernel has no entry yet (a fresh clone): the workers then load the kernels instead of both
+    compiling them at the same time (``tests/kernel_warm_up.py``, docs/testing.md)."""
+    if hasattr(config, "workerinput") or config.getoption("collectonly"):
+        return
+    if getattr(config.option, "dist", "no") == "no" or not getattr(config.option, "tx", None):
+        return  # one process: it compiles each kernel once anyway, when a test first calls it
+    from tests.kernel_warm_up import cache_looks_warm, warm_in_parallel
+
+    if not cache_looks_warm():
+        warm_in_parallel()
+
+
+@pytest.fixture(scope="session")
+def warm(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Run a replay and a sweep once in this test process, so every child the crash and signal
+    harnesses fork starts warm (imports done, display up); pytest's own signal handlers are
+    kept (:func:`tests.builders.warm_commands`). Only the tests that fork ask for it.
+
+    Session-scoped, not a module fixture of each harness: then it is no reason to group a
+    harness's tests on one worker (:func:`module_fixture_group`). The replays and sweeps
+    crashed at every step (minutes of CPU between them) spread over both workers, and each
+    worker warms up at most once, as often as the two harness files' own fixtures did."""
+    from tests.builders import warm_commands
+
+    warm_commands(tmp_path_factory.mktemp("warm"))
+
+
 SLOW_LIST = Path(__file__).with_name("slow_tests.txt")
 """Tests measured as long (over 0.5 s, ``bench/slow_tests.py``) that the fast tier leaves out."""
 
