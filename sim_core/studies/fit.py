@@ -245,6 +245,12 @@ class _Model:
         self.lengths = scene.initial_state().robot_lengths_um()
         # Every run: (reading, parameter values, mean distance um), for the consistent ranges.
         self.log: list[tuple[str, dict[str, float], float]] = []
+        # Answers already worked out, by (parameters, searching): a grid's clipped points, the
+        # simplex's first vertex (the grid's best), a profile's own point and the best reading's
+        # final run come again, and a run is deterministic, so each is run once.
+        self.known: dict[
+            tuple[ModelParams, bool], tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]
+        ] = {}
 
     def pushes_compared(self, predicted: list[dict[str, np.ndarray]]) -> list[dict[str, np.ndarray]]:
         return predicted[-1:] if len(self.observed) == 1 else predicted
@@ -261,27 +267,36 @@ class _Model:
     def run(
         self, params: ModelParams, search: bool = True
     ) -> tuple[float, list[ShapeDistance], list[dict[str, np.ndarray]]]:
-        value, per, predicted = evaluate(self.scene, self.observed, self.engine, params, search)
-        self._note(params, value)
-        return value, per, predicted
+        key = (params, search)
+        hit = self.known.get(key)
+        if hit is None:
+            hit = evaluate(self.scene, self.observed, self.engine, params, search)
+            self._note(params, hit[0])
+            self.known[key] = hit
+        return hit[0], list(hit[1]), hit[2]
 
     def run_many(self, batch: Sequence[ModelParams]) -> list[float]:
-        """Searching distances of independent candidates, in order; progress after each."""
+        """Searching distances of independent candidates, in order; progress after each new run
+        (a candidate already run, or twice in ``batch``, is run once)."""
+        fresh = list(dict.fromkeys(p for p in batch if (p, True) not in self.known))
         ex = self.executor
-        if ex is None or len(batch) < 2:
-            values = [v for v, _ in evaluate_batch(self.scene, self.observed, self.engine, batch)]
+        if ex is None or len(fresh) < 2:
+            got = evaluate_batch(self.scene, self.observed, self.engine, fresh)
         else:
-            size = max(1, math.ceil(len(batch) / (ex.parallel_workers() * BATCHES_PER_WORKER)))
+            size = max(1, math.ceil(len(fresh) / (ex.parallel_workers() * BATCHES_PER_WORKER)))
             tasks = [
-                (self.scene, self.observed, self.engine, tuple(batch[i : i + size]))
-                for i in range(0, len(batch), size)
+                (self.scene, self.observed, self.engine, tuple(fresh[i : i + size]))
+                for i in range(0, len(fresh), size)
             ]
-            values = [v for part in ex.run_ordered(evaluate_batch, tasks) for v, _ in part]
-        for p, v in zip(batch, values):
+            got = [one for part in ex.run_ordered(evaluate_batch, tasks) for one in part]
+        values = {p: v for p, v in ((p, self.known[(p, True)][0]) for p in batch if (p, True) in self.known)}
+        for p, (v, per) in zip(fresh, got):
+            self.known[(p, True)] = (v, per, [])
+            values[p] = v
             self._note(p, v)
             if self.progress is not None:
                 self.progress(self.count, v)
-        return values
+        return [values[p] for p in batch]
 
 
 def observed_at_resolution(observed: Sequence[Shapes]) -> list[Shapes]:
@@ -400,8 +415,9 @@ def _fit_reading(
     best_x, best_v = _grid_search(model, space, reading, start_x if own else None)
 
     def objective(x: np.ndarray, reading: str = reading) -> float:
+        count = model.count
         value = model.run(space.params_of(np.asarray(x), reading))[0]
-        if progress is not None:
+        if progress is not None and model.count > count:  # a point already run is no new run
             progress(model.count, value)
         return value
 

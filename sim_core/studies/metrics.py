@@ -132,14 +132,30 @@ class _Segments:
 
 
 def _pair_d2(p: np.ndarray, segs: _Segments, index: np.ndarray | slice) -> np.ndarray:
-    """Squared distance of points ``p`` (broadcast against ``index``) to segments ``index``."""
+    """Squared distance of points ``p`` (broadcast against ``index``) to segments ``index``.
+
+    Per pair: ``t = clip((ap . ab) / |ab|^2, 0, 1)``, ``d = ap - t ab``, ``|d|^2``, each product
+    and sum in this order, so the bits are those of the plain expression; written in place into
+    three arrays (a fit measures about a thousand shapes: half the time of allocating a new
+    array for every operation).
+    """
     a, ab, inv = segs.a[index], segs.ab[index], segs.inv[index]
+    ab_x, ab_y = ab[..., 0], ab[..., 1]
     ap_x = p[..., 0] - a[..., 0]
     ap_y = p[..., 1] - a[..., 1]
-    t = np.clip((ap_x * ab[..., 0] + ap_y * ab[..., 1]) * inv, 0.0, 1.0)
-    dx = ap_x - t * ab[..., 0]
-    dy = ap_y - t * ab[..., 1]
-    return dx * dx + dy * dy
+    t = ap_x * ab_x
+    d_y = ap_y * ab_y
+    t += d_y
+    t *= inv
+    np.clip(t, 0.0, 1.0, out=t)
+    np.multiply(t, ab_y, out=d_y)
+    np.subtract(ap_y, d_y, out=d_y)
+    t *= ab_x
+    np.subtract(ap_x, t, out=ap_x)  # now d_x
+    ap_x *= ap_x
+    d_y *= d_y
+    ap_x += d_y
+    return ap_x
 
 
 _TREES: dict[tuple[object, ...], tuple[object, _Segments, np.ndarray, np.ndarray, float]] = {}
