@@ -140,7 +140,12 @@ def resample(line: np.ndarray, step: float) -> np.ndarray:
 
 def normals(line: np.ndarray) -> np.ndarray:
     """Unit normals (n, 2) of a polyline, from central differences."""
-    t = np.gradient(line, axis=0)
+    t = np.empty_like(line)
+    if len(line) < 2:
+        t[:] = 0.0
+    else:  # np.gradient's own arithmetic (the same bits), without its general-purpose overhead
+        t[1:-1] = (line[2:] - line[:-2]) / 2.0
+        t[0], t[-1] = line[1] - line[0], line[-1] - line[-2]
     t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
     return np.column_stack((-t[:, 1], t[:, 0]))
 
@@ -151,14 +156,27 @@ def profiles(grey: np.ndarray, line: np.ndarray, direction: np.ndarray, u: np.nd
     Written out in NumPy: for the few thousand samples of a frame this is several times
     faster than ``scipy.ndimage.map_coordinates``, which has a large fixed cost per call."""
     rows, cols = grey.shape
-    x = np.clip(line[:, None, 0] + u[None, :] * direction[:, None, 0], 0.0, cols - 1.000001)
-    y = np.clip(line[:, None, 1] + u[None, :] * direction[:, None, 1], 0.0, rows - 1.000001)
-    x0, y0 = x.astype(np.intp), y.astype(np.intp)
-    fx, fy = x - x0, y - y0
-    flat, at = grey.ravel(), y0 * cols + x0  # one flat index for the four corners: 15 % faster
-    top = flat[at] * (1 - fx) + flat[at + 1] * fx
-    bottom = flat[at + cols] * (1 - fx) + flat[at + (cols + 1)] * fx
-    return top * (1 - fy) + bottom * fy
+    # x and y as one (2, n, len(u)) array, worked in place: half the NumPy calls, no temporaries.
+    xy = np.multiply.outer(np.ascontiguousarray(direction.T), u)
+    xy += line.T[:, :, None]
+    np.maximum(xy, 0.0, out=xy)  # np.clip's arithmetic, without its wrapper's cost
+    np.minimum(xy, np.array([cols - 1.000001, rows - 1.000001])[:, None, None], out=xy)
+    corner = xy.astype(np.intp)
+    frac = xy - corner
+    fx, fy = frac[0], frac[1]
+    at = corner[1] * cols + corner[0]  # one flat index for the four corners
+    flat = grey.ravel()
+    gx = 1 - fx
+    top = flat[at] * gx
+    top += flat[at + 1] * fx
+    at += cols
+    bottom = flat[at] * gx
+    at += 1
+    bottom += flat[at] * fx
+    top *= 1 - fy
+    bottom *= fy
+    top += bottom
+    return top
 
 
 def smoothed(line: np.ndarray, k: int = 3) -> np.ndarray:

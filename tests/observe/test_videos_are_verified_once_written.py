@@ -79,14 +79,30 @@ def test_synth_at_a_frame_rate_ffmpeg_cannot_write_is_refused(
 
 def test_a_video_short_of_one_frame_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # The edge: the count read back is one less than the frames sent.
+    from observe import video_out
     from sim_core import InputError
 
-    real = imageio_ffmpeg.count_frames_and_secs
-    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", lambda p: (real(p)[0] - 1, 0.0))
+    real = video_out.frames_in
+    monkeypatch.setattr(video_out, "frames_in", lambda p: real(p) - 1)
     frames = [np.full((16, 16), 40 * k, np.uint8) for k in range(4)]
     with pytest.raises(InputError, match=r"holds 3 of the 4 frames sent; nothing kept"):
         synth.write_mp4(tmp_path / "v.mp4", frames, 10.0)
     assert list(tmp_path.iterdir()) == []
-    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", real)
+    monkeypatch.setattr(video_out, "frames_in", real)
     synth.write_mp4(tmp_path / "v.mp4", frames, 10.0)
-    assert imageio_ffmpeg.count_frames_and_secs(str(tmp_path / "v.mp4"))[0] == 4
+    # The packet count agrees with a count of the decoded frames.
+    assert imageio_ffmpeg.count_frames_and_secs(str(tmp_path / "v.mp4"))[0] == real(str(tmp_path / "v.mp4")) == 4
+
+
+def test_a_file_cut_short_after_writing_is_refused(tmp_path: Path) -> None:
+    # The packets are counted from the file itself: a file whose end (and so its index) is lost
+    # cannot be read back, and that is said in one line.
+    from observe import video_out
+
+    good = tmp_path / "good.mp4"
+    synth.write_mp4(good, [np.full((16, 16), 40 * k, np.uint8) for k in range(4)], 10.0)
+    cut = tmp_path / "cut.mp4"
+    cut.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    with pytest.raises(RuntimeError):
+        video_out.frames_in(str(cut))
+    assert video_out.frames_in(str(good)) == 4
