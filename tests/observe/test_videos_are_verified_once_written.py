@@ -91,7 +91,8 @@ def test_a_video_short_of_one_frame_is_refused(tmp_path: Path, monkeypatch: pyte
     monkeypatch.setattr(video_out, "frames_in", real)
     synth.write_mp4(tmp_path / "v.mp4", frames, 10.0)
     # The packet count agrees with a count of the decoded frames.
-    assert imageio_ffmpeg.count_frames_and_secs(str(tmp_path / "v.mp4"))[0] == real(str(tmp_path / "v.mp4")) == 4
+    written = str(tmp_path / "v.mp4")
+    assert imageio_ffmpeg.count_frames_and_secs(written)[0] == real(written) == 4
 
 
 def test_a_file_cut_short_after_writing_is_refused(tmp_path: Path) -> None:
