@@ -47,6 +47,10 @@ from .video_times import find_gaps, gap_line, numbered_times, read_pts
 
 FFMPEG_SUFFIXES = (".mp4", ".avi", ".mov", ".mkv", ".m4v", ".webm")
 MAX_FPS = 1e7
+READ_AHEAD_FRAMES = 32
+"""Most frames of a video file decoded ahead of the one in use (about a second of video) ..."""
+READ_AHEAD_MB = 64.0
+"""... and at most this many MB of them (grey float32 frames; at least two frames)."""
 
 
 @dataclass
@@ -110,6 +114,14 @@ class Video:
         return grey
 
     def _ffmpeg_frames(self, start: int) -> Iterator[tuple[int, np.ndarray]]:
+        """The decoded frames, up to :data:`READ_AHEAD_MB` of them made ahead on a thread while
+        the caller works on the one before (:mod:`observe.read_ahead`)."""
+        from .read_ahead import read_ahead
+
+        depth = int(READ_AHEAD_MB * 2**20 // (4 * self.shape[0] * self.shape[1]))
+        yield from read_ahead(self._decoded(start), max(2, min(READ_AHEAD_FRAMES, depth)))
+
+    def _decoded(self, start: int) -> Iterator[tuple[int, np.ndarray]]:
         import imageio_ffmpeg
 
         rows, cols = self.shape
@@ -125,7 +137,9 @@ class Video:
                     a = np.frombuffer(raw, dtype=np.uint8)
                     if a.size != rows * cols:
                         raise InputError(self.path, f"frame {k}", "truncated frame data")
-                    yield k, a.reshape(rows, cols).astype(np.float32) * np.float32(1 / 255)
+                    grey = a.reshape(rows, cols).astype(np.float32)
+                    grey *= np.float32(1 / 255)  # in place: no second 4-byte-per-pixel temporary
+                    yield k, grey
         except (RuntimeError, OSError) as err:
             raise InputError(self.path, "", f"cannot decode the video: {_short(err)}") from None
         finally:
