@@ -20,14 +20,21 @@ from __future__ import annotations
 
 import contextlib
 import os
+import queue
 import subprocess
 import tempfile
+import threading
 from collections.abc import Iterator
 from typing import IO, NoReturn
 
 from sim_core import InputError
 
 from .video_times import read_pts
+
+WRITE_BEHIND_FRAMES = 8
+"""Most frames waiting for ffmpeg's pipe (a frame of compare's 640 x 480 video: 1.2 MB)."""
+_END = object()
+"""No more frames (to the writer thread)."""
 
 
 @contextlib.contextmanager
@@ -86,17 +93,47 @@ class CheckedMp4:
         )
         with _stderr_into(self._log):
             self._gen.send(None)  # starts ffmpeg, which inherits the log as its stderr
+        # Frames go to ffmpeg from a thread: the caller draws the next frame while the pipe
+        # takes this one (ffmpeg reads a frame only as fast as x264 codes them).
+        self._pending: queue.Queue[object] = queue.Queue(maxsize=WRITE_BEHIND_FRAMES)
+        self._error: BaseException | None = None
+        self._writer = threading.Thread(target=self._write_behind, name="mp4 writer", daemon=True)
+        self._writer.start()
 
     def add(self, frame: object) -> None:
-        """Append one frame."""
-        try:
-            self._gen.send(frame)
-        except OSError:
-            self._fail("ffmpeg stopped while the frames were written")
+        """Append one frame (bytes or an array that is not changed after this call)."""
+        self._raise_if_broken()
+        self._pending.put(frame)
         self.sent += 1
+
+    def _write_behind(self) -> None:
+        while (frame := self._pending.get()) is not _END:
+            if self._error is not None:
+                continue  # ffmpeg has stopped: the frames left are dropped, so add never waits
+            try:
+                self._gen.send(frame)
+            except BaseException as err:  # handed to the caller's thread (_raise_if_broken)
+                self._error = err
+
+    def _all_handed_over(self) -> None:
+        """Wait until the writer thread has given ffmpeg every frame (or dropped them) and ended."""
+        if self._writer.is_alive():
+            self._pending.put(_END)
+            self._writer.join()
+
+    def _raise_if_broken(self) -> None:
+        err = self._error
+        if err is None:
+            return
+        if isinstance(err, OSError):
+            self._fail("ffmpeg stopped while the frames were written")
+        self.abandon()
+        raise err
 
     def close(self) -> None:
         """Finish the file and count its frames again; refuse a file short of any."""
+        self._all_handed_over()
+        self._raise_if_broken()
         try:
             self._gen.close()
         except OSError:
@@ -111,6 +148,10 @@ class CheckedMp4:
 
     def abandon(self) -> None:
         """Stop ffmpeg without checking (the caller is failing anyway)."""
+        if self._error is None:
+            self._error = InputError(self.name, "--out", "abandoned")  # the writer drops the rest
+        with contextlib.suppress(Exception):
+            self._all_handed_over()
         with contextlib.suppress(Exception):
             self._gen.close()
         self._log.close()

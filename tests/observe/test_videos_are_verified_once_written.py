@@ -107,3 +107,34 @@ def test_a_file_cut_short_after_writing_is_refused(tmp_path: Path) -> None:
     with pytest.raises(RuntimeError):
         video_out.frames_in(str(cut))
     assert video_out.frames_in(str(good)) == 4
+
+
+# A stand-in for an ffmpeg that dies part way through the frames (killed, or out of memory):
+# it takes a few frames' bytes, says why on stderr and exits 1.
+DYING_FFMPEG = """#!{python}
+import sys
+sys.stdin.buffer.read(3 * 64 * 64)
+sys.stderr.write("Conversion failed!\\n")
+sys.exit(1)
+"""
+
+
+def test_ffmpeg_dying_mid_video_is_refused_in_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The frames go to ffmpeg from a writer thread: its broken pipe must still reach the caller,
+    # at a later add or at close, as the one-line refusal naming the file, and nothing kept.
+    from observe.video_out import CheckedMp4
+    from sim_core import InputError
+
+    fake = tmp_path / "ffmpeg"
+    fake.write_text(DYING_FFMPEG.format(python=sys.executable))
+    fake.chmod(fake.stat().st_mode | stat.S_IXUSR)
+    monkeypatch.setattr(imageio_ffmpeg._io, "get_ffmpeg_exe", lambda: str(fake))
+    mp4 = CheckedMp4(tmp_path / "v.mp4", (64, 64), 10.0, pix_fmt_in="gray", quality=5, output_params=[])
+    frame = np.zeros((64, 64), np.uint8)
+    with pytest.raises(InputError, match=r"ffmpeg stopped while the frames were written.*nothing kept"):
+        for _ in range(200):
+            mp4.add(frame)
+        mp4.close()
+    assert 3 <= mp4.sent <= 200
