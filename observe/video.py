@@ -99,7 +99,8 @@ class Video:
         """Frame ``k`` as grey (0..1); :class:`InputError` if there is none."""
         if not 0 <= k < self.n_frames:
             raise InputError(self.path, "--frame", f"expected a frame 0..{self.n_frames - 1}, got {k}")
-        for _, grey in self.frames(k):
+        # One frame wanted: decoded without the read-ahead, which would decode frames never used.
+        for _, grey in self._decoded(k) if self.kind == "ffmpeg" else self.frames(k):
             return grey
         raise InputError(self.path, "--frame", f"frame {k} could not be read (truncated video?)")
 
