@@ -79,14 +79,62 @@ def test_synth_at_a_frame_rate_ffmpeg_cannot_write_is_refused(
 
 def test_a_video_short_of_one_frame_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # The edge: the count read back is one less than the frames sent.
+    from observe import video_out
     from sim_core import InputError
 
-    real = imageio_ffmpeg.count_frames_and_secs
-    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", lambda p: (real(p)[0] - 1, 0.0))
+    real = video_out.frames_in
+    monkeypatch.setattr(video_out, "frames_in", lambda p: real(p) - 1)
     frames = [np.full((16, 16), 40 * k, np.uint8) for k in range(4)]
     with pytest.raises(InputError, match=r"holds 3 of the 4 frames sent; nothing kept"):
         synth.write_mp4(tmp_path / "v.mp4", frames, 10.0)
     assert list(tmp_path.iterdir()) == []
-    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", real)
+    monkeypatch.setattr(video_out, "frames_in", real)
     synth.write_mp4(tmp_path / "v.mp4", frames, 10.0)
-    assert imageio_ffmpeg.count_frames_and_secs(str(tmp_path / "v.mp4"))[0] == 4
+    # The packet count agrees with a count of the decoded frames.
+    written = str(tmp_path / "v.mp4")
+    assert imageio_ffmpeg.count_frames_and_secs(written)[0] == real(written) == 4
+
+
+def test_a_file_cut_short_after_writing_is_refused(tmp_path: Path) -> None:
+    # The packets are counted from the file itself: a file whose end (and so its index) is lost
+    # cannot be read back, and that is said in one line.
+    from observe import video_out
+
+    good = tmp_path / "good.mp4"
+    synth.write_mp4(good, [np.full((16, 16), 40 * k, np.uint8) for k in range(4)], 10.0)
+    cut = tmp_path / "cut.mp4"
+    cut.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    with pytest.raises(RuntimeError):
+        video_out.frames_in(str(cut))
+    assert video_out.frames_in(str(good)) == 4
+
+
+# A stand-in for an ffmpeg that dies part way through the frames (killed, or out of memory):
+# it takes a few frames' bytes, says why on stderr and exits 1.
+DYING_FFMPEG = """#!{python}
+import sys
+sys.stdin.buffer.read(3 * 64 * 64)
+sys.stderr.write("Conversion failed!\\n")
+sys.exit(1)
+"""
+
+
+def test_ffmpeg_dying_mid_video_is_refused_in_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The frames go to ffmpeg from a writer thread: its broken pipe must still reach the caller,
+    # at a later add or at close, as the one-line refusal naming the file, and nothing kept.
+    from observe.video_out import CheckedMp4
+    from sim_core import InputError
+
+    fake = tmp_path / "ffmpeg"
+    fake.write_text(DYING_FFMPEG.format(python=sys.executable))
+    fake.chmod(fake.stat().st_mode | stat.S_IXUSR)
+    monkeypatch.setattr(imageio_ffmpeg._io, "get_ffmpeg_exe", lambda: str(fake))
+    mp4 = CheckedMp4(tmp_path / "v.mp4", (64, 64), 10.0, pix_fmt_in="gray", quality=5, output_params=[])
+    frame = np.zeros((64, 64), np.uint8)
+    with pytest.raises(InputError, match=r"ffmpeg stopped while the frames were written.*nothing kept"):
+        for _ in range(200):
+            mp4.add(frame)
+        mp4.close()
+    assert 3 <= mp4.sent <= 200
