@@ -125,11 +125,27 @@ def figures_as_data() -> None:
     rename, so the same file-system steps are counted), and two figures of different data or
     titles still differ, so a mix of an old and a new output is still seen; only the drawing,
     about 1.5 s of CPU per sweep run (90 % of it) and as much per compare run, is left out. The
-    harnesses check the output folder's transaction, not the pictures (tests/draw/ does)."""
+    harnesses check the output folder's transaction, not the pictures (tests/draw/ does).
+    The figures drawn with the project's own renderer (:mod:`draw.plot_paint`) are digested
+    alike: their PNG bytes become a digest of every line's pixels and every text."""
     import hashlib
 
     import numpy as np
     from matplotlib.figure import Figure
+
+    import draw.plot_paint as plot_paint
+    from draw.plot import Plot
+
+    def plot_digest(plot: Plot) -> bytes:
+        digest = hashlib.sha256(repr((plot.width, plot.height)).encode())
+        for panel in plot.panels:
+            for series in panel.series:
+                digest.update(np.asarray(series.xy, dtype=np.float64).tobytes())
+        for text in plot.texts:
+            digest.update(text.text.encode())
+        return b"plot " + digest.hexdigest().encode() + b"\n"
+
+    plot_paint.png_bytes = plot_digest  # type: ignore[assignment]
 
     def savefig(self: Figure, fname: Any, *args: Any, **kwargs: Any) -> None:
         digest = hashlib.sha256(repr(self.get_size_inches()).encode())

@@ -8,12 +8,15 @@ push's start (µm, from the robot's first point).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from matplotlib.figure import Figure
 
 from draw.palette import push_colour
-from headless.reports.figure import UM_LABEL, push_label
 from sim_core.model import SceneResult, arc_lengths
+
+if TYPE_CHECKING:  # matplotlib loads in profile_figure only: the sweep's summary needs the curvature alone
+    from matplotlib.figure import Figure
 
 
 def curvature_per_um(points_um: np.ndarray) -> np.ndarray:
@@ -36,6 +39,10 @@ def curvature_per_um(points_um: np.ndarray) -> np.ndarray:
 def profile_figure(result: SceneResult) -> Figure:
     """Two panels sharing the arc-length axis: displacement and curvature, one line per push
     (and robot), in the push colours of ``figure.png``."""
+    from matplotlib.figure import Figure
+
+    from headless.reports.figure import UM_LABEL, push_label
+
     fig = Figure(figsize=(7.0, 5.6), dpi=150, layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
     robots = result.state.robots

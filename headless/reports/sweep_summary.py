@@ -21,16 +21,19 @@ import os
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
 
-from draw.palette import push_colour
-from headless.reports.figure import UM_LABEL
+from draw import plot_paint
+from draw.palette import PUSH_COLOURS
+from draw.plot import Box, Panel, Plot, limits
 from headless.reports.push_profile import curvature_per_um
 from sim_core.model import ACTIVE, ChainState, ModelParams, PushSpec, RobotSpec, Scene, classify
 
+UM_LABEL = "\u00b5m"
+"""µm, as :data:`headless.reports.figure.UM_LABEL` (not imported: it loads matplotlib)."""
 SIZE_IN = (7.0, 7.2)
 """The summary's canvas, inches."""
+DPI = 150
+"""The summary's pixels per inch (1,050 x 1,080 px)."""
 MARGINS_IN = (0.95, 0.12, 0.38, 0.55, 0.3)
 """Left, right, top, bottom and between panels, inches (the fixed layout)."""
 TITLE_ROW_IN = 0.2
@@ -129,7 +132,7 @@ def summary_figure(
     grid: Sequence[Mapping[str, float | int]],
     names: Sequence[str],
     title: str,
-) -> Figure:
+) -> Plot:
     """Three panels against the first swept parameter: far end, active points, peak curvature."""
     first, rest = names[0], list(names[1:])
     numbers = np.array([variant_numbers(v, f) for v, f in zip(variants, finals)], dtype=np.float64)
@@ -141,54 +144,60 @@ def summary_figure(
     )
     combos = sorted({tuple(g[n] for n in rest) for g in grid})
     legend_rows = math.ceil(len(combos) / 3) if rest and len(combos) <= MAX_SERIES else 0
-    fig = Figure(figsize=SIZE_IN, dpi=150)
-    axes = fig.subplots(3, 1, sharex=True, gridspec_kw=_fixed_layout(legend_rows, bool(rest)))
-    ylabels = (f"far end's displacement ({UM_LABEL})", "number of active points",
-               f"peak curvature (1/{UM_LABEL})")  # fmt: skip
+    plot = Plot(SIZE_IN, dpi=DPI)
+    panels = [plot.panel(box, limits(x), limits(numbers[:, col]))
+              for col, box in enumerate(_fixed_layout(plot, legend_rows, bool(rest)))]  # fmt: skip
+    drawn = []
     for j, combo in enumerate(combos if len(combos) <= MAX_SERIES else [None]):
         members = [i for i, g in enumerate(grid) if combo is None or tuple(g[n] for n in rest) == combo]
         members.sort(key=lambda i: x[i])
         label = ", ".join(param_value_text(n, v) for n, v in zip(rest, combo)) if combo else None
-        for ax, col in zip(axes, range(3)):
-            style = {"color": push_colour(j), "marker": "o", "markersize": 2.5 if len(members) < 60 else 0}
-            if combo is None and rest:
-                ax.scatter(x[members], numbers[members, col], s=4, color=push_colour(0))
+        colour = PUSH_COLOURS[j % len(PUSH_COLOURS)]
+        for panel, col in zip(panels, range(3)):
+            if combo is None and rest:  # too many to tell apart: one scatter of them all
+                plot.marks(panel, x[members], numbers[members, col], PUSH_COLOURS[0], 3.0)
             else:
-                ax.plot(x[members], numbers[members, col], linewidth=1.4, label=label, **style)
-    for ax, ylabel in zip(axes, ylabels):
-        ax.set_ylabel(ylabel)
-        ax.grid(True, color="0.9", linewidth=0.6)
-        ax.set_axisbelow(True)
-    axes[-1].set_xlabel(param_axis_label(first))
-    # A count of points: it jumps wherever the swept value moves one point across the threshold.
-    axes[1].set_title("a whole number of points: it steps where a point crosses the threshold", fontsize=7)
-    axes[1].yaxis.set_major_locator(MaxNLocator(integer=True))  # a count: whole-number ticks
-    if categorical:
-        axes[-1].set_xticks(range(len(names_taken)), names_taken)
+                marker = 2.5 if len(members) < 60 else 0.0
+                series = plot.line(panel, x[members], numbers[members, col], colour, 1.4, marker, label)
+                drawn += [series] if col == 0 else []
+    _panel_texts(plot, panels, first, rest, names_taken if categorical else None)
     if rest and len(combos) <= MAX_SERIES:  # below the panels: inside, it hid a line's end
-        handles, labels = axes[0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.005),
-                   ncols=min(3, len(combos)), fontsize=7, frameon=False)  # fmt: skip
-    elif rest:
-        axes[0].set_title(f"all values of {', '.join(param_axis_label(n) for n in rest)}", fontsize=8)
-    fig.suptitle(title, fontsize=11)
-    return fig
+        plot.legend(drawn, plot.width / 2, plot.height - plot.px(2.0), min(3, len(combos)), 7.0)
+    plot.text(plot.width / 2, plot.px(0.06 * 72), title, 11.0, va="top")
+    return plot
 
 
-def _fixed_layout(legend_rows: int, top_title: bool) -> dict[str, float]:
-    """The panels' place on the canvas (figure fractions), the same for every sweep: a
-    constrained layout found the same margins in 0.4-0.8 s of each run.
+def _panel_texts(
+    plot: Plot, panels: list[Panel], first: str, rest: list[str], x_names: list[str] | None
+) -> None:
+    """Axis titles, ticks and the panels' notes (x tick labels on the lowest panel only)."""
+    ylabels = (f"far end's displacement ({UM_LABEL})", "number of active points",
+               f"peak curvature (1/{UM_LABEL})")  # fmt: skip
+    for n, (panel, ylabel) in enumerate(zip(panels, ylabels)):
+        panel.ylabel = ylabel
+        panel.x_tick_labels = n == len(panels) - 1
+        panel.xlabel = param_axis_label(first) if panel.x_tick_labels else ""
+    # A count of points: it jumps wherever the swept value moves one point across the threshold.
+    panels[1].title = "a whole number of points: it steps where a point crosses the threshold"
+    if rest and not any(s.label for s in panels[0].series):
+        panels[0].title = f"all values of {', '.join(param_axis_label(n) for n in rest)}"
+    for n, panel in enumerate(panels):
+        # a count: whole-number ticks; the shared x: the same ticks on every panel
+        plot.axes_texts(panel, 10.0, 7.0 if n == 1 else 8.0, integer_y=n == 1, x_names=x_names)
+
+
+def _fixed_layout(plot: Plot, legend_rows: int, top_title: bool) -> list[Box]:
+    """The panels' boxes (pixels), the same for every sweep.
 
     Margins in inches (:data:`MARGINS_IN`) hold the widest tick labels the three
     quantities take (``0.0125``, ``150``), the y labels, the title, the note over the
     middle panel and ``legend_rows`` rows of legend under the x label."""
-    width, height = SIZE_IN
-    left, right, top, bottom, gap = MARGINS_IN
-    top += TITLE_ROW_IN if top_title else 0.0
-    bottom += LEGEND_ROW_IN * legend_rows
-    panel = (height - top - bottom - 2 * gap) / 3
-    return {"left": left / width, "right": 1 - right / width, "top": 1 - top / height,
-            "bottom": bottom / height, "hspace": gap / panel}  # fmt: skip
+    left, right, top, bottom, gap = (m * plot.dpi for m in MARGINS_IN)
+    top += TITLE_ROW_IN * plot.dpi if top_title else 0.0
+    bottom += LEGEND_ROW_IN * plot.dpi * legend_rows
+    panel = (plot.height - top - bottom - 2 * gap) / 3
+    return [Box(left, top + k * (panel + gap), plot.width - right, top + k * (panel + gap) + panel)
+            for k in range(3)]  # fmt: skip
 
 
 def write_summary(
@@ -199,10 +208,6 @@ def write_summary(
     names: Sequence[str],
 ) -> str:
     """Build the summary figure and write it atomically to ``path`` (a PNG); return its name."""
-    from headless.reports.figure import save_figure
-
     title = f"{variants[0].name}: sweep of {', '.join(WORDS.get(n, (n, '', 1.0))[0] for n in names)}"
-    fig = summary_figure(variants, finals, grid, names, title)
-    base = os.fspath(path)
-    save_figure(fig, base[: -len(".png")] if base.endswith(".png") else base, formats=("png",))
-    return os.path.basename(base)
+    plot_paint.save_plot(summary_figure(variants, finals, grid, names, title), path)
+    return os.path.basename(os.fspath(path))

@@ -3,8 +3,10 @@ on an ordinary scene (Fig. 2A), flat ones (Fig. 3B, 3C) and a tall one; and the 
 fails on each fault planted in an otherwise clean figure.
 
 The figures are the ones the commands build: each command runs in this process with
-``save_figure`` (the one door every figure leaves by) replaced by a recorder, so the
-Figure objects checked are exactly the ones that would be written.
+``save_figure`` (the one door every matplotlib figure leaves by) and ``draw.plot_paint.save_plot``
+(the door of the figures drawn with the project's own renderer, checked by
+tests/draw/plot_check.py under the same rules) replaced by recorders, so the Figure and Plot
+objects checked are exactly the ones that would be written.
 """
 
 from __future__ import annotations
@@ -17,9 +19,11 @@ import pytest
 from matplotlib.figure import Figure
 
 from draw.palette import BLUE, VERMILLION, hex_colour
+from draw.plot import Plot
 from tests import builders
 from tests.conftest import SCENES
 from tests.draw.figure_check import figure_problems
+from tests.draw.plot_check import plot_problems
 
 FLAT = ("fig3b", "fig3c")
 ORDINARY = "fig2a"
@@ -34,18 +38,24 @@ def tall_scene_dict() -> dict[str, object]:
 
 
 @pytest.fixture
-def recorded(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[tuple[str, Figure]]]:
-    """(file stem, Figure) of every figure a command saves in this test, written as usual."""
+def recorded(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[tuple[str, Figure | Plot]]]:
+    """(file stem, Figure or Plot) of every figure a command saves in this test, written as usual."""
+    import draw.plot_paint as plot_paint
     import headless.reports.figure as figure_module
 
-    real = figure_module.save_figure
-    seen: list[tuple[str, Figure]] = []
+    real, real_plot = figure_module.save_figure, plot_paint.save_plot
+    seen: list[tuple[str, Figure | Plot]] = []
 
     def record(fig: Figure, base: object, formats: tuple[str, ...] = ("png",)) -> list[str]:
         seen.append((Path(str(base)).name, fig))
         return real(fig, base, formats=("png",))  # one format is enough to be checked
 
+    def record_plot(plot: Plot, path: str) -> None:
+        seen.append((Path(str(path)).stem, plot))
+        real_plot(plot, path)
+
     monkeypatch.setattr(figure_module, "save_figure", record)
+    monkeypatch.setattr(plot_paint, "save_plot", record_plot)
     yield seen
 
 
@@ -55,9 +65,9 @@ def run_command(argv: list[str]) -> None:
     assert main.main(argv) in (0, 1)  # 1: a push at its step limit still writes its figures
 
 
-def assert_passes(figures: list[tuple[str, Figure]], expected: set[str]) -> None:
+def assert_passes(figures: list[tuple[str, Figure | Plot]], expected: set[str]) -> None:
     assert {name for name, _ in figures} >= expected
-    faults = {name: figure_problems(fig) for name, fig in figures}
+    faults = {name: plot_problems(f) if isinstance(f, Plot) else figure_problems(f) for name, f in figures}
     assert faults == {name: [] for name, _ in figures}
 
 
@@ -134,7 +144,7 @@ def test_a_figure_that_says_it_is_exaggerated_may_leave_the_panel_part_empty() -
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [ORDINARY, *FLAT, "tall"])
-def test_replay_figures(name: str, tmp_path: Path, recorded: list[tuple[str, Figure]]) -> None:
+def test_replay_figures(name: str, tmp_path: Path, recorded: list[tuple[str, Figure | Plot]]) -> None:
     scene = SCENES / f"{name}.json" if name != "tall" else builders.write_scene(tmp_path / "tall.json",
                                                                                tall_scene_dict())  # fmt: skip
     run_command(["replay", str(scene), "--out", str(tmp_path / "out"), "--figure", "--engine", "plain"])
@@ -142,7 +152,7 @@ def test_replay_figures(name: str, tmp_path: Path, recorded: list[tuple[str, Fig
 
 
 @pytest.mark.slow
-def test_a_flat_scene_exaggerated(tmp_path: Path, recorded: list[tuple[str, Figure]]) -> None:
+def test_a_flat_scene_exaggerated(tmp_path: Path, recorded: list[tuple[str, Figure | Plot]]) -> None:
     argv = ["replay", str(SCENES / "fig3b.json"), "--out", str(tmp_path / "out"), "--figure"]
     run_command([*argv, "--exaggerate", "4", "--engine", "plain"])
     assert_passes(recorded, {"figure", "profile"})
@@ -150,7 +160,7 @@ def test_a_flat_scene_exaggerated(tmp_path: Path, recorded: list[tuple[str, Figu
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [ORDINARY, "fig3b"])
-def test_rod_compare_figure(name: str, tmp_path: Path, recorded: list[tuple[str, Figure]]) -> None:
+def test_rod_compare_figure(name: str, tmp_path: Path, recorded: list[tuple[str, Figure | Plot]]) -> None:
     argv = ["replay", str(SCENES / f"{name}.json"), "--out", str(tmp_path / "out"), "--compare", "rod"]
     run_command([*argv, "--rod", "reference", "--engine", "plain"])
     assert_passes([(n, f) for n, f in recorded if n == "compare"], {"compare"})
@@ -167,7 +177,7 @@ def test_rod_compare_figure(name: str, tmp_path: Path, recorded: list[tuple[str,
     ],
 )
 def test_sweep_figures(
-    name: str, params: list[str], tmp_path: Path, recorded: list[tuple[str, Figure]]
+    name: str, params: list[str], tmp_path: Path, recorded: list[tuple[str, Figure | Plot]]
 ) -> None:
     scene = SCENES / f"{name}.json" if name != "tall" else builders.write_scene(tmp_path / "tall.json",
                                                                                tall_scene_dict())  # fmt: skip
@@ -184,7 +194,7 @@ def test_sweep_figures(
     [("K", ["right:0", "right:14", "right:16", "right:30"]), ("U", []), ("P", ["robot:-1"])],
 )
 def test_plan_figure(
-    letter: str, driven: list[str], tmp_path: Path, recorded: list[tuple[str, Figure]]
+    letter: str, driven: list[str], tmp_path: Path, recorded: list[tuple[str, Figure | Plot]]
 ) -> None:
     argv = ["plan", "--scene", str(SCENES / f"fig4b-{letter}.json"), "--target", letter]
     argv += ["--out", str(tmp_path / "out"), "--evaluations", "0", "--engine", "plain"]
@@ -209,7 +219,7 @@ def observed_csv(tmp_path: Path, name: str, reading: str) -> Path:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [ORDINARY, "fig3b"])
-def test_fit_figure(name: str, tmp_path: Path, recorded: list[tuple[str, Figure]]) -> None:
+def test_fit_figure(name: str, tmp_path: Path, recorded: list[tuple[str, Figure | Plot]]) -> None:
     observed = observed_csv(tmp_path, name, "two-sided")
     argv = ["fit", "--scene", str(SCENES / f"{name}.json"), "--observed", str(observed), "--reading", "net"]
     run_command([*argv, "--out", str(tmp_path / "out"), "--evaluations", "8", "--workers", "1"])
