@@ -5,9 +5,11 @@ Run from the project folder: ``python bench/bench_figures.py [--runs 5] [--root 
 ``--root`` measures another checkout of the project (say, an older commit unpacked with
 ``git archive``) with the same script, so the two rows compare like with like. The
 variants are run before the clock starts (twelve thresholds of Fig. 2A, the overlay's
-most lines); the clock covers ``import`` of the figure modules (matplotlib with them),
-building both figures and writing both PNGs. Reported: min / median / max wall time and
-the median CPU time of the child (import and drawing apart).
+most lines); the clock covers ``import`` of the figure modules (matplotlib or pygame with
+them), building both figures and writing both PNGs. Reported: min / median / max wall time,
+the median CPU time of the child (import and drawing apart), and the CPU time of each part
+in the order the sweep pays them: the summary's import and drawing, then the overlay's (an
+import already paid by the summary is not paid again).
 """
 
 from __future__ import annotations
@@ -32,21 +34,29 @@ grid = [{"threshold": 0.01 + 0.29 * k / 11} for k in range(12)]
 variants = param_variants(scene, grid)
 finals = [run_variant(v, engine="plain").final for v in variants]
 initial = {r.name: scene.initial_state().points(r.name).copy() for r in scene.initial_state().robots}
-cpu0 = resource.getrusage(resource.RUSAGE_SELF)
-t0 = time.perf_counter()
-from headless.reports.sweep_figure import overlay_figure, save_overlay
+def cpu():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+marks = [("start", time.perf_counter(), cpu())]
+def mark(name):
+    marks.append((name, time.perf_counter(), cpu()))
 from headless.reports.sweep_summary import write_summary
-t1 = time.perf_counter()
-cpu_mid = resource.getrusage(resource.RUSAGE_SELF)
+mark("summary_import")
+write_summary(os.path.join(out, "summary.png"), variants, finals, grid, ["threshold"])
+mark("summary_draw")
+from headless.reports.sweep_figure import overlay_figure, save_overlay
+mark("overlay_import")
 fig = overlay_figure(initial, finals, grid, ["threshold"], "fig2a: threshold")
 save_overlay(os.path.join(out, "overlay.png"), fig)
-write_summary(os.path.join(out, "summary.png"), variants, finals, grid, ["threshold"])
-t2 = time.perf_counter()
-cpu1 = resource.getrusage(resource.RUSAGE_SELF)
-def used(a, b):
-    return (b.ru_utime - a.ru_utime) + (b.ru_stime - a.ru_stime)
-print(json.dumps({"import_s": t1 - t0, "draw_s": t2 - t1, "cpu_s": used(cpu0, cpu1),
-                  "import_cpu_s": used(cpu0, cpu_mid), "draw_cpu_s": used(cpu_mid, cpu1)}))
+mark("overlay_draw")
+row = {name: t - marks[k][1] for k, (name, t, _) in enumerate(marks[1:])}
+row.update({name + "_cpu": c - marks[k][2] for k, (name, _, c) in enumerate(marks[1:])})
+row["import_s"] = row["summary_import"] + row["overlay_import"]
+row["draw_s"] = row["summary_draw"] + row["overlay_draw"]
+row["import_cpu_s"] = row["summary_import_cpu"] + row["overlay_import_cpu"]
+row["draw_cpu_s"] = row["summary_draw_cpu"] + row["overlay_draw_cpu"]
+row["cpu_s"] = row["import_cpu_s"] + row["draw_cpu_s"]
+print(json.dumps(row))
 """
 
 
@@ -77,6 +87,9 @@ def main() -> int:
     print(f"import {imported:.3f} s, draw+write {drawn:.3f} s (median); whole {whole} (min/median/max)")
     print(f"CPU (median): {cpu['cpu_s']:.3f} s = import {cpu['import_cpu_s']:.3f} s + draw+write "
           f"{cpu['draw_cpu_s']:.3f} s")  # fmt: skip
+    parts = ("summary_import", "summary_draw", "overlay_import", "overlay_draw")
+    print("CPU per part (median, in this order): " + ", ".join(
+        f"{p.replace('_', ' ')} {med(r[p + '_cpu'] for r in rows):.3f} s" for p in parts))  # fmt: skip
     return 0
 
 

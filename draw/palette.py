@@ -14,6 +14,7 @@ severity 1) by at least :data:`MIN_ROLE_DELTA_E` (CIEDE2000).
 
 from __future__ import annotations
 
+import functools
 from typing import TYPE_CHECKING
 
 from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD
@@ -81,15 +82,41 @@ def push_colour(k: int) -> str:
 SEQUENTIAL_RANGE = (0.0, 0.82)
 """The stretch of viridis that colours a sweep's many values: its palest quarter of yellow
 vanishes on white, so it stops short of it."""
+SEQUENTIAL_ANCHORS: tuple[RGB, ...] = (
+    (68, 1, 84), (72, 20, 103), (72, 37, 118), (69, 53, 129), (64, 69, 136), (58, 83, 139),
+    (51, 98, 141), (46, 111, 142), (41, 123, 142), (36, 135, 142), (32, 147, 140), (31, 160, 136),
+    (38, 173, 129), (55, 184, 120), (78, 195, 107), (105, 205, 91), (134, 213, 73),
+)  # fmt: skip
+"""viridis over :data:`SEQUENTIAL_RANGE` at 17 evenly spaced places (entries 0, 16, ..., 240 and
+255 of the 256-entry map matplotlib made from it), joined linearly: within 3.6/255 of viridis
+everywhere, and the same colours in pygame and matplotlib without loading matplotlib."""
+SEQUENTIAL_SIZE = 256
+"""Entries of the sequential map (as matplotlib's maps: a value picks the nearest below)."""
+
+
+@functools.cache
+def sequential_table() -> tuple[RGB, ...]:
+    """The sequential map's :data:`SEQUENTIAL_SIZE` colours, dark to light."""
+    last = SEQUENTIAL_SIZE - 1
+    step = last / (len(SEQUENTIAL_ANCHORS) - 1)
+    out = []
+    for i in range(SEQUENTIAL_SIZE):
+        k = min(int(i / step), len(SEQUENTIAL_ANCHORS) - 2)
+        t = (i - k * step) / step
+        a, b = SEQUENTIAL_ANCHORS[k], SEQUENTIAL_ANCHORS[k + 1]
+        out.append(tuple(round(x + (y - x) * t) for x, y in zip(a, b)))
+    return tuple(out)  # type: ignore[return-value]
+
+
+def sequential_rgb(t: float) -> RGB:
+    """The sequential map's colour at ``t`` in 0..1 (clipped), as matplotlib would pick it."""
+    return sequential_table()[min(SEQUENTIAL_SIZE - 1, max(0, int(t * SEQUENTIAL_SIZE)))]
 
 
 def sequential_map() -> ListedColormap:
     """The colour map for many ordered values (a sweep's lines and colour bar): viridis over
-    :data:`SEQUENTIAL_RANGE`, colour-blind safe and monotonic in lightness. matplotlib loads
-    here only (the sandbox never calls it)."""
-    import numpy as np
-    from matplotlib import colormaps
+    :data:`SEQUENTIAL_RANGE`, colour-blind safe and monotonic in lightness, for matplotlib
+    (the same colours as :func:`sequential_rgb`). matplotlib loads here only."""
     from matplotlib.colors import ListedColormap
 
-    lo, hi = SEQUENTIAL_RANGE
-    return ListedColormap(colormaps["viridis"](np.linspace(lo, hi, 256)), name="mfcr_sequential")
+    return ListedColormap([tuple(c / 255 for c in rgb) for rgb in sequential_table()], name="mfcr_sequential")

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib.util import find_spec
 from pathlib import Path
 
@@ -99,7 +99,8 @@ class Text:
 @dataclass
 class Series:
     """A polyline (``joined``) or marks through ``xy`` canvas pixels, (n, 2); NaN breaks it.
-    ``width`` and ``marker`` (a disc's radius, 0 for none) in pixels."""
+    ``width`` and ``marker`` (a disc's radius, 0 for none) in pixels; a ring round a mark
+    is a tenth of its radius plus a pixel."""
 
     xy: np.ndarray
     colour: RGB
@@ -107,6 +108,10 @@ class Series:
     marker: float = 0.0
     joined: bool = True
     label: str | None = None
+    dashes: tuple[float, float] | None = None
+    """(on, off) pixels along the line, or None for a solid line."""
+    edge: RGB | None = None
+    """A ring round each mark (white keeps overlapping marks apart), or None."""
 
 
 @dataclass
@@ -123,7 +128,10 @@ class Panel:
     ylabel: str = ""
     title: str = ""
     x_tick_labels: bool = True
+    y_tick_labels: bool = True
     grid: bool = True
+    bands: list[RGB] = field(default_factory=list)
+    """Colours filling the box in equal columns, left to right (a colour bar), under the data."""
 
     def to_px(self, x: Values, y: Values) -> np.ndarray:
         """Data values to canvas pixels, (n, 2)."""
@@ -198,17 +206,20 @@ class Plot:
         return self.panels[-1]
 
     def line(self, panel: Panel, x: Values, y: Values, colour: RGB, width_pt: float,
-             marker_pt: float = 0.0, label: str | None = None) -> Series:  # fmt: skip
+             marker_pt: float = 0.0, label: str | None = None,
+             dashes: tuple[float, float] | None = None) -> Series:  # fmt: skip
         """A polyline through (x, y) data values, ``width_pt`` wide, a disc of ``marker_pt``
-        diameter at each vertex if given."""
-        s = Series(panel.to_px(x, y), colour, self.px(width_pt), self.px(marker_pt) / 2, True, label)
+        diameter at each vertex if given; ``dashes`` (on, off) in line widths."""
+        width = self.px(width_pt)
+        dash = (dashes[0] * width, dashes[1] * width) if dashes else None
+        s = Series(panel.to_px(x, y), colour, width, self.px(marker_pt) / 2, True, label, dash)
         panel.series.append(s)
         return s
 
     def marks(self, panel: Panel, x: Values, y: Values, colour: RGB,
-              diameter_pt: float) -> Series:  # fmt: skip
-        """Discs of ``diameter_pt`` at (x, y) data values, unjoined."""
-        s = Series(panel.to_px(x, y), colour, 0.0, self.px(diameter_pt) / 2, False)
+              diameter_pt: float, edge: RGB | None = None) -> Series:  # fmt: skip
+        """Discs of ``diameter_pt`` at (x, y) data values, unjoined, ringed in ``edge`` if given."""
+        s = Series(panel.to_px(x, y), colour, 0.0, self.px(diameter_pt) / 2, False, edge=edge)
         panel.series.append(s)
         return s
 
@@ -225,13 +236,18 @@ class Plot:
         return self.texts[-1]
 
     def axes_texts(self, panel: Panel, size_pt: float = 10.0, title_pt: float = 12.0,
-                   integer_y: bool = False, x_names: Sequence[str] | None = None) -> None:  # fmt: skip
-        """Ticks and their labels (names at 0, 1, ... if ``x_names``), the axis titles and the
-        panel's title, from what ``panel`` holds; x tick labels only if ``panel.x_tick_labels``."""
+                   integer_y: bool = False, x_names: Sequence[str] | None = None,
+                   label_pt: float | None = None) -> None:  # fmt: skip
+        """Ticks and their labels (``size_pt``; names at 0, 1, ... if ``x_names``), the axis
+        titles (``label_pt``, else ``size_pt``) and the panel's title, from what ``panel``
+        holds; tick labels only where ``panel.x_tick_labels`` / ``y_tick_labels`` say, ticks
+        chosen here only where the panel has none (a y axis without labels keeps none)."""
         box, tick, pad = panel.box, self.px(TICK_PT), self.px(PAD_PT)
+        label_pt = label_pt or size_pt
         if not panel.xticks:
             panel.xticks = list(range(len(x_names))) if x_names else nice_ticks(*panel.xlim)
-        panel.yticks = panel.yticks or nice_ticks(*panel.ylim, integer=integer_y)
+        if not panel.yticks and panel.y_tick_labels:
+            panel.yticks = nice_ticks(*panel.ylim, integer=integer_y)
         low = box.y1
         if panel.x_tick_labels:
             for n, v in enumerate(panel.xticks):
@@ -240,14 +256,14 @@ class Plot:
                 t = self.text(x, box.y1 + tick + pad, label, size_pt, va="top")
                 low = max(low, t.box.y1)
             if panel.xlabel:
-                self.text((box.x0 + box.x1) / 2, low + pad, panel.xlabel, size_pt, va="top")
+                self.text((box.x0 + box.x1) / 2, low + pad, panel.xlabel, label_pt, va="top")
         left = box.x0
-        for v in panel.yticks:
+        for v in panel.yticks if panel.y_tick_labels else []:
             y = float(panel.to_px([0], [v])[0, 1])
             left = min(left, self.text(box.x0 - tick - pad, y, tick_text(v, panel.yticks), size_pt,
                                        ha="right").box.x0)  # fmt: skip
         if panel.ylabel:
-            self.text(left - pad, (box.y0 + box.y1) / 2, panel.ylabel, size_pt, ha="right", turned=True)
+            self.text(left - pad, (box.y0 + box.y1) / 2, panel.ylabel, label_pt, ha="right", turned=True)
         if panel.title:
             self.text((box.x0 + box.x1) / 2, box.y0 - pad, panel.title, title_pt, va="bottom")
 
@@ -271,7 +287,7 @@ class Plot:
             y = y0 + (r + 0.5) * row_h
             owner = f"legend {len(self.legends)}"
             text = self.text(x + 2.8 * em, y, s.label or "", size_pt, ha="left", owner=owner)
-            sample = Series(np.array([[x, y], [x + 2.0 * em, y]]), s.colour, s.width, s.marker, s.joined)
+            sample = replace(s, xy=np.array([[x, y], [x + 2.0 * em, y]]), label=None)
             entries.append((sample, text))
         self.legends.append(Legend(Box(x0, y0, x0 + width, bottom_y), entries))
         return self.legends[-1]

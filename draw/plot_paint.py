@@ -9,8 +9,9 @@ clock or the machine.
 
 from __future__ import annotations
 
-import io
 import os
+import struct
+import zlib
 
 import numpy as np
 import pygame
@@ -53,6 +54,11 @@ def _paint_panel(big: pygame.Surface, plot: Plot, panel: Panel) -> None:
     grid_w = max(1, round(plot.px(GRID_PT) * s))
     xs = [float(x) for x in panel.to_px(panel.xticks, np.zeros(len(panel.xticks)))[:, 0] * s]
     ys = [float(y) for y in panel.to_px(np.zeros(len(panel.yticks)), panel.yticks)[:, 1] * s]
+    if panel.bands:  # one pixel per colour, stretched over the box (nearest: no blend between bands)
+        strip = pygame.image.frombytes(
+            bytes(c for rgb in panel.bands for c in rgb), (len(panel.bands), 1), "RGB"
+        )
+        big.blit(pygame.transform.scale(strip, rect.size), rect.topleft)
     if panel.grid:
         for x in xs:
             pygame.draw.line(big, GRID, (x, rect.top), (x, rect.bottom), grid_w)
@@ -81,23 +87,58 @@ def _paint_series(big: pygame.Surface, series: Series) -> None:
         # Runs of finite points: a NaN value (a variant without a number) breaks the line.
         edges = np.flatnonzero(np.diff(np.concatenate([[0], finite.astype(np.int8), [0]])))
         for a, b in zip(edges[::2], edges[1::2]):
-            run = [(float(x), float(y)) for x, y in xy[a:b]]
-            if len(run) > 1:
-                pygame.draw.lines(big, series.colour, False, run, max(1, round(width)))
-            if width >= 3:  # round joins and caps: no notch where two wide segments meet
-                for p in run:
-                    pygame.draw.circle(big, series.colour, p, width / 2)
+            dashes = [d * s for d in series.dashes] if series.dashes else None
+            for part in _dashed(xy[a:b], *dashes) if dashes else [xy[a:b]]:
+                run = [(float(x), float(y)) for x, y in part]
+                if len(run) > 1:
+                    pygame.draw.lines(big, series.colour, False, run, max(1, round(width)))
+                if width >= 3:  # round joins and caps: no notch where two wide segments meet
+                    for p in run:
+                        pygame.draw.circle(big, series.colour, p, width / 2)
     if series.marker > 0:
+        ring = series.marker * s * 0.1 + s if series.edge else 0.0
         for x, y in xy[np.isfinite(xy).all(axis=1)]:
+            if series.edge:
+                pygame.draw.circle(big, series.edge, (float(x), float(y)), series.marker * s + ring)
             pygame.draw.circle(big, series.colour, (float(x), float(y)), series.marker * s)
+
+
+def _dashed(xy: np.ndarray, on: float, off: float) -> list[np.ndarray]:
+    """The pieces of a polyline (pixels) that a dash pattern of ``on``, ``off`` pixels draws."""
+    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
+    out, start = [], 0.0
+    while start < cum[-1]:
+        end = min(start + on, float(cum[-1]))
+        at = np.concatenate([[start], cum[(cum > start) & (cum < end)], [end]])
+        out.append(np.column_stack([np.interp(at, cum, xy[:, 0]), np.interp(at, cum, xy[:, 1])]))
+        start += on + off
+    return out
 
 
 def png_bytes(plot: Plot) -> bytes:
     """The painted plot as PNG bytes (in memory: a full disk is then Python's ``OSError`` naming
     the file, not SDL's bare error)."""
-    buf = io.BytesIO()
-    pygame.image.save(paint(plot), buf, "plot.png")
-    return buf.getvalue()
+    surface = paint(plot)
+    return png_encode(pygame.image.tobytes(surface, "RGB"), *surface.get_size())
+
+
+def png_encode(rgb: bytes, width: int, height: int) -> bytes:
+    """8-bit RGB rows as a PNG: one zlib stream of unfiltered rows. pygame's own writer filters
+    every row and took 0.07-0.09 s of CPU a sweep figure, this 0.02-0.04 s for a file as small
+    (a plot is mostly white and flat colour, which unfiltered rows already compress well)."""
+    stride = 3 * width
+    rows = b"".join(b"\0" + rgb[y * stride : (y + 1) * stride] for y in range(height))
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)  # 8 bits, RGB, no interlace
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", zlib.compress(rows, 6))
+        + chunk(b"IEND", b"")
+    )
 
 
 def save_plot(plot: Plot, path: str | os.PathLike[str]) -> None:

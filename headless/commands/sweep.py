@@ -228,7 +228,7 @@ def run(args: argparse.Namespace) -> int:
         engine = choose_batch_engine(args.engine, visits, _readings(scene, ranges))
     else:
         engine = choose_engine(args.engine, per_worker)
-    # The figure's libraries (matplotlib: about 0.3 s) load while the workers run the variants.
+    # The figures' libraries (pygame and draw.plot: about 0.1 s) load while the workers run the variants.
     preload = threading.Thread(target=_load_figure_modules, daemon=True)
     bar = ProgressBar()
     # Staged like the replay: DIR only ever holds a complete set of files.

@@ -7,8 +7,8 @@ than one swept parameter, one panel per combination of the others (up to
 grid with shared axes: with exactly two other parameters their values are the
 rows and columns. The initial shape is drawn dashed grey underneath and has
 its own legend entry. Axes in µm (as :mod:`headless.reports.figure`), equal aspect.
-Built with matplotlib's object API (no pyplot: :class:`~matplotlib.figure.Figure` on the Agg
-canvas, drawn once when saved), so it needs no screen and never sets the process's backend.
+Drawn with the project's own renderer (:mod:`draw.plot`, :mod:`draw.plot_paint`): matplotlib's
+import and drawing cost a sweep about 1.7 s of CPU, this about 0.15 s (docs/performance.md).
 
 So that overlapping lines all stay visible, the colour map stops short of
 viridis's pale yellow, and with a legend the lines are drawn widest first:
@@ -22,16 +22,11 @@ import os
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.cm import ScalarMappable
-from matplotlib.collections import LineCollection
-from matplotlib.colors import Normalize
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
 
-from draw.palette import sequential_map
-from headless.reports.figure import UM_LABEL
-from headless.reports.sweep_summary import WORDS, param_axis_label, param_value_text
+from draw import plot_paint
+from draw.palette import RGB, sequential_rgb
+from draw.plot import Box, Panel, Plot, Series, nice_ticks
+from headless.reports.sweep_summary import UM_LABEL, WORDS, param_axis_label, param_value_text
 
 MAX_PANELS = 12
 MAX_LINES = 12
@@ -41,7 +36,12 @@ MAX_LEGEND = 6
 MAX_COLUMNS = 4
 FIGURE_WIDTH_IN = 11.0
 """Width of the whole figure (a grid's panels share it), inches."""
-INITIAL = {"color": "0.45", "ls": "--", "lw": 1.1}
+INITIAL_COLOUR: RGB = (115, 115, 115)
+"""The initial shape's grey (matplotlib's ``0.45``), dashed, 1.1 pt."""
+INITIAL_WIDTH_PT = 1.1
+DASHES = (3.7, 1.6)
+"""The initial shape's dash and gap, in line widths (matplotlib's dashed line)."""
+DPI = 150
 MIN_WIDTH_IN = 6.0
 """The canvas is never narrower (a tall robot's panel), so the title and the legend fit, inches."""
 LEGEND_ROW_IN = 0.32
@@ -52,8 +52,6 @@ BAR_HEIGHT_IN = 0.14
 """The colour bar's own height, inches."""
 LINE_WIDTHS = (3.6, 1.2)
 """Widest (first value) and thinnest (last value) line with a legend, points."""
-CMAP = sequential_map()
-"""The palette's map for many ordered values (viridis without its palest yellow)."""
 
 
 def _fmt(value: float) -> str:
@@ -111,7 +109,7 @@ def overlay_figure(
     grid: Sequence[Mapping[str, float | str]],
     names: Sequence[str],
     title: str,
-) -> Figure:
+) -> Plot:
     """Build the figure.
 
     ``initial``: (n, 2) points per robot before the pushes, um; ``finals``: the
@@ -131,69 +129,92 @@ def overlay_figure(
     true_aspect = float(extent[1] / extent[0]) if extent[0] > 0 else 1.0
     font = 10 if cols <= 2 else 9
     legend_rows, need = _legend_size(swept, first, values if legend else [], font)
-    fig, axes = _figure(rows, cols, true_aspect, cells, legend_rows, not legend, bool(rest), need)
-    lo, hi = values[0], values[-1]
-    norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
+    plot, boxes, bar = _figure(rows, cols, true_aspect, cells, legend_rows, not legend, bool(rest), need)
+    colour = _colours(values)
     widths = _widths(values) if legend else dict.fromkeys(values, 1.3)
-    for n, (ax, combo) in enumerate(zip(axes.flat, cells)):
+    limits = ((float(lo_xy[0]), float(hi_xy[0])), (float(lo_xy[1]), float(hi_xy[1])))
+    placed: dict[int, Panel] = {}
+    for n, (box, combo) in enumerate(zip(boxes, cells)):
         if combo is None and len(cells) > 1:
-            ax.set_visible(False)  # a combination the grid does not have
-            continue
+            continue  # a combination the grid does not have
         g = swept.grid
         members = representative([
             i for i, v in enumerate(g) if combo is None or tuple(float(v[k]) for k in rest) == combo
         ], [float(v[first]) for v in g])  # fmt: skip
-        shown = [float(g[i][first]) for i in members]
-        _draw_panel(ax, initial, [finals[i] for i in members], shown, widths, norm)
-        ax.set_xlim(lo_xy[0], hi_xy[0])
-        ax.set_ylim(lo_xy[1], hi_xy[1])
+        panel = plot.panel(_equal_aspect(box, extent), *limits)
+        _draw_panel(plot, panel, initial, [finals[i] for i in members], [float(g[i][first]) for i in members],
+                    widths, colour)  # fmt: skip
         if combo is None:
-            sub = f"all values of {', '.join(param_axis_label(k) for k in rest)} overlaid" if rest else ""
+            panel.title = (
+                f"all values of {', '.join(param_axis_label(k) for k in rest)} overlaid" if rest else ""
+            )
         else:
-            sub = ", ".join(swept.words(k, v) for k, v in zip(rest, combo))
-        ax.set_title(sub, fontsize=font)
-        ax.tick_params(labelsize=font - 1)
-        if n % cols == 0:
-            ax.set_ylabel(f"y ({UM_LABEL})", fontsize=font)
-    for ax in list(axes.flat)[len(cells) :]:
-        ax.set_visible(False)
-    _label_lowest(axes, rows, cols, font)
-    _legend(fig, axes, swept, first, values, norm, widths if legend else None, font)
-    fig.suptitle(title, fontsize=12)
-    return fig
+            panel.title = ", ".join(swept.words(k, v) for k, v in zip(rest, combo))
+        placed[n] = panel
+    _axes(plot, placed, rows, cols, font)
+    _legend(plot, swept, first, values, colour, widths if legend else None, font)
+    if bar is not None:
+        _colour_bar(plot, bar, values, first, font)
+    plot.text(plot.width / 2, plot.px(0.25 * 72), title, 12.0)  # centred in the top half inch
+    return plot
+
+
+def _colours(values: Sequence[float]) -> dict[float, RGB]:
+    """Each value of the first parameter's colour on the sequential map, lowest darkest."""
+    lo, hi = values[0], values[-1]
+    span = hi - lo if hi > lo else 1.0
+    return {v: sequential_rgb((v - lo) / span) for v in values}
+
+
+def _equal_aspect(cell: Box, extent: np.ndarray) -> Box:
+    """The largest box of the data's own aspect (one µm as many pixels across as up), centred
+    in ``cell``."""
+    width, height = cell.width, cell.height
+    if extent[0] > 0 and extent[1] > 0:
+        scale = min(width / extent[0], height / extent[1])
+        width, height = float(extent[0] * scale), float(extent[1] * scale)
+    x0, y0 = cell.x0 + (cell.width - width) / 2, cell.y0 + (cell.height - height) / 2
+    return Box(x0, y0, x0 + width, y0 + height)
+
+
+def _axes(plot: Plot, placed: Mapping[int, Panel], rows: int, cols: int, font: int) -> None:
+    """Shared ticks on every panel; y tick labels and title on the first column, x tick labels
+    and title on the lowest panel of each column."""
+    some = next(iter(placed.values()))
+    xticks = nice_ticks(*some.xlim, most=max(2, min(9, int(some.box.width / plot.px(3.5 * font)))))
+    yticks = nice_ticks(*some.ylim, most=max(2, min(9, int(some.box.height / plot.px(2.2 * font)))))
+    for n, panel in placed.items():
+        panel.xticks, panel.yticks = list(xticks), list(yticks)
+        lowest = all(m not in placed for m in range(n + cols, rows * cols, cols))
+        panel.x_tick_labels = lowest
+        panel.xlabel = f"x ({UM_LABEL})" if lowest else ""
+        panel.y_tick_labels = n % cols == 0
+        panel.ylabel = f"y ({UM_LABEL})" if n % cols == 0 else ""
+        plot.axes_texts(panel, font - 1, font, label_pt=font)
 
 
 def _legend(
-    fig: Figure,
-    axes: np.ndarray,
+    plot: Plot,
     swept: _Swept,
     first: str,
     values: list[float],
-    norm: Normalize,
+    colour: Mapping[float, RGB],
     widths: Mapping[float, float] | None,
     font: int,
 ) -> None:
-    """A line per value of ``first`` (or a colour bar when there are too many, ``widths``
-    None) and the initial shape, below the panels."""
-    initial_handle = Line2D([], [], **INITIAL, label="initial shape")
+    """A line per value of ``first`` (or none when a colour bar shows them, ``widths`` None)
+    and the initial shape, below the panels."""
+    px = plot.px
+    initial = Series(np.zeros((2, 2)), INITIAL_COLOUR, px(INITIAL_WIDTH_PT), label="initial shape",
+                     dashes=(DASHES[0] * px(INITIAL_WIDTH_PT), DASHES[1] * px(INITIAL_WIDTH_PT)))  # fmt: skip
+    entries = [initial]
     if widths is not None:
         text = _legend_texts(swept, first, values)
-        handles = [
-            Line2D([], [], color=CMAP(norm(v)), lw=widths[v], label=swept.words(first, v, text[v]))
-            for v in values
-        ]
-        handles.append(initial_handle)
-    else:
-        _colour_bar(fig, norm, first, font)
-        handles = [initial_handle]
-    # Below the panels, outside the axes: never hides a shape, never clipped.
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        bbox_to_anchor=(0.5, 0.01),
-        ncols=_legend_columns(len(handles)),
-        fontsize=font,
-        frameon=False,
+        entries = [Series(np.zeros((2, 2)), colour[v], px(widths[v]), label=swept.words(first, v, text[v]))
+                   for v in values] + entries  # fmt: skip
+    # Below the panels, outside them: never hides a shape, never clipped.
+    plot.legend(
+        entries, plot.width / 2, plot.height - plot.px(0.01 * 72), _legend_columns(len(entries)), font
     )
 
 
@@ -206,16 +227,16 @@ def _figure(
     bar: bool,
     titled: bool,
     legend_in: float,
-) -> tuple[Figure, np.ndarray]:
-    """A figure of ``rows`` x ``cols`` panels sharing their axes, each ``aspect`` (the data's
-    height per width) high per width, placed once in inches (no layout engine: a constrained
-    layout cost 0.4-0.8 s a save). Under the panels: the x label, a colour bar if ``bar`` and
+) -> tuple[Plot, list[Box], Box | None]:
+    """A canvas of ``rows`` x ``cols`` panel cells, each ``aspect`` (the data's height per width)
+    high per width, placed once in inches: the canvas, each cell's box (pixels, row by row)
+    and the colour bar's box if ``bar``. Under the panels: the x label, the colour bar and
     ``legend_rows`` rows of legend (``legend_in`` wide); a title over each panel if ``titled``."""
     panel_w = min(FIGURE_WIDTH_IN / cols, 9.0)
     # A tall robot: the panel as high as a 1.3 one would be, narrower (equal aspect fills its box).
     w, h = (panel_w, panel_w * aspect) if aspect <= 1.3 else (panel_w * 1.3 / aspect, panel_w * 1.3)
     left, right, top, xaxis = 0.8, 0.3, 0.5 + (0.3 if titled else 0.0), 0.55
-    # A panel over a missing cell shows its own x tick labels and x label (_label_lowest).
+    # A panel over a missing cell shows its own x tick labels and x label (_axes).
     gap_r = (0.3 if titled else 0.1) + (0.5 if rows > 1 and None in cells else 0.0)
     gap_c = 0.15
     bottom = xaxis + (BAR_BLOCK_IN if bar else 0.0) + LEGEND_ROW_IN * legend_rows
@@ -225,15 +246,17 @@ def _figure(
         left, right = left + (least - width) / 2, right + (least - width) / 2
         width = least
     height = top + rows * h + (rows - 1) * gap_r + bottom
-    fig = Figure(figsize=(width, height), dpi=150)
-    place = {"left": left / width, "right": 1 - right / width, "top": 1 - top / height,
-             "bottom": bottom / height, "wspace": gap_c / w, "hspace": gap_r / h}  # fmt: skip
-    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True, gridspec_kw=place)
+    plot = Plot((width, height), dpi=DPI)
+    d = plot.dpi
+    boxes = [Box((left + c * (w + gap_c)) * d, (top + r * (h + gap_r)) * d,
+                 (left + c * (w + gap_c) + w) * d, (top + r * (h + gap_r) + h) * d)
+             for r in range(rows) for c in range(cols)]  # fmt: skip
+    colour_bar = None
     if bar:
-        span = place["right"] - place["left"]
-        y = (LEGEND_ROW_IN * legend_rows + BAR_BLOCK_IN - 0.1 - BAR_HEIGHT_IN) / height
-        fig.add_axes((place["left"] + 0.2 * span, y, 0.6 * span, BAR_HEIGHT_IN / height))
-    return fig, axes
+        span = width - left - right
+        y1 = height - LEGEND_ROW_IN * legend_rows - BAR_BLOCK_IN + 0.1 + BAR_HEIGHT_IN
+        colour_bar = Box((left + 0.2 * span) * d, (y1 - BAR_HEIGHT_IN) * d, (left + 0.8 * span) * d, y1 * d)
+    return plot, boxes, colour_bar
 
 
 def _legend_texts(swept: _Swept, first: str, values: list[float]) -> dict[float, str]:
@@ -268,22 +291,18 @@ def _extent(
     return lo_xy - pad, hi_xy + pad
 
 
-def _label_lowest(axes: np.ndarray, rows: int, cols: int, font: int) -> None:
-    for n, ax in enumerate(axes.flat):
-        below = axes.flat[n + cols] if n + cols < rows * cols else None
-        if ax.get_visible() and (below is None or not below.get_visible()):
-            # The lowest panel of its column: x tick labels and the x label (shared axes hide them).
-            ax.xaxis.set_tick_params(labelbottom=True)
-            ax.set_xlabel(f"x ({UM_LABEL})", fontsize=font)
-
-
-def _colour_bar(fig: Figure, norm: Normalize, first: str, font: int) -> None:
+def _colour_bar(plot: Plot, box: Box, values: Sequence[float], first: str, font: int) -> None:
     """Too many values for a legend: a colour bar for the first swept parameter, in the unit the
-    summary and the legends use (a threshold in %)."""
+    summary and the legends use (a threshold in %): the map's 256 colours side by side."""
     factor = WORDS.get(first, (first, "", 1.0))[2]
-    shown = Normalize(vmin=float(norm.vmin) * factor, vmax=float(norm.vmax) * factor)
-    bar = fig.colorbar(ScalarMappable(norm=shown, cmap=CMAP), cax=fig.axes[-1], orientation="horizontal")
-    bar.set_label(param_axis_label(first), fontsize=font + 1)
+    lo, hi = values[0] * factor, values[-1] * factor
+    hi = hi if hi > lo else lo + factor
+    bar = plot.panel(box, (lo, hi), (0.0, 1.0))
+    bar.grid, bar.y_tick_labels = False, False
+    bar.bands = [sequential_rgb((k + 0.5) / 256) for k in range(256)]
+    bar.xticks = nice_ticks(lo, hi, most=max(2, min(9, int(box.width / plot.px(4 * font)))))
+    bar.xlabel = param_axis_label(first)
+    plot.axes_texts(bar, font - 1, font, label_pt=font + 1)
 
 
 def _value_label(name: str, value: float, text: str) -> str:
@@ -322,40 +341,30 @@ def _widths(values: Sequence[float]) -> dict[float, float]:
 
 
 def _draw_panel(
-    ax: Axes,
+    plot: Plot,
+    panel: Panel,
     initial: Mapping[str, np.ndarray],
     finals: Sequence[Mapping[str, np.ndarray]],
-    colour: list[float],
+    shown: list[float],
     widths: Mapping[float, float],
-    norm: Normalize,
+    colour: Mapping[float, RGB],
 ) -> None:
+    """The initial shape dashed, each variant's final shape in its colour (first value first,
+    widest), both ends of each marked."""
     for pts in initial.values():
-        ax.plot(pts[:, 0], pts[:, 1], zorder=1, **INITIAL)
-    order = sorted(range(len(finals)), key=lambda i: colour[i])  # first value drawn first (widest)
-    segments, values = [], []
+        plot.line(panel, pts[:, 0], pts[:, 1], INITIAL_COLOUR, INITIAL_WIDTH_PT, dashes=DASHES)
+    order = sorted(range(len(finals)), key=lambda i: shown[i])  # first value drawn first (widest)
     for i in order:
         for pts in finals[i].values():
-            segments.append(pts)
-            values.append(colour[i])
-    # One collection for all lines: a thousand variants draw in a fraction of a second.
-    lines = LineCollection(
-        segments, linewidths=[widths[v] for v in values], zorder=2, cmap=CMAP, norm=norm, capstyle="round"
-    )
-    lines.set_array(np.asarray(values, dtype=np.float64))
-    ax.add_collection(lines)
+            plot.line(panel, pts[:, 0], pts[:, 1], colour[shown[i]], widths[shown[i]])
     # Each line's two ends marked in its colour: where lines run on top of each other (Fig. 2A's
     # straight part under `follow`) the far end still shows how far each variant pulled it.
-    ends = np.array([p[i] for p in segments for i in (0, -1)], dtype=np.float64).reshape(-1, 2)
-    ax.scatter(ends[:, 0], ends[:, 1], c=np.repeat(values, 2), cmap=CMAP, norm=norm, s=16, zorder=3,
-               edgecolors="white", linewidths=0.5)  # fmt: skip
-    ax.set_aspect("equal", adjustable="box")
-    ax.grid(True, color="0.9", lw=0.6)
-    ax.set_axisbelow(True)
+    for i in order:
+        for pts in finals[i].values():
+            ends = pts[[0, -1]]
+            plot.marks(panel, ends[:, 0], ends[:, 1], colour[shown[i]], 4.0, edge=(255, 255, 255))
 
 
-def save_overlay(path: str | os.PathLike[str], fig: Figure) -> None:
-    """Write the figure atomically as ``path`` (a ``.png``), reproducibly (:func:`save_figure`)."""
-    from headless.reports.figure import save_figure
-
-    base = os.fspath(path)
-    save_figure(fig, base[: -len(".png")] if base.endswith(".png") else base, formats=("png",))
+def save_overlay(path: str | os.PathLike[str], plot: Plot) -> None:
+    """Write the figure atomically as ``path`` (a ``.png``); same plot, same bytes."""
+    plot_paint.save_plot(plot, path)

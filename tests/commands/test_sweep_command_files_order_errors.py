@@ -268,49 +268,44 @@ def _overlay(scene_path: Path, ranges: dict[str, list[float]]):
         for g in grid
     ]
     initial = {r.name: scene.initial_state().points(r.name) for r in scene.initial_state().robots}
-    fig = overlay_figure(initial, finals, grid, names, "test")
-    fig.canvas.draw()
-    return fig
+    return overlay_figure(initial, finals, grid, names, "test")
 
 
 @pytest.mark.slow  # a whole sweep with its figure
 def test_multi_parameter_overlay_is_a_grid_of_panels_with_a_legend_inside_the_figure() -> None:
-    import matplotlib.pyplot as plt
-
     from headless.reports.figure import UM_LABEL
 
     ranges = {"alpha": [0.2, 0.35, 0.5], "threshold": [0.05, 0.175, 0.3], "rest_length_um": [5.0, 15.0]}
-    fig = _overlay(FIG2A, ranges)
-    panels = [ax for ax in fig.axes if ax.get_visible()]
+    plot = _overlay(FIG2A, ranges)
+    panels = plot.panels
     # Rows: threshold values, columns: rest lengths; one shared scale.
-    assert fig.axes[0].get_gridspec().get_geometry() == (3, 2)
-    assert len(panels) == 6 and len({ax.get_xlim() for ax in panels}) == 1
-    assert all(ax.get_xlabel() in ("", f"x ({UM_LABEL})") for ax in panels)
-    assert {ax.get_ylabel() for ax in panels} == {"", f"y ({UM_LABEL})"}
-    width, height = fig.get_size_inches()
-    assert height < 1.2 * width  # not one tall column
-    (legend,) = fig.legends
-    texts = [t.get_text() for t in legend.get_texts()]
-    assert texts == ["α = 0.2", "α = 0.35", "α = 0.5", "initial shape"]  # in words (issue 14)
-    box = legend.get_window_extent()
-    assert box.x0 >= 0 and box.x1 <= fig.bbox.x1 and box.y0 >= 0 and box.y1 <= fig.bbox.y1
-    plt.close(fig)
+    assert len({round(p.box.x0, 6) for p in panels}) == 2 and len({round(p.box.y0, 6) for p in panels}) == 3
+    assert len(panels) == 6 and len({p.xlim for p in panels}) == 1 and len({p.ylim for p in panels}) == 1
+    assert [p.title for p in panels[:2]] == ["threshold = 5 %, rest length = 5 \u00b5m",
+                                             "threshold = 5 %, rest length = 15 \u00b5m"]  # fmt: skip
+    assert [p.xlabel for p in panels] == ["", "", "", "", f"x ({UM_LABEL})", f"x ({UM_LABEL})"]
+    assert [p.ylabel for p in panels] == [f"y ({UM_LABEL})", ""] * 3
+    assert plot.height < 1.2 * plot.width  # not one tall column
+    (legend,) = plot.legends
+    texts = [t.text for _, t in legend.entries]
+    assert texts == ["\u03b1 = 0.2", "\u03b1 = 0.35", "\u03b1 = 0.5", "initial shape"]  # in words (issue 14)
+    box = legend.box
+    assert box.x0 >= 0 and box.x1 <= plot.width and box.y0 >= 0 and box.y1 <= plot.height
 
 
 def test_one_parameter_overlay_keeps_every_line_visible() -> None:
-    import matplotlib.pyplot as plt
-    from matplotlib.collections import LineCollection
+    from headless.reports.sweep_figure import INITIAL_COLOUR
 
-    fig = _overlay(FIG2A, {"threshold": [0.1, 0.2, 0.3]})
-    (lines,) = [c for c in fig.axes[0].collections if isinstance(c, LineCollection)]
-    widths = list(lines.get_linewidths())
+    plot = _overlay(FIG2A, {"threshold": [0.1, 0.2, 0.3]})
+    (panel,) = plot.panels
+    lines = [s for s in panel.series if s.joined and s.colour != INITIAL_COLOUR]
+    widths = [s.width for s in lines]
     # Drawn first value first, widest first: each later line on top is thinner.
     assert widths == sorted(widths, reverse=True) and widths[0] >= 2 * widths[-1]
-    for rgba in lines.get_colors():
-        luminance = 0.2126 * rgba[0] + 0.7152 * rgba[1] + 0.0722 * rgba[2]
+    for rgb in (s.colour for s in lines):
+        luminance = (0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]) / 255
         assert luminance < 0.75  # no pale yellow on white
-    assert "initial shape" in [t.get_text() for t in fig.legends[0].get_texts()]
-    plt.close(fig)
+    assert "initial shape" in [t.text for _, t in plot.legends[0].entries]
 
 
 def test_an_output_folder_under_a_file_fails_before_the_grid_runs(

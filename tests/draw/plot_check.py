@@ -72,7 +72,7 @@ def _axis_labels(plot: Plot) -> list[str]:
     out = []
     for panel in plot.panels:
         for name, label, shown in (("x", panel.xlabel, panel.x_tick_labels and panel.xticks),
-                                   ("y", panel.ylabel, panel.yticks)):  # fmt: skip
+                                   ("y", panel.ylabel, panel.y_tick_labels and panel.yticks)):  # fmt: skip
             if not shown:
                 continue  # no tick labels shown (a shared axis): no label needed
             if not label.strip():
@@ -85,6 +85,9 @@ def _axis_labels(plot: Plot) -> list[str]:
 def _colours(plot: Plot) -> list[str]:
     allowed = allowed_colours()
     used = [s.colour for p in plot.panels for s in p.series] + [t.colour for t in plot.texts]
+    used += [s.edge for p in plot.panels for s in p.series if s.edge] + [
+        c for p in plot.panels for c in p.bands
+    ]
     used += [s.colour for lg in plot.legends for s, _ in lg.entries]
     bad = set()
     for colour in used:

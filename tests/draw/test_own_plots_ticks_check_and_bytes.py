@@ -190,3 +190,44 @@ def test_a_failing_write_leaves_no_file(tmp_path: Path, monkeypatch: pytest.Monk
     with pytest.raises(OSError):
         plot_paint.save_plot(clean_plot(), tmp_path / "plot.png")
     assert list(tmp_path.iterdir()) == []
+
+
+# ---- the sequential map without matplotlib -------------------------------------------------------
+
+
+def test_the_sequential_map_is_viridis_short_of_its_yellow_in_both_renderers() -> None:
+    from matplotlib import colormaps
+
+    from draw.palette import SEQUENTIAL_RANGE, sequential_map, sequential_rgb, sequential_table
+
+    table = np.array(sequential_table(), dtype=float)
+    viridis = colormaps["viridis"](np.linspace(*SEQUENTIAL_RANGE, 256))[:, :3] * 255
+    assert np.abs(table - viridis).max() <= 3.6  # a colour, not a lookalike
+    lightness = table @ [0.2126, 0.7152, 0.0722]
+    # ordered values stay ordered in grey too (rounding to whole RGB dips a quarter of a level)
+    assert (np.diff(lightness[::8]) > 0).all() and np.diff(lightness).min() > -0.25
+    # matplotlib's map and the own renderer's pick the same entry for the same value, edges too
+    t = np.array([0.0, 1 / 256 - 1e-12, 1 / 256, 0.5, 1 - 1e-12, 1.0])
+    mpl = np.round(sequential_map()(t)[:, :3] * 255)
+    assert mpl.tolist() == [list(sequential_rgb(float(v))) for v in t]
+    assert sequential_rgb(-0.5) == sequential_rgb(0.0) and sequential_rgb(7.0) == sequential_rgb(1.0)
+
+
+@pytest.mark.slow  # a whole sweep in a fresh interpreter
+def test_a_sweep_draws_its_figures_without_loading_matplotlib(tmp_path: Path) -> None:
+    from tests.layers.test_commands_load_only_what_they_use import FIG2A, heavy_modules_after
+
+    rc, loaded = heavy_modules_after("sweep", FIG2A, "--param", "threshold=0.05:0.3:3", "--out",
+                                     str(tmp_path / "s"), "--workers", "1", "--engine", "plain",
+                                     watch=("matplotlib", "PIL"))  # fmt: skip
+    assert rc == 0 and loaded == []
+    assert {p.name for p in (tmp_path / "s").iterdir()} >= {"overlay.png", "summary.png"}
+
+
+@pytest.mark.parametrize(("width", "height"), [(1, 1), (3, 2), (37, 5)])
+def test_the_png_writer_round_trips_every_pixel(width: int, height: int, tmp_path: Path) -> None:
+    rgb = np.random.default_rng(7).integers(0, 256, (height, width, 3), dtype=np.uint8)
+    path = tmp_path / "p.png"
+    path.write_bytes(plot_paint.png_encode(rgb.tobytes(), width, height))
+    back = pygame.surfarray.array3d(pygame.image.load(str(path))).transpose(1, 0, 2)
+    assert np.array_equal(back, rgb)
