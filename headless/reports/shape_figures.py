@@ -10,6 +10,7 @@ under the default reading, come from ``python -m headless.reports.readme_figures
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 
@@ -102,17 +103,55 @@ def plan_figure(
     final: Mapping[str, np.ndarray],
     title: str,
 ) -> Figure:
-    """The plan command's figure (one panel, the legend below it: inside, it covered a bar of K)."""
-    fig = Figure(figsize=(6.5, 6.5), dpi=150, layout="constrained")
+    """The plan command's figure (one panel, the legend below it: inside, it covered a bar of K),
+    placed once in inches round the panel's own aspect (no layout engine: the constrained
+    layouts that cut the canvas to the panel cost 2-9 s of CPU a plan)."""
+    fig = Figure(figsize=(6.5, 6.5), dpi=150)
     ax = fig.add_subplot()
     plan_axes(ax, scene, targets, starts, final, "", legend=False)
-    # Over the figure, not the panel: a title wider than a narrow panel (P) would move with the
-    # panel and make the canvas sizing take twice the layouts.
-    fig.suptitle(title)
     handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
-    fit_canvas_quick(fig)  # two to five layouts instead of fit_canvas's seventeen
+    _place_one_panel(fig, ax, title, labels)
+    # Over the figure, not the panel: a title wider than a narrow panel (P) stays whole.
+    fig.suptitle(title, y=1 - PLAN_TITLE_GAP_IN / fig.get_size_inches()[1], va="top")
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.01), ncols=2, fontsize=7,
+               frameon=False)  # fmt: skip
     return fig
+
+
+PLAN_PANEL_IN = 5.0
+"""The plan panel's longer side, inches."""
+PLAN_MARGINS_IN = (0.85, 0.3, 0.5, 0.6)
+"""Left (y tick labels and title), right, top (the title), bottom (x tick labels and title),
+inches; the legend's rows are added under the bottom."""
+PLAN_TITLE_GAP_IN = 0.08
+"""From the canvas's top edge to the title's, inches."""
+TITLE_LINE_IN = 0.24
+"""A line of the 12 pt title, inches."""
+LEGEND_ROW_7PT_IN = 0.17
+"""A row of a 7 pt legend, inches."""
+
+
+def _place_one_panel(fig: Figure, ax: Axes, title: str, labels: Sequence[str]) -> None:
+    """Size ``fig`` to its one equal-aspect panel (as its data limits have it) plus fixed margins,
+    widened for the title (12 pt) and a two-column legend of ``labels`` (7 pt), whose widths are
+    estimated from their characters (DejaVu Sans: about 0.55 of the size a character)."""
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    aspect = abs(y1 - y0) / max(abs(x1 - x0), 1e-9)
+    w, h = (PLAN_PANEL_IN, PLAN_PANEL_IN * aspect) if aspect <= 1 else (PLAN_PANEL_IN / aspect, PLAN_PANEL_IN)
+    left, right, top, bottom = PLAN_MARGINS_IN
+    top += TITLE_LINE_IN * (len(title.splitlines()) - 1)  # a title of two lines (K: per robot)
+    bottom += LEGEND_ROW_7PT_IN * math.ceil(len(labels) / 2)
+    char_in = 0.55 / 72
+    legend_in = 2 * (0.45 + 7 * char_in * max((len(t) for t in labels), default=0)) + 0.3
+    title_in = 12 * char_in * max((len(t) for t in title.splitlines()), default=0)
+    width = max(left + w + right, legend_in + 0.3, title_in + 0.4)
+    spare = width - (left + w + right)
+    left, right = left + spare / 2, right + spare / 2
+    height = top + h + bottom
+    fig.set_size_inches(width, height)
+    fig.subplots_adjust(
+        left=left / width, right=1 - right / width, top=1 - top / height, bottom=bottom / height
+    )
 
 
 def fit_figure(
