@@ -25,7 +25,6 @@ from matplotlib.figure import Figure
 from draw.palette import DRIVEN_COLOURS, PREDICTED, TARGET, VERMILLION, hex_colour
 from sim_core.model import Scene
 
-from .canvas_fit import fit_canvas_quick
 from .figure import INITIAL_STYLE, UM_LABEL, frame_to, plot_points, save_figure, style_axes
 
 TARGET_STYLE = {"color": hex_colour(TARGET), "linewidth": 7.0, "alpha": 0.5, "solid_capstyle": "round"}
@@ -113,8 +112,8 @@ def plan_figure(
     _place_one_panel(fig, ax, title, labels)
     # Over the figure, not the panel: a title wider than a narrow panel (P) stays whole.
     fig.suptitle(title, y=1 - PLAN_TITLE_GAP_IN / fig.get_size_inches()[1], va="top")
-    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.01), ncols=2, fontsize=7,
-               frameon=False)  # fmt: skip
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.02 / fig.get_size_inches()[1]),
+               ncols=2, fontsize=7, frameon=False)  # fmt: skip
     return fig
 
 
@@ -170,7 +169,7 @@ def fit_figure(
     span = np.ptp(every, axis=0)
     flat = span[1] < 0.3 * span[0]
     cols = 1 if flat else n  # flat shapes: one wide panel a row, not a strip each
-    fig = Figure(figsize=(9.0 if flat else 5.0 * n, 4.8 * (n if flat else 1)), dpi=150, layout="constrained")
+    fig = Figure(figsize=(9.0 if flat else 5.0 * n, 4.8 * (n if flat else 1)), dpi=150)
     axes = fig.subplots(n // cols, cols, squeeze=False).ravel()
     for k, ax in enumerate(axes):
         draw_shapes(ax, initial, "initial shape", **INITIAL_STYLE)
@@ -181,10 +180,46 @@ def fit_figure(
         frame_to(ax, every)
     # Below the panels: inside, the legend covered the data and the x label of a flat scene.
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
-    fig.suptitle(suptitle, fontsize=10)
-    fit_canvas_quick(fig)  # two to five layouts instead of fit_canvas's seventeen
+    _place_fit_panels(fig, axes[0], n // cols, cols, suptitle, labels, flat)
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.02 / fig.get_size_inches()[1]),
+               ncols=2, fontsize=7, frameon=False)  # fmt: skip
+    fig.suptitle(suptitle, fontsize=10, y=1 - PLAN_TITLE_GAP_IN / fig.get_size_inches()[1], va="top")
     return fig
+
+
+FIT_PANEL_IN = (4.2, 8.0)
+"""A fit panel's width, inches: side by side, and a flat scene's panel alone in its row."""
+FIT_GAPS_IN = (0.95, 0.8)
+"""Between panels: across (the next panel's y tick labels and title), down (x tick labels and
+title, the next panel's title), inches."""
+
+
+def _place_fit_panels(
+    fig: Figure, ax: Axes, rows: int, cols: int, title: str, labels: Sequence[str], flat: bool
+) -> None:
+    """Size ``fig`` to ``rows`` x ``cols`` equal-aspect panels of ``ax``'s limits (all share them)
+    plus fixed margins in inches, widened for the 10 pt title and a two-column 7 pt legend of
+    ``labels`` (widths estimated from their characters, as :func:`_place_one_panel`)."""
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    aspect = abs(y1 - y0) / max(abs(x1 - x0), 1e-9)
+    w = FIT_PANEL_IN[1] if flat else FIT_PANEL_IN[0]
+    w, h = (w, w * aspect) if w * aspect <= 4.5 else (4.5 / aspect, 4.5)  # a tall shape: narrower
+    gap_c, gap_r = FIT_GAPS_IN
+    left, right, top, bottom = PLAN_MARGINS_IN
+    top += 0.1  # each panel's own title (12 pt) under the figure's (10 pt, a line smaller)
+    bottom -= 0.05  # a flat figure is short: slack under the x label would be a band of white
+    bottom += LEGEND_ROW_7PT_IN * math.ceil(len(labels) / 2)
+    char_in = 0.55 / 72
+    legend_in = 2 * (0.45 + 7 * char_in * max((len(t) for t in labels), default=0)) + 0.3
+    width = max(
+        left + cols * w + (cols - 1) * gap_c + right, legend_in + 0.3, 10 * char_in * len(title) + 0.4
+    )
+    spare = width - (left + cols * w + (cols - 1) * gap_c + right)
+    left, right = left + spare / 2, right + spare / 2
+    height = top + rows * h + (rows - 1) * gap_r + bottom
+    fig.set_size_inches(width, height)
+    fig.subplots_adjust(left=left / width, right=1 - right / width, top=1 - top / height,
+                        bottom=bottom / height, wspace=gap_c / w, hspace=gap_r / h)  # fmt: skip
 
 
 LETTERS = (("P", "fig4b-P", ("robot:-1",)), ("K", "fig4b-K", ("right:0", "right:14", "right:16", "right:30")))
