@@ -25,6 +25,7 @@ from __future__ import annotations
 import itertools
 import re
 from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 from matplotlib.artist import Artist
@@ -218,15 +219,23 @@ def _cut_off(fig: Figure, texts: list[tuple[str, str, Bbox]]) -> list[str]:
 
 def _covers(fig: Figure, texts: list[tuple[str, str, Bbox]], renderer: object) -> list[str]:
     """Legends over other texts or data; any text over data."""
-    out = []
     data = [p for p in (_data_points(ax) for ax in _all_axes(fig)) if len(p)]
-    points = np.vstack(data) if data else np.zeros((0, 2))
     boxes = [(f"legend {n}", lg.get_window_extent(renderer)) for n, lg in enumerate(_legends(fig))]
-    for owner, box in boxes:
+    return covering(np.vstack(data) if data else np.zeros((0, 2)), boxes, texts)
+
+
+def covering(
+    points: np.ndarray, legends: list[tuple[str, Any]], texts: list[tuple[str, str, Any]]
+) -> list[str]:
+    """The rule behind :func:`_covers`, for any boxes with ``x0 y0 x1 y1`` (px): each legend
+    ``(owner, box)`` over a text of another owner, and a legend or a plain text over any of the
+    data ``points`` (N, 2) px (the own renderer's check, tests/draw/plot_check.py, shares it)."""
+    out = []
+    for owner, box in legends:
         for other, text, tbox in texts:
             if other != owner and _overlap(box, tbox):
                 out.append(f"{owner} covers text {text!r}")
-    for owner, box in boxes + [(repr(t), b) for o, t, b in texts if o == "text"]:
+    for owner, box in legends + [(repr(t), b) for o, t, b in texts if o == "text"]:
         inside = ((points[:, 0] > box.x0 + 1) & (points[:, 0] < box.x1 - 1)
                   & (points[:, 1] > box.y0 + 1) & (points[:, 1] < box.y1 - 1))  # fmt: skip
         if inside.any():

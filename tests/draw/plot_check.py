@@ -18,9 +18,9 @@ from tests.draw.figure_check import (
     _densify,
     _largest_gap,
     _notation,
-    _overlap,
     _overlaps,
     allowed_colours,
+    covering,
 )
 
 
@@ -53,19 +53,10 @@ def data_points(panel: Panel) -> np.ndarray:
 
 
 def _covers(plot: Plot, texts: list[tuple[str, str, Box]]) -> list[str]:
-    """Legends over other texts or data; any text over data."""
-    out = []
+    """Legends over other texts or data; any text over data (the matplotlib check's rule)."""
     data = [p for p in (data_points(panel) for panel in plot.panels) if len(p)]
-    points = np.vstack(data) if data else np.zeros((0, 2))
     boxes = [(f"legend {n}", lg.box) for n, lg in enumerate(plot.legends)]
-    for owner, box in boxes:
-        out += [f"{owner} covers text {t!r}" for other, t, b in texts if other != owner and _overlap(box, b)]
-    for owner, box in boxes + [(repr(t), b) for o, t, b in texts if o == "text"]:
-        inside = ((points[:, 0] > box.x0 + 1) & (points[:, 0] < box.x1 - 1)
-                  & (points[:, 1] > box.y0 + 1) & (points[:, 1] < box.y1 - 1))  # fmt: skip
-        if inside.any():
-            out.append(f"{owner} covers {int(inside.sum())} data point(s)")
-    return out
+    return covering(np.vstack(data) if data else np.zeros((0, 2)), boxes, texts)
 
 
 def _axis_labels(plot: Plot) -> list[str]:
