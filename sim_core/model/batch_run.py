@@ -112,11 +112,22 @@ def run_scene_batch(
         if keep_pushes:
             for v in live.tolist():
                 after[v].append(pos[v].copy())
+    return _outcomes(pos, steps, reasons, after, errors)
+
+
+def _outcomes(
+    pos: np.ndarray,
+    steps: list[list[int]],
+    reasons: list[list[str]],
+    after: list[list[np.ndarray]],
+    errors: dict[int, InputError],
+) -> list[BatchOutcome | InputError]:
+    """Per variant (row of ``pos``, (V, P, 2) um) its outcome, or the error that stopped it."""
     return [
         errors[v]
         if v in errors
         else BatchOutcome(pos[v].copy(), tuple(steps[v]), tuple(reasons[v]), tuple(after[v]))
-        for v in range(len(params))
+        for v in range(len(pos))
     ]
 
 
