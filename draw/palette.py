@@ -15,12 +15,8 @@ severity 1) by at least :data:`MIN_ROLE_DELTA_E` (CIEDE2000).
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING
 
 from sim_core.model import ACTIVE, PASSIVE, STRESS, THRESHOLD
-
-if TYPE_CHECKING:  # matplotlib loads only where a colour map is made
-    from matplotlib.colors import ListedColormap
 
 RGB = tuple[int, int, int]
 
@@ -89,7 +85,7 @@ SEQUENTIAL_ANCHORS: tuple[RGB, ...] = (
 )  # fmt: skip
 """viridis over :data:`SEQUENTIAL_RANGE` at 17 evenly spaced places (entries 0, 16, ..., 240 and
 255 of the 256-entry map matplotlib made from it), joined linearly: within 3.6/255 of viridis
-everywhere, and the same colours in pygame and matplotlib without loading matplotlib."""
+everywhere, without loading matplotlib."""
 SEQUENTIAL_SIZE = 256
 """Entries of the sequential map (as matplotlib's maps: a value picks the nearest below)."""
 
@@ -111,12 +107,3 @@ def sequential_table() -> tuple[RGB, ...]:
 def sequential_rgb(t: float) -> RGB:
     """The sequential map's colour at ``t`` in 0..1 (clipped), as matplotlib would pick it."""
     return sequential_table()[min(SEQUENTIAL_SIZE - 1, max(0, int(t * SEQUENTIAL_SIZE)))]
-
-
-def sequential_map() -> ListedColormap:
-    """The colour map for many ordered values (a sweep's lines and colour bar): viridis over
-    :data:`SEQUENTIAL_RANGE`, colour-blind safe and monotonic in lightness, for matplotlib
-    (the same colours as :func:`sequential_rgb`). matplotlib loads here only."""
-    from matplotlib.colors import ListedColormap
-
-    return ListedColormap([tuple(c / 255 for c in rgb) for rgb in sequential_table()], name="mfcr_sequential")

@@ -179,14 +179,10 @@ def quantum_noise(grey: np.ndarray) -> float:
     return float(gaps.min()) / np.sqrt(12.0) if len(gaps) else 1e-5
 
 
-def _extrapolating_index(n: int, m: int, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For ``n`` pixels between ``m`` tile centres ``size`` px apart: the two tiles used for each
-    pixel and the second one's weight, which runs below 0 and above 1 beyond the outer centres."""
-    return _weights_at(np.arange(n, dtype=np.float64), m, size)
-
-
 def _weights_at(x: np.ndarray, m: int, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`_extrapolating_index` at the positions ``x`` (px, any, not only whole pixels)."""
+    """For pixel positions ``x`` (px, any, not only whole pixels) between ``m`` tile centres
+    ``size`` px apart: the two tiles used at each and the second one's weight, which runs below
+    0 and above 1 beyond the outer centres."""
     if m == 1:
         zero = np.zeros(len(x), dtype=np.intp)
         return zero, zero, np.zeros(len(x), dtype=np.float32)

@@ -274,7 +274,7 @@ def allowed_colours() -> np.ndarray:
     named = [v for v in vars(palette).values() if isinstance(v, tuple) and len(v) == 3
              and all(isinstance(c, int) for c in v)]  # fmt: skip
     rgb = np.array(named, dtype=float) / 255.0
-    return np.vstack([rgb, palette.sequential_map()(np.linspace(0.0, 1.0, 256))[:, :3]])
+    return np.vstack([rgb, np.array(palette.sequential_table(), dtype=float) / 255.0])
 
 
 def _colours_of(artist: Artist) -> list[object]:

@@ -197,8 +197,9 @@ def test_a_failing_write_leaves_no_file(tmp_path: Path, monkeypatch: pytest.Monk
 
 def test_the_sequential_map_is_viridis_short_of_its_yellow_in_both_renderers() -> None:
     from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
 
-    from draw.palette import SEQUENTIAL_RANGE, sequential_map, sequential_rgb, sequential_table
+    from draw.palette import SEQUENTIAL_RANGE, sequential_rgb, sequential_table
 
     table = np.array(sequential_table(), dtype=float)
     viridis = colormaps["viridis"](np.linspace(*SEQUENTIAL_RANGE, 256))[:, :3] * 255
@@ -206,9 +207,10 @@ def test_the_sequential_map_is_viridis_short_of_its_yellow_in_both_renderers() -
     lightness = table @ [0.2126, 0.7152, 0.0722]
     # ordered values stay ordered in grey too (rounding to whole RGB dips a quarter of a level)
     assert (np.diff(lightness[::8]) > 0).all() and np.diff(lightness).min() > -0.25
-    # matplotlib's map and the own renderer's pick the same entry for the same value, edges too
+    # a matplotlib map of the same table picks the same entry for the same value, edges too
     t = np.array([0.0, 1 / 256 - 1e-12, 1 / 256, 0.5, 1 - 1e-12, 1.0])
-    mpl = np.round(sequential_map()(t)[:, :3] * 255)
+    same_table = ListedColormap([tuple(c / 255 for c in rgb) for rgb in sequential_table()])
+    mpl = np.round(same_table(t)[:, :3] * 255)
     assert mpl.tolist() == [list(sequential_rgb(float(v))) for v in t]
     assert sequential_rgb(-0.5) == sequential_rgb(0.0) and sequential_rgb(7.0) == sequential_rgb(1.0)
 
